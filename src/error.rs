@@ -1,0 +1,76 @@
+//! The crate's error type: every failure names the input or the node that caused it.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in swarm-rmp, each variant naming what was at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A metric that must be inverted is not positive definite (SPEC §1: never a silent NaN).
+    #[error("singular metric at {node}: the resolved metric is not positive definite")]
+    SingularMetric {
+        /// The node, robot or solve whose metric is singular.
+        node: String,
+    },
+    /// A state, parameter or computed value is NaN or infinite.
+    #[error("non-finite value in {what}")]
+    NonFinite {
+        /// What held the value (for example `velocity of robot 3`).
+        what: String,
+    },
+    /// Sizes that must agree do not.
+    #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
+    Dimension {
+        /// Where the mismatch was found.
+        what: String,
+        /// The size that was required.
+        expected: usize,
+        /// The size that was given.
+        got: usize,
+    },
+    /// A robot index is not in the team.
+    #[error("robot index {index} out of range in {what} (the team has {robots} robots)")]
+    RobotIndex {
+        /// Where the index was used.
+        what: String,
+        /// The offending index.
+        index: usize,
+        /// The number of robots.
+        robots: usize,
+    },
+    /// A scenario file is malformed; the message names the key and its line.
+    #[error("{source_name}: {message}")]
+    Scenario {
+        /// The file or built-in the text came from.
+        source_name: String,
+        /// What is wrong, with key and line.
+        message: String,
+    },
+    /// An invalid construction of an RMP-tree or of a team.
+    #[error("invalid {what}: {message}")]
+    Invalid {
+        /// The object being built.
+        what: String,
+        /// Why it is invalid.
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The path involved.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+}
+
+/// The crate's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Returns an error naming `what` when any entry of `values` is NaN or infinite.
+pub fn ensure_finite(values: &[f64], what: impl FnOnce() -> String) -> Result<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { what: what() })
+    }
+}

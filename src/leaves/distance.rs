@@ -1,0 +1,103 @@
+//! Distance preservation: RMPa on the 1-D distance space (SPEC §3.3) and RMPb on the product
+//! space of the pair (SPEC §3.4).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::{Leaf, ScalarGds, ScalarTerms};
+use crate::rmp::Rmp;
+use crate::taskmap::PairGeometry;
+
+/// Distance preservation RMPa on `z = ρ − d_ij` (SPEC §3.3): `G = c`, `Φ = ½ α z²`, `B = η`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DistanceA {
+    /// Metric `c`.
+    pub c: f64,
+    /// Stiffness `α`.
+    pub alpha: f64,
+    /// Damping `η`.
+    pub eta: f64,
+}
+
+impl ScalarGds for DistanceA {
+    fn terms(&self, z: f64, _zd: f64) -> ScalarTerms {
+        ScalarTerms { g: self.c, dg_dz: 0.0, dg_dzd: 0.0, dphi: self.alpha * z, b: self.eta }
+    }
+    fn potential(&self, z: f64) -> f64 {
+        0.5 * self.alpha * z * z
+    }
+}
+
+/// The distance energy `E` of RMPb (SPEC §3.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Energy {
+    /// `E(s) = (s − d)²`.
+    Linear,
+    /// `E(s) = (s² − d²)²`.
+    Squared,
+}
+
+impl Energy {
+    /// `(E(ρ), E'(ρ))` for target length `d`.
+    pub fn value_and_slope(self, rho: f64, d: f64) -> (f64, f64) {
+        match self {
+            Energy::Linear => ((rho - d).powi(2), 2.0 * (rho - d)),
+            Energy::Squared => ((rho * rho - d * d).powi(2), 4.0 * rho * (rho * rho - d * d)),
+        }
+    }
+}
+
+/// Distance preservation RMPb on `y = (x_i, x_j) ∈ R^{2d}` (SPEC §3.4):
+/// `G = c I`, `B = η I`, `Φ = ½ α E(|x_i − x_j|)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DistanceB {
+    /// Dimension `d` of one robot's position.
+    pub dim: usize,
+    /// Metric `c`.
+    pub c: f64,
+    /// Stiffness `α`.
+    pub alpha: f64,
+    /// Damping `η`.
+    pub eta: f64,
+    /// Target length `d_ij`.
+    pub length: f64,
+    /// Which energy `E`.
+    pub energy: Energy,
+}
+
+impl DistanceB {
+    fn geometry(&self, z: &DVector<f64>) -> PairGeometry {
+        let d = self.dim;
+        PairGeometry::new(z.rows(0, d) - z.rows(d, d), DVector::zeros(d), 1.0, 0.0)
+    }
+
+    /// `∇_{x_i} Φ = ½ α E'(ρ) n` for `r = x_i − x_j`; `∇_{x_j} Φ` is its negative.
+    pub fn gradient_on_first(&self, geometry: &PairGeometry) -> DVector<f64> {
+        let (_, slope) = self.energy.value_and_slope(geometry.rho, self.length);
+        &geometry.n * (0.5 * self.alpha * slope)
+    }
+}
+
+impl Leaf for DistanceB {
+    fn dim(&self) -> usize {
+        2 * self.dim
+    }
+    fn rmp(&self, z: &DVector<f64>, zd: &DVector<f64>) -> Rmp {
+        Rmp { f: -self.potential_gradient(z) - self.eta * zd, m: DMatrix::from_diagonal_element(2 * self.dim, 2 * self.dim, self.c) }
+    }
+    fn metric(&self, _z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
+        DMatrix::from_diagonal_element(2 * self.dim, 2 * self.dim, self.c)
+    }
+    fn damping(&self, _z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
+        DMatrix::from_diagonal_element(2 * self.dim, 2 * self.dim, self.eta)
+    }
+    fn potential(&self, z: &DVector<f64>) -> f64 {
+        0.5 * self.alpha * self.energy.value_and_slope(self.geometry(z).rho, self.length).0
+    }
+    fn potential_gradient(&self, z: &DVector<f64>) -> DVector<f64> {
+        let gi = self.gradient_on_first(&self.geometry(z));
+        let mut g = DVector::zeros(2 * self.dim);
+        g.rows_mut(0, self.dim).copy_from(&gi);
+        g.rows_mut(self.dim, self.dim).copy_from(&-gi);
+        g
+    }
+}

@@ -1,0 +1,48 @@
+//! # swarm-rmp
+//!
+//! Multi-robot control policies from Riemannian Motion Policies (RMPs), after Li, Mukadam,
+//! Egerstedt and Boots, "Multi-Objective Policy Generation for Multi-Robot Systems Using
+//! Riemannian Motion Policies". The formulas are restated, with the details the paper leaves
+//! open, in the project's `SPEC.md`; each module cites its sections.
+//!
+//! - [`Rmp`] and the RMP-algebra on a general [`RmpTree`] (SPEC §1);
+//! - the paper's leaf RMPs in [`leaves`] (SPEC §2–§3);
+//! - a [`Team`] of robots with its subtasks, resolved by centralized RMPflow (SPEC §4) or by
+//!   the decentralized RMP-forest (SPEC §5), and the potential-based baseline (SPEC §3.8);
+//! - [`scenario`] files (TOML) and the paper's built-in scenarios (SPEC §7);
+//! - [`sim`]ulation with metrics and the Lyapunov monitor (SPEC §6), and [`plot`]s.
+//!
+//! ```
+//! use swarm_rmp::prelude::*;
+//! let scenario = Scenario::builtin("formation-rmpa").unwrap();
+//! let accel = scenario.initial_acceleration(scenario.framework).unwrap();
+//! assert_eq!(accel.len(), 2 * 5);
+//! ```
+#![warn(missing_docs)]
+
+mod error;
+mod goal;
+pub mod leaves;
+// pub mod plot;
+mod rmp;
+// pub mod scenario;
+pub mod sim;
+pub mod taskmap;
+mod team;
+mod tree;
+
+pub use error::{Error, Result};
+pub use goal::Goal;
+pub use rmp::{CanonicalRmp, Rmp};
+// pub use scenario::Scenario;
+pub use team::{Framework, PotentialController, Subtask, TaskPoint, Team};
+pub use tree::{NodeId, RmpTree, TreeState};
+
+/// The names most programs need.
+pub mod prelude {
+    pub use crate::leaves::Leaf;
+    // pub use crate::scenario::Scenario;
+    pub use crate::sim::{simulate, Integrator, Policy, SimConfig};
+    pub use crate::taskmap::TaskMap;
+    pub use crate::{Error, Framework, Goal, Result, Rmp, RmpTree, Subtask, Team};
+}

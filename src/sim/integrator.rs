@@ -1,0 +1,95 @@
+//! Semi-implicit Euler and RK4 for double integrators, with optional per-robot limits (SPEC §6).
+
+use nalgebra::DVector;
+
+use super::Policy;
+use crate::error::Result;
+
+/// The time integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// Semi-implicit Euler: `v += a dt; x += v dt`.
+    Euler,
+    /// Classical fourth-order Runge–Kutta on `(x, v)`.
+    Rk4,
+}
+
+impl std::fmt::Display for Integrator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Integrator::Euler => "euler",
+            Integrator::Rk4 => "rk4",
+        })
+    }
+}
+
+/// Per-robot speed and acceleration limits (the Robotarium used 0.2–0.4 m/s). A limit voids the
+/// stability guarantee; runs report when one was active.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Limits {
+    /// Largest speed of one robot, m/s.
+    pub max_speed: Option<f64>,
+    /// Largest acceleration of one robot, m/s².
+    pub max_accel: Option<f64>,
+}
+
+impl Limits {
+    /// Scales each robot's block of `v` down to norm `limit`; returns whether any was clipped.
+    fn clip(v: &mut DVector<f64>, dim: usize, limit: Option<f64>) -> bool {
+        let Some(limit) = limit else { return false };
+        let mut clipped = false;
+        for r in 0..v.len() / dim {
+            let mut block = v.rows_mut(r * dim, dim);
+            let norm = block.norm();
+            if norm > limit {
+                block *= limit / norm;
+                clipped = true;
+            }
+        }
+        clipped
+    }
+}
+
+/// The outcome of one step.
+pub(crate) struct Step {
+    pub q: DVector<f64>,
+    pub qd: DVector<f64>,
+    /// The acceleration at the start of the step.
+    pub acceleration: DVector<f64>,
+    /// Whether a limit clipped anything during the step.
+    pub limited: bool,
+}
+
+impl Integrator {
+    pub(crate) fn step(self, policy: &dyn Policy, limits: &Limits, dim: usize, q: &DVector<f64>, qd: &DVector<f64>, t: f64, dt: f64) -> Result<Step> {
+        let mut limited = false;
+        let mut accel = |q: &DVector<f64>, qd: &DVector<f64>, t: f64| -> Result<DVector<f64>> {
+            let mut a = policy.acceleration(q, qd, t)?;
+            limited |= Limits::clip(&mut a, dim, limits.max_accel);
+            Ok(a)
+        };
+        let a0 = accel(q, qd, t)?;
+        let (q1, mut qd1) = match self {
+            Integrator::Euler => {
+                let mut v = qd + &a0 * dt;
+                limited |= Limits::clip(&mut v, dim, limits.max_speed);
+                (q + &v * dt, v)
+            }
+            Integrator::Rk4 => {
+                let h = 0.5 * dt;
+                let (x2, v2) = (q + qd * h, qd + &a0 * h);
+                let a2 = accel(&x2, &v2, t + h)?;
+                let (x3, v3) = (q + &v2 * h, qd + &a2 * h);
+                let a3 = accel(&x3, &v3, t + h)?;
+                let (x4, v4) = (q + &v3 * dt, qd + &a3 * dt);
+                let a4 = accel(&x4, &v4, t + dt)?;
+                let x = q + (qd + &v2 * 2.0 + &v3 * 2.0 + &v4) * (dt / 6.0);
+                let v = qd + (&a0 + &a2 * 2.0 + &a3 * 2.0 + &a4) * (dt / 6.0);
+                (x, v)
+            }
+        };
+        limited |= Limits::clip(&mut qd1, dim, limits.max_speed);
+        Ok(Step { q: q1, qd: qd1, acceleration: a0, limited })
+    }
+}

@@ -1,0 +1,76 @@
+//! Simulation of a team under a policy (SPEC §6): integrators, optional limits, the Lyapunov
+//! monitor and the per-run metrics.
+
+mod integrator;
+mod metrics;
+mod policy;
+
+pub use integrator::{Integrator, Limits};
+pub use metrics::{MetricSpec, Metrics};
+pub use policy::{Policy, TeamPolicy};
+
+use nalgebra::DVector;
+
+use crate::error::Result;
+
+/// How to step a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Dimension `d` of each robot's position.
+    pub dim: usize,
+    /// Time step in seconds.
+    pub dt: f64,
+    /// Number of steps.
+    pub steps: usize,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Optional speed and acceleration limits.
+    pub limits: Limits,
+    /// Keep every `every`-th state in the trajectory (the final state is always kept).
+    pub every: usize,
+}
+
+/// One kept state of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Time in seconds.
+    pub t: f64,
+    /// Positions, flat `(x_0, x_1, …)`.
+    pub q: DVector<f64>,
+    /// Velocities, flat.
+    pub qd: DVector<f64>,
+}
+
+/// What a run produced: the kept states and the metrics over every step.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// Kept states, first and last included.
+    pub samples: Vec<Sample>,
+    /// The metrics of SPEC §6 and the summary.
+    pub metrics: Metrics,
+}
+
+/// Simulates `policy` from `(q0, q̇0)`; `on_step` is told each completed step (for progress).
+/// Any error (singular metric, non-finite state) aborts the run and is returned whole.
+pub fn simulate(policy: &mut dyn Policy, config: &SimConfig, spec: &MetricSpec, q0: DVector<f64>, qd0: DVector<f64>, mut on_step: impl FnMut(usize)) -> Result<Run> {
+    let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
+    let mut metrics = Metrics::new(spec.clone(), config.dt);
+    let mut samples = vec![Sample { t, q: q.clone(), qd: qd.clone() }];
+    let mut lyapunov = policy.lyapunov(&q, &qd, t);
+    metrics.observe_state(&q, lyapunov);
+    for k in 1..=config.steps {
+        let step = config.integrator.step(policy, &config.limits, config.dim, &q, &qd, t, config.dt)?;
+        metrics.observe_step(&step.acceleration, step.limited);
+        (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
+        crate::error::ensure_finite(q.as_slice(), || format!("positions after step {k}"))?;
+        policy.after_step(&q);
+        lyapunov = policy.lyapunov(&q, &qd, t);
+        metrics.observe_state(&q, lyapunov);
+        if k % config.every.max(1) == 0 || k == config.steps {
+            samples.push(Sample { t, q: q.clone(), qd: qd.clone() });
+        }
+        on_step(k);
+    }
+    metrics.finish(&policy.goal_errors(&q, t));
+    Ok(Run { samples, metrics })
+}

@@ -1,0 +1,47 @@
+//! Centralized RMPflow over the whole team (SPEC §4) as one flat sum over leaves into the
+//! block-sparse root metric, solved exactly.
+
+use nalgebra::DVector;
+
+use super::sparse::BlockSparse;
+use super::Team;
+use crate::error::{ensure_finite, Result};
+
+impl Team {
+    /// `a = M_root⁻¹ f_root` with `f_root = Σ Jᵀ(f − M J̇ẋ)`, `M_root = Σ Jᵀ M J` over all
+    /// leaves (SPEC §4: the paper's tree has linear selection maps, so it is this flat sum).
+    pub(crate) fn resolve_centralized(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
+        let d = self.dim;
+        let mut metric = BlockSparse::new(d, self.robots);
+        let mut f_root = DVector::zeros(d * self.robots);
+        for subtask in &self.subtasks {
+            let p = self.task_point(subtask, q, qd, t);
+            let rmp = subtask.leaf().rmp(&p.z, &p.zd);
+            ensure_finite(rmp.f.as_slice(), || format!("force of {}", subtask.name()))?;
+            ensure_finite(rmp.m.as_slice(), || format!("metric of {}", subtask.name()))?;
+            let jt = p.jacobian.transpose();
+            let f = &jt * (&rmp.f - &rmp.m * &p.curvature);
+            let m = &jt * &rmp.m * &p.jacobian;
+            let robots = subtask.robots();
+            for (a, &ra) in robots.iter().enumerate() {
+                let mut fa = f_root.rows_mut(ra * d, d);
+                fa += f.rows(a * d, d);
+                for (b, &rb) in robots.iter().enumerate().skip(a) {
+                    metric.add(ra, rb, &m.view((a * d, b * d), (d, d)).into_owned());
+                }
+            }
+        }
+        metric.solve(&f_root)
+    }
+
+    /// `V = ½ q̇ᵀ G_root q̇ + Σ_k Φ_k = Σ_k (½ żᵀ G_k ż + Φ_k)` (SPEC §6).
+    pub(crate) fn lyapunov_centralized(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> f64 {
+        self.subtasks
+            .iter()
+            .map(|s| {
+                let p = self.task_point(s, q, qd, t);
+                0.5 * p.zd.dot(&(s.leaf().metric(&p.z, &p.zd) * &p.zd)) + s.leaf().potential(&p.z)
+            })
+            .sum()
+    }
+}

@@ -1,0 +1,198 @@
+//! A team of robots in `R^d` and its subtasks: the leaves of SPEC §3 attached to robots and
+//! pairs, with the centralized (SPEC §4) and decentralized (SPEC §5) ways to resolve them.
+
+mod baseline;
+mod centralized;
+mod forest;
+mod paper_tree;
+mod sparse;
+mod subtask;
+
+pub use baseline::PotentialController;
+pub use subtask::Subtask;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::{ensure_finite, Error, Result};
+use crate::goal::Goal;
+
+/// Which RMPflow resolves the team's subtasks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Framework {
+    /// One RMP-tree over the whole team, one coupled root solve (SPEC §4).
+    Centralized,
+    /// Partial RMPflow on an RMP-forest, one `d×d` solve per robot (SPEC §5).
+    Decentralized,
+}
+
+impl std::fmt::Display for Framework {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Framework::Centralized => "centralized",
+            Framework::Decentralized => "decentralized",
+        })
+    }
+}
+
+/// `N` double-integrator robots in `R^d` (d = 2 or 3) and the subtasks between them.
+/// States are flat vectors `q = (x_0, x_1, …) ∈ R^{dN}`.
+#[derive(Debug, Clone)]
+pub struct Team {
+    dim: usize,
+    robots: usize,
+    subtasks: Vec<Subtask>,
+}
+
+/// A subtask's task-space state and map derivatives at one instant (the pushforward of the
+/// stacked positions of its robots, SPEC §1).
+#[derive(Debug, Clone)]
+pub struct TaskPoint {
+    /// `z`.
+    pub z: DVector<f64>,
+    /// `ż`.
+    pub zd: DVector<f64>,
+    /// `J`, `leaf_dim × (k d)` for the subtask's `k` robots in order.
+    pub jacobian: DMatrix<f64>,
+    /// `J̇ẋ` plus time terms.
+    pub curvature: DVector<f64>,
+}
+
+impl Team {
+    /// An empty team of `robots` robots in `R^dim`.
+    pub fn new(dim: usize, robots: usize) -> Result<Self> {
+        if !(2..=3).contains(&dim) {
+            return Err(Error::Invalid { what: "team".into(), message: format!("dimension must be 2 or 3, got {dim}") });
+        }
+        Ok(Self { dim, robots, subtasks: Vec::new() })
+    }
+
+    /// Adds a subtask, checking its robot indices and dimensions.
+    pub fn push(&mut self, subtask: Subtask) -> Result<()> {
+        let name = subtask.name();
+        for &r in subtask.robots() {
+            if r >= self.robots {
+                return Err(Error::RobotIndex { what: name, index: r, robots: self.robots });
+            }
+        }
+        if let [i, j] = subtask.robots() {
+            if i == j {
+                return Err(Error::Invalid { what: name, message: "a pair needs two different robots".into() });
+            }
+        }
+        let map = subtask.task_map(self.dim);
+        let expected = subtask.robots().len() * self.dim;
+        if map.parent_dim() != expected {
+            return Err(Error::Dimension { what: name, expected, got: map.parent_dim() });
+        }
+        if subtask.leaf().dim() != map.child_dim() {
+            return Err(Error::Dimension { what: format!("leaf of {name}"), expected: map.child_dim(), got: subtask.leaf().dim() });
+        }
+        self.subtasks.push(subtask);
+        Ok(())
+    }
+
+    /// Dimension `d` of the shared space.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of robots `N`.
+    pub fn robots(&self) -> usize {
+        self.robots
+    }
+
+    /// The subtasks in the order they were added.
+    pub fn subtasks(&self) -> &[Subtask] {
+        &self.subtasks
+    }
+
+    /// Checks that `q` and `q̇` have length `dN` and are finite, naming the robot otherwise.
+    pub fn check_state(&self, q: &DVector<f64>, qd: &DVector<f64>) -> Result<()> {
+        for (what, v) in [("position", q), ("velocity", qd)] {
+            if v.len() != self.dim * self.robots {
+                return Err(Error::Dimension { what: format!("team {what}"), expected: self.dim * self.robots, got: v.len() });
+            }
+            for r in 0..self.robots {
+                ensure_finite(v.rows(r * self.dim, self.dim).as_slice(), || format!("{what} of robot {r}"))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Robot `r`'s block of a flat team vector.
+    pub fn block(&self, v: &DVector<f64>, r: usize) -> DVector<f64> {
+        v.rows(r * self.dim, self.dim).into_owned()
+    }
+
+    fn stacked(&self, subtask: &Subtask, v: &DVector<f64>) -> DVector<f64> {
+        let robots = subtask.robots();
+        DVector::from_iterator(robots.len() * self.dim, robots.iter().flat_map(|&r| v.rows(r * self.dim, self.dim).iter().copied().collect::<Vec<_>>()))
+    }
+
+    /// The pushforward of a subtask's robots into its task space.
+    pub fn task_point(&self, subtask: &Subtask, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> TaskPoint {
+        Self::task_point_stacked(subtask, self.dim, &self.stacked(subtask, q), &self.stacked(subtask, qd), t)
+    }
+
+    /// The pushforward from the subtask's own stacked positions `x` and velocities `ẋ`.
+    fn task_point_stacked(subtask: &Subtask, dim: usize, x: &DVector<f64>, xd: &DVector<f64>, t: f64) -> TaskPoint {
+        let map = subtask.task_map(dim);
+        TaskPoint { z: map.psi(x, t), zd: map.velocity(x, xd, t), jacobian: map.jacobian(x, t), curvature: map.curvature(x, xd, t) }
+    }
+
+    /// The acceleration of every robot resolved by `framework` at state `(q, q̇)`.
+    pub fn resolve(&self, framework: Framework, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
+        self.check_state(q, qd)?;
+        match framework {
+            Framework::Centralized => self.resolve_centralized(q, qd, t),
+            Framework::Decentralized => self.resolve_forest(q, qd, t),
+        }
+    }
+
+    /// The Lyapunov function of SPEC §6 for `framework` (meaningful for static goals).
+    pub fn lyapunov(&self, framework: Framework, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> f64 {
+        match framework {
+            Framework::Centralized => self.lyapunov_centralized(q, qd, t),
+            Framework::Decentralized => self.lyapunov_forest(q, qd, t),
+        }
+    }
+
+    /// Whether every goal is static, so that the Lyapunov monitor applies (SPEC §6).
+    pub fn goals_static(&self) -> bool {
+        self.subtasks.iter().filter_map(Subtask::goal).all(Goal::is_static)
+    }
+
+    /// Advances cycling goals (SPEC §7, two-teams): all goals of one group move to their next
+    /// point together once every one of them is within its tolerance. Returns whether any moved.
+    pub fn advance_goals(&mut self, q: &DVector<f64>) -> bool {
+        let arrived = |s: &Subtask| match (s.goal(), s.robots()) {
+            (Some(goal @ Goal::Cycle { tolerance, .. }), [r]) => Some((goal.position(0.0) - self.block(q, *r)).norm() <= *tolerance),
+            _ => None,
+        };
+        let mut groups: Vec<(Option<String>, usize, bool)> = Vec::new();
+        for (k, s) in self.subtasks.iter().enumerate() {
+            if let (Some(done), Some(Goal::Cycle { group, .. })) = (arrived(s), s.goal()) {
+                match groups.iter_mut().find(|(g, _, _)| g.is_some() && g == group) {
+                    Some(entry) => entry.2 &= done,
+                    None => groups.push((group.clone(), k, done)),
+                }
+            }
+        }
+        let mut moved = false;
+        for (group, first, done) in groups {
+            if !done {
+                continue;
+            }
+            for (k, s) in self.subtasks.iter_mut().enumerate() {
+                if let Some(Goal::Cycle { group: g, points, current, .. }) = s.goal_mut() {
+                    if (group.is_some() && *g == group) || (group.is_none() && k == first) {
+                        *current = (*current + 1) % points.len();
+                        moved = true;
+                    }
+                }
+            }
+        }
+        moved
+    }
+}
