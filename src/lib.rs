@@ -23,9 +23,9 @@
 mod error;
 mod goal;
 pub mod leaves;
-// pub mod plot;
+pub mod plot;
 mod rmp;
-// pub mod scenario;
+pub mod scenario;
 pub mod sim;
 pub mod taskmap;
 mod team;
@@ -34,14 +34,14 @@ mod tree;
 pub use error::{Error, Result};
 pub use goal::Goal;
 pub use rmp::{CanonicalRmp, Rmp};
-// pub use scenario::Scenario;
+pub use scenario::Scenario;
 pub use team::{Framework, PotentialController, Subtask, TaskPoint, Team};
 pub use tree::{NodeId, RmpTree, TreeState};
 
 /// The names most programs need.
 pub mod prelude {
     pub use crate::leaves::Leaf;
-    // pub use crate::scenario::Scenario;
+    pub use crate::scenario::Scenario;
     pub use crate::sim::{simulate, Integrator, Policy, SimConfig};
     pub use crate::taskmap::TaskMap;
     pub use crate::{Error, Framework, Goal, Result, Rmp, RmpTree, Subtask, Team};

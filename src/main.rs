@@ -1,1 +1,15 @@
-fn main(){}
+//! The `swarm-rmp` command: list, show, run and cross-check the paper's scenarios.
+
+mod cli;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    match cli::main() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

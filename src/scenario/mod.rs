@@ -1,1 +1,193 @@
-//! Scenarios.
+//! Scenarios: the TOML file format users write, its validation, and the paper's built-in
+//! scenarios of SPEC §7 (shipped as files under `scenarios/`).
+
+mod build;
+mod builtin;
+mod schema;
+
+pub use builtin::BUILTINS;
+
+use std::path::Path;
+
+use nalgebra::DVector;
+
+use crate::error::{Error, Result};
+use crate::goal::Goal;
+use crate::sim::{simulate, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
+use crate::team::{Framework, PotentialController, Subtask, Team};
+
+/// What drives the robots of a scenario.
+#[derive(Debug, Clone)]
+pub enum Controller {
+    /// RMP leaves, resolved by centralized RMPflow or the forest.
+    Rmp(Team),
+    /// The potential-based baseline of SPEC §3.8.
+    Potential(PotentialController),
+}
+
+/// A validated scenario: the team, its initial state and how to simulate it.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The built-in's name or the file's stem.
+    pub name: String,
+    /// The file's `description`.
+    pub description: Option<String>,
+    /// The framework the file asks for.
+    pub framework: Framework,
+    /// Dimension `d`.
+    pub dim: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Duration, s.
+    pub duration: f64,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Speed and acceleration limits.
+    pub limits: Limits,
+    /// Initial positions, flat.
+    pub positions: DVector<f64>,
+    /// Initial velocities, flat.
+    pub velocities: DVector<f64>,
+    /// The leaves or the baseline controller.
+    pub controller: Controller,
+}
+
+/// Overrides of a scenario's settings for one run (the CLI's flags).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// Framework instead of the file's.
+    pub framework: Option<Framework>,
+    /// Integrator instead of the file's.
+    pub integrator: Option<Integrator>,
+    /// Time step instead of the file's.
+    pub dt: Option<f64>,
+    /// Duration instead of the file's.
+    pub duration: Option<f64>,
+    /// Keep every k-th state (default 1).
+    pub every: Option<usize>,
+}
+
+impl Scenario {
+    /// Parses and validates scenario text; `source_name` names it in errors.
+    ///
+    /// ```
+    /// let err = swarm_rmp::Scenario::parse("dim = 4", "bad.toml", "bad").unwrap_err();
+    /// assert!(err.to_string().contains("bad.toml"));
+    /// ```
+    pub fn parse(text: &str, source_name: &str, name: &str) -> Result<Self> {
+        let file: schema::File = toml::from_str(text).map_err(|e| Error::Scenario { source_name: source_name.to_string(), message: e.to_string().trim_end().to_string() })?;
+        build::build(&build::Context { text, source_name }, name, file)
+    }
+
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let name = path.file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
+        Self::parse(&text, &path.display().to_string(), &name)
+    }
+
+    /// A built-in scenario by name (see [`BUILTINS`]).
+    pub fn builtin(name: &str) -> Result<Self> {
+        let text = builtin::text(name).ok_or_else(|| Error::Invalid {
+            what: "scenario name".into(),
+            message: format!("no built-in scenario `{name}`; built-ins: {}", BUILTINS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")),
+        })?;
+        Self::parse(text, &format!("built-in {name}"), name)
+    }
+
+    /// A built-in by name, or else a file by path.
+    pub fn find(name_or_path: &str) -> Result<Self> {
+        match builtin::text(name_or_path) {
+            Some(_) => Self::builtin(name_or_path),
+            None if Path::new(name_or_path).exists() => Self::load(Path::new(name_or_path)),
+            None => Self::builtin(name_or_path),
+        }
+    }
+
+    /// The team of an RMP scenario.
+    pub fn team(&self) -> Option<&Team> {
+        match &self.controller {
+            Controller::Rmp(team) => Some(team),
+            Controller::Potential(_) => None,
+        }
+    }
+
+    /// Number of robots.
+    pub fn robots(&self) -> usize {
+        self.positions.len() / self.dim
+    }
+
+    /// The framework's name as reports give it: the RMP framework, or `potential` for the
+    /// baseline controller.
+    pub fn framework_name(&self, framework: Framework) -> String {
+        match self.controller {
+            Controller::Rmp(_) => framework.to_string(),
+            Controller::Potential(_) => "potential".into(),
+        }
+    }
+
+    /// The policy to simulate.
+    pub fn policy(&self, framework: Framework) -> Box<dyn Policy> {
+        match &self.controller {
+            Controller::Rmp(team) => Box::new(TeamPolicy { team: team.clone(), framework }),
+            Controller::Potential(p) => Box::new(p.clone()),
+        }
+    }
+
+    /// The resolved accelerations at the initial state.
+    pub fn initial_acceleration(&self, framework: Framework) -> Result<DVector<f64>> {
+        self.policy(framework).acceleration(&self.positions, &self.velocities, 0.0)
+    }
+
+    /// The goals `(robot, goal)` of the team, as first set.
+    pub fn goals(&self) -> Vec<(usize, Goal)> {
+        self.team().map_or_else(Vec::new, |t| t.subtasks().iter().filter_map(|s| s.goal().map(|g| (s.robots()[0], g.clone()))).collect())
+    }
+
+    /// What the metrics of a run watch.
+    pub fn metric_spec(&self) -> MetricSpec {
+        let mut spec = MetricSpec { dim: self.dim, robots: self.robots(), ..Default::default() };
+        match &self.controller {
+            Controller::Potential(p) => spec.edges = p.edges().to_vec(),
+            Controller::Rmp(team) => {
+                for s in team.subtasks() {
+                    match s {
+                        Subtask::Collision { pair, safety_distance, .. } => spec.collision_pairs.push((pair[0], pair[1], *safety_distance)),
+                        Subtask::Obstacle { robot, center, radius, .. } => spec.obstacles.push((*robot, center.clone(), *radius)),
+                        _ => spec.edges.extend(s.edge()),
+                    }
+                }
+            }
+        }
+        spec
+    }
+
+    /// The smallest safety distance of the collision leaves, if any.
+    pub fn safety_distance(&self) -> Option<f64> {
+        self.metric_spec().collision_pairs.iter().map(|p| p.2).reduce(f64::min)
+    }
+
+    /// The simulation settings with `options` applied.
+    pub fn sim_config(&self, options: &RunOptions) -> Result<SimConfig> {
+        let dt = options.dt.unwrap_or(self.dt);
+        let duration = options.duration.unwrap_or(self.duration);
+        for (key, v) in [("dt", dt), ("duration", duration)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::Invalid { what: key.into(), message: format!("must be a positive number, got {v}") });
+            }
+        }
+        let every = options.every.unwrap_or(1);
+        if every == 0 {
+            return Err(Error::Invalid { what: "every".into(), message: "must be at least 1".into() });
+        }
+        let steps = (duration / dt).round() as usize;
+        Ok(SimConfig { dim: self.dim, dt, steps, integrator: options.integrator.unwrap_or(self.integrator), limits: self.limits, every })
+    }
+
+    /// Simulates the scenario; `on_step` is told each completed step.
+    pub fn run(&self, options: &RunOptions, on_step: impl FnMut(usize)) -> Result<Run> {
+        let config = self.sim_config(options)?;
+        let mut policy = self.policy(options.framework.unwrap_or(self.framework));
+        simulate(policy.as_mut(), &config, &self.metric_spec(), self.positions.clone(), self.velocities.clone(), on_step)
+    }
+}

@@ -1,0 +1,147 @@
+//! Command-line parsing and the commands.
+
+mod output;
+mod report;
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use swarm_rmp::scenario::{RunOptions, BUILTINS};
+use swarm_rmp::sim::Integrator;
+use swarm_rmp::{Error, Framework, Result, Scenario};
+
+/// Multi-robot Riemannian Motion Policies: run the paper's scenarios or your own.
+#[derive(Parser)]
+#[command(name = "swarm-rmp", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FrameworkArg {
+    Centralized,
+    Decentralized,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum IntegratorArg {
+    Euler,
+    Rk4,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the built-in scenarios.
+    List,
+    /// Print a built-in scenario's TOML, to copy and edit.
+    Show {
+        /// Built-in name (see `swarm-rmp list`).
+        name: String,
+    },
+    /// Simulate a scenario and write trajectory.csv, summary.json and plot.svg.
+    Run {
+        /// Built-in name or path to a scenario file.
+        scenario: String,
+        /// Output directory [default: out/NAME].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Duration in seconds instead of the scenario's.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Time step in seconds instead of the scenario's.
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Integrator instead of the scenario's.
+        #[arg(long, value_enum)]
+        integrator: Option<IntegratorArg>,
+        /// Framework instead of the scenario's.
+        #[arg(long, value_enum)]
+        framework: Option<FrameworkArg>,
+        /// Write every K-th state to trajectory.csv (the last state is always written).
+        #[arg(long, default_value_t = 1)]
+        every: usize,
+    },
+    /// Print the resolved accelerations at the initial state as CSV (17 significant digits).
+    Accel {
+        /// Built-in name or path to a scenario file.
+        scenario: String,
+        /// Framework instead of the scenario's.
+        #[arg(long, value_enum)]
+        framework: Option<FrameworkArg>,
+    },
+}
+
+impl From<FrameworkArg> for Framework {
+    fn from(f: FrameworkArg) -> Self {
+        match f {
+            FrameworkArg::Centralized => Framework::Centralized,
+            FrameworkArg::Decentralized => Framework::Decentralized,
+        }
+    }
+}
+
+impl From<IntegratorArg> for Integrator {
+    fn from(i: IntegratorArg) -> Self {
+        match i {
+            IntegratorArg::Euler => Integrator::Euler,
+            IntegratorArg::Rk4 => Integrator::Rk4,
+        }
+    }
+}
+
+fn io_error(source: std::io::Error) -> Error {
+    Error::Io { path: "standard output".into(), source }
+}
+
+pub fn main() -> Result<()> {
+    let cli = Cli::parse();
+    let mut stdout = std::io::stdout().lock();
+    match cli.command {
+        Command::List => {
+            for (name, _) in BUILTINS {
+                let description = Scenario::builtin(name)?.description.unwrap_or_default();
+                writeln!(stdout, "{name:32} {description}").map_err(io_error)?;
+            }
+        }
+        Command::Show { name } => {
+            Scenario::builtin(&name)?;
+            let text = BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).unwrap_or_default();
+            write!(stdout, "{text}").map_err(io_error)?;
+        }
+        Command::Accel { scenario, framework } => {
+            let scenario = Scenario::find(&scenario)?;
+            let a = scenario.initial_acceleration(framework.map_or(scenario.framework, Framework::from))?;
+            write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
+        }
+        Command::Run { scenario, out, duration, dt, integrator, framework, every } => {
+            let scenario = Scenario::find(&scenario)?;
+            let options = RunOptions { framework: framework.map(Into::into), integrator: integrator.map(Into::into), dt, duration, every: Some(every) };
+            let config = scenario.sim_config(&options)?;
+            let framework = options.framework.unwrap_or(scenario.framework);
+            let bar = indicatif::ProgressBar::new(config.steps as u64).with_message(scenario.name.clone());
+            bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} steps {elapsed}<{eta}").expect("valid template"));
+            let started = Instant::now();
+            let run = scenario.run(&options, |k| {
+                if k % 100 == 0 {
+                    bar.set_position(k as u64)
+                }
+            })?;
+            bar.finish_and_clear();
+            let wall = started.elapsed().as_secs_f64();
+            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+            let framework_name = scenario.framework_name(framework);
+            let summary = report::summary_json(&scenario, &framework_name, &config, &run.metrics, wall);
+            let plot = swarm_rmp::plot::svg(&scenario, &framework_name, &run.samples).map_err(|message| Error::Invalid { what: "plot".into(), message })?;
+            output::write_all(
+                &dir,
+                &[("trajectory.csv", report::trajectory_csv(&run.samples, scenario.dim).into_bytes()), ("summary.json", summary.clone().into_bytes()), ("plot.svg", plot.into_bytes())],
+            )?;
+            writeln!(stdout, "{summary}").map_err(io_error)?;
+            eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg}}", dir.display());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,24 @@
+//! Writes a run's files whole or not at all: each goes to a temporary name first, and all are
+//! renamed into place only when every one has been written.
+
+use std::fs;
+use std::path::Path;
+
+use swarm_rmp::{Error, Result};
+
+pub fn write_all(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| Error::Io { path, source }
+    };
+    fs::create_dir_all(dir).map_err(io(dir))?;
+    let temporary = |name: &str| dir.join(format!(".{name}.partial"));
+    let written: Result<()> = files.iter().try_for_each(|(name, bytes)| fs::write(temporary(name), bytes).map_err(io(&temporary(name))));
+    let renamed = written.and_then(|()| files.iter().try_for_each(|(name, _)| fs::rename(temporary(name), dir.join(name)).map_err(io(&dir.join(name)))));
+    if renamed.is_err() {
+        for (name, _) in files {
+            let _ = fs::remove_file(temporary(name));
+        }
+    }
+    renamed
+}

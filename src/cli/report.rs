@@ -1,0 +1,75 @@
+//! The text of a run's outputs: trajectory CSV, summary JSON, acceleration CSV.
+
+use std::fmt::Write;
+
+use nalgebra::DVector;
+use swarm_rmp::sim::{Metrics, Sample, SimConfig};
+use swarm_rmp::Scenario;
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// `t,robot,x,y,vx,vy` (3-D adds `z`, `vz`).
+pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
+    let mut out = String::from("t,robot");
+    for prefix in ["", "v"] {
+        for axis in &AXES[..dim] {
+            write!(out, ",{prefix}{axis}").expect("writing to a String");
+        }
+    }
+    out.push('\n');
+    for s in samples {
+        for r in 0..s.q.len() / dim {
+            write!(out, "{},{r}", s.t).expect("writing to a String");
+            for v in s.q.rows(r * dim, dim).iter().chain(s.qd.rows(r * dim, dim).iter()) {
+                write!(out, ",{v}").expect("writing to a String");
+            }
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// `robot,ax,ay` (3-D: `,az`) with 17 significant digits.
+pub fn acceleration_csv(a: &DVector<f64>, dim: usize) -> String {
+    let mut out = String::from("robot");
+    for axis in &AXES[..dim] {
+        write!(out, ",a{axis}").expect("writing to a String");
+    }
+    out.push('\n');
+    for r in 0..a.len() / dim {
+        write!(out, "{r}").expect("writing to a String");
+        for v in a.rows(r * dim, dim).iter() {
+            write!(out, ",{v:.16e}").expect("writing to a String");
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The run's summary as pretty JSON.
+pub fn summary_json(scenario: &Scenario, framework: &str, config: &SimConfig, m: &Metrics, wall_seconds: f64) -> String {
+    let summary = serde_json::json!({
+        "scenario": scenario.name,
+        "framework": framework,
+        "backend": "cpu",
+        "robots": scenario.robots(),
+        "dim": scenario.dim,
+        "steps": m.steps,
+        "dt": config.dt,
+        "duration": config.dt * m.steps as f64,
+        "integrator": config.integrator.to_string(),
+        "min_pair_distance": m.min_pair_distance,
+        "safety_distance": scenario.safety_distance(),
+        "collisions": m.collisions,
+        "max_edge_error": m.max_edge_error,
+        "mean_edge_error": m.mean_edge_error,
+        "final_edge_error": m.final_edge_error,
+        "final_goal_error": m.final_goal_error,
+        "jerk_integral": m.jerk_integral,
+        "lyapunov_initial": m.lyapunov_initial,
+        "lyapunov_max_increase": m.lyapunov_max_increase,
+        "limits_active": m.limits_active,
+        "wall_seconds": wall_seconds,
+    });
+    serde_json::to_string_pretty(&summary).expect("a JSON value serializes")
+}

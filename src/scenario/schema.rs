@@ -1,0 +1,229 @@
+//! The TOML schema of a scenario file, exactly as users write it (a public contract: extend
+//! it, never rename it). Numbers are checked as they are read, so errors carry their line.
+
+use std::fmt;
+use std::marker::PhantomData;
+
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::sim::Integrator;
+use crate::team::Framework;
+
+/// A finite number (NaN and infinities are rejected where they are read).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Real(pub f64);
+
+/// A finite number greater than zero.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Positive(pub f64);
+
+/// A finite number not less than zero.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NonNegative(pub f64);
+
+fn finite<'de, D: Deserializer<'de>>(d: D, ok: fn(f64) -> bool, rule: &str) -> Result<f64, D::Error> {
+    let v = f64::deserialize(d)?;
+    if !v.is_finite() {
+        return Err(de::Error::custom(format!("expected a finite number, got {v}")));
+    }
+    if !ok(v) {
+        return Err(de::Error::custom(format!("expected a number {rule}, got {v}")));
+    }
+    Ok(v)
+}
+
+impl<'de> Deserialize<'de> for Real {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        finite(d, |_| true, "").map(Real)
+    }
+}
+
+impl<'de> Deserialize<'de> for Positive {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        finite(d, |v| v > 0.0, "greater than 0").map(Positive)
+    }
+}
+
+impl<'de> Deserialize<'de> for NonNegative {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        finite(d, |v| v >= 0.0, "not less than 0").map(NonNegative)
+    }
+}
+
+/// `"all"` or an explicit list.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Selection<T> {
+    /// Every robot (or every pair).
+    All,
+    /// These ones.
+    List(Vec<T>),
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Selection<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = Selection<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("\"all\" or a list")
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<Self::Value, E> {
+                if s == "all" {
+                    Ok(Selection::All)
+                } else {
+                    Err(E::custom(format!("expected \"all\" or a list, got \"{s}\"")))
+                }
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut items = Vec::new();
+                while let Some(item) = seq.next_element()? {
+                    items.push(item);
+                }
+                Ok(Selection::List(items))
+            }
+        }
+        d.deserialize_any(V(PhantomData))
+    }
+}
+
+/// Which variant of a leaf (`"a"` or `"b"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// RMPa.
+    A,
+    /// RMPb.
+    B,
+}
+
+/// The energy of distance RMPb.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PotentialKind {
+    /// `E(s) = (s − d)²`.
+    Linear,
+    /// `E(s) = (s² − d²)²`.
+    Squared,
+}
+
+/// A scenario file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct File {
+    pub description: Option<String>,
+    pub framework: Framework,
+    pub dim: Spanned<usize>,
+    pub dt: Positive,
+    pub duration: Positive,
+    #[serde(default)]
+    pub integrator: Option<Integrator>,
+    pub max_speed: Option<Positive>,
+    pub max_accel: Option<Positive>,
+    #[serde(default)]
+    pub robot: Vec<Spanned<Robot>>,
+    #[serde(default)]
+    pub collision: Vec<Spanned<CollisionSpec>>,
+    #[serde(default)]
+    pub obstacle: Vec<Spanned<ObstacleSpec>>,
+    #[serde(default)]
+    pub distance: Vec<Spanned<DistanceSpec>>,
+    #[serde(default)]
+    pub goal: Vec<Spanned<GoalSpec>>,
+    #[serde(default)]
+    pub damper: Vec<Spanned<DamperSpec>>,
+    #[serde(default)]
+    pub potential_controller: Vec<Spanned<PotentialSpec>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robot {
+    pub position: Spanned<Vec<Real>>,
+    pub velocity: Option<Spanned<Vec<Real>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionSpec {
+    pub pairs: Spanned<Selection<[usize; 2]>>,
+    pub safety_distance: Positive,
+    pub alpha: NonNegative,
+    pub epsilon: Positive,
+    pub eta: NonNegative,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    pub center: Spanned<Vec<Real>>,
+    pub radius: Positive,
+    pub robots: Spanned<Selection<usize>>,
+    pub alpha: NonNegative,
+    pub epsilon: Positive,
+    pub eta: NonNegative,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DistanceSpec {
+    pub kind: Kind,
+    pub edges: Spanned<Vec<[usize; 2]>>,
+    pub lengths: Option<Spanned<Vec<Positive>>>,
+    pub metric: Positive,
+    pub alpha: Option<NonNegative>,
+    pub eta: NonNegative,
+    pub potential: Option<Spanned<PotentialKind>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    pub center: Spanned<Vec<Real>>,
+    pub radius: Positive,
+    pub omega: Real,
+    #[serde(default)]
+    pub phase: Option<Real>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CycleSpec {
+    pub points: Spanned<Vec<Spanned<Vec<Real>>>>,
+    pub tolerance: Positive,
+    pub group: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalSpec {
+    pub kind: Kind,
+    pub robot: Spanned<usize>,
+    pub target: Option<Spanned<Vec<Real>>>,
+    pub circle: Option<CircleSpec>,
+    pub cycle: Option<CycleSpec>,
+    pub w_u: Option<Spanned<Positive>>,
+    pub w_l: Option<Spanned<Positive>>,
+    pub sigma: Option<Spanned<Positive>>,
+    pub beta: Option<Spanned<NonNegative>>,
+    pub alpha: Option<Spanned<NonNegative>>,
+    pub eta: Option<Spanned<NonNegative>>,
+    pub metric: Option<Spanned<Positive>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamperSpec {
+    pub robots: Spanned<Selection<usize>>,
+    pub metric: Positive,
+    pub eta: NonNegative,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PotentialSpec {
+    pub edges: Spanned<Vec<[usize; 2]>>,
+    pub lengths: Option<Spanned<Vec<Positive>>>,
+    pub eta: NonNegative,
+}
