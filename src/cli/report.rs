@@ -69,6 +69,7 @@ pub fn summary_json(scenario: &Scenario, framework: &str, config: &SimConfig, m:
         "lyapunov_initial": m.lyapunov_initial,
         "lyapunov_max_increase": m.lyapunov_max_increase,
         "limits_active": m.limits_active,
+        "goal_advances": m.goal_advances,
         "wall_seconds": wall_seconds,
     });
     serde_json::to_string_pretty(&summary).expect("a JSON value serializes")

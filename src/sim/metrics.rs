@@ -50,6 +50,8 @@ pub struct Metrics {
     pub lyapunov_max_increase: Option<f64>,
     /// Whether a speed or acceleration limit clipped anything.
     pub limits_active: bool,
+    /// How many times cycling goals moved on to their next point.
+    pub goal_advances: usize,
     #[serde(skip)]
     collided: BTreeSet<(usize, usize)>,
     #[serde(skip)]
@@ -79,6 +81,7 @@ impl Metrics {
             lyapunov_initial: None,
             lyapunov_max_increase: None,
             limits_active: false,
+            goal_advances: 0,
             collided: BTreeSet::new(),
             edge_error_sum: 0.0,
             states: 0,

@@ -63,7 +63,9 @@ pub fn simulate(policy: &mut dyn Policy, config: &SimConfig, spec: &MetricSpec, 
         metrics.observe_step(&step.acceleration, step.limited);
         (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
         crate::error::ensure_finite(q.as_slice(), || format!("positions after step {k}"))?;
-        policy.after_step(&q);
+        if policy.after_step(&q) {
+            metrics.goal_advances += 1;
+        }
         lyapunov = policy.lyapunov(&q, &qd, t);
         metrics.observe_state(&q, lyapunov);
         if k % config.every.max(1) == 0 || k == config.steps {

@@ -14,8 +14,11 @@ pub trait Policy {
     fn lyapunov(&self, _q: &DVector<f64>, _qd: &DVector<f64>, _t: f64) -> Option<f64> {
         None
     }
-    /// Called after each completed step (cycling goals advance here).
-    fn after_step(&mut self, _q: &DVector<f64>) {}
+    /// Called after each completed step (cycling goals advance here); returns whether any
+    /// goal moved on to its next point.
+    fn after_step(&mut self, _q: &DVector<f64>) -> bool {
+        false
+    }
     /// The distance of each goal robot from its goal at time `t`.
     fn goal_errors(&self, _q: &DVector<f64>, _t: f64) -> Vec<f64> {
         Vec::new()
@@ -38,8 +41,8 @@ impl Policy for TeamPolicy {
     fn lyapunov(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Option<f64> {
         self.team.goals_static().then(|| self.team.lyapunov(self.framework, q, qd, t))
     }
-    fn after_step(&mut self, q: &DVector<f64>) {
-        self.team.advance_goals(q);
+    fn after_step(&mut self, q: &DVector<f64>) -> bool {
+        self.team.advance_goals(q)
     }
     fn goal_errors(&self, q: &DVector<f64>, t: f64) -> Vec<f64> {
         let team = &self.team;

@@ -1,0 +1,134 @@
+//! Every leaf's closed-form `M` and `f` against the general GDS formula of SPEC §2, with `G`
+//! differentiated numerically, and its `∇Φ` against differences of `Φ`.
+
+mod common;
+
+use common::{gradient, jacobian, rel_err, Rng};
+use nalgebra::{DMatrix, DVector};
+use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Leaf};
+
+const H: f64 = 1e-6;
+/// Central differences of smooth `G` and `Φ` with h = 1e-6 err by ~1e-10 relative; the
+/// collision metric `z⁻⁴` near z = 0.05 has large derivatives, so 1e-6 relative keeps margin.
+const TOL: f64 = 1e-6;
+
+/// SPEC §2: `M = G + Ξ`, `Ξ = ½ Σ_i ż_i ∂_ż g_i`;
+/// `f = −∇Φ − B ż − ξ`, `ξ = [∂_z g_i ż]_i ż − ½ ∇_z(żᵀ G ż)`.
+fn gds_rmp(leaf: &dyn Leaf, z: &DVector<f64>, zd: &DVector<f64>) -> (DVector<f64>, DMatrix<f64>) {
+    let m = z.len();
+    let g = leaf.metric(z, zd);
+    let mut xi_big = DMatrix::zeros(m, m);
+    let mut curv = DMatrix::zeros(m, m);
+    for i in 0..m {
+        // ∂_ż g_i and ∂_z g_i: Jacobians of column i of G.
+        let dg_dzd = jacobian(|v| leaf.metric(z, v).column(i).into_owned(), zd, H);
+        let dg_dz = jacobian(|y| leaf.metric(y, zd).column(i).into_owned(), z, H);
+        xi_big += dg_dzd * (0.5 * zd[i]);
+        curv.set_column(i, &(dg_dz * zd));
+    }
+    let energy_gradient = gradient(|y| zd.dot(&(leaf.metric(y, zd) * zd)), z, H);
+    let xi = curv * zd - energy_gradient * 0.5;
+    let grad_phi = gradient(|y| leaf.potential(y), z, H);
+    let f = -grad_phi - leaf.damping(z, zd) * zd - xi;
+    (f, g + xi_big)
+}
+
+fn check(name: &str, leaf: &dyn Leaf, z: &DVector<f64>, zd: &DVector<f64>) {
+    let rmp = leaf.rmp(z, zd);
+    let (f, m) = gds_rmp(leaf, z, zd);
+    let e = rel_err(rmp.m.as_slice(), m.as_slice());
+    assert!(e < TOL, "{name}: M off by {e} at z = {z}, ż = {zd}");
+    let e = rel_err(rmp.f.as_slice(), f.as_slice());
+    assert!(e < TOL, "{name}: f off by {e} at z = {z}, ż = {zd}");
+    let g = gradient(|y| leaf.potential(y), z, H);
+    let e = rel_err(leaf.potential_gradient(z).as_slice(), g.as_slice());
+    assert!(e < TOL, "{name}: ∇Φ off by {e} at z = {z}");
+}
+
+#[test]
+fn collision_leaf_is_its_gds() {
+    let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 };
+    let mut rng = Rng::new(3);
+    for _ in 0..200 {
+        // Away from ż = 0, where min(0, ż) has a kink, and above the floor of z.
+        let z = DVector::from_element(1, rng.range(0.05, 2.0));
+        let mut zd = rng.range(0.01, 2.0);
+        if rng.uniform() < 0.5 {
+            zd = -zd;
+        }
+        check("collision", &leaf, &z, &DVector::from_element(1, zd));
+    }
+}
+
+#[test]
+fn distance_rmpa_is_its_gds() {
+    let leaf = DistanceA { c: 10.0, alpha: 10.0, eta: 50.0 };
+    let mut rng = Rng::new(4);
+    for _ in 0..100 {
+        check("distance RMPa", &leaf, &rng.vector(1, -0.5, 0.5), &rng.vector(1, -1.0, 1.0));
+    }
+}
+
+#[test]
+fn distance_rmpb_is_its_gds_for_both_energies() {
+    let mut rng = Rng::new(5);
+    for d in [2, 3] {
+        for energy in [Energy::Linear, Energy::Squared] {
+            let leaf = DistanceB { dim: d, c: 1.0, alpha: 1.0, eta: 2.0, length: 0.4, energy };
+            for _ in 0..50 {
+                check("distance RMPb", &leaf, &rng.vector(2 * d, -1.0, 1.0), &rng.vector(2 * d, -1.0, 1.0));
+            }
+        }
+    }
+}
+
+#[test]
+fn goal_rmpa_is_its_gds() {
+    let mut rng = Rng::new(6);
+    for d in [2, 3] {
+        let leaf = GoalA { dim: d, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 10.0, eta: 1.0 };
+        for _ in 0..100 {
+            // Distances from 0.01 to ~1.7 m cover the metric's bump (σ = 0.1) and its tail.
+            let z = rng.vector(d, -1.0, 1.0) * rng.range(0.01, 1.0);
+            check("goal RMPa", &leaf, &z, &rng.vector(d, -1.0, 1.0));
+        }
+    }
+}
+
+#[test]
+fn goal_rmpa_potential_gradient_is_finite_at_the_goal() {
+    let leaf = GoalA { dim: 2, w_u: 10.0, w_l: 1.0, sigma: 0.1, beta: 0.1, alpha: 10.0, eta: 1.0 };
+    let z = DVector::zeros(2);
+    let rmp = leaf.rmp(&z, &DVector::zeros(2));
+    assert_eq!(rmp.f, DVector::zeros(2));
+    // Near the goal ∇Φ → β w α z (SPEC §3.5): with w = w_u there, 0.1 · 10 · 10 · z.
+    let z = DVector::from_vec(vec![1e-9, -2e-9]);
+    let expected = &z * (0.1 * 10.0 * 10.0);
+    assert!(rel_err(leaf.potential_gradient(&z).as_slice(), expected.as_slice()) < 1e-12);
+}
+
+#[test]
+fn goal_rmpb_and_damper_are_their_gds() {
+    let mut rng = Rng::new(7);
+    for d in [2, 3] {
+        let goal = GoalB { dim: d, c: 1.0, alpha: 1.0, eta: 2.0 };
+        let damper = Damper { dim: d, c: 0.01, eta: 0.01 };
+        for _ in 0..50 {
+            let (z, zd) = (rng.vector(d, -1.0, 1.0), rng.vector(d, -1.0, 1.0));
+            check("goal RMPb", &goal, &z, &zd);
+            check("damper", &damper, &z, &zd);
+        }
+    }
+}
+
+#[test]
+fn collision_leaf_stays_finite_at_and_inside_the_safety_distance() {
+    // SPEC §3.2: z ≤ 0 follows the documented floor; never inf or NaN.
+    let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.2 };
+    for z in [0.0, -0.5, -1.0, 1e-12] {
+        for zd in [-100.0, 0.0, 100.0] {
+            let rmp = leaf.rmp(&DVector::from_element(1, z), &DVector::from_element(1, zd));
+            assert!(rmp.f[0].is_finite() && rmp.m[(0, 0)].is_finite() && rmp.m[(0, 0)] > 0.0, "z = {z}, ż = {zd}: {rmp:?}");
+        }
+    }
+}
