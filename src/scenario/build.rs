@@ -38,7 +38,7 @@ impl Context<'_> {
 
     fn robot(&self, index: usize, span: &Range<usize>, key: &str, robots: usize) -> Result<usize> {
         if index >= robots {
-            return Err(self.error(span, key, format!("robot index {index} out of range (the scenario has {robots} robots, 0 to {})", robots - 1)));
+            return Err(self.error(span, key, format!("robot index {index} out of range (robots are numbered 0 to {})", robots - 1)));
         }
         Ok(index)
     }
