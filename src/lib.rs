@@ -30,6 +30,7 @@ pub mod sim;
 pub mod taskmap;
 mod team;
 mod tree;
+pub mod workload;
 
 pub use error::{Error, Result};
 pub use goal::Goal;
