@@ -39,20 +39,32 @@ impl Goal {
     pub fn position(&self, t: f64) -> DVector<f64> {
         match self {
             Goal::Fixed(p) => p.clone(),
-            Goal::Circle { center, radius, omega, phase } => {
+            Goal::Circle {
+                center,
+                radius,
+                omega,
+                phase,
+            } => {
                 let mut g = center.clone();
                 g[0] += radius * (omega * t + phase).cos();
                 g[1] += radius * (omega * t + phase).sin();
                 g
             }
-            Goal::Cycle { points, current, .. } => points[*current].clone(),
+            Goal::Cycle {
+                points, current, ..
+            } => points[*current].clone(),
         }
     }
 
     /// `ġ(t)`.
     pub fn velocity(&self, t: f64) -> DVector<f64> {
         match self {
-            Goal::Circle { center, radius, omega, phase } => {
+            Goal::Circle {
+                center,
+                radius,
+                omega,
+                phase,
+            } => {
                 let mut v = DVector::zeros(center.len());
                 v[0] = -radius * omega * (omega * t + phase).sin();
                 v[1] = radius * omega * (omega * t + phase).cos();
@@ -65,7 +77,12 @@ impl Goal {
     /// `g̈(t)`.
     pub fn acceleration(&self, t: f64) -> DVector<f64> {
         match self {
-            Goal::Circle { center, radius, omega, phase } => {
+            Goal::Circle {
+                center,
+                radius,
+                omega,
+                phase,
+            } => {
                 let mut a = DVector::zeros(center.len());
                 a[0] = -radius * omega * omega * (omega * t + phase).cos();
                 a[1] = -radius * omega * omega * (omega * t + phase).sin();

@@ -39,6 +39,11 @@ pub use scenario::Scenario;
 pub use team::{Framework, PotentialController, Subtask, TaskPoint, Team};
 pub use tree::{NodeId, RmpTree, TreeState};
 
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
+
 /// The names most programs need.
 pub mod prelude {
     pub use crate::leaves::Leaf;

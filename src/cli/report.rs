@@ -20,7 +20,11 @@ pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
     for s in samples {
         for r in 0..s.q.len() / dim {
             write!(out, "{},{r}", s.t).expect("writing to a String");
-            for v in s.q.rows(r * dim, dim).iter().chain(s.qd.rows(r * dim, dim).iter()) {
+            for v in
+                s.q.rows(r * dim, dim)
+                    .iter()
+                    .chain(s.qd.rows(r * dim, dim).iter())
+            {
                 write!(out, ",{v}").expect("writing to a String");
             }
             out.push('\n');
@@ -47,7 +51,13 @@ pub fn acceleration_csv(a: &DVector<f64>, dim: usize) -> String {
 }
 
 /// The run's summary as pretty JSON.
-pub fn summary_json(scenario: &Scenario, framework: &str, config: &SimConfig, m: &Metrics, wall_seconds: f64) -> String {
+pub fn summary_json(
+    scenario: &Scenario,
+    framework: &str,
+    config: &SimConfig,
+    m: &Metrics,
+    wall_seconds: f64,
+) -> String {
     let summary = serde_json::json!({
         "scenario": scenario.name,
         "framework": framework,

@@ -22,42 +22,80 @@ pub(super) struct Context<'a> {
 
 impl Context<'_> {
     pub fn line(&self, span: &Range<usize>) -> usize {
-        self.text[..span.start.min(self.text.len())].matches('\n').count() + 1
+        self.text[..span.start.min(self.text.len())]
+            .matches('\n')
+            .count()
+            + 1
     }
 
     pub fn error(&self, span: &Range<usize>, key: &str, message: impl std::fmt::Display) -> Error {
-        Error::Scenario { source_name: self.source_name.to_string(), message: format!("line {}: `{key}`: {message}", self.line(span)) }
+        Error::Scenario {
+            source_name: self.source_name.to_string(),
+            message: format!("line {}: `{key}`: {message}", self.line(span)),
+        }
     }
 
     fn vector(&self, v: &Spanned<Vec<Real>>, key: &str, dim: usize) -> Result<DVector<f64>> {
         if v.get_ref().len() != dim {
-            return Err(self.error(&v.span(), key, format!("expected {dim} coordinates (dim = {dim}), got {}", v.get_ref().len())));
+            return Err(self.error(
+                &v.span(),
+                key,
+                format!(
+                    "expected {dim} coordinates (dim = {dim}), got {}",
+                    v.get_ref().len()
+                ),
+            ));
         }
         Ok(DVector::from_iterator(dim, v.get_ref().iter().map(|r| r.0)))
     }
 
     fn robot(&self, index: usize, span: &Range<usize>, key: &str, robots: usize) -> Result<usize> {
         if index >= robots {
-            return Err(self.error(span, key, format!("robot index {index} out of range (robots are numbered 0 to {})", robots - 1)));
+            return Err(self.error(
+                span,
+                key,
+                format!(
+                    "robot index {index} out of range (robots are numbered 0 to {})",
+                    robots - 1
+                ),
+            ));
         }
         Ok(index)
     }
 
-    fn robots(&self, selection: &Spanned<Selection<usize>>, key: &str, robots: usize) -> Result<Vec<usize>> {
+    fn robots(
+        &self,
+        selection: &Spanned<Selection<usize>>,
+        key: &str,
+        robots: usize,
+    ) -> Result<Vec<usize>> {
         match selection.get_ref() {
             Selection::All => Ok((0..robots).collect()),
-            Selection::List(list) => list.iter().map(|&r| self.robot(r, &selection.span(), key, robots)).collect(),
+            Selection::List(list) => list
+                .iter()
+                .map(|&r| self.robot(r, &selection.span(), key, robots))
+                .collect(),
         }
     }
 
-    fn pairs(&self, pairs: &[[usize; 2]], span: &Range<usize>, key: &str, robots: usize) -> Result<Vec<[usize; 2]>> {
+    fn pairs(
+        &self,
+        pairs: &[[usize; 2]],
+        span: &Range<usize>,
+        key: &str,
+        robots: usize,
+    ) -> Result<Vec<[usize; 2]>> {
         pairs
             .iter()
             .map(|&[i, j]| {
                 self.robot(i, span, key, robots)?;
                 self.robot(j, span, key, robots)?;
                 if i == j {
-                    return Err(self.error(span, key, format!("pair [{i}, {j}] joins a robot to itself")));
+                    return Err(self.error(
+                        span,
+                        key,
+                        format!("pair [{i}, {j}] joins a robot to itself"),
+                    ));
                 }
                 Ok([i, j])
             })
@@ -65,11 +103,23 @@ impl Context<'_> {
     }
 
     /// Target lengths: as given, or the initial distances when omitted.
-    fn lengths(&self, given: Option<&Spanned<Vec<super::schema::Positive>>>, edges: &Spanned<Vec<[usize; 2]>>, q: &DVector<f64>, dim: usize) -> Result<Vec<f64>> {
+    fn lengths(
+        &self,
+        given: Option<&Spanned<Vec<super::schema::Positive>>>,
+        edges: &Spanned<Vec<[usize; 2]>>,
+        q: &DVector<f64>,
+        dim: usize,
+    ) -> Result<Vec<f64>> {
         match given {
-            Some(l) if l.get_ref().len() != edges.get_ref().len() => {
-                Err(self.error(&l.span(), "lengths", format!("{} lengths for {} edges", l.get_ref().len(), edges.get_ref().len())))
-            }
+            Some(l) if l.get_ref().len() != edges.get_ref().len() => Err(self.error(
+                &l.span(),
+                "lengths",
+                format!(
+                    "{} lengths for {} edges",
+                    l.get_ref().len(),
+                    edges.get_ref().len()
+                ),
+            )),
             Some(l) => Ok(l.get_ref().iter().map(|p| p.0).collect()),
             None => edges
                 .get_ref()
@@ -79,7 +129,11 @@ impl Context<'_> {
                     if rho > 0.0 {
                         Ok(rho)
                     } else {
-                        Err(self.error(&edges.span(), "edges", format!("edge [{i}, {j}] has zero initial length; give `lengths`")))
+                        Err(self.error(
+                            &edges.span(),
+                            "edges",
+                            format!("edge [{i}, {j}] has zero initial length; give `lengths`"),
+                        ))
                     }
                 })
                 .collect(),
@@ -87,13 +141,29 @@ impl Context<'_> {
     }
 }
 
-fn required<T: Copy>(ctx: &Context, table: &Range<usize>, field: &Option<Spanned<T>>, key: &str, kind: &str) -> Result<T> {
-    field.as_ref().map(|s| *s.get_ref()).ok_or_else(|| ctx.error(table, key, format!("missing key `{key}` (required by goal kind \"{kind}\")")))
+fn required<T: Copy>(
+    ctx: &Context,
+    table: &Range<usize>,
+    field: &Option<Spanned<T>>,
+    key: &str,
+    kind: &str,
+) -> Result<T> {
+    field.as_ref().map(|s| *s.get_ref()).ok_or_else(|| {
+        ctx.error(
+            table,
+            key,
+            format!("missing key `{key}` (required by goal kind \"{kind}\")"),
+        )
+    })
 }
 
 fn forbidden<T>(ctx: &Context, field: &Option<Spanned<T>>, key: &str, kind: &str) -> Result<()> {
     match field {
-        Some(s) => Err(ctx.error(&s.span(), key, format!("does not apply to goal kind \"{kind}\""))),
+        Some(s) => Err(ctx.error(
+            &s.span(),
+            key,
+            format!("does not apply to goal kind \"{kind}\""),
+        )),
         None => Ok(()),
     }
 }
@@ -101,15 +171,38 @@ fn forbidden<T>(ctx: &Context, field: &Option<Spanned<T>>, key: &str, kind: &str
 fn goal_path(ctx: &Context, spec: &GoalSpec, table: &Range<usize>, dim: usize) -> Result<Goal> {
     match (&spec.target, &spec.circle, &spec.cycle) {
         (Some(t), None, None) => Ok(Goal::Fixed(ctx.vector(t, "target", dim)?)),
-        (None, Some(c), None) => Ok(Goal::Circle { center: ctx.vector(&c.center, "circle.center", dim)?, radius: c.radius.0, omega: c.omega.0, phase: c.phase.map_or(0.0, |p| p.0) }),
+        (None, Some(c), None) => Ok(Goal::Circle {
+            center: ctx.vector(&c.center, "circle.center", dim)?,
+            radius: c.radius.0,
+            omega: c.omega.0,
+            phase: c.phase.map_or(0.0, |p| p.0),
+        }),
         (None, None, Some(c)) => {
             if c.points.get_ref().is_empty() {
-                return Err(ctx.error(&c.points.span(), "cycle.points", "needs at least one point"));
+                return Err(ctx.error(
+                    &c.points.span(),
+                    "cycle.points",
+                    "needs at least one point",
+                ));
             }
-            let points = c.points.get_ref().iter().map(|p| ctx.vector(p, "cycle.points", dim)).collect::<Result<_>>()?;
-            Ok(Goal::Cycle { points, tolerance: c.tolerance.0, group: c.group.clone(), current: 0 })
+            let points = c
+                .points
+                .get_ref()
+                .iter()
+                .map(|p| ctx.vector(p, "cycle.points", dim))
+                .collect::<Result<_>>()?;
+            Ok(Goal::Cycle {
+                points,
+                tolerance: c.tolerance.0,
+                group: c.group.clone(),
+                current: 0,
+            })
         }
-        _ => Err(ctx.error(table, "goal", "exactly one of `target`, `circle`, `cycle` is required")),
+        _ => Err(ctx.error(
+            table,
+            "goal",
+            "exactly one of `target`, `circle`, `cycle` is required",
+        )),
     }
 }
 
@@ -150,38 +243,69 @@ fn goal(ctx: &Context, spec: &Spanned<GoalSpec>, robots: usize, dim: usize) -> R
 pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
     let dim = *file.dim.get_ref();
     if !(2..=3).contains(&dim) {
-        return Err(ctx.error(&file.dim.span(), "dim", format!("must be 2 or 3, got {dim}")));
+        return Err(ctx.error(
+            &file.dim.span(),
+            "dim",
+            format!("must be 2 or 3, got {dim}"),
+        ));
     }
     if file.robot.is_empty() {
-        return Err(Error::Scenario { source_name: ctx.source_name.into(), message: "no [[robot]] tables: a scenario needs at least one robot".into() });
+        return Err(Error::Scenario {
+            source_name: ctx.source_name.into(),
+            message: "no [[robot]] tables: a scenario needs at least one robot".into(),
+        });
     }
     let n = file.robot.len();
     let mut q = DVector::zeros(dim * n);
     let mut qd = DVector::zeros(dim * n);
     for (r, robot) in file.robot.iter().enumerate() {
-        q.rows_mut(r * dim, dim).copy_from(&ctx.vector(&robot.get_ref().position, "position", dim)?);
+        q.rows_mut(r * dim, dim).copy_from(&ctx.vector(
+            &robot.get_ref().position,
+            "position",
+            dim,
+        )?);
         if let Some(v) = &robot.get_ref().velocity {
-            qd.rows_mut(r * dim, dim).copy_from(&ctx.vector(v, "velocity", dim)?);
+            qd.rows_mut(r * dim, dim)
+                .copy_from(&ctx.vector(v, "velocity", dim)?);
         }
     }
     let mut team = Team::new(dim, n)?;
     for c in &file.collision {
         let c = c.get_ref();
         let pairs = match c.pairs.get_ref() {
-            Selection::All => (0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).collect(),
+            Selection::All => (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
+                .collect(),
             Selection::List(list) => ctx.pairs(list, &c.pairs.span(), "pairs", n)?,
         };
-        let leaf = Collision { alpha: c.alpha.0, epsilon: c.epsilon.0, eta: c.eta.0 };
+        let leaf = Collision {
+            alpha: c.alpha.0,
+            epsilon: c.epsilon.0,
+            eta: c.eta.0,
+        };
         for pair in pairs {
-            team.push(Subtask::Collision { pair, safety_distance: c.safety_distance.0, leaf })?;
+            team.push(Subtask::Collision {
+                pair,
+                safety_distance: c.safety_distance.0,
+                leaf,
+            })?;
         }
     }
     for o in &file.obstacle {
         let o = o.get_ref();
         let center = ctx.vector(&o.center, "center", dim)?;
-        let leaf = Collision { alpha: o.alpha.0, epsilon: o.epsilon.0, eta: o.eta.0 };
+        let leaf = Collision {
+            alpha: o.alpha.0,
+            epsilon: o.epsilon.0,
+            eta: o.eta.0,
+        };
         for robot in ctx.robots(&o.robots, "robots", n)? {
-            team.push(Subtask::Obstacle { robot, center: center.clone(), radius: o.radius.0, leaf })?;
+            team.push(Subtask::Obstacle {
+                robot,
+                center: center.clone(),
+                radius: o.radius.0,
+                leaf,
+            })?;
         }
     }
     for spec in &file.distance {
@@ -193,16 +317,38 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             let subtask = match s.kind {
                 Kind::A => {
                     if let Some(p) = &s.potential {
-                        return Err(ctx.error(&p.span(), "potential", "applies to distance kind \"b\" only"));
+                        return Err(ctx.error(
+                            &p.span(),
+                            "potential",
+                            "applies to distance kind \"b\" only",
+                        ));
                     }
-                    Subtask::DistanceA { pair, length, leaf: DistanceA { c: s.metric.0, alpha, eta: s.eta.0 } }
+                    Subtask::DistanceA {
+                        pair,
+                        length,
+                        leaf: DistanceA {
+                            c: s.metric.0,
+                            alpha,
+                            eta: s.eta.0,
+                        },
+                    }
                 }
                 Kind::B => {
                     let energy = match s.potential.as_ref().map(|p| *p.get_ref()) {
                         None | Some(PotentialKind::Linear) => Energy::Linear,
                         Some(PotentialKind::Squared) => Energy::Squared,
                     };
-                    Subtask::DistanceB { pair, leaf: DistanceB { dim, c: s.metric.0, alpha, eta: s.eta.0, length, energy } }
+                    Subtask::DistanceB {
+                        pair,
+                        leaf: DistanceB {
+                            dim,
+                            c: s.metric.0,
+                            alpha,
+                            eta: s.eta.0,
+                            length,
+                            energy,
+                        },
+                    }
                 }
             };
             team.push(subtask)?;
@@ -214,23 +360,41 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
     for d in &file.damper {
         let d = d.get_ref();
         for robot in ctx.robots(&d.robots, "robots", n)? {
-            team.push(Subtask::Damper { robot, leaf: Damper { dim, c: d.metric.0, eta: d.eta.0 } })?;
+            team.push(Subtask::Damper {
+                robot,
+                leaf: Damper {
+                    dim,
+                    c: d.metric.0,
+                    eta: d.eta.0,
+                },
+            })?;
         }
     }
     let controller = match file.potential_controller.as_slice() {
         [] if team.subtasks().is_empty() => {
-            return Err(Error::Scenario { source_name: ctx.source_name.into(), message: "no leaves and no [[potential_controller]]: nothing to run".into() })
+            return Err(Error::Scenario {
+                source_name: ctx.source_name.into(),
+                message: "no leaves and no [[potential_controller]]: nothing to run".into(),
+            })
         }
         [] => Controller::Rmp(team),
         [p] if team.subtasks().is_empty() => {
             let p = p.get_ref();
             let edges = ctx.pairs(p.edges.get_ref(), &p.edges.span(), "edges", n)?;
             let lengths = ctx.lengths(p.lengths.as_ref(), &p.edges, &q, dim)?;
-            let edges = edges.into_iter().zip(lengths).map(|([i, j], l)| (i, j, l)).collect();
+            let edges = edges
+                .into_iter()
+                .zip(lengths)
+                .map(|([i, j], l)| (i, j, l))
+                .collect();
             Controller::Potential(PotentialController::new(dim, n, edges, p.eta.0)?)
         }
         [p, ..] => {
-            return Err(ctx.error(&p.span(), "potential_controller", "a file holds either one [[potential_controller]] or RMP leaves, not both"));
+            return Err(ctx.error(
+                &p.span(),
+                "potential_controller",
+                "a file holds either one [[potential_controller]] or RMP leaves, not both",
+            ));
         }
     };
     Ok(Scenario {
@@ -241,7 +405,10 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
         dt: file.dt.0,
         duration: file.duration.0,
         integrator: file.integrator.unwrap_or(Integrator::Rk4),
-        limits: Limits { max_speed: file.max_speed.map(|v| v.0), max_accel: file.max_accel.map(|v| v.0) },
+        limits: Limits {
+            max_speed: file.max_speed.map(|v| v.0),
+            max_accel: file.max_accel.map(|v| v.0),
+        },
         positions: q,
         velocities: qd,
         controller,

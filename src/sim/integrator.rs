@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use super::Policy;
+use super::{Policy, SimConfig};
 use crate::error::Result;
 
 /// The time integrator.
@@ -62,7 +62,16 @@ pub(crate) struct Step {
 }
 
 impl Integrator {
-    pub(crate) fn step(self, policy: &dyn Policy, limits: &Limits, dim: usize, q: &DVector<f64>, qd: &DVector<f64>, t: f64, dt: f64) -> Result<Step> {
+    /// One step of `config.dt` from `(q, q̇)` at time `t`, with `config`'s limits.
+    pub(crate) fn step(
+        self,
+        policy: &dyn Policy,
+        config: &SimConfig,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        t: f64,
+    ) -> Result<Step> {
+        let (limits, dim, dt) = (&config.limits, config.dim, config.dt);
         let mut limited = false;
         let mut accel = |q: &DVector<f64>, qd: &DVector<f64>, t: f64| -> Result<DVector<f64>> {
             let mut a = policy.acceleration(q, qd, t)?;
@@ -90,6 +99,11 @@ impl Integrator {
             }
         };
         limited |= Limits::clip(&mut qd1, dim, limits.max_speed);
-        Ok(Step { q: q1, qd: qd1, acceleration: a0, limited })
+        Ok(Step {
+            q: q1,
+            qd: qd1,
+            acceleration: a0,
+            limited,
+        })
     }
 }

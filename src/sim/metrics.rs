@@ -98,7 +98,10 @@ impl Metrics {
     /// The worst relative edge error of state `q`.
     pub fn edge_error(spec: &MetricSpec, q: &DVector<f64>) -> Option<f64> {
         let d = spec.dim;
-        spec.edges.iter().map(|&(i, j, len)| ((q.rows(i * d, d) - q.rows(j * d, d)).norm() - len).abs() / len).reduce(f64::max)
+        spec.edges
+            .iter()
+            .map(|&(i, j, len)| ((q.rows(i * d, d) - q.rows(j * d, d)).norm() - len).abs() / len)
+            .reduce(f64::max)
     }
 
     pub(crate) fn observe_state(&mut self, q: &DVector<f64>, lyapunov: Option<f64>) {
@@ -132,7 +135,14 @@ impl Metrics {
         if let Some(v) = lyapunov {
             match self.last_lyapunov {
                 None => self.lyapunov_initial = Some(v),
-                Some(prev) => self.lyapunov_max_increase = Some(self.lyapunov_max_increase.unwrap_or(0.0).max(v - prev).max(0.0)),
+                Some(prev) => {
+                    self.lyapunov_max_increase = Some(
+                        self.lyapunov_max_increase
+                            .unwrap_or(0.0)
+                            .max(v - prev)
+                            .max(0.0),
+                    )
+                }
             }
             self.last_lyapunov = Some(v);
         }

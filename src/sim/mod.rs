@@ -52,14 +52,25 @@ pub struct Run {
 
 /// Simulates `policy` from `(q0, q̇0)`; `on_step` is told each completed step (for progress).
 /// Any error (singular metric, non-finite state) aborts the run and is returned whole.
-pub fn simulate(policy: &mut dyn Policy, config: &SimConfig, spec: &MetricSpec, q0: DVector<f64>, qd0: DVector<f64>, mut on_step: impl FnMut(usize)) -> Result<Run> {
+pub fn simulate(
+    policy: &mut dyn Policy,
+    config: &SimConfig,
+    spec: &MetricSpec,
+    q0: DVector<f64>,
+    qd0: DVector<f64>,
+    mut on_step: impl FnMut(usize),
+) -> Result<Run> {
     let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
     let mut metrics = Metrics::new(spec.clone(), config.dt);
-    let mut samples = vec![Sample { t, q: q.clone(), qd: qd.clone() }];
+    let mut samples = vec![Sample {
+        t,
+        q: q.clone(),
+        qd: qd.clone(),
+    }];
     let mut lyapunov = policy.lyapunov(&q, &qd, t);
     metrics.observe_state(&q, lyapunov);
     for k in 1..=config.steps {
-        let step = config.integrator.step(policy, &config.limits, config.dim, &q, &qd, t, config.dt)?;
+        let step = config.integrator.step(policy, config, &q, &qd, t)?;
         metrics.observe_step(&step.acceleration, step.limited);
         (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
         crate::error::ensure_finite(q.as_slice(), || format!("positions after step {k}"))?;
@@ -69,7 +80,11 @@ pub fn simulate(policy: &mut dyn Policy, config: &SimConfig, spec: &MetricSpec, 
         lyapunov = policy.lyapunov(&q, &qd, t);
         metrics.observe_state(&q, lyapunov);
         if k % config.every.max(1) == 0 || k == config.steps {
-            samples.push(Sample { t, q: q.clone(), qd: qd.clone() });
+            samples.push(Sample {
+                t,
+                q: q.clone(),
+                qd: qd.clone(),
+            });
         }
         on_step(k);
     }

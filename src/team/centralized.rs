@@ -10,7 +10,12 @@ use crate::error::{ensure_finite, Result};
 impl Team {
     /// `a = M_root⁻¹ f_root` with `f_root = Σ Jᵀ(f − M J̇ẋ)`, `M_root = Σ Jᵀ M J` over all
     /// leaves (SPEC §4: the paper's tree has linear selection maps, so it is this flat sum).
-    pub(crate) fn resolve_centralized(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
+    pub(crate) fn resolve_centralized(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        t: f64,
+    ) -> Result<DVector<f64>> {
         let d = self.dim;
         let mut metric = BlockSparse::new(d, self.robots);
         let mut f_root = DVector::zeros(d * self.robots);
