@@ -11,17 +11,9 @@ fn resolve(c: &mut Criterion) {
     for robots in [100, 1_000, 10_000] {
         let swarm = grid_swarm(robots, 10, 7).unwrap();
         for framework in [Framework::Centralized, Framework::Decentralized] {
-            group.bench_with_input(
-                BenchmarkId::new(framework.to_string(), robots),
-                &swarm,
-                |b, s| {
-                    b.iter(|| {
-                        s.team
-                            .resolve(framework, &s.positions, &s.velocities, 0.0)
-                            .unwrap()
-                    })
-                },
-            );
+            group.bench_with_input(BenchmarkId::new(framework.to_string(), robots), &swarm, |b, s| {
+                b.iter(|| s.team.resolve(framework, &s.positions, &s.velocities, 0.0).unwrap())
+            });
         }
     }
     group.finish();

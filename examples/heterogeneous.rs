@@ -25,70 +25,26 @@ fn main() -> swarm_rmp::Result<()> {
         team.push(Subtask::GoalA {
             robot: i,
             goal,
-            leaf: GoalA {
-                dim: 2,
-                w_u: 10.0,
-                w_l: 0.01,
-                sigma: 0.1,
-                beta: 1.0,
-                alpha: 1.0,
-                eta: 1.0,
-            },
+            leaf: GoalA { dim: 2, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 },
         })?;
         for j in i + 1..3 {
             team.push(Subtask::Collision {
                 pair: [i, j],
                 safety_distance: 0.18,
-                leaf: Collision {
-                    alpha: 1e-5,
-                    epsilon: 1e-8,
-                    eta: 0.2,
-                },
+                leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.2 },
             })?;
         }
     }
-    let maps: Vec<Arc<dyn TaskMap>> = vec![
-        Arc::new(look_ahead),
-        Arc::new(Identity(2)),
-        Arc::new(Identity(2)),
-    ];
+    let maps: Vec<Arc<dyn TaskMap>> = vec![Arc::new(look_ahead), Arc::new(Identity(2)), Arc::new(Identity(2))];
     let mut tree = team.tree_with_robot_maps(&maps)?;
     // Root coordinates: (x0, y0, θ0, x1, y1, x2, y2).
-    let axle = Stack::new(7, vec![(0, Arc::new(Identity(2)) as Arc<dyn TaskMap>)])
-        .expect("(x0, y0) lie in the root");
-    tree.add_leaf(
-        tree.root(),
-        "axle damper",
-        Arc::new(axle),
-        Arc::new(Damper {
-            dim: 2,
-            c: 1.0,
-            eta: 0.01,
-        }),
-    )?;
-    let heading = Stack::new(7, vec![(2, Arc::new(Identity(1)) as Arc<dyn TaskMap>)])
-        .expect("θ0 lies in the root");
-    tree.add_leaf(
-        tree.root(),
-        "heading damper",
-        Arc::new(heading),
-        Arc::new(Damper {
-            dim: 1,
-            c: 0.01,
-            eta: 0.05,
-        }),
-    )?;
+    let axle = Stack::new(7, vec![(0, Arc::new(Identity(2)) as Arc<dyn TaskMap>)]).expect("(x0, y0) lie in the root");
+    tree.add_leaf(tree.root(), "axle damper", Arc::new(axle), Arc::new(Damper { dim: 2, c: 1.0, eta: 0.01 }))?;
+    let heading = Stack::new(7, vec![(2, Arc::new(Identity(1)) as Arc<dyn TaskMap>)]).expect("θ0 lies in the root");
+    tree.add_leaf(tree.root(), "heading damper", Arc::new(heading), Arc::new(Damper { dim: 1, c: 0.01, eta: 0.05 }))?;
 
     // Robot 0 starts at (−1, −0.1) facing +y, so its look-ahead point starts at (−1, 0).
-    let q0 = DVector::from_vec(vec![
-        -1.0,
-        -look_ahead.distance,
-        std::f64::consts::FRAC_PI_2,
-        1.0,
-        0.05,
-        0.0,
-        1.0,
-    ]);
+    let q0 = DVector::from_vec(vec![-1.0, -look_ahead.distance, std::f64::consts::FRAC_PI_2, 1.0, 0.05, 0.0, 1.0]);
     let config = SimConfig {
         dim: 1,
         dt: 0.01,
@@ -97,14 +53,7 @@ fn main() -> swarm_rmp::Result<()> {
         limits: Default::default(),
         every: 200,
     };
-    let run = simulate(
-        &mut tree,
-        &config,
-        &MetricSpec::default(),
-        q0,
-        DVector::zeros(7),
-        |_| {},
-    )?;
+    let run = simulate(&mut tree, &config, &MetricSpec::default(), q0, DVector::zeros(7), |_| {})?;
 
     println!("t,robot,x,y (robot 0: its look-ahead point)");
     for s in &run.samples {
@@ -114,14 +63,7 @@ fn main() -> swarm_rmp::Result<()> {
         println!("{:.1},2,{:.4},{:.4}", s.t, s.q[5], s.q[6]);
     }
     let end = &run.samples.last().expect("a run keeps its last state").q;
-    let turned = run
-        .samples
-        .iter()
-        .map(|s| (s.q[2] - std::f64::consts::FRAC_PI_2).abs())
-        .fold(0.0, f64::max);
-    println!(
-        "robot 0 turned by up to {turned:.3} rad; final heading {:.3} rad",
-        end[2]
-    );
+    let turned = run.samples.iter().map(|s| (s.q[2] - std::f64::consts::FRAC_PI_2).abs()).fold(0.0, f64::max);
+    println!("robot 0 turned by up to {turned:.3} rad; final heading {:.3} rad", end[2]);
     Ok(())
 }

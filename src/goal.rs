@@ -39,57 +39,32 @@ impl Goal {
     pub fn position(&self, t: f64) -> DVector<f64> {
         match self {
             Goal::Fixed(p) => p.clone(),
-            Goal::Circle {
-                center,
-                radius,
-                omega,
-                phase,
-            } => {
-                let mut g = center.clone();
-                g[0] += radius * (omega * t + phase).cos();
-                g[1] += radius * (omega * t + phase).sin();
-                g
-            }
-            Goal::Cycle {
-                points, current, ..
-            } => points[*current].clone(),
+            Goal::Circle { center, .. } => center + self.circle_derivative(t, 0),
+            Goal::Cycle { points, current, .. } => points[*current].clone(),
         }
     }
 
     /// `ġ(t)`.
     pub fn velocity(&self, t: f64) -> DVector<f64> {
-        match self {
-            Goal::Circle {
-                center,
-                radius,
-                omega,
-                phase,
-            } => {
-                let mut v = DVector::zeros(center.len());
-                v[0] = -radius * omega * (omega * t + phase).sin();
-                v[1] = radius * omega * (omega * t + phase).cos();
-                v
-            }
-            _ => DVector::zeros(self.dim()),
-        }
+        self.circle_derivative(t, 1)
     }
 
     /// `g̈(t)`.
     pub fn acceleration(&self, t: f64) -> DVector<f64> {
-        match self {
-            Goal::Circle {
-                center,
-                radius,
-                omega,
-                phase,
-            } => {
-                let mut a = DVector::zeros(center.len());
-                a[0] = -radius * omega * omega * (omega * t + phase).cos();
-                a[1] = -radius * omega * omega * (omega * t + phase).sin();
-                a
-            }
-            _ => DVector::zeros(self.dim()),
+        self.circle_derivative(t, 2)
+    }
+
+    /// The `order`-th time derivative of a circling goal's offset from its centre,
+    /// `R ω^k (cos(ωt + φ + kπ/2), sin(ωt + φ + kπ/2))`; zero for goals that do not move.
+    fn circle_derivative(&self, t: f64, order: i32) -> DVector<f64> {
+        let mut v = DVector::zeros(self.dim());
+        if let Goal::Circle { radius, omega, phase, .. } = self {
+            let angle = omega * t + phase + order as f64 * std::f64::consts::FRAC_PI_2;
+            let scale = radius * omega.powi(order);
+            v[0] = scale * angle.cos();
+            v[1] = scale * angle.sin();
         }
+        v
     }
 
     /// The dimension of the space the goal lives in.

@@ -25,10 +25,13 @@ pub struct CanonicalRmp {
 impl Rmp {
     /// The zero RMP of dimension `dim`, the neutral element of the pullback sum.
     pub fn zeros(dim: usize) -> Self {
-        Self {
-            f: DVector::zeros(dim),
-            m: DMatrix::zeros(dim, dim),
-        }
+        Self { f: DVector::zeros(dim), m: DMatrix::zeros(dim, dim) }
+    }
+
+    /// Returns [`Error::NonFinite`] naming `what` when `f` or `M` holds a NaN or infinity.
+    pub fn ensure_finite(&self, what: impl Fn() -> String) -> Result<()> {
+        crate::error::ensure_finite(self.f.as_slice(), || format!("force of {}", what()))?;
+        crate::error::ensure_finite(self.m.as_slice(), || format!("metric of {}", what()))
     }
 
     /// The dimension of the space this RMP lives on.
@@ -47,20 +50,14 @@ impl Rmp {
     /// assert!(Rmp::zeros(2).resolve("root").is_err());
     /// ```
     pub fn resolve(&self, node: &str) -> Result<DVector<f64>> {
-        let singular = || Error::SingularMetric {
-            node: node.to_string(),
-        };
+        let singular = || Error::SingularMetric { node: node.to_string() };
         if !self.m.iter().chain(self.f.iter()).all(|v| v.is_finite()) {
-            return Err(Error::NonFinite {
-                what: format!("RMP at {node}"),
-            });
+            return Err(Error::NonFinite { what: format!("RMP at {node}") });
         }
         let chol = self.m.clone().cholesky().ok_or_else(singular)?;
         // A Cholesky factor with a tiny pivot is numerically singular: reject it too.
         let diag = chol.l_dirty().diagonal();
-        let (lo, hi) = diag.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), d| {
-            (lo.min(*d), hi.max(*d))
-        });
+        let (lo, hi) = diag.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), d| (lo.min(*d), hi.max(*d)));
         if lo <= hi * 1e-12 {
             return Err(singular());
         }
@@ -73,28 +70,20 @@ impl Rmp {
     pub fn resolve_pseudo_inverse(&self, tolerance: f64) -> Result<DVector<f64>> {
         let svd = self.m.clone().svd(true, true);
         let eps = tolerance * svd.singular_values.max();
-        svd.solve(&self.f, eps).map_err(|message| Error::Invalid {
-            what: "pseudo-inverse".into(),
-            message: message.into(),
-        })
+        svd.solve(&self.f, eps)
+            .map_err(|message| Error::Invalid { what: "pseudo-inverse".into(), message: message.into() })
     }
 
     /// The canonical form `(M⁻¹ f, M)`.
     pub fn to_canonical(&self, node: &str) -> Result<CanonicalRmp> {
-        Ok(CanonicalRmp {
-            a: self.resolve(node)?,
-            m: self.m.clone(),
-        })
+        Ok(CanonicalRmp { a: self.resolve(node)?, m: self.m.clone() })
     }
 }
 
 impl CanonicalRmp {
     /// The natural form `[M a, M]`.
     pub fn to_natural(&self) -> Rmp {
-        Rmp {
-            f: &self.m * &self.a,
-            m: self.m.clone(),
-        }
+        Rmp { f: &self.m * &self.a, m: self.m.clone() }
     }
 }
 

@@ -50,14 +50,7 @@ pub struct TreeState {
 impl RmpTree {
     /// A tree whose root is a configuration space of dimension `root_dim`.
     pub fn new(root_dim: usize) -> Self {
-        Self {
-            nodes: vec![Node {
-                name: "root".into(),
-                dim: root_dim,
-                parent: None,
-                leaf: None,
-            }],
-        }
+        Self { nodes: vec![Node { name: "root".into(), dim: root_dim, parent: None, leaf: None }] }
     }
 
     /// The root node.
@@ -76,12 +69,7 @@ impl RmpTree {
     }
 
     /// Adds an inner node under `parent`, reached through `map`.
-    pub fn add_node(
-        &mut self,
-        parent: NodeId,
-        name: impl Into<String>,
-        map: Arc<dyn TaskMap>,
-    ) -> Result<NodeId> {
+    pub fn add_node(&mut self, parent: NodeId, name: impl Into<String>, map: Arc<dyn TaskMap>) -> Result<NodeId> {
         self.push(parent, name.into(), map, None)
     }
 
@@ -127,12 +115,7 @@ impl RmpTree {
                 got: map.parent_dim(),
             });
         }
-        self.nodes.push(Node {
-            name,
-            dim: map.child_dim(),
-            parent: Some((parent.0, map)),
-            leaf,
-        });
+        self.nodes.push(Node { name, dim: map.child_dim(), parent: Some((parent.0, map)), leaf });
         Ok(NodeId(self.nodes.len() - 1))
     }
 
@@ -140,18 +123,11 @@ impl RmpTree {
     pub fn pushforward(&self, x: &DVector<f64>, xd: &DVector<f64>, t: f64) -> Result<TreeState> {
         for (what, v) in [("position", x), ("velocity", xd)] {
             if v.len() != self.root_dim() {
-                return Err(Error::Dimension {
-                    what: format!("root {what}"),
-                    expected: self.root_dim(),
-                    got: v.len(),
-                });
+                return Err(Error::Dimension { what: format!("root {what}"), expected: self.root_dim(), got: v.len() });
             }
             ensure_finite(v.as_slice(), || format!("root {what}"))?;
         }
-        let mut state = TreeState {
-            x: vec![x.clone()],
-            xd: vec![xd.clone()],
-        };
+        let mut state = TreeState { x: vec![x.clone()], xd: vec![xd.clone()] };
         for node in &self.nodes[1..] {
             let (p, map) = node.parent.as_ref().expect("only the root has no parent");
             let (y, yd) = crate::taskmap::pushforward(map.as_ref(), &state.x[*p], &state.xd[*p], t);
@@ -169,12 +145,7 @@ impl RmpTree {
             let node = &self.nodes[k];
             if let Some(leaf) = &node.leaf {
                 rmps[k] = leaf.rmp(&state.x[k], &state.xd[k]);
-                ensure_finite(rmps[k].f.as_slice(), || {
-                    format!("force of leaf `{}`", node.name)
-                })?;
-                ensure_finite(rmps[k].m.as_slice(), || {
-                    format!("metric of leaf `{}`", node.name)
-                })?;
+                rmps[k].ensure_finite(|| format!("leaf `{}`", node.name))?;
             }
             let (p, map) = node.parent.as_ref().expect("only the root has no parent");
             let (xp, xdp) = (&state.x[*p], &state.xd[*p]);
@@ -189,7 +160,6 @@ impl RmpTree {
 
     /// resolve (SPEC §1): `a = M⁻¹ f` at the root after pushforward and pullback.
     pub fn resolve(&self, x: &DVector<f64>, xd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
-        self.pullback(&self.pushforward(x, xd, t)?, t)?
-            .resolve("root")
+        self.pullback(&self.pushforward(x, xd, t)?, t)?.resolve("root")
     }
 }

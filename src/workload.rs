@@ -58,11 +58,7 @@ pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Sw
             for dx in -reach..=reach {
                 let (x, y) = (cx + dx, cy + dy);
                 let s = y * side as isize + x;
-                if (dy > 0 || dx > 0)
-                    && (0..side as isize).contains(&x)
-                    && s >= 0
-                    && (s as usize) < robots
-                {
+                if (dy > 0 || dx > 0) && (0..side as isize).contains(&x) && s >= 0 && (s as usize) < robots {
                     let s = s as usize;
                     let d = (positions.rows(2 * r, 2) - positions.rows(2 * s, 2)).norm();
                     ahead.push((d, s));
@@ -74,48 +70,17 @@ pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Sw
             team.push(Subtask::Collision {
                 pair: [r, s],
                 safety_distance: 0.18,
-                leaf: Collision {
-                    alpha: 1e-5,
-                    epsilon: 1e-8,
-                    eta: 0.5,
-                },
+                leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 },
             })?;
-            team.push(Subtask::DistanceA {
-                pair: [r, s],
-                length,
-                leaf: DistanceA {
-                    c: 1.0,
-                    alpha: 1.0,
-                    eta: 2.0,
-                },
-            })?;
+            team.push(Subtask::DistanceA { pair: [r, s], length, leaf: DistanceA { c: 1.0, alpha: 1.0, eta: 2.0 } })?;
         }
         let goal = Goal::Fixed(positions.rows(2 * r, 2) + DVector::from_vec(vec![1.0, 0.0]));
         team.push(Subtask::GoalA {
             robot: r,
             goal,
-            leaf: GoalA {
-                dim: 2,
-                w_u: 10.0,
-                w_l: 1.0,
-                sigma: 0.1,
-                beta: 1.0,
-                alpha: 1.0,
-                eta: 1.0,
-            },
+            leaf: GoalA { dim: 2, w_u: 10.0, w_l: 1.0, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 },
         })?;
-        team.push(Subtask::Damper {
-            robot: r,
-            leaf: Damper {
-                dim: 2,
-                c: 0.01,
-                eta: 0.01,
-            },
-        })?;
+        team.push(Subtask::Damper { robot: r, leaf: Damper { dim: 2, c: 0.01, eta: 0.01 } })?;
     }
-    Ok(Swarm {
-        team,
-        positions,
-        velocities,
-    })
+    Ok(Swarm { team, positions, velocities })
 }

@@ -13,20 +13,14 @@ fn run(name: &str, options: RunOptions) -> (Scenario, Run) {
 }
 
 fn with_framework(framework: Framework) -> RunOptions {
-    RunOptions {
-        framework: Some(framework),
-        ..Default::default()
-    }
+    RunOptions { framework: Some(framework), ..Default::default() }
 }
 
 #[test]
 fn claim_2_rmpa_keeps_the_pentagon_and_rmpb_does_not() {
     let (_, a) = run("formation-rmpa", RunOptions::default());
     let (_, b) = run("formation-rmpb", RunOptions::default());
-    let (ea, eb) = (
-        a.metrics.max_edge_error.unwrap(),
-        b.metrics.max_edge_error.unwrap(),
-    );
+    let (ea, eb) = (a.metrics.max_edge_error.unwrap(), b.metrics.max_edge_error.unwrap());
     // "well under 1%": measured 0.24%.
     assert!(ea < 0.01, "RMPa worst edge error {ea}");
     // The leader reaches its goal (1.8 m away): measured 0.2 mm after 25 s; 1 cm allowed.
@@ -36,10 +30,7 @@ fn claim_2_rmpa_keeps_the_pentagon_and_rmpb_does_not() {
         a.metrics.final_goal_error.unwrap()
     );
     // "many times RMPa's (about 4%)": measured 5.0%, 20 times RMPa's.
-    assert!(
-        eb > 5.0 * ea && (0.03..0.07).contains(&eb),
-        "RMPb worst edge error {eb} vs RMPa {ea}"
-    );
+    assert!(eb > 5.0 * ea && (0.03..0.07).contains(&eb), "RMPb worst edge error {eb} vs RMPa {ea}");
     // "more than a metre short": measured 1.65 m.
     assert!(
         b.metrics.final_goal_error.unwrap() > 1.0,
@@ -61,11 +52,7 @@ fn claim_3_collision_rmps_keep_every_pair_apart_in_both_frameworks() {
     ];
     for (name, both) in cases {
         let native = Scenario::builtin(name).unwrap().framework;
-        let frameworks = if both {
-            vec![Framework::Centralized, Framework::Decentralized]
-        } else {
-            vec![native]
-        };
+        let frameworks = if both { vec![Framework::Centralized, Framework::Decentralized] } else { vec![native] };
         for framework in frameworks {
             let (s, r) = run(name, with_framework(framework));
             let ds = s.safety_distance().unwrap();
@@ -83,17 +70,10 @@ fn claim_3_collision_rmps_keep_every_pair_apart_in_both_frameworks() {
 #[test]
 fn claim_4_rmpa_is_smoother_and_the_forest_oscillates_more() {
     let jerk = |name| run(name, RunOptions::default()).1.metrics.jerk_integral;
-    let (a, b, dec) = (
-        jerk("goal-swap-rmpa"),
-        jerk("goal-swap-rmpb"),
-        jerk("goal-swap-decentralized"),
-    );
+    let (a, b, dec) = (jerk("goal-swap-rmpa"), jerk("goal-swap-rmpb"), jerk("goal-swap-decentralized"));
     // Measured: RMPa 2.0e3, RMPb 1.5e6 (750×), forest 2.2e4 (11× the centralized run).
     assert!(a * 10.0 < b, "squared-jerk integral RMPa {a} vs RMPb {b}");
-    assert!(
-        dec > 2.0 * a,
-        "squared-jerk integral forest {dec} vs centralized {a}"
-    );
+    assert!(dec > 2.0 * a, "squared-jerk integral forest {dec} vs centralized {a}");
 }
 
 #[test]
@@ -110,30 +90,18 @@ fn claim_5_lyapunov_function_does_not_increase() {
     ];
     for (name, framework) in cases {
         let (_, r) = run(name, with_framework(framework));
-        let (v0, rise) = (
-            r.metrics.lyapunov_initial.unwrap(),
-            r.metrics.lyapunov_max_increase.unwrap(),
-        );
-        assert!(
-            rise <= 1e-9 * v0,
-            "{name} ({framework}): V rose by {rise} (V₀ = {v0})"
-        );
+        let (v0, rise) = (r.metrics.lyapunov_initial.unwrap(), r.metrics.lyapunov_max_increase.unwrap());
+        assert!(rise <= 1e-9 * v0, "{name} ({framework}): V rose by {rise} (V₀ = {v0})");
     }
     // goal-swap-rmpb drives robots fast into the stiff collision barrier, where RK4 at
     // dt = 0.01 overshoots (measured rise 6.7e-3 with V₀ = 6). Integration error vanishes
     // with dt (measured 1.6e-5 at dt/4, 400× less); a true increase of V would not.
     let rise = |dt| {
-        run(
-            "goal-swap-rmpb",
-            RunOptions {
-                dt: Some(dt),
-                ..Default::default()
-            },
-        )
-        .1
-        .metrics
-        .lyapunov_max_increase
-        .unwrap()
+        run("goal-swap-rmpb", RunOptions { dt: Some(dt), ..Default::default() })
+            .1
+            .metrics
+            .lyapunov_max_increase
+            .unwrap()
     };
     let (coarse, fine) = (rise(0.01), rise(0.0025));
     assert!(
@@ -151,11 +119,7 @@ fn claim_6_two_teams_leaders_reach_their_goals_and_formations_hold() {
     let (_, r) = run("two-teams", RunOptions::default());
     // An advance needs both leaders within 0.02 m of their points; 2 advances mean each
     // leader reached both of its points and the teams swapped twice (measured: 2 in 80 s).
-    assert!(
-        r.metrics.goal_advances >= 2,
-        "cycling goals advanced {} times",
-        r.metrics.goal_advances
-    );
+    assert!(r.metrics.goal_advances >= 2, "cycling goals advanced {} times", r.metrics.goal_advances);
     // Rigid graphs with c = 10, α = 10: measured worst edge error 0.14%.
     let e = r.metrics.max_edge_error.unwrap();
     assert!(e < 0.01, "worst edge error {e}");
@@ -189,10 +153,7 @@ fn claim_6_cyclic_pursuit_tracks_the_circle_and_the_triangle_arrives() {
         tracking.last().unwrap()
     );
     let last = r.samples.last().unwrap();
-    let (robot, goal) = goals
-        .iter()
-        .find(|(_, g)| matches!(g, Goal::Fixed(_)))
-        .unwrap();
+    let (robot, goal) = goals.iter().find(|(_, g)| matches!(g, Goal::Fixed(_))).unwrap();
     // The leader crosses 3.4 m at the forest's crawl and arrives: measured 2 mm off at 240 s.
     let leader = goal_error(&s, &last.q, *robot, goal, last.t);
     assert!(leader < 0.05, "leader {leader} m from its goal");

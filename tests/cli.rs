@@ -27,20 +27,13 @@ fn list_and_show_give_every_builtin() {
     let o = swarm_rmp(&["list"]);
     assert!(o.status.success());
     for (name, text) in BUILTINS {
-        assert!(
-            stdout(&o).lines().any(|l| l.starts_with(name)),
-            "{name} missing from list"
-        );
+        assert!(stdout(&o).lines().any(|l| l.starts_with(name)), "{name} missing from list");
         let shown = swarm_rmp(&["show", name]);
         assert!(shown.status.success());
         assert_eq!(stdout(&shown), *text, "show {name}");
     }
     let o = swarm_rmp(&["show", "no-such"]);
-    assert!(
-        !o.status.success() && stderr(&o).contains("no built-in scenario `no-such`"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(!o.status.success() && stderr(&o).contains("no built-in scenario `no-such`"), "{}", stderr(&o));
 }
 
 #[test]
@@ -99,10 +92,7 @@ fn run_writes_trajectory_summary_and_plot() {
     let svg = std::fs::read_to_string(out.join("plot.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("goal-swap-rmpa"));
     // The printed summary is the written one.
-    assert_eq!(
-        serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()["steps"],
-        100
-    );
+    assert_eq!(serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()["steps"], 100);
 }
 
 #[test]
@@ -118,12 +108,7 @@ fn three_dimensional_runs_add_z_columns() {
     )
     .unwrap();
     let out = dir.path().join("out");
-    let o = swarm_rmp(&[
-        "run",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = swarm_rmp(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     assert_eq!(csv.lines().next(), Some("t,robot,x,y,z,vx,vy,vz"));
@@ -134,45 +119,24 @@ fn three_dimensional_runs_add_z_columns() {
 #[test]
 fn accel_prints_the_resolved_accelerations_to_full_precision() {
     for framework in [Framework::Centralized, Framework::Decentralized] {
-        let o = swarm_rmp(&[
-            "accel",
-            "goal-swap-rmpa",
-            "--framework",
-            &framework.to_string(),
-        ]);
+        let o = swarm_rmp(&["accel", "goal-swap-rmpa", "--framework", &framework.to_string()]);
         assert!(o.status.success(), "{}", stderr(&o));
         let text = stdout(&o);
         let mut lines = text.lines();
         assert_eq!(lines.next(), Some("robot,ax,ay"));
-        let printed: Vec<f64> = lines
-            .flat_map(|l| {
-                l.split(',')
-                    .skip(1)
-                    .map(|v| v.parse::<f64>().unwrap())
-                    .collect::<Vec<_>>()
-            })
-            .collect();
+        let printed: Vec<f64> =
+            lines.flat_map(|l| l.split(',').skip(1).map(|v| v.parse::<f64>().unwrap()).collect::<Vec<_>>()).collect();
         let s = Scenario::builtin("goal-swap-rmpa").unwrap();
         let expected = s.initial_acceleration(framework).unwrap();
         // 17 significant digits round-trip an f64 exactly.
         assert_eq!(printed, expected.as_slice().to_vec());
-        assert!(text
-            .lines()
-            .nth(1)
-            .unwrap()
-            .split(',')
-            .nth(1)
-            .unwrap()
-            .contains('e'));
+        assert!(text.lines().nth(1).unwrap().split(',').nth(1).unwrap().contains('e'));
     }
 }
 
 fn assert_nothing_written(out: &Path) {
     for name in ["trajectory.csv", "summary.json", "plot.svg"] {
-        assert!(
-            !out.join(name).exists(),
-            "{name} was written by a failed run"
-        );
+        assert!(!out.join(name).exists(), "{name} was written by a failed run");
     }
 }
 
@@ -184,21 +148,13 @@ fn bad_input_is_an_error_that_names_it_and_writes_nothing() {
 
     let o = swarm_rmp(&["run", "no-such-scenario", "--out", out_arg]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("no-such-scenario") && stderr(&o).contains("formation-rmpa"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("no-such-scenario") && stderr(&o).contains("formation-rmpa"), "{}", stderr(&o));
 
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "framework = \"centralized\"\ndim = 2\ndt = 0.01\nduration = 1.0\n\n[[robot]]\nposition = [0.0, 0.0]\n\n[[damper]]\nrobots = [3]\nmetric = 1.0\neta = 1.0\n").unwrap();
     let o = swarm_rmp(&["run", bad.to_str().unwrap(), "--out", out_arg]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("line 10") && stderr(&o).contains("robot index 3"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("line 10") && stderr(&o).contains("robot index 3"), "{}", stderr(&o));
     assert_nothing_written(&out);
 
     // A robot with no leaf has a singular metric: the run fails before writing anything.
@@ -206,11 +162,7 @@ fn bad_input_is_an_error_that_names_it_and_writes_nothing() {
     std::fs::write(&singular, "framework = \"decentralized\"\ndim = 2\ndt = 0.01\nduration = 1.0\n\n[[robot]]\nposition = [0.0, 0.0]\n\n[[robot]]\nposition = [1.0, 0.0]\n\n[[damper]]\nrobots = [0]\nmetric = 1.0\neta = 1.0\n").unwrap();
     let o = swarm_rmp(&["run", singular.to_str().unwrap(), "--out", out_arg]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(
-        stderr(&o).contains("singular metric at robot 1"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("singular metric at robot 1"), "{}", stderr(&o));
     assert_nothing_written(&out);
 
     let o = swarm_rmp(&["run", "formation-rmpa", "--dt=-0.1", "--out", out_arg]);

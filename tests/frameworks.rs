@@ -27,12 +27,7 @@ fn team_of(name: &str) -> (Team, DVector<f64>) {
 }
 
 /// A random team in `R^d` with every kind of leaf, robots spread so that pairs are apart.
-fn random_team(
-    rng: &mut Rng,
-    d: usize,
-    n: usize,
-    moving_goals: bool,
-) -> (Team, DVector<f64>, DVector<f64>) {
+fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Team, DVector<f64>, DVector<f64>) {
     let mut team = Team::new(d, n).unwrap();
     let q = DVector::from_fn(d * n, |k, _| {
         (k / d) as f64 * 0.7 * if k % d == 0 { 1.0 } else { 0.3 } + rng.range(-0.1, 0.1)
@@ -43,83 +38,39 @@ fn random_team(
             team.push(Subtask::Collision {
                 pair: [i, j],
                 safety_distance: 0.18,
-                leaf: Collision {
-                    alpha: 1e-5,
-                    epsilon: 1e-8,
-                    eta: 0.5,
-                },
+                leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 },
             })
             .unwrap();
             team.push(Subtask::DistanceA {
                 pair: [i, j],
                 length: 0.5,
-                leaf: DistanceA {
-                    c: 10.0,
-                    alpha: 10.0,
-                    eta: 5.0,
-                },
+                leaf: DistanceA { c: 10.0, alpha: 10.0, eta: 5.0 },
             })
             .unwrap();
         }
         if i + 1 < n {
-            let leaf = DistanceB {
-                dim: d,
-                c: 1.0,
-                alpha: 1.0,
-                eta: 2.0,
-                length: 0.6,
-                energy: Energy::Squared,
-            };
-            team.push(Subtask::DistanceB {
-                pair: [i, i + 1],
-                leaf,
-            })
-            .unwrap();
+            let leaf = DistanceB { dim: d, c: 1.0, alpha: 1.0, eta: 2.0, length: 0.6, energy: Energy::Squared };
+            team.push(Subtask::DistanceB { pair: [i, i + 1], leaf }).unwrap();
         }
         let goal = if moving_goals {
-            Goal::Circle {
-                center: DVector::zeros(d),
-                radius: 1.0,
-                omega: 0.5,
-                phase: i as f64,
-            }
+            Goal::Circle { center: DVector::zeros(d), radius: 1.0, omega: 0.5, phase: i as f64 }
         } else {
             Goal::Fixed(rng.vector(d, -2.0, 2.0))
         };
         team.push(Subtask::GoalA {
             robot: i,
             goal,
-            leaf: GoalA {
-                dim: d,
-                w_u: 10.0,
-                w_l: 0.01,
-                sigma: 0.1,
-                beta: 1.0,
-                alpha: 1.0,
-                eta: 1.0,
-            },
+            leaf: GoalA { dim: d, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 },
         })
         .unwrap();
         team.push(Subtask::Obstacle {
             robot: i,
             center: DVector::from_element(d, -1.0),
             radius: 0.3,
-            leaf: Collision {
-                alpha: 1e-5,
-                epsilon: 1e-8,
-                eta: 0.0,
-            },
+            leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.0 },
         })
         .unwrap();
-        team.push(Subtask::Damper {
-            robot: i,
-            leaf: Damper {
-                dim: d,
-                c: 0.01,
-                eta: 0.01,
-            },
-        })
-        .unwrap();
+        team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.01, eta: 0.01 } }).unwrap();
     }
     (team, q, qd)
 }
@@ -128,16 +79,8 @@ fn random_team(
 /// `‖M a − f‖ / (‖M‖ ‖a‖ + ‖f‖)`. A backward-stable solve gives a few ε whatever the
 /// conditioning, so this compares solvers even where the metric is nearly singular (the
 /// triangle of cyclic-pursuit has a rotation mode held only by ε-sized collision metrics).
-fn backward_error(
-    tree: &swarm_rmp::RmpTree,
-    q: &DVector<f64>,
-    qd: &DVector<f64>,
-    t: f64,
-    a: &DVector<f64>,
-) -> f64 {
-    let root = tree
-        .pullback(&tree.pushforward(q, qd, t).unwrap(), t)
-        .unwrap();
+fn backward_error(tree: &swarm_rmp::RmpTree, q: &DVector<f64>, qd: &DVector<f64>, t: f64, a: &DVector<f64>) -> f64 {
+    let root = tree.pullback(&tree.pushforward(q, qd, t).unwrap(), t).unwrap();
     (&root.m * a - &root.f).norm() / (root.m.norm() * a.norm() + root.f.norm())
 }
 
@@ -156,10 +99,7 @@ fn paper_tree_equals_flat_centralized_sum() {
             let t = rng.range(0.0, 10.0);
             let flat = team.resolve(Framework::Centralized, &q, &qd, t).unwrap();
             let e = backward_error(&tree, &q, &qd, t, &flat);
-            assert!(
-                e < 1e-13,
-                "{name}: flat solution has backward error {e} in the tree's system"
-            );
+            assert!(e < 1e-13, "{name}: flat solution has backward error {e} in the tree's system");
         }
     }
     for d in [2, 3] {
@@ -169,10 +109,7 @@ fn paper_tree_equals_flat_centralized_sum() {
             let tree = team.paper_tree().unwrap();
             let treed = tree.resolve(&q, &qd, 1.3).unwrap();
             let e = rel_err(flat.as_slice(), treed.as_slice());
-            assert!(
-                e < 1e-9,
-                "random team (d = {d}): tree and flat differ by {e}"
-            );
+            assert!(e < 1e-9, "random team (d = {d}): tree and flat differ by {e}");
             assert!(backward_error(&tree, &q, &qd, 1.3, &flat) < 1e-13);
         }
     }
@@ -187,49 +124,24 @@ fn forest_equals_centralized_with_constant_metrics_and_identity_jacobians() {
         let mut team = Team::new(d, n).unwrap();
         for i in 0..n {
             for j in i + 1..n {
-                let leaf = DistanceB {
-                    dim: d,
-                    c: 1.0 + i as f64,
-                    alpha: 1.0,
-                    eta: 2.0,
-                    length: 0.5,
-                    energy: Energy::Linear,
-                };
-                team.push(Subtask::DistanceB { pair: [i, j], leaf })
-                    .unwrap();
+                let leaf =
+                    DistanceB { dim: d, c: 1.0 + i as f64, alpha: 1.0, eta: 2.0, length: 0.5, energy: Energy::Linear };
+                team.push(Subtask::DistanceB { pair: [i, j], leaf }).unwrap();
             }
             team.push(Subtask::GoalB {
                 robot: i,
                 goal: Goal::Fixed(rng.vector(d, -1.0, 1.0)),
-                leaf: GoalB {
-                    dim: d,
-                    c: 2.0,
-                    alpha: 1.0,
-                    eta: 2.0,
-                },
+                leaf: GoalB { dim: d, c: 2.0, alpha: 1.0, eta: 2.0 },
             })
             .unwrap();
-            team.push(Subtask::Damper {
-                robot: i,
-                leaf: Damper {
-                    dim: d,
-                    c: 0.01,
-                    eta: 0.01,
-                },
-            })
-            .unwrap();
+            team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.01, eta: 0.01 } }).unwrap();
         }
         for _ in 0..10 {
             let q = rng.vector(d * n, -1.0, 1.0);
             let qd = rng.vector(d * n, -1.0, 1.0);
             let c = team.resolve(Framework::Centralized, &q, &qd, 0.0).unwrap();
-            let f = team
-                .resolve(Framework::Decentralized, &q, &qd, 0.0)
-                .unwrap();
-            assert!(
-                rel_err(f.as_slice(), c.as_slice()) < 1e-12,
-                "d = {d}: forest {f} vs centralized {c}"
-            );
+            let f = team.resolve(Framework::Decentralized, &q, &qd, 0.0).unwrap();
+            assert!(rel_err(f.as_slice(), c.as_slice()) < 1e-12, "d = {d}: forest {f} vs centralized {c}");
         }
     }
 }
@@ -239,25 +151,11 @@ fn rmpb_reproduces_the_potential_based_controller() {
     // SPEC §8.1: "identical" trajectories; both are exact f64 computations of the same
     // accelerations, so the only difference is round-off: 1e-9 m over 1320 RK4 steps.
     let options = Default::default();
-    let rmp = Scenario::builtin("potential-equivalence")
-        .unwrap()
-        .run(&options, |_| {})
-        .unwrap();
-    let baseline = Scenario::builtin("potential-equivalence-baseline")
-        .unwrap()
-        .run(&options, |_| {})
-        .unwrap();
+    let rmp = Scenario::builtin("potential-equivalence").unwrap().run(&options, |_| {}).unwrap();
+    let baseline = Scenario::builtin("potential-equivalence-baseline").unwrap().run(&options, |_| {}).unwrap();
     assert_eq!(rmp.samples.len(), baseline.samples.len());
-    let worst = rmp
-        .samples
-        .iter()
-        .zip(&baseline.samples)
-        .map(|(a, b)| (&a.q - &b.q).amax())
-        .fold(0.0, f64::max);
-    assert!(
-        worst < 1e-9,
-        "RMPb and the potential-based controller differ by {worst} m"
-    );
+    let worst = rmp.samples.iter().zip(&baseline.samples).map(|(a, b)| (&a.q - &b.q).amax()).fold(0.0, f64::max);
+    assert!(worst < 1e-9, "RMPb and the potential-based controller differ by {worst} m");
     // And the formation really moved: from circumradius 1 to 0.4.
     let moved = (&rmp.samples[0].q - &rmp.samples.last().unwrap().q).amax();
     assert!(moved > 0.4, "the pentagon barely moved ({moved} m)");
@@ -267,14 +165,7 @@ fn rmpb_reproduces_the_potential_based_controller() {
 fn lyapunov_rate(team: &Team, framework: Framework, q: &DVector<f64>, qd: &DVector<f64>) -> f64 {
     let a = team.resolve(framework, q, qd, 0.0).unwrap();
     let h = 1e-6;
-    let v = |s: f64| {
-        team.lyapunov(
-            framework,
-            &(q + qd * s + &a * (0.5 * s * s)),
-            &(qd + &a * s),
-            0.0,
-        )
-    };
+    let v = |s: f64| team.lyapunov(framework, &(q + qd * s + &a * (0.5 * s * s)), &(qd + &a * s), 0.0);
     (v(h) - v(-h)) / (2.0 * h)
 }
 
@@ -296,11 +187,7 @@ fn centralized_lyapunov_rate_is_minus_the_damping_power() {
                 .sum();
             let rate = lyapunov_rate(&team, Framework::Centralized, &q, &qd);
             // Central differences with h = 1e-6 on V ~ 10: error ~1e-8 relative to the power.
-            assert!(
-                (rate + power).abs() < 1e-6 * (1.0 + power),
-                "d = {d}: dV/dt = {rate}, −power = {}",
-                -power
-            );
+            assert!((rate + power).abs() < 1e-6 * (1.0 + power), "d = {d}: dV/dt = {rate}, −power = {}", -power);
         }
     }
 }
@@ -317,11 +204,7 @@ fn forest_lyapunov_function_never_increases() {
             let rate = lyapunov_rate(&team, Framework::Decentralized, &q, &qd);
             let power = forest_damping_power(&team, &q, &qd);
             assert!(power >= 0.0);
-            assert!(
-                (rate + power).abs() < 1e-6 * (1.0 + power),
-                "d = {d}: dV/dt = {rate}, −power = {}",
-                -power
-            );
+            assert!((rate + power).abs() < 1e-6 * (1.0 + power), "d = {d}: dV/dt = {rate}, −power = {}", -power);
         }
     }
 }
@@ -334,45 +217,24 @@ fn forest_damping_power(team: &Team, q: &DVector<f64>, qd: &DVector<f64>) -> f64
         let robots = s.robots();
         for (k, &r) in robots.iter().enumerate() {
             let v = team.block(qd, r);
-            let own = match s {
-                Subtask::Collision {
-                    pair,
-                    safety_distance,
-                    ..
-                } => {
-                    let g = PairGeometry::new(
-                        team.block(q, pair[0]) - team.block(q, pair[1]),
-                        DVector::zeros(d),
-                        *safety_distance,
-                        1.0,
-                    );
+            // The pair-distance leaves' own rate ż^i = nᵀv_i/s, from robot i's side of the pair.
+            let distance_map = match s {
+                Subtask::Collision { pair, safety_distance, .. } => Some((pair, *safety_distance, 1.0)),
+                Subtask::DistanceA { pair, length, .. } => Some((pair, 1.0, *length)),
+                _ => None,
+            };
+            let own = match (distance_map, s) {
+                (Some((pair, scale, offset)), _) => {
+                    let r = team.block(q, pair[0]) - team.block(q, pair[1]);
+                    let g = PairGeometry::new(r, DVector::zeros(d), scale, offset);
                     let g = if k == 0 { g } else { g.mirrored() };
-                    (
-                        DVector::from_element(1, g.z),
-                        DVector::from_element(1, g.own_rate(&v)),
-                    )
+                    (DVector::from_element(1, g.z), DVector::from_element(1, g.own_rate(&v)))
                 }
-                Subtask::DistanceA { pair, length, .. } => {
-                    let g = PairGeometry::new(
-                        team.block(q, pair[0]) - team.block(q, pair[1]),
-                        DVector::zeros(d),
-                        1.0,
-                        *length,
-                    );
-                    let g = if k == 0 { g } else { g.mirrored() };
-                    (
-                        DVector::from_element(1, g.z),
-                        DVector::from_element(1, g.own_rate(&v)),
-                    )
-                }
-                Subtask::Obstacle { center, radius, .. } => {
+                (None, Subtask::Obstacle { center, radius, .. }) => {
                     let g = PairGeometry::new(team.block(q, r) - center, v.clone(), *radius, 1.0);
-                    (
-                        DVector::from_element(1, g.z),
-                        DVector::from_element(1, g.own_rate(&v)),
-                    )
+                    (DVector::from_element(1, g.z), DVector::from_element(1, g.own_rate(&v)))
                 }
-                _ => {
+                (None, _) => {
                     let mut only = DVector::zeros(d * team.robots());
                     only.rows_mut(r * d, d).copy_from(&v);
                     let p = team.task_point(s, q, &only, 0.0);
@@ -388,34 +250,10 @@ fn forest_damping_power(team: &Team, q: &DVector<f64>, qd: &DVector<f64>) -> f64
 #[test]
 fn a_robot_without_leaves_is_a_singular_metric_named_in_the_error() {
     let mut team = Team::new(2, 3).unwrap();
-    team.push(Subtask::DistanceA {
-        pair: [0, 1],
-        length: 0.5,
-        leaf: DistanceA {
-            c: 1.0,
-            alpha: 1.0,
-            eta: 1.0,
-        },
-    })
-    .unwrap();
-    team.push(Subtask::Damper {
-        robot: 0,
-        leaf: Damper {
-            dim: 2,
-            c: 1.0,
-            eta: 1.0,
-        },
-    })
-    .unwrap();
-    team.push(Subtask::Damper {
-        robot: 1,
-        leaf: Damper {
-            dim: 2,
-            c: 1.0,
-            eta: 1.0,
-        },
-    })
-    .unwrap();
+    team.push(Subtask::DistanceA { pair: [0, 1], length: 0.5, leaf: DistanceA { c: 1.0, alpha: 1.0, eta: 1.0 } })
+        .unwrap();
+    team.push(Subtask::Damper { robot: 0, leaf: Damper { dim: 2, c: 1.0, eta: 1.0 } }).unwrap();
+    team.push(Subtask::Damper { robot: 1, leaf: Damper { dim: 2, c: 1.0, eta: 1.0 } }).unwrap();
     let q = DVector::from_vec(vec![0.0, 0.0, 1.0, 0.0, 2.0, 0.0]);
     let qd = DVector::zeros(6);
     for framework in [Framework::Centralized, Framework::Decentralized] {
@@ -438,10 +276,7 @@ fn a_nan_in_the_state_is_an_error_naming_the_robot() {
     q[3] = f64::NAN;
     let qd = DVector::zeros(q.len());
     for framework in [Framework::Centralized, Framework::Decentralized] {
-        let err = team
-            .resolve(framework, &q, &qd, 0.0)
-            .unwrap_err()
-            .to_string();
+        let err = team.resolve(framework, &q, &qd, 0.0).unwrap_err().to_string();
         assert!(err.contains("position of robot 1"), "{err}");
     }
 }
@@ -449,37 +284,9 @@ fn a_nan_in_the_state_is_an_error_naming_the_robot() {
 #[test]
 fn out_of_range_robot_indices_are_rejected_when_added() {
     let mut team = Team::new(2, 3).unwrap();
-    let err = team
-        .push(Subtask::Damper {
-            robot: 3,
-            leaf: Damper {
-                dim: 2,
-                c: 1.0,
-                eta: 1.0,
-            },
-        })
-        .unwrap_err();
-    assert!(
-        matches!(
-            err,
-            Error::RobotIndex {
-                index: 3,
-                robots: 3,
-                ..
-            }
-        ),
-        "{err}"
-    );
-    let err = team
-        .push(Subtask::Damper {
-            robot: 0,
-            leaf: Damper {
-                dim: 3,
-                c: 1.0,
-                eta: 1.0,
-            },
-        })
-        .unwrap_err();
+    let err = team.push(Subtask::Damper { robot: 3, leaf: Damper { dim: 2, c: 1.0, eta: 1.0 } }).unwrap_err();
+    assert!(matches!(err, Error::RobotIndex { index: 3, robots: 3, .. }), "{err}");
+    let err = team.push(Subtask::Damper { robot: 0, leaf: Damper { dim: 3, c: 1.0, eta: 1.0 } }).unwrap_err();
     assert!(matches!(err, Error::Dimension { .. }), "{err}");
 }
 
@@ -530,13 +337,7 @@ fn euler_and_rk4_agree_as_dt_shrinks() {
     let reference = end(Integrator::Rk4, 0.0025);
     let e1 = (end(Integrator::Euler, 0.02) - &reference).amax();
     let e2 = (end(Integrator::Euler, 0.01) - &reference).amax();
-    assert!(
-        e1 / e2 > 1.6,
-        "Euler errors {e1} at dt = 0.02 and {e2} at 0.01"
-    );
+    assert!(e1 / e2 > 1.6, "Euler errors {e1} at dt = 0.02 and {e2} at 0.01");
     let r = (end(Integrator::Rk4, 0.02) - &reference).amax();
-    assert!(
-        r < e2 / 10.0,
-        "RK4 at dt = 0.02 ({r}) should beat Euler at 0.01 ({e2})"
-    );
+    assert!(r < e2 / 10.0, "RK4 at dt = 0.02 ({r}) should beat Euler at 0.01 ({e2})");
 }

@@ -25,10 +25,7 @@ impl TaskMap for Polar {
         2
     }
     fn psi(&self, q: &DVector<f64>, _t: f64) -> DVector<f64> {
-        DVector::from_vec(vec![
-            self.pivot.0 + q[0] * q[1].cos(),
-            self.pivot.1 + q[0] * q[1].sin(),
-        ])
+        DVector::from_vec(vec![self.pivot.0 + q[0] * q[1].cos(), self.pivot.1 + q[0] * q[1].sin()])
     }
     fn jacobian(&self, q: &DVector<f64>, _t: f64) -> DMatrix<f64> {
         let (r, (s, c)) = (q[0], q[1].sin_cos());
@@ -36,10 +33,7 @@ impl TaskMap for Polar {
     }
     fn curvature(&self, q: &DVector<f64>, qd: &DVector<f64>, _t: f64) -> DVector<f64> {
         let (r, (s, c), rd, wd) = (q[0], q[1].sin_cos(), qd[0], qd[1]);
-        DVector::from_vec(vec![
-            -2.0 * rd * wd * s - r * wd * wd * c,
-            2.0 * rd * wd * c - r * wd * wd * s,
-        ])
+        DVector::from_vec(vec![-2.0 * rd * wd * s - r * wd * wd * c, 2.0 * rd * wd * c - r * wd * wd * s])
     }
 }
 
@@ -49,11 +43,7 @@ fn a_robot_in_polar_coordinates_moves_as_it_does_in_cartesian_ones() {
     let team = scenario.team().unwrap();
     let pivot = (2.0, 0.0);
     let polar = Polar { pivot };
-    let maps: Vec<Arc<dyn TaskMap>> = vec![
-        Arc::new(Polar { pivot }),
-        Arc::new(Identity(2)),
-        Arc::new(Identity(2)),
-    ];
+    let maps: Vec<Arc<dyn TaskMap>> = vec![Arc::new(Polar { pivot }), Arc::new(Identity(2)), Arc::new(Identity(2))];
     let mut tree = team.tree_with_robot_maps(&maps).unwrap();
 
     let p0 = scenario.positions.clone();
@@ -76,51 +66,19 @@ fn a_robot_in_polar_coordinates_moves_as_it_does_in_cartesian_ones() {
     let (qp, qdp) = (q0.rows(0, 2).into_owned(), qd_polar.rows(0, 2).into_owned());
     let p_acc = polar.jacobian(&qp, 0.0) * a_polar.rows(0, 2) + polar.curvature(&qp, &qdp, 0.0);
     let a_cart = team.resolve(Framework::Centralized, &p0, &v, 0.0).unwrap();
-    assert!(
-        rel_err(p_acc.as_slice(), a_cart.rows(0, 2).as_slice()) < 1e-12,
-        "{p_acc} vs {}",
-        a_cart.rows(0, 2)
-    );
+    assert!(rel_err(p_acc.as_slice(), a_cart.rows(0, 2).as_slice()) < 1e-12, "{p_acc} vs {}", a_cart.rows(0, 2));
     assert!(rel_err(a_polar.rows(2, 4).as_slice(), a_cart.rows(2, 4).as_slice()) < 1e-12);
 
     // Over 5 s of RK4 at dt = 0.01 the two coordinate systems discretize the same motion;
     // RK4's global error, O(dt⁴) ≈ 1e-8 here, bounds their difference.
     v.fill(0.0);
-    let config = SimConfig {
-        dim: 1,
-        dt: 0.01,
-        steps: 500,
-        integrator: Integrator::Rk4,
-        limits: Default::default(),
-        every: 500,
-    };
-    let end_polar = simulate(
-        &mut tree,
-        &config,
-        &MetricSpec::default(),
-        q0,
-        v.clone(),
-        |_| {},
-    )
-    .unwrap()
-    .samples
-    .pop()
-    .unwrap()
-    .q;
+    let config =
+        SimConfig { dim: 1, dt: 0.01, steps: 500, integrator: Integrator::Rk4, limits: Default::default(), every: 500 };
+    let end_polar =
+        simulate(&mut tree, &config, &MetricSpec::default(), q0, v.clone(), |_| {}).unwrap().samples.pop().unwrap().q;
     let mut cartesian = scenario.policy(Framework::Centralized);
-    let end_cart = simulate(
-        cartesian.as_mut(),
-        &config,
-        &MetricSpec::default(),
-        p0,
-        v,
-        |_| {},
-    )
-    .unwrap()
-    .samples
-    .pop()
-    .unwrap()
-    .q;
+    let end_cart =
+        simulate(cartesian.as_mut(), &config, &MetricSpec::default(), p0, v, |_| {}).unwrap().samples.pop().unwrap().q;
     let p_end = polar.psi(&end_polar.rows(0, 2).into_owned(), 0.0);
     let moved = (end_cart.rows(0, 2) - scenario.positions.rows(0, 2)).norm();
     assert!(moved > 0.3, "robot 0 barely moved ({moved} m)");

@@ -47,11 +47,7 @@ fn check(name: &str, leaf: &dyn Leaf, z: &DVector<f64>, zd: &DVector<f64>) {
 
 #[test]
 fn collision_leaf_is_its_gds() {
-    let leaf = Collision {
-        alpha: 1e-5,
-        epsilon: 1e-8,
-        eta: 0.5,
-    };
+    let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 };
     let mut rng = Rng::new(3);
     for _ in 0..200 {
         // Away from ż = 0, where min(0, ż) has a kink, and above the floor of z.
@@ -66,19 +62,10 @@ fn collision_leaf_is_its_gds() {
 
 #[test]
 fn distance_rmpa_is_its_gds() {
-    let leaf = DistanceA {
-        c: 10.0,
-        alpha: 10.0,
-        eta: 50.0,
-    };
+    let leaf = DistanceA { c: 10.0, alpha: 10.0, eta: 50.0 };
     let mut rng = Rng::new(4);
     for _ in 0..100 {
-        check(
-            "distance RMPa",
-            &leaf,
-            &rng.vector(1, -0.5, 0.5),
-            &rng.vector(1, -1.0, 1.0),
-        );
+        check("distance RMPa", &leaf, &rng.vector(1, -0.5, 0.5), &rng.vector(1, -1.0, 1.0));
     }
 }
 
@@ -87,21 +74,9 @@ fn distance_rmpb_is_its_gds_for_both_energies() {
     let mut rng = Rng::new(5);
     for d in [2, 3] {
         for energy in [Energy::Linear, Energy::Squared] {
-            let leaf = DistanceB {
-                dim: d,
-                c: 1.0,
-                alpha: 1.0,
-                eta: 2.0,
-                length: 0.4,
-                energy,
-            };
+            let leaf = DistanceB { dim: d, c: 1.0, alpha: 1.0, eta: 2.0, length: 0.4, energy };
             for _ in 0..50 {
-                check(
-                    "distance RMPb",
-                    &leaf,
-                    &rng.vector(2 * d, -1.0, 1.0),
-                    &rng.vector(2 * d, -1.0, 1.0),
-                );
+                check("distance RMPb", &leaf, &rng.vector(2 * d, -1.0, 1.0), &rng.vector(2 * d, -1.0, 1.0));
             }
         }
     }
@@ -111,15 +86,7 @@ fn distance_rmpb_is_its_gds_for_both_energies() {
 fn goal_rmpa_is_its_gds() {
     let mut rng = Rng::new(6);
     for d in [2, 3] {
-        let leaf = GoalA {
-            dim: d,
-            w_u: 10.0,
-            w_l: 0.01,
-            sigma: 0.1,
-            beta: 1.0,
-            alpha: 10.0,
-            eta: 1.0,
-        };
+        let leaf = GoalA { dim: d, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 10.0, eta: 1.0 };
         for _ in 0..100 {
             // Distances from 0.01 to ~1.7 m cover the metric's bump (σ = 0.1) and its tail.
             let z = rng.vector(d, -1.0, 1.0) * rng.range(0.01, 1.0);
@@ -130,15 +97,7 @@ fn goal_rmpa_is_its_gds() {
 
 #[test]
 fn goal_rmpa_potential_gradient_is_finite_at_the_goal() {
-    let leaf = GoalA {
-        dim: 2,
-        w_u: 10.0,
-        w_l: 1.0,
-        sigma: 0.1,
-        beta: 0.1,
-        alpha: 10.0,
-        eta: 1.0,
-    };
+    let leaf = GoalA { dim: 2, w_u: 10.0, w_l: 1.0, sigma: 0.1, beta: 0.1, alpha: 10.0, eta: 1.0 };
     let z = DVector::zeros(2);
     let rmp = leaf.rmp(&z, &DVector::zeros(2));
     assert_eq!(rmp.f, DVector::zeros(2));
@@ -152,17 +111,8 @@ fn goal_rmpa_potential_gradient_is_finite_at_the_goal() {
 fn goal_rmpb_and_damper_are_their_gds() {
     let mut rng = Rng::new(7);
     for d in [2, 3] {
-        let goal = GoalB {
-            dim: d,
-            c: 1.0,
-            alpha: 1.0,
-            eta: 2.0,
-        };
-        let damper = Damper {
-            dim: d,
-            c: 0.01,
-            eta: 0.01,
-        };
+        let goal = GoalB { dim: d, c: 1.0, alpha: 1.0, eta: 2.0 };
+        let damper = Damper { dim: d, c: 0.01, eta: 0.01 };
         for _ in 0..50 {
             let (z, zd) = (rng.vector(d, -1.0, 1.0), rng.vector(d, -1.0, 1.0));
             check("goal RMPb", &goal, &z, &zd);
@@ -174,11 +124,7 @@ fn goal_rmpb_and_damper_are_their_gds() {
 #[test]
 fn collision_leaf_stays_finite_at_and_inside_the_safety_distance() {
     // SPEC §3.2: z ≤ 0 follows the documented floor; never inf or NaN.
-    let leaf = Collision {
-        alpha: 1e-5,
-        epsilon: 1e-8,
-        eta: 0.2,
-    };
+    let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.2 };
     for z in [0.0, -0.5, -1.0, 1e-12] {
         for zd in [-100.0, 0.0, 100.0] {
             let rmp = leaf.rmp(&DVector::from_element(1, z), &DVector::from_element(1, zd));

@@ -17,16 +17,10 @@ fn error_of(text: &str) -> String {
 
 /// The error names the file, the line on which `marker` (last) occurs, and every one of `words`.
 fn assert_names(text: &str, marker: &str, words: &[&str]) {
-    let line = text[..text.rfind(marker).expect("marker is in the text")]
-        .matches('\n')
-        .count()
-        + 1;
+    let line = text[..text.rfind(marker).expect("marker is in the text")].matches('\n').count() + 1;
     let message = error_of(text);
     assert!(message.starts_with("test.toml: "), "{message}");
-    assert!(
-        message.contains(&format!("line {line}")),
-        "expected line {line} in: {message}"
-    );
+    assert!(message.contains(&format!("line {line}")), "expected line {line} in: {message}");
     for w in words {
         assert!(message.contains(w), "expected `{w}` in: {message}");
     }
@@ -36,28 +30,19 @@ fn assert_names(text: &str, marker: &str, words: &[&str]) {
 fn every_builtin_parses_and_has_leaves() {
     for (name, _) in BUILTINS {
         let s = Scenario::builtin(name).unwrap();
-        assert!(
-            s.initial_acceleration(s.framework)
-                .unwrap()
-                .iter()
-                .all(|a| a.is_finite()),
-            "{name}"
-        );
+        assert!(s.initial_acceleration(s.framework).unwrap().iter().all(|a| a.is_finite()), "{name}");
     }
-    assert!(Scenario::builtin("nope")
-        .unwrap_err()
-        .to_string()
-        .contains("formation-rmpa"));
+    assert!(Scenario::builtin("nope").unwrap_err().to_string().contains("formation-rmpa"));
 }
 
 #[test]
 fn unknown_keys_are_named() {
+    assert_names(&format!("{HEAD}colour = 3\n{TWO_ROBOTS}{DAMPERS}"), "colour", &["colour"]);
     assert_names(
-        &format!("{HEAD}colour = 3\n{TWO_ROBOTS}{DAMPERS}"),
-        "colour",
-        &["colour"],
+        &format!("{HEAD}{TWO_ROBOTS}\n[[damper]]\nrobots = \"all\"\nmetric = 1.0\neta = 1.0\ngain = 2.0\n"),
+        "gain",
+        &["gain"],
     );
-    assert_names(&format!("{HEAD}{TWO_ROBOTS}\n[[damper]]\nrobots = \"all\"\nmetric = 1.0\neta = 1.0\ngain = 2.0\n"), "gain", &["gain"]);
 }
 
 #[test]
@@ -67,22 +52,13 @@ fn missing_keys_are_named() {
         "framework",
         &["dt"],
     );
-    let goal =
-        "\n[[goal]]\nkind = \"b\"\nrobot = 0\ntarget = [1.0, 1.0]\nmetric = 1.0\nalpha = 1.0\n";
-    assert_names(
-        &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{goal}"),
-        "[[goal]]",
-        &["eta", "goal kind \"b\""],
-    );
+    let goal = "\n[[goal]]\nkind = \"b\"\nrobot = 0\ntarget = [1.0, 1.0]\nmetric = 1.0\nalpha = 1.0\n";
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{goal}"), "[[goal]]", &["eta", "goal kind \"b\""]);
 }
 
 #[test]
 fn wrong_types_are_named() {
-    assert_names(
-        "framework = \"centralized\"\ndim = 2\ndt = \"fast\"\nduration = 1.0\n",
-        "dt",
-        &["string", "fast"],
-    );
+    assert_names("framework = \"centralized\"\ndim = 2\ndt = \"fast\"\nduration = 1.0\n", "dt", &["string", "fast"]);
     assert_names(
         "framework = \"sideways\"\ndim = 2\ndt = 0.1\nduration = 1.0\n",
         "framework",
@@ -103,24 +79,12 @@ fn robot_indices_out_of_range_are_named() {
         &["robots", "robot index 2"],
     );
     let goal = "\n[[goal]]\nkind = \"b\"\nrobot = 5\ntarget = [1.0, 1.0]\nmetric = 1.0\nalpha = 1.0\neta = 1.0\n";
-    assert_names(
-        &format!("{HEAD}{TWO_ROBOTS}{goal}"),
-        "robot = 5",
-        &["robot", "robot index 5"],
-    );
-    let distance =
-        "\n[[distance]]\nkind = \"a\"\nedges = [[0, 1], [1, 7]]\nmetric = 1.0\neta = 1.0\n";
-    assert_names(
-        &format!("{HEAD}{TWO_ROBOTS}{distance}"),
-        "edges",
-        &["edges", "robot index 7"],
-    );
-    let collision = "\n[[collision]]\npairs = [[1, 1]]\nsafety_distance = 0.2\nalpha = 1e-5\nepsilon = 1e-8\neta = 0.2\n";
-    assert_names(
-        &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{collision}"),
-        "pairs",
-        &["pairs", "itself"],
-    );
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{goal}"), "robot = 5", &["robot", "robot index 5"]);
+    let distance = "\n[[distance]]\nkind = \"a\"\nedges = [[0, 1], [1, 7]]\nmetric = 1.0\neta = 1.0\n";
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{distance}"), "edges", &["edges", "robot index 7"]);
+    let collision =
+        "\n[[collision]]\npairs = [[1, 1]]\nsafety_distance = 0.2\nalpha = 1e-5\nepsilon = 1e-8\neta = 0.2\n";
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{collision}"), "pairs", &["pairs", "itself"]);
 }
 
 #[test]
@@ -130,12 +94,9 @@ fn dimension_mismatches_are_named() {
         "position",
         &["position", "expected 2 coordinates"],
     );
-    let obstacle = "\n[[obstacle]]\ncenter = [0.0]\nradius = 0.3\nrobots = \"all\"\nalpha = 1e-5\nepsilon = 0.2\neta = 0.0\n";
-    assert_names(
-        &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{obstacle}"),
-        "center",
-        &["center"],
-    );
+    let obstacle =
+        "\n[[obstacle]]\ncenter = [0.0]\nradius = 0.3\nrobots = \"all\"\nalpha = 1e-5\nepsilon = 0.2\neta = 0.0\n";
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{obstacle}"), "center", &["center"]);
     assert_names(
         &format!("framework = \"centralized\"\ndim = 4\ndt = 0.01\nduration = 1.0\n{TWO_ROBOTS}"),
         "dim",
@@ -145,21 +106,9 @@ fn dimension_mismatches_are_named() {
 
 #[test]
 fn non_finite_and_out_of_domain_numbers_are_named() {
-    assert_names(
-        &HEAD.replace("duration = 1.0", "duration = nan"),
-        "duration",
-        &["duration", "finite"],
-    );
-    assert_names(
-        &format!("{HEAD}\n[[robot]]\nposition = [0.0, inf]\n{DAMPERS}"),
-        "position",
-        &["position", "finite"],
-    );
-    assert_names(
-        &HEAD.replace("dt = 0.01", "dt = -0.01"),
-        "dt",
-        &["dt", "greater than 0"],
-    );
+    assert_names(&HEAD.replace("duration = 1.0", "duration = nan"), "duration", &["duration", "finite"]);
+    assert_names(&format!("{HEAD}\n[[robot]]\nposition = [0.0, inf]\n{DAMPERS}"), "position", &["position", "finite"]);
+    assert_names(&HEAD.replace("dt = 0.01", "dt = -0.01"), "dt", &["dt", "greater than 0"]);
     assert_names(
         &format!("{HEAD}{TWO_ROBOTS}\n[[damper]]\nrobots = \"all\"\nmetric = 1.0\neta = -1.0\n"),
         "eta",
@@ -170,23 +119,12 @@ fn non_finite_and_out_of_domain_numbers_are_named() {
 #[test]
 fn inconsistent_tables_are_named() {
     let two_goals = "\n[[goal]]\nkind = \"b\"\nrobot = 0\ntarget = [1.0, 1.0]\ncircle = { center = [0.0, 0.0], radius = 1.0, omega = 0.1 }\nmetric = 1.0\nalpha = 1.0\neta = 1.0\n";
-    assert_names(
-        &format!("{HEAD}{TWO_ROBOTS}{two_goals}"),
-        "[[goal]]",
-        &["exactly one of"],
-    );
-    let wrong_kind = "\n[[goal]]\nkind = \"b\"\nrobot = 0\ntarget = [1.0, 1.0]\nw_u = 10.0\nmetric = 1.0\nalpha = 1.0\neta = 1.0\n";
-    assert_names(
-        &format!("{HEAD}{TWO_ROBOTS}{wrong_kind}"),
-        "w_u",
-        &["w_u", "does not apply"],
-    );
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{two_goals}"), "[[goal]]", &["exactly one of"]);
+    let wrong_kind =
+        "\n[[goal]]\nkind = \"b\"\nrobot = 0\ntarget = [1.0, 1.0]\nw_u = 10.0\nmetric = 1.0\nalpha = 1.0\neta = 1.0\n";
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{wrong_kind}"), "w_u", &["w_u", "does not apply"]);
     let lengths = "\n[[distance]]\nkind = \"a\"\nedges = [[0, 1]]\nlengths = [0.4, 0.5]\nmetric = 1.0\neta = 1.0\n";
-    assert_names(
-        &format!("{HEAD}{TWO_ROBOTS}{lengths}"),
-        "lengths",
-        &["lengths", "2 lengths for 1 edges"],
-    );
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{lengths}"), "lengths", &["lengths", "2 lengths for 1 edges"]);
     let both = "\n[[potential_controller]]\nedges = [[0, 1]]\neta = 2.0\n";
     assert_names(
         &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{both}"),

@@ -6,9 +6,7 @@ use std::sync::Arc;
 
 use common::{jacobian, rel_err, Rng};
 use nalgebra::DVector;
-use swarm_rmp::taskmap::{
-    GoalOffset, Identity, LookAhead, PairDistance, PointDistance, Stack, TaskMap,
-};
+use swarm_rmp::taskmap::{GoalOffset, Identity, LookAhead, PairDistance, PointDistance, Stack, TaskMap};
 use swarm_rmp::Goal;
 
 /// Step for the differences: central differences err by O(h²|ψ'''|) ≈ 1e-8 and round-off by
@@ -17,41 +15,13 @@ const H: f64 = 1e-4;
 const TOL: f64 = 1e-6;
 
 fn maps(d: usize) -> Vec<(&'static str, Arc<dyn TaskMap>)> {
-    let circle = Goal::Circle {
-        center: DVector::from_element(d, 0.3),
-        radius: 1.2,
-        omega: 0.7,
-        phase: 0.4,
-    };
+    let circle = Goal::Circle { center: DVector::from_element(d, 0.3), radius: 1.2, omega: 0.7, phase: 0.4 };
     let look: Arc<dyn TaskMap> = Arc::new(LookAhead { distance: 0.15 });
     let mut maps: Vec<(&'static str, Arc<dyn TaskMap>)> = vec![
-        (
-            "collision distance",
-            Arc::new(PairDistance {
-                dim: d,
-                scale: 0.18,
-                offset: 1.0,
-            }),
-        ),
-        (
-            "preservation distance",
-            Arc::new(PairDistance {
-                dim: d,
-                scale: 1.0,
-                offset: 0.4,
-            }),
-        ),
-        (
-            "obstacle distance",
-            Arc::new(PointDistance {
-                center: DVector::from_element(d, -0.2),
-                radius: 0.3,
-            }),
-        ),
-        (
-            "fixed goal",
-            Arc::new(GoalOffset(Goal::Fixed(DVector::from_element(d, 1.0)))),
-        ),
+        ("collision distance", Arc::new(PairDistance { dim: d, scale: 0.18, offset: 1.0 })),
+        ("preservation distance", Arc::new(PairDistance { dim: d, scale: 1.0, offset: 0.4 })),
+        ("obstacle distance", Arc::new(PointDistance { center: DVector::from_element(d, -0.2), radius: 0.3 })),
+        ("fixed goal", Arc::new(GoalOffset(Goal::Fixed(DVector::from_element(d, 1.0))))),
         ("circling goal", Arc::new(GoalOffset(circle))),
         ("identity", Arc::new(Identity(d))),
     ];
@@ -99,9 +69,8 @@ fn curvature_of_time_invariant_maps_is_the_derivative_of_j_along_xd() {
             for _ in 0..20 {
                 let x = rng.vector(map.parent_dim(), -1.0, 1.0);
                 let xd = rng.vector(map.parent_dim(), -1.0, 1.0);
-                let jdot = (map.jacobian(&(&x + &xd * H), 0.0) * &xd
-                    - map.jacobian(&(&x - &xd * H), 0.0) * &xd)
-                    / (2.0 * H);
+                let jdot =
+                    (map.jacobian(&(&x + &xd * H), 0.0) * &xd - map.jacobian(&(&x - &xd * H), 0.0) * &xd) / (2.0 * H);
                 let e = rel_err(map.curvature(&x, &xd, 0.0).as_slice(), jdot.as_slice());
                 assert!(e < TOL, "{name} (d = {d}): J̇ẋ off by {e}");
             }

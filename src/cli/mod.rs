@@ -93,10 +93,7 @@ impl From<IntegratorArg> for Integrator {
 }
 
 fn io_error(source: std::io::Error) -> Error {
-    Error::Io {
-        path: "standard output".into(),
-        source,
-    }
+    Error::Io { path: "standard output".into(), source }
 }
 
 pub fn main() -> Result<()> {
@@ -111,31 +108,15 @@ pub fn main() -> Result<()> {
         }
         Command::Show { name } => {
             Scenario::builtin(&name)?;
-            let text = BUILTINS
-                .iter()
-                .find(|(n, _)| *n == name)
-                .map(|(_, t)| *t)
-                .unwrap_or_default();
+            let text = BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).unwrap_or_default();
             write!(stdout, "{text}").map_err(io_error)?;
         }
-        Command::Accel {
-            scenario,
-            framework,
-        } => {
+        Command::Accel { scenario, framework } => {
             let scenario = Scenario::find(&scenario)?;
-            let a = scenario
-                .initial_acceleration(framework.map_or(scenario.framework, Framework::from))?;
+            let a = scenario.initial_acceleration(framework.map_or(scenario.framework, Framework::from))?;
             write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
         }
-        Command::Run {
-            scenario,
-            out,
-            duration,
-            dt,
-            integrator,
-            framework,
-            every,
-        } => {
+        Command::Run { scenario, out, duration, dt, integrator, framework, every } => {
             let scenario = Scenario::find(&scenario)?;
             let options = RunOptions {
                 framework: framework.map(Into::into),
@@ -146,13 +127,10 @@ pub fn main() -> Result<()> {
             };
             let config = scenario.sim_config(&options)?;
             let framework = options.framework.unwrap_or(scenario.framework);
-            let bar = indicatif::ProgressBar::new(config.steps as u64)
-                .with_message(scenario.name.clone());
+            let bar = indicatif::ProgressBar::new(config.steps as u64).with_message(scenario.name.clone());
             bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{msg} {bar:40} {pos}/{len} steps {elapsed}<{eta}",
-                )
-                .expect("valid template"),
+                indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} steps {elapsed}<{eta}")
+                    .expect("valid template"),
             );
             let started = Instant::now();
             let run = scenario.run(&options, |k| {
@@ -164,30 +142,19 @@ pub fn main() -> Result<()> {
             let wall = started.elapsed().as_secs_f64();
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
             let framework_name = scenario.framework_name(framework);
-            let summary =
-                report::summary_json(&scenario, &framework_name, &config, &run.metrics, wall);
-            let plot = swarm_rmp::plot::svg(&scenario, &framework_name, &run.samples).map_err(
-                |message| Error::Invalid {
-                    what: "plot".into(),
-                    message,
-                },
-            )?;
+            let summary = report::summary_json(&scenario, &framework_name, &config, &run.metrics, wall);
+            let plot = swarm_rmp::plot::svg(&scenario, &framework_name, &run.samples)
+                .map_err(|message| Error::Invalid { what: "plot".into(), message })?;
             output::write_all(
                 &dir,
                 &[
-                    (
-                        "trajectory.csv",
-                        report::trajectory_csv(&run.samples, scenario.dim).into_bytes(),
-                    ),
+                    ("trajectory.csv", report::trajectory_csv(&run.samples, scenario.dim).into_bytes()),
                     ("summary.json", summary.clone().into_bytes()),
                     ("plot.svg", plot.into_bytes()),
                 ],
             )?;
             writeln!(stdout, "{summary}").map_err(io_error)?;
-            eprintln!(
-                "wrote {}/{{trajectory.csv,summary.json,plot.svg}}",
-                dir.display()
-            );
+            eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg}}", dir.display());
         }
     }
     Ok(())

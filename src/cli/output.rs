@@ -13,13 +13,10 @@ pub fn write_all(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
     };
     fs::create_dir_all(dir).map_err(io(dir))?;
     let temporary = |name: &str| dir.join(format!(".{name}.partial"));
-    let written: Result<()> = files.iter().try_for_each(|(name, bytes)| {
-        fs::write(temporary(name), bytes).map_err(io(&temporary(name)))
-    });
+    let written: Result<()> =
+        files.iter().try_for_each(|(name, bytes)| fs::write(temporary(name), bytes).map_err(io(&temporary(name))));
     let renamed = written.and_then(|()| {
-        files.iter().try_for_each(|(name, _)| {
-            fs::rename(temporary(name), dir.join(name)).map_err(io(&dir.join(name)))
-        })
+        files.iter().try_for_each(|(name, _)| fs::rename(temporary(name), dir.join(name)).map_err(io(&dir.join(name))))
     });
     if renamed.is_err() {
         for (name, _) in files {

@@ -20,11 +20,7 @@ pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
     for s in samples {
         for r in 0..s.q.len() / dim {
             write!(out, "{},{r}", s.t).expect("writing to a String");
-            for v in
-                s.q.rows(r * dim, dim)
-                    .iter()
-                    .chain(s.qd.rows(r * dim, dim).iter())
-            {
+            for v in s.q.rows(r * dim, dim).iter().chain(s.qd.rows(r * dim, dim).iter()) {
                 write!(out, ",{v}").expect("writing to a String");
             }
             out.push('\n');

@@ -32,13 +32,7 @@ impl ScalarGds for Collision {
         let closing = zd.min(0.0);
         let u = self.epsilon + closing * zd;
         let g = w * u;
-        ScalarTerms {
-            g,
-            dg_dz: dw * u,
-            dg_dzd: w * 2.0 * closing,
-            dphi: self.alpha * w * dw,
-            b: self.eta * g,
-        }
+        ScalarTerms { g, dg_dz: dw * u, dg_dzd: w * 2.0 * closing, dphi: self.alpha * w * dw, b: self.eta * g }
     }
     fn potential(&self, z: f64) -> f64 {
         let (w, _) = Self::w(z);

@@ -21,10 +21,7 @@ impl Leaf for Damper {
         self.dim
     }
     fn rmp(&self, _z: &DVector<f64>, zd: &DVector<f64>) -> Rmp {
-        Rmp {
-            f: -self.eta * zd,
-            m: DMatrix::from_diagonal_element(self.dim, self.dim, self.c),
-        }
+        Rmp { f: -self.eta * zd, m: DMatrix::from_diagonal_element(self.dim, self.dim, self.c) }
     }
     fn metric(&self, _z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
         DMatrix::from_diagonal_element(self.dim, self.dim, self.c)

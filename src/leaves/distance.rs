@@ -20,13 +20,7 @@ pub struct DistanceA {
 
 impl ScalarGds for DistanceA {
     fn terms(&self, z: f64, _zd: f64) -> ScalarTerms {
-        ScalarTerms {
-            g: self.c,
-            dg_dz: 0.0,
-            dg_dzd: 0.0,
-            dphi: self.alpha * z,
-            b: self.eta,
-        }
+        ScalarTerms { g: self.c, dg_dz: 0.0, dg_dzd: 0.0, dphi: self.alpha * z, b: self.eta }
     }
     fn potential(&self, z: f64) -> f64 {
         0.5 * self.alpha * z * z
@@ -100,11 +94,7 @@ impl Leaf for DistanceB {
         DMatrix::from_diagonal_element(2 * self.dim, 2 * self.dim, self.eta)
     }
     fn potential(&self, z: &DVector<f64>) -> f64 {
-        0.5 * self.alpha
-            * self
-                .energy
-                .value_and_slope(self.geometry(z).rho, self.length)
-                .0
+        0.5 * self.alpha * self.energy.value_and_slope(self.geometry(z).rho, self.length).0
     }
     fn potential_gradient(&self, z: &DVector<f64>) -> DVector<f64> {
         let gi = self.gradient_on_first(&self.geometry(z));

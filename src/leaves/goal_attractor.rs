@@ -53,13 +53,8 @@ impl GoalA {
 
 /// `∫₀^r h(s) ds` by 5-point Gauss–Legendre on panels of at most `panel` width.
 fn integrate(h: impl Fn(f64) -> f64, r: f64, panel: f64) -> f64 {
-    const X: [f64; 5] = [
-        0.0,
-        -0.538_469_310_105_683_1,
-        0.538_469_310_105_683_1,
-        -0.906_179_845_938_664,
-        0.906_179_845_938_664,
-    ];
+    const X: [f64; 5] =
+        [0.0, -0.538_469_310_105_683_1, 0.538_469_310_105_683_1, -0.906_179_845_938_664, 0.906_179_845_938_664];
     const W: [f64; 5] = [
         0.568_888_888_888_888_9,
         0.478_628_670_499_366_5,
@@ -72,12 +67,7 @@ fn integrate(h: impl Fn(f64) -> f64, r: f64, panel: f64) -> f64 {
     (0..panels)
         .map(|k| {
             let mid = (k as f64 + 0.5) * h_width;
-            X.iter()
-                .zip(W)
-                .map(|(x, w)| w * h(mid + 0.5 * h_width * x))
-                .sum::<f64>()
-                * 0.5
-                * h_width
+            X.iter().zip(W).map(|(x, w)| w * h(mid + 0.5 * h_width * x)).sum::<f64>() * 0.5 * h_width
         })
         .sum()
 }
@@ -91,10 +81,7 @@ impl Leaf for GoalA {
         let grad_w = self.weight_gradient(z);
         let xi = zd * grad_w.dot(zd) - &grad_w * (0.5 * zd.norm_squared());
         let f = -self.potential_gradient(z) - zd * (self.eta * w) - xi;
-        Rmp {
-            f,
-            m: DMatrix::from_diagonal_element(self.dim, self.dim, w),
-        }
+        Rmp { f, m: DMatrix::from_diagonal_element(self.dim, self.dim, w) }
     }
     fn metric(&self, z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
         DMatrix::from_diagonal_element(self.dim, self.dim, self.weight(z.norm()))
@@ -106,11 +93,7 @@ impl Leaf for GoalA {
     /// (no closed form: Gauss–Legendre on panels of σ/8, exact to ~1e-12 for smooth `w`).
     fn potential(&self, z: &DVector<f64>) -> f64 {
         let panel = (self.sigma / 8.0).min(0.25 / self.alpha.max(1e-12));
-        integrate(
-            |s| self.beta * self.weight(s) * (self.alpha * s).tanh(),
-            z.norm(),
-            panel,
-        )
+        integrate(|s| self.beta * self.weight(s) * (self.alpha * s).tanh(), z.norm(), panel)
     }
     fn potential_gradient(&self, z: &DVector<f64>) -> DVector<f64> {
         let r = z.norm();
@@ -136,10 +119,7 @@ impl Leaf for GoalB {
         self.dim
     }
     fn rmp(&self, z: &DVector<f64>, zd: &DVector<f64>) -> Rmp {
-        Rmp {
-            f: -self.alpha * z - self.eta * zd,
-            m: DMatrix::from_diagonal_element(self.dim, self.dim, self.c),
-        }
+        Rmp { f: -self.alpha * z - self.eta * zd, m: DMatrix::from_diagonal_element(self.dim, self.dim, self.c) }
     }
     fn metric(&self, _z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
         DMatrix::from_diagonal_element(self.dim, self.dim, self.c)

@@ -75,10 +75,7 @@ impl<T: ScalarGds> Leaf for T {
     }
     fn rmp(&self, z: &DVector<f64>, zd: &DVector<f64>) -> Rmp {
         let (f, m) = self.terms(z[0], zd[0]).force_and_metric(zd[0], zd[0]);
-        Rmp {
-            f: DVector::from_element(1, f),
-            m: DMatrix::from_element(1, 1, m),
-        }
+        Rmp { f: DVector::from_element(1, f), m: DMatrix::from_element(1, 1, m) }
     }
     fn metric(&self, z: &DVector<f64>, zd: &DVector<f64>) -> DMatrix<f64> {
         DMatrix::from_element(1, 1, self.terms(z[0], zd[0]).g)

@@ -22,10 +22,7 @@ pub(super) struct Context<'a> {
 
 impl Context<'_> {
     pub fn line(&self, span: &Range<usize>) -> usize {
-        self.text[..span.start.min(self.text.len())]
-            .matches('\n')
-            .count()
-            + 1
+        self.text[..span.start.min(self.text.len())].matches('\n').count() + 1
     }
 
     pub fn error(&self, span: &Range<usize>, key: &str, message: impl std::fmt::Display) -> Error {
@@ -40,10 +37,7 @@ impl Context<'_> {
             return Err(self.error(
                 &v.span(),
                 key,
-                format!(
-                    "expected {dim} coordinates (dim = {dim}), got {}",
-                    v.get_ref().len()
-                ),
+                format!("expected {dim} coordinates (dim = {dim}), got {}", v.get_ref().len()),
             ));
         }
         Ok(DVector::from_iterator(dim, v.get_ref().iter().map(|r| r.0)))
@@ -54,48 +48,27 @@ impl Context<'_> {
             return Err(self.error(
                 span,
                 key,
-                format!(
-                    "robot index {index} out of range (robots are numbered 0 to {})",
-                    robots - 1
-                ),
+                format!("robot index {index} out of range (robots are numbered 0 to {})", robots - 1),
             ));
         }
         Ok(index)
     }
 
-    fn robots(
-        &self,
-        selection: &Spanned<Selection<usize>>,
-        key: &str,
-        robots: usize,
-    ) -> Result<Vec<usize>> {
+    fn robots(&self, selection: &Spanned<Selection<usize>>, key: &str, robots: usize) -> Result<Vec<usize>> {
         match selection.get_ref() {
             Selection::All => Ok((0..robots).collect()),
-            Selection::List(list) => list
-                .iter()
-                .map(|&r| self.robot(r, &selection.span(), key, robots))
-                .collect(),
+            Selection::List(list) => list.iter().map(|&r| self.robot(r, &selection.span(), key, robots)).collect(),
         }
     }
 
-    fn pairs(
-        &self,
-        pairs: &[[usize; 2]],
-        span: &Range<usize>,
-        key: &str,
-        robots: usize,
-    ) -> Result<Vec<[usize; 2]>> {
+    fn pairs(&self, pairs: &[[usize; 2]], span: &Range<usize>, key: &str, robots: usize) -> Result<Vec<[usize; 2]>> {
         pairs
             .iter()
             .map(|&[i, j]| {
                 self.robot(i, span, key, robots)?;
                 self.robot(j, span, key, robots)?;
                 if i == j {
-                    return Err(self.error(
-                        span,
-                        key,
-                        format!("pair [{i}, {j}] joins a robot to itself"),
-                    ));
+                    return Err(self.error(span, key, format!("pair [{i}, {j}] joins a robot to itself")));
                 }
                 Ok([i, j])
             })
@@ -114,11 +87,7 @@ impl Context<'_> {
             Some(l) if l.get_ref().len() != edges.get_ref().len() => Err(self.error(
                 &l.span(),
                 "lengths",
-                format!(
-                    "{} lengths for {} edges",
-                    l.get_ref().len(),
-                    edges.get_ref().len()
-                ),
+                format!("{} lengths for {} edges", l.get_ref().len(), edges.get_ref().len()),
             )),
             Some(l) => Ok(l.get_ref().iter().map(|p| p.0).collect()),
             None => edges
@@ -148,22 +117,15 @@ fn required<T: Copy>(
     key: &str,
     kind: &str,
 ) -> Result<T> {
-    field.as_ref().map(|s| *s.get_ref()).ok_or_else(|| {
-        ctx.error(
-            table,
-            key,
-            format!("missing key `{key}` (required by goal kind \"{kind}\")"),
-        )
-    })
+    field
+        .as_ref()
+        .map(|s| *s.get_ref())
+        .ok_or_else(|| ctx.error(table, key, format!("missing key `{key}` (required by goal kind \"{kind}\")")))
 }
 
 fn forbidden<T>(ctx: &Context, field: &Option<Spanned<T>>, key: &str, kind: &str) -> Result<()> {
     match field {
-        Some(s) => Err(ctx.error(
-            &s.span(),
-            key,
-            format!("does not apply to goal kind \"{kind}\""),
-        )),
+        Some(s) => Err(ctx.error(&s.span(), key, format!("does not apply to goal kind \"{kind}\""))),
         None => Ok(()),
     }
 }
@@ -179,30 +141,13 @@ fn goal_path(ctx: &Context, spec: &GoalSpec, table: &Range<usize>, dim: usize) -
         }),
         (None, None, Some(c)) => {
             if c.points.get_ref().is_empty() {
-                return Err(ctx.error(
-                    &c.points.span(),
-                    "cycle.points",
-                    "needs at least one point",
-                ));
+                return Err(ctx.error(&c.points.span(), "cycle.points", "needs at least one point"));
             }
-            let points = c
-                .points
-                .get_ref()
-                .iter()
-                .map(|p| ctx.vector(p, "cycle.points", dim))
-                .collect::<Result<_>>()?;
-            Ok(Goal::Cycle {
-                points,
-                tolerance: c.tolerance.0,
-                group: c.group.clone(),
-                current: 0,
-            })
+            let points =
+                c.points.get_ref().iter().map(|p| ctx.vector(p, "cycle.points", dim)).collect::<Result<_>>()?;
+            Ok(Goal::Cycle { points, tolerance: c.tolerance.0, group: c.group.clone(), current: 0 })
         }
-        _ => Err(ctx.error(
-            table,
-            "goal",
-            "exactly one of `target`, `circle`, `cycle` is required",
-        )),
+        _ => Err(ctx.error(table, "goal", "exactly one of `target`, `circle`, `cycle` is required")),
     }
 }
 
@@ -243,11 +188,7 @@ fn goal(ctx: &Context, spec: &Spanned<GoalSpec>, robots: usize, dim: usize) -> R
 pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
     let dim = *file.dim.get_ref();
     if !(2..=3).contains(&dim) {
-        return Err(ctx.error(
-            &file.dim.span(),
-            "dim",
-            format!("must be 2 or 3, got {dim}"),
-        ));
+        return Err(ctx.error(&file.dim.span(), "dim", format!("must be 2 or 3, got {dim}")));
     }
     if file.robot.is_empty() {
         return Err(Error::Scenario {
@@ -259,53 +200,29 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
     let mut q = DVector::zeros(dim * n);
     let mut qd = DVector::zeros(dim * n);
     for (r, robot) in file.robot.iter().enumerate() {
-        q.rows_mut(r * dim, dim).copy_from(&ctx.vector(
-            &robot.get_ref().position,
-            "position",
-            dim,
-        )?);
+        q.rows_mut(r * dim, dim).copy_from(&ctx.vector(&robot.get_ref().position, "position", dim)?);
         if let Some(v) = &robot.get_ref().velocity {
-            qd.rows_mut(r * dim, dim)
-                .copy_from(&ctx.vector(v, "velocity", dim)?);
+            qd.rows_mut(r * dim, dim).copy_from(&ctx.vector(v, "velocity", dim)?);
         }
     }
     let mut team = Team::new(dim, n)?;
     for c in &file.collision {
         let c = c.get_ref();
         let pairs = match c.pairs.get_ref() {
-            Selection::All => (0..n)
-                .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
-                .collect(),
+            Selection::All => (0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).collect(),
             Selection::List(list) => ctx.pairs(list, &c.pairs.span(), "pairs", n)?,
         };
-        let leaf = Collision {
-            alpha: c.alpha.0,
-            epsilon: c.epsilon.0,
-            eta: c.eta.0,
-        };
+        let leaf = Collision { alpha: c.alpha.0, epsilon: c.epsilon.0, eta: c.eta.0 };
         for pair in pairs {
-            team.push(Subtask::Collision {
-                pair,
-                safety_distance: c.safety_distance.0,
-                leaf,
-            })?;
+            team.push(Subtask::Collision { pair, safety_distance: c.safety_distance.0, leaf })?;
         }
     }
     for o in &file.obstacle {
         let o = o.get_ref();
         let center = ctx.vector(&o.center, "center", dim)?;
-        let leaf = Collision {
-            alpha: o.alpha.0,
-            epsilon: o.epsilon.0,
-            eta: o.eta.0,
-        };
+        let leaf = Collision { alpha: o.alpha.0, epsilon: o.epsilon.0, eta: o.eta.0 };
         for robot in ctx.robots(&o.robots, "robots", n)? {
-            team.push(Subtask::Obstacle {
-                robot,
-                center: center.clone(),
-                radius: o.radius.0,
-                leaf,
-            })?;
+            team.push(Subtask::Obstacle { robot, center: center.clone(), radius: o.radius.0, leaf })?;
         }
     }
     for spec in &file.distance {
@@ -317,21 +234,9 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             let subtask = match s.kind {
                 Kind::A => {
                     if let Some(p) = &s.potential {
-                        return Err(ctx.error(
-                            &p.span(),
-                            "potential",
-                            "applies to distance kind \"b\" only",
-                        ));
+                        return Err(ctx.error(&p.span(), "potential", "applies to distance kind \"b\" only"));
                     }
-                    Subtask::DistanceA {
-                        pair,
-                        length,
-                        leaf: DistanceA {
-                            c: s.metric.0,
-                            alpha,
-                            eta: s.eta.0,
-                        },
-                    }
+                    Subtask::DistanceA { pair, length, leaf: DistanceA { c: s.metric.0, alpha, eta: s.eta.0 } }
                 }
                 Kind::B => {
                     let energy = match s.potential.as_ref().map(|p| *p.get_ref()) {
@@ -340,14 +245,7 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
                     };
                     Subtask::DistanceB {
                         pair,
-                        leaf: DistanceB {
-                            dim,
-                            c: s.metric.0,
-                            alpha,
-                            eta: s.eta.0,
-                            length,
-                            energy,
-                        },
+                        leaf: DistanceB { dim, c: s.metric.0, alpha, eta: s.eta.0, length, energy },
                     }
                 }
             };
@@ -360,14 +258,7 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
     for d in &file.damper {
         let d = d.get_ref();
         for robot in ctx.robots(&d.robots, "robots", n)? {
-            team.push(Subtask::Damper {
-                robot,
-                leaf: Damper {
-                    dim,
-                    c: d.metric.0,
-                    eta: d.eta.0,
-                },
-            })?;
+            team.push(Subtask::Damper { robot, leaf: Damper { dim, c: d.metric.0, eta: d.eta.0 } })?;
         }
     }
     let controller = match file.potential_controller.as_slice() {
@@ -382,11 +273,7 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             let p = p.get_ref();
             let edges = ctx.pairs(p.edges.get_ref(), &p.edges.span(), "edges", n)?;
             let lengths = ctx.lengths(p.lengths.as_ref(), &p.edges, &q, dim)?;
-            let edges = edges
-                .into_iter()
-                .zip(lengths)
-                .map(|([i, j], l)| (i, j, l))
-                .collect();
+            let edges = edges.into_iter().zip(lengths).map(|([i, j], l)| (i, j, l)).collect();
             Controller::Potential(PotentialController::new(dim, n, edges, p.eta.0)?)
         }
         [p, ..] => {
@@ -405,10 +292,7 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
         dt: file.dt.0,
         duration: file.duration.0,
         integrator: file.integrator.unwrap_or(Integrator::Rk4),
-        limits: Limits {
-            max_speed: file.max_speed.map(|v| v.0),
-            max_accel: file.max_accel.map(|v| v.0),
-        },
+        limits: Limits { max_speed: file.max_speed.map(|v| v.0), max_accel: file.max_accel.map(|v| v.0) },
         positions: q,
         velocities: qd,
         controller,

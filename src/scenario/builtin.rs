@@ -2,39 +2,15 @@
 
 /// `(name, TOML text)` of every built-in scenario.
 pub const BUILTINS: &[(&str, &str)] = &[
-    (
-        "formation-rmpa",
-        include_str!("../../scenarios/formation-rmpa.toml"),
-    ),
-    (
-        "formation-rmpb",
-        include_str!("../../scenarios/formation-rmpb.toml"),
-    ),
-    (
-        "potential-equivalence",
-        include_str!("../../scenarios/potential-equivalence.toml"),
-    ),
-    (
-        "potential-equivalence-baseline",
-        include_str!("../../scenarios/potential-equivalence-baseline.toml"),
-    ),
-    (
-        "goal-swap-rmpa",
-        include_str!("../../scenarios/goal-swap-rmpa.toml"),
-    ),
-    (
-        "goal-swap-rmpb",
-        include_str!("../../scenarios/goal-swap-rmpb.toml"),
-    ),
-    (
-        "goal-swap-decentralized",
-        include_str!("../../scenarios/goal-swap-decentralized.toml"),
-    ),
+    ("formation-rmpa", include_str!("../../scenarios/formation-rmpa.toml")),
+    ("formation-rmpb", include_str!("../../scenarios/formation-rmpb.toml")),
+    ("potential-equivalence", include_str!("../../scenarios/potential-equivalence.toml")),
+    ("potential-equivalence-baseline", include_str!("../../scenarios/potential-equivalence-baseline.toml")),
+    ("goal-swap-rmpa", include_str!("../../scenarios/goal-swap-rmpa.toml")),
+    ("goal-swap-rmpb", include_str!("../../scenarios/goal-swap-rmpb.toml")),
+    ("goal-swap-decentralized", include_str!("../../scenarios/goal-swap-decentralized.toml")),
     ("two-teams", include_str!("../../scenarios/two-teams.toml")),
-    (
-        "cyclic-pursuit",
-        include_str!("../../scenarios/cyclic-pursuit.toml"),
-    ),
+    ("cyclic-pursuit", include_str!("../../scenarios/cyclic-pursuit.toml")),
 ];
 
 /// The text of a built-in.

@@ -84,13 +84,8 @@ impl Scenario {
 
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let name = path
-            .file_stem()
-            .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let name = path.file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
         Self::parse(&text, &path.display().to_string(), &name)
     }
 
@@ -100,11 +95,7 @@ impl Scenario {
             what: "scenario name".into(),
             message: format!(
                 "no built-in scenario `{name}`; built-ins: {}",
-                BUILTINS
-                    .iter()
-                    .map(|(n, _)| *n)
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                BUILTINS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
             ),
         })?;
         Self::parse(text, &format!("built-in {name}"), name)
@@ -144,55 +135,37 @@ impl Scenario {
     /// The policy to simulate.
     pub fn policy(&self, framework: Framework) -> Box<dyn Policy> {
         match &self.controller {
-            Controller::Rmp(team) => Box::new(TeamPolicy {
-                team: team.clone(),
-                framework,
-            }),
+            Controller::Rmp(team) => Box::new(TeamPolicy { team: team.clone(), framework }),
             Controller::Potential(p) => Box::new(p.clone()),
         }
     }
 
     /// The resolved accelerations at the initial state.
     pub fn initial_acceleration(&self, framework: Framework) -> Result<DVector<f64>> {
-        self.policy(framework)
-            .acceleration(&self.positions, &self.velocities, 0.0)
+        self.policy(framework).acceleration(&self.positions, &self.velocities, 0.0)
     }
 
     /// The goals `(robot, goal)` of the team, as first set.
     pub fn goals(&self) -> Vec<(usize, Goal)> {
         self.team().map_or_else(Vec::new, |t| {
-            t.subtasks()
-                .iter()
-                .filter_map(|s| s.goal().map(|g| (s.robots()[0], g.clone())))
-                .collect()
+            t.subtasks().iter().filter_map(|s| s.goal().map(|g| (s.robots()[0], g.clone()))).collect()
         })
     }
 
     /// What the metrics of a run watch.
     pub fn metric_spec(&self) -> MetricSpec {
-        let mut spec = MetricSpec {
-            dim: self.dim,
-            robots: self.robots(),
-            ..Default::default()
-        };
+        let mut spec = MetricSpec { dim: self.dim, robots: self.robots(), ..Default::default() };
         match &self.controller {
             Controller::Potential(p) => spec.edges = p.edges().to_vec(),
             Controller::Rmp(team) => {
                 for s in team.subtasks() {
                     match s {
-                        Subtask::Collision {
-                            pair,
-                            safety_distance,
-                            ..
-                        } => spec
-                            .collision_pairs
-                            .push((pair[0], pair[1], *safety_distance)),
-                        Subtask::Obstacle {
-                            robot,
-                            center,
-                            radius,
-                            ..
-                        } => spec.obstacles.push((*robot, center.clone(), *radius)),
+                        Subtask::Collision { pair, safety_distance, .. } => {
+                            spec.collision_pairs.push((pair[0], pair[1], *safety_distance))
+                        }
+                        Subtask::Obstacle { robot, center, radius, .. } => {
+                            spec.obstacles.push((*robot, center.clone(), *radius))
+                        }
                         _ => spec.edges.extend(s.edge()),
                     }
                 }
@@ -203,11 +176,7 @@ impl Scenario {
 
     /// The smallest safety distance of the collision leaves, if any.
     pub fn safety_distance(&self) -> Option<f64> {
-        self.metric_spec()
-            .collision_pairs
-            .iter()
-            .map(|p| p.2)
-            .reduce(f64::min)
+        self.metric_spec().collision_pairs.iter().map(|p| p.2).reduce(f64::min)
     }
 
     /// The simulation settings with `options` applied.
@@ -224,10 +193,7 @@ impl Scenario {
         }
         let every = options.every.unwrap_or(1);
         if every == 0 {
-            return Err(Error::Invalid {
-                what: "every".into(),
-                message: "must be at least 1".into(),
-            });
+            return Err(Error::Invalid { what: "every".into(), message: "must be at least 1".into() });
         }
         let steps = (duration / dt).round() as usize;
         Ok(SimConfig {

@@ -23,21 +23,13 @@ pub struct Positive(pub f64);
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NonNegative(pub f64);
 
-fn finite<'de, D: Deserializer<'de>>(
-    d: D,
-    ok: fn(f64) -> bool,
-    rule: &str,
-) -> Result<f64, D::Error> {
+fn finite<'de, D: Deserializer<'de>>(d: D, ok: fn(f64) -> bool, rule: &str) -> Result<f64, D::Error> {
     let v = f64::deserialize(d)?;
     if !v.is_finite() {
-        return Err(de::Error::custom(format!(
-            "expected a finite number, got {v}"
-        )));
+        return Err(de::Error::custom(format!("expected a finite number, got {v}")));
     }
     if !ok(v) {
-        return Err(de::Error::custom(format!(
-            "expected a number {rule}, got {v}"
-        )));
+        return Err(de::Error::custom(format!("expected a number {rule}, got {v}")));
     }
     Ok(v)
 }
@@ -81,9 +73,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Selection<T> {
                 if s == "all" {
                     Ok(Selection::All)
                 } else {
-                    Err(E::custom(format!(
-                        "expected \"all\" or a list, got \"{s}\""
-                    )))
+                    Err(E::custom(format!("expected \"all\" or a list, got \"{s}\"")))
                 }
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {

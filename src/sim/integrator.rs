@@ -99,11 +99,6 @@ impl Integrator {
             }
         };
         limited |= Limits::clip(&mut qd1, dim, limits.max_speed);
-        Ok(Step {
-            q: q1,
-            qd: qd1,
-            acceleration: a0,
-            limited,
-        })
+        Ok(Step { q: q1, qd: qd1, acceleration: a0, limited })
     }
 }

@@ -136,12 +136,7 @@ impl Metrics {
             match self.last_lyapunov {
                 None => self.lyapunov_initial = Some(v),
                 Some(prev) => {
-                    self.lyapunov_max_increase = Some(
-                        self.lyapunov_max_increase
-                            .unwrap_or(0.0)
-                            .max(v - prev)
-                            .max(0.0),
-                    )
+                    self.lyapunov_max_increase = Some(self.lyapunov_max_increase.unwrap_or(0.0).max(v - prev).max(0.0))
                 }
             }
             self.last_lyapunov = Some(v);

@@ -62,11 +62,7 @@ pub fn simulate(
 ) -> Result<Run> {
     let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
     let mut metrics = Metrics::new(spec.clone(), config.dt);
-    let mut samples = vec![Sample {
-        t,
-        q: q.clone(),
-        qd: qd.clone(),
-    }];
+    let mut samples = vec![Sample { t, q: q.clone(), qd: qd.clone() }];
     let mut lyapunov = policy.lyapunov(&q, &qd, t);
     metrics.observe_state(&q, lyapunov);
     for k in 1..=config.steps {
@@ -80,11 +76,7 @@ pub fn simulate(
         lyapunov = policy.lyapunov(&q, &qd, t);
         metrics.observe_state(&q, lyapunov);
         if k % config.every.max(1) == 0 || k == config.steps {
-            samples.push(Sample {
-                t,
-                q: q.clone(),
-                qd: qd.clone(),
-            });
+            samples.push(Sample { t, q: q.clone(), qd: qd.clone() });
         }
         on_step(k);
     }

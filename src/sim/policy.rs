@@ -39,9 +39,7 @@ impl Policy for TeamPolicy {
         self.team.resolve(self.framework, q, qd, t)
     }
     fn lyapunov(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Option<f64> {
-        self.team
-            .goals_static()
-            .then(|| self.team.lyapunov(self.framework, q, qd, t))
+        self.team.goals_static().then(|| self.team.lyapunov(self.framework, q, qd, t))
     }
     fn after_step(&mut self, q: &DVector<f64>) -> bool {
         self.team.advance_goals(q)
@@ -50,10 +48,7 @@ impl Policy for TeamPolicy {
         let team = &self.team;
         team.subtasks()
             .iter()
-            .filter_map(|s| {
-                s.goal()
-                    .map(|g| (team.block(q, s.robots()[0]) - g.position(t)).norm())
-            })
+            .filter_map(|s| s.goal().map(|g| (team.block(q, s.robots()[0]) - g.position(t)).norm()))
             .collect()
     }
 }

@@ -36,11 +36,6 @@ pub trait TaskMap: Send + Sync {
 }
 
 /// pushforward (SPEC §1): the child state `(ψ(x), J ẋ)` of a parent state `(x, ẋ)`.
-pub fn pushforward(
-    map: &dyn TaskMap,
-    x: &DVector<f64>,
-    xd: &DVector<f64>,
-    t: f64,
-) -> (DVector<f64>, DVector<f64>) {
+pub fn pushforward(map: &dyn TaskMap, x: &DVector<f64>, xd: &DVector<f64>, t: f64) -> (DVector<f64>, DVector<f64>) {
     (map.psi(x, t), map.velocity(x, xd, t))
 }

@@ -43,25 +43,13 @@ impl PairGeometry {
         let rho_safe = rho.max(RHO_MIN);
         let nrd = n.dot(&rd);
         let curvature = (rd.norm_squared() - nrd * nrd).max(0.0) / (rho_safe * scale);
-        Self {
-            rho,
-            n,
-            scale,
-            z: rho / scale - offset,
-            zd: nrd / scale,
-            curvature,
-            rd,
-        }
+        Self { rho, n, scale, z: rho / scale - offset, zd: nrd / scale, curvature, rd }
     }
 
     /// The same pair seen from robot `j`: `r → −r`, `ṙ → −ṙ` (so `n → −n`, also for
     /// coincident points, keeping the pair's forces opposite).
     pub fn mirrored(&self) -> Self {
-        Self {
-            n: -&self.n,
-            rd: -&self.rd,
-            ..self.clone()
-        }
+        Self { n: -&self.n, rd: -&self.rd, ..self.clone() }
     }
 
     /// Robot `i`'s copy in the RMP-forest (SPEC §5): `ż^i = nᵀv_i/s` (neighbour held still).
@@ -148,11 +136,7 @@ impl TaskMap for PointDistance {
         DVector::from_element(1, self.geometry(x, x).z)
     }
     fn jacobian(&self, x: &DVector<f64>, _t: f64) -> DMatrix<f64> {
-        DMatrix::from_row_slice(
-            1,
-            self.center.len(),
-            (self.geometry(x, x).n / self.radius).as_slice(),
-        )
+        DMatrix::from_row_slice(1, self.center.len(), (self.geometry(x, x).n / self.radius).as_slice())
     }
     fn curvature(&self, x: &DVector<f64>, xd: &DVector<f64>, _t: f64) -> DVector<f64> {
         DVector::from_element(1, self.geometry(x, xd).curvature)

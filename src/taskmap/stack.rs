@@ -21,25 +21,15 @@ impl Stack {
     ///
     /// Returns `None` when a part reads past the end of the parent.
     pub fn new(parent_dim: usize, parts: Vec<(usize, Arc<dyn TaskMap>)>) -> Option<Self> {
-        parts
-            .iter()
-            .all(|(o, m)| o + m.parent_dim() <= parent_dim)
-            .then_some(Self { parent_dim, parts })
+        parts.iter().all(|(o, m)| o + m.parent_dim() <= parent_dim).then_some(Self { parent_dim, parts })
     }
 
-    fn each<'a>(
-        &'a self,
-        x: &'a DVector<f64>,
-    ) -> impl Iterator<Item = (usize, &'a dyn TaskMap, DVector<f64>)> + 'a {
-        self.parts
-            .iter()
-            .map(move |(o, m)| (*o, m.as_ref(), x.rows(*o, m.parent_dim()).into_owned()))
+    fn each<'a>(&'a self, x: &'a DVector<f64>) -> impl Iterator<Item = (usize, &'a dyn TaskMap, DVector<f64>)> + 'a {
+        self.parts.iter().map(move |(o, m)| (*o, m.as_ref(), x.rows(*o, m.parent_dim()).into_owned()))
     }
 
     fn concat(pieces: impl Iterator<Item = DVector<f64>>) -> DVector<f64> {
-        let all: Vec<f64> = pieces
-            .flat_map(|p| p.iter().copied().collect::<Vec<_>>())
-            .collect();
+        let all: Vec<f64> = pieces.flat_map(|p| p.iter().copied().collect::<Vec<_>>()).collect();
         DVector::from_vec(all)
     }
 }
@@ -58,22 +48,15 @@ impl TaskMap for Stack {
         let mut j = DMatrix::zeros(self.child_dim(), self.parent_dim);
         let mut row = 0;
         for (o, m, xi) in self.each(x) {
-            j.view_mut((row, o), (m.child_dim(), m.parent_dim()))
-                .copy_from(&m.jacobian(&xi, t));
+            j.view_mut((row, o), (m.child_dim(), m.parent_dim())).copy_from(&m.jacobian(&xi, t));
             row += m.child_dim();
         }
         j
     }
     fn velocity(&self, x: &DVector<f64>, xd: &DVector<f64>, t: f64) -> DVector<f64> {
-        Self::concat(
-            self.each(x)
-                .map(|(o, m, xi)| m.velocity(&xi, &xd.rows(o, m.parent_dim()).into_owned(), t)),
-        )
+        Self::concat(self.each(x).map(|(o, m, xi)| m.velocity(&xi, &xd.rows(o, m.parent_dim()).into_owned(), t)))
     }
     fn curvature(&self, x: &DVector<f64>, xd: &DVector<f64>, t: f64) -> DVector<f64> {
-        Self::concat(
-            self.each(x)
-                .map(|(o, m, xi)| m.curvature(&xi, &xd.rows(o, m.parent_dim()).into_owned(), t)),
-        )
+        Self::concat(self.each(x).map(|(o, m, xi)| m.curvature(&xi, &xd.rows(o, m.parent_dim()).into_owned(), t)))
     }
 }

@@ -17,27 +17,13 @@ pub struct PotentialController {
 
 impl PotentialController {
     /// A controller over `robots` robots in `R^dim` with the given edges and damping `η`.
-    pub fn new(
-        dim: usize,
-        robots: usize,
-        edges: Vec<(usize, usize, f64)>,
-        eta: f64,
-    ) -> Result<Self> {
+    pub fn new(dim: usize, robots: usize, edges: Vec<(usize, usize, f64)>, eta: f64) -> Result<Self> {
         for &(i, j, _) in &edges {
             if let Some(&index) = [i, j].iter().find(|&&r| r >= robots) {
-                return Err(Error::RobotIndex {
-                    what: format!("potential controller edge {i}-{j}"),
-                    index,
-                    robots,
-                });
+                return Err(Error::RobotIndex { what: format!("potential controller edge {i}-{j}"), index, robots });
             }
         }
-        Ok(Self {
-            dim,
-            robots,
-            edges,
-            eta,
-        })
+        Ok(Self { dim, robots, edges, eta })
     }
 
     /// The edges `(i, j, d_ij)`.

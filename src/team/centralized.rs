@@ -5,25 +5,19 @@ use nalgebra::DVector;
 
 use super::sparse::BlockSparse;
 use super::Team;
-use crate::error::{ensure_finite, Result};
+use crate::error::Result;
 
 impl Team {
     /// `a = M_root⁻¹ f_root` with `f_root = Σ Jᵀ(f − M J̇ẋ)`, `M_root = Σ Jᵀ M J` over all
     /// leaves (SPEC §4: the paper's tree has linear selection maps, so it is this flat sum).
-    pub(crate) fn resolve_centralized(
-        &self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        t: f64,
-    ) -> Result<DVector<f64>> {
+    pub(crate) fn resolve_centralized(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
         let d = self.dim;
         let mut metric = BlockSparse::new(d, self.robots);
         let mut f_root = DVector::zeros(d * self.robots);
         for subtask in &self.subtasks {
             let p = self.task_point(subtask, q, qd, t);
             let rmp = subtask.leaf().rmp(&p.z, &p.zd);
-            ensure_finite(rmp.f.as_slice(), || format!("force of {}", subtask.name()))?;
-            ensure_finite(rmp.m.as_slice(), || format!("metric of {}", subtask.name()))?;
+            rmp.ensure_finite(|| subtask.name())?;
             let jt = p.jacobian.transpose();
             let f = &jt * (&rmp.f - &rmp.m * &p.curvature);
             let m = &jt * &rmp.m * &p.jacobian;

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{Subtask, Team};
-use crate::error::{ensure_finite, Result};
+use crate::error::Result;
 use crate::rmp::Rmp;
 use crate::taskmap::PairGeometry;
 
@@ -18,26 +18,18 @@ struct Copy {
 
 impl Team {
     /// `a_i = M_i⁻¹ f_i` for every robot, each from its own tree (SPEC §5).
-    pub(crate) fn resolve_forest(
-        &self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        t: f64,
-    ) -> Result<DVector<f64>> {
+    pub(crate) fn resolve_forest(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
         let d = self.dim;
         let mut rmps = vec![Rmp::zeros(d); self.robots];
         for subtask in &self.subtasks {
             for copy in self.copies(subtask, q, qd, t) {
-                let what = || format!("robot {}'s copy of {}", copy.robot, subtask.name());
-                ensure_finite(copy.rmp.f.as_slice(), what)?;
-                ensure_finite(copy.rmp.m.as_slice(), what)?;
+                copy.rmp.ensure_finite(|| format!("robot {}'s copy of {}", copy.robot, subtask.name()))?;
                 rmps[copy.robot] += &copy.rmp;
             }
         }
         let mut a = DVector::zeros(d * self.robots);
         for (r, rmp) in rmps.iter().enumerate() {
-            a.rows_mut(r * d, d)
-                .copy_from(&rmp.resolve(&format!("robot {r}"))?);
+            a.rows_mut(r * d, d).copy_from(&rmp.resolve(&format!("robot {r}"))?);
         }
         Ok(a)
     }
@@ -59,12 +51,9 @@ impl Team {
                 let (xi, vi) = (self.block(q, sd.robots[0]), self.block(qd, sd.robots[0]));
                 let geometry = match (sd.anchor, sd.robots) {
                     (Some(center), _) => PairGeometry::new(xi - center, vi, sd.scale, sd.offset),
-                    (None, [_, j]) => PairGeometry::new(
-                        xi - self.block(q, *j),
-                        vi - self.block(qd, *j),
-                        sd.scale,
-                        sd.offset,
-                    ),
+                    (None, [_, j]) => {
+                        PairGeometry::new(xi - self.block(q, *j), vi - self.block(qd, *j), sd.scale, sd.offset)
+                    }
                     (None, _) => unreachable!("a distance subtask has an anchor or two robots"),
                 };
                 let views = [geometry.clone(), geometry.mirrored()];
@@ -77,15 +66,9 @@ impl Team {
                         let terms = sd.gds.terms(g.z, zd_own);
                         let (f, m) = terms.force_and_metric(zd_own, g.zd);
                         let s = g.scale;
-                        let rmp = Rmp {
-                            f: &g.n * ((f - m * curvature) / s),
-                            m: &g.n * g.n.transpose() * (m / (s * s)),
-                        };
-                        Copy {
-                            robot: r,
-                            rmp,
-                            kinetic: 0.5 * terms.g * zd_own * zd_own,
-                        }
+                        let rmp =
+                            Rmp { f: &g.n * ((f - m * curvature) / s), m: &g.n * g.n.transpose() * (m / (s * s)) };
+                        Copy { robot: r, rmp, kinetic: 0.5 * terms.g * zd_own * zd_own }
                     })
                     .collect()
             }
@@ -95,13 +78,7 @@ impl Team {
 
     /// Copies of a subtask whose metric does not depend on `ż` (RMPb, goals, damper): robot
     /// `i`'s copy sees its neighbours held still, `ż^i = J_i v_i` (SPEC §5).
-    fn linear_copies(
-        &self,
-        subtask: &Subtask,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        t: f64,
-    ) -> Vec<Copy> {
+    fn linear_copies(&self, subtask: &Subtask, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Vec<Copy> {
         let d = self.dim;
         let x = self.stacked(subtask, q);
         let xd = self.stacked(subtask, qd);
@@ -120,11 +97,7 @@ impl Team {
                     m: jk.transpose() * &leaf_rmp.m * &jk,
                 };
                 let kinetic = 0.5 * p.zd.dot(&(subtask.leaf().metric(&p.z, &p.zd) * &p.zd));
-                Copy {
-                    robot: r,
-                    rmp,
-                    kinetic,
-                }
+                Copy { robot: r, rmp, kinetic }
             })
             .collect()
     }

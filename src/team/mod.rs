@@ -67,11 +67,7 @@ impl Team {
                 message: format!("dimension must be 2 or 3, got {dim}"),
             });
         }
-        Ok(Self {
-            dim,
-            robots,
-            subtasks: Vec::new(),
-        })
+        Ok(Self { dim, robots, subtasks: Vec::new() })
     }
 
     /// Adds a subtask, checking its robot indices and dimensions.
@@ -79,29 +75,18 @@ impl Team {
         let name = subtask.name();
         for &r in subtask.robots() {
             if r >= self.robots {
-                return Err(Error::RobotIndex {
-                    what: name,
-                    index: r,
-                    robots: self.robots,
-                });
+                return Err(Error::RobotIndex { what: name, index: r, robots: self.robots });
             }
         }
         if let [i, j] = subtask.robots() {
             if i == j {
-                return Err(Error::Invalid {
-                    what: name,
-                    message: "a pair needs two different robots".into(),
-                });
+                return Err(Error::Invalid { what: name, message: "a pair needs two different robots".into() });
             }
         }
         let map = subtask.task_map(self.dim);
         let expected = subtask.robots().len() * self.dim;
         if map.parent_dim() != expected {
-            return Err(Error::Dimension {
-                what: name,
-                expected,
-                got: map.parent_dim(),
-            });
+            return Err(Error::Dimension { what: name, expected, got: map.parent_dim() });
         }
         if subtask.leaf().dim() != map.child_dim() {
             return Err(Error::Dimension {
@@ -140,9 +125,7 @@ impl Team {
                 });
             }
             for r in 0..self.robots {
-                ensure_finite(v.rows(r * self.dim, self.dim).as_slice(), || {
-                    format!("{what} of robot {r}")
-                })?;
+                ensure_finite(v.rows(r * self.dim, self.dim).as_slice(), || format!("{what} of robot {r}"))?;
             }
         }
         Ok(())
@@ -157,40 +140,17 @@ impl Team {
         let robots = subtask.robots();
         DVector::from_iterator(
             robots.len() * self.dim,
-            robots.iter().flat_map(|&r| {
-                v.rows(r * self.dim, self.dim)
-                    .iter()
-                    .copied()
-                    .collect::<Vec<_>>()
-            }),
+            robots.iter().flat_map(|&r| v.rows(r * self.dim, self.dim).iter().copied().collect::<Vec<_>>()),
         )
     }
 
     /// The pushforward of a subtask's robots into its task space.
-    pub fn task_point(
-        &self,
-        subtask: &Subtask,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        t: f64,
-    ) -> TaskPoint {
-        Self::task_point_stacked(
-            subtask,
-            self.dim,
-            &self.stacked(subtask, q),
-            &self.stacked(subtask, qd),
-            t,
-        )
+    pub fn task_point(&self, subtask: &Subtask, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> TaskPoint {
+        Self::task_point_stacked(subtask, self.dim, &self.stacked(subtask, q), &self.stacked(subtask, qd), t)
     }
 
     /// The pushforward from the subtask's own stacked positions `x` and velocities `ẋ`.
-    fn task_point_stacked(
-        subtask: &Subtask,
-        dim: usize,
-        x: &DVector<f64>,
-        xd: &DVector<f64>,
-        t: f64,
-    ) -> TaskPoint {
+    fn task_point_stacked(subtask: &Subtask, dim: usize, x: &DVector<f64>, xd: &DVector<f64>, t: f64) -> TaskPoint {
         let map = subtask.task_map(dim);
         TaskPoint {
             z: map.psi(x, t),
@@ -201,13 +161,7 @@ impl Team {
     }
 
     /// The acceleration of every robot resolved by `framework` at state `(q, q̇)`.
-    pub fn resolve(
-        &self,
-        framework: Framework,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        t: f64,
-    ) -> Result<DVector<f64>> {
+    pub fn resolve(&self, framework: Framework, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
         self.check_state(q, qd)?;
         match framework {
             Framework::Centralized => self.resolve_centralized(q, qd, t),
@@ -216,13 +170,7 @@ impl Team {
     }
 
     /// The Lyapunov function of SPEC §6 for `framework` (meaningful for static goals).
-    pub fn lyapunov(
-        &self,
-        framework: Framework,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        t: f64,
-    ) -> f64 {
+    pub fn lyapunov(&self, framework: Framework, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> f64 {
         match framework {
             Framework::Centralized => self.lyapunov_centralized(q, qd, t),
             Framework::Decentralized => self.lyapunov_forest(q, qd, t),
@@ -231,10 +179,7 @@ impl Team {
 
     /// Whether every goal is static, so that the Lyapunov monitor applies (SPEC §6).
     pub fn goals_static(&self) -> bool {
-        self.subtasks
-            .iter()
-            .filter_map(Subtask::goal)
-            .all(Goal::is_static)
+        self.subtasks.iter().filter_map(Subtask::goal).all(Goal::is_static)
     }
 
     /// Advances cycling goals (SPEC §7, two-teams): all goals of one group move to their next
@@ -249,10 +194,7 @@ impl Team {
         let mut groups: Vec<(Option<String>, usize, bool)> = Vec::new();
         for (k, s) in self.subtasks.iter().enumerate() {
             if let (Some(done), Some(Goal::Cycle { group, .. })) = (arrived(s), s.goal()) {
-                match groups
-                    .iter_mut()
-                    .find(|(g, _, _)| g.is_some() && g == group)
-                {
+                match groups.iter_mut().find(|(g, _, _)| g.is_some() && g == group) {
                     Some(entry) => entry.2 &= done,
                     None => groups.push((group.clone(), k, done)),
                 }
@@ -264,13 +206,7 @@ impl Team {
                 continue;
             }
             for (k, s) in self.subtasks.iter_mut().enumerate() {
-                if let Some(Goal::Cycle {
-                    group: g,
-                    points,
-                    current,
-                    ..
-                }) = s.goal_mut()
-                {
+                if let Some(Goal::Cycle { group: g, points, current, .. }) = s.goal_mut() {
                     if (group.is_some() && *g == group) || (group.is_none() && k == first) {
                         *current = (*current + 1) % points.len();
                         moved = true;

@@ -21,11 +21,7 @@ impl Team {
     /// reaches the shared `R^d` through `robot_maps[i]`; the root stacks the configurations.
     pub fn tree_with_robot_maps(&self, robot_maps: &[Arc<dyn TaskMap>]) -> Result<RmpTree> {
         if robot_maps.len() != self.robots {
-            return Err(Error::Dimension {
-                what: "robot maps".into(),
-                expected: self.robots,
-                got: robot_maps.len(),
-            });
+            return Err(Error::Dimension { what: "robot maps".into(), expected: self.robots, got: robot_maps.len() });
         }
         if let Some(r) = robot_maps.iter().position(|m| m.child_dim() != self.dim) {
             return Err(Error::Dimension {
@@ -34,16 +30,11 @@ impl Team {
                 got: robot_maps[r].child_dim(),
             });
         }
-        let offsets: Vec<usize> = robot_maps
-            .iter()
-            .scan(0, |o, m| Some(std::mem::replace(o, *o + m.parent_dim())))
-            .collect();
+        let offsets: Vec<usize> =
+            robot_maps.iter().scan(0, |o, m| Some(std::mem::replace(o, *o + m.parent_dim()))).collect();
         let root_dim = robot_maps.iter().map(|m| m.parent_dim()).sum();
         let stack = |robots: &[usize]| -> Arc<dyn TaskMap> {
-            let parts = robots
-                .iter()
-                .map(|&r| (offsets[r], robot_maps[r].clone()))
-                .collect();
+            let parts = robots.iter().map(|&r| (offsets[r], robot_maps[r].clone())).collect();
             Arc::new(Stack::new(root_dim, parts).expect("offsets lie inside the root"))
         };
         let mut tree = RmpTree::new(root_dim);
@@ -59,12 +50,7 @@ impl Team {
                     node
                 }
             };
-            tree.add_leaf(
-                parent,
-                subtask.name(),
-                subtask.task_map(self.dim),
-                subtask.leaf_arc(),
-            )?;
+            tree.add_leaf(parent, subtask.name(), subtask.task_map(self.dim), subtask.leaf_arc())?;
         }
         Ok(tree)
     }

@@ -20,11 +20,7 @@ pub(crate) struct BlockSparse {
 
 impl BlockSparse {
     pub fn new(d: usize, n: usize) -> Self {
-        Self {
-            d,
-            diag: vec![DMatrix::zeros(d, d); n],
-            off: BTreeMap::new(),
-        }
+        Self { d, diag: vec![DMatrix::zeros(d, d); n], off: BTreeMap::new() }
     }
 
     /// Adds `block` at block position `(a, b)` (and its transpose at `(b, a)` when `a ≠ b`,
@@ -33,18 +29,8 @@ impl BlockSparse {
         use std::cmp::Ordering::*;
         match a.cmp(&b) {
             Equal => self.diag[a] += block,
-            Less => {
-                *self
-                    .off
-                    .entry((a, b))
-                    .or_insert_with(|| DMatrix::zeros(self.d, self.d)) += block
-            }
-            Greater => {
-                *self
-                    .off
-                    .entry((b, a))
-                    .or_insert_with(|| DMatrix::zeros(self.d, self.d)) += block.transpose()
-            }
+            Less => *self.off.entry((a, b)).or_insert_with(|| DMatrix::zeros(self.d, self.d)) += block,
+            Greater => *self.off.entry((b, a)).or_insert_with(|| DMatrix::zeros(self.d, self.d)) += block.transpose(),
         }
     }
 
@@ -53,9 +39,7 @@ impl BlockSparse {
     pub fn solve(&self, f: &DVector<f64>) -> Result<DVector<f64>> {
         for (r, block) in self.diag.iter().enumerate() {
             if block.clone().cholesky().is_none() {
-                return Err(Error::SingularMetric {
-                    node: format!("robot {r} (its block of the root metric)"),
-                });
+                return Err(Error::SingularMetric { node: format!("robot {r} (its block of the root metric)") });
             }
         }
         let order = self.reverse_cuthill_mckee();
@@ -79,10 +63,8 @@ impl BlockSparse {
             put(a, b, block);
             put(b, a, &block.transpose());
         }
-        let chol =
-            CscCholesky::factor(&CscMatrix::from(&coo)).map_err(|_| Error::SingularMetric {
-                node: "root (the team's coupled metric)".into(),
-            })?;
+        let chol = CscCholesky::factor(&CscMatrix::from(&coo))
+            .map_err(|_| Error::SingularMetric { node: "root (the team's coupled metric)".into() })?;
         let mut rhs = DMatrix::zeros(d * n, 1);
         for r in 0..n {
             for u in 0..d {
@@ -90,9 +72,7 @@ impl BlockSparse {
             }
         }
         let x = chol.solve(&rhs);
-        Ok(DVector::from_fn(d * n, |k, _| {
-            x[(position[k / d] * d + k % d, 0)]
-        }))
+        Ok(DVector::from_fn(d * n, |k, _| x[(position[k / d] * d + k % d, 0)]))
     }
 
     /// A bandwidth-reducing order of the robots: breadth-first from a least-connected robot of
@@ -117,11 +97,7 @@ impl BlockSparse {
             let mut queue = VecDeque::from([start]);
             while let Some(r) = queue.pop_front() {
                 order.push(r);
-                let mut next: Vec<usize> = neighbours[r]
-                    .iter()
-                    .copied()
-                    .filter(|&s| !seen[s])
-                    .collect();
+                let mut next: Vec<usize> = neighbours[r].iter().copied().filter(|&s| !seen[s]).collect();
                 next.sort_by_key(|&s| degree(s));
                 for s in next {
                     seen[s] = true;

@@ -93,9 +93,7 @@ impl Subtask {
     /// The robots this subtask concerns, in the order its map stacks them.
     pub fn robots(&self) -> &[usize] {
         match self {
-            Subtask::Collision { pair, .. }
-            | Subtask::DistanceA { pair, .. }
-            | Subtask::DistanceB { pair, .. } => pair,
+            Subtask::Collision { pair, .. } | Subtask::DistanceA { pair, .. } | Subtask::DistanceB { pair, .. } => pair,
             Subtask::Obstacle { robot, .. }
             | Subtask::GoalA { robot, .. }
             | Subtask::GoalB { robot, .. }
@@ -131,26 +129,15 @@ impl Subtask {
     /// leaf's space.
     pub fn task_map(&self, dim: usize) -> Arc<dyn TaskMap> {
         match self {
-            Subtask::Collision {
-                safety_distance, ..
-            } => Arc::new(PairDistance {
-                dim,
-                scale: *safety_distance,
-                offset: 1.0,
-            }),
-            Subtask::DistanceA { length, .. } => Arc::new(PairDistance {
-                dim,
-                scale: 1.0,
-                offset: *length,
-            }),
-            Subtask::Obstacle { center, radius, .. } => Arc::new(PointDistance {
-                center: center.clone(),
-                radius: *radius,
-            }),
-            Subtask::DistanceB { leaf, .. } => Arc::new(Identity(2 * leaf.dim)),
-            Subtask::GoalA { goal, .. } | Subtask::GoalB { goal, .. } => {
-                Arc::new(GoalOffset(goal.clone()))
+            Subtask::Collision { safety_distance, .. } => {
+                Arc::new(PairDistance { dim, scale: *safety_distance, offset: 1.0 })
             }
+            Subtask::DistanceA { length, .. } => Arc::new(PairDistance { dim, scale: 1.0, offset: *length }),
+            Subtask::Obstacle { center, radius, .. } => {
+                Arc::new(PointDistance { center: center.clone(), radius: *radius })
+            }
+            Subtask::DistanceB { leaf, .. } => Arc::new(Identity(2 * leaf.dim)),
+            Subtask::GoalA { goal, .. } | Subtask::GoalB { goal, .. } => Arc::new(GoalOffset(goal.clone())),
             Subtask::Damper { leaf, .. } => Arc::new(Identity(leaf.dim)),
         }
     }
@@ -182,36 +169,15 @@ impl Subtask {
     pub(crate) fn scalar_distance(&self) -> Option<ScalarDistance<'_>> {
         let robots = self.robots();
         match self {
-            Subtask::Collision {
-                safety_distance,
-                leaf,
-                ..
-            } => Some(ScalarDistance {
-                robots,
-                anchor: None,
-                scale: *safety_distance,
-                offset: 1.0,
-                gds: leaf,
-            }),
-            Subtask::DistanceA { length, leaf, .. } => Some(ScalarDistance {
-                robots,
-                anchor: None,
-                scale: 1.0,
-                offset: *length,
-                gds: leaf,
-            }),
-            Subtask::Obstacle {
-                center,
-                radius,
-                leaf,
-                ..
-            } => Some(ScalarDistance {
-                robots,
-                anchor: Some(center),
-                scale: *radius,
-                offset: 1.0,
-                gds: leaf,
-            }),
+            Subtask::Collision { safety_distance, leaf, .. } => {
+                Some(ScalarDistance { robots, anchor: None, scale: *safety_distance, offset: 1.0, gds: leaf })
+            }
+            Subtask::DistanceA { length, leaf, .. } => {
+                Some(ScalarDistance { robots, anchor: None, scale: 1.0, offset: *length, gds: leaf })
+            }
+            Subtask::Obstacle { center, radius, leaf, .. } => {
+                Some(ScalarDistance { robots, anchor: Some(center), scale: *radius, offset: 1.0, gds: leaf })
+            }
             _ => None,
         }
     }

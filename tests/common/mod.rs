@@ -28,11 +28,7 @@ impl Rng {
 }
 
 /// Central-difference Jacobian of `f` at `x`.
-pub fn jacobian(
-    f: impl Fn(&DVector<f64>) -> DVector<f64>,
-    x: &DVector<f64>,
-    h: f64,
-) -> DMatrix<f64> {
+pub fn jacobian(f: impl Fn(&DVector<f64>) -> DVector<f64>, x: &DVector<f64>, h: f64) -> DMatrix<f64> {
     let m = f(x).len();
     let mut j = DMatrix::zeros(m, x.len());
     for k in 0..x.len() {
@@ -47,17 +43,12 @@ pub fn jacobian(
 
 /// Central-difference gradient of a scalar `f` at `x`.
 pub fn gradient(f: impl Fn(&DVector<f64>) -> f64, x: &DVector<f64>, h: f64) -> DVector<f64> {
-    jacobian(|y| DVector::from_element(1, f(y)), x, h)
-        .row(0)
-        .transpose()
+    jacobian(|y| DVector::from_element(1, f(y)), x, h).row(0).transpose()
 }
 
 /// `max |a − b| / (1 + max |b|)`: an error relative to the reference's scale.
 pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len(), "compared values differ in length");
     let scale = 1.0 + b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    a.iter()
-        .zip(b)
-        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
-        / scale
+    a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs())) / scale
 }
