@@ -162,4 +162,16 @@ impl RmpTree {
     pub fn resolve(&self, x: &DVector<f64>, xd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
         self.pullback(&self.pushforward(x, xd, t)?, t)?.resolve("root")
     }
+
+    /// resolve with the Moore–Penrose pseudo-inverse, `a = M⁺ f` (SPEC §1), for trees whose
+    /// root metric is singular on purpose; `tolerance` is relative to the largest singular value.
+    pub fn resolve_pseudo_inverse(
+        &self,
+        x: &DVector<f64>,
+        xd: &DVector<f64>,
+        t: f64,
+        tolerance: f64,
+    ) -> Result<DVector<f64>> {
+        self.pullback(&self.pushforward(x, xd, t)?, t)?.resolve_pseudo_inverse(tolerance)
+    }
 }
