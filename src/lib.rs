@@ -24,6 +24,7 @@ mod error;
 mod goal;
 pub mod leaves;
 pub mod plot;
+mod real;
 mod rmp;
 pub mod scenario;
 pub mod sim;
@@ -34,6 +35,7 @@ pub mod workload;
 
 pub use error::{Error, Result};
 pub use goal::Goal;
+pub use real::Real;
 pub use rmp::{CanonicalRmp, Rmp};
 pub use scenario::Scenario;
 pub use team::{Framework, PotentialController, Subtask, TaskPoint, Team};

@@ -1,6 +1,7 @@
 //! Pairwise collision avoidance and static obstacles (SPEC §3.2).
 
 use super::{ScalarGds, ScalarTerms};
+use crate::real::Real;
 
 /// `z` is floored here before `w = z⁻⁴` is taken: at or inside the safety distance the leaf
 /// acts as if the pair were just outside it (`ρ = 1.01 s`), so it stays finite. Reports count
@@ -20,19 +21,27 @@ pub struct Collision {
 }
 
 impl Collision {
-    fn w(z: f64) -> (f64, f64) {
-        let z = z.max(COLLISION_Z_MIN);
-        (z.powi(-4), -4.0 * z.powi(-5))
+    /// `(w, w')` with the documented floor on `z`.
+    fn w<T: Real>(z: T) -> (T, T) {
+        let z = z.max(T::of(COLLISION_Z_MIN));
+        let w = T::one() / (z * z * z * z);
+        (w, T::of(-4.0) * w / z)
+    }
+
+    /// The GDS parts at `(z, ż)` in any scalar (SPEC §3.2).
+    pub fn terms_in<T: Real>(&self, z: T, zd: T) -> ScalarTerms<T> {
+        let (w, dw) = Self::w(z);
+        let closing = zd.min(T::zero());
+        let u = T::of(self.epsilon) + closing * zd;
+        let g = w * u;
+        let (alpha, eta) = (T::of(self.alpha), T::of(self.eta));
+        ScalarTerms { g, dg_dz: dw * u, dg_dzd: w * T::of(2.0) * closing, dphi: alpha * w * dw, b: eta * g }
     }
 }
 
 impl ScalarGds for Collision {
     fn terms(&self, z: f64, zd: f64) -> ScalarTerms {
-        let (w, dw) = Self::w(z);
-        let closing = zd.min(0.0);
-        let u = self.epsilon + closing * zd;
-        let g = w * u;
-        ScalarTerms { g, dg_dz: dw * u, dg_dzd: w * 2.0 * closing, dphi: self.alpha * w * dw, b: self.eta * g }
+        self.terms_in(z, zd)
     }
     fn potential(&self, z: f64) -> f64 {
         let (w, _) = Self::w(z);

@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{Leaf, ScalarGds, ScalarTerms};
+use crate::real::Real;
 use crate::rmp::Rmp;
 use crate::taskmap::PairGeometry;
 
@@ -18,9 +19,16 @@ pub struct DistanceA {
     pub eta: f64,
 }
 
+impl DistanceA {
+    /// The GDS parts at `z` in any scalar (SPEC §3.3; nothing depends on `ż`).
+    pub fn terms_in<T: Real>(&self, z: T) -> ScalarTerms<T> {
+        ScalarTerms { g: T::of(self.c), dg_dz: T::zero(), dg_dzd: T::zero(), dphi: T::of(self.alpha) * z, b: T::of(self.eta) }
+    }
+}
+
 impl ScalarGds for DistanceA {
     fn terms(&self, z: f64, _zd: f64) -> ScalarTerms {
-        ScalarTerms { g: self.c, dg_dz: 0.0, dg_dzd: 0.0, dphi: self.alpha * z, b: self.eta }
+        self.terms_in(z)
     }
     fn potential(&self, z: f64) -> f64 {
         0.5 * self.alpha * z * z
@@ -38,10 +46,13 @@ pub enum Energy {
 
 impl Energy {
     /// `(E(ρ), E'(ρ))` for target length `d`.
-    pub fn value_and_slope(self, rho: f64, d: f64) -> (f64, f64) {
+    pub fn value_and_slope<T: Real>(self, rho: T, d: T) -> (T, T) {
         match self {
-            Energy::Linear => ((rho - d).powi(2), 2.0 * (rho - d)),
-            Energy::Squared => ((rho * rho - d * d).powi(2), 4.0 * rho * (rho * rho - d * d)),
+            Energy::Linear => ((rho - d) * (rho - d), T::of(2.0) * (rho - d)),
+            Energy::Squared => {
+                let e = rho * rho - d * d;
+                (e * e, T::of(4.0) * rho * e)
+            }
         }
     }
 }
@@ -65,15 +76,15 @@ pub struct DistanceB {
 }
 
 impl DistanceB {
-    fn geometry(&self, z: &DVector<f64>) -> PairGeometry {
+    fn geometry(&self, z: &DVector<f64>) -> PairGeometry<f64> {
         let d = self.dim;
         PairGeometry::new(z.rows(0, d) - z.rows(d, d), DVector::zeros(d), 1.0, 0.0)
     }
 
     /// `∇_{x_i} Φ = ½ α E'(ρ) n` for `r = x_i − x_j`; `∇_{x_j} Φ` is its negative.
-    pub fn gradient_on_first(&self, geometry: &PairGeometry) -> DVector<f64> {
-        let (_, slope) = self.energy.value_and_slope(geometry.rho, self.length);
-        &geometry.n * (0.5 * self.alpha * slope)
+    pub fn gradient_on_first<T: Real>(&self, geometry: &PairGeometry<T>) -> DVector<T> {
+        let (_, slope) = self.energy.value_and_slope(geometry.rho, T::of(self.length));
+        &geometry.n * (T::of(0.5 * self.alpha) * slope)
     }
 }
 

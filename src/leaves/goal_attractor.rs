@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::Leaf;
+use crate::real::Real;
 use crate::rmp::Rmp;
 
 /// Goal attractor RMPa (SPEC §3.5): `G = w(z) I` with `w = γ w_u + (1 − γ) w_l`,
@@ -28,26 +29,43 @@ pub struct GoalA {
 
 impl GoalA {
     /// `w(r)` at distance `r` from the goal.
-    fn weight(&self, r: f64) -> f64 {
-        let gamma = (-r * r / (2.0 * self.sigma * self.sigma)).exp();
-        gamma * self.w_u + (1.0 - gamma) * self.w_l
+    fn weight<T: Real>(&self, r: T) -> T {
+        let sigma = T::of(self.sigma);
+        let gamma = (-r * r / (T::of(2.0) * sigma * sigma)).exp();
+        gamma * T::of(self.w_u) + (T::one() - gamma) * T::of(self.w_l)
     }
 
     /// `∇w(z) = −(w_u − w_l) γ z / σ²`.
-    fn weight_gradient(&self, z: &DVector<f64>) -> DVector<f64> {
-        let s2 = self.sigma * self.sigma;
-        let gamma = (-z.norm_squared() / (2.0 * s2)).exp();
-        z * (-(self.w_u - self.w_l) * gamma / s2)
+    fn weight_gradient<T: Real>(&self, z: &DVector<T>) -> DVector<T> {
+        let s2 = T::of(self.sigma * self.sigma);
+        let gamma = (-z.norm_squared() / (T::of(2.0) * s2)).exp();
+        z * (-T::of(self.w_u - self.w_l) * gamma / s2)
     }
 
     /// `tanh(α r)/r`, continued by its limit `α` at `r = 0` (no division by zero).
-    fn soft_normalizer(&self, r: f64) -> f64 {
-        let ar = self.alpha * r;
-        if ar < 1e-6 {
-            self.alpha * (1.0 - ar * ar / 3.0)
+    fn soft_normalizer<T: Real>(&self, r: T) -> T {
+        let alpha = T::of(self.alpha);
+        let ar = alpha * r;
+        if ar < T::of(1e-6) {
+            alpha * (T::one() - ar * ar / T::of(3.0))
         } else {
             ar.tanh() / r
         }
+    }
+
+    /// `∇Φ = β w tanh(α|z|) z/|z|` in any scalar.
+    pub fn potential_gradient_in<T: Real>(&self, z: &DVector<T>) -> DVector<T> {
+        let r = z.norm();
+        z * (T::of(self.beta) * self.weight(r) * self.soft_normalizer(r))
+    }
+
+    /// `(f, w)` with `M = w I` (SPEC §3.5) in any scalar:
+    /// `f = −∇Φ − η w ż − ξ`, `ξ = (∇w·ż) ż − ½ |ż|² ∇w`.
+    pub fn force_in<T: Real>(&self, z: &DVector<T>, zd: &DVector<T>) -> (DVector<T>, T) {
+        let w = self.weight(z.norm());
+        let grad_w = self.weight_gradient(z);
+        let xi = zd * grad_w.dot(zd) - &grad_w * (T::of(0.5) * zd.norm_squared());
+        (-self.potential_gradient_in(z) - zd * (T::of(self.eta) * w) - xi, w)
     }
 }
 
@@ -77,10 +95,7 @@ impl Leaf for GoalA {
         self.dim
     }
     fn rmp(&self, z: &DVector<f64>, zd: &DVector<f64>) -> Rmp {
-        let w = self.weight(z.norm());
-        let grad_w = self.weight_gradient(z);
-        let xi = zd * grad_w.dot(zd) - &grad_w * (0.5 * zd.norm_squared());
-        let f = -self.potential_gradient(z) - zd * (self.eta * w) - xi;
+        let (f, w) = self.force_in(z, zd);
         Rmp { f, m: DMatrix::from_diagonal_element(self.dim, self.dim, w) }
     }
     fn metric(&self, z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
@@ -96,8 +111,7 @@ impl Leaf for GoalA {
         integrate(|s| self.beta * self.weight(s) * (self.alpha * s).tanh(), z.norm(), panel)
     }
     fn potential_gradient(&self, z: &DVector<f64>) -> DVector<f64> {
-        let r = z.norm();
-        z * (self.beta * self.weight(r) * self.soft_normalizer(r))
+        self.potential_gradient_in(z)
     }
 }
 
@@ -114,12 +128,19 @@ pub struct GoalB {
     pub eta: f64,
 }
 
+impl GoalB {
+    /// `f = −α z − η ż` in any scalar (`M = c I`).
+    pub fn force_in<T: Real>(&self, z: &DVector<T>, zd: &DVector<T>) -> DVector<T> {
+        -(z * T::of(self.alpha)) - zd * T::of(self.eta)
+    }
+}
+
 impl Leaf for GoalB {
     fn dim(&self) -> usize {
         self.dim
     }
     fn rmp(&self, z: &DVector<f64>, zd: &DVector<f64>) -> Rmp {
-        Rmp { f: -self.alpha * z - self.eta * zd, m: DMatrix::from_diagonal_element(self.dim, self.dim, self.c) }
+        Rmp { f: self.force_in(z, zd), m: DMatrix::from_diagonal_element(self.dim, self.dim, self.c) }
     }
     fn metric(&self, _z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
         DMatrix::from_diagonal_element(self.dim, self.dim, self.c)

@@ -17,6 +17,7 @@ pub use goal_attractor::{GoalA, GoalB};
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::real::Real;
 use crate::rmp::Rmp;
 
 /// A leaf RMP: a GDS on a task space of dimension [`Leaf::dim`] with its closed-form RMP.
@@ -37,26 +38,27 @@ pub trait Leaf: Send + Sync + std::fmt::Debug {
 
 /// The parts of a one-dimensional GDS at one point, evaluated at a metric rate `ż_m`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ScalarTerms {
+pub struct ScalarTerms<T: Real = f64> {
     /// `G(z, ż_m)`.
-    pub g: f64,
+    pub g: T,
     /// `∂G/∂z (z, ż_m)`.
-    pub dg_dz: f64,
+    pub dg_dz: T,
     /// `∂G/∂ż (z, ż_m)`.
-    pub dg_dzd: f64,
+    pub dg_dzd: T,
     /// `Φ'(z)`.
-    pub dphi: f64,
+    pub dphi: T,
     /// `B(z, ż_m)`.
-    pub b: f64,
+    pub b: T,
 }
 
-impl ScalarTerms {
+impl<T: Real> ScalarTerms<T> {
     /// `(f, M)` of SPEC §2 (1-D) and §5: `M = G + ½ ż_m ∂_żG`,
     /// `f = −Φ' − B ż_m − ½ ∂_zG ż ż_m`, where the terms were evaluated at `ż_m = zd_own`
     /// and `zd_true` is the pair's true rate. The centralized tree passes the true rate for both.
-    pub fn force_and_metric(&self, zd_own: f64, zd_true: f64) -> (f64, f64) {
-        let m = self.g + 0.5 * zd_own * self.dg_dzd;
-        let f = -self.dphi - self.b * zd_own - 0.5 * self.dg_dz * zd_true * zd_own;
+    pub fn force_and_metric(&self, zd_own: T, zd_true: T) -> (T, T) {
+        let half = T::of(0.5);
+        let m = self.g + half * zd_own * self.dg_dzd;
+        let f = -self.dphi - self.b * zd_own - half * self.dg_dz * zd_true * zd_own;
         (f, m)
     }
 }

@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::TaskMap;
+use crate::real::Real;
 
 /// Below this distance two points count as coincident: the direction `n` is then the first
 /// coordinate axis and divisions use `RHO_MIN` in place of `ρ`, so nothing is inf or NaN.
@@ -12,37 +13,37 @@ pub const RHO_MIN: f64 = 1e-9;
 
 /// The scalar quantities of SPEC §3.1 for one pair, from `r = x_i − x_j` and `ṙ = v_i − v_j`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PairGeometry {
+pub struct PairGeometry<T: Real = f64> {
     /// `ρ = |r|`.
-    pub rho: f64,
+    pub rho: T,
     /// `n = r/ρ` (the first axis when the points coincide).
-    pub n: DVector<f64>,
+    pub n: DVector<T>,
     /// `ṙ`.
-    pub rd: DVector<f64>,
+    pub rd: DVector<T>,
     /// The scale `s`.
-    pub scale: f64,
+    pub scale: T,
     /// `z = ρ/s − o`.
-    pub z: f64,
+    pub z: T,
     /// `ż = nᵀṙ/s`.
-    pub zd: f64,
+    pub zd: T,
     /// `J̇ẋ = (|ṙ|² − (nᵀṙ)²)/(ρ s)`.
-    pub curvature: f64,
+    pub curvature: T,
 }
 
-impl PairGeometry {
+impl<T: Real> PairGeometry<T> {
     /// The geometry of a pair with `r = x_i − x_j`, `ṙ = v_i − v_j`, scale `s` and offset `o`.
-    pub fn new(r: DVector<f64>, rd: DVector<f64>, scale: f64, offset: f64) -> Self {
+    pub fn new(r: DVector<T>, rd: DVector<T>, scale: T, offset: T) -> Self {
         let rho = r.norm();
-        let n = if rho < RHO_MIN {
+        let rho_min = T::of(RHO_MIN);
+        let n = if rho < rho_min {
             let mut e = DVector::zeros(r.len());
-            e[0] = 1.0;
+            e[0] = T::one();
             e
         } else {
             r / rho
         };
-        let rho_safe = rho.max(RHO_MIN);
         let nrd = n.dot(&rd);
-        let curvature = (rd.norm_squared() - nrd * nrd).max(0.0) / (rho_safe * scale);
+        let curvature = (rd.norm_squared() - nrd * nrd).max(T::zero()) / (rho.max(rho_min) * scale);
         Self { rho, n, scale, z: rho / scale - offset, zd: nrd / scale, curvature, rd }
     }
 
@@ -53,15 +54,15 @@ impl PairGeometry {
     }
 
     /// Robot `i`'s copy in the RMP-forest (SPEC §5): `ż^i = nᵀv_i/s` (neighbour held still).
-    pub fn own_rate(&self, vi: &DVector<f64>) -> f64 {
+    pub fn own_rate(&self, vi: &DVector<T>) -> T {
         self.n.dot(vi) / self.scale
     }
 
     /// Robot `i`'s copy in the forest (SPEC §5): `J̇^i v_i = (ṙᵀv_i − (nᵀṙ)(nᵀv_i))/(ρ s)`,
     /// with the true motion of the neighbour.
-    pub fn own_curvature(&self, vi: &DVector<f64>) -> f64 {
+    pub fn own_curvature(&self, vi: &DVector<T>) -> T {
         let nvi = self.n.dot(vi);
-        (self.rd.dot(vi) - self.n.dot(&self.rd) * nvi) / (self.rho.max(RHO_MIN) * self.scale)
+        (self.rd.dot(vi) - self.n.dot(&self.rd) * nvi) / (self.rho.max(T::of(RHO_MIN)) * self.scale)
     }
 }
 
@@ -77,7 +78,7 @@ pub struct PairDistance {
 }
 
 impl PairDistance {
-    fn geometry(&self, x: &DVector<f64>, xd: &DVector<f64>) -> PairGeometry {
+    fn geometry(&self, x: &DVector<f64>, xd: &DVector<f64>) -> PairGeometry<f64> {
         let d = self.dim;
         let r = x.rows(0, d) - x.rows(d, d);
         let rd = xd.rows(0, d) - xd.rows(d, d);
@@ -120,7 +121,7 @@ pub struct PointDistance {
 
 impl PointDistance {
     /// The pair geometry of a robot at `x` moving at `xd` against the obstacle (`v_j = 0`).
-    pub fn geometry(&self, x: &DVector<f64>, xd: &DVector<f64>) -> PairGeometry {
+    pub fn geometry(&self, x: &DVector<f64>, xd: &DVector<f64>) -> PairGeometry<f64> {
         PairGeometry::new(x - &self.center, xd.clone(), self.radius, 1.0)
     }
 }
