@@ -53,6 +53,18 @@ pub enum Error {
         /// Why it is invalid.
         message: String,
     },
+    /// No GPU adapter could be found or opened.
+    #[error("no GPU adapter: {message}. On Debian, `apt-get install mesa-vulkan-drivers libvulkan1` gives a software one (lavapipe); `swarm-rmp devices` lists what wgpu sees")]
+    NoAdapter {
+        /// What was looked for and what was found.
+        message: String,
+    },
+    /// The GPU failed: a device request, a shader, a dispatch or a readback.
+    #[error("GPU: {message}")]
+    Gpu {
+        /// What failed.
+        message: String,
+    },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {

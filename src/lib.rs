@@ -20,8 +20,10 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod batch;
 mod error;
 mod goal;
+pub mod gpu;
 pub mod leaves;
 pub mod plot;
 mod real;

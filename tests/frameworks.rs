@@ -3,9 +3,9 @@
 
 mod common;
 
-use common::{rel_err, Rng};
+use common::{random_team, rel_err, Rng};
 use nalgebra::DVector;
-use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB};
+use swarm_rmp::leaves::{Damper, DistanceA, DistanceB, Energy, GoalB};
 use swarm_rmp::sim::{Integrator, SimConfig};
 use swarm_rmp::taskmap::PairGeometry;
 use swarm_rmp::{Error, Framework, Goal, Scenario, Subtask, Team};
@@ -24,55 +24,6 @@ const RMP_SCENARIOS: [&str; 8] = [
 fn team_of(name: &str) -> (Team, DVector<f64>) {
     let s = Scenario::builtin(name).unwrap();
     (s.team().unwrap().clone(), s.positions.clone())
-}
-
-/// A random team in `R^d` with every kind of leaf, robots spread so that pairs are apart.
-fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Team, DVector<f64>, DVector<f64>) {
-    let mut team = Team::new(d, n).unwrap();
-    let q = DVector::from_fn(d * n, |k, _| {
-        (k / d) as f64 * 0.7 * if k % d == 0 { 1.0 } else { 0.3 } + rng.range(-0.1, 0.1)
-    });
-    let qd = rng.vector(d * n, -1.0, 1.0);
-    for i in 0..n {
-        for j in i + 1..n.min(i + 4) {
-            team.push(Subtask::Collision {
-                pair: [i, j],
-                safety_distance: 0.18,
-                leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 },
-            })
-            .unwrap();
-            team.push(Subtask::DistanceA {
-                pair: [i, j],
-                length: 0.5,
-                leaf: DistanceA { c: 10.0, alpha: 10.0, eta: 5.0 },
-            })
-            .unwrap();
-        }
-        if i + 1 < n {
-            let leaf = DistanceB { dim: d, c: 1.0, alpha: 1.0, eta: 2.0, length: 0.6, energy: Energy::Squared };
-            team.push(Subtask::DistanceB { pair: [i, i + 1], leaf }).unwrap();
-        }
-        let goal = if moving_goals {
-            Goal::Circle { center: DVector::zeros(d), radius: 1.0, omega: 0.5, phase: i as f64 }
-        } else {
-            Goal::Fixed(rng.vector(d, -2.0, 2.0))
-        };
-        team.push(Subtask::GoalA {
-            robot: i,
-            goal,
-            leaf: GoalA { dim: d, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 },
-        })
-        .unwrap();
-        team.push(Subtask::Obstacle {
-            robot: i,
-            center: DVector::from_element(d, -1.0),
-            radius: 0.3,
-            leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.0 },
-        })
-        .unwrap();
-        team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.01, eta: 0.01 } }).unwrap();
-    }
-    (team, q, qd)
 }
 
 /// Backward error of `a` as a solution of the tree's root system `M a = f`:

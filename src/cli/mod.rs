@@ -64,6 +64,8 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         every: usize,
     },
+    /// List the GPU adapters wgpu sees (`WGPU_BACKEND` narrows the backends).
+    Devices,
     /// Print the resolved accelerations at the initial state as CSV (17 significant digits).
     Accel {
         /// Built-in name or path to a scenario file.
@@ -104,6 +106,20 @@ pub fn main() -> Result<()> {
             for (name, _) in BUILTINS {
                 let description = Scenario::builtin(name)?.description.unwrap_or_default();
                 writeln!(stdout, "{name:32} {description}").map_err(io_error)?;
+            }
+        }
+        Command::Devices => {
+            let adapters = swarm_rmp::gpu::adapters();
+            if adapters.is_empty() {
+                return Err(Error::NoAdapter { message: "wgpu found no adapter".into() });
+            }
+            for a in adapters {
+                writeln!(
+                    stdout,
+                    "{} ({:?}, {:?}; driver {} {})",
+                    a.name, a.backend, a.device_type, a.driver, a.driver_info
+                )
+                .map_err(io_error)?;
             }
         }
         Command::Show { name } => {

@@ -3,6 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::Leaf;
+use crate::real::Real;
 use crate::rmp::Rmp;
 
 /// `G = c I`, `B = η I`, `Φ = 0`: `M = c I`, `f = −η ż` (SPEC §3.7).
@@ -16,12 +17,19 @@ pub struct Damper {
     pub eta: f64,
 }
 
+impl Damper {
+    /// `f = −η ż` in any scalar (`M = c I`).
+    pub fn force_in<T: Real>(&self, zd: &DVector<T>) -> DVector<T> {
+        -(zd * T::of(self.eta))
+    }
+}
+
 impl Leaf for Damper {
     fn dim(&self) -> usize {
         self.dim
     }
     fn rmp(&self, _z: &DVector<f64>, zd: &DVector<f64>) -> Rmp {
-        Rmp { f: -self.eta * zd, m: DMatrix::from_diagonal_element(self.dim, self.dim, self.c) }
+        Rmp { f: self.force_in(zd), m: DMatrix::from_diagonal_element(self.dim, self.dim, self.c) }
     }
     fn metric(&self, _z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
         DMatrix::from_diagonal_element(self.dim, self.dim, self.c)

@@ -22,7 +22,13 @@ pub struct DistanceA {
 impl DistanceA {
     /// The GDS parts at `z` in any scalar (SPEC §3.3; nothing depends on `ż`).
     pub fn terms_in<T: Real>(&self, z: T) -> ScalarTerms<T> {
-        ScalarTerms { g: T::of(self.c), dg_dz: T::zero(), dg_dzd: T::zero(), dphi: T::of(self.alpha) * z, b: T::of(self.eta) }
+        ScalarTerms {
+            g: T::of(self.c),
+            dg_dz: T::zero(),
+            dg_dzd: T::zero(),
+            dphi: T::of(self.alpha) * z,
+            b: T::of(self.eta),
+        }
     }
 }
 

@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 
 use nalgebra::{DMatrix, DVector};
+use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB};
+use swarm_rmp::{Goal, Subtask, Team};
 
 /// A small seeded generator (xorshift64*), so every test input is reproducible.
 pub struct Rng(u64);
@@ -51,4 +53,58 @@ pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len(), "compared values differ in length");
     let scale = 1.0 + b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs())) / scale
+}
+
+/// A random team in `R^d` with every kind of leaf, robots spread so that pairs are apart.
+pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Team, DVector<f64>, DVector<f64>) {
+    let mut team = Team::new(d, n).unwrap();
+    let q = DVector::from_fn(d * n, |k, _| {
+        (k / d) as f64 * 0.7 * if k % d == 0 { 1.0 } else { 0.3 } + rng.range(-0.1, 0.1)
+    });
+    let qd = rng.vector(d * n, -1.0, 1.0);
+    for i in 0..n {
+        for j in i + 1..n.min(i + 4) {
+            team.push(Subtask::Collision {
+                pair: [i, j],
+                safety_distance: 0.18,
+                leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 },
+            })
+            .unwrap();
+            team.push(Subtask::DistanceA {
+                pair: [i, j],
+                length: 0.5,
+                leaf: DistanceA { c: 10.0, alpha: 10.0, eta: 5.0 },
+            })
+            .unwrap();
+        }
+        if i + 1 < n {
+            let leaf = DistanceB { dim: d, c: 1.0, alpha: 1.0, eta: 2.0, length: 0.6, energy: Energy::Squared };
+            team.push(Subtask::DistanceB { pair: [i, i + 1], leaf }).unwrap();
+        }
+        let goal = if moving_goals {
+            Goal::Circle { center: DVector::zeros(d), radius: 1.0, omega: 0.5, phase: i as f64 }
+        } else {
+            Goal::Fixed(rng.vector(d, -2.0, 2.0))
+        };
+        team.push(Subtask::GoalA {
+            robot: i,
+            goal,
+            leaf: GoalA { dim: d, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 },
+        })
+        .unwrap();
+        team.push(Subtask::Obstacle {
+            robot: i,
+            center: DVector::from_element(d, -1.0),
+            radius: 0.3,
+            leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.0 },
+        })
+        .unwrap();
+        team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.01, eta: 0.01 } }).unwrap();
+        if i % 3 == 0 {
+            let points = vec![rng.vector(d, -1.0, 1.0), rng.vector(d, -1.0, 1.0)];
+            let goal = Goal::Cycle { points, tolerance: 0.05, group: None, current: 1 };
+            team.push(Subtask::GoalB { robot: i, goal, leaf: GoalB { dim: d, c: 0.5, alpha: 1.0, eta: 2.0 } }).unwrap();
+        }
+    }
+    (team, q, qd)
 }

@@ -1,0 +1,277 @@
+// Stage 1: evaluate every pair and unary leaf of every batch copy and pull it back into its
+// robots (SPEC §3, §4, §5). One thread per (copy, leaf); each writes one slot.
+// CPU twin: src/batch/evaluate.rs.
+
+struct PairLeaf {
+    i: u32,
+    j: u32,
+    kind: u32,   // 0 collision, 1 distance RMPa, 2 distance RMPb
+    energy: u32, // RMPb: 0 linear, 1 squared
+    scale: f32,
+    offset: f32,
+    c: f32,
+    alpha: f32,
+    eta: f32,
+    epsilon: f32,
+    length: f32,
+    pad: f32,
+}
+
+struct UnaryLeaf {
+    robot: u32,
+    kind: u32, // 0 goal RMPa, 1 goal RMPb, 2 damper, 3 obstacle
+    goal: u32, // 0 fixed, 1 circle, 2 cycle
+    cycle_start: u32,
+    cycle_len: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+    w_u: f32,
+    w_l: f32,
+    sigma: f32,
+    beta: f32,
+    alpha: f32,
+    eta: f32,
+    c: f32,
+    epsilon: f32,
+    cx: f32,
+    cy: f32,
+    cz: f32,
+    radius: f32,
+    omega: f32,
+    phase: f32,
+    tolerance: f32,
+    pad3: f32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> pairs: array<PairLeaf>;
+@group(0) @binding(2) var<storage, read> unaries: array<UnaryLeaf>;
+@group(0) @binding(3) var<storage, read> cycle_points: array<f32>;
+@group(0) @binding(4) var<storage, read> cycle_current: array<u32>;
+@group(0) @binding(5) var<storage, read> positions: array<f32>;
+@group(0) @binding(6) var<storage, read> velocities: array<f32>;
+@group(0) @binding(7) var<storage, read_write> slots: array<f32>;
+
+fn load(buffer_is_position: bool, b: u32, r: u32) -> vec3<f32> {
+    var v = vec3<f32>(0.0);
+    for (var k = 0u; k < params.dim; k++) {
+        if buffer_is_position {
+            v[k] = positions[soa(params, k, b, r)];
+        } else {
+            v[k] = velocities[soa(params, k, b, r)];
+        }
+    }
+    return v;
+}
+
+// The pair geometry of SPEC §3.1 (n is the first axis for coincident points).
+struct Geometry {
+    rho: f32,
+    n: vec3<f32>,
+    rd: vec3<f32>,
+    z: f32,
+    zd: f32,
+    curvature: f32,
+}
+
+fn geometry(r: vec3<f32>, rd: vec3<f32>, s: f32, o: f32) -> Geometry {
+    var g: Geometry;
+    g.rho = length(r);
+    if g.rho < RHO_MIN {
+        g.n = vec3<f32>(1.0, 0.0, 0.0);
+    } else {
+        g.n = r / g.rho;
+    }
+    g.rd = rd;
+    let nrd = dot(g.n, rd);
+    g.curvature = max(dot(rd, rd) - nrd * nrd, 0.0) / (max(g.rho, RHO_MIN) * s);
+    g.z = g.rho / s - o;
+    g.zd = nrd / s;
+    return g;
+}
+
+// Robot-side rates of the forest (SPEC §5), for the end whose direction is n.
+fn own_rate(g: Geometry, n: vec3<f32>, v: vec3<f32>, s: f32) -> f32 {
+    return dot(n, v) / s;
+}
+
+fn own_curvature(g: Geometry, n: vec3<f32>, rd: vec3<f32>, v: vec3<f32>, s: f32) -> f32 {
+    return (dot(rd, v) - dot(n, rd) * dot(n, v)) / (max(g.rho, RHO_MIN) * s);
+}
+
+// ScalarTerms of a 1-D GDS: g, dg_dz, dg_dzd, dphi, b.
+struct Terms {
+    g: f32,
+    dg_dz: f32,
+    dg_dzd: f32,
+    dphi: f32,
+    b: f32,
+}
+
+fn collision_terms(alpha: f32, epsilon: f32, eta: f32, z_in: f32, zd: f32) -> Terms {
+    let z = max(z_in, COLLISION_Z_MIN);
+    let w = 1.0 / (z * z * z * z);
+    let dw = -4.0 * w / z;
+    let closing = min(zd, 0.0);
+    let u = epsilon + closing * zd;
+    let g = w * u;
+    return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g);
+}
+
+fn distance_terms(c: f32, alpha: f32, eta: f32, z: f32) -> Terms {
+    return Terms(c, 0.0, 0.0, alpha * z, eta);
+}
+
+fn pair_terms(leaf: PairLeaf, z: f32, zd: f32) -> Terms {
+    if leaf.kind == 0u {
+        return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, z, zd);
+    }
+    return distance_terms(leaf.c, leaf.alpha, leaf.eta, z);
+}
+
+// (f, M) of SPEC §2 (1-D) and §5.
+fn force_and_metric(t: Terms, zd_own: f32, zd_true: f32) -> vec2<f32> {
+    let m = t.g + 0.5 * zd_own * t.dg_dzd;
+    let f = -t.dphi - t.b * zd_own - 0.5 * t.dg_dz * zd_true * zd_own;
+    return vec2<f32>(f, m);
+}
+
+fn write_slot(k: u32, fa: vec3<f32>, fb: vec3<f32>, mu_a: f32, mu_b: f32, lambda: f32, n: vec3<f32>) {
+    let o = k * SLOT;
+    for (var c = 0u; c < 3u; c++) {
+        slots[o + c] = fa[c];
+        slots[o + 3u + c] = fb[c];
+        slots[o + 9u + c] = n[c];
+    }
+    slots[o + 6u] = mu_a;
+    slots[o + 7u] = mu_b;
+    slots[o + 8u] = lambda;
+}
+
+fn evaluate_pair(b: u32, p: u32) {
+    let leaf = pairs[p];
+    let xi = load(true, b, leaf.i);
+    let xj = load(true, b, leaf.j);
+    let vi = load(false, b, leaf.i);
+    let vj = load(false, b, leaf.j);
+    let k = b * params.pairs + p;
+    if leaf.kind == 2u {
+        // Distance RMPb on (x_i, x_j): M = c I on both robots, no coupling (SPEC §3.4); the
+        // forest's copies see the same force, since ż^i = (v_i, 0) and J̇ = 0.
+        let g = geometry(xi - xj, vec3<f32>(0.0), 1.0, 0.0);
+        var slope = 2.0 * (g.rho - leaf.length);
+        if leaf.energy == 1u {
+            slope = 4.0 * g.rho * (g.rho * g.rho - leaf.length * leaf.length);
+        }
+        let grad = g.n * (0.5 * leaf.alpha * slope);
+        write_slot(k, -grad - vi * leaf.eta, grad - vj * leaf.eta, 0.0, 0.0, leaf.c, g.n);
+        return;
+    }
+    let s = leaf.scale;
+    let g = geometry(xi - xj, vi - vj, s, leaf.offset);
+    if params.framework == 0u {
+        // Centralized: one RMP on the pair, pulled back into both robots (SPEC §3.1).
+        let fm = force_and_metric(pair_terms(leaf, g.z, g.zd), g.zd, g.zd);
+        let a = (fm.x - fm.y * g.curvature) / s;
+        let mu = fm.y / (s * s);
+        write_slot(k, g.n * a, -g.n * a, mu, mu, 0.0, g.n);
+        return;
+    }
+    // Decentralized: each robot's own copy (SPEC §5); robot j sees n → −n, ṙ → −ṙ.
+    let zd_i = own_rate(g, g.n, vi, s);
+    let fm_i = force_and_metric(pair_terms(leaf, g.z, zd_i), zd_i, g.zd);
+    let f_i = g.n * ((fm_i.x - fm_i.y * own_curvature(g, g.n, g.rd, vi, s)) / s);
+    let zd_j = own_rate(g, -g.n, vj, s);
+    let fm_j = force_and_metric(pair_terms(leaf, g.z, zd_j), zd_j, g.zd);
+    let f_j = -g.n * ((fm_j.x - fm_j.y * own_curvature(g, -g.n, -g.rd, vj, s)) / s);
+    write_slot(k, f_i, f_j, fm_i.y / (s * s), fm_j.y / (s * s), 0.0, g.n);
+}
+
+// g(t), ġ(t), g̈(t) of a goal (SPEC §3.5).
+struct GoalMotion {
+    g: vec3<f32>,
+    gd: vec3<f32>,
+    gdd: vec3<f32>,
+}
+
+fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
+    var m: GoalMotion;
+    m.g = vec3<f32>(leaf.cx, leaf.cy, leaf.cz);
+    m.gd = vec3<f32>(0.0);
+    m.gdd = vec3<f32>(0.0);
+    if leaf.goal == 1u {
+        let angle = leaf.omega * params.time + leaf.phase;
+        let dir = vec3<f32>(cos(angle), sin(angle), 0.0);
+        let side = vec3<f32>(-sin(angle), cos(angle), 0.0);
+        m.g = m.g + dir * leaf.radius;
+        m.gd = side * (leaf.radius * leaf.omega);
+        m.gdd = -dir * (leaf.radius * leaf.omega * leaf.omega);
+    } else if leaf.goal == 2u {
+        let point = leaf.cycle_start + cycle_current[b * params.unaries + u];
+        m.g = vec3<f32>(cycle_points[3u * point], cycle_points[3u * point + 1u], cycle_points[3u * point + 2u]);
+    }
+    if params.dim == 2u {
+        m.g.z = 0.0;
+    }
+    return m;
+}
+
+fn soft_normalizer(alpha: f32, r: f32) -> f32 {
+    let ar = alpha * r;
+    if ar < 1e-6 {
+        return alpha * (1.0 - ar * ar / 3.0);
+    }
+    return tanh(ar) / r;
+}
+
+fn evaluate_unary(b: u32, u: u32) {
+    let leaf = unaries[u];
+    let x = load(true, b, leaf.robot);
+    let v = load(false, b, leaf.robot);
+    let k = params.batch * params.pairs + b * params.unaries + u;
+    let none = vec3<f32>(0.0);
+    if leaf.kind == 2u {
+        write_slot(k, -v * leaf.eta, none, 0.0, 0.0, leaf.c, none); // damper (SPEC §3.7)
+        return;
+    }
+    if leaf.kind == 3u {
+        // Static obstacle: the collision GDS on |x − c|/R − 1 (SPEC §3.2).
+        let g = geometry(x - vec3<f32>(leaf.cx, leaf.cy, leaf.cz), v, leaf.radius, 1.0);
+        let fm = force_and_metric(collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, g.z, g.zd), g.zd, g.zd);
+        let a = (fm.x - fm.y * g.curvature) / leaf.radius;
+        write_slot(k, g.n * a, none, fm.y / (leaf.radius * leaf.radius), 0.0, 0.0, g.n);
+        return;
+    }
+    let motion = goal_motion(leaf, b, u);
+    let z = x - motion.g;
+    let zd = v - motion.gd;
+    if leaf.kind == 1u {
+        // Goal RMPb (SPEC §3.6); the curvature term of z = x − g(t) is −g̈.
+        let f = -z * leaf.alpha - zd * leaf.eta + motion.gdd * leaf.c;
+        write_slot(k, f, none, 0.0, 0.0, leaf.c, none);
+        return;
+    }
+    // Goal RMPa (SPEC §3.5).
+    let s2 = leaf.sigma * leaf.sigma;
+    let r = length(z);
+    let gamma = exp(-r * r / (2.0 * s2));
+    let w = gamma * leaf.w_u + (1.0 - gamma) * leaf.w_l;
+    let grad_w = z * (-(leaf.w_u - leaf.w_l) * gamma / s2);
+    let xi = zd * dot(grad_w, zd) - grad_w * (0.5 * dot(zd, zd));
+    let grad_phi = z * (leaf.beta * w * soft_normalizer(leaf.alpha, r));
+    let f = -grad_phi - zd * (leaf.eta * w) - xi + motion.gdd * w;
+    write_slot(k, f, none, 0.0, 0.0, w, none);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let k = flat_index(id, groups);
+    let pair_slots = params.batch * params.pairs;
+    if k < pair_slots {
+        evaluate_pair(k / params.pairs, k % params.pairs);
+    } else if k < pair_slots + params.batch * params.unaries {
+        let u = k - pair_slots;
+        evaluate_unary(u / params.unaries, u % params.unaries);
+    }
+}

@@ -1,0 +1,16 @@
+//! The batched evaluator: `B` independent copies of a team of `N` robots, evaluated stage by
+//! stage, each stage a WGSL kernel in `shaders/` beside a CPU twin that computes the same
+//! thing in Rust (`f32`, with the reference's own leaf formulas).
+//!
+//! 1. [`evaluate`]: every pair and unary leaf, pulled back into its robots' slots;
+//! 2. [`reduce`]: each robot gathers its slots over its CSR range, in a fixed order;
+//! 3. [`resolve`]: one `d×d` solve per robot (the RMP-forest, SPEC §5).
+
+pub mod evaluate;
+mod layout;
+mod pipeline;
+pub mod reduce;
+pub mod resolve;
+
+pub use layout::*;
+pub use pipeline::{shader_source, GpuBatch, STAGES};
