@@ -17,32 +17,6 @@ struct PairLeaf {
     pad: f32,
 }
 
-struct UnaryLeaf {
-    robot: u32,
-    kind: u32, // 0 goal RMPa, 1 goal RMPb, 2 damper, 3 obstacle
-    goal: u32, // 0 fixed, 1 circle, 2 cycle
-    cycle_start: u32,
-    cycle_len: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-    w_u: f32,
-    w_l: f32,
-    sigma: f32,
-    beta: f32,
-    alpha: f32,
-    eta: f32,
-    c: f32,
-    epsilon: f32,
-    cx: f32,
-    cy: f32,
-    cz: f32,
-    radius: f32,
-    omega: f32,
-    phase: f32,
-    tolerance: f32,
-    pad3: f32,
-}
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pairs: array<PairLeaf>;
@@ -52,6 +26,7 @@ struct UnaryLeaf {
 @group(0) @binding(5) var<storage, read> positions: array<f32>;
 @group(0) @binding(6) var<storage, read> velocities: array<f32>;
 @group(0) @binding(7) var<storage, read_write> slots: array<f32>;
+@group(0) @binding(8) var<storage, read> clock: Clock;
 
 fn load(buffer_is_position: bool, b: u32, r: u32) -> vec3<f32> {
     var v = vec3<f32>(0.0);
@@ -201,7 +176,7 @@ fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
     m.gd = vec3<f32>(0.0);
     m.gdd = vec3<f32>(0.0);
     if leaf.goal == 1u {
-        let angle = leaf.omega * params.time + leaf.phase;
+        let angle = leaf.omega * clock_time(params, clock) + leaf.phase;
         let dir = vec3<f32>(cos(angle), sin(angle), 0.0);
         let side = vec3<f32>(-sin(angle), cos(angle), 0.0);
         m.g = m.g + dir * leaf.radius;

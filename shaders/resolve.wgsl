@@ -62,5 +62,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     for (var c = 0u; c < params.dim; c++) {
         accelerations[soa(params, c, b, i)] = a[c];
     }
-    singular[k] = select(1u, 0u, ok);
+    if !ok {
+        singular[k] = 1u; // sticky over a run: the host reports the robot afterwards
+    }
 }

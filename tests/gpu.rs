@@ -7,10 +7,12 @@ mod common;
 use common::{random_team, Rng};
 use nalgebra::DVector;
 use swarm_rmp::batch::evaluate::evaluate_cpu;
+use swarm_rmp::batch::integrate::{step_cpu, TwinState};
 use swarm_rmp::batch::reduce::reduce_cpu;
 use swarm_rmp::batch::resolve::resolve_cpu;
-use swarm_rmp::batch::{shader_source, BatchLayout, GpuBatch, PairLeaf, Params, UnaryLeaf, STAGES};
+use swarm_rmp::batch::{shader_source, BatchLayout, GpuBatch, PairLeaf, Params, Pass, UnaryLeaf, STAGES};
 use swarm_rmp::gpu::Gpu;
+use swarm_rmp::sim::Integrator;
 use swarm_rmp::{Framework, Team};
 
 fn gpu() -> Gpu {
@@ -82,19 +84,19 @@ fn every_stage_matches_its_cpu_twin_on_ragged_random_batches() {
         for framework in [Framework::Centralized, Framework::Decentralized] {
             let params = Params::new(&layout, framework, 1.7);
             batch.set_params(&gpu, &params);
-            batch.run(&gpu, 0..1);
-            let slots = evaluate_cpu(&layout, &params);
+            batch.run(&gpu, &[Pass::Evaluate]);
+            let slots = evaluate_cpu(&layout, &params, &Default::default());
             let e = worst(&batch.read_slots(&gpu).unwrap(), &slots);
             assert!(e < 1e-5, "evaluate (d = {d}, {framework}): {e}");
 
             batch.write_slots(&gpu, &slots);
-            batch.run(&gpu, 1..2);
+            batch.run(&gpu, &[Pass::Reduce]);
             let rmps = reduce_cpu(&layout, &slots);
             let e = worst(&batch.read_rmps(&gpu).unwrap(), &rmps);
             assert!(e < 1e-5, "reduce (d = {d}, {framework}): {e}");
 
             batch.write_rmps(&gpu, &rmps);
-            batch.run(&gpu, 2..3);
+            batch.run(&gpu, &[Pass::Resolve]);
             let (a_cpu, flags_cpu) = resolve_cpu(&layout, &rmps);
             let (a_gpu, flags_gpu) = batch.read_accelerations(&gpu).unwrap();
             assert_eq!(flags_gpu, flags_cpu);
@@ -116,7 +118,7 @@ fn the_forest_on_the_gpu_matches_the_f64_reference() {
         let batch = GpuBatch::new(&gpu, &layout).unwrap();
         let t = 0.9;
         batch.set_params(&gpu, &Params::new(&layout, Framework::Decentralized, t));
-        batch.run(&gpu, 0..3);
+        batch.evaluate(&gpu);
         let (a, flags) = batch.read_accelerations(&gpu).unwrap();
         assert!(flags.iter().all(|&f| f == 0));
         for (b, (q, qd)) in states.iter().enumerate() {
@@ -141,7 +143,7 @@ fn repeated_gpu_evaluations_are_bit_identical() {
     batch.set_params(&gpu, &Params::new(&layout, Framework::Decentralized, 0.3));
     let mut results = Vec::new();
     for _ in 0..3 {
-        batch.run(&gpu, 0..3);
+        batch.evaluate(&gpu);
         results.push(batch.read_accelerations(&gpu).unwrap().0.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
     }
     assert!(results.windows(2).all(|w| w[0] == w[1]));
@@ -158,8 +160,101 @@ fn a_robot_without_metric_raises_its_flag() {
     let layout = BatchLayout::new(&team, &[(q.clone(), DVector::zeros(6))]).unwrap();
     let batch = GpuBatch::new(&gpu, &layout).unwrap();
     batch.set_params(&gpu, &Params::new(&layout, Framework::Decentralized, 0.0));
-    batch.run(&gpu, 0..3);
+    batch.evaluate(&gpu);
     let (a, flags) = batch.read_accelerations(&gpu).unwrap();
     assert_eq!(flags, vec![0, 1, 0]);
     assert!(a.iter().all(|v| v.is_finite()));
+}
+
+fn step_params(layout: &BatchLayout, integrator: Integrator) -> Params {
+    Params {
+        integrator: (integrator == Integrator::Rk4) as u32,
+        dt: 0.01,
+        // Limits low enough to clip some robots of the random batch.
+        max_speed: 0.6,
+        max_accel: 3.0,
+        ..Params::new(layout, Framework::Decentralized, 0.4)
+    }
+}
+
+#[test]
+fn stepping_matches_the_cpu_twin_pass_for_pass() {
+    // Seven steps of f32 arithmetic on both sides; the states agree to 1e-4 relative, and the
+    // discrete outcomes (limit flags, cycle points, clock) exactly.
+    let gpu = gpu();
+    let mut rng = Rng::new(24);
+    for d in [2, 3] {
+        for integrator in [Integrator::Euler, Integrator::Rk4] {
+            let (team, states) = batch_of(&mut rng, d, 29, 2);
+            let mut layout = BatchLayout::new(&team, &states).unwrap();
+            // Wide tolerances make every cycling goal arrive, so the cycles advance each step.
+            layout.unaries.iter_mut().for_each(|u| u.tolerance = 100.0);
+            let batch = GpuBatch::new(&gpu, &layout).unwrap();
+            let params = step_params(&layout, integrator);
+            batch.set_params(&gpu, &params);
+            batch.step(&gpu, integrator, 7);
+            let mut twin = TwinState::new(&layout);
+            step_cpu(&mut layout, &params, &mut twin, &Pass::step(integrator), 7);
+            let (x, v) = batch.read_states(&gpu).unwrap();
+            let (limited, cycles, clock) = batch.read_run_state(&gpu).unwrap();
+            let what = format!("d = {d}, {integrator}");
+            assert!(worst(&x, &layout.positions) < 1e-4, "{what}: positions {}", worst(&x, &layout.positions));
+            assert!(worst(&v, &layout.velocities) < 1e-4, "{what}: velocities {}", worst(&v, &layout.velocities));
+            assert_eq!(limited, twin.limited, "{what}");
+            assert!(limited.contains(&1) && limited.contains(&0), "{what}: the limits should clip some robots only");
+            assert_eq!(cycles, layout.cycle_current, "{what}");
+            assert_eq!(clock, twin.clock, "{what}");
+        }
+    }
+}
+
+#[test]
+fn a_run_split_into_chunks_equals_one_long_run() {
+    let gpu = gpu();
+    let mut rng = Rng::new(25);
+    let (team, states) = batch_of(&mut rng, 2, 33, 2);
+    let layout = BatchLayout::new(&team, &states).unwrap();
+    let results: Vec<Vec<u32>> = [vec![60], vec![10, 20, 30]]
+        .iter()
+        .map(|chunks| {
+            let batch = GpuBatch::new(&gpu, &layout).unwrap();
+            batch.set_params(&gpu, &step_params(&layout, Integrator::Rk4));
+            for &c in chunks {
+                batch.step(&gpu, Integrator::Rk4, c);
+                batch.evaluate(&gpu); // what a run does between chunks
+            }
+            batch.read_states(&gpu).unwrap().0.iter().map(|v| v.to_bits()).collect()
+        })
+        .collect();
+    assert_eq!(results[0], results[1]);
+}
+
+#[test]
+fn every_builtin_ends_within_a_millimetre_of_the_reference_after_500_steps() {
+    // The end-to-end check: 500 steps on both backends, positions within 1e-3 m. The
+    // GPU backend runs the forest, so both sides run the decentralized framework.
+    use swarm_rmp::scenario::{RunOptions, BUILTINS};
+    use swarm_rmp::sim::Backend;
+    for (name, _) in BUILTINS.iter().filter(|(n, _)| !n.ends_with("baseline")) {
+        let s = swarm_rmp::Scenario::builtin(name).unwrap();
+        let options = RunOptions {
+            framework: Some(Framework::Decentralized),
+            duration: Some(500.0 * s.dt),
+            every: Some(500),
+            ..Default::default()
+        };
+        let cpu = s.run(&options, |_| {}).unwrap();
+        let gpu = s.run(&RunOptions { backend: Backend::Gpu, ..options }, |_| {}).unwrap();
+        let (a, b) = (&cpu.samples.last().unwrap().q, &gpu.samples.last().unwrap().q);
+        let worst =
+            (0..s.robots()).map(|r| (a.rows(r * s.dim, s.dim) - b.rows(r * s.dim, s.dim)).norm()).fold(0.0, f64::max);
+        assert!(worst < 1e-3, "{name}: GPU ends {worst} m from the reference");
+    }
+}
+
+#[test]
+fn the_centralized_framework_on_the_gpu_is_a_clear_error_for_now() {
+    let s = swarm_rmp::Scenario::builtin("formation-rmpa").unwrap();
+    let err = s.initial_acceleration_on(Framework::Centralized, swarm_rmp::sim::Backend::Gpu).unwrap_err().to_string();
+    assert!(err.contains("decentralized"), "{err}");
 }

@@ -138,8 +138,10 @@ fn goal_motion(
     }
 }
 
-/// The CPU twin of `shaders/evaluate.wgsl`: all `B (P + U)` slots, pair slots first.
-pub fn evaluate_cpu(layout: &BatchLayout, params: &Params) -> Vec<f32> {
+/// The CPU twin of `shaders/evaluate.wgsl`: all `B (P + U)` slots, pair slots first, at the
+/// time `clock` says.
+pub fn evaluate_cpu(layout: &BatchLayout, params: &Params, clock: &Clock) -> Vec<f32> {
+    let time = params.time + (clock.step as f32 + clock.fraction) * params.dt;
     let (b_count, p_count, u_count) = (layout.batch, layout.pairs.len(), layout.unaries.len());
     let mut slots = vec![0.0; (b_count * (p_count + u_count)) * SLOT];
     for b in 0..b_count {
@@ -147,7 +149,7 @@ pub fn evaluate_cpu(layout: &BatchLayout, params: &Params) -> Vec<f32> {
             evaluate_pair(layout, params.framework, b, p, &mut slots);
         }
         for u in 0..u_count {
-            evaluate_unary(layout, params.time, b, u, &mut slots);
+            evaluate_unary(layout, time, b, u, &mut slots);
         }
     }
     slots

@@ -41,6 +41,9 @@ pub const GOAL_CIRCLE: u32 = 1;
 /// Cycling goal.
 pub const GOAL_CYCLE: u32 = 2;
 
+/// `UnaryLeaf::group` of a cycle that advances alone.
+pub const NO_GROUP: u32 = u32::MAX;
+
 /// A flag in a CSR entry: the entry is a unary slot, not a pair slot's end.
 pub const ENTRY_UNARY: u32 = 1 << 31;
 
@@ -88,8 +91,10 @@ pub struct UnaryLeaf {
     pub cycle_start: u32,
     /// Number of points of a cycle.
     pub cycle_len: u32,
+    /// Goals of one group advance together; [`NO_GROUP`] advances alone.
+    pub group: u32,
     /// Padding.
-    pub pad0: [u32; 3],
+    pub pad0: [u32; 2],
     /// `w_u` (goal RMPa).
     pub w_u: f32,
     /// `w_l` (goal RMPa).
@@ -136,12 +141,28 @@ pub struct Params {
     pub unaries: u32,
     /// 0 centralized, 1 decentralized.
     pub framework: u32,
+    /// 0 semi-implicit Euler, 1 RK4.
+    pub integrator: u32,
     /// Padding.
-    pub pad0: [u32; 2],
-    /// Time `t` of the evaluation.
+    pub pad0: u32,
+    /// Time at step 0 (the time of a lone evaluation).
     pub time: f32,
-    /// Padding.
-    pub pad1: [f32; 3],
+    /// Time step.
+    pub dt: f32,
+    /// Largest speed of a robot; 0 for none.
+    pub max_speed: f32,
+    /// Largest acceleration of a robot; 0 for none.
+    pub max_accel: f32,
+}
+
+/// Where the device is in its run (WGSL twin: `Clock` in `shaders/common.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable)]
+pub struct Clock {
+    /// Steps taken.
+    pub step: u32,
+    /// The RK4 stage's fraction of a step.
+    pub fraction: f32,
 }
 
 /// A team laid out for the batched evaluator, with `B` states.
@@ -185,9 +206,12 @@ impl Params {
             pairs: layout.pairs.len() as u32,
             unaries: layout.unaries.len() as u32,
             framework: (framework == Framework::Decentralized) as u32,
-            pad0: [0; 2],
+            integrator: 0,
+            pad0: 0,
             time: time as f32,
-            pad1: [0.0; 3],
+            dt: 0.0,
+            max_speed: 0.0,
+            max_accel: 0.0,
         }
     }
 }
@@ -199,6 +223,7 @@ impl BatchLayout {
         let mut pairs = Vec::new();
         let mut unaries = Vec::new();
         let mut cycle_points = Vec::new();
+        let mut groups: Vec<String> = Vec::new();
         for subtask in team.subtasks() {
             let zero_pair = PairLeaf {
                 i: 0,
@@ -277,7 +302,7 @@ impl BatchLayout {
                         eta: leaf.eta as f32,
                         ..zero_unary
                     };
-                    Self::set_goal(&mut u, goal, &mut cycle_points);
+                    Self::set_goal(&mut u, goal, &mut cycle_points, &mut groups);
                     unaries.push(u);
                 }
                 Subtask::GoalB { robot, goal, leaf } => {
@@ -289,7 +314,7 @@ impl BatchLayout {
                         eta: leaf.eta as f32,
                         ..zero_unary
                     };
-                    Self::set_goal(&mut u, goal, &mut cycle_points);
+                    Self::set_goal(&mut u, goal, &mut cycle_points, &mut groups);
                     unaries.push(u);
                 }
             }
@@ -323,14 +348,21 @@ impl BatchLayout {
         Ok(layout)
     }
 
-    fn set_goal(u: &mut UnaryLeaf, goal: &Goal, cycle_points: &mut Vec<f32>) {
+    fn set_goal(u: &mut UnaryLeaf, goal: &Goal, cycle_points: &mut Vec<f32>, groups: &mut Vec<String>) {
+        u.group = NO_GROUP;
         match goal {
             Goal::Fixed(p) => (u.goal, u.center) = (GOAL_FIXED, point3(p)),
             Goal::Circle { center, radius, omega, phase } => {
                 (u.goal, u.center, u.radius, u.omega, u.phase) =
                     (GOAL_CIRCLE, point3(center), *radius as f32, *omega as f32, *phase as f32)
             }
-            Goal::Cycle { points, tolerance, .. } => {
+            Goal::Cycle { points, tolerance, group, .. } => {
+                if let Some(name) = group {
+                    u.group = groups.iter().position(|g| g == name).unwrap_or_else(|| {
+                        groups.push(name.clone());
+                        groups.len() - 1
+                    }) as u32;
+                }
                 (u.goal, u.cycle_start, u.cycle_len, u.tolerance) =
                     (GOAL_CYCLE, (cycle_points.len() / 3) as u32, points.len() as u32, *tolerance as f32);
                 cycle_points.extend(points.iter().flat_map(point3));

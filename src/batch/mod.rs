@@ -4,13 +4,17 @@
 //!
 //! 1. [`evaluate`]: every pair and unary leaf, pulled back into its robots' slots;
 //! 2. [`reduce`]: each robot gathers its slots over its CSR range, in a fixed order;
-//! 3. [`resolve`]: one `d×d` solve per robot (the RMP-forest, SPEC §5).
+//! 3. [`resolve`]: one `d×d` solve per robot (the RMP-forest, SPEC §5);
+//! 4. [`integrate`]: semi-implicit Euler or RK4 with the limits, and the cycling goals.
 
 pub mod evaluate;
+pub mod integrate;
 mod layout;
 mod pipeline;
 pub mod reduce;
 pub mod resolve;
+mod simulate;
 
 pub use layout::*;
-pub use pipeline::{shader_source, GpuBatch, STAGES};
+pub use pipeline::{shader_source, GpuBatch, Pass, STAGES};
+pub use simulate::{accelerations_gpu, copy_state, simulate_gpu};

@@ -1,19 +1,20 @@
 //! The batched evaluator on the GPU: buffers and pipelines created once for a layout and
-//! reused for every evaluation; each stage a dispatch of its shader, no readback in between.
-
-use std::ops::Range;
+//! reused for every evaluation and step; a run of many steps is one stream of dispatches with
+//! no readback in between.
 
 use super::layout::*;
 use crate::error::{Error, Result};
 use crate::gpu::{read_back, storage_buffer, uniform_buffer, Gpu};
+use crate::sim::Integrator;
 
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
-/// The stages in order, with their WGSL (without the shared definitions).
-pub const STAGES: [(&str, &str); 3] = [
+/// The stages' shaders in order, without the shared definitions.
+pub const STAGES: [(&str, &str); 4] = [
     ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
     ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
+    ("integrate", include_str!("../../shaders/integrate.wgsl")),
 ];
 
 /// The complete WGSL of stage `index`: the shared definitions, then the stage.
@@ -21,21 +22,125 @@ pub fn shader_source(index: usize) -> String {
     format!("{COMMON}\n{}", STAGES[index].1)
 }
 
+/// How many threads a kernel runs.
+#[derive(Clone, Copy)]
+enum Threads {
+    Slots,
+    Robots,
+    Goals,
+}
+
+/// One entry point with its bind group.
+struct Kernel {
+    pipeline: wgpu::ComputePipeline,
+    bind_group: wgpu::BindGroup,
+    threads: Threads,
+}
+
+/// The kernels of [`GpuBatch`], by name.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Pass {
+    /// Stage 1.
+    Evaluate,
+    /// Stage 2.
+    Reduce,
+    /// Stage 3 (forest).
+    Resolve,
+    /// Semi-implicit Euler.
+    Euler,
+    /// Saves the step's start for RK4.
+    Rk4Begin,
+    /// RK4 after its first evaluation.
+    Rk4K1,
+    /// RK4 after its second evaluation.
+    Rk4K2,
+    /// RK4 after its third evaluation.
+    Rk4K3,
+    /// RK4 after its fourth evaluation.
+    Rk4Finish,
+    /// Which cycling goals have arrived.
+    GoalsArrived,
+    /// Cycling goals advance by group.
+    GoalsAdvance,
+}
+
+const EVALUATE: [Pass; 3] = [Pass::Evaluate, Pass::Reduce, Pass::Resolve];
+
+impl Pass {
+    fn kernel(self) -> (usize, &'static str, Threads) {
+        use Pass::*;
+        match self {
+            Evaluate => (0, "main", Threads::Slots),
+            Reduce => (1, "main", Threads::Robots),
+            Resolve => (2, "main", Threads::Robots),
+            Euler => (3, "euler", Threads::Robots),
+            Rk4Begin => (3, "rk4_begin", Threads::Robots),
+            Rk4K1 => (3, "rk4_k1", Threads::Robots),
+            Rk4K2 => (3, "rk4_k2", Threads::Robots),
+            Rk4K3 => (3, "rk4_k3", Threads::Robots),
+            Rk4Finish => (3, "rk4_finish", Threads::Robots),
+            GoalsArrived => (3, "goals_arrived", Threads::Goals),
+            GoalsAdvance => (3, "goals_advance", Threads::Goals),
+        }
+    }
+
+    const ALL: [Pass; 11] = [
+        Pass::Evaluate,
+        Pass::Reduce,
+        Pass::Resolve,
+        Pass::Euler,
+        Pass::Rk4Begin,
+        Pass::Rk4K1,
+        Pass::Rk4K2,
+        Pass::Rk4K3,
+        Pass::Rk4Finish,
+        Pass::GoalsArrived,
+        Pass::GoalsAdvance,
+    ];
+
+    /// The passes of one step with `integrator`.
+    pub fn step(integrator: Integrator) -> Vec<Pass> {
+        let mut passes = Vec::new();
+        match integrator {
+            Integrator::Euler => {
+                passes.extend(EVALUATE);
+                passes.push(Pass::Euler);
+            }
+            Integrator::Rk4 => {
+                passes.push(Pass::Rk4Begin);
+                for after in [Pass::Rk4K1, Pass::Rk4K2, Pass::Rk4K3, Pass::Rk4Finish] {
+                    passes.extend(EVALUATE);
+                    passes.push(after);
+                }
+            }
+        }
+        passes.extend([Pass::GoalsArrived, Pass::GoalsAdvance]);
+        passes
+    }
+}
+
+/// How a shader binds a buffer.
+#[derive(Clone, Copy)]
+enum Access {
+    Uniform,
+    Read,
+    Write,
+}
+
 /// The GPU side of a [`BatchLayout`].
 pub struct GpuBatch {
     params: wgpu::Buffer,
+    clock: wgpu::Buffer,
     slots: wgpu::Buffer,
     rmps: wgpu::Buffer,
     positions: wgpu::Buffer,
     velocities: wgpu::Buffer,
     accelerations: wgpu::Buffer,
     singular: wgpu::Buffer,
-    pipelines: Vec<wgpu::ComputePipeline>,
-    bind_groups: Vec<wgpu::BindGroup>,
-    /// Threads of each stage.
-    threads: [usize; 3],
-    slot_floats: usize,
-    robot_count: usize,
+    limited: wgpu::Buffer,
+    cycle_current: wgpu::Buffer,
+    kernels: Vec<Kernel>,
+    counts: [usize; 3],
     state_floats: usize,
 }
 
@@ -50,18 +155,23 @@ impl GpuBatch {
         let device = &gpu.device;
         let slot_count = layout.batch * (layout.pairs.len() + layout.unaries.len());
         let robot_count = layout.batch * layout.robots;
+        let goal_count = layout.batch * layout.unaries.len();
+        let state = layout.positions.len();
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
             ("leaf slots", slot_count * SLOT * 4),
             ("robot RMPs", robot_count * ROBOT_RMP * 4),
-            ("positions", layout.positions.len() * 4),
+            ("RK4 start states", 2 * state * 4),
         ] {
             if bytes > limit {
-                return Err(Error::Gpu { message: format!("{name} need {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch") });
+                return Err(Error::Gpu {
+                    message: format!("{name} need {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch"),
+                });
             }
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let params = uniform_buffer(device, "params", &Params::new(layout, crate::Framework::Decentralized, 0.0));
+        let clock = storage_buffer(device, "clock", &[Clock::default()]);
         let pairs = storage_buffer(device, "pair leaves", &layout.pairs);
         let unaries = storage_buffer(device, "unary leaves", &layout.unaries);
         let cycle_points = storage_buffer(device, "cycle points", &layout.cycle_points);
@@ -72,69 +182,135 @@ impl GpuBatch {
         let velocities = storage_buffer(device, "velocities", &layout.velocities);
         let slots = storage_buffer(device, "leaf slots", &vec![0.0f32; slot_count * SLOT]);
         let rmps = storage_buffer(device, "robot RMPs", &vec![0.0f32; robot_count * ROBOT_RMP]);
-        let accelerations = storage_buffer(device, "accelerations", &vec![0.0f32; layout.positions.len()]);
+        let accelerations = storage_buffer(device, "accelerations", &vec![0.0f32; state]);
         let singular = storage_buffer(device, "singular flags", &vec![0u32; robot_count]);
-        let bindings: [Vec<&wgpu::Buffer>; 3] = [
-            vec![&params, &pairs, &unaries, &cycle_points, &cycle_current, &positions, &velocities, &slots],
-            vec![&params, &offsets, &entries, &slots, &rmps],
-            vec![&params, &rmps, &accelerations, &singular],
+        let start = storage_buffer(device, "RK4 start", &vec![0.0f32; 2 * state]);
+        let sums = storage_buffer(device, "RK4 sums", &vec![0.0f32; 2 * state]);
+        let limited = storage_buffer(device, "limit flags", &vec![0u32; robot_count]);
+        let arrived = storage_buffer(device, "arrived flags", &vec![0u32; goal_count]);
+        use Access::*;
+        let bindings: [Vec<(&wgpu::Buffer, Access)>; 4] = [
+            vec![
+                (&params, Uniform),
+                (&pairs, Read),
+                (&unaries, Read),
+                (&cycle_points, Read),
+                (&cycle_current, Read),
+                (&positions, Read),
+                (&velocities, Read),
+                (&slots, Write),
+                (&clock, Read),
+            ],
+            vec![(&params, Uniform), (&offsets, Read), (&entries, Read), (&slots, Read), (&rmps, Write)],
+            vec![(&params, Uniform), (&rmps, Read), (&accelerations, Write), (&singular, Write)],
+            vec![
+                (&params, Uniform),
+                (&clock, Write),
+                (&positions, Write),
+                (&velocities, Write),
+                (&accelerations, Read),
+                (&start, Write),
+                (&sums, Write),
+                (&limited, Write),
+                (&unaries, Read),
+                (&cycle_points, Read),
+                (&cycle_current, Write),
+                (&arrived, Write),
+            ],
         ];
-        let mut pipelines = Vec::new();
-        let mut bind_groups = Vec::new();
+        let mut modules = Vec::new();
+        let mut layouts = Vec::new();
+        let mut groups = Vec::new();
         for (index, (name, _)) in STAGES.iter().enumerate() {
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            modules.push(device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(name),
                 source: wgpu::ShaderSource::Wgsl(shader_source(index).into()),
-            });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(name),
-                layout: None,
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-            let entries: Vec<wgpu::BindGroupEntry> = bindings[index]
+            }));
+            let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings[index]
                 .iter()
                 .enumerate()
-                .map(|(b, buffer)| wgpu::BindGroupEntry { binding: b as u32, resource: buffer.as_entire_binding() })
+                .map(|(b, (_, access))| wgpu::BindGroupLayoutEntry {
+                    binding: b as u32,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: match access {
+                            Uniform => wgpu::BufferBindingType::Uniform,
+                            Read => wgpu::BufferBindingType::Storage { read_only: true },
+                            Write => wgpu::BufferBindingType::Storage { read_only: false },
+                        },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                })
                 .collect();
-            bind_groups.push(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            let bind_layout = device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
+            let bind_entries: Vec<wgpu::BindGroupEntry> = bindings[index]
+                .iter()
+                .enumerate()
+                .map(|(b, (buffer, _))| wgpu::BindGroupEntry {
+                    binding: b as u32,
+                    resource: buffer.as_entire_binding(),
+                })
+                .collect();
+            groups.push(device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(name),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &entries,
+                layout: &bind_layout,
+                entries: &bind_entries,
             }));
-            pipelines.push(pipeline);
+            layouts.push(device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(name),
+                bind_group_layouts: &[Some(&bind_layout)],
+                immediate_size: 0,
+            }));
         }
+        let kernels = Pass::ALL
+            .iter()
+            .map(|pass| {
+                let (index, entry, threads) = pass.kernel();
+                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: Some(&layouts[index]),
+                    module: &modules[index],
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                Kernel { pipeline, bind_group: groups[index].clone(), threads }
+            })
+            .collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(gpu_error("building the batched evaluator", e));
         }
         Ok(Self {
             params,
+            clock,
             slots,
             rmps,
             positions,
             velocities,
             accelerations,
             singular,
-            pipelines,
-            bind_groups,
-            threads: [slot_count, robot_count, robot_count],
-            slot_floats: slot_count * SLOT,
-            robot_count,
-            state_floats: layout.positions.len(),
+            limited,
+            cycle_current,
+            kernels,
+            counts: [slot_count, robot_count, goal_count],
+            state_floats: state,
         })
     }
 
-    /// Sets the framework and time of the next evaluation.
+    /// Sets the constants of the next passes (framework, time, integrator, limits).
     pub fn set_params(&self, gpu: &Gpu, params: &Params) {
         gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
     }
 
-    /// Uploads the layout's positions and velocities.
+    /// Uploads the layout's positions, velocities and cycle points, and resets the clock.
     pub fn upload_states(&self, gpu: &Gpu, layout: &BatchLayout) {
         gpu.queue.write_buffer(&self.positions, 0, bytemuck::cast_slice(&layout.positions));
         gpu.queue.write_buffer(&self.velocities, 0, bytemuck::cast_slice(&layout.velocities));
+        gpu.queue.write_buffer(&self.cycle_current, 0, bytemuck::cast_slice(&layout.cycle_current));
+        gpu.queue.write_buffer(&self.clock, 0, bytemuck::bytes_of(&Clock::default()));
     }
 
     /// Replaces the leaf slots (to run later stages on given input).
@@ -147,40 +323,82 @@ impl GpuBatch {
         gpu.queue.write_buffer(&self.rmps, 0, bytemuck::cast_slice(rmps));
     }
 
-    /// Runs `stages` (indices into [`STAGES`]) back to back in one submission.
-    pub fn run(&self, gpu: &Gpu, stages: Range<usize>) {
+    /// Replaces the accelerations (to run an integration pass on given input).
+    pub fn write_accelerations(&self, gpu: &Gpu, accelerations: &[f32]) {
+        gpu.queue.write_buffer(&self.accelerations, 0, bytemuck::cast_slice(accelerations));
+    }
+
+    /// Runs `passes` back to back in one submission.
+    pub fn run(&self, gpu: &Gpu, passes: &[Pass]) {
         let mut encoder =
             gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("batched evaluator") });
         {
             let mut pass = encoder
-                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("stages"), timestamp_writes: None });
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("passes"), timestamp_writes: None });
             let max = gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
-            for s in stages {
-                let groups = self.threads[s].div_ceil(64).max(1);
+            for p in passes {
+                let kernel = &self.kernels[Pass::ALL.iter().position(|q| q == p).expect("every pass has a kernel")];
+                let threads = match kernel.threads {
+                    Threads::Slots => self.counts[0],
+                    Threads::Robots => self.counts[1],
+                    Threads::Goals => self.counts[2],
+                };
+                let groups = threads.div_ceil(64).max(1);
                 let (x, y) = if groups <= max { (groups, 1) } else { (max, groups.div_ceil(max)) };
-                pass.set_pipeline(&self.pipelines[s]);
-                pass.set_bind_group(0, &self.bind_groups[s], &[]);
+                pass.set_pipeline(&kernel.pipeline);
+                pass.set_bind_group(0, &kernel.bind_group, &[]);
                 pass.dispatch_workgroups(x as u32, y as u32, 1);
             }
         }
         gpu.queue.submit([encoder.finish()]);
     }
 
+    /// Runs the three evaluation stages: accelerations at the current state.
+    pub fn evaluate(&self, gpu: &Gpu) {
+        self.run(gpu, &EVALUATE);
+    }
+
+    /// Runs `steps` steps with `integrator`, in submissions of at most 64 steps.
+    pub fn step(&self, gpu: &Gpu, integrator: Integrator, steps: usize) {
+        let one = Pass::step(integrator);
+        for chunk in (0..steps).collect::<Vec<_>>().chunks(64) {
+            self.run(gpu, &one.repeat(chunk.len()));
+        }
+    }
+
     /// The leaf slots.
     pub fn read_slots(&self, gpu: &Gpu) -> Result<Vec<f32>> {
-        read_back(&gpu.device, &gpu.queue, &self.slots, self.slot_floats)
+        read_back(&gpu.device, &gpu.queue, &self.slots, self.counts[0] * SLOT)
     }
 
     /// The robot RMPs.
     pub fn read_rmps(&self, gpu: &Gpu) -> Result<Vec<f32>> {
-        read_back(&gpu.device, &gpu.queue, &self.rmps, self.robot_count * ROBOT_RMP)
+        read_back(&gpu.device, &gpu.queue, &self.rmps, self.counts[1] * ROBOT_RMP)
     }
 
-    /// The accelerations `[d][B][N]` and the singular-metric flags.
+    /// The accelerations `[d][B][N]` and the singular-metric flags (sticky over a run).
     pub fn read_accelerations(&self, gpu: &Gpu) -> Result<(Vec<f32>, Vec<u32>)> {
         Ok((
             read_back(&gpu.device, &gpu.queue, &self.accelerations, self.state_floats)?,
-            read_back(&gpu.device, &gpu.queue, &self.singular, self.robot_count)?,
+            read_back(&gpu.device, &gpu.queue, &self.singular, self.counts[1])?,
+        ))
+    }
+
+    /// Positions and velocities `[d][B][N]`.
+    pub fn read_states(&self, gpu: &Gpu) -> Result<(Vec<f32>, Vec<f32>)> {
+        Ok((
+            read_back(&gpu.device, &gpu.queue, &self.positions, self.state_floats)?,
+            read_back(&gpu.device, &gpu.queue, &self.velocities, self.state_floats)?,
+        ))
+    }
+
+    /// The limit flags (one per robot, sticky), the cycle points' indices and the clock.
+    pub fn read_run_state(&self, gpu: &Gpu) -> Result<(Vec<u32>, Vec<u32>, Clock)> {
+        let clock: Vec<Clock> = read_back(&gpu.device, &gpu.queue, &self.clock, 1)?;
+        Ok((
+            read_back(&gpu.device, &gpu.queue, &self.limited, self.counts[1])?,
+            read_back(&gpu.device, &gpu.queue, &self.cycle_current, self.counts[2])?,
+            clock[0],
         ))
     }
 }

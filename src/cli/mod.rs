@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use swarm_rmp::scenario::{RunOptions, BUILTINS};
-use swarm_rmp::sim::Integrator;
+use swarm_rmp::sim::{Backend, Integrator};
 use swarm_rmp::{Error, Framework, Result, Scenario};
 
 /// Multi-robot Riemannian Motion Policies: run the paper's scenarios or your own.
@@ -24,6 +24,21 @@ struct Cli {
 enum FrameworkArg {
     Centralized,
     Decentralized,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BackendArg {
+    Cpu,
+    Gpu,
+}
+
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Cpu => Backend::Cpu,
+            BackendArg::Gpu => Backend::Gpu,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -63,6 +78,9 @@ enum Command {
         /// Write every K-th state to trajectory.csv (the last state is always written).
         #[arg(long, default_value_t = 1)]
         every: usize,
+        /// Where to run: the exact f64 reference, or the batched f32 evaluator on a GPU.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendArg,
     },
     /// List the GPU adapters wgpu sees (`WGPU_BACKEND` narrows the backends).
     Devices,
@@ -73,6 +91,9 @@ enum Command {
         /// Framework instead of the scenario's.
         #[arg(long, value_enum)]
         framework: Option<FrameworkArg>,
+        /// Where to resolve: the exact f64 reference, or the batched f32 evaluator on a GPU.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendArg,
     },
 }
 
@@ -127,12 +148,13 @@ pub fn main() -> Result<()> {
             let text = BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).unwrap_or_default();
             write!(stdout, "{text}").map_err(io_error)?;
         }
-        Command::Accel { scenario, framework } => {
+        Command::Accel { scenario, framework, backend } => {
             let scenario = Scenario::find(&scenario)?;
-            let a = scenario.initial_acceleration(framework.map_or(scenario.framework, Framework::from))?;
+            let a = scenario
+                .initial_acceleration_on(framework.map_or(scenario.framework, Framework::from), backend.into())?;
             write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
         }
-        Command::Run { scenario, out, duration, dt, integrator, framework, every } => {
+        Command::Run { scenario, out, duration, dt, integrator, framework, every, backend } => {
             let scenario = Scenario::find(&scenario)?;
             let options = RunOptions {
                 framework: framework.map(Into::into),
@@ -140,6 +162,7 @@ pub fn main() -> Result<()> {
                 dt,
                 duration,
                 every: Some(every),
+                backend: backend.into(),
             };
             let config = scenario.sim_config(&options)?;
             let framework = options.framework.unwrap_or(scenario.framework);
@@ -158,7 +181,8 @@ pub fn main() -> Result<()> {
             let wall = started.elapsed().as_secs_f64();
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
             let framework_name = scenario.framework_name(framework);
-            let summary = report::summary_json(&scenario, &framework_name, &config, &run.metrics, wall);
+            let summary =
+                report::summary_json(&scenario, &framework_name, options.backend, &config, &run.metrics, wall);
             let plot = swarm_rmp::plot::svg(&scenario, &framework_name, &run.samples)
                 .map_err(|message| Error::Invalid { what: "plot".into(), message })?;
             output::write_all(

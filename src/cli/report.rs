@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use nalgebra::DVector;
-use swarm_rmp::sim::{Metrics, Sample, SimConfig};
+use swarm_rmp::sim::{Backend, Metrics, Sample, SimConfig};
 use swarm_rmp::Scenario;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -50,6 +50,7 @@ pub fn acceleration_csv(a: &DVector<f64>, dim: usize) -> String {
 pub fn summary_json(
     scenario: &Scenario,
     framework: &str,
+    backend: Backend,
     config: &SimConfig,
     m: &Metrics,
     wall_seconds: f64,
@@ -57,7 +58,7 @@ pub fn summary_json(
     let summary = serde_json::json!({
         "scenario": scenario.name,
         "framework": framework,
-        "backend": "cpu",
+        "backend": backend.to_string(),
         "robots": scenario.robots(),
         "dim": scenario.dim,
         "steps": m.steps,

@@ -13,7 +13,7 @@ use nalgebra::DVector;
 
 use crate::error::{Error, Result};
 use crate::goal::Goal;
-use crate::sim::{simulate, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
+use crate::sim::{simulate, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
 use crate::team::{Framework, PotentialController, Subtask, Team};
 
 /// What drives the robots of a scenario.
@@ -65,6 +65,8 @@ pub struct RunOptions {
     pub duration: Option<f64>,
     /// Keep every k-th state (default 1).
     pub every: Option<usize>,
+    /// Where to run (default the CPU).
+    pub backend: Backend,
 }
 
 impl Scenario {
@@ -145,6 +147,32 @@ impl Scenario {
         self.policy(framework).acceleration(&self.positions, &self.velocities, 0.0)
     }
 
+    /// The resolved accelerations at the initial state on `backend` (`f32` on the GPU).
+    pub fn initial_acceleration_on(&self, framework: Framework, backend: Backend) -> Result<DVector<f64>> {
+        match backend {
+            Backend::Cpu => self.initial_acceleration(framework),
+            Backend::Gpu => crate::batch::accelerations_gpu(
+                &crate::gpu::Gpu::new()?,
+                self.gpu_team()?,
+                framework,
+                &self.positions,
+                &self.velocities,
+                0.0,
+            ),
+        }
+    }
+
+    /// The team, for the GPU backend, which runs RMP leaves only.
+    fn gpu_team(&self) -> Result<&Team> {
+        self.team().ok_or_else(|| Error::Invalid {
+            what: "GPU backend".into(),
+            message: format!(
+                "{} uses the potential-based baseline controller, which runs on the CPU only (--backend cpu)",
+                self.name
+            ),
+        })
+    }
+
     /// The goals `(robot, goal)` of the team, as first set.
     pub fn goals(&self) -> Vec<(usize, Goal)> {
         self.team().map_or_else(Vec::new, |t| {
@@ -209,14 +237,15 @@ impl Scenario {
     /// Simulates the scenario; `on_step` is told each completed step.
     pub fn run(&self, options: &RunOptions, on_step: impl FnMut(usize)) -> Result<Run> {
         let config = self.sim_config(options)?;
-        let mut policy = self.policy(options.framework.unwrap_or(self.framework));
-        simulate(
-            policy.as_mut(),
-            &config,
-            &self.metric_spec(),
-            self.positions.clone(),
-            self.velocities.clone(),
-            on_step,
-        )
+        let framework = options.framework.unwrap_or(self.framework);
+        let (q0, qd0) = (self.positions.clone(), self.velocities.clone());
+        match options.backend {
+            Backend::Cpu => simulate(self.policy(framework).as_mut(), &config, &self.metric_spec(), q0, qd0, on_step),
+            Backend::Gpu => {
+                let gpu = crate::gpu::Gpu::new()?;
+                let policy = TeamPolicy { team: self.gpu_team()?.clone(), framework };
+                crate::batch::simulate_gpu(&gpu, &policy, &config, &self.metric_spec(), q0, qd0, on_step)
+            }
+        }
     }
 }

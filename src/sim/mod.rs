@@ -13,6 +13,25 @@ use nalgebra::DVector;
 
 use crate::error::Result;
 
+/// Where a team is resolved and stepped.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Backend {
+    /// The exact `f64` reference.
+    #[default]
+    Cpu,
+    /// The batched `f32` evaluator on a GPU (`crate::batch`).
+    Gpu,
+}
+
+impl std::fmt::Display for Backend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+        })
+    }
+}
+
 /// How to step a simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {

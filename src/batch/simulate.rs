@@ -1,0 +1,127 @@
+//! Runs a team on the GPU: the layout and buffers built once, `every` steps streamed to the
+//! device between readbacks, the kept states and their metrics brought back.
+
+use nalgebra::DVector;
+
+use super::layout::{BatchLayout, Params};
+use super::pipeline::GpuBatch;
+use crate::error::{Error, Result};
+use crate::gpu::Gpu;
+use crate::sim::{MetricSpec, Metrics, Run, Sample, SimConfig, TeamPolicy};
+use crate::team::{Framework, Team};
+
+/// What the GPU backend cannot do yet, as an error that says what to use instead.
+fn unsupported(framework: Framework) -> Result<()> {
+    match framework {
+        Framework::Decentralized => Ok(()),
+        Framework::Centralized => Err(Error::Invalid {
+            what: "GPU backend".into(),
+            message: "the centralized root solve on the GPU (preconditioned conjugate gradients) is not built yet; use --framework decentralized, or --backend cpu".into(),
+        }),
+    }
+}
+
+fn params(layout: &BatchLayout, framework: Framework, config: &SimConfig) -> Params {
+    Params {
+        integrator: (config.integrator == crate::sim::Integrator::Rk4) as u32,
+        dt: config.dt as f32,
+        max_speed: config.limits.max_speed.unwrap_or(0.0) as f32,
+        max_accel: config.limits.max_accel.unwrap_or(0.0) as f32,
+        ..Params::new(layout, framework, 0.0)
+    }
+}
+
+/// Copy `b`'s state of a `[d][B][N]` buffer as a flat `(x_0, x_1, …)` vector.
+pub fn copy_state(layout: &BatchLayout, buffer: &[f32], b: usize) -> DVector<f64> {
+    let (d, n) = (layout.dim, layout.robots);
+    DVector::from_fn(d * n, |k, _| buffer[((k % d) * layout.batch + b) * n + k / d] as f64)
+}
+
+fn check_singular(flags: &[u32], robots: usize) -> Result<()> {
+    match flags.iter().position(|&f| f != 0) {
+        Some(k) => Err(Error::SingularMetric { node: format!("robot {} (on the GPU)", k % robots) }),
+        None => Ok(()),
+    }
+}
+
+/// The accelerations of `team` at `(q, q̇)` and time `t`, resolved on the GPU in `f32`.
+pub fn accelerations_gpu(
+    gpu: &Gpu,
+    team: &Team,
+    framework: Framework,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    t: f64,
+) -> Result<DVector<f64>> {
+    unsupported(framework)?;
+    let layout = BatchLayout::new(team, &[(q.clone(), qd.clone())])?;
+    let batch = GpuBatch::new(gpu, &layout)?;
+    batch.set_params(gpu, &Params::new(&layout, framework, t));
+    batch.evaluate(gpu);
+    let (a, flags) = batch.read_accelerations(gpu)?;
+    check_singular(&flags, team.robots())?;
+    Ok(copy_state(&layout, &a, 0))
+}
+
+/// Simulates `team` from `(q0, q̇0)` on the GPU. States come back every `config.every` steps;
+/// the metrics are taken over those states (every step with `every = 1`, as on the CPU), and
+/// the Lyapunov monitor is not available on this backend.
+pub fn simulate_gpu(
+    gpu: &Gpu,
+    policy: &TeamPolicy,
+    config: &SimConfig,
+    spec: &MetricSpec,
+    q0: DVector<f64>,
+    qd0: DVector<f64>,
+    mut on_step: impl FnMut(usize),
+) -> Result<Run> {
+    let (team, framework) = (&policy.team, policy.framework);
+    unsupported(framework)?;
+    let every = config.every.max(1);
+    let layout = BatchLayout::new(team, &[(q0.clone(), qd0.clone())])?;
+    let batch = GpuBatch::new(gpu, &layout)?;
+    batch.set_params(gpu, &params(&layout, framework, config));
+    let mut metrics = Metrics::new(spec.clone(), config.dt * every as f64);
+    let mut samples = vec![Sample { t: 0.0, q: q0.clone(), qd: qd0 }];
+    metrics.observe_state(&q0, None);
+    let mut cycles = layout.cycle_current.clone();
+    let mut done = 0;
+    batch.evaluate(gpu);
+    let mut acceleration = copy_state(&layout, &batch.read_accelerations(gpu)?.0, 0);
+    while done < config.steps {
+        let chunk = every.min(config.steps - done);
+        batch.step(gpu, config.integrator, chunk);
+        done += chunk;
+        let (x, v) = batch.read_states(gpu)?;
+        let (q, qd) = (copy_state(&layout, &x, 0), copy_state(&layout, &v, 0));
+        crate::error::ensure_finite(q.as_slice(), || format!("positions after step {done} (on the GPU)"))?;
+        // The acceleration at the start of the next step, for the jerk.
+        batch.evaluate(gpu);
+        let (a, flags) = batch.read_accelerations(gpu)?;
+        check_singular(&flags, team.robots())?;
+        let (limited, current, _) = batch.read_run_state(gpu)?;
+        metrics.observe_step(&acceleration, limited.iter().any(|&l| l != 0));
+        metrics.goal_advances += current.iter().zip(&cycles).filter(|(a, b)| a != b).count();
+        cycles = current;
+        acceleration = copy_state(&layout, &a, 0);
+        metrics.observe_state(&q, None);
+        samples.push(Sample { t: done as f64 * config.dt, q, qd });
+        on_step(done);
+    }
+    metrics.steps = config.steps;
+    let (q, t) = (&samples.last().expect("the first sample is kept").q, config.steps as f64 * config.dt);
+    // Goals by unary leaf, with the cycles where the device left them.
+    let unary = team.subtasks().iter().filter(|s| s.robots().len() == 1);
+    let goal_errors: Vec<f64> = unary
+        .zip(&cycles)
+        .filter_map(|(s, &current)| {
+            let goal = match s.goal()? {
+                crate::goal::Goal::Cycle { points, .. } => points[current as usize].clone(),
+                g => g.position(t),
+            };
+            Some((team.block(q, s.robots()[0]) - goal).norm())
+        })
+        .collect();
+    metrics.finish(&goal_errors);
+    Ok(Run { samples, metrics })
+}
