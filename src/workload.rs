@@ -32,9 +32,10 @@ impl Rng {
 }
 
 /// `robots` robots in the plane, 0.5 m apart on a jittered square grid, moving at up to
-/// 0.1 m/s. Each robot's `pairs_per_robot` nearest neighbours (by grid order, so every pair
-/// is listed once and the graph is fixed) share a collision leaf and a distance RMPa; every
-/// robot has a goal RMPa 1 m away and a damper. Leaf parameters are the paper's.
+/// 0.1 m/s. Each robot owns about `pairs_per_robot` pair leaves: a collision leaf and a
+/// distance RMPa with each of its `⌈pairs_per_robot / 2⌉` nearest neighbours ahead of it in
+/// the grid's reading order (so every pair is listed once and the graph is fixed). Every
+/// robot also has a goal RMPa 1 m away and a damper. Leaf parameters are the paper's.
 pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Swarm> {
     let mut rng = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
     let side = (robots as f64).sqrt().ceil().max(1.0) as usize;
@@ -48,8 +49,7 @@ pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Sw
         velocities[2 * r + 1] = 0.1 * (rng.uniform() - 0.5);
     }
     let mut team = Team::new(2, robots)?;
-    // Neighbours ahead of r in the grid's reading order, nearest first: each pair once, and
-    // about `pairs_per_robot` pair leaves per robot on average (counting both ends).
+    // Neighbours ahead of r in the grid's reading order, nearest first: each pair once.
     let reach = (pairs_per_robot as f64).sqrt().ceil() as isize + 1;
     for r in 0..robots {
         let (cx, cy) = ((r % side) as isize, (r / side) as isize);

@@ -1,5 +1,6 @@
 //! Command-line parsing and the commands.
 
+mod bench;
 mod output;
 mod report;
 
@@ -24,6 +25,22 @@ struct Cli {
 enum FrameworkArg {
     Centralized,
     Decentralized,
+}
+
+/// Which frameworks a benchmark times.
+#[derive(Clone, Copy, ValueEnum)]
+enum FrameworkChoice {
+    Centralized,
+    Decentralized,
+    Both,
+}
+
+/// Which backends a benchmark times.
+#[derive(Clone, Copy, ValueEnum)]
+enum BackendChoice {
+    Cpu,
+    Gpu,
+    Both,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -84,6 +101,24 @@ enum Command {
     },
     /// List the GPU adapters wgpu sees (`WGPU_BACKEND` narrows the backends).
     Devices,
+    /// Time one full step of synthetic swarms on each backend; one JSON object per line.
+    Bench {
+        /// Team sizes, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "100,1000,10000")]
+        robots: Vec<usize>,
+        /// Pair leaves per robot: a collision and a distance leaf with each of half as many neighbours.
+        #[arg(long, default_value_t = 16)]
+        pairs_per_robot: usize,
+        /// Which framework to time.
+        #[arg(long, value_enum, default_value = "both")]
+        framework: FrameworkChoice,
+        /// Which backend to time.
+        #[arg(long, value_enum, default_value = "both")]
+        backend: BackendChoice,
+        /// The integrator of the timed step.
+        #[arg(long, value_enum, default_value = "rk4")]
+        integrator: IntegratorArg,
+    },
     /// Print the resolved accelerations at the initial state as CSV (17 significant digits).
     Accel {
         /// Built-in name or path to a scenario file.
@@ -142,6 +177,19 @@ pub fn main() -> Result<()> {
                 )
                 .map_err(io_error)?;
             }
+        }
+        Command::Bench { robots, pairs_per_robot, framework, backend, integrator } => {
+            let frameworks = match framework {
+                FrameworkChoice::Centralized => vec![Framework::Centralized],
+                FrameworkChoice::Decentralized => vec![Framework::Decentralized],
+                FrameworkChoice::Both => vec![Framework::Decentralized, Framework::Centralized],
+            };
+            let (cpu, gpu) = match backend {
+                BackendChoice::Cpu => (true, false),
+                BackendChoice::Gpu => (false, true),
+                BackendChoice::Both => (true, true),
+            };
+            bench::run(&robots, pairs_per_robot, &frameworks, cpu, gpu, integrator.into(), &mut stdout)?;
         }
         Command::Show { name } => {
             Scenario::builtin(&name)?;

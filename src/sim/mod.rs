@@ -69,6 +69,19 @@ pub struct Run {
     pub metrics: Metrics,
 }
 
+/// One step of `config.dt` from `(q, q̇)` at time `t`, with `config`'s integrator and limits:
+/// the next `(q, q̇)`. No metrics, no goal updates: the bare step, as benchmarks time it.
+pub fn advance(
+    policy: &dyn Policy,
+    config: &SimConfig,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    t: f64,
+) -> Result<(DVector<f64>, DVector<f64>)> {
+    let step = config.integrator.step(policy, config, q, qd, t)?;
+    Ok((step.q, step.qd))
+}
+
 /// Simulates `policy` from `(q0, q̇0)`; `on_step` is told each completed step (for progress).
 /// Any error (singular metric, non-finite state) aborts the run and is returned whole.
 pub fn simulate(
