@@ -9,7 +9,7 @@ struct Params {
     unaries: u32,
     framework: u32, // 0 centralized, 1 decentralized
     integrator: u32, // 0 semi-implicit Euler, 1 RK4
-    pad0: u32,
+    cg_tolerance: f32, // centralized: relative residual at which CG stops
     time: f32,      // time at step 0 of this run
     dt: f32,
     max_speed: f32, // 0: no limit
@@ -44,6 +44,21 @@ fn flat_index(id: vec3<u32>, groups: vec3<u32>) -> u32 {
     return id.y * groups.x * WORKGROUP + id.x;
 }
 
+struct PairLeaf {
+    i: u32,
+    j: u32,
+    kind: u32,   // 0 collision, 1 distance RMPa, 2 distance RMPb
+    energy: u32, // RMPb: 0 linear, 1 squared
+    scale: f32,
+    offset: f32,
+    c: f32,
+    alpha: f32,
+    eta: f32,
+    epsilon: f32,
+    length: f32,
+    pad: f32,
+}
+
 struct UnaryLeaf {
     robot: u32,
     kind: u32, // 0 goal RMPa, 1 goal RMPb, 2 damper, 3 obstacle
@@ -69,4 +84,51 @@ struct UnaryLeaf {
     phase: f32,
     tolerance: f32,
     pad3: f32,
+}
+
+// A pivot below this fraction of the largest diagonal entry counts as zero (f32 keeps about
+// 7 digits). Twin: PIVOT_MIN in src/batch/resolve.rs.
+const PIVOT_MIN: f32 = 1e-10;
+
+// Solves the d×d block m a = f (m as xx, xy, xz, yy, yz, zz) by Cholesky; w is 1 when m is
+// positive definite and 0 (with a = 0) when it is not.
+fn solve_block(m: array<f32, 6>, f_in: vec3<f32>, dim: u32) -> vec4<f32> {
+    var f = f_in;
+    let a11 = m[0];
+    let a21 = m[1];
+    var a31 = m[2];
+    let a22 = m[3];
+    var a32 = m[4];
+    var a33 = m[5];
+    if dim == 2u {
+        // The unused third axis: an identity row that leaves the 2×2 solve unchanged.
+        a31 = 0.0;
+        a32 = 0.0;
+        a33 = 1.0;
+        f.z = 0.0;
+    }
+    let scale = max(max(abs(a11), abs(a22)), abs(a33));
+    let tiny = PIVOT_MIN * scale;
+    var ok = scale > 0.0 && a11 > tiny;
+    let l11 = sqrt(max(a11, tiny));
+    let l21 = a21 / l11;
+    let l31 = a31 / l11;
+    let p22 = a22 - l21 * l21;
+    ok = ok && p22 > tiny;
+    let l22 = sqrt(max(p22, tiny));
+    let l32 = (a32 - l31 * l21) / l22;
+    let p33 = a33 - l31 * l31 - l32 * l32;
+    ok = ok && p33 > tiny;
+    let l33 = sqrt(max(p33, tiny));
+    // L y = f, then Lᵀ a = y.
+    let y1 = f.x / l11;
+    let y2 = (f.y - l21 * y1) / l22;
+    let y3 = (f.z - l31 * y1 - l32 * y2) / l33;
+    let x3 = y3 / l33;
+    let x2 = (y2 - l32 * x3) / l22;
+    let x1 = (y1 - l21 * x2 - l31 * x3) / l11;
+    if !ok {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(x1, x2, x3, 1.0);
 }

@@ -2,20 +2,6 @@
 // robots (SPEC §3, §4, §5). One thread per (copy, leaf); each writes one slot.
 // CPU twin: src/batch/evaluate.rs.
 
-struct PairLeaf {
-    i: u32,
-    j: u32,
-    kind: u32,   // 0 collision, 1 distance RMPa, 2 distance RMPb
-    energy: u32, // RMPb: 0 linear, 1 squared
-    scale: f32,
-    offset: f32,
-    c: f32,
-    alpha: f32,
-    eta: f32,
-    epsilon: f32,
-    length: f32,
-    pad: f32,
-}
 
 
 @group(0) @binding(0) var<uniform> params: Params;

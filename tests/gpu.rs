@@ -6,6 +6,7 @@ mod common;
 
 use common::{random_team, Rng};
 use nalgebra::DVector;
+use swarm_rmp::batch::cg::cg_cpu;
 use swarm_rmp::batch::evaluate::evaluate_cpu;
 use swarm_rmp::batch::integrate::{step_cpu, TwinState};
 use swarm_rmp::batch::reduce::reduce_cpu;
@@ -96,8 +97,28 @@ fn every_stage_matches_its_cpu_twin_on_ragged_random_batches() {
             assert!(e < 1e-5, "reduce (d = {d}, {framework}): {e}");
 
             batch.write_rmps(&gpu, &rmps);
-            batch.run(&gpu, &[Pass::Resolve]);
-            let (a_cpu, flags_cpu) = resolve_cpu(&layout, &rmps);
+            let (a_cpu, flags_cpu) = match framework {
+                Framework::Decentralized => {
+                    batch.run(&gpu, &[Pass::Resolve]);
+                    resolve_cpu(&layout, &rmps)
+                }
+                Framework::Centralized => {
+                    // The CG passes after evaluate and reduce, on the twin's slots and RMPs.
+                    batch.run(&gpu, &Pass::evaluation(framework, batch.cg_iterations)[2..]);
+                    let (x, scalars, flags) = cg_cpu(&layout, &slots, &rmps, params.cg_tolerance, batch.cg_iterations);
+                    for (g, c) in batch.read_cg(&gpu).unwrap().iter().zip(&scalars) {
+                        assert!(g.converged == 1 && c.converged == 1, "d = {d}: CG did not converge: {g:?} {c:?}");
+                        // Rounding may move the stopping round by one or two.
+                        assert!(
+                            g.iterations.abs_diff(c.iterations) <= 2,
+                            "d = {d}: CG rounds {} on the GPU, {} in the twin",
+                            g.iterations,
+                            c.iterations
+                        );
+                    }
+                    (x, flags)
+                }
+            };
             let (a_gpu, flags_gpu) = batch.read_accelerations(&gpu).unwrap();
             assert_eq!(flags_gpu, flags_cpu);
             let e = worst(&a_gpu, &a_cpu);
@@ -107,27 +128,32 @@ fn every_stage_matches_its_cpu_twin_on_ragged_random_batches() {
 }
 
 #[test]
-fn the_forest_on_the_gpu_matches_the_f64_reference() {
-    // SPEC/issue: worst per-robot |a_gpu − a_ref| / (1 + |a_ref|) at most 1e-3 on random valid
-    // states (every pair beyond 1.25 d_S, speeds at most 1 m/s).
+fn both_frameworks_on_the_gpu_match_the_f64_reference() {
+    // The issue's bound: worst per-robot |a_gpu − a_ref| / (1 + |a_ref|) at most 1e-3 on
+    // random valid states (every pair beyond 1.25 d_S, speeds at most 1 m/s).
     let gpu = gpu();
     let mut rng = Rng::new(22);
-    for d in [2, 3] {
+    for (d, framework) in [
+        (2, Framework::Decentralized),
+        (3, Framework::Decentralized),
+        (2, Framework::Centralized),
+        (3, Framework::Centralized),
+    ] {
         let (team, states) = batch_of(&mut rng, d, 50, 4);
         let layout = BatchLayout::new(&team, &states).unwrap();
         let batch = GpuBatch::new(&gpu, &layout).unwrap();
         let t = 0.9;
-        batch.set_params(&gpu, &Params::new(&layout, Framework::Decentralized, t));
+        batch.set_params(&gpu, &Params::new(&layout, framework, t));
         batch.evaluate(&gpu);
         let (a, flags) = batch.read_accelerations(&gpu).unwrap();
         assert!(flags.iter().all(|&f| f == 0));
         for (b, (q, qd)) in states.iter().enumerate() {
-            let reference = team.resolve(Framework::Decentralized, q, qd, t).unwrap();
+            let reference = team.resolve(framework, q, qd, t).unwrap();
             for r in 0..team.robots() {
                 let a_ref = reference.rows(r * d, d);
                 let a_gpu = DVector::from_fn(d, |k, _| a[(k * layout.batch + b) * layout.robots + r] as f64);
                 let e = (&a_gpu - a_ref).norm() / (1.0 + a_ref.norm());
-                assert!(e <= 1e-3, "d = {d}, copy {b}, robot {r}: {a_gpu} vs {a_ref} ({e})");
+                assert!(e <= 1e-3, "d = {d}, {framework}, copy {b}, robot {r}: {a_gpu} vs {a_ref} ({e})");
             }
         }
     }
@@ -140,13 +166,15 @@ fn repeated_gpu_evaluations_are_bit_identical() {
     let (team, states) = batch_of(&mut rng, 2, 41, 2);
     let layout = BatchLayout::new(&team, &states).unwrap();
     let batch = GpuBatch::new(&gpu, &layout).unwrap();
-    batch.set_params(&gpu, &Params::new(&layout, Framework::Decentralized, 0.3));
-    let mut results = Vec::new();
-    for _ in 0..3 {
-        batch.evaluate(&gpu);
-        results.push(batch.read_accelerations(&gpu).unwrap().0.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    for framework in [Framework::Decentralized, Framework::Centralized] {
+        batch.set_params(&gpu, &Params::new(&layout, framework, 0.3));
+        let mut results = Vec::new();
+        for _ in 0..3 {
+            batch.evaluate(&gpu);
+            results.push(batch.read_accelerations(&gpu).unwrap().0.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        }
+        assert!(results.windows(2).all(|w| w[0] == w[1]), "{framework}");
     }
-    assert!(results.windows(2).all(|w| w[0] == w[1]));
 }
 
 #[test]
@@ -166,14 +194,14 @@ fn a_robot_without_metric_raises_its_flag() {
     assert!(a.iter().all(|v| v.is_finite()));
 }
 
-fn step_params(layout: &BatchLayout, integrator: Integrator) -> Params {
+fn step_params(layout: &BatchLayout, integrator: Integrator, framework: Framework) -> Params {
     Params {
         integrator: (integrator == Integrator::Rk4) as u32,
         dt: 0.01,
         // Limits low enough to clip some robots of the random batch.
         max_speed: 0.6,
         max_accel: 3.0,
-        ..Params::new(layout, Framework::Decentralized, 0.4)
+        ..Params::new(layout, framework, 0.4)
     }
 }
 
@@ -183,21 +211,26 @@ fn stepping_matches_the_cpu_twin_pass_for_pass() {
     // discrete outcomes (limit flags, cycle points, clock) exactly.
     let gpu = gpu();
     let mut rng = Rng::new(24);
-    for d in [2, 3] {
+    for (d, framework) in [
+        (2, Framework::Decentralized),
+        (3, Framework::Decentralized),
+        (2, Framework::Centralized),
+        (3, Framework::Centralized),
+    ] {
         for integrator in [Integrator::Euler, Integrator::Rk4] {
             let (team, states) = batch_of(&mut rng, d, 29, 2);
             let mut layout = BatchLayout::new(&team, &states).unwrap();
             // Wide tolerances make every cycling goal arrive, so the cycles advance each step.
             layout.unaries.iter_mut().for_each(|u| u.tolerance = 100.0);
             let batch = GpuBatch::new(&gpu, &layout).unwrap();
-            let params = step_params(&layout, integrator);
+            let params = step_params(&layout, integrator, framework);
             batch.set_params(&gpu, &params);
             batch.step(&gpu, integrator, 7);
             let mut twin = TwinState::new(&layout);
-            step_cpu(&mut layout, &params, &mut twin, &Pass::step(integrator), 7);
+            step_cpu(&mut layout, &params, &mut twin, &Pass::step(integrator, &batch.evaluation()), 7);
             let (x, v) = batch.read_states(&gpu).unwrap();
             let (limited, cycles, clock) = batch.read_run_state(&gpu).unwrap();
-            let what = format!("d = {d}, {integrator}");
+            let what = format!("d = {d}, {framework}, {integrator}");
             assert!(worst(&x, &layout.positions) < 1e-4, "{what}: positions {}", worst(&x, &layout.positions));
             assert!(worst(&v, &layout.velocities) < 1e-4, "{what}: velocities {}", worst(&v, &layout.velocities));
             assert_eq!(limited, twin.limited, "{what}");
@@ -218,7 +251,7 @@ fn a_run_split_into_chunks_equals_one_long_run() {
         .iter()
         .map(|chunks| {
             let batch = GpuBatch::new(&gpu, &layout).unwrap();
-            batch.set_params(&gpu, &step_params(&layout, Integrator::Rk4));
+            batch.set_params(&gpu, &step_params(&layout, Integrator::Rk4, Framework::Decentralized));
             for &c in chunks {
                 batch.step(&gpu, Integrator::Rk4, c);
                 batch.evaluate(&gpu); // what a run does between chunks
@@ -231,8 +264,8 @@ fn a_run_split_into_chunks_equals_one_long_run() {
 
 #[test]
 fn every_builtin_ends_within_a_millimetre_of_the_reference_after_500_steps() {
-    // The issue's end-to-end check: 500 steps on both backends, positions within 1e-3 m. The
-    // GPU backend runs the forest, so both sides run the decentralized framework.
+    // The issue's end-to-end check: 500 steps on both backends, positions within 1e-3 m, each
+    // built-in in its own framework.
     use swarm_rmp::scenario::{RunOptions, BUILTINS};
     use swarm_rmp::sim::Backend;
     for (name, _) in BUILTINS.iter().filter(|(n, _)| !n.ends_with("baseline")) {
@@ -253,8 +286,22 @@ fn every_builtin_ends_within_a_millimetre_of_the_reference_after_500_steps() {
 }
 
 #[test]
-fn the_centralized_framework_on_the_gpu_is_a_clear_error_for_now() {
-    let s = swarm_rmp::Scenario::builtin("formation-rmpa").unwrap();
-    let err = s.initial_acceleration_on(Framework::Centralized, swarm_rmp::sim::Backend::Gpu).unwrap_err().to_string();
-    assert!(err.contains("decentralized"), "{err}");
+fn conjugate_gradients_report_their_rounds_and_whether_they_converged() {
+    // A coupled team needs several rounds: with one round CG stops short and says so (the
+    // host turns that into an error naming the residual); with the default rounds it converges.
+    let gpu = gpu();
+    let mut rng = Rng::new(26);
+    let (team, states) = batch_of(&mut rng, 2, 20, 2);
+    let layout = BatchLayout::new(&team, &states).unwrap();
+    let mut batch = GpuBatch::new(&gpu, &layout).unwrap();
+    batch.set_params(&gpu, &Params::new(&layout, Framework::Centralized, 0.0));
+    batch.evaluate(&gpu);
+    for s in batch.read_cg(&gpu).unwrap() {
+        assert_eq!(s.converged, 1, "{s:?}");
+        assert!(s.iterations > 1 && (s.iterations as usize) <= batch.cg_iterations, "{s:?}");
+        assert!(s.rr <= (1e-5f32).powi(2) * s.ff, "{s:?}");
+    }
+    batch.cg_iterations = 1;
+    batch.evaluate(&gpu);
+    assert!(batch.read_cg(&gpu).unwrap().iter().all(|s| s.converged == 0 && s.iterations == 1));
 }

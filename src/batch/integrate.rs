@@ -2,6 +2,7 @@
 //! cycling goals' advance. The CPU twin keeps the same buffers as the device and runs the same
 //! passes, so a run of steps can be compared pass for pass.
 
+use super::cg::cg_cpu;
 use super::evaluate::evaluate_cpu;
 use super::layout::*;
 use super::pipeline::Pass;
@@ -25,6 +26,8 @@ pub struct TwinState {
     pub arrived: Vec<u32>,
     /// The clock.
     pub clock: Clock,
+    /// Rounds of conjugate gradients per centralized evaluation (the device's `cg_iterations`).
+    pub cg_rounds: usize,
 }
 
 impl TwinState {
@@ -39,6 +42,7 @@ impl TwinState {
             limited: vec![0; robots],
             arrived: vec![0; layout.batch * layout.unaries.len()],
             clock: Clock::default(),
+            cg_rounds: (2 * layout.dim * layout.robots).clamp(1, 256),
         }
     }
 }
@@ -95,9 +99,6 @@ pub fn run_pass(layout: &mut BatchLayout, params: &Params, twin: &mut TwinState,
         a
     };
     match pass {
-        Pass::Evaluate | Pass::Reduce | Pass::Resolve => {
-            unreachable!("the evaluation stages run together in `evaluate`")
-        }
         Pass::Euler => {
             twin.clock.step += 1;
             for k in 0..robots {
@@ -177,13 +178,21 @@ pub fn run_pass(layout: &mut BatchLayout, params: &Params, twin: &mut TwinState,
                 }
             }
         }
+        _ => unreachable!("the evaluation passes run together in `evaluate`"),
     }
 }
 
-/// The twin of the three evaluation stages: accelerations at the layout's state.
+/// The twin of one evaluation: accelerations at the layout's state, by the forest's solves or
+/// by `twin.cg_rounds` rounds of conjugate gradients.
 pub fn evaluate(layout: &BatchLayout, params: &Params, twin: &mut TwinState) {
-    let rmps = reduce_cpu(layout, &evaluate_cpu(layout, params, &twin.clock));
-    let (a, singular) = resolve_cpu(layout, &rmps);
+    let slots = evaluate_cpu(layout, params, &twin.clock);
+    let rmps = reduce_cpu(layout, &slots);
+    let (a, singular) = if params.framework == 1 {
+        resolve_cpu(layout, &rmps)
+    } else {
+        let (x, _, singular) = cg_cpu(layout, &slots, &rmps, params.cg_tolerance, twin.cg_rounds);
+        (x, singular)
+    };
     twin.accelerations = a;
     twin.singular.iter_mut().zip(singular).for_each(|(s, f)| *s |= f);
 }
@@ -194,7 +203,7 @@ pub fn step_cpu(layout: &mut BatchLayout, params: &Params, twin: &mut TwinState,
         for &pass in passes {
             match pass {
                 Pass::Evaluate => evaluate(layout, params, twin),
-                Pass::Reduce | Pass::Resolve => {}
+                p if p.is_evaluation() => {} // run within `evaluate`
                 other => run_pass(layout, params, twin, other),
             }
         }

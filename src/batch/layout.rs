@@ -41,6 +41,10 @@ pub const GOAL_CIRCLE: u32 = 1;
 /// Cycling goal.
 pub const GOAL_CYCLE: u32 = 2;
 
+/// The relative residual `|M a − f| / |f|` at which the GPU's conjugate gradients stop: f32
+/// carries about 7 digits, so 1e-5 is reached reliably on well-conditioned metrics.
+pub const CG_TOLERANCE: f32 = 1e-5;
+
 /// `UnaryLeaf::group` of a cycle that advances alone.
 pub const NO_GROUP: u32 = u32::MAX;
 
@@ -143,8 +147,8 @@ pub struct Params {
     pub framework: u32,
     /// 0 semi-implicit Euler, 1 RK4.
     pub integrator: u32,
-    /// Padding.
-    pub pad0: u32,
+    /// Centralized: the relative residual at which conjugate gradients stop.
+    pub cg_tolerance: f32,
     /// Time at step 0 (the time of a lone evaluation).
     pub time: f32,
     /// Time step.
@@ -207,7 +211,7 @@ impl Params {
             unaries: layout.unaries.len() as u32,
             framework: (framework == Framework::Decentralized) as u32,
             integrator: 0,
-            pad0: 0,
+            cg_tolerance: CG_TOLERANCE,
             time: time as f32,
             dt: 0.0,
             max_speed: 0.0,

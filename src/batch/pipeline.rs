@@ -10,11 +10,12 @@ use crate::sim::Integrator;
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
-pub const STAGES: [(&str, &str); 4] = [
+pub const STAGES: [(&str, &str); 5] = [
     ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
     ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
     ("integrate", include_str!("../../shaders/integrate.wgsl")),
+    ("cg", include_str!("../../shaders/cg.wgsl")),
 ];
 
 /// The complete WGSL of stage `index`: the shared definitions, then the stage.
@@ -28,6 +29,8 @@ enum Threads {
     Slots,
     Robots,
     Goals,
+    /// One workgroup per batch copy.
+    Copies,
 }
 
 /// One entry point with its bind group.
@@ -62,9 +65,21 @@ pub enum Pass {
     GoalsArrived,
     /// Cycling goals advance by group.
     GoalsAdvance,
+    /// Centralized: CG's start, `x = 0`, `r = f`, `p = z = P⁻¹ r`.
+    CgBegin,
+    /// Centralized: the first dot products.
+    CgStartDots,
+    /// Centralized: `q = M p`.
+    CgMatvec,
+    /// Centralized: `α = rᵀz / pᵀq`.
+    CgAlpha,
+    /// Centralized: `x += α p`, `r −= α q`, `z = P⁻¹ r`.
+    CgUpdate,
+    /// Centralized: `β`, the residual and the convergence test.
+    CgBeta,
+    /// Centralized: `p = z + β p`.
+    CgDirection,
 }
-
-const EVALUATE: [Pass; 3] = [Pass::Evaluate, Pass::Reduce, Pass::Resolve];
 
 impl Pass {
     fn kernel(self) -> (usize, &'static str, Threads) {
@@ -81,10 +96,17 @@ impl Pass {
             Rk4Finish => (3, "rk4_finish", Threads::Robots),
             GoalsArrived => (3, "goals_arrived", Threads::Goals),
             GoalsAdvance => (3, "goals_advance", Threads::Goals),
+            CgBegin => (4, "cg_begin", Threads::Robots),
+            CgStartDots => (4, "cg_start_dots", Threads::Copies),
+            CgMatvec => (4, "cg_matvec", Threads::Robots),
+            CgAlpha => (4, "cg_alpha", Threads::Copies),
+            CgUpdate => (4, "cg_update", Threads::Robots),
+            CgBeta => (4, "cg_beta", Threads::Copies),
+            CgDirection => (4, "cg_direction", Threads::Robots),
         }
     }
 
-    const ALL: [Pass; 11] = [
+    const ALL: [Pass; 18] = [
         Pass::Evaluate,
         Pass::Reduce,
         Pass::Resolve,
@@ -96,20 +118,51 @@ impl Pass {
         Pass::Rk4Finish,
         Pass::GoalsArrived,
         Pass::GoalsAdvance,
+        Pass::CgBegin,
+        Pass::CgStartDots,
+        Pass::CgMatvec,
+        Pass::CgAlpha,
+        Pass::CgUpdate,
+        Pass::CgBeta,
+        Pass::CgDirection,
     ];
 
-    /// The passes of one step with `integrator`.
-    pub fn step(integrator: Integrator) -> Vec<Pass> {
+    /// Whether the pass belongs to an evaluation (stages 1–3) rather than to the integration.
+    pub fn is_evaluation(self) -> bool {
+        use Pass::*;
+        matches!(
+            self,
+            Evaluate | Reduce | Resolve | CgBegin | CgStartDots | CgMatvec | CgAlpha | CgUpdate | CgBeta | CgDirection
+        )
+    }
+
+    /// The passes that resolve accelerations at the current state: the forest's per-robot
+    /// solves, or the centralized system by `cg_iterations` rounds of conjugate gradients.
+    pub fn evaluation(framework: crate::Framework, cg_iterations: usize) -> Vec<Pass> {
+        match framework {
+            crate::Framework::Decentralized => vec![Pass::Evaluate, Pass::Reduce, Pass::Resolve],
+            crate::Framework::Centralized => {
+                let round = [Pass::CgMatvec, Pass::CgAlpha, Pass::CgUpdate, Pass::CgBeta, Pass::CgDirection];
+                [Pass::Evaluate, Pass::Reduce, Pass::CgBegin, Pass::CgStartDots]
+                    .into_iter()
+                    .chain(round.repeat(cg_iterations))
+                    .collect()
+            }
+        }
+    }
+
+    /// The passes of one step with `integrator`, each evaluation being `evaluation`.
+    pub fn step(integrator: Integrator, evaluation: &[Pass]) -> Vec<Pass> {
         let mut passes = Vec::new();
         match integrator {
             Integrator::Euler => {
-                passes.extend(EVALUATE);
+                passes.extend(evaluation);
                 passes.push(Pass::Euler);
             }
             Integrator::Rk4 => {
                 passes.push(Pass::Rk4Begin);
                 for after in [Pass::Rk4K1, Pass::Rk4K2, Pass::Rk4K3, Pass::Rk4Finish] {
-                    passes.extend(EVALUATE);
+                    passes.extend(evaluation);
                     passes.push(after);
                 }
             }
@@ -139,9 +192,36 @@ pub struct GpuBatch {
     singular: wgpu::Buffer,
     limited: wgpu::Buffer,
     cycle_current: wgpu::Buffer,
+    cg_scalars: wgpu::Buffer,
     kernels: Vec<Kernel>,
-    counts: [usize; 3],
+    counts: [usize; 4],
     state_floats: usize,
+    params_now: std::cell::Cell<Params>,
+    /// Rounds of conjugate gradients per centralized solve: `2 d N`, at most 256 (a copy that
+    /// has converged stops moving, so extra rounds cost time, not accuracy).
+    pub cg_iterations: usize,
+}
+
+/// Where a copy's conjugate gradients ended (WGSL twin: `CgScalars` in `shaders/cg.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct CgScalars {
+    /// `rᵀ z`.
+    pub rz: f32,
+    /// `pᵀ q`.
+    pub pq: f32,
+    /// The last step length.
+    pub alpha: f32,
+    /// The last direction weight.
+    pub beta: f32,
+    /// `|r|²`.
+    pub rr: f32,
+    /// `|f|²`.
+    pub ff: f32,
+    /// Rounds until convergence (or all of them).
+    pub iterations: u32,
+    /// 1 once `|r| ≤ tolerance |f|`.
+    pub converged: u32,
 }
 
 fn gpu_error(what: &str, e: impl std::fmt::Display) -> Error {
@@ -188,8 +268,10 @@ impl GpuBatch {
         let sums = storage_buffer(device, "RK4 sums", &vec![0.0f32; 2 * state]);
         let limited = storage_buffer(device, "limit flags", &vec![0u32; robot_count]);
         let arrived = storage_buffer(device, "arrived flags", &vec![0u32; goal_count]);
+        let cg_vectors = storage_buffer(device, "CG vectors", &vec![0.0f32; 4 * state]);
+        let cg_scalars = storage_buffer(device, "CG scalars", &vec![CgScalars::default(); layout.batch]);
         use Access::*;
-        let bindings: [Vec<(&wgpu::Buffer, Access)>; 4] = [
+        let bindings: [Vec<(&wgpu::Buffer, Access)>; 5] = [
             vec![
                 (&params, Uniform),
                 (&pairs, Read),
@@ -216,6 +298,18 @@ impl GpuBatch {
                 (&cycle_points, Read),
                 (&cycle_current, Write),
                 (&arrived, Write),
+            ],
+            vec![
+                (&params, Uniform),
+                (&pairs, Read),
+                (&offsets, Read),
+                (&entries, Read),
+                (&slots, Read),
+                (&rmps, Read),
+                (&accelerations, Write),
+                (&cg_vectors, Write),
+                (&cg_scalars, Write),
+                (&singular, Write),
             ],
         ];
         let mut modules = Vec::new();
@@ -294,15 +388,29 @@ impl GpuBatch {
             singular,
             limited,
             cycle_current,
+            cg_scalars,
             kernels,
-            counts: [slot_count, robot_count, goal_count],
+            counts: [slot_count, robot_count, goal_count, layout.batch],
             state_floats: state,
+            params_now: std::cell::Cell::new(Params::new(layout, crate::Framework::Decentralized, 0.0)),
+            cg_iterations: (2 * layout.dim * layout.robots).clamp(1, 256),
         })
     }
 
     /// Sets the constants of the next passes (framework, time, integrator, limits).
     pub fn set_params(&self, gpu: &Gpu, params: &Params) {
         gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+        self.params_now.set(*params);
+    }
+
+    /// The passes of one evaluation with the framework of the last [`GpuBatch::set_params`].
+    pub fn evaluation(&self) -> Vec<Pass> {
+        let framework = if self.params_now.get().framework == 1 {
+            crate::Framework::Decentralized
+        } else {
+            crate::Framework::Centralized
+        };
+        Pass::evaluation(framework, self.cg_iterations)
     }
 
     /// Uploads the layout's positions, velocities and cycle points, and resets the clock.
@@ -338,12 +446,13 @@ impl GpuBatch {
             let max = gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
             for p in passes {
                 let kernel = &self.kernels[Pass::ALL.iter().position(|q| q == p).expect("every pass has a kernel")];
-                let threads = match kernel.threads {
-                    Threads::Slots => self.counts[0],
-                    Threads::Robots => self.counts[1],
-                    Threads::Goals => self.counts[2],
-                };
-                let groups = threads.div_ceil(64).max(1);
+                let groups = match kernel.threads {
+                    Threads::Slots => self.counts[0].div_ceil(64),
+                    Threads::Robots => self.counts[1].div_ceil(64),
+                    Threads::Goals => self.counts[2].div_ceil(64),
+                    Threads::Copies => self.counts[3],
+                }
+                .max(1);
                 let (x, y) = if groups <= max { (groups, 1) } else { (max, groups.div_ceil(max)) };
                 pass.set_pipeline(&kernel.pipeline);
                 pass.set_bind_group(0, &kernel.bind_group, &[]);
@@ -353,14 +462,14 @@ impl GpuBatch {
         gpu.queue.submit([encoder.finish()]);
     }
 
-    /// Runs the three evaluation stages: accelerations at the current state.
+    /// Runs one evaluation: accelerations at the current state.
     pub fn evaluate(&self, gpu: &Gpu) {
-        self.run(gpu, &EVALUATE);
+        self.run(gpu, &self.evaluation());
     }
 
     /// Runs `steps` steps with `integrator`, in submissions of at most 64 steps.
     pub fn step(&self, gpu: &Gpu, integrator: Integrator, steps: usize) {
-        let one = Pass::step(integrator);
+        let one = Pass::step(integrator, &self.evaluation());
         for chunk in (0..steps).collect::<Vec<_>>().chunks(64) {
             self.run(gpu, &one.repeat(chunk.len()));
         }
@@ -390,6 +499,11 @@ impl GpuBatch {
             read_back(&gpu.device, &gpu.queue, &self.positions, self.state_floats)?,
             read_back(&gpu.device, &gpu.queue, &self.velocities, self.state_floats)?,
         ))
+    }
+
+    /// Where each copy's last conjugate-gradient solve ended.
+    pub fn read_cg(&self, gpu: &Gpu) -> Result<Vec<CgScalars>> {
+        read_back(&gpu.device, &gpu.queue, &self.cg_scalars, self.counts[3])
     }
 
     /// The limit flags (one per robot, sticky), the cycle points' indices and the clock.

@@ -5,9 +5,21 @@ use nalgebra::{DMatrix, DVector};
 
 use super::layout::*;
 
-/// Pivots below this fraction of the largest diagonal entry count as zero (the shader's
-/// `PIVOT_MIN`).
+/// Pivots below this fraction of the largest diagonal entry count as zero (the shaders'
+/// `PIVOT_MIN` in `shaders/common.wgsl`).
 pub const PIVOT_MIN: f32 = 1e-10;
+
+/// Solves one robot's `d×d` block `[xx, xy, xz, yy, yz, zz]` against `f` by Cholesky, as
+/// the shaders' `solve_block` does; `None` when the block is not positive definite.
+pub fn solve_block(m: [f32; 6], f: [f32; 3], d: usize) -> Option<[f32; 3]> {
+    let full = DMatrix::from_row_slice(3, 3, &[m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5]]);
+    let block = full.view((0, 0), (d, d)).into_owned();
+    let scale = block.diagonal().amax();
+    let chol =
+        block.cholesky().filter(|c| scale > 0.0 && c.l_dirty().diagonal().iter().all(|l| l * l > PIVOT_MIN * scale))?;
+    let a = chol.solve(&DVector::from_fn(d, |c, _| f[c]));
+    Some([0, 1, 2].map(|c| if c < d { a[c] } else { 0.0 }))
+}
 
 /// The CPU twin of `shaders/resolve.wgsl`: accelerations `[d][B][N]` and one flag per robot.
 pub fn resolve_cpu(layout: &BatchLayout, rmps: &[f32]) -> (Vec<f32>, Vec<u32>) {
@@ -16,21 +28,9 @@ pub fn resolve_cpu(layout: &BatchLayout, rmps: &[f32]) -> (Vec<f32>, Vec<u32>) {
     let mut singular = vec![0; b_count * n];
     for k in 0..b_count * n {
         let r = &rmps[k * ROBOT_RMP..(k + 1) * ROBOT_RMP];
-        let full = DMatrix::from_row_slice(3, 3, &[r[3], r[4], r[5], r[4], r[6], r[7], r[5], r[7], r[8]]);
-        let m = full.view((0, 0), (d, d)).into_owned();
-        let f = DVector::from_fn(d, |c, _| r[c]);
-        let scale = m.diagonal().amax();
-        let solved = m
-            .cholesky()
-            .filter(|c| c.l_dirty().diagonal().iter().all(|l| l * l > PIVOT_MIN * scale))
-            .map(|c| c.solve(&f));
-        match solved {
-            Some(a) if scale > 0.0 => {
-                for c in 0..d {
-                    accelerations[(c * b_count + k / n) * n + k % n] = a[c];
-                }
-            }
-            _ => singular[k] = 1,
+        match solve_block([r[3], r[4], r[5], r[6], r[7], r[8]], [r[0], r[1], r[2]], d) {
+            Some(a) => (0..d).for_each(|c| accelerations[(c * b_count + k / n) * n + k % n] = a[c]),
+            None => singular[k] = 1,
         }
     }
     (accelerations, singular)

@@ -10,15 +10,24 @@ use crate::gpu::Gpu;
 use crate::sim::{MetricSpec, Metrics, Run, Sample, SimConfig, TeamPolicy};
 use crate::team::{Framework, Team};
 
-/// What the GPU backend cannot do yet, as an error that says what to use instead.
-fn unsupported(framework: Framework) -> Result<()> {
-    match framework {
-        Framework::Decentralized => Ok(()),
-        Framework::Centralized => Err(Error::Invalid {
-            what: "GPU backend".into(),
-            message: "the centralized root solve on the GPU (preconditioned conjugate gradients) is not built yet; use --framework decentralized, or --backend cpu".into(),
-        }),
+/// A centralized solve that did not reach the tolerance is an error that says how far it got.
+fn check_cg(batch: &GpuBatch, gpu: &Gpu, framework: Framework, worst: &mut u32) -> Result<()> {
+    if framework == Framework::Decentralized {
+        return Ok(());
     }
+    for (b, s) in batch.read_cg(gpu)?.iter().enumerate() {
+        *worst = (*worst).max(s.iterations);
+        if s.converged == 0 {
+            let residual = (s.rr / s.ff.max(f32::MIN_POSITIVE)).sqrt();
+            return Err(Error::Gpu {
+                message: format!(
+                    "conjugate gradients on copy {b} stopped at relative residual {residual:.2e} after {} rounds (tolerance {:.0e}): the team's coupled metric is too ill-conditioned for f32; use --backend cpu or --framework decentralized",
+                    s.iterations, super::layout::CG_TOLERANCE
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn params(layout: &BatchLayout, framework: Framework, config: &SimConfig) -> Params {
@@ -53,13 +62,13 @@ pub fn accelerations_gpu(
     qd: &DVector<f64>,
     t: f64,
 ) -> Result<DVector<f64>> {
-    unsupported(framework)?;
     let layout = BatchLayout::new(team, &[(q.clone(), qd.clone())])?;
     let batch = GpuBatch::new(gpu, &layout)?;
     batch.set_params(gpu, &Params::new(&layout, framework, t));
     batch.evaluate(gpu);
     let (a, flags) = batch.read_accelerations(gpu)?;
     check_singular(&flags, team.robots())?;
+    check_cg(&batch, gpu, framework, &mut 0)?;
     Ok(copy_state(&layout, &a, 0))
 }
 
@@ -76,7 +85,6 @@ pub fn simulate_gpu(
     mut on_step: impl FnMut(usize),
 ) -> Result<Run> {
     let (team, framework) = (&policy.team, policy.framework);
-    unsupported(framework)?;
     let every = config.every.max(1);
     let layout = BatchLayout::new(team, &[(q0.clone(), qd0.clone())])?;
     let batch = GpuBatch::new(gpu, &layout)?;
@@ -99,6 +107,7 @@ pub fn simulate_gpu(
         batch.evaluate(gpu);
         let (a, flags) = batch.read_accelerations(gpu)?;
         check_singular(&flags, team.robots())?;
+        check_cg(&batch, gpu, framework, &mut metrics.cg_iterations_max)?;
         let (limited, current, _) = batch.read_run_state(gpu)?;
         metrics.observe_step(&acceleration, limited.iter().any(|&l| l != 0));
         metrics.goal_advances += current.iter().zip(&cycles).filter(|(a, b)| a != b).count();

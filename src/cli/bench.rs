@@ -33,10 +33,7 @@ fn cpu_step(swarm: &Swarm, framework: Framework, config: &SimConfig, budget: f64
     })
 }
 
-fn gpu_step(gpu: &Gpu, swarm: &Swarm, framework: Framework, config: &SimConfig, budget: f64) -> Result<Option<f64>> {
-    if framework == Framework::Centralized {
-        return Ok(None); // the GPU's centralized solve is not built yet
-    }
+fn gpu_step(gpu: &Gpu, swarm: &Swarm, framework: Framework, config: &SimConfig, budget: f64) -> Result<f64> {
     let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())])?;
     let batch = GpuBatch::new(gpu, &layout)?;
     batch.set_params(
@@ -51,7 +48,6 @@ fn gpu_step(gpu: &Gpu, swarm: &Swarm, framework: Framework, config: &SimConfig, 
         batch.step(gpu, config.integrator, n);
         batch.read_run_state(gpu).map(|_| ()) // waits for the device
     })
-    .map(Some)
 }
 
 /// Runs the benchmark and prints one JSON line per size and framework.
@@ -72,7 +68,7 @@ pub fn run(
         for &framework in frameworks {
             let cpu_seconds = if cpu { Some(cpu_step(&swarm, framework, &config, 2.0)?) } else { None };
             let gpu_seconds = match &device {
-                Some(d) => gpu_step(d, &swarm, framework, &config, 2.0)?,
+                Some(d) => Some(gpu_step(d, &swarm, framework, &config, 2.0)?),
                 None => None,
             };
             let line = serde_json::json!({

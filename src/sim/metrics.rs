@@ -52,6 +52,8 @@ pub struct Metrics {
     pub limits_active: bool,
     /// How many times cycling goals moved on to their next point.
     pub goal_advances: usize,
+    /// GPU, centralized: the most conjugate-gradient rounds a checked solve took.
+    pub cg_iterations_max: u32,
     #[serde(skip)]
     collided: BTreeSet<(usize, usize)>,
     #[serde(skip)]
@@ -82,6 +84,7 @@ impl Metrics {
             lyapunov_max_increase: None,
             limits_active: false,
             goal_advances: 0,
+            cg_iterations_max: 0,
             collided: BTreeSet::new(),
             edge_error_sum: 0.0,
             states: 0,
