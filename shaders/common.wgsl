@@ -14,6 +14,10 @@ struct Params {
     dt: f32,
     max_speed: f32, // 0: no limit
     max_accel: f32, // 0: no limit
+    cg_max_rounds: u32, // centralized: the most rounds of CG per solve
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 // Where the device is in its run: steps taken and the RK4 stage's fraction of a step.
@@ -42,6 +46,18 @@ fn soa(params: Params, k: u32, b: u32, r: u32) -> u32 {
 // than 65,535 workgroups fit).
 fn flat_index(id: vec3<u32>, groups: vec3<u32>) -> u32 {
     return id.y * groups.x * WORKGROUP + id.x;
+}
+
+// Where a copy's conjugate gradients are (twin: CgScalars in src/batch/pipeline.rs).
+struct CgScalars {
+    rz: f32,
+    pq: f32,
+    alpha: f32,
+    beta: f32,
+    rr: f32,
+    ff: f32,
+    iterations: u32,
+    converged: u32,
 }
 
 struct PairLeaf {

@@ -104,8 +104,8 @@ fn every_stage_matches_its_cpu_twin_on_ragged_random_batches() {
                 }
                 Framework::Centralized => {
                     // The CG passes after evaluate and reduce, on the twin's slots and RMPs.
-                    batch.run(&gpu, &Pass::evaluation(framework, batch.cg_iterations)[2..]);
-                    let (x, scalars, flags) = cg_cpu(&layout, &slots, &rmps, params.cg_tolerance, batch.cg_iterations);
+                    batch.run(&gpu, &[Pass::CgSolve]);
+                    let (x, scalars, flags) = cg_cpu(&layout, &slots, &rmps, &params);
                     for (g, c) in batch.read_cg(&gpu).unwrap().iter().zip(&scalars) {
                         assert!(g.converged == 1 && c.converged == 1, "d = {d}: CG did not converge: {g:?} {c:?}");
                         // Rounding may move the stopping round by one or two.
@@ -293,15 +293,17 @@ fn conjugate_gradients_report_their_rounds_and_whether_they_converged() {
     let mut rng = Rng::new(26);
     let (team, states) = batch_of(&mut rng, 2, 20, 2);
     let layout = BatchLayout::new(&team, &states).unwrap();
-    let mut batch = GpuBatch::new(&gpu, &layout).unwrap();
-    batch.set_params(&gpu, &Params::new(&layout, Framework::Centralized, 0.0));
+    let batch = GpuBatch::new(&gpu, &layout).unwrap();
+    let mut params = Params::new(&layout, Framework::Centralized, 0.0);
+    batch.set_params(&gpu, &params);
     batch.evaluate(&gpu);
     for s in batch.read_cg(&gpu).unwrap() {
         assert_eq!(s.converged, 1, "{s:?}");
-        assert!(s.iterations > 1 && (s.iterations as usize) <= batch.cg_iterations, "{s:?}");
+        assert!(s.iterations > 1 && s.iterations <= params.cg_max_rounds, "{s:?}");
         assert!(s.rr <= (1e-5f32).powi(2) * s.ff, "{s:?}");
     }
-    batch.cg_iterations = 1;
+    params.cg_max_rounds = 1;
+    batch.set_params(&gpu, &params);
     batch.evaluate(&gpu);
     assert!(batch.read_cg(&gpu).unwrap().iter().all(|s| s.converged == 0 && s.iterations == 1));
 }

@@ -44,39 +44,40 @@ fn matvec(layout: &BatchLayout, slots: &[f32], rmps: &[f32], b: usize, p: &[[f32
         .collect()
 }
 
-/// The CPU twin of the CG passes: the iterate `[d][B][N]`, each copy's scalars, and the
-/// singular flags of robots whose own block is not positive definite.
+/// The CPU twin of `shaders/cg.wgsl`: the solution `[d][B][N]`, each copy's scalars, and the
+/// singular flags of robots whose own block is not positive definite. Each copy stops once
+/// `|r| ≤ tolerance |f|` or after `params.cg_max_rounds` rounds, as on the device.
 pub fn cg_cpu(
     layout: &BatchLayout,
     slots: &[f32],
     rmps: &[f32],
-    tolerance: f32,
-    rounds: usize,
+    params: &Params,
 ) -> (Vec<f32>, Vec<CgScalars>, Vec<u32>) {
     let (d, n, batch) = (layout.dim, layout.robots, layout.batch);
+    let tolerance2 = params.cg_tolerance * params.cg_tolerance;
     let mut x_out = vec![0.0; d * batch * n];
     let mut singular = vec![0; batch * n];
     let mut scalars = Vec::new();
     for b in 0..batch {
-        let precondition = |r: &[f32; 3], i: usize, singular: &mut [u32]| {
-            let (m, _) = own(rmps, b * n + i);
-            let z = solve_block(m, *r, d);
-            if z.is_none() {
-                singular[b * n + i] = 1;
-            }
-            z.unwrap_or([0.0; 3])
-        };
         let mut x = vec![[0.0f32; 3]; n];
         let mut r: Vec<[f32; 3]> = (0..n).map(|i| own(rmps, b * n + i).1).collect();
-        let mut z: Vec<[f32; 3]> = (0..n).map(|i| precondition(&r[i], i, &mut singular)).collect();
+        let mut z: Vec<[f32; 3]> = (0..n)
+            .map(|i| {
+                let solved = solve_block(own(rmps, b * n + i).0, r[i], d);
+                if solved.is_none() {
+                    singular[b * n + i] = 1;
+                }
+                solved.unwrap_or([0.0; 3])
+            })
+            .collect();
         let mut p = z.clone();
         let ff: f32 = r.iter().map(|v| dot(v, v)).sum();
         let mut s = CgScalars { rz: (0..n).map(|i| dot(&r[i], &z[i])).sum(), rr: ff, ff, ..Default::default() };
-        s.converged = (ff == 0.0 || ff <= tolerance * tolerance * ff) as u32;
-        for _ in 0..rounds {
+        let mut converged = ff <= tolerance2 * ff;
+        while !converged && s.iterations < params.cg_max_rounds {
             let q = matvec(layout, slots, rmps, b, &p);
             s.pq = (0..n).map(|i| dot(&p[i], &q[i])).sum();
-            s.alpha = if s.converged == 1 || s.pq <= 0.0 { 0.0 } else { s.rz / s.pq };
+            s.alpha = if s.pq <= 0.0 { 0.0 } else { s.rz / s.pq };
             for i in 0..n {
                 (0..3).for_each(|c| {
                     x[i][c] += p[i][c] * s.alpha;
@@ -85,19 +86,16 @@ pub fn cg_cpu(
                 z[i] = solve_block(own(rmps, b * n + i).0, r[i], d).unwrap_or([0.0; 3]);
             }
             let rz: f32 = (0..n).map(|i| dot(&r[i], &z[i])).sum();
-            let rr: f32 = r.iter().map(|v| dot(v, v)).sum();
-            if s.converged == 0 {
-                s.iterations += 1;
-                s.beta = if s.rz == 0.0 { 0.0 } else { rz / s.rz };
-                (s.rz, s.rr) = (rz, rr);
-                s.converged = (rr <= tolerance * tolerance * s.ff) as u32;
-            } else {
-                s.beta = 0.0;
-            }
+            s.rr = r.iter().map(|v| dot(v, v)).sum();
+            s.iterations += 1;
+            s.beta = if s.rz == 0.0 { 0.0 } else { rz / s.rz };
+            s.rz = rz;
+            converged = s.rr <= tolerance2 * s.ff;
             for i in 0..n {
                 (0..3).for_each(|c| p[i][c] = z[i][c] + p[i][c] * s.beta);
             }
         }
+        s.converged = converged as u32;
         for i in 0..n {
             for c in 0..d {
                 x_out[(c * batch + b) * n + i] = x[i][c];

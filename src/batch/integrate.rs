@@ -26,8 +26,6 @@ pub struct TwinState {
     pub arrived: Vec<u32>,
     /// The clock.
     pub clock: Clock,
-    /// Rounds of conjugate gradients per centralized evaluation (the device's `cg_iterations`).
-    pub cg_rounds: usize,
 }
 
 impl TwinState {
@@ -42,7 +40,6 @@ impl TwinState {
             limited: vec![0; robots],
             arrived: vec![0; layout.batch * layout.unaries.len()],
             clock: Clock::default(),
-            cg_rounds: (2 * layout.dim * layout.robots).clamp(1, 256),
         }
     }
 }
@@ -183,14 +180,14 @@ pub fn run_pass(layout: &mut BatchLayout, params: &Params, twin: &mut TwinState,
 }
 
 /// The twin of one evaluation: accelerations at the layout's state, by the forest's solves or
-/// by `twin.cg_rounds` rounds of conjugate gradients.
+/// by conjugate gradients.
 pub fn evaluate(layout: &BatchLayout, params: &Params, twin: &mut TwinState) {
     let slots = evaluate_cpu(layout, params, &twin.clock);
     let rmps = reduce_cpu(layout, &slots);
     let (a, singular) = if params.framework == 1 {
         resolve_cpu(layout, &rmps)
     } else {
-        let (x, _, singular) = cg_cpu(layout, &slots, &rmps, params.cg_tolerance, twin.cg_rounds);
+        let (x, _, singular) = cg_cpu(layout, &slots, &rmps, params);
         (x, singular)
     };
     twin.accelerations = a;

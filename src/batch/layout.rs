@@ -45,6 +45,10 @@ pub const GOAL_CYCLE: u32 = 2;
 /// carries about 7 digits, so 1e-5 is reached reliably on well-conditioned metrics.
 pub const CG_TOLERANCE: f32 = 1e-5;
 
+/// The most rounds of conjugate gradients a centralized solve may take (`2 d N` when smaller:
+/// in exact arithmetic CG ends within the system's dimension).
+pub const CG_MAX_ROUNDS: usize = 1000;
+
 /// `UnaryLeaf::group` of a cycle that advances alone.
 pub const NO_GROUP: u32 = u32::MAX;
 
@@ -157,6 +161,10 @@ pub struct Params {
     pub max_speed: f32,
     /// Largest acceleration of a robot; 0 for none.
     pub max_accel: f32,
+    /// Centralized: the most rounds of conjugate gradients per solve.
+    pub cg_max_rounds: u32,
+    /// Padding.
+    pub pad: [u32; 3],
 }
 
 /// Where the device is in its run (WGSL twin: `Clock` in `shaders/common.wgsl`).
@@ -216,6 +224,8 @@ impl Params {
             dt: 0.0,
             max_speed: 0.0,
             max_accel: 0.0,
+            cg_max_rounds: (2 * layout.dim * layout.robots).min(CG_MAX_ROUNDS) as u32,
+            pad: [0; 3],
         }
     }
 }

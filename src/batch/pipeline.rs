@@ -65,20 +65,8 @@ pub enum Pass {
     GoalsArrived,
     /// Cycling goals advance by group.
     GoalsAdvance,
-    /// Centralized: CG's start, `x = 0`, `r = f`, `p = z = P⁻¹ r`.
-    CgBegin,
-    /// Centralized: the first dot products.
-    CgStartDots,
-    /// Centralized: `q = M p`.
-    CgMatvec,
-    /// Centralized: `α = rᵀz / pᵀq`.
-    CgAlpha,
-    /// Centralized: `x += α p`, `r −= α q`, `z = P⁻¹ r`.
-    CgUpdate,
-    /// Centralized: `β`, the residual and the convergence test.
-    CgBeta,
-    /// Centralized: `p = z + β p`.
-    CgDirection,
+    /// Centralized: conjugate gradients, one workgroup per copy.
+    CgSolve,
 }
 
 impl Pass {
@@ -96,17 +84,11 @@ impl Pass {
             Rk4Finish => (3, "rk4_finish", Threads::Robots),
             GoalsArrived => (3, "goals_arrived", Threads::Goals),
             GoalsAdvance => (3, "goals_advance", Threads::Goals),
-            CgBegin => (4, "cg_begin", Threads::Robots),
-            CgStartDots => (4, "cg_start_dots", Threads::Copies),
-            CgMatvec => (4, "cg_matvec", Threads::Robots),
-            CgAlpha => (4, "cg_alpha", Threads::Copies),
-            CgUpdate => (4, "cg_update", Threads::Robots),
-            CgBeta => (4, "cg_beta", Threads::Copies),
-            CgDirection => (4, "cg_direction", Threads::Robots),
+            CgSolve => (4, "main", Threads::Copies),
         }
     }
 
-    const ALL: [Pass; 18] = [
+    const ALL: [Pass; 12] = [
         Pass::Evaluate,
         Pass::Reduce,
         Pass::Resolve,
@@ -118,36 +100,20 @@ impl Pass {
         Pass::Rk4Finish,
         Pass::GoalsArrived,
         Pass::GoalsAdvance,
-        Pass::CgBegin,
-        Pass::CgStartDots,
-        Pass::CgMatvec,
-        Pass::CgAlpha,
-        Pass::CgUpdate,
-        Pass::CgBeta,
-        Pass::CgDirection,
+        Pass::CgSolve,
     ];
 
     /// Whether the pass belongs to an evaluation (stages 1–3) rather than to the integration.
     pub fn is_evaluation(self) -> bool {
-        use Pass::*;
-        matches!(
-            self,
-            Evaluate | Reduce | Resolve | CgBegin | CgStartDots | CgMatvec | CgAlpha | CgUpdate | CgBeta | CgDirection
-        )
+        matches!(self, Pass::Evaluate | Pass::Reduce | Pass::Resolve | Pass::CgSolve)
     }
 
     /// The passes that resolve accelerations at the current state: the forest's per-robot
-    /// solves, or the centralized system by `cg_iterations` rounds of conjugate gradients.
-    pub fn evaluation(framework: crate::Framework, cg_iterations: usize) -> Vec<Pass> {
+    /// solves, or the centralized system by conjugate gradients.
+    pub fn evaluation(framework: crate::Framework) -> [Pass; 3] {
         match framework {
-            crate::Framework::Decentralized => vec![Pass::Evaluate, Pass::Reduce, Pass::Resolve],
-            crate::Framework::Centralized => {
-                let round = [Pass::CgMatvec, Pass::CgAlpha, Pass::CgUpdate, Pass::CgBeta, Pass::CgDirection];
-                [Pass::Evaluate, Pass::Reduce, Pass::CgBegin, Pass::CgStartDots]
-                    .into_iter()
-                    .chain(round.repeat(cg_iterations))
-                    .collect()
-            }
+            crate::Framework::Decentralized => [Pass::Evaluate, Pass::Reduce, Pass::Resolve],
+            crate::Framework::Centralized => [Pass::Evaluate, Pass::Reduce, Pass::CgSolve],
         }
     }
 
@@ -197,9 +163,6 @@ pub struct GpuBatch {
     counts: [usize; 4],
     state_floats: usize,
     params_now: std::cell::Cell<Params>,
-    /// Rounds of conjugate gradients per centralized solve: `2 d N`, at most 256 (a copy that
-    /// has converged stops moving, so extra rounds cost time, not accuracy).
-    pub cg_iterations: usize,
 }
 
 /// Where a copy's conjugate gradients ended (WGSL twin: `CgScalars` in `shaders/cg.wgsl`).
@@ -222,6 +185,16 @@ pub struct CgScalars {
     pub iterations: u32,
     /// 1 once `|r| ≤ tolerance |f|`.
     pub converged: u32,
+}
+
+/// `groups` workgroups as a grid of at most `max` per row (at least one).
+fn grid(groups: usize, max: usize) -> (usize, usize) {
+    let groups = groups.max(1);
+    if groups <= max {
+        (groups, 1)
+    } else {
+        (max, groups.div_ceil(max))
+    }
 }
 
 fn gpu_error(what: &str, e: impl std::fmt::Display) -> Error {
@@ -393,7 +366,6 @@ impl GpuBatch {
             counts: [slot_count, robot_count, goal_count, layout.batch],
             state_floats: state,
             params_now: std::cell::Cell::new(Params::new(layout, crate::Framework::Decentralized, 0.0)),
-            cg_iterations: (2 * layout.dim * layout.robots).clamp(1, 256),
         })
     }
 
@@ -410,7 +382,7 @@ impl GpuBatch {
         } else {
             crate::Framework::Centralized
         };
-        Pass::evaluation(framework, self.cg_iterations)
+        Pass::evaluation(framework).to_vec()
     }
 
     /// Uploads the layout's positions, velocities and cycle points, and resets the clock.
@@ -446,16 +418,15 @@ impl GpuBatch {
             let max = gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
             for p in passes {
                 let kernel = &self.kernels[Pass::ALL.iter().position(|q| q == p).expect("every pass has a kernel")];
+                pass.set_pipeline(&kernel.pipeline);
+                pass.set_bind_group(0, &kernel.bind_group, &[]);
                 let groups = match kernel.threads {
                     Threads::Slots => self.counts[0].div_ceil(64),
                     Threads::Robots => self.counts[1].div_ceil(64),
                     Threads::Goals => self.counts[2].div_ceil(64),
                     Threads::Copies => self.counts[3],
-                }
-                .max(1);
-                let (x, y) = if groups <= max { (groups, 1) } else { (max, groups.div_ceil(max)) };
-                pass.set_pipeline(&kernel.pipeline);
-                pass.set_bind_group(0, &kernel.bind_group, &[]);
+                };
+                let (x, y) = grid(groups, max);
                 pass.dispatch_workgroups(x as u32, y as u32, 1);
             }
         }
