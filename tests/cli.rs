@@ -173,3 +173,54 @@ fn bad_input_is_an_error_that_names_it_and_writes_nothing() {
     let o = swarm_rmp(&["run", "formation-rmpa", "--integrator", "leapfrog"]);
     assert!(!o.status.success() && stderr(&o).contains("leapfrog"));
 }
+
+#[test]
+fn the_gpu_backend_runs_and_names_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("gpu");
+    let o = swarm_rmp(&[
+        "run",
+        "goal-swap-rmpa",
+        "--backend",
+        "gpu",
+        "--duration",
+        "0.5",
+        "--every",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["backend"], "gpu");
+    assert_eq!(summary["framework"], "centralized");
+    assert!(summary["cg_iterations_max"].as_u64().unwrap() > 0);
+    assert_eq!(std::fs::read_to_string(out.join("trajectory.csv")).unwrap().lines().count(), 1 + 6 * 3);
+
+    let o = swarm_rmp(&["accel", "two-teams", "--backend", "gpu"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).lines().count(), 1 + 9);
+
+    let o = swarm_rmp(&["devices"]);
+    assert!(o.status.success() && !stdout(&o).is_empty(), "{}", stderr(&o));
+}
+
+#[test]
+fn gpu_backend_errors_name_the_cause() {
+    let o = Command::new(env!("CARGO_BIN_EXE_swarm-rmp"))
+        .args(["accel", "goal-swap-rmpa", "--backend", "gpu"])
+        .env("WGPU_ADAPTER_NAME", "no-such-adapter")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("WGPU_ADAPTER_NAME") && err.contains("no-such-adapter") && err.contains("mesa-vulkan-drivers"),
+        "{err}"
+    );
+
+    let o = swarm_rmp(&["run", "potential-equivalence-baseline", "--backend", "gpu"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("CPU only"), "{}", stderr(&o));
+}
