@@ -102,9 +102,11 @@ struct UnaryLeaf {
     pad3: f32,
 }
 
-// A pivot below this fraction of the largest diagonal entry counts as zero (f32 keeps about
-// 7 digits). Twin: PIVOT_MIN in src/batch/resolve.rs.
-const PIVOT_MIN: f32 = 1e-10;
+// A block is positive definite when every Cholesky pivot keeps more than this fraction of its
+// diagonal entry: below it, f32 cancellation (about 1e-7 relative) cannot tell the pivot from
+// zero, as for a rank-one block μ n nᵀ or a robot without metric. Twin: PIVOT_MIN in
+// src/batch/resolve.rs.
+const PIVOT_MIN: f32 = 1e-6;
 
 // Solves the d×d block m a = f (m as xx, xy, xz, yy, yz, zz) by Cholesky; w is 1 when m is
 // positive definite and 0 (with a = 0) when it is not.
@@ -123,19 +125,18 @@ fn solve_block(m: array<f32, 6>, f_in: vec3<f32>, dim: u32) -> vec4<f32> {
         a33 = 1.0;
         f.z = 0.0;
     }
-    let scale = max(max(abs(a11), abs(a22)), abs(a33));
-    let tiny = PIVOT_MIN * scale;
-    var ok = scale > 0.0 && a11 > tiny;
-    let l11 = sqrt(max(a11, tiny));
+    let floor = 1e-30;
+    var ok = a11 > 0.0;
+    let l11 = sqrt(max(a11, floor));
     let l21 = a21 / l11;
     let l31 = a31 / l11;
     let p22 = a22 - l21 * l21;
-    ok = ok && p22 > tiny;
-    let l22 = sqrt(max(p22, tiny));
+    ok = ok && p22 > PIVOT_MIN * a22;
+    let l22 = sqrt(max(p22, floor));
     let l32 = (a32 - l31 * l21) / l22;
     let p33 = a33 - l31 * l31 - l32 * l32;
-    ok = ok && p33 > tiny;
-    let l33 = sqrt(max(p33, tiny));
+    ok = ok && p33 > PIVOT_MIN * a33;
+    let l33 = sqrt(max(p33, floor));
     // L y = f, then Lᵀ a = y.
     let y1 = f.x / l11;
     let y2 = (f.y - l21 * y1) / l22;

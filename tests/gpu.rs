@@ -307,3 +307,28 @@ fn conjugate_gradients_report_their_rounds_and_whether_they_converged() {
     batch.evaluate(&gpu);
     assert!(batch.read_cg(&gpu).unwrap().iter().all(|s| s.converged == 0 && s.iterations == 1));
 }
+
+#[test]
+fn coincident_robots_and_collided_pairs_stay_finite_on_the_gpu() {
+    // The CPU path's documented rules (n = first axis for coincident robots, z floored at
+    // 0.01 inside the safety distance) hold on the GPU too: never inf or NaN. The forest's
+    // per-robot solves stay close to the reference; the centralized system here has metrics
+    // from 1e-2 to 1e10 coupled along one axis (condition ~1e12), beyond what f32 conjugate
+    // gradients can resolve, so only finiteness is asked of it.
+    let gpu = gpu();
+    let s = swarm_rmp::Scenario::builtin("goal-swap-rmpa").unwrap();
+    let team = s.team().unwrap();
+    let mut q = s.positions.clone();
+    (q[2], q[3]) = (q[0], q[1]); // robots 0 and 1 coincide
+    q[4] = q[0] + 0.05; // robot 2 inside robot 0's safety distance
+    q[5] = q[1];
+    let qd = DVector::from_vec(vec![0.3, 0.0, -0.3, 0.0, 0.0, 0.1]);
+    for framework in [Framework::Centralized, Framework::Decentralized] {
+        let a = swarm_rmp::batch::accelerations_gpu(&gpu, team, framework, &q, &qd, 0.0).unwrap();
+        assert!(a.iter().all(|v| v.is_finite()), "{framework}: {a}");
+        if framework == Framework::Decentralized {
+            let reference = team.resolve(framework, &q, &qd, 0.0).unwrap();
+            assert!((&a - &reference).norm() <= 1e-3 * (1.0 + reference.norm()), "{framework}: {a} vs {reference}");
+        }
+    }
+}

@@ -403,11 +403,6 @@ impl GpuBatch {
         gpu.queue.write_buffer(&self.rmps, 0, bytemuck::cast_slice(rmps));
     }
 
-    /// Replaces the accelerations (to run an integration pass on given input).
-    pub fn write_accelerations(&self, gpu: &Gpu, accelerations: &[f32]) {
-        gpu.queue.write_buffer(&self.accelerations, 0, bytemuck::cast_slice(accelerations));
-    }
-
     /// Runs `passes` back to back in one submission.
     pub fn run(&self, gpu: &Gpu, passes: &[Pass]) {
         let mut encoder =

@@ -5,9 +5,10 @@ use nalgebra::{DMatrix, DVector};
 
 use super::layout::*;
 
-/// Pivots below this fraction of the largest diagonal entry count as zero (the shaders'
-/// `PIVOT_MIN` in `shaders/common.wgsl`).
-pub const PIVOT_MIN: f32 = 1e-10;
+/// A block is positive definite when every Cholesky pivot keeps more than this fraction of its
+/// diagonal entry (the shaders' `PIVOT_MIN` in `shaders/common.wgsl`): below it f32
+/// cancellation cannot tell the pivot from zero.
+pub const PIVOT_MIN: f32 = 1e-6;
 
 /// Solves one robot's `d×d` block `[xx, xy, xz, yy, yz, zz]` against `f` by Cholesky, as
 /// the shaders' `solve_block` does; `None` when the block is not positive definite.
