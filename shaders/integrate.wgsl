@@ -16,6 +16,7 @@
 @group(0) @binding(9) var<storage, read> cycle_points: array<f32>;
 @group(0) @binding(10) var<storage, read_write> cycle_current: array<u32>;
 @group(0) @binding(11) var<storage, read_write> arrived: array<u32>;
+@group(0) @binding(12) var<storage, read_write> advances: array<u32>; // per cycling goal
 
 fn robot_of(id: vec3<u32>, groups: vec3<u32>) -> u32 {
     return flat_index(id, groups);
@@ -193,4 +194,5 @@ fn goals_advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_work
         }
     }
     cycle_current[k] = (cycle_current[k] + 1u) % u.cycle_len;
+    advances[k] = advances[k] + 1u;
 }

@@ -117,9 +117,10 @@ fn goal_error(s: &Scenario, q: &DVector<f64>, robot: usize, goal: &Goal, t: f64)
 #[test]
 fn claim_6_two_teams_leaders_reach_their_goals_and_formations_hold() {
     let (_, r) = run("two-teams", RunOptions::default());
-    // An advance needs both leaders within 0.02 m of their points; 2 advances mean each
-    // leader reached both of its points and the teams swapped twice (measured: 2 in 80 s).
-    assert!(r.metrics.goal_advances >= 2, "cycling goals advanced {} times", r.metrics.goal_advances);
+    // An advance needs both leaders within 0.02 m of their points and moves both goals; 4 goal
+    // advances mean each leader reached both of its points and the teams swapped twice
+    // (measured: 4 in 80 s).
+    assert!(r.metrics.goal_advances >= 4, "cycling goals advanced {} times", r.metrics.goal_advances);
     // Rigid graphs with c = 10, α = 10: measured worst edge error 0.14%.
     let e = r.metrics.max_edge_error.unwrap();
     assert!(e < 0.01, "worst edge error {e}");

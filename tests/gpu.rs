@@ -237,6 +237,24 @@ fn stepping_matches_the_cpu_twin_pass_for_pass() {
             assert!(limited.contains(&1) && limited.contains(&0), "{what}: the limits should clip some robots only");
             assert_eq!(cycles, layout.cycle_current, "{what}");
             assert_eq!(clock, twin.clock, "{what}");
+            // The metrics accumulated on the device, against the twin's.
+            let (run, collided, jerk) = batch.read_metrics(&gpu).unwrap();
+            assert_eq!(collided, twin.collided, "{what}");
+            assert_eq!(batch.read_advances(&gpu).unwrap(), twin.advances, "{what}");
+            assert!(twin.advances.iter().any(|&a| a > 0), "{what}: the cycles should advance");
+            for (g, c) in run.iter().zip(&twin.run) {
+                assert_eq!(g.observations, c.observations, "{what}");
+                let close = |a: f32, b: f32| (a - b).abs() <= 1e-4 * (1.0 + b.abs());
+                assert!(
+                    close(g.min_distance, c.min_distance)
+                        && close(g.edge_max, c.edge_max)
+                        && close(g.edge_sum, c.edge_sum),
+                    "{what}: {g:?} vs {c:?}"
+                );
+            }
+            // The jerk differences accelerations of consecutive steps: f32 cancellation there
+            // costs about three digits.
+            assert!(worst(&jerk, &twin.jerk) < 1e-2, "{what}: jerk {}", worst(&jerk, &twin.jerk));
         }
     }
 }

@@ -5,7 +5,8 @@
 use super::cg::cg_cpu;
 use super::evaluate::evaluate_cpu;
 use super::layout::*;
-use super::pipeline::Pass;
+use super::metrics::{observe_cpu, observe_jerk_cpu};
+use super::pipeline::{Pass, RunMetrics};
 use super::reduce::reduce_cpu;
 use super::resolve::resolve_cpu;
 
@@ -26,6 +27,16 @@ pub struct TwinState {
     pub arrived: Vec<u32>,
     /// The clock.
     pub clock: Clock,
+    /// Advances of each cycling goal.
+    pub advances: Vec<u32>,
+    /// Each copy's accumulated metrics.
+    pub run: Vec<RunMetrics>,
+    /// Collided flags `[B][P + U]`.
+    pub collided: Vec<u32>,
+    /// Accelerations at the last step's start.
+    pub previous: Vec<f32>,
+    /// Jerk sums per robot.
+    pub jerk: Vec<f32>,
 }
 
 impl TwinState {
@@ -40,6 +51,11 @@ impl TwinState {
             limited: vec![0; robots],
             arrived: vec![0; layout.batch * layout.unaries.len()],
             clock: Clock::default(),
+            advances: vec![0; layout.batch * layout.unaries.len()],
+            run: vec![RunMetrics::default(); layout.batch],
+            collided: vec![0; layout.batch * (layout.pairs.len() + layout.unaries.len())],
+            previous: vec![0.0; state],
+            jerk: vec![0.0; robots],
         }
     }
 }
@@ -172,9 +188,12 @@ pub fn run_pass(layout: &mut BatchLayout, params: &Params, twin: &mut TwinState,
                     });
                 if u.goal == GOAL_CYCLE && twin.arrived[k] == 1 && group_arrived {
                     layout.cycle_current[k] = (layout.cycle_current[k] + 1) % u.cycle_len;
+                    twin.advances[k] += 1;
                 }
             }
         }
+        Pass::Observe => observe_cpu(layout, twin),
+        Pass::ObserveJerk => observe_jerk_cpu(layout, params, twin),
         _ => unreachable!("the evaluation passes run together in `evaluate`"),
     }
 }

@@ -6,17 +6,19 @@
 //! 2. [`reduce`]: each robot gathers its slots over its CSR range, in a fixed order;
 //! 3. [`resolve`]: one `d×d` solve per robot (the RMP-forest, SPEC §5), or [`cg`]: the
 //!    centralized root system by preconditioned conjugate gradients (SPEC §4);
-//! 4. [`integrate`]: semi-implicit Euler or RK4 with the limits, and the cycling goals.
+//! 4. [`integrate`]: semi-implicit Euler or RK4 with the limits, and the cycling goals;
+//!    [`metrics`]: the run's metrics, accumulated step by step.
 
 pub mod cg;
 pub mod evaluate;
 pub mod integrate;
 mod layout;
+pub mod metrics;
 mod pipeline;
 pub mod reduce;
 pub mod resolve;
 mod simulate;
 
 pub use layout::*;
-pub use pipeline::{shader_source, CgScalars, GpuBatch, Pass, STAGES};
+pub use pipeline::{shader_source, CgScalars, GpuBatch, Pass, RunMetrics, STAGES};
 pub use simulate::{accelerations_gpu, copy_state, simulate_gpu};

@@ -10,12 +10,13 @@ use crate::sim::Integrator;
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
-pub const STAGES: [(&str, &str); 5] = [
+pub const STAGES: [(&str, &str); 6] = [
     ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
     ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
     ("integrate", include_str!("../../shaders/integrate.wgsl")),
     ("cg", include_str!("../../shaders/cg.wgsl")),
+    ("metrics", include_str!("../../shaders/metrics.wgsl")),
 ];
 
 /// The complete WGSL of stage `index`: the shared definitions, then the stage.
@@ -67,6 +68,10 @@ pub enum Pass {
     GoalsAdvance,
     /// Centralized: conjugate gradients, one workgroup per copy.
     CgSolve,
+    /// The run's metrics at the current state.
+    Observe,
+    /// The jerk of the accelerations at a step's start.
+    ObserveJerk,
 }
 
 impl Pass {
@@ -85,10 +90,12 @@ impl Pass {
             GoalsArrived => (3, "goals_arrived", Threads::Goals),
             GoalsAdvance => (3, "goals_advance", Threads::Goals),
             CgSolve => (4, "main", Threads::Copies),
+            Observe => (5, "observe", Threads::Copies),
+            ObserveJerk => (5, "observe_jerk", Threads::Robots),
         }
     }
 
-    const ALL: [Pass; 12] = [
+    const ALL: [Pass; 14] = [
         Pass::Evaluate,
         Pass::Reduce,
         Pass::Resolve,
@@ -101,6 +108,8 @@ impl Pass {
         Pass::GoalsArrived,
         Pass::GoalsAdvance,
         Pass::CgSolve,
+        Pass::Observe,
+        Pass::ObserveJerk,
     ];
 
     /// Whether the pass belongs to an evaluation (stages 1–3) rather than to the integration.
@@ -117,23 +126,27 @@ impl Pass {
         }
     }
 
-    /// The passes of one step with `integrator`, each evaluation being `evaluation`.
+    /// The passes of one step with `integrator`, each evaluation being `evaluation`: the
+    /// jerk after the first evaluation (the step's start), the metrics after the goals.
     pub fn step(integrator: Integrator, evaluation: &[Pass]) -> Vec<Pass> {
         let mut passes = Vec::new();
         match integrator {
             Integrator::Euler => {
                 passes.extend(evaluation);
-                passes.push(Pass::Euler);
+                passes.extend([Pass::ObserveJerk, Pass::Euler]);
             }
             Integrator::Rk4 => {
                 passes.push(Pass::Rk4Begin);
                 for after in [Pass::Rk4K1, Pass::Rk4K2, Pass::Rk4K3, Pass::Rk4Finish] {
                     passes.extend(evaluation);
+                    if after == Pass::Rk4K1 {
+                        passes.push(Pass::ObserveJerk);
+                    }
                     passes.push(after);
                 }
             }
         }
-        passes.extend([Pass::GoalsArrived, Pass::GoalsAdvance]);
+        passes.extend([Pass::GoalsArrived, Pass::GoalsAdvance, Pass::Observe]);
         passes
     }
 }
@@ -159,10 +172,32 @@ pub struct GpuBatch {
     limited: wgpu::Buffer,
     cycle_current: wgpu::Buffer,
     cg_scalars: wgpu::Buffer,
+    advances: wgpu::Buffer,
+    run_metrics: wgpu::Buffer,
+    collided: wgpu::Buffer,
+    jerk: wgpu::Buffer,
     kernels: Vec<Kernel>,
     counts: [usize; 4],
     state_floats: usize,
     params_now: std::cell::Cell<Params>,
+}
+
+/// A copy's metrics accumulated on the device (WGSL twin: `RunMetrics` in `shaders/metrics.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct RunMetrics {
+    /// Closest approach over pair leaves.
+    pub min_distance: f32,
+    /// Worst relative edge error (negative: no edges).
+    pub edge_max: f32,
+    /// Sum over observations of the worst relative edge error.
+    pub edge_sum: f32,
+    /// The last observation's worst relative edge error.
+    pub edge_final: f32,
+    /// States observed.
+    pub observations: u32,
+    /// Padding.
+    pub pad: [u32; 3],
 }
 
 /// Where a copy's conjugate gradients ended (WGSL twin: `CgScalars` in `shaders/cg.wgsl`).
@@ -241,10 +276,15 @@ impl GpuBatch {
         let sums = storage_buffer(device, "RK4 sums", &vec![0.0f32; 2 * state]);
         let limited = storage_buffer(device, "limit flags", &vec![0u32; robot_count]);
         let arrived = storage_buffer(device, "arrived flags", &vec![0u32; goal_count]);
+        let advances = storage_buffer(device, "goal advances", &vec![0u32; goal_count]);
+        let run_metrics = storage_buffer(device, "run metrics", &vec![RunMetrics::default(); layout.batch]);
+        let collided = storage_buffer(device, "collided flags", &vec![0u32; slot_count]);
+        let previous = storage_buffer(device, "previous accelerations", &vec![0.0f32; state]);
+        let jerk = storage_buffer(device, "jerk", &vec![0.0f32; robot_count]);
         let cg_vectors = storage_buffer(device, "CG vectors", &vec![0.0f32; 4 * state]);
         let cg_scalars = storage_buffer(device, "CG scalars", &vec![CgScalars::default(); layout.batch]);
         use Access::*;
-        let bindings: [Vec<(&wgpu::Buffer, Access)>; 5] = [
+        let bindings: [Vec<(&wgpu::Buffer, Access)>; 6] = [
             vec![
                 (&params, Uniform),
                 (&pairs, Read),
@@ -271,6 +311,7 @@ impl GpuBatch {
                 (&cycle_points, Read),
                 (&cycle_current, Write),
                 (&arrived, Write),
+                (&advances, Write),
             ],
             vec![
                 (&params, Uniform),
@@ -283,6 +324,18 @@ impl GpuBatch {
                 (&cg_vectors, Write),
                 (&cg_scalars, Write),
                 (&singular, Write),
+            ],
+            vec![
+                (&params, Uniform),
+                (&clock, Read),
+                (&pairs, Read),
+                (&unaries, Read),
+                (&positions, Read),
+                (&accelerations, Read),
+                (&run_metrics, Write),
+                (&collided, Write),
+                (&previous, Write),
+                (&jerk, Write),
             ],
         ];
         let mut modules = Vec::new();
@@ -362,6 +415,10 @@ impl GpuBatch {
             limited,
             cycle_current,
             cg_scalars,
+            advances,
+            run_metrics,
+            collided,
+            jerk,
             kernels,
             counts: [slot_count, robot_count, goal_count, layout.batch],
             state_floats: state,
@@ -465,6 +522,21 @@ impl GpuBatch {
             read_back(&gpu.device, &gpu.queue, &self.positions, self.state_floats)?,
             read_back(&gpu.device, &gpu.queue, &self.velocities, self.state_floats)?,
         ))
+    }
+
+    /// The metrics accumulated so far: per copy, the collided flags `[B][P + U]`, and the jerk
+    /// sums per robot.
+    pub fn read_metrics(&self, gpu: &Gpu) -> Result<(Vec<RunMetrics>, Vec<u32>, Vec<f32>)> {
+        Ok((
+            read_back(&gpu.device, &gpu.queue, &self.run_metrics, self.counts[3])?,
+            read_back(&gpu.device, &gpu.queue, &self.collided, self.counts[0])?,
+            read_back(&gpu.device, &gpu.queue, &self.jerk, self.counts[1])?,
+        ))
+    }
+
+    /// How many times each cycling goal `[B][U]` has advanced.
+    pub fn read_advances(&self, gpu: &Gpu) -> Result<Vec<u32>> {
+        read_back(&gpu.device, &gpu.queue, &self.advances, self.counts[2])
     }
 
     /// Where each copy's last conjugate-gradient solve ended.

@@ -4,7 +4,7 @@
 use nalgebra::DVector;
 
 use super::layout::{BatchLayout, Params};
-use super::pipeline::GpuBatch;
+use super::pipeline::{GpuBatch, Pass};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::sim::{MetricSpec, Metrics, Run, Sample, SimConfig, TeamPolicy};
@@ -72,9 +72,9 @@ pub fn accelerations_gpu(
     Ok(copy_state(&layout, &a, 0))
 }
 
-/// Simulates `team` from `(q0, q̇0)` on the GPU. States come back every `config.every` steps;
-/// the metrics are taken over those states (every step with `every = 1`, as on the CPU), and
-/// the Lyapunov monitor is not available on this backend.
+/// Simulates `team` from `(q0, q̇0)` on the GPU. The metrics are accumulated on the device at
+/// every step; states come back every `config.every` steps. The Lyapunov monitor is not
+/// available on this backend.
 pub fn simulate_gpu(
     gpu: &Gpu,
     policy: &TeamPolicy,
@@ -89,13 +89,10 @@ pub fn simulate_gpu(
     let layout = BatchLayout::new(team, &[(q0.clone(), qd0.clone())])?;
     let batch = GpuBatch::new(gpu, &layout)?;
     batch.set_params(gpu, &params(&layout, framework, config));
-    let mut metrics = Metrics::new(spec.clone(), config.dt * every as f64);
-    let mut samples = vec![Sample { t: 0.0, q: q0.clone(), qd: qd0 }];
-    metrics.observe_state(&q0, None);
-    let mut cycles = layout.cycle_current.clone();
+    batch.run(gpu, &[Pass::Observe]);
+    let mut metrics = Metrics::new(spec.clone(), config.dt);
+    let mut samples = vec![Sample { t: 0.0, q: q0, qd: qd0 }];
     let mut done = 0;
-    batch.evaluate(gpu);
-    let mut acceleration = copy_state(&layout, &batch.read_accelerations(gpu)?.0, 0);
     while done < config.steps {
         let chunk = every.min(config.steps - done);
         batch.step(gpu, config.integrator, chunk);
@@ -103,20 +100,12 @@ pub fn simulate_gpu(
         let (x, v) = batch.read_states(gpu)?;
         let (q, qd) = (copy_state(&layout, &x, 0), copy_state(&layout, &v, 0));
         crate::error::ensure_finite(q.as_slice(), || format!("positions after step {done} (on the GPU)"))?;
-        // The acceleration at the start of the next step, for the jerk.
-        batch.evaluate(gpu);
-        let (a, flags) = batch.read_accelerations(gpu)?;
-        check_singular(&flags, team.robots())?;
+        check_singular(&batch.read_accelerations(gpu)?.1, team.robots())?;
         check_cg(&batch, gpu, framework, &mut metrics.cg_iterations_max)?;
-        let (limited, current, _) = batch.read_run_state(gpu)?;
-        metrics.observe_step(&acceleration, limited.iter().any(|&l| l != 0));
-        metrics.goal_advances += current.iter().zip(&cycles).filter(|(a, b)| a != b).count();
-        cycles = current;
-        acceleration = copy_state(&layout, &a, 0);
-        metrics.observe_state(&q, None);
         samples.push(Sample { t: done as f64 * config.dt, q, qd });
         on_step(done);
     }
+    let (_, cycles, _) = batch.read_run_state(gpu)?;
     metrics.steps = config.steps;
     let (q, t) = (&samples.last().expect("the first sample is kept").q, config.steps as f64 * config.dt);
     // Goals by unary leaf, with the cycles where the device left them.
@@ -132,5 +121,37 @@ pub fn simulate_gpu(
         })
         .collect();
     metrics.finish(&goal_errors);
+    record(&mut metrics, &layout, spec, &batch, gpu)?;
     Ok(Run { samples, metrics })
+}
+
+/// Fills `metrics` from what the device accumulated.
+fn record(metrics: &mut Metrics, layout: &BatchLayout, spec: &MetricSpec, batch: &GpuBatch, gpu: &Gpu) -> Result<()> {
+    let (run, collided, jerk) = batch.read_metrics(gpu)?;
+    let (limited, _, _) = batch.read_run_state(gpu)?;
+    let m = run[0];
+    metrics.min_pair_distance = (!layout.pairs.is_empty()).then_some(m.min_distance as f64);
+    if !spec.collision_pairs.is_empty() || !spec.obstacles.is_empty() {
+        // Distinct robot pairs (or robot–obstacle leaves) that came inside their safety distance.
+        let p = layout.pairs.len();
+        let keys: std::collections::BTreeSet<(usize, usize)> = collided
+            .iter()
+            .enumerate()
+            .filter(|(_, &f)| f != 0)
+            .map(|(k, _)| match layout.pairs.get(k) {
+                Some(leaf) => (leaf.i.min(leaf.j) as usize, leaf.i.max(leaf.j) as usize),
+                None => (layout.unaries[k - p].robot as usize, layout.robots + k - p),
+            })
+            .collect();
+        metrics.collisions = Some(keys.len());
+    }
+    if !spec.edges.is_empty() {
+        metrics.max_edge_error = Some(m.edge_max as f64);
+        metrics.mean_edge_error = Some(m.edge_sum as f64 / m.observations.max(1) as f64);
+        metrics.final_edge_error = Some(m.edge_final as f64);
+    }
+    metrics.jerk_integral = jerk.iter().map(|&j| j as f64).sum();
+    metrics.limits_active = limited.iter().any(|&l| l != 0);
+    metrics.goal_advances = batch.read_advances(gpu)?.iter().map(|&a| a as usize).sum();
+    Ok(())
 }

@@ -29,7 +29,9 @@ pub struct Metrics {
     dt: f64,
     /// Steps taken.
     pub steps: usize,
-    /// Smallest distance between any two robots over the run (`None` for one robot).
+    /// Smallest distance over the run between two robots that share a pair leaf (collision
+    /// avoidance or a formation edge); `None` where no pair has one. Pairs without a leaf are
+    /// not watched, so the cost stays linear in the leaves.
     pub min_pair_distance: Option<f64>,
     /// Number of distinct pairs (robot–robot under collision avoidance, or robot–obstacle) that
     /// came closer than their safety distance at some step (`None` without collision leaves).
@@ -50,7 +52,7 @@ pub struct Metrics {
     pub lyapunov_max_increase: Option<f64>,
     /// Whether a speed or acceleration limit clipped anything.
     pub limits_active: bool,
-    /// How many times cycling goals moved on to their next point.
+    /// How many times a cycling goal moved on to its next point (summed over goals).
     pub goal_advances: usize,
     /// GPU, centralized: the most conjugate-gradient rounds a checked solve took.
     pub cg_iterations_max: u32,
@@ -109,11 +111,15 @@ impl Metrics {
 
     pub(crate) fn observe_state(&mut self, q: &DVector<f64>, lyapunov: Option<f64>) {
         let n = self.spec.robots;
-        for i in 0..n {
-            for j in i + 1..n {
-                let rho = self.distance(q, i, j);
-                self.min_pair_distance = Some(self.min_pair_distance.map_or(rho, |m| m.min(rho)));
-            }
+        let linked = self
+            .spec
+            .collision_pairs
+            .iter()
+            .map(|&(i, j, _)| (i, j))
+            .chain(self.spec.edges.iter().map(|&(i, j, _)| (i, j)));
+        for (i, j) in linked {
+            let rho = self.distance(q, i, j);
+            self.min_pair_distance = Some(self.min_pair_distance.map_or(rho, |m| m.min(rho)));
         }
         let d = self.spec.dim;
         for &(i, j, ds) in &self.spec.collision_pairs {

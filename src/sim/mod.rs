@@ -102,9 +102,7 @@ pub fn simulate(
         metrics.observe_step(&step.acceleration, step.limited);
         (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
         crate::error::ensure_finite(q.as_slice(), || format!("positions after step {k}"))?;
-        if policy.after_step(&q) {
-            metrics.goal_advances += 1;
-        }
+        metrics.goal_advances += policy.after_step(&q);
         lyapunov = policy.lyapunov(&q, &qd, t);
         metrics.observe_state(&q, lyapunov);
         if k % config.every.max(1) == 0 || k == config.steps {

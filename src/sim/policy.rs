@@ -14,10 +14,10 @@ pub trait Policy {
     fn lyapunov(&self, _q: &DVector<f64>, _qd: &DVector<f64>, _t: f64) -> Option<f64> {
         None
     }
-    /// Called after each completed step (cycling goals advance here); returns whether any
-    /// goal moved on to its next point.
-    fn after_step(&mut self, _q: &DVector<f64>) -> bool {
-        false
+    /// Called after each completed step (cycling goals advance here); returns how many goals
+    /// moved on to their next point.
+    fn after_step(&mut self, _q: &DVector<f64>) -> usize {
+        0
     }
     /// The distance of each goal robot from its goal at time `t`.
     fn goal_errors(&self, _q: &DVector<f64>, _t: f64) -> Vec<f64> {
@@ -41,7 +41,7 @@ impl Policy for TeamPolicy {
     fn lyapunov(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Option<f64> {
         self.team.goals_static().then(|| self.team.lyapunov(self.framework, q, qd, t))
     }
-    fn after_step(&mut self, q: &DVector<f64>) -> bool {
+    fn after_step(&mut self, q: &DVector<f64>) -> usize {
         self.team.advance_goals(q)
     }
     fn goal_errors(&self, q: &DVector<f64>, t: f64) -> Vec<f64> {

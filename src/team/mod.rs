@@ -183,8 +183,8 @@ impl Team {
     }
 
     /// Advances cycling goals (SPEC §7, two-teams): all goals of one group move to their next
-    /// point together once every one of them is within its tolerance. Returns whether any moved.
-    pub fn advance_goals(&mut self, q: &DVector<f64>) -> bool {
+    /// point together once every one of them is within its tolerance. Returns how many moved.
+    pub fn advance_goals(&mut self, q: &DVector<f64>) -> usize {
         let arrived = |s: &Subtask| match (s.goal(), s.robots()) {
             (Some(goal @ Goal::Cycle { tolerance, .. }), [r]) => {
                 Some((goal.position(0.0) - self.block(q, *r)).norm() <= *tolerance)
@@ -200,7 +200,7 @@ impl Team {
                 }
             }
         }
-        let mut moved = false;
+        let mut moved = 0;
         for (group, first, done) in groups {
             if !done {
                 continue;
@@ -209,7 +209,7 @@ impl Team {
                 if let Some(Goal::Cycle { group: g, points, current, .. }) = s.goal_mut() {
                     if (group.is_some() && *g == group) || (group.is_none() && k == first) {
                         *current = (*current + 1) % points.len();
-                        moved = true;
+                        moved += 1;
                     }
                 }
             }

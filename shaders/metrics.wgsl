@@ -1,0 +1,114 @@
+// Stage 4's metrics, accumulated on the device step after step (SPEC §6 and the run summary):
+// `observe` (one workgroup per copy) takes the closest approach over pair leaves, flags every
+// collision and obstacle leaf whose pair came inside its safety distance, and the worst
+// relative edge error; `jerk` (one thread per robot) adds |a_k − a_{k−1}|² / dt of the
+// accelerations at the start of each step. Reductions are in a fixed tree order.
+// CPU twin: src/batch/metrics.rs.
+
+struct RunMetrics {
+    min_distance: f32,
+    edge_max: f32,
+    edge_sum: f32,
+    edge_final: f32,
+    observations: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> clock: Clock;
+@group(0) @binding(2) var<storage, read> pairs: array<PairLeaf>;
+@group(0) @binding(3) var<storage, read> unaries: array<UnaryLeaf>;
+@group(0) @binding(4) var<storage, read> positions: array<f32>;
+@group(0) @binding(5) var<storage, read> accelerations: array<f32>;
+@group(0) @binding(6) var<storage, read_write> run: array<RunMetrics>;
+@group(0) @binding(7) var<storage, read_write> collided: array<u32>; // [B][P + U], sticky
+@group(0) @binding(8) var<storage, read_write> previous: array<f32>; // a at the last step start
+@group(0) @binding(9) var<storage, read_write> jerk: array<f32>;     // per robot
+
+const NO_DISTANCE: f32 = 3.0e38;
+
+fn position(b: u32, r: u32) -> vec3<f32> {
+    var v = vec3<f32>(0.0);
+    for (var c = 0u; c < params.dim; c++) {
+        v[c] = positions[soa(params, c, b, r)];
+    }
+    return v;
+}
+
+var<workgroup> lowest: array<f32, 64>;
+var<workgroup> highest: array<f32, 64>;
+
+@compute @workgroup_size(64)
+fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = wg.y * groups.x + wg.x;
+    if b >= params.batch {
+        return;
+    }
+    let leaves = params.pairs + params.unaries;
+    var low = NO_DISTANCE;
+    var high = -1.0;
+    for (var p = t; p < params.pairs; p += WORKGROUP) {
+        let leaf = pairs[p];
+        let rho = length(position(b, leaf.i) - position(b, leaf.j));
+        low = min(low, rho);
+        if leaf.kind == 0u && rho < leaf.scale {
+            collided[b * leaves + p] = 1u;
+        } else if leaf.kind == 1u {
+            high = max(high, abs(rho - leaf.offset) / leaf.offset);
+        } else if leaf.kind == 2u {
+            high = max(high, abs(rho - leaf.length) / leaf.length);
+        }
+    }
+    for (var u = t; u < params.unaries; u += WORKGROUP) {
+        let leaf = unaries[u];
+        if leaf.kind == 3u && length(position(b, leaf.robot) - vec3<f32>(leaf.cx, leaf.cy, leaf.cz)) < leaf.radius {
+            collided[b * leaves + params.pairs + u] = 1u;
+        }
+    }
+    lowest[t] = low;
+    highest[t] = high;
+    workgroupBarrier();
+    for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
+        if t < stride {
+            lowest[t] = min(lowest[t], lowest[t + stride]);
+            highest[t] = max(highest[t], highest[t + stride]);
+        }
+        workgroupBarrier();
+    }
+    if t == 0u {
+        var m = run[b];
+        if m.observations == 0u {
+            m.min_distance = NO_DISTANCE;
+            m.edge_max = -1.0;
+            m.edge_sum = 0.0;
+        }
+        m.min_distance = min(m.min_distance, lowest[0]);
+        m.edge_max = max(m.edge_max, highest[0]);
+        m.edge_sum = m.edge_sum + max(highest[0], 0.0);
+        m.edge_final = highest[0];
+        m.observations = m.observations + 1u;
+        run[b] = m;
+    }
+}
+
+@compute @workgroup_size(64)
+fn observe_jerk(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let k = flat_index(id, groups);
+    if k >= params.batch * params.robots {
+        return;
+    }
+    let b = k / params.robots;
+    let r = k % params.robots;
+    var change = 0.0;
+    for (var c = 0u; c < params.dim; c++) {
+        let i = soa(params, c, b, r);
+        let a = accelerations[i];
+        change = change + (a - previous[i]) * (a - previous[i]);
+        previous[i] = a;
+    }
+    if clock.step > 0u {
+        jerk[k] = jerk[k] + change / params.dt;
+    }
+}
