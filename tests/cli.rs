@@ -219,8 +219,4 @@ fn gpu_backend_errors_name_the_cause() {
         err.contains("WGPU_ADAPTER_NAME") && err.contains("no-such-adapter") && err.contains("mesa-vulkan-drivers"),
         "{err}"
     );
-
-    let o = swarm_rmp(&["run", "potential-equivalence-baseline", "--backend", "gpu"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("CPU only"), "{}", stderr(&o));
 }

@@ -51,6 +51,13 @@ fn plain_data_structs_match_their_wgsl_twins_in_size() {
     assert_eq!(size("PairLeaf"), std::mem::size_of::<PairLeaf>());
     assert_eq!(size("UnaryLeaf"), std::mem::size_of::<UnaryLeaf>());
     assert_eq!(size("Params"), std::mem::size_of::<Params>());
+    assert_eq!(size("Clock"), std::mem::size_of::<swarm_rmp::batch::Clock>());
+    assert_eq!(size("CgScalars"), std::mem::size_of::<swarm_rmp::batch::CgScalars>());
+    let metrics = parse(5);
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(metrics.to_ctx()).unwrap();
+    let (handle, _) = metrics.types.iter().find(|(_, t)| t.name.as_deref() == Some("RunMetrics")).unwrap();
+    assert_eq!(layouter[handle].size as usize, std::mem::size_of::<swarm_rmp::batch::RunMetrics>());
 }
 
 /// `B` random states of a random team, robots apart (every pair beyond 1.25 d_S), speeds
@@ -286,7 +293,8 @@ fn every_builtin_ends_within_a_millimetre_of_the_reference_after_500_steps() {
     // built-in in its own framework.
     use swarm_rmp::scenario::{RunOptions, BUILTINS};
     use swarm_rmp::sim::Backend;
-    for (name, _) in BUILTINS.iter().filter(|(n, _)| !n.ends_with("baseline")) {
+    // The potential-based baseline runs on the GPU as the RMPb team that reproduces it.
+    for (name, _) in BUILTINS {
         let s = swarm_rmp::Scenario::builtin(name).unwrap();
         let options = RunOptions {
             framework: Some(Framework::Decentralized),

@@ -153,7 +153,7 @@ impl Scenario {
             Backend::Cpu => self.initial_acceleration(framework),
             Backend::Gpu => crate::batch::accelerations_gpu(
                 &crate::gpu::Gpu::new()?,
-                self.gpu_team()?,
+                &self.gpu_team()?,
                 framework,
                 &self.positions,
                 &self.velocities,
@@ -162,15 +162,13 @@ impl Scenario {
         }
     }
 
-    /// The team, for the GPU backend, which runs RMP leaves only.
-    fn gpu_team(&self) -> Result<&Team> {
-        self.team().ok_or_else(|| Error::Invalid {
-            what: "GPU backend".into(),
-            message: format!(
-                "{} uses the potential-based baseline controller, which runs on the CPU only (--backend cpu)",
-                self.name
-            ),
-        })
+    /// The team the GPU backend runs: the scenario's own, or for the potential-based baseline
+    /// the RMPb team that reproduces it exactly (SPEC §3.8, §8.1: linear `E`, `c = α = 1`).
+    fn gpu_team(&self) -> Result<Team> {
+        match &self.controller {
+            Controller::Rmp(team) => Ok(team.clone()),
+            Controller::Potential(p) => p.as_rmpb_team(),
+        }
     }
 
     /// The goals `(robot, goal)` of the team, as first set.
@@ -243,7 +241,7 @@ impl Scenario {
             Backend::Cpu => simulate(self.policy(framework).as_mut(), &config, &self.metric_spec(), q0, qd0, on_step),
             Backend::Gpu => {
                 let gpu = crate::gpu::Gpu::new()?;
-                let policy = TeamPolicy { team: self.gpu_team()?.clone(), framework };
+                let policy = TeamPolicy { team: self.gpu_team()?, framework };
                 crate::batch::simulate_gpu(&gpu, &policy, &config, &self.metric_spec(), q0, qd0, on_step)
             }
         }

@@ -3,7 +3,9 @@
 
 use nalgebra::DVector;
 
+use super::{Subtask, Team};
 use crate::error::{Error, Result};
+use crate::leaves::{DistanceB, Energy};
 
 /// `a_i = −(1/D_i) Σ_{j:(i,j)∈E} ((|x_i − x_j| − d_ij) n_ij + η v_i)` (SPEC §3.8).
 #[derive(Debug, Clone)]
@@ -24,6 +26,17 @@ impl PotentialController {
             }
         }
         Ok(Self { dim, robots, edges, eta })
+    }
+
+    /// The team of distance RMPb leaves (linear `E`, `c = α = 1`, this `η`) whose RMPflow gives
+    /// exactly this controller's accelerations (SPEC §3.8, §8.1), for backends that run leaves.
+    pub fn as_rmpb_team(&self) -> Result<Team> {
+        let mut team = Team::new(self.dim, self.robots)?;
+        for &(i, j, length) in &self.edges {
+            let leaf = DistanceB { dim: self.dim, c: 1.0, alpha: 1.0, eta: self.eta, length, energy: Energy::Linear };
+            team.push(Subtask::DistanceB { pair: [i, j], leaf })?;
+        }
+        Ok(team)
     }
 
     /// The edges `(i, j, d_ij)`.
