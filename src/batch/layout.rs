@@ -334,16 +334,7 @@ impl BatchLayout {
             }
         }
         // Unary leaves are the one-robot subtasks, in order; each has a current cycle point.
-        let current: Vec<u32> = team
-            .subtasks()
-            .iter()
-            .filter(|s| s.robots().len() == 1)
-            .map(|s| match s.goal() {
-                Some(Goal::Cycle { current, .. }) => *current as u32,
-                _ => 0,
-            })
-            .collect();
-        let cycle_current = current.repeat(batch);
+        let cycle_current = team.unary_cycle_points().repeat(batch);
         let (offsets, entries) = Self::csr(robots, &pairs, &unaries);
         let mut layout = Self {
             dim,

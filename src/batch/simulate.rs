@@ -108,18 +108,10 @@ pub fn simulate_gpu(
     let (_, cycles, _) = batch.read_run_state(gpu)?;
     metrics.steps = config.steps;
     let (q, t) = (&samples.last().expect("the first sample is kept").q, config.steps as f64 * config.dt);
-    // Goals by unary leaf, with the cycles where the device left them.
-    let unary = team.subtasks().iter().filter(|s| s.robots().len() == 1);
-    let goal_errors: Vec<f64> = unary
-        .zip(&cycles)
-        .filter_map(|(s, &current)| {
-            let goal = match s.goal()? {
-                crate::goal::Goal::Cycle { points, .. } => points[current as usize].clone(),
-                g => g.position(t),
-            };
-            Some((team.block(q, s.robots()[0]) - goal).norm())
-        })
-        .collect();
+    // The goals as the device left them: cycles where they had advanced to.
+    let mut finished = team.clone();
+    finished.set_unary_cycle_points(&cycles);
+    let goal_errors = finished.goal_errors(q, t);
     metrics.finish(&goal_errors);
     record(&mut metrics, &layout, spec, &batch, gpu)?;
     Ok(Run { samples, metrics })

@@ -45,11 +45,7 @@ impl Policy for TeamPolicy {
         self.team.advance_goals(q)
     }
     fn goal_errors(&self, q: &DVector<f64>, t: f64) -> Vec<f64> {
-        let team = &self.team;
-        team.subtasks()
-            .iter()
-            .filter_map(|s| s.goal().map(|g| (team.block(q, s.robots()[0]) - g.position(t)).norm()))
-            .collect()
+        self.team.goal_errors(q, t)
     }
 }
 

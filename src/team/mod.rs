@@ -182,6 +182,37 @@ impl Team {
         self.subtasks.iter().filter_map(Subtask::goal).all(Goal::is_static)
     }
 
+    /// Each goal robot's distance from its goal at time `t`, in subtask order.
+    pub fn goal_errors(&self, q: &DVector<f64>, t: f64) -> Vec<f64> {
+        self.subtasks
+            .iter()
+            .filter_map(|s| s.goal().map(|g| (self.block(q, s.robots()[0]) - g.position(t)).norm()))
+            .collect()
+    }
+
+    /// The current point of every one-robot subtask's cycle (0 where it has none), in subtask
+    /// order: the unary leaves of the batched layout.
+    pub fn unary_cycle_points(&self) -> Vec<u32> {
+        let unary = self.subtasks.iter().filter(|s| s.robots().len() == 1);
+        unary
+            .map(|s| match s.goal() {
+                Some(Goal::Cycle { current, .. }) => *current as u32,
+                _ => 0,
+            })
+            .collect()
+    }
+
+    /// Sets the current points of the cycles from `current`, ordered as
+    /// [`Team::unary_cycle_points`] gives them (as a device run left them).
+    pub fn set_unary_cycle_points(&mut self, current: &[u32]) {
+        let unary = self.subtasks.iter_mut().filter(|s| s.robots().len() == 1);
+        for (s, &point) in unary.zip(current) {
+            if let Some(Goal::Cycle { current, .. }) = s.goal_mut() {
+                *current = point as usize;
+            }
+        }
+    }
+
     /// Advances cycling goals (SPEC §7, two-teams): all goals of one group move to their next
     /// point together once every one of them is within its tolerance. Returns how many moved.
     pub fn advance_goals(&mut self, q: &DVector<f64>) -> usize {
