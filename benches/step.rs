@@ -1,50 +1,66 @@
-//! Cost of one resolve and of one RK4 step of a synthetic swarm (SPEC §4 and §5) as the team
-//! grows, on the CPU reference and on the GPU's batched evaluator (whatever adapter wgpu
-//! opens: lavapipe where there is no GPU). The centralized root solve must stay well under a
-//! second at 1,000 robots × ~10 pair leaves.
+//! Cost of one step of a synthetic swarm (SPEC §4 and §5) as the team grows, on every backend
+//! and the same inputs: the exact reference, the fast CPU pipeline (f64, all cores) and the GPU
+//! pipeline (whatever adapter wgpu opens: lavapipe where there is no GPU). Semi-implicit Euler
+//! on the peer swarm (collision with 20 grid neighbours, goal RMPa, damper; the Lyapunov
+//! monitor on), both frameworks.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use swarm_rmp::batch::{BatchLayout, GpuBatch, Params};
-use swarm_rmp::gpu::Gpu;
-use swarm_rmp::sim::Integrator;
-use swarm_rmp::workload::grid_swarm;
+use swarm_rmp::batch::{self, BatchLayout, RunParams};
+use swarm_rmp::sim::{advance, Backend, Integrator, SimConfig, TeamPolicy};
+use swarm_rmp::workload::peer_swarm;
 use swarm_rmp::Framework;
 
-fn resolve(c: &mut Criterion) {
-    let mut group = c.benchmark_group("resolve");
+const CONFIG: SimConfig = SimConfig {
+    dim: 2,
+    dt: 0.01,
+    steps: 1,
+    integrator: Integrator::Euler,
+    limits: swarm_rmp::sim::Limits { max_speed: None, max_accel: None },
+    every: 1,
+};
+
+fn reference(c: &mut Criterion) {
+    let mut group = c.benchmark_group("reference step");
     group.sample_size(10);
-    for robots in [100, 1_000, 10_000] {
-        let swarm = grid_swarm(robots, 10, 7).unwrap();
-        for framework in [Framework::Centralized, Framework::Decentralized] {
-            group.bench_with_input(BenchmarkId::new(framework.to_string(), robots), &swarm, |b, s| {
-                b.iter(|| s.team.resolve(framework, &s.positions, &s.velocities, 0.0).unwrap())
+    for robots in [100, 1_000] {
+        let swarm = peer_swarm(robots, 20, 7).unwrap();
+        for framework in [Framework::Decentralized, Framework::Centralized] {
+            let policy = TeamPolicy { team: swarm.team.clone(), framework };
+            group.bench_function(BenchmarkId::new(framework.to_string(), robots), |b| {
+                b.iter(|| advance(&policy, &CONFIG, &swarm.positions, &swarm.velocities, 0.0).unwrap())
             });
         }
     }
     group.finish();
 }
 
-fn gpu_step(c: &mut Criterion) {
-    let gpu = Gpu::new().expect("the GPU benchmark needs an adapter (apt-get install mesa-vulkan-drivers)");
-    let mut group = c.benchmark_group(format!("gpu rk4 step, decentralized ({})", gpu.info.name));
+fn batched(c: &mut Criterion, backend: Backend) {
+    let mut group = c.benchmark_group(format!("{backend} step"));
     group.sample_size(10);
     for robots in [100, 1_000, 10_000] {
-        let swarm = grid_swarm(robots, 16, 7).unwrap();
+        let swarm = peer_swarm(robots, 20, 7).unwrap();
         let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())]).unwrap();
-        let batch = GpuBatch::new(&gpu, &layout).unwrap();
-        batch.set_params(
-            &gpu,
-            &Params { integrator: 1, dt: 0.01, ..Params::new(&layout, Framework::Decentralized, 0.0) },
-        );
-        group.bench_function(BenchmarkId::from_parameter(robots), |b| {
-            b.iter(|| {
-                batch.step(&gpu, Integrator::Rk4, 1);
-                batch.read_run_state(&gpu).unwrap()
-            })
-        });
+        for framework in [Framework::Decentralized, Framework::Centralized] {
+            let mut pipeline = batch::open(backend, layout.clone()).expect("the GPU benchmark needs an adapter");
+            pipeline.configure(&RunParams::for_run(&layout, framework, &CONFIG)).unwrap();
+            group.bench_function(BenchmarkId::new(framework.to_string(), robots), |b| {
+                b.iter(|| {
+                    pipeline.step(1).unwrap();
+                    pipeline.clock().unwrap() // waits for the device
+                })
+            });
+        }
     }
     group.finish();
 }
 
-criterion_group!(benches, resolve, gpu_step);
+fn cpu(c: &mut Criterion) {
+    batched(c, Backend::Cpu);
+}
+
+fn gpu(c: &mut Criterion) {
+    batched(c, Backend::Gpu);
+}
+
+criterion_group!(benches, reference, cpu, gpu);
 criterion_main!(benches);

@@ -37,18 +37,8 @@ impl Rng {
 /// the grid's reading order (so every pair is listed once and the graph is fixed). Every
 /// robot also has a goal RMPa 1 m away and a damper. Leaf parameters are the paper's.
 pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Swarm> {
-    let mut rng = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let Swarm { mut team, positions, velocities } = jittered_grid(robots, seed)?;
     let side = (robots as f64).sqrt().ceil().max(1.0) as usize;
-    let spacing = 0.5;
-    let mut positions = DVector::zeros(2 * robots);
-    let mut velocities = DVector::zeros(2 * robots);
-    for r in 0..robots {
-        positions[2 * r] = (r % side) as f64 * spacing + 0.1 * (rng.uniform() - 0.5);
-        positions[2 * r + 1] = (r / side) as f64 * spacing + 0.1 * (rng.uniform() - 0.5);
-        velocities[2 * r] = 0.1 * (rng.uniform() - 0.5);
-        velocities[2 * r + 1] = 0.1 * (rng.uniform() - 0.5);
-    }
-    let mut team = Team::new(2, robots)?;
     // Neighbours ahead of r in the grid's reading order, nearest first: each pair once.
     let reach = (pairs_per_robot as f64).sqrt().ceil() as isize + 1;
     for r in 0..robots {
@@ -74,13 +64,70 @@ pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Sw
             })?;
             team.push(Subtask::DistanceA { pair: [r, s], length, leaf: DistanceA { c: 1.0, alpha: 1.0, eta: 2.0 } })?;
         }
-        let goal = Goal::Fixed(positions.rows(2 * r, 2) + DVector::from_vec(vec![1.0, 0.0]));
-        team.push(Subtask::GoalA {
+    }
+    let mut swarm = Swarm { team, positions, velocities };
+    add_goals_and_dampers(&mut swarm)?;
+    Ok(swarm)
+}
+
+/// `robots` robots in the plane, 0.5 m apart on a square grid jittered by up to 5 cm, moving at
+/// up to 0.1 m/s per axis, with no subtasks yet.
+fn jittered_grid(robots: usize, seed: u64) -> Result<Swarm> {
+    let mut rng = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let side = (robots as f64).sqrt().ceil().max(1.0) as usize;
+    let spacing = 0.5;
+    let mut positions = DVector::zeros(2 * robots);
+    let mut velocities = DVector::zeros(2 * robots);
+    for r in 0..robots {
+        positions[2 * r] = (r % side) as f64 * spacing + 0.1 * (rng.uniform() - 0.5);
+        positions[2 * r + 1] = (r / side) as f64 * spacing + 0.1 * (rng.uniform() - 0.5);
+        velocities[2 * r] = 0.1 * (rng.uniform() - 0.5);
+        velocities[2 * r + 1] = 0.1 * (rng.uniform() - 0.5);
+    }
+    Ok(Swarm { team: Team::new(2, robots)?, positions, velocities })
+}
+
+/// Every robot gets a goal RMPa 1 m ahead along x and a damper.
+fn add_goals_and_dampers(swarm: &mut Swarm) -> Result<()> {
+    for r in 0..swarm.team.robots() {
+        let goal = Goal::Fixed(swarm.positions.rows(2 * r, 2) + DVector::from_vec(vec![1.0, 0.0]));
+        swarm.team.push(Subtask::GoalA {
             robot: r,
             goal,
             leaf: GoalA { dim: 2, w_u: 10.0, w_l: 1.0, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 },
         })?;
-        team.push(Subtask::Damper { robot: r, leaf: Damper { dim: 2, c: 0.01, eta: 0.01 } })?;
+        swarm.team.push(Subtask::Damper { robot: r, leaf: Damper { dim: 2, c: 0.01, eta: 0.01 } })?;
     }
-    Ok(Swarm { team, positions, velocities })
+    Ok(())
+}
+
+/// The peer-to-peer swarm of the fast-backend benchmark: `robots` robots 0.5 m apart on a
+/// jittered square grid, moving at up to 0.1 m/s, each under collision avoidance with its
+/// `neighbours` nearest grid neighbours (20: every grid point within √5 spacings; each pair
+/// listed once), with a goal RMPa 1 m away and a damper. Leaf parameters are the paper's.
+pub fn peer_swarm(robots: usize, neighbours: usize, seed: u64) -> Result<Swarm> {
+    let mut swarm = jittered_grid(robots, seed)?;
+    let side = (robots as f64).sqrt().ceil().max(1.0) as isize;
+    // Grid offsets by distance (ties broken by angle), the nearest `neighbours` of them; of
+    // each ± pair of offsets only the one ahead in reading order, so every pair appears once.
+    let reach = (neighbours as f64).sqrt().ceil() as isize + 1;
+    let mut offsets: Vec<(isize, isize)> =
+        (-reach..=reach).flat_map(|dy| (-reach..=reach).map(move |dx| (dx, dy))).filter(|&o| o != (0, 0)).collect();
+    let key = |&(dx, dy): &(isize, isize)| ((dx * dx + dy * dy), (dy as f64).atan2(dx as f64).to_bits() as i64);
+    offsets.sort_by_key(key);
+    offsets.truncate(neighbours);
+    offsets.retain(|&(dx, dy)| dy > 0 || (dy == 0 && dx > 0));
+    let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 };
+    for r in 0..robots as isize {
+        let (cx, cy) = (r % side, r / side);
+        for &(dx, dy) in &offsets {
+            let (x, y) = (cx + dx, cy + dy);
+            let s = y * side + x;
+            if (0..side).contains(&x) && y >= 0 && s < robots as isize {
+                swarm.team.push(Subtask::Collision { pair: [r as usize, s as usize], safety_distance: 0.18, leaf })?;
+            }
+        }
+    }
+    add_goals_and_dampers(&mut swarm)?;
+    Ok(swarm)
 }

@@ -119,18 +119,27 @@ fn three_dimensional_runs_add_z_columns() {
 #[test]
 fn accel_prints_the_resolved_accelerations_to_full_precision() {
     for framework in [Framework::Centralized, Framework::Decentralized] {
-        let o = swarm_rmp(&["accel", "goal-swap-rmpa", "--framework", &framework.to_string()]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let text = stdout(&o);
-        let mut lines = text.lines();
-        assert_eq!(lines.next(), Some("robot,ax,ay"));
-        let printed: Vec<f64> =
-            lines.flat_map(|l| l.split(',').skip(1).map(|v| v.parse::<f64>().unwrap()).collect::<Vec<_>>()).collect();
         let s = Scenario::builtin("goal-swap-rmpa").unwrap();
         let expected = s.initial_acceleration(framework).unwrap();
-        // 17 significant digits round-trip an f64 exactly.
-        assert_eq!(printed, expected.as_slice().to_vec());
-        assert!(text.lines().nth(1).unwrap().split(',').nth(1).unwrap().contains('e'));
+        for backend in ["reference", "cpu"] {
+            let o = swarm_rmp(&["accel", "goal-swap-rmpa", "--framework", &framework.to_string(), "--backend", backend]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let text = stdout(&o);
+            let mut lines = text.lines();
+            assert_eq!(lines.next(), Some("robot,ax,ay"));
+            let printed: Vec<f64> = lines
+                .flat_map(|l| l.split(',').skip(1).map(|v| v.parse::<f64>().unwrap()).collect::<Vec<_>>())
+                .collect();
+            assert!(text.lines().nth(1).unwrap().split(',').nth(1).unwrap().contains('e'));
+            if backend == "reference" {
+                // 17 significant digits round-trip an f64 exactly.
+                assert_eq!(printed, expected.as_slice().to_vec());
+            } else {
+                // The fast CPU backend: the same formulas in another order, to rounding.
+                let scale = 1.0 + expected.amax();
+                assert!(printed.iter().zip(expected.iter()).all(|(p, e)| (p - e).abs() <= 1e-12 * scale), "{printed:?}");
+            }
+        }
     }
 }
 

@@ -1,24 +1,44 @@
-//! The batched evaluator: `B` independent copies of a team of `N` robots, evaluated stage by
-//! stage, each stage a WGSL kernel in `shaders/` beside a CPU twin that computes the same
-//! thing in Rust (`f32`, with the reference's own leaf formulas).
+//! The batched pipeline: `B` independent copies of a team of `N` robots, evaluated stage by
+//! stage, behind one interface ([`BatchBackend`]) with two backends: the CPU pipeline
+//! ([`cpu`], `f64` and multi-threaded: `--backend cpu`; in `f32` the GPU's twin) and the GPU
+//! ([`gpu`], a WGSL kernel per stage in `shaders/`).
 //!
-//! 1. [`evaluate`]: every pair and unary leaf, pulled back into its robots' slots;
-//! 2. [`reduce`]: each robot gathers its slots over its CSR range, in a fixed order;
-//! 3. [`resolve`]: one `d×d` solve per robot (the RMP-forest, SPEC §5), or [`cg`]: the
-//!    centralized root system by preconditioned conjugate gradients (SPEC §4);
-//! 4. [`integrate`]: semi-implicit Euler or RK4 with the limits, and the cycling goals;
-//!    [`metrics`]: the run's metrics, accumulated step by step.
+//! 1. evaluate: every pair and unary leaf, pulled back into its robots' slots;
+//! 2. reduce: each robot gathers its slots over its CSR range, in a fixed order;
+//! 3. resolve: one `d×d` solve per robot (the RMP-forest, SPEC §5), or conjugate gradients on
+//!    the centralized root system (SPEC §4);
+//! 4. integrate: semi-implicit Euler or RK4 with the limits, and the cycling goals; the run's
+//!    metrics and the Lyapunov monitor (SPEC §6), accumulated step by step.
+//!
+//! The passes and their order are [`Pass`]; their parameters [`RunParams`].
 
-pub mod cg;
-pub mod evaluate;
-pub mod integrate;
+mod backend;
+pub mod cpu;
+pub mod gpu;
 mod layout;
-pub mod metrics;
-mod pipeline;
-pub mod reduce;
-pub mod resolve;
-mod simulate;
+mod params;
+mod schedule;
 
+pub use backend::{
+    accelerations, accelerations_on, check, open, simulate, BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT,
+};
 pub use layout::*;
-pub use pipeline::{shader_source, CgScalars, GpuBatch, Pass, RunMetrics, STAGES};
-pub use simulate::{accelerations_gpu, copy_state, simulate_gpu};
+pub use params::{Clock, RunParams, CG_MAX_ROUNDS};
+pub use schedule::Pass;
+
+const COMMON: &str = include_str!("../../shaders/common.wgsl");
+
+/// The stages' shaders in order, without the shared definitions.
+pub const STAGES: [(&str, &str); 6] = [
+    ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
+    ("reduce", include_str!("../../shaders/reduce.wgsl")),
+    ("resolve", include_str!("../../shaders/resolve.wgsl")),
+    ("integrate", include_str!("../../shaders/integrate.wgsl")),
+    ("cg", include_str!("../../shaders/cg.wgsl")),
+    ("metrics", include_str!("../../shaders/metrics.wgsl")),
+];
+
+/// The complete WGSL of stage `index`: the shared definitions, then the stage.
+pub fn shader_source(index: usize) -> String {
+    format!("{COMMON}\n{}", STAGES[index].1)
+}

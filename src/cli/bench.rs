@@ -1,13 +1,29 @@
-//! `swarm-rmp bench`: the cost of one full step (evaluate, reduce, resolve, integrate) of a
-//! synthetic swarm on each backend, measured in the same run, one JSON object per line.
+//! `swarm-rmp bench`: the cost of one full step (evaluate, reduce, resolve, integrate, metrics,
+//! monitor) of a synthetic swarm on each backend, measured in the same run, one JSON object per
+//! line.
 
 use std::time::Instant;
 
-use swarm_rmp::batch::{BatchLayout, GpuBatch, Params};
-use swarm_rmp::gpu::Gpu;
-use swarm_rmp::sim::{advance, Integrator, SimConfig, TeamPolicy};
-use swarm_rmp::workload::{grid_swarm, Swarm};
-use swarm_rmp::{Framework, Result};
+use swarm_rmp::batch::{self, BatchBackend, BatchLayout, RunParams};
+use swarm_rmp::sim::{advance, Backend, Integrator, SimConfig, TeamPolicy};
+use swarm_rmp::workload::{grid_swarm, peer_swarm, Swarm};
+use swarm_rmp::{Error, Framework, Result};
+
+use super::WorkloadArg;
+
+/// What to time.
+pub struct Plan {
+    /// Which swarm.
+    pub workload: WorkloadArg,
+    /// Pair leaves (`swarm`) or neighbours (`peer`) per robot.
+    pub pairs_per_robot: usize,
+    /// The integrator of the timed step.
+    pub integrator: Integrator,
+    /// The frameworks.
+    pub frameworks: Vec<Framework>,
+    /// The backends.
+    pub backends: Vec<Backend>,
+}
 
 /// Seconds per step: repeat until at least `budget` seconds or 1,000 steps have run.
 fn per_step(budget: f64, mut step: impl FnMut(usize) -> Result<()>) -> Result<f64> {
@@ -22,7 +38,7 @@ fn per_step(budget: f64, mut step: impl FnMut(usize) -> Result<()>) -> Result<f6
     Ok(started.elapsed().as_secs_f64() / steps as f64)
 }
 
-fn cpu_step(swarm: &Swarm, framework: Framework, config: &SimConfig, budget: f64) -> Result<f64> {
+fn reference_step(swarm: &Swarm, framework: Framework, config: &SimConfig, budget: f64) -> Result<f64> {
     let policy = TeamPolicy { team: swarm.team.clone(), framework };
     let (mut q, mut qd) = (swarm.positions.clone(), swarm.velocities.clone());
     per_step(budget, |n| {
@@ -33,57 +49,84 @@ fn cpu_step(swarm: &Swarm, framework: Framework, config: &SimConfig, budget: f64
     })
 }
 
-fn gpu_step(gpu: &Gpu, swarm: &Swarm, framework: Framework, config: &SimConfig, budget: f64) -> Result<f64> {
+/// Seconds per step of a batched backend, its bytes per robot, and (CPU) the monitor's share
+/// of a step.
+fn batched_step(
+    backend: Backend,
+    swarm: &Swarm,
+    framework: Framework,
+    config: &SimConfig,
+    budget: f64,
+) -> Result<(f64, f64, Option<f64>)> {
     let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())])?;
-    let batch = GpuBatch::new(gpu, &layout)?;
-    batch.set_params(
-        gpu,
-        &Params {
-            integrator: (config.integrator == Integrator::Rk4) as u32,
-            dt: config.dt as f32,
-            ..Params::new(&layout, framework, 0.0)
-        },
-    );
-    per_step(budget, |n| {
-        batch.step(gpu, config.integrator, n);
-        batch.read_run_state(gpu).map(|_| ()) // waits for the device
-    })
+    let mut batch = batch::open(backend, layout)?;
+    let run = RunParams::for_run(batch.layout(), framework, config);
+    let time = |batch: &mut dyn BatchBackend, run: &RunParams| -> Result<f64> {
+        batch.configure(run)?;
+        per_step(budget, |n| {
+            batch.step(n)?;
+            batch.clock().map(|_| ()) // waits for the device
+        })
+    };
+    // The monitor's share: the step without it, timed first on the same batch.
+    let without = match (backend, run.monitor) {
+        (Backend::Cpu, true) => Some(time(batch.as_mut(), &RunParams { monitor: false, ..run })?),
+        _ => None,
+    };
+    let seconds = time(batch.as_mut(), &run)?;
+    batch::check(batch.as_mut(), framework)?;
+    let bytes = batch.memory_bytes() as f64 / swarm.team.robots().max(1) as f64;
+    let share = without.map(|without| ((seconds - without) / seconds).max(0.0));
+    Ok((seconds, bytes, share))
 }
 
 /// Runs the benchmark and prints one JSON line per size and framework.
-pub fn run(
-    robots: &[usize],
-    pairs_per_robot: usize,
-    frameworks: &[Framework],
-    cpu: bool,
-    gpu: bool,
-    integrator: Integrator,
-    out: &mut dyn std::io::Write,
-) -> Result<()> {
-    let device = if gpu { Some(Gpu::new()?) } else { None };
-    let adapter = device.as_ref().map(Gpu::describe);
-    let config = SimConfig { dim: 2, dt: 0.01, steps: 1, integrator, limits: Default::default(), every: 1 };
+pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Result<()> {
+    if let Some(&n) = robots.iter().find(|&&n| n < 2) {
+        return Err(Error::Invalid {
+            what: "--robots".into(),
+            message: format!("a swarm needs at least 2 robots, got {n}"),
+        });
+    }
+    let adapter =
+        if plan.backends.contains(&Backend::Gpu) { Some(swarm_rmp::gpu::Gpu::new()?.describe()) } else { None };
+    let config =
+        SimConfig { dim: 2, dt: 0.01, steps: 1, integrator: plan.integrator, limits: Default::default(), every: 1 };
     for &n in robots {
-        let swarm = grid_swarm(n, pairs_per_robot, 7)?;
-        for &framework in frameworks {
-            let cpu_seconds = if cpu { Some(cpu_step(&swarm, framework, &config, 2.0)?) } else { None };
-            let gpu_seconds = match &device {
-                Some(d) => Some(gpu_step(d, &swarm, framework, &config, 2.0)?),
-                None => None,
-            };
-            let line = serde_json::json!({
+        let swarm = match plan.workload {
+            WorkloadArg::Swarm => grid_swarm(n, plan.pairs_per_robot, 7)?,
+            WorkloadArg::Peer => peer_swarm(n, plan.pairs_per_robot, 7)?,
+        };
+        for &framework in &plan.frameworks {
+            let mut line = serde_json::json!({
+                "workload": match plan.workload { WorkloadArg::Swarm => "swarm", WorkloadArg::Peer => "peer" },
                 "robots": n,
-                "pairs_per_robot": pairs_per_robot,
+                "pairs_per_robot": plan.pairs_per_robot,
                 "pair_leaves": swarm.team.subtasks().iter().filter(|s| s.robots().len() == 2).count(),
                 "framework": framework.to_string(),
-                "integrator": integrator.to_string(),
-                "cpu_step_seconds": cpu_seconds,
-                "gpu_step_seconds": gpu_seconds,
-                "gpu_cpu_ratio": cpu_seconds.zip(gpu_seconds).map(|(c, g)| g / c),
+                "integrator": plan.integrator.to_string(),
+                "threads": rayon::current_num_threads(),
                 "adapter": adapter,
             });
-            writeln!(out, "{line}")
-                .map_err(|source| swarm_rmp::Error::Io { path: "standard output".into(), source })?;
+            let mut seconds = std::collections::BTreeMap::new();
+            for &backend in &plan.backends {
+                let name = backend.to_string();
+                if backend == Backend::Reference {
+                    seconds.insert(name.clone(), reference_step(&swarm, framework, &config, 2.0)?);
+                } else {
+                    let (s, bytes, share) = batched_step(backend, &swarm, framework, &config, 2.0)?;
+                    seconds.insert(name.clone(), s);
+                    line[format!("{name}_bytes_per_robot")] = bytes.round().into();
+                    if let Some(share) = share {
+                        line["cpu_monitor_share"] = share.into();
+                    }
+                }
+                line[format!("{name}_step_seconds")] = seconds[&name].into();
+            }
+            if let (Some(c), Some(g)) = (seconds.get("cpu"), seconds.get("gpu")) {
+                line["gpu_cpu_ratio"] = (g / c).into();
+            }
+            writeln!(out, "{line}").map_err(|source| Error::Io { path: "standard output".into(), source })?;
         }
     }
     Ok(())

@@ -17,6 +17,9 @@ use swarm_rmp::{Error, Framework, Result, Scenario};
 #[derive(Parser)]
 #[command(name = "swarm-rmp", version, about)]
 struct Cli {
+    /// Threads of the CPU backend [default: RAYON_NUM_THREADS, or all cores].
+    #[arg(long, global = true)]
+    threads: Option<std::num::NonZeroUsize>,
     #[command(subcommand)]
     command: Command,
 }
@@ -35,23 +38,21 @@ enum FrameworkChoice {
     Both,
 }
 
-/// Which backends a benchmark times.
-#[derive(Clone, Copy, ValueEnum)]
-enum BackendChoice {
-    Cpu,
-    Gpu,
-    Both,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
+/// Where a team is resolved.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum BackendArg {
+    /// The exact f64 RMP-tree (the oracle; slow on large teams).
+    Reference,
+    /// The batched pipeline on the CPU, f64, multi-threaded.
     Cpu,
+    /// The batched pipeline on a GPU, f32.
     Gpu,
 }
 
 impl From<BackendArg> for Backend {
     fn from(b: BackendArg) -> Self {
         match b {
+            BackendArg::Reference => Backend::Reference,
             BackendArg::Cpu => Backend::Cpu,
             BackendArg::Gpu => Backend::Gpu,
         }
@@ -95,7 +96,7 @@ enum Command {
         /// Write every K-th state to trajectory.csv (the last state is always written).
         #[arg(long, default_value_t = 1)]
         every: usize,
-        /// Where to run: the exact f64 reference, or the batched f32 evaluator on a GPU.
+        /// Where to run.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: BackendArg,
     },
@@ -106,18 +107,23 @@ enum Command {
         /// Team sizes, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "100,1000,10000")]
         robots: Vec<usize>,
-        /// Pair leaves per robot: a collision and a distance leaf with each of half as many neighbours.
-        #[arg(long, default_value_t = 16)]
-        pairs_per_robot: usize,
+        /// Which swarm: `swarm` (collision and distance leaves with grid neighbours, goal RMPa,
+        /// damper) or `peer` (collision with the 20 nearest grid neighbours, goal RMPa, damper).
+        #[arg(long, value_enum, default_value = "swarm")]
+        workload: WorkloadArg,
+        /// `swarm`: pair leaves per robot (a collision and a distance leaf with each of half as
+        /// many neighbours); `peer`: neighbours per robot.
+        #[arg(long)]
+        pairs_per_robot: Option<usize>,
         /// Which framework to time.
         #[arg(long, value_enum, default_value = "both")]
         framework: FrameworkChoice,
-        /// Which backend to time.
-        #[arg(long, value_enum, default_value = "both")]
-        backend: BackendChoice,
-        /// The integrator of the timed step.
-        #[arg(long, value_enum, default_value = "rk4")]
-        integrator: IntegratorArg,
+        /// Which backends to time, comma-separated.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu,gpu")]
+        backend: Vec<BackendArg>,
+        /// The integrator of the timed step [default: rk4 for `swarm`, euler for `peer`].
+        #[arg(long, value_enum)]
+        integrator: Option<IntegratorArg>,
     },
     /// Print the resolved accelerations at the initial state as CSV (17 significant digits).
     Accel {
@@ -126,10 +132,19 @@ enum Command {
         /// Framework instead of the scenario's.
         #[arg(long, value_enum)]
         framework: Option<FrameworkArg>,
-        /// Where to resolve: the exact f64 reference, or the batched f32 evaluator on a GPU.
+        /// Where to resolve.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: BackendArg,
     },
+}
+
+/// The benchmark's swarm.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum WorkloadArg {
+    /// `workload::grid_swarm`.
+    Swarm,
+    /// `workload::peer_swarm`.
+    Peer,
 }
 
 impl From<FrameworkArg> for Framework {
@@ -156,6 +171,12 @@ fn io_error(source: std::io::Error) -> Error {
 
 pub fn main() -> Result<()> {
     let cli = Cli::parse();
+    if let Some(threads) = cli.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.get())
+            .build_global()
+            .map_err(|e| Error::Invalid { what: "--threads".into(), message: e.to_string() })?;
+    }
     let mut stdout = std::io::stdout().lock();
     match cli.command {
         Command::List => {
@@ -178,18 +199,24 @@ pub fn main() -> Result<()> {
                 .map_err(io_error)?;
             }
         }
-        Command::Bench { robots, pairs_per_robot, framework, backend, integrator } => {
+        Command::Bench { robots, workload, pairs_per_robot, framework, backend, integrator } => {
             let frameworks = match framework {
                 FrameworkChoice::Centralized => vec![Framework::Centralized],
                 FrameworkChoice::Decentralized => vec![Framework::Decentralized],
                 FrameworkChoice::Both => vec![Framework::Decentralized, Framework::Centralized],
             };
-            let (cpu, gpu) = match backend {
-                BackendChoice::Cpu => (true, false),
-                BackendChoice::Gpu => (false, true),
-                BackendChoice::Both => (true, true),
+            let backends: Vec<Backend> = backend.into_iter().map(Into::into).collect();
+            let plan = bench::Plan {
+                workload,
+                pairs_per_robot: pairs_per_robot.unwrap_or(if workload == WorkloadArg::Peer { 20 } else { 16 }),
+                integrator: integrator.map_or(
+                    if workload == WorkloadArg::Peer { Integrator::Euler } else { Integrator::Rk4 },
+                    Into::into,
+                ),
+                frameworks,
+                backends,
             };
-            bench::run(&robots, pairs_per_robot, &frameworks, cpu, gpu, integrator.into(), &mut stdout)?;
+            bench::run(&robots, &plan, &mut stdout)?;
         }
         Command::Show { name } => {
             Scenario::builtin(&name)?;

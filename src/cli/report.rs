@@ -77,7 +77,7 @@ pub fn summary_json(
         "lyapunov_max_increase": m.lyapunov_max_increase,
         "limits_active": m.limits_active,
         "goal_advances": m.goal_advances,
-        "cg_iterations_max": (backend == Backend::Gpu && framework == "centralized").then_some(m.cg_iterations_max),
+        "cg_iterations_max": (backend != Backend::Reference && framework == "centralized").then_some(m.cg_iterations_max),
         "wall_seconds": wall_seconds,
     });
     serde_json::to_string_pretty(&summary).expect("a JSON value serializes")

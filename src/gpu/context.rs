@@ -3,6 +3,7 @@
 use crate::error::{Error, Result};
 
 /// An opened GPU: the device and queue every stage takes, and what adapter they came from.
+#[derive(Clone)]
 pub struct Gpu {
     /// The device.
     pub device: wgpu::Device,

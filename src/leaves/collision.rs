@@ -35,7 +35,22 @@ impl Collision {
         let u = T::of(self.epsilon) + closing * zd;
         let g = w * u;
         let (alpha, eta) = (T::of(self.alpha), T::of(self.eta));
-        ScalarTerms { g, dg_dz: dw * u, dg_dzd: w * T::of(2.0) * closing, dphi: alpha * w * dw, b: eta * g }
+        let half = T::of(0.5);
+        ScalarTerms {
+            g,
+            dg_dz: dw * u,
+            dg_dzd: w * T::of(2.0) * closing,
+            dphi: alpha * w * dw,
+            b: eta * g,
+            phi: half * alpha * w * w,
+        }
+    }
+}
+
+impl Collision {
+    /// `Φ = ½ α w²` in any scalar, with the floor on `z`.
+    pub fn potential_in<T: Real>(&self, z: T) -> T {
+        self.terms_in(z, T::zero()).phi
     }
 }
 
@@ -44,7 +59,6 @@ impl ScalarGds for Collision {
         self.terms_in(z, zd)
     }
     fn potential(&self, z: f64) -> f64 {
-        let (w, _) = Self::w(z);
-        0.5 * self.alpha * w * w
+        self.potential_in(z)
     }
 }

@@ -1,6 +1,7 @@
 //! The damper leaf on one robot (SPEC §3.7).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector};
 
 use super::Leaf;
 use crate::real::Real;
@@ -18,8 +19,11 @@ pub struct Damper {
 }
 
 impl Damper {
-    /// `f = −η ż` in any scalar (`M = c I`).
-    pub fn force_in<T: Real>(&self, zd: &DVector<T>) -> DVector<T> {
+    /// `f = −η ż` in any scalar and dimension (`M = c I`).
+    pub fn force_in<T: Real, D: Dim>(&self, zd: &OVector<T, D>) -> OVector<T, D>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
         -(zd * T::of(self.eta))
     }
 }

@@ -1,7 +1,8 @@
 //! Distance preservation: RMPa on the 1-D distance space (SPEC §3.3) and RMPb on the product
 //! space of the pair (SPEC §3.4).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector};
 
 use super::{Leaf, ScalarGds, ScalarTerms};
 use crate::real::Real;
@@ -28,7 +29,15 @@ impl DistanceA {
             dg_dzd: T::zero(),
             dphi: T::of(self.alpha) * z,
             b: T::of(self.eta),
+            phi: T::of(0.5 * self.alpha) * z * z,
         }
+    }
+}
+
+impl DistanceA {
+    /// `Φ = ½ α z²` in any scalar.
+    pub fn potential_in<T: Real>(&self, z: T) -> T {
+        self.terms_in(z).phi
     }
 }
 
@@ -37,7 +46,7 @@ impl ScalarGds for DistanceA {
         self.terms_in(z)
     }
     fn potential(&self, z: f64) -> f64 {
-        0.5 * self.alpha * z * z
+        self.potential_in(z)
     }
 }
 
@@ -88,9 +97,17 @@ impl DistanceB {
     }
 
     /// `∇_{x_i} Φ = ½ α E'(ρ) n` for `r = x_i − x_j`; `∇_{x_j} Φ` is its negative.
-    pub fn gradient_on_first<T: Real>(&self, geometry: &PairGeometry<T>) -> DVector<T> {
+    pub fn gradient_on_first<T: Real, D: Dim>(&self, geometry: &PairGeometry<T, D>) -> OVector<T, D>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
         let (_, slope) = self.energy.value_and_slope(geometry.rho, T::of(self.length));
         &geometry.n * (T::of(0.5 * self.alpha) * slope)
+    }
+
+    /// `Φ = ½ α E(ρ)` at distance `ρ`.
+    pub fn potential_in<T: Real>(&self, rho: T) -> T {
+        T::of(0.5 * self.alpha) * self.energy.value_and_slope(rho, T::of(self.length)).0
     }
 }
 
@@ -111,7 +128,7 @@ impl Leaf for DistanceB {
         DMatrix::from_diagonal_element(2 * self.dim, 2 * self.dim, self.eta)
     }
     fn potential(&self, z: &DVector<f64>) -> f64 {
-        0.5 * self.alpha * self.energy.value_and_slope(self.geometry(z).rho, self.length).0
+        self.potential_in(self.geometry(z).rho)
     }
     fn potential_gradient(&self, z: &DVector<f64>) -> DVector<f64> {
         let gi = self.gradient_on_first(&self.geometry(z));

@@ -49,6 +49,8 @@ pub struct ScalarTerms<T: Real = f64> {
     pub dphi: T,
     /// `B(z, ż_m)`.
     pub b: T,
+    /// `Φ(z)` (for the Lyapunov monitor, SPEC §6).
+    pub phi: T,
 }
 
 impl<T: Real> ScalarTerms<T> {

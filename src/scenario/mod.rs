@@ -150,10 +150,10 @@ impl Scenario {
     /// The resolved accelerations at the initial state on `backend` (`f32` on the GPU).
     pub fn initial_acceleration_on(&self, framework: Framework, backend: Backend) -> Result<DVector<f64>> {
         match backend {
-            Backend::Cpu => self.initial_acceleration(framework),
-            Backend::Gpu => crate::batch::accelerations_gpu(
-                &crate::gpu::Gpu::new()?,
-                &self.gpu_team()?,
+            Backend::Reference => self.initial_acceleration(framework),
+            batched => crate::batch::accelerations_on(
+                batched,
+                &self.batched_team()?,
                 framework,
                 &self.positions,
                 &self.velocities,
@@ -162,9 +162,9 @@ impl Scenario {
         }
     }
 
-    /// The team the GPU backend runs: the scenario's own, or for the potential-based baseline
-    /// the RMPb team that reproduces it exactly (SPEC §3.8, §8.1: linear `E`, `c = α = 1`).
-    fn gpu_team(&self) -> Result<Team> {
+    /// The team the batched backends run: the scenario's own, or for the potential-based
+    /// baseline the RMPb team that reproduces it exactly (SPEC §3.8, §8.1: linear `E`, `c = α = 1`).
+    fn batched_team(&self) -> Result<Team> {
         match &self.controller {
             Controller::Rmp(team) => Ok(team.clone()),
             Controller::Potential(p) => p.as_rmpb_team(),
@@ -238,11 +238,13 @@ impl Scenario {
         let framework = options.framework.unwrap_or(self.framework);
         let (q0, qd0) = (self.positions.clone(), self.velocities.clone());
         match options.backend {
-            Backend::Cpu => simulate(self.policy(framework).as_mut(), &config, &self.metric_spec(), q0, qd0, on_step),
-            Backend::Gpu => {
-                let gpu = crate::gpu::Gpu::new()?;
-                let policy = TeamPolicy { team: self.gpu_team()?, framework };
-                crate::batch::simulate_gpu(&gpu, &policy, &config, &self.metric_spec(), q0, qd0, on_step)
+            Backend::Reference => {
+                simulate(self.policy(framework).as_mut(), &config, &self.metric_spec(), q0, qd0, on_step)
+            }
+            batched => {
+                let team = self.batched_team()?;
+                let mut backend = crate::batch::open(batched, crate::batch::BatchLayout::new(&team, &[(q0, qd0)])?)?;
+                crate::batch::simulate(backend.as_mut(), &team, framework, &config, &self.metric_spec(), on_step)
             }
         }
     }

@@ -16,16 +16,19 @@ use crate::error::Result;
 /// Where a team is resolved and stepped.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Backend {
-    /// The exact `f64` reference.
+    /// The exact `f64` RMP-tree, general and readable: the oracle the others are tested against.
+    Reference,
+    /// The batched pipeline on the CPU in `f64`, multi-threaded (`crate::batch::cpu`).
     #[default]
     Cpu,
-    /// The batched `f32` evaluator on a GPU (`crate::batch`).
+    /// The batched pipeline on a GPU in `f32` (`crate::batch::gpu`).
     Gpu,
 }
 
 impl std::fmt::Display for Backend {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
+            Backend::Reference => "reference",
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
         })

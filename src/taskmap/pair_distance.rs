@@ -1,7 +1,8 @@
 //! The pairwise distance map of SPEC §3.1, `z = |x_i − x_j|/s − o`, shared by the collision
 //! (§3.2) and distance-preservation RMPa (§3.3) leaves, and its static-obstacle variant.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, OVector};
 
 use super::TaskMap;
 use crate::real::Real;
@@ -11,15 +12,20 @@ use crate::real::Real;
 /// Every backend follows this rule.
 pub const RHO_MIN: f64 = 1e-9;
 
-/// The scalar quantities of SPEC §3.1 for one pair, from `r = x_i − x_j` and `ṙ = v_i − v_j`.
+/// The scalar quantities of SPEC §3.1 for one pair, from `r = x_i − x_j` and `ṙ = v_i − v_j`,
+/// in any scalar and with vectors of any dimension (`Dyn` for the reference, `Const<d>` for
+/// the batched CPU backend).
 #[derive(Debug, Clone, PartialEq)]
-pub struct PairGeometry<T: Real = f64> {
+pub struct PairGeometry<T: Real = f64, D: Dim = Dyn>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// `ρ = |r|`.
     pub rho: T,
     /// `n = r/ρ` (the first axis when the points coincide).
-    pub n: DVector<T>,
+    pub n: OVector<T, D>,
     /// `ṙ`.
-    pub rd: DVector<T>,
+    pub rd: OVector<T, D>,
     /// The scale `s`.
     pub scale: T,
     /// `z = ρ/s − o`.
@@ -30,13 +36,16 @@ pub struct PairGeometry<T: Real = f64> {
     pub curvature: T,
 }
 
-impl<T: Real> PairGeometry<T> {
+impl<T: Real, D: Dim> PairGeometry<T, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// The geometry of a pair with `r = x_i − x_j`, `ṙ = v_i − v_j`, scale `s` and offset `o`.
-    pub fn new(r: DVector<T>, rd: DVector<T>, scale: T, offset: T) -> Self {
+    pub fn new(r: OVector<T, D>, rd: OVector<T, D>, scale: T, offset: T) -> Self {
         let rho = r.norm();
         let rho_min = T::of(RHO_MIN);
         let n = if rho < rho_min {
-            let mut e = DVector::zeros(r.len());
+            let mut e = OVector::<T, D>::zeros_generic(r.shape_generic().0, Const::<1>);
             e[0] = T::one();
             e
         } else {
@@ -54,13 +63,13 @@ impl<T: Real> PairGeometry<T> {
     }
 
     /// Robot `i`'s copy in the RMP-forest (SPEC §5): `ż^i = nᵀv_i/s` (neighbour held still).
-    pub fn own_rate(&self, vi: &DVector<T>) -> T {
+    pub fn own_rate(&self, vi: &OVector<T, D>) -> T {
         self.n.dot(vi) / self.scale
     }
 
     /// Robot `i`'s copy in the forest (SPEC §5): `J̇^i v_i = (ṙᵀv_i − (nᵀṙ)(nᵀv_i))/(ρ s)`,
     /// with the true motion of the neighbour.
-    pub fn own_curvature(&self, vi: &DVector<T>) -> T {
+    pub fn own_curvature(&self, vi: &OVector<T, D>) -> T {
         let nvi = self.n.dot(vi);
         (self.rd.dot(vi) - self.n.dot(&self.rd) * nvi) / (self.rho.max(T::of(RHO_MIN)) * self.scale)
     }

@@ -1,0 +1,247 @@
+//! One interface for every batched backend (the fast CPU pipeline and the GPU), and what is
+//! written once against it: a lone evaluation, a run with its metrics, the checks that turn a
+//! backend's flags into errors.
+
+use nalgebra::DVector;
+
+use super::layout::BatchLayout;
+use super::params::{Clock, RunParams};
+use super::schedule::Pass;
+use crate::error::{Error, Result};
+use crate::sim::{Backend, MetricSpec, Metrics, Run, Sample, SimConfig};
+use crate::team::{Framework, Team};
+
+/// Floats per slot in the flat form every backend exports: `f_a (3), f_b (3), μ_a, μ_b, λ,
+/// n (3)`. A slot's pullback into end `e` is `f_e` and the metric block `μ_e n nᵀ + λ I`; a
+/// centralized pair also couples its two robots by `−μ_a n nᵀ`.
+pub const SLOT: usize = 12;
+
+/// Floats per robot RMP after the reduction, in flat form: `f (3)`, `M` as
+/// `xx, xy, xz, yy, yz, zz`, 3 unused.
+pub const ROBOT_RMP: usize = 12;
+
+/// Where one copy's last centralized solve ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CgReport {
+    /// Rounds until convergence (or all of them).
+    pub iterations: u32,
+    /// Whether `|r| ≤ tolerance |f|` was reached.
+    pub converged: bool,
+    /// `|r| / |f|` at the end.
+    pub residual: f64,
+}
+
+/// What a backend accumulated for one copy over a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CopyReport {
+    /// Closest approach over pair leaves (`None` without pairs).
+    pub min_distance: Option<f64>,
+    /// Whether each leaf `[P + U]` ever came inside its safety distance.
+    pub collided: Vec<bool>,
+    /// Worst relative edge error (negative: no edges).
+    pub edge_max: f64,
+    /// Sum over observations of the worst relative edge error.
+    pub edge_sum: f64,
+    /// The last observation's worst relative edge error.
+    pub edge_final: f64,
+    /// States observed.
+    pub observations: u32,
+    /// `Σ_i ∫ |ȧ_i|² dt`.
+    pub jerk: f64,
+    /// Whether a limit clipped a robot.
+    pub limited: bool,
+    /// Advances of each unary leaf's cycle.
+    pub advances: Vec<u32>,
+    /// Current point of each unary leaf's cycle.
+    pub cycles: Vec<u32>,
+    /// `V` at the first monitored state.
+    pub lyapunov_initial: Option<f64>,
+    /// The largest rise of `V` between two monitored states, floored at 0.
+    pub lyapunov_max_increase: Option<f64>,
+}
+
+/// A batched backend: the stages of `src/batch` on `B` copies of a laid-out team. Every
+/// backend runs the same [`Pass`] schedule, exports its stage buffers in one flat form (so a
+/// test body compares any two), and reports flags that [`check`] turns into errors.
+pub trait BatchBackend {
+    /// Which backend, as reports name it.
+    fn backend(&self) -> Backend;
+    /// A line naming the backend and its device or scalar.
+    fn describe(&self) -> String;
+    /// The layout it runs.
+    fn layout(&self) -> &BatchLayout;
+    /// Sets what the next passes compute.
+    fn configure(&mut self, run: &RunParams) -> Result<()>;
+    /// Runs `passes` in order.
+    fn run_passes(&mut self, passes: &[Pass]) -> Result<()>;
+    /// Runs `steps` steps of the configured integrator.
+    fn step(&mut self, steps: usize) -> Result<()>;
+    /// Positions and velocities, `[B][N d]`.
+    fn states(&mut self) -> Result<(Vec<f64>, Vec<f64>)>;
+    /// The last evaluation's accelerations, `[B][N d]`.
+    fn accelerations(&mut self) -> Result<Vec<f64>>;
+    /// Robots `[B][N]` whose metric was singular in some evaluation (sticky).
+    fn singular(&mut self) -> Result<Vec<bool>>;
+    /// Where each copy's last centralized solve ended.
+    fn cg(&mut self) -> Result<Vec<CgReport>>;
+    /// The run's metrics per copy.
+    fn report(&mut self) -> Result<Vec<CopyReport>>;
+    /// The clock.
+    fn clock(&mut self) -> Result<Clock>;
+    /// The leaf slots `[B (P + U)][SLOT]` (pair slots first).
+    fn slots(&mut self) -> Result<Vec<f64>>;
+    /// Replaces the leaf slots (to run later stages on given input).
+    fn set_slots(&mut self, slots: &[f64]) -> Result<()>;
+    /// The robot RMPs `[B N][ROBOT_RMP]`.
+    fn rmps(&mut self) -> Result<Vec<f64>>;
+    /// Replaces the robot RMPs.
+    fn set_rmps(&mut self, rmps: &[f64]) -> Result<()>;
+    /// Bytes of the backend's own buffers (tables and states), for memory figures.
+    fn memory_bytes(&self) -> usize;
+}
+
+/// Opens `backend` (`cpu` or `gpu`) on `layout`.
+pub fn open(backend: Backend, layout: BatchLayout) -> Result<Box<dyn BatchBackend>> {
+    match backend {
+        Backend::Cpu => super::cpu::open::<f64>(layout),
+        Backend::Gpu => Ok(Box::new(super::gpu::GpuBatch::new(&crate::gpu::Gpu::new()?, layout)?)),
+        Backend::Reference => Err(Error::Invalid {
+            what: "backend".into(),
+            message: "the reference is the exact RMP-tree, not a batched backend".into(),
+        }),
+    }
+}
+
+/// Turns a backend's flags into errors: a singular metric names the robot, a centralized
+/// solve that stopped short names its residual. Returns the most CG rounds a copy took.
+pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<u32> {
+    let robots = backend.layout().robots;
+    if let Some(k) = backend.singular()?.iter().position(|&s| s) {
+        return Err(Error::SingularMetric {
+            node: format!("robot {} (on the {} backend)", k % robots, backend.backend()),
+        });
+    }
+    if framework == Framework::Decentralized {
+        return Ok(0);
+    }
+    let mut worst = 0;
+    for (b, s) in backend.cg()?.iter().enumerate() {
+        worst = worst.max(s.iterations);
+        if !s.converged {
+            let hint = match backend.backend() {
+                Backend::Gpu => "the team's coupled metric is too ill-conditioned for f32; use --backend cpu or --framework decentralized",
+                _ => "the team's coupled metric is too ill-conditioned for conjugate gradients; use --backend reference",
+            };
+            return Err(Error::Invalid {
+                what: format!("centralized solve on the {} backend", backend.backend()),
+                message: format!(
+                    "conjugate gradients on copy {b} stopped at relative residual {:.2e} after {} rounds: {hint}",
+                    s.residual, s.iterations
+                ),
+            });
+        }
+    }
+    Ok(worst)
+}
+
+/// The accelerations of every copy of `layout` at its states and time `t`, resolved on
+/// `backend`, `[B][N d]`.
+pub fn accelerations(backend: &mut dyn BatchBackend, framework: Framework, t: f64) -> Result<Vec<f64>> {
+    let run = RunParams::at(backend.layout(), framework, t);
+    backend.configure(&run)?;
+    backend.run_passes(&Pass::evaluation(framework))?;
+    check(backend, framework)?;
+    backend.accelerations()
+}
+
+/// Opens `backend` on one copy of `team` at `(q, q̇)` and resolves it at time `t`.
+pub fn accelerations_on(
+    backend: Backend,
+    team: &Team,
+    framework: Framework,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    t: f64,
+) -> Result<DVector<f64>> {
+    let mut batch = open(backend, BatchLayout::new(team, &[(q.clone(), qd.clone())])?)?;
+    Ok(DVector::from_vec(accelerations(batch.as_mut(), framework, t)?))
+}
+
+/// Simulates copy 0 of the backend's layout with `framework` and `config`. The metrics are
+/// accumulated on the backend at every step; states come back every `config.every` steps, when
+/// the flags are checked too.
+pub fn simulate(
+    backend: &mut dyn BatchBackend,
+    team: &Team,
+    framework: Framework,
+    config: &SimConfig,
+    spec: &MetricSpec,
+    mut on_step: impl FnMut(usize),
+) -> Result<Run> {
+    let run = RunParams::for_run(backend.layout(), framework, config);
+    backend.configure(&run)?;
+    backend.run_passes(&[Pass::Observe])?;
+    let layout = backend.layout().clone();
+    let mut metrics = Metrics::new(spec.clone(), config.dt);
+    let mut samples =
+        vec![Sample { t: 0.0, q: layout.copy_of(&layout.positions, 0), qd: layout.copy_of(&layout.velocities, 0) }];
+    let every = config.every.max(1);
+    let mut done = 0;
+    while done < config.steps {
+        let chunk = every.min(config.steps - done);
+        backend.step(chunk)?;
+        done += chunk;
+        let (x, v) = backend.states()?;
+        let (q, qd) = (layout.copy_of(&x, 0), layout.copy_of(&v, 0));
+        let where_ = backend.backend();
+        crate::error::ensure_finite(q.as_slice(), || format!("positions after step {done} (on the {where_} backend)"))?;
+        metrics.cg_iterations_max = metrics.cg_iterations_max.max(check(backend, framework)?);
+        samples.push(Sample { t: done as f64 * config.dt, q, qd });
+        on_step(done);
+    }
+    if run.monitor {
+        // The Lyapunov function at the final state: one more evaluation and monitor pass.
+        let mut last = Pass::evaluation(framework).to_vec();
+        last.push(Pass::Monitor);
+        backend.run_passes(&last)?;
+    }
+    let report = backend.report()?.swap_remove(0);
+    metrics.steps = config.steps;
+    let q = &samples.last().expect("the first sample is kept").q;
+    // The goals as the backend left them: cycles where they had advanced to.
+    let mut finished = team.clone();
+    finished.set_unary_cycle_points(&report.cycles);
+    metrics.finish(&finished.goal_errors(q, config.steps as f64 * config.dt));
+    record(&mut metrics, &layout, spec, &report);
+    Ok(Run { samples, metrics })
+}
+
+/// Fills `metrics` from what the backend accumulated.
+fn record(metrics: &mut Metrics, layout: &BatchLayout, spec: &MetricSpec, m: &CopyReport) {
+    metrics.min_pair_distance = m.min_distance;
+    if !spec.collision_pairs.is_empty() || !spec.obstacles.is_empty() {
+        // Distinct robot pairs (or robot–obstacle leaves) that came inside their safety distance.
+        let p = layout.pairs.len();
+        let keys: std::collections::BTreeSet<(usize, usize)> = m
+            .collided
+            .iter()
+            .enumerate()
+            .filter(|(_, &f)| f)
+            .map(|(k, _)| match layout.pairs.get(k) {
+                Some(leaf) => (leaf.i.min(leaf.j) as usize, leaf.i.max(leaf.j) as usize),
+                None => (layout.unaries[k - p].robot as usize, layout.robots + k - p),
+            })
+            .collect();
+        metrics.collisions = Some(keys.len());
+    }
+    if !spec.edges.is_empty() {
+        metrics.max_edge_error = Some(m.edge_max);
+        metrics.mean_edge_error = Some(m.edge_sum / m.observations.max(1) as f64);
+        metrics.final_edge_error = Some(m.edge_final);
+    }
+    metrics.jerk_integral = m.jerk;
+    metrics.limits_active = m.limited;
+    metrics.goal_advances = m.advances.iter().map(|&a| a as usize).sum();
+    metrics.lyapunov_initial = m.lyapunov_initial;
+    metrics.lyapunov_max_increase = m.lyapunov_max_increase;
+}

@@ -1,0 +1,171 @@
+//! Stage 1 on the CPU (twin of `shaders/evaluate.wgsl`): every pair and unary leaf of every
+//! copy, evaluated with the reference's own leaf formulas and pulled back into its slot; at a
+//! step's start, with the monitor on, also the leaf's energy (its share of the Lyapunov
+//! function, SPEC §6).
+
+use nalgebra::SVector;
+
+use rayon::prelude::*;
+
+use super::{goal_knots, CpuBatch, Slot, CHUNK};
+use crate::batch::layout::{GoalPath, Pair, PairKind, Unary, UnaryKind};
+use crate::leaves::ScalarTerms;
+use crate::real::Real;
+use crate::taskmap::PairGeometry;
+use crate::team::Framework;
+
+type V<T, const D: usize> = SVector<T, D>;
+
+fn point<T: Real, const D: usize>(p: &[f64; 3]) -> V<T, D> {
+    SVector::from_fn(|k, _| T::of(p[k]))
+}
+
+impl<T: Real, const D: usize> CpuBatch<T, D> {
+    /// Fills every slot at the current state and stage time.
+    pub(super) fn evaluate(&mut self) {
+        let time = T::of(self.clock.time(&self.run));
+        let energy = self.run.monitor && self.clock.fraction == 0.0;
+        let forest = self.run.framework == Framework::Decentralized;
+        let layout = &self.layout;
+        let (n, p_count, u_count) = (layout.robots, layout.pairs.len(), layout.unaries.len());
+        let pair_slots = layout.batch * p_count;
+        let (x, v, knots, current) = (&self.x, &self.v, &self.knots, &self.cycle_current);
+        let chunks = self.slots.par_chunks_mut(CHUNK).zip(self.energies.par_chunks_mut(CHUNK));
+        chunks.enumerate().for_each(|(c, (slots, energies))| {
+            for (o, (slot, e)) in slots.iter_mut().zip(energies).enumerate() {
+                let k = c * CHUNK + o;
+                let (s, leaf_energy) = if k < pair_slots {
+                    let (b, leaf) = (k / p_count, &layout.pairs[k % p_count]);
+                    let (i, j) = (b * n + leaf.i as usize, b * n + leaf.j as usize);
+                    pair_slot(leaf, [x[i], x[j]], [v[i], v[j]], forest, energy)
+                } else {
+                    let (b, u) = ((k - pair_slots) / u_count, (k - pair_slots) % u_count);
+                    let leaf = &layout.unaries[u];
+                    let r = b * n + leaf.robot as usize;
+                    let goal = goal_motion(leaf, &layout.cycle_points, current[b * u_count + u], time);
+                    unary_slot(leaf, x[r], v[r], goal, goal_knots(&leaf.kind, knots), energy)
+                };
+                *slot = s;
+                if energy {
+                    *e = leaf_energy;
+                }
+            }
+        });
+    }
+}
+
+/// A pair leaf's slot (SPEC §3.1–§3.4), centralized or as the robots' two forest copies (§5).
+pub(crate) fn pair_slot<T: Real, const D: usize>(
+    leaf: &Pair,
+    x: [V<T, D>; 2],
+    v: [V<T, D>; 2],
+    forest: bool,
+    energy: bool,
+) -> (Slot<T, D>, T) {
+    let half = T::of(0.5);
+    let terms: &dyn Fn(T, T) -> ScalarTerms<T> = match &leaf.kind {
+        PairKind::DistanceB(rmpb) => {
+            // The product-space leaf: M = c I on both robots, no coupling, the same in both
+            // frameworks (each copy sees its own velocity through the selection).
+            let g = PairGeometry::new(x[0] - x[1], V::<T, D>::zeros(), T::one(), T::zero());
+            let grad = rmpb.gradient_on_first(&g);
+            let (c, eta) = (T::of(rmpb.c), T::of(rmpb.eta));
+            let kinetic = half * c * (v[0].norm_squared() + v[1].norm_squared());
+            let slot = Slot { f: [-grad - v[0] * eta, grad - v[1] * eta], mu: [T::zero(); 2], lambda: c, n: g.n };
+            return (slot, if energy { kinetic + rmpb.potential_in(g.rho) } else { T::zero() });
+        }
+        PairKind::Collision(c) => &|z, zd| c.terms_in(z, zd),
+        PairKind::DistanceA(a) => &|z, _| a.terms_in(z),
+    };
+    let s = T::of(leaf.scale);
+    let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], s, T::of(leaf.offset));
+    let s2 = s * s;
+    if !forest {
+        let t = terms(g.z, g.zd);
+        let (f, m) = t.force_and_metric(g.zd, g.zd);
+        let a = (f - m * g.curvature) / s;
+        let e = if energy { half * t.g * g.zd * g.zd + t.phi } else { T::zero() };
+        return (Slot { f: [g.n * a, g.n * -a], mu: [m / s2, m / s2], lambda: T::zero(), n: g.n }, e);
+    }
+    let mirrored = g.mirrored();
+    let copy = |view: &PairGeometry<T, nalgebra::Const<D>>, vi: &V<T, D>| {
+        let zd_own = view.own_rate(vi);
+        let t = terms(view.z, zd_own);
+        let (f, m) = t.force_and_metric(zd_own, g.zd);
+        (view.n * ((f - m * view.own_curvature(vi)) / s), m / s2, half * t.g * zd_own * zd_own, t.phi)
+    };
+    let ((fi, mi, ki, phi), (fj, mj, kj, _)) = (copy(&g, &v[0]), copy(&mirrored, &v[1]));
+    let e = if energy { ki + kj + phi } else { T::zero() };
+    (Slot { f: [fi, fj], mu: [mi, mj], lambda: T::zero(), n: g.n }, e)
+}
+
+/// A unary leaf's slot (SPEC §3.2, §3.5–§3.7), the same in both frameworks; `goal` is
+/// `(g, ġ, g̈)`.
+pub(crate) fn unary_slot<T: Real, const D: usize>(
+    leaf: &Unary,
+    x: V<T, D>,
+    v: V<T, D>,
+    goal: [V<T, D>; 3],
+    knots: &[T],
+    energy: bool,
+) -> (Slot<T, D>, T) {
+    let half = T::of(0.5);
+    let none = V::<T, D>::zeros();
+    let slot = |f, lambda, e| (Slot { f: [f, none], mu: [T::zero(); 2], lambda, n: none }, e);
+    let [g, gd, gdd] = goal;
+    let (z, zd) = (x - g, v - gd);
+    match &leaf.kind {
+        UnaryKind::Damper(d) => {
+            let c = T::of(d.c);
+            slot(d.force_in(&v), c, if energy { half * c * v.norm_squared() } else { T::zero() })
+        }
+        UnaryKind::Obstacle(c) => {
+            let radius = T::of(leaf.radius);
+            let geometry = PairGeometry::new(x - point::<T, D>(&leaf.center), v, radius, T::one());
+            let t = c.terms_in(geometry.z, geometry.zd);
+            let (f, m) = t.force_and_metric(geometry.zd, geometry.zd);
+            let a = (f - m * geometry.curvature) / radius;
+            let e = half * t.g * geometry.zd * geometry.zd + t.phi;
+            let slot = Slot {
+                f: [geometry.n * a, none],
+                mu: [m / (radius * radius), T::zero()],
+                lambda: T::zero(),
+                n: geometry.n,
+            };
+            (slot, if energy { e } else { T::zero() })
+        }
+        // The curvature term of z = x − g(t) is −g̈, so f − M(−g̈) = f + λ g̈.
+        UnaryKind::GoalB(leaf) => {
+            let c = T::of(leaf.c);
+            let e = half * c * zd.norm_squared() + leaf.potential_in(z.norm_squared());
+            slot(leaf.force_in(&z, &zd) + gdd * c, c, if energy { e } else { T::zero() })
+        }
+        UnaryKind::GoalA { leaf, .. } => {
+            let (f, w) = leaf.force_in(&z, &zd);
+            let e = if energy { half * w * zd.norm_squared() + leaf.potential_in(z.norm(), knots) } else { T::zero() };
+            slot(f + gdd * w, w, e)
+        }
+    }
+}
+
+/// `g(t)`, `ġ(t)`, `g̈(t)` of a unary leaf's goal, `current` its cycle's point.
+pub(crate) fn goal_motion<T: Real, const D: usize>(
+    leaf: &Unary,
+    cycle_points: &[[f64; 3]],
+    current: u32,
+    t: T,
+) -> [V<T, D>; 3] {
+    let zero = V::<T, D>::zeros();
+    match leaf.goal {
+        GoalPath::Circle { omega, phase } => {
+            let angle = T::of(omega) * t + T::of(phase);
+            let (cos, sin) = (angle.cos(), angle.sin());
+            let dir = V::<T, D>::from_fn(|c, _| [cos, sin, T::zero()][c]);
+            let side = V::<T, D>::from_fn(|c, _| [-sin, cos, T::zero()][c]);
+            let (r, w) = (T::of(leaf.radius), T::of(omega));
+            [point::<T, D>(&leaf.center) + dir * r, side * (r * w), dir * -(r * w * w)]
+        }
+        GoalPath::Cycle { start, .. } => [point(&cycle_points[(start + current) as usize]), zero, zero],
+        GoalPath::Fixed | GoalPath::None => [point(&leaf.center), zero, zero],
+    }
+}

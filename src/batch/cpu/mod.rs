@@ -1,0 +1,399 @@
+//! The batched pipeline on the CPU: the same layout, slots and passes as the GPU, with
+//! fixed-size vectors (`d` a const generic), no allocation inside a step, and multi-threaded
+//! with rayon over leaves and robots. Every sum has a fixed order, so results are bit-identical
+//! whatever the thread count.
+//!
+//! Generic over the scalar: in `f64` it is the fast CPU backend (`--backend cpu`), which agrees
+//! with the exact reference to rounding; in `f32` it is the GPU's CPU twin, which the
+//! stage-by-stage tests compare with the shaders.
+
+mod cg;
+mod evaluate;
+mod goals;
+mod integrate;
+mod metrics;
+mod reduce;
+mod resolve;
+
+use nalgebra::{SMatrix, SVector};
+use rayon::prelude::*;
+
+use super::backend::{BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT};
+use super::layout::{BatchLayout, GoalPath, UnaryKind};
+use super::params::{Clock, RunParams};
+use super::schedule::Pass;
+use crate::error::{Error, Result};
+use crate::real::Real;
+use crate::sim::Backend;
+
+/// Robots or leaves handed to one task: large enough to amortize scheduling, and fixed, so
+/// that chunked sums do not depend on the thread count.
+pub(crate) const CHUNK: usize = 256;
+
+/// One leaf's pullback (flat form: [`SLOT`]): the force on each end, the metric weights along
+/// `n` for each end, and the isotropic part `λ`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slot<T: Real, const D: usize> {
+    /// `f_a`, `f_b`.
+    pub f: [SVector<T, D>; 2],
+    /// `μ_a`, `μ_b`.
+    pub mu: [T; 2],
+    /// `λ`.
+    pub lambda: T,
+    /// `n`.
+    pub n: SVector<T, D>,
+}
+
+impl<T: Real, const D: usize> Default for Slot<T, D> {
+    fn default() -> Self {
+        Self { f: [SVector::zeros(); 2], mu: [T::zero(); 2], lambda: T::zero(), n: SVector::zeros() }
+    }
+}
+
+/// One robot's RMP after the reduction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotRmp<T: Real, const D: usize> {
+    /// `f_i`.
+    pub f: SVector<T, D>,
+    /// `M_i`.
+    pub m: SMatrix<T, D, D>,
+}
+
+/// A copy's metrics, accumulated at every observation.
+#[derive(Debug, Clone, Copy)]
+struct CopyMetrics<T> {
+    min_distance: T,
+    edge_max: T,
+    edge_sum: T,
+    edge_final: T,
+    observations: u32,
+}
+
+/// A copy's Lyapunov monitor.
+#[derive(Debug, Clone, Copy, Default)]
+struct Monitor<T> {
+    initial: Option<T>,
+    last: Option<T>,
+    max_increase: Option<T>,
+}
+
+/// Where a copy's conjugate gradients are.
+#[derive(Debug, Clone, Copy, Default)]
+struct CgState<T> {
+    rz: T,
+    rr: T,
+    ff: T,
+    iterations: u32,
+    converged: bool,
+}
+
+/// The batched pipeline on the CPU for `d = D`, in scalar `T`.
+pub struct CpuBatch<T: Real, const D: usize> {
+    layout: BatchLayout,
+    run: RunParams,
+    knots: Vec<T>,
+    /// Unary leaves with a cycling goal, and the members of each group.
+    cycle_goals: Vec<usize>,
+    groups: Vec<Vec<usize>>,
+    x: Vec<SVector<T, D>>,
+    v: Vec<SVector<T, D>>,
+    a: Vec<SVector<T, D>>,
+    slots: Vec<Slot<T, D>>,
+    /// Each slot's leaf energy (kinetic plus potential) at the last step's start, the monitor on.
+    energies: Vec<T>,
+    rmps: Vec<RobotRmp<T, D>>,
+    singular: Vec<bool>,
+    start: Vec<[SVector<T, D>; 2]>,
+    sums: Vec<[SVector<T, D>; 2]>,
+    limited: Vec<bool>,
+    cycle_current: Vec<u32>,
+    arrived: Vec<bool>,
+    advances: Vec<u32>,
+    clock: Clock,
+    metrics: Vec<CopyMetrics<T>>,
+    collided: Vec<bool>,
+    previous: Vec<SVector<T, D>>,
+    jerk: Vec<T>,
+    monitors: Vec<Monitor<T>>,
+    cg: Vec<CgState<T>>,
+    work: cg::Work<T, D>,
+}
+
+/// Opens the CPU pipeline in scalar `T` on `layout`, for its dimension.
+pub fn open<T: Real>(layout: BatchLayout) -> Result<Box<dyn BatchBackend>> {
+    match layout.dim {
+        2 => Ok(Box::new(CpuBatch::<T, 2>::new(layout)?)),
+        3 => Ok(Box::new(CpuBatch::<T, 3>::new(layout)?)),
+        d => {
+            Err(Error::Invalid { what: "batched layout".into(), message: format!("dimension must be 2 or 3, got {d}") })
+        }
+    }
+}
+
+fn no_metrics<T: Real>() -> CopyMetrics<T> {
+    CopyMetrics {
+        min_distance: T::of(f64::INFINITY),
+        edge_max: -T::one(),
+        edge_sum: T::zero(),
+        edge_final: -T::one(),
+        observations: 0,
+    }
+}
+
+impl<T: Real, const D: usize> CpuBatch<T, D> {
+    /// The pipeline's buffers for `layout` (whose dimension must be `D`), at its states.
+    pub fn new(layout: BatchLayout) -> Result<Self> {
+        if layout.dim != D {
+            return Err(Error::Dimension { what: "CPU batch".into(), expected: D, got: layout.dim });
+        }
+        let (n, b, u) = (layout.robots, layout.batch, layout.unaries.len());
+        let vectors = |flat: &[f64]| -> Vec<SVector<T, D>> {
+            flat.chunks_exact(D).map(|c| SVector::from_fn(|k, _| T::of(c[k]))).collect()
+        };
+        let cycle_goals: Vec<usize> =
+            (0..u).filter(|&k| matches!(layout.unaries[k].goal, GoalPath::Cycle { .. })).collect();
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for &k in &cycle_goals {
+            if let GoalPath::Cycle { group, .. } = layout.unaries[k].goal {
+                if group != super::layout::NO_GROUP {
+                    groups.resize(groups.len().max(group as usize + 1), Vec::new());
+                    groups[group as usize].push(k);
+                }
+            }
+        }
+        Ok(Self {
+            run: RunParams::at(&layout, crate::Framework::Decentralized, 0.0),
+            knots: layout.bump_knots.iter().map(|&k| T::of(k)).collect(),
+            cycle_goals,
+            groups,
+            x: vectors(&layout.positions),
+            v: vectors(&layout.velocities),
+            a: vec![SVector::zeros(); b * n],
+            slots: vec![Slot::default(); b * layout.slots_per_copy()],
+            energies: vec![T::zero(); b * layout.slots_per_copy()],
+            rmps: vec![RobotRmp { f: SVector::zeros(), m: SMatrix::zeros() }; b * n],
+            singular: vec![false; b * n],
+            start: vec![[SVector::zeros(); 2]; b * n],
+            sums: vec![[SVector::zeros(); 2]; b * n],
+            limited: vec![false; b * n],
+            cycle_current: layout.cycle_current.clone(),
+            arrived: vec![false; b * u],
+            advances: vec![0; b * u],
+            clock: Clock::default(),
+            metrics: vec![no_metrics(); b],
+            collided: vec![false; b * layout.slots_per_copy()],
+            previous: vec![SVector::zeros(); b * n],
+            jerk: vec![T::zero(); b * n],
+            monitors: vec![Monitor::default(); b],
+            cg: vec![CgState::default(); b],
+            work: cg::Work::new(n, layout.slots_per_copy()),
+            layout,
+        })
+    }
+
+    /// Runs one pass.
+    pub fn run_pass(&mut self, pass: Pass) {
+        match pass {
+            Pass::Evaluate => self.evaluate(),
+            Pass::Reduce => self.reduce(),
+            Pass::Resolve => self.resolve(),
+            Pass::CgSolve => self.cg_solve(),
+            Pass::Euler => self.euler(),
+            Pass::Rk4Begin => self.rk4_begin(),
+            Pass::Rk4K1 => self.rk4_stage(T::one(), 0.5),
+            Pass::Rk4K2 | Pass::Rk4K3 => self.rk4_stage(T::of(2.0), if pass == Pass::Rk4K2 { 0.5 } else { 1.0 }),
+            Pass::Rk4Finish => self.rk4_finish(),
+            Pass::GoalsArrived => self.goals_arrived(),
+            Pass::GoalsAdvance => self.goals_advance(),
+            Pass::Observe => self.observe(),
+            Pass::ObserveJerk => self.observe_jerk(),
+            Pass::Monitor => self.monitor(),
+        }
+    }
+
+    fn buffer_bytes(&self) -> usize {
+        fn bytes<X>(v: &[X]) -> usize {
+            std::mem::size_of_val(v)
+        }
+        let l = &self.layout;
+        let tables = bytes(&l.pairs) + bytes(&l.unaries) + bytes(&l.offsets) + bytes(&l.entries) + bytes(&self.knots);
+        let states = bytes(&self.x) + bytes(&self.v) + bytes(&self.a) + bytes(&self.start) + bytes(&self.sums);
+        let stages =
+            bytes(&self.slots) + bytes(&self.energies) + bytes(&self.rmps) + bytes(&self.previous) + bytes(&self.jerk);
+        let flags = bytes(&self.singular) + bytes(&self.limited) + bytes(&self.collided);
+        tables + states + stages + flags + self.work.bytes()
+    }
+
+    fn flat(&self, vectors: &[SVector<T, D>]) -> Vec<f64> {
+        vectors.iter().flat_map(|v| v.iter().map(|c| c.to_f64())).collect()
+    }
+}
+
+impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
+    fn backend(&self) -> Backend {
+        Backend::Cpu
+    }
+
+    fn describe(&self) -> String {
+        format!("CPU pipeline ({}, {} threads)", std::any::type_name::<T>(), rayon::current_num_threads())
+    }
+
+    fn layout(&self) -> &BatchLayout {
+        &self.layout
+    }
+
+    fn configure(&mut self, run: &RunParams) -> Result<()> {
+        self.run = *run;
+        Ok(())
+    }
+
+    fn run_passes(&mut self, passes: &[Pass]) -> Result<()> {
+        // On a worker thread of the pool, a parallel loop of one chunk runs in place: small teams
+        // pay no hand-off per pass.
+        rayon::scope(|_| passes.iter().for_each(|&p| self.run_pass(p)));
+        Ok(())
+    }
+
+    fn step(&mut self, steps: usize) -> Result<()> {
+        let passes = Pass::step(self.run.integrator, self.run.framework, self.run.monitor);
+        rayon::scope(|_| (0..steps).for_each(|_| passes.iter().for_each(|&p| self.run_pass(p))));
+        Ok(())
+    }
+
+    fn states(&mut self) -> Result<(Vec<f64>, Vec<f64>)> {
+        Ok((self.flat(&self.x), self.flat(&self.v)))
+    }
+
+    fn accelerations(&mut self) -> Result<Vec<f64>> {
+        Ok(self.flat(&self.a))
+    }
+
+    fn singular(&mut self) -> Result<Vec<bool>> {
+        Ok(self.singular.clone())
+    }
+
+    fn cg(&mut self) -> Result<Vec<CgReport>> {
+        Ok(self
+            .cg
+            .iter()
+            .map(|s| CgReport {
+                iterations: s.iterations,
+                converged: s.converged,
+                residual: (s.rr.to_f64() / s.ff.to_f64().max(f64::MIN_POSITIVE)).sqrt(),
+            })
+            .collect())
+    }
+
+    fn report(&mut self) -> Result<Vec<CopyReport>> {
+        let (n, u, slots) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
+        Ok((0..self.layout.batch)
+            .map(|b| {
+                let m = &self.metrics[b];
+                let monitor = &self.monitors[b];
+                CopyReport {
+                    min_distance: (!self.layout.pairs.is_empty() && m.observations > 0)
+                        .then(|| m.min_distance.to_f64()),
+                    collided: self.collided[b * slots..(b + 1) * slots].to_vec(),
+                    edge_max: m.edge_max.to_f64(),
+                    edge_sum: m.edge_sum.to_f64(),
+                    edge_final: m.edge_final.to_f64(),
+                    observations: m.observations,
+                    jerk: self.jerk[b * n..(b + 1) * n].iter().map(|j| j.to_f64()).sum(),
+                    limited: self.limited[b * n..(b + 1) * n].iter().any(|&l| l),
+                    advances: self.advances[b * u..(b + 1) * u].to_vec(),
+                    cycles: self.cycle_current[b * u..(b + 1) * u].to_vec(),
+                    lyapunov_initial: monitor.initial.map(Real::to_f64),
+                    lyapunov_max_increase: monitor.max_increase.map(Real::to_f64),
+                }
+            })
+            .collect())
+    }
+
+    fn clock(&mut self) -> Result<Clock> {
+        Ok(self.clock)
+    }
+
+    fn slots(&mut self) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; self.slots.len() * SLOT];
+        for (s, o) in self.slots.iter().zip(out.chunks_exact_mut(SLOT)) {
+            for c in 0..D {
+                (o[c], o[3 + c], o[9 + c]) = (s.f[0][c].to_f64(), s.f[1][c].to_f64(), s.n[c].to_f64());
+            }
+            (o[6], o[7], o[8]) = (s.mu[0].to_f64(), s.mu[1].to_f64(), s.lambda.to_f64());
+        }
+        Ok(out)
+    }
+
+    fn set_slots(&mut self, flat: &[f64]) -> Result<()> {
+        for (s, o) in self.slots.iter_mut().zip(flat.chunks_exact(SLOT)) {
+            for c in 0..D {
+                (s.f[0][c], s.f[1][c], s.n[c]) = (T::of(o[c]), T::of(o[3 + c]), T::of(o[9 + c]));
+            }
+            (s.mu, s.lambda) = ([T::of(o[6]), T::of(o[7])], T::of(o[8]));
+        }
+        Ok(())
+    }
+
+    fn rmps(&mut self) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; self.rmps.len() * ROBOT_RMP];
+        for (r, o) in self.rmps.iter().zip(out.chunks_exact_mut(ROBOT_RMP)) {
+            for c in 0..D {
+                o[c] = r.f[c].to_f64();
+            }
+            for (k, (i, j)) in UPPER.iter().enumerate() {
+                if *i < D && *j < D {
+                    o[3 + k] = r.m[(*i, *j)].to_f64();
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.buffer_bytes()
+    }
+
+    fn set_rmps(&mut self, flat: &[f64]) -> Result<()> {
+        for (r, o) in self.rmps.iter_mut().zip(flat.chunks_exact(ROBOT_RMP)) {
+            r.f = SVector::from_fn(|c, _| T::of(o[c]));
+            for (k, (i, j)) in UPPER.iter().enumerate() {
+                if *i < D && *j < D {
+                    (r.m[(*i, *j)], r.m[(*j, *i)]) = (T::of(o[3 + k]), T::of(o[3 + k]));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The upper triangle of a 3×3 block in the flat RMP's order `xx, xy, xz, yy, yz, zz`.
+const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+
+/// Runs `f(k, item)` over `items` in parallel, in chunks of [`CHUNK`].
+pub(crate) fn par_each<I: Send, F: Fn(usize, &mut I) + Sync>(items: &mut [I], f: F) {
+    items.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+        for (k, item) in chunk.iter_mut().enumerate() {
+            f(c * CHUNK + k, item)
+        }
+    });
+}
+
+/// `Σ f(k)` over `0..len` in chunks of [`CHUNK`], each chunk summed in order into `partial`
+/// (at least `len / CHUNK` rounded up long) and the chunks' sums added in order: the same bits
+/// whatever the thread count.
+pub(crate) fn par_sum<T: Real, F: Fn(usize) -> T + Sync>(partial: &mut [T], len: usize, f: F) -> T {
+    let chunks = len.div_ceil(CHUNK);
+    partial[..chunks].par_iter_mut().enumerate().for_each(|(c, p)| {
+        *p = (c * CHUNK..((c + 1) * CHUNK).min(len)).fold(T::zero(), |s, k| s + f(k));
+    });
+    partial[..chunks].iter().fold(T::zero(), |s, p| s + *p)
+}
+
+/// The bump-integral knots of a goal RMPa leaf (the one leaf whose potential needs them);
+/// none for the others.
+pub(crate) fn goal_knots<'a, T: Real>(kind: &UnaryKind, knots: &'a [T]) -> &'a [T] {
+    match kind {
+        UnaryKind::GoalA { knots: start, knot_count, .. } => &knots[*start as usize..(*start + *knot_count) as usize],
+        _ => &[],
+    }
+}

@@ -1,0 +1,503 @@
+//! The batched pipeline on the GPU: buffers and pipelines created once for a layout and
+//! reused for every evaluation and step; a run of many steps is one stream of dispatches with
+//! no readback in between. Its CPU twin is the CPU pipeline in `f32` (`batch::cpu`).
+
+mod tables;
+
+pub use tables::*;
+
+use super::backend::{BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT};
+use super::layout::BatchLayout;
+use super::params::{Clock, RunParams};
+use super::schedule::Pass;
+use crate::error::{Error, Result};
+use crate::gpu::{read_back, storage_buffer, uniform_buffer, Gpu};
+use crate::sim::Backend;
+
+use super::{shader_source, STAGES};
+
+/// How many threads a kernel runs.
+#[derive(Clone, Copy)]
+enum Threads {
+    Slots,
+    Robots,
+    Goals,
+    /// One workgroup per batch copy.
+    Copies,
+}
+
+/// One entry point with its bind group.
+struct Kernel {
+    pipeline: wgpu::ComputePipeline,
+    bind_group: wgpu::BindGroup,
+    threads: Threads,
+}
+
+/// The stage and entry point of each pass, and how many threads it runs.
+fn kernel(pass: Pass) -> (usize, &'static str, Threads) {
+    use Pass::*;
+    match pass {
+        Evaluate => (0, "main", Threads::Slots),
+        Reduce => (1, "main", Threads::Robots),
+        Resolve => (2, "main", Threads::Robots),
+        Euler => (3, "euler", Threads::Robots),
+        Rk4Begin => (3, "rk4_begin", Threads::Robots),
+        Rk4K1 => (3, "rk4_k1", Threads::Robots),
+        Rk4K2 => (3, "rk4_k2", Threads::Robots),
+        Rk4K3 => (3, "rk4_k3", Threads::Robots),
+        Rk4Finish => (3, "rk4_finish", Threads::Robots),
+        GoalsArrived => (3, "goals_arrived", Threads::Goals),
+        GoalsAdvance => (3, "goals_advance", Threads::Goals),
+        CgSolve => (4, "main", Threads::Copies),
+        Observe => (5, "observe", Threads::Copies),
+        ObserveJerk => (5, "observe_jerk", Threads::Robots),
+        Monitor => unreachable!("the GPU has no Lyapunov monitor; its passes are filtered out"),
+    }
+}
+
+/// The passes with a GPU kernel, in the order of [`GpuBatch`]'s kernels.
+const KERNEL_PASSES: [Pass; 14] = [
+    Pass::Evaluate,
+    Pass::Reduce,
+    Pass::Resolve,
+    Pass::Euler,
+    Pass::Rk4Begin,
+    Pass::Rk4K1,
+    Pass::Rk4K2,
+    Pass::Rk4K3,
+    Pass::Rk4Finish,
+    Pass::GoalsArrived,
+    Pass::GoalsAdvance,
+    Pass::CgSolve,
+    Pass::Observe,
+    Pass::ObserveJerk,
+];
+
+/// How a shader binds a buffer.
+#[derive(Clone, Copy)]
+enum Access {
+    Uniform,
+    Read,
+    Write,
+}
+
+/// The device buffers of a layout, each created once.
+struct Buffers {
+    params: wgpu::Buffer,
+    clock: wgpu::Buffer,
+    pairs: wgpu::Buffer,
+    unaries: wgpu::Buffer,
+    cycle_points: wgpu::Buffer,
+    cycle_current: wgpu::Buffer,
+    offsets: wgpu::Buffer,
+    entries: wgpu::Buffer,
+    positions: wgpu::Buffer,
+    velocities: wgpu::Buffer,
+    slots: wgpu::Buffer,
+    rmps: wgpu::Buffer,
+    accelerations: wgpu::Buffer,
+    singular: wgpu::Buffer,
+    start: wgpu::Buffer,
+    sums: wgpu::Buffer,
+    limited: wgpu::Buffer,
+    arrived: wgpu::Buffer,
+    advances: wgpu::Buffer,
+    run_metrics: wgpu::Buffer,
+    collided: wgpu::Buffer,
+    previous: wgpu::Buffer,
+    jerk: wgpu::Buffer,
+    cg_vectors: wgpu::Buffer,
+    cg_scalars: wgpu::Buffer,
+}
+
+impl Buffers {
+    fn new(device: &wgpu::Device, layout: &BatchLayout, run: &RunParams) -> Self {
+        let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
+        let (goal_count, state) = (layout.batch * layout.unaries.len(), robot_count * layout.dim);
+        let pairs: Vec<PairLeaf> = layout.pairs.iter().map(PairLeaf::from).collect();
+        let unaries: Vec<UnaryLeaf> = layout.unaries.iter().map(UnaryLeaf::from).collect();
+        let cycle_points: Vec<f32> = layout.cycle_points.iter().flat_map(|p| p.map(|c| c as f32)).collect();
+        let f32s = |flat: &[f64]| layout.to_soa(flat).iter().map(|&v| v as f32).collect::<Vec<f32>>();
+        Self {
+            params: uniform_buffer(device, "params", &Params::new(layout, run)),
+            clock: storage_buffer(device, "clock", &[Clock::default()]),
+            pairs: storage_buffer(device, "pair leaves", &pairs),
+            unaries: storage_buffer(device, "unary leaves", &unaries),
+            cycle_points: storage_buffer(device, "cycle points", &cycle_points),
+            cycle_current: storage_buffer(device, "cycle current", &layout.cycle_current),
+            offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
+            entries: storage_buffer(device, "CSR entries", &layout.entries),
+            positions: storage_buffer(device, "positions", &f32s(&layout.positions)),
+            velocities: storage_buffer(device, "velocities", &f32s(&layout.velocities)),
+            slots: storage_buffer(device, "leaf slots", &vec![0.0f32; slot_count * SLOT]),
+            rmps: storage_buffer(device, "robot RMPs", &vec![0.0f32; robot_count * ROBOT_RMP]),
+            accelerations: storage_buffer(device, "accelerations", &vec![0.0f32; state]),
+            singular: storage_buffer(device, "singular flags", &vec![0u32; robot_count]),
+            start: storage_buffer(device, "RK4 start", &vec![0.0f32; 2 * state]),
+            sums: storage_buffer(device, "RK4 sums", &vec![0.0f32; 2 * state]),
+            limited: storage_buffer(device, "limit flags", &vec![0u32; robot_count]),
+            arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
+            advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
+            run_metrics: storage_buffer(device, "run metrics", &vec![RunMetrics::default(); layout.batch]),
+            collided: storage_buffer(device, "collided flags", &vec![0u32; slot_count]),
+            previous: storage_buffer(device, "previous accelerations", &vec![0.0f32; state]),
+            jerk: storage_buffer(device, "jerk", &vec![0.0f32; robot_count]),
+            cg_vectors: storage_buffer(device, "CG vectors", &vec![0.0f32; 4 * state]),
+            cg_scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::default(); layout.batch]),
+        }
+    }
+
+    /// Bytes bound by more than one stage beyond their first binding (so that a sum over
+    /// [`Buffers::bindings`] minus this counts each buffer once).
+    fn shared_bytes(&self) -> usize {
+        let mut seen: Vec<*const wgpu::Buffer> = Vec::new();
+        let mut repeated = 0;
+        for (buffer, _) in self.bindings().iter().flatten() {
+            let id: *const wgpu::Buffer = *buffer;
+            if seen.contains(&id) {
+                repeated += buffer.size() as usize;
+            } else {
+                seen.push(id);
+            }
+        }
+        repeated
+    }
+
+    /// Each stage's bindings in the order of its `@binding`s.
+    fn bindings(&self) -> [Vec<(&wgpu::Buffer, Access)>; 6] {
+        use Access::*;
+        let b = self;
+        [
+            vec![
+                (&b.params, Uniform),
+                (&b.pairs, Read),
+                (&b.unaries, Read),
+                (&b.cycle_points, Read),
+                (&b.cycle_current, Read),
+                (&b.positions, Read),
+                (&b.velocities, Read),
+                (&b.slots, Write),
+                (&b.clock, Read),
+            ],
+            vec![(&b.params, Uniform), (&b.offsets, Read), (&b.entries, Read), (&b.slots, Read), (&b.rmps, Write)],
+            vec![(&b.params, Uniform), (&b.rmps, Read), (&b.accelerations, Write), (&b.singular, Write)],
+            vec![
+                (&b.params, Uniform),
+                (&b.clock, Write),
+                (&b.positions, Write),
+                (&b.velocities, Write),
+                (&b.accelerations, Read),
+                (&b.start, Write),
+                (&b.sums, Write),
+                (&b.limited, Write),
+                (&b.unaries, Read),
+                (&b.cycle_points, Read),
+                (&b.cycle_current, Write),
+                (&b.arrived, Write),
+                (&b.advances, Write),
+            ],
+            vec![
+                (&b.params, Uniform),
+                (&b.pairs, Read),
+                (&b.offsets, Read),
+                (&b.entries, Read),
+                (&b.slots, Read),
+                (&b.rmps, Read),
+                (&b.accelerations, Write),
+                (&b.cg_vectors, Write),
+                (&b.cg_scalars, Write),
+                (&b.singular, Write),
+            ],
+            vec![
+                (&b.params, Uniform),
+                (&b.clock, Read),
+                (&b.pairs, Read),
+                (&b.unaries, Read),
+                (&b.positions, Read),
+                (&b.accelerations, Read),
+                (&b.run_metrics, Write),
+                (&b.collided, Write),
+                (&b.previous, Write),
+                (&b.jerk, Write),
+            ],
+        ]
+    }
+}
+
+/// One stage's shader module and pipeline layout, with its bind group.
+fn stage(
+    device: &wgpu::Device,
+    index: usize,
+    bindings: &[(&wgpu::Buffer, Access)],
+) -> (wgpu::ShaderModule, wgpu::PipelineLayout, wgpu::BindGroup) {
+    let name = STAGES[index].0;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(shader_source(index).into()),
+    });
+    let ty = |access: Access| match access {
+        Access::Uniform => wgpu::BufferBindingType::Uniform,
+        Access::Read => wgpu::BufferBindingType::Storage { read_only: true },
+        Access::Write => wgpu::BufferBindingType::Storage { read_only: false },
+    };
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .enumerate()
+        .map(|(b, (_, access))| wgpu::BindGroupLayoutEntry {
+            binding: b as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer { ty: ty(*access), has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        })
+        .collect();
+    let bind_layout =
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
+    let bind_entries: Vec<wgpu::BindGroupEntry> = bindings
+        .iter()
+        .enumerate()
+        .map(|(b, (buffer, _))| wgpu::BindGroupEntry { binding: b as u32, resource: buffer.as_entire_binding() })
+        .collect();
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(name),
+        layout: &bind_layout,
+        entries: &bind_entries,
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(name),
+        bind_group_layouts: &[Some(&bind_layout)],
+        immediate_size: 0,
+    });
+    (module, pipeline_layout, group)
+}
+
+/// The batched pipeline on a GPU, for one [`BatchLayout`].
+pub struct GpuBatch {
+    gpu: Gpu,
+    layout: BatchLayout,
+    run: RunParams,
+    buffers: Buffers,
+    kernels: Vec<Kernel>,
+    /// Threads of each kind: slots, robots, goals, copies.
+    counts: [usize; 4],
+}
+
+/// `groups` workgroups as a grid of at most `max` per row (at least one).
+fn grid(groups: usize, max: usize) -> (usize, usize) {
+    let groups = groups.max(1);
+    if groups <= max {
+        (groups, 1)
+    } else {
+        (max, groups.div_ceil(max))
+    }
+}
+
+fn to_bools(flags: Vec<u32>) -> Vec<bool> {
+    flags.into_iter().map(|f| f != 0).collect()
+}
+
+impl GpuBatch {
+    /// Creates the buffers, pipelines and bind groups for `layout`. A buffer larger than the
+    /// adapter's largest storage binding is an error that names it.
+    pub fn new(gpu: &Gpu, layout: BatchLayout) -> Result<Self> {
+        let device = &gpu.device;
+        let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
+        let limit = gpu.limits.max_storage_buffer_binding_size as usize;
+        for (name, bytes) in [
+            ("leaf slots", slot_count * SLOT * 4),
+            ("robot RMPs", robot_count * ROBOT_RMP * 4),
+            ("RK4 start states", 2 * robot_count * layout.dim * 4),
+        ] {
+            if bytes > limit {
+                return Err(Error::Gpu {
+                    message: format!("{name} need {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch"),
+                });
+            }
+        }
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
+        let buffers = Buffers::new(device, &layout, &run);
+        let stages: Vec<_> = buffers.bindings().iter().enumerate().map(|(k, b)| stage(device, k, b)).collect();
+        let kernels = KERNEL_PASSES
+            .iter()
+            .map(|&pass| {
+                let (index, entry, threads) = kernel(pass);
+                let (module, pipeline_layout, group) = &stages[index];
+                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: Some(pipeline_layout),
+                    module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                Kernel { pipeline, bind_group: group.clone(), threads }
+            })
+            .collect();
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
+        }
+        let counts = [slot_count, robot_count, layout.batch * layout.unaries.len(), layout.batch];
+        Ok(Self { gpu: gpu.clone(), layout, run, buffers, kernels, counts })
+    }
+
+    /// Dispatches `passes` back to back in one submission (the monitor has no kernel here).
+    fn dispatch(&self, passes: &[Pass]) {
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("batched evaluator") });
+        {
+            let mut pass = encoder
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("passes"), timestamp_writes: None });
+            let max = self.gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
+            for p in passes.iter().filter(|&&p| p != Pass::Monitor) {
+                let kernel = &self.kernels[KERNEL_PASSES.iter().position(|q| q == p).expect("every pass has a kernel")];
+                pass.set_pipeline(&kernel.pipeline);
+                pass.set_bind_group(0, &kernel.bind_group, &[]);
+                let groups = match kernel.threads {
+                    Threads::Slots => self.counts[0].div_ceil(64),
+                    Threads::Robots => self.counts[1].div_ceil(64),
+                    Threads::Goals => self.counts[2].div_ceil(64),
+                    Threads::Copies => self.counts[3],
+                };
+                let (x, y) = grid(groups, max);
+                pass.dispatch_workgroups(x as u32, y as u32, 1);
+            }
+        }
+        self.gpu.queue.submit([encoder.finish()]);
+    }
+
+    fn read<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<T>> {
+        read_back(&self.gpu.device, &self.gpu.queue, buffer, len)
+    }
+
+    fn read_f64(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<f64>> {
+        Ok(self.read::<f32>(buffer, len)?.into_iter().map(f64::from).collect())
+    }
+
+    fn write_f32(&self, buffer: &wgpu::Buffer, values: &[f64]) {
+        let values: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+        self.gpu.queue.write_buffer(buffer, 0, bytemuck::cast_slice(&values));
+    }
+}
+
+impl BatchBackend for GpuBatch {
+    fn backend(&self) -> Backend {
+        Backend::Gpu
+    }
+
+    fn describe(&self) -> String {
+        self.gpu.describe()
+    }
+
+    fn layout(&self) -> &BatchLayout {
+        &self.layout
+    }
+
+    fn configure(&mut self, run: &RunParams) -> Result<()> {
+        // No Lyapunov monitor on the GPU yet: its summary says `null`.
+        self.run = RunParams { monitor: false, ..*run };
+        self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&Params::new(&self.layout, run)));
+        Ok(())
+    }
+
+    fn run_passes(&mut self, passes: &[Pass]) -> Result<()> {
+        self.dispatch(passes);
+        Ok(())
+    }
+
+    /// In submissions of at most 64 steps, with no readback.
+    fn step(&mut self, steps: usize) -> Result<()> {
+        let one = Pass::step(self.run.integrator, self.run.framework, false);
+        let mut left = steps;
+        while left > 0 {
+            let chunk = left.min(64);
+            self.dispatch(&one.repeat(chunk));
+            left -= chunk;
+        }
+        Ok(())
+    }
+
+    fn states(&mut self) -> Result<(Vec<f64>, Vec<f64>)> {
+        let state = self.counts[1] * self.layout.dim;
+        let x = self.read_f64(&self.buffers.positions, state)?;
+        let v = self.read_f64(&self.buffers.velocities, state)?;
+        Ok((self.layout.from_soa(&x), self.layout.from_soa(&v)))
+    }
+
+    fn accelerations(&mut self) -> Result<Vec<f64>> {
+        let a = self.read_f64(&self.buffers.accelerations, self.counts[1] * self.layout.dim)?;
+        Ok(self.layout.from_soa(&a))
+    }
+
+    fn singular(&mut self) -> Result<Vec<bool>> {
+        Ok(to_bools(self.read(&self.buffers.singular, self.counts[1])?))
+    }
+
+    fn cg(&mut self) -> Result<Vec<CgReport>> {
+        let scalars: Vec<CgScalars> = self.read(&self.buffers.cg_scalars, self.counts[3])?;
+        Ok(scalars
+            .iter()
+            .map(|s| CgReport {
+                iterations: s.iterations,
+                converged: s.converged != 0,
+                residual: (s.rr as f64 / (s.ff as f64).max(f64::MIN_POSITIVE)).sqrt(),
+            })
+            .collect())
+    }
+
+    fn report(&mut self) -> Result<Vec<CopyReport>> {
+        let run: Vec<RunMetrics> = self.read(&self.buffers.run_metrics, self.counts[3])?;
+        let collided = to_bools(self.read(&self.buffers.collided, self.counts[0])?);
+        let jerk: Vec<f32> = self.read(&self.buffers.jerk, self.counts[1])?;
+        let limited = to_bools(self.read(&self.buffers.limited, self.counts[1])?);
+        let advances: Vec<u32> = self.read(&self.buffers.advances, self.counts[2])?;
+        let cycles: Vec<u32> = self.read(&self.buffers.cycle_current, self.counts[2])?;
+        let (n, u, per_copy) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
+        Ok(run
+            .iter()
+            .enumerate()
+            .map(|(b, m)| CopyReport {
+                min_distance: (!self.layout.pairs.is_empty()).then_some(m.min_distance as f64),
+                collided: collided[b * per_copy..(b + 1) * per_copy].to_vec(),
+                edge_max: m.edge_max as f64,
+                edge_sum: m.edge_sum as f64,
+                edge_final: m.edge_final as f64,
+                observations: m.observations,
+                jerk: jerk[b * n..(b + 1) * n].iter().map(|&j| j as f64).sum(),
+                limited: limited[b * n..(b + 1) * n].iter().any(|&l| l),
+                advances: advances[b * u..(b + 1) * u].to_vec(),
+                cycles: cycles[b * u..(b + 1) * u].to_vec(),
+                lyapunov_initial: None,
+                lyapunov_max_increase: None,
+            })
+            .collect())
+    }
+
+    fn clock(&mut self) -> Result<Clock> {
+        Ok(self.read::<Clock>(&self.buffers.clock, 1)?[0])
+    }
+
+    fn slots(&mut self) -> Result<Vec<f64>> {
+        self.read_f64(&self.buffers.slots, self.counts[0] * SLOT)
+    }
+
+    fn set_slots(&mut self, slots: &[f64]) -> Result<()> {
+        self.write_f32(&self.buffers.slots, slots);
+        Ok(())
+    }
+
+    fn rmps(&mut self) -> Result<Vec<f64>> {
+        self.read_f64(&self.buffers.rmps, self.counts[1] * ROBOT_RMP)
+    }
+
+    fn set_rmps(&mut self, rmps: &[f64]) -> Result<()> {
+        self.write_f32(&self.buffers.rmps, rmps);
+        Ok(())
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.buffers.bindings().iter().flatten().map(|(b, _)| b.size() as usize).sum::<usize>()
+            - self.buffers.shared_bytes()
+    }
+}

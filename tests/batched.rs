@@ -1,0 +1,197 @@
+//! The batched backends against the exact reference, through the one interface they share:
+//! each test body is written once and instantiated per backend (the fast CPU pipeline in f64,
+//! the GPU in f32), with the tolerance its scalar allows. The GPU instances need an adapter
+//! (CI installs lavapipe) and fail, not skip, without one.
+
+mod common;
+
+use common::{random_team, Rng};
+use nalgebra::DVector;
+use swarm_rmp::batch::{self, BatchBackend, BatchLayout, Pass, RunParams};
+use swarm_rmp::scenario::{RunOptions, BUILTINS};
+use swarm_rmp::sim::{Backend, Integrator, SimConfig};
+use swarm_rmp::{Framework, Scenario, Team};
+
+type Open = fn(BatchLayout) -> Box<dyn BatchBackend>;
+
+fn open_cpu(layout: BatchLayout) -> Box<dyn BatchBackend> {
+    batch::cpu::open::<f64>(layout).unwrap()
+}
+
+fn open_gpu(layout: BatchLayout) -> Box<dyn BatchBackend> {
+    let gpu = swarm_rmp::gpu::Gpu::new().unwrap_or_else(|e| panic!("the GPU tests need an adapter: {e}"));
+    Box::new(batch::gpu::GpuBatch::new(&gpu, layout).unwrap())
+}
+
+type States = Vec<(DVector<f64>, DVector<f64>)>;
+
+/// `B` random states of a random team (every leaf kind, moving goals), robots apart.
+fn batch_of(rng: &mut Rng, d: usize, n: usize, copies: usize) -> (Team, States) {
+    let (team, q, _) = random_team(rng, d, n, true);
+    let states = (0..copies).map(|_| (&q + rng.vector(q.len(), -0.05, 0.05), rng.vector(q.len(), -0.5, 0.5))).collect();
+    (team, states)
+}
+
+/// Worst per-robot `|a − a_ref| / (1 + |a_ref|)` over the copies of a batched result.
+fn worst_per_robot(layout: &BatchLayout, got: &[f64], reference: &[DVector<f64>]) -> f64 {
+    let d = layout.dim;
+    let mut worst = 0.0f64;
+    for (b, a_ref) in reference.iter().enumerate() {
+        let a = layout.copy_of(got, b);
+        for r in 0..layout.robots {
+            let (x, y) = (a.rows(r * d, d), a_ref.rows(r * d, d));
+            worst = worst.max((x - y).norm() / (1.0 + y.norm()));
+        }
+    }
+    worst
+}
+
+fn accelerations_match_the_reference(open: Open, tolerance: f64) {
+    let mut rng = Rng::new(31);
+    for d in [2, 3] {
+        for framework in [Framework::Decentralized, Framework::Centralized] {
+            // 37 robots, 3 copies: ragged against every chunk and workgroup size.
+            let (team, states) = batch_of(&mut rng, d, 37, 3);
+            let mut backend = open(BatchLayout::new(&team, &states).unwrap());
+            let a = batch::accelerations(backend.as_mut(), framework, 0.9).unwrap();
+            let reference: Vec<_> = states.iter().map(|(q, qd)| team.resolve(framework, q, qd, 0.9).unwrap()).collect();
+            let e = worst_per_robot(backend.layout(), &a, &reference);
+            assert!(e <= tolerance, "d = {d}, {framework}: {e} > {tolerance}");
+        }
+    }
+}
+
+fn every_builtin_matches_the_reference_over_500_steps(backend: Backend, tolerance: f64) {
+    // Each built-in in both frameworks where it is well posed (cyclic-pursuit's centralized
+    // root metric is numerically singular: it is a decentralized scenario).
+    for (name, _) in BUILTINS {
+        let s = Scenario::builtin(name).unwrap();
+        for framework in [Framework::Decentralized, Framework::Centralized] {
+            if *name == "cyclic-pursuit" && framework == Framework::Centralized {
+                continue;
+            }
+            let options = RunOptions {
+                framework: Some(framework),
+                duration: Some(500.0 * s.dt),
+                every: Some(500),
+                ..Default::default()
+            };
+            let reference = s.run(&RunOptions { backend: Backend::Reference, ..options }, |_| {}).unwrap();
+            let batched = s.run(&RunOptions { backend, ..options }, |_| {}).unwrap();
+            let (a, b) = (&reference.samples.last().unwrap().q, &batched.samples.last().unwrap().q);
+            let worst = (0..s.robots())
+                .map(|r| (a.rows(r * s.dim, s.dim) - b.rows(r * s.dim, s.dim)).norm())
+                .fold(0.0, f64::max);
+            assert!(worst <= tolerance, "{name} ({framework}): {backend} ends {worst} m from the reference");
+            let (m, r) = (&batched.metrics, &reference.metrics);
+            assert_eq!(m.collisions, r.collisions, "{name} ({framework})");
+            assert_eq!(m.goal_advances, r.goal_advances, "{name} ({framework})");
+            assert_eq!(m.limits_active, r.limits_active, "{name} ({framework})");
+        }
+    }
+}
+
+fn repeated_runs_are_bit_identical(open: Open) {
+    let mut rng = Rng::new(32);
+    let (team, states) = batch_of(&mut rng, 2, 41, 2);
+    let layout = BatchLayout::new(&team, &states).unwrap();
+    for framework in [Framework::Decentralized, Framework::Centralized] {
+        let runs: Vec<Vec<u64>> = (0..2)
+            .map(|_| {
+                let mut backend = open(layout.clone());
+                let config = SimConfig {
+                    dim: 2,
+                    dt: 0.01,
+                    steps: 20,
+                    integrator: Integrator::Rk4,
+                    limits: Default::default(),
+                    every: 20,
+                };
+                backend.configure(&RunParams::for_run(&layout, framework, &config)).unwrap();
+                backend.step(20).unwrap();
+                backend.states().unwrap().0.iter().map(|v| v.to_bits()).collect()
+            })
+            .collect();
+        assert_eq!(runs[0], runs[1], "{framework}");
+    }
+}
+
+fn a_run_in_chunks_equals_one_long_run(open: Open) {
+    let mut rng = Rng::new(33);
+    let (team, states) = batch_of(&mut rng, 2, 33, 2);
+    let layout = BatchLayout::new(&team, &states).unwrap();
+    let config =
+        SimConfig { dim: 2, dt: 0.01, steps: 60, integrator: Integrator::Rk4, limits: Default::default(), every: 1 };
+    let run = RunParams::for_run(&layout, Framework::Decentralized, &config);
+    let results: Vec<Vec<u64>> = [vec![60], vec![10, 20, 30]]
+        .iter()
+        .map(|chunks| {
+            let mut backend = open(layout.clone());
+            backend.configure(&run).unwrap();
+            for &c in chunks {
+                backend.step(c).unwrap();
+                backend.run_passes(&Pass::evaluation(Framework::Decentralized)).unwrap();
+                // as a run does
+            }
+            backend.states().unwrap().0.iter().map(|v| v.to_bits()).collect()
+        })
+        .collect();
+    assert_eq!(results[0], results[1]);
+}
+
+fn a_robot_without_metric_is_flagged(open: Open) {
+    let mut team = Team::new(2, 3).unwrap();
+    let damper = swarm_rmp::leaves::Damper { dim: 2, c: 1.0, eta: 1.0 };
+    team.push(swarm_rmp::Subtask::Damper { robot: 0, leaf: damper }).unwrap();
+    team.push(swarm_rmp::Subtask::Damper { robot: 2, leaf: damper }).unwrap();
+    let q = DVector::from_vec(vec![0.0, 0.0, 1.0, 0.0, 2.0, 0.0]);
+    for framework in [Framework::Decentralized, Framework::Centralized] {
+        let mut backend = open(BatchLayout::new(&team, &[(q.clone(), DVector::zeros(6))]).unwrap());
+        let err = batch::accelerations(backend.as_mut(), framework, 0.0).unwrap_err().to_string();
+        assert!(err.contains("singular metric at robot 1"), "{framework}: {err}");
+        assert_eq!(backend.singular().unwrap(), vec![false, true, false], "{framework}");
+        assert!(backend.accelerations().unwrap().iter().all(|v| v.is_finite()), "{framework}");
+    }
+}
+
+macro_rules! backend_tests {
+    ($name:ident, $open:expr, $backend:expr, $accel_tolerance:expr, $run_tolerance:expr) => {
+        mod $name {
+            use super::*;
+
+            #[test]
+            fn accelerations_match_the_reference_on_random_teams() {
+                super::accelerations_match_the_reference($open, $accel_tolerance);
+            }
+
+            #[test]
+            fn every_builtin_matches_the_reference_over_500_steps() {
+                super::every_builtin_matches_the_reference_over_500_steps($backend, $run_tolerance);
+            }
+
+            #[test]
+            fn repeated_runs_are_bit_identical() {
+                super::repeated_runs_are_bit_identical($open);
+            }
+
+            #[test]
+            fn a_run_in_chunks_equals_one_long_run() {
+                super::a_run_in_chunks_equals_one_long_run($open);
+            }
+
+            #[test]
+            fn a_robot_without_metric_is_flagged() {
+                super::a_robot_without_metric_is_flagged($open);
+            }
+        }
+    };
+}
+
+// The fast CPU backend computes the reference's formulas in f64: per-robot accelerations agree
+// to rounding (1e-12 relative; the centralized conjugate gradients stop at a relative residual
+// of 1e-13 on these well-conditioned teams), and 500-step runs to 1e-9 m.
+backend_tests!(cpu, open_cpu, Backend::Cpu, 1e-12, 1e-9);
+
+// The GPU computes in f32 (7 digits): per-robot accelerations within 1e-3 relative (a Cholesky
+// or CG solve of a metric with condition up to ~1e3 loses three digits), runs within 1 mm.
+backend_tests!(gpu, open_gpu, Backend::Gpu, 1e-3, 1e-3);
