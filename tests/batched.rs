@@ -195,3 +195,93 @@ backend_tests!(cpu, open_cpu, Backend::Cpu, 1e-12, 1e-9);
 // The GPU computes in f32 (7 digits): per-robot accelerations within 1e-3 relative (a Cholesky
 // or CG solve of a metric with condition up to ~1e3 loses three digits), runs within 1 mm.
 backend_tests!(gpu, open_gpu, Backend::Gpu, 1e-3, 1e-3);
+
+/// The team without its cycling goals, so that every goal is static and the monitor applies.
+fn static_goals((team, q, qd): (Team, DVector<f64>, DVector<f64>)) -> (Team, DVector<f64>, DVector<f64>) {
+    let mut fixed = Team::new(team.dim(), team.robots()).unwrap();
+    for s in team.subtasks().iter().filter(|s| s.goal().is_none_or(|g| g.is_static())) {
+        fixed.push(s.clone()).unwrap();
+    }
+    (fixed, q, qd)
+}
+
+/// A random team's run on the fast CPU backend, from a state with static goals.
+fn cpu_run(
+    team: &Team,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    framework: Framework,
+    steps: usize,
+) -> (Vec<u64>, Option<f64>, Option<f64>) {
+    let mut backend = open_cpu(BatchLayout::new(team, &[(q.clone(), qd.clone())]).unwrap());
+    let config = SimConfig {
+        dim: team.dim(),
+        dt: 0.01,
+        steps,
+        integrator: Integrator::Rk4,
+        limits: Default::default(),
+        every: steps,
+    };
+    let spec = swarm_rmp::sim::MetricSpec { dim: team.dim(), robots: team.robots(), ..Default::default() };
+    let run = batch::simulate(backend.as_mut(), team, framework, &config, &spec, |_| {}).unwrap();
+    let last = run.samples.last().unwrap();
+    let bits = last.q.iter().chain(last.qd.iter()).map(|v| v.to_bits()).collect();
+    (bits, run.metrics.lyapunov_initial, run.metrics.lyapunov_max_increase)
+}
+
+#[test]
+fn cpu_runs_are_bit_identical_whatever_the_thread_count() {
+    // Every sum of the CPU pipeline has a fixed order (per-robot CSR ranges, fixed chunks of
+    // the dot products and energies), so 1, 2 and 3 threads give the same bits.
+    let mut rng = Rng::new(34);
+    for (d, framework) in [(2, Framework::Decentralized), (3, Framework::Centralized)] {
+        let (team, q, qd) = random_team(&mut rng, d, 700, false);
+        let runs: Vec<_> = [1, 2, 3]
+            .iter()
+            .map(|&threads| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                pool.install(|| cpu_run(&team, &q, &qd, framework, 30))
+            })
+            .collect();
+        assert!(runs.windows(2).all(|w| w[0] == w[1]), "d = {d}, {framework}");
+    }
+}
+
+#[test]
+fn cpu_runs_of_random_teams_match_the_reference_over_500_steps() {
+    // Random 2-D and 3-D teams with every leaf kind (static goals), both frameworks: the fast
+    // backend's 500 RK4 steps end within 1e-9 m of the reference's, and its Lyapunov monitor
+    // (V at the start and its largest rise) agrees with the reference's to 1e-6 relative.
+    let mut rng = Rng::new(35);
+    for d in [2, 3] {
+        for framework in [Framework::Decentralized, Framework::Centralized] {
+            let (team, q, qd) = static_goals(random_team(&mut rng, d, 12, false));
+            let qd = qd * 0.3;
+            let mut backend = open_cpu(BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap());
+            let config = SimConfig {
+                dim: d,
+                dt: 0.01,
+                steps: 500,
+                integrator: Integrator::Rk4,
+                limits: Default::default(),
+                every: 500,
+            };
+            let spec = swarm_rmp::sim::MetricSpec { dim: d, robots: team.robots(), ..Default::default() };
+            let fast = batch::simulate(backend.as_mut(), &team, framework, &config, &spec, |_| {}).unwrap();
+            let mut policy = swarm_rmp::sim::TeamPolicy { team: team.clone(), framework };
+            let reference =
+                swarm_rmp::sim::simulate(&mut policy, &config, &spec, q.clone(), qd.clone(), |_| {}).unwrap();
+            let (a, b) = (&fast.samples.last().unwrap().q, &reference.samples.last().unwrap().q);
+            let worst = (0..team.robots()).map(|r| (a.rows(r * d, d) - b.rows(r * d, d)).norm()).fold(0.0, f64::max);
+            assert!(worst <= 1e-9, "d = {d}, {framework}: {worst} m");
+            let (fm, rm) = (&fast.metrics, &reference.metrics);
+            let v0 = rm.lyapunov_initial.unwrap();
+            assert!(
+                (fm.lyapunov_initial.unwrap() - v0).abs() <= 1e-6 * v0.abs(),
+                "d = {d}, {framework}: {fm:?} vs {rm:?}"
+            );
+            let (rise, rise_ref) = (fm.lyapunov_max_increase.unwrap(), rm.lyapunov_max_increase.unwrap());
+            assert!((rise - rise_ref).abs() <= 1e-6 * v0.abs(), "d = {d}, {framework}: rises {rise} vs {rise_ref}");
+        }
+    }
+}

@@ -122,7 +122,8 @@ fn accel_prints_the_resolved_accelerations_to_full_precision() {
         let s = Scenario::builtin("goal-swap-rmpa").unwrap();
         let expected = s.initial_acceleration(framework).unwrap();
         for backend in ["reference", "cpu"] {
-            let o = swarm_rmp(&["accel", "goal-swap-rmpa", "--framework", &framework.to_string(), "--backend", backend]);
+            let o =
+                swarm_rmp(&["accel", "goal-swap-rmpa", "--framework", &framework.to_string(), "--backend", backend]);
             assert!(o.status.success(), "{}", stderr(&o));
             let text = stdout(&o);
             let mut lines = text.lines();
@@ -137,7 +138,10 @@ fn accel_prints_the_resolved_accelerations_to_full_precision() {
             } else {
                 // The fast CPU backend: the same formulas in another order, to rounding.
                 let scale = 1.0 + expected.amax();
-                assert!(printed.iter().zip(expected.iter()).all(|(p, e)| (p - e).abs() <= 1e-12 * scale), "{printed:?}");
+                assert!(
+                    printed.iter().zip(expected.iter()).all(|(p, e)| (p - e).abs() <= 1e-12 * scale),
+                    "{printed:?}"
+                );
             }
         }
     }
@@ -228,4 +232,38 @@ fn gpu_backend_errors_name_the_cause() {
         err.contains("WGPU_ADAPTER_NAME") && err.contains("no-such-adapter") && err.contains("mesa-vulkan-drivers"),
         "{err}"
     );
+}
+
+#[test]
+fn every_backend_runs_names_itself_and_reports_the_monitor_on_the_cpu() {
+    let dir = tempfile::tempdir().unwrap();
+    let summaries: Vec<serde_json::Value> = ["reference", "cpu"]
+        .iter()
+        .map(|backend| {
+            let out = dir.path().join(backend);
+            let args =
+                ["run", "goal-swap-rmpa", "--backend", backend, "--duration", "2", "--out", out.to_str().unwrap()];
+            let o = swarm_rmp(&args);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let summary: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+            assert_eq!(summary["backend"], *backend);
+            summary
+        })
+        .collect();
+    // The fast backend's Lyapunov monitor against the reference's (SPEC §6), to 1e-6 relative.
+    let v = |s: &serde_json::Value| s["lyapunov_initial"].as_f64().unwrap();
+    assert!((v(&summaries[0]) - v(&summaries[1])).abs() <= 1e-6 * v(&summaries[0]));
+    assert!(summaries[1]["lyapunov_max_increase"].is_number());
+}
+
+#[test]
+fn threads_must_be_a_positive_number() {
+    for bad in ["0", "two", "-1"] {
+        let o = swarm_rmp(&["--threads", bad, "accel", "goal-swap-rmpa"]);
+        assert!(!o.status.success(), "--threads {bad} was accepted");
+        assert!(stderr(&o).contains("--threads"), "{}", stderr(&o));
+    }
+    let o = swarm_rmp(&["accel", "goal-swap-rmpa", "--threads", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }

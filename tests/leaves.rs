@@ -135,3 +135,47 @@ fn collision_leaf_stays_finite_at_and_inside_the_safety_distance() {
         }
     }
 }
+
+/// `∫₀^r h` by 5-point Gauss–Legendre on `panels` equal panels (an independent high-accuracy
+/// quadrature for the goal potential).
+fn gauss_legendre(h: impl Fn(f64) -> f64, r: f64, panels: usize) -> f64 {
+    const X: [f64; 5] = [0.0, -0.5384693101056831, 0.5384693101056831, -0.906179845938664, 0.906179845938664];
+    const W: [f64; 5] =
+        [0.5688888888888889, 0.4786286704993665, 0.4786286704993665, 0.2369268850561891, 0.2369268850561891];
+    let width = r / panels as f64;
+    (0..panels)
+        .map(|k| {
+            let mid = (k as f64 + 0.5) * width;
+            X.iter().zip(W).map(|(x, w)| w * h(mid + 0.5 * width * x)).sum::<f64>() * 0.5 * width
+        })
+        .sum()
+}
+
+#[test]
+fn goal_rmpa_potential_matches_a_high_accuracy_quadrature_from_0_to_100_sigma() {
+    // Φ(r) = ∫₀^r β w(s) tanh(α s) ds, integrated directly on 20,000 panels (exact to ~1e-14),
+    // against the split of SPEC §6 (closed-form ln cosh, interpolated bump integral, constant
+    // beyond 9σ). The interpolation errs by at most ~1e-8 of the bump's full weight
+    // β (w_u − w_l) ∫₀^∞ e^{−s²/2σ²} ds, so 1e-7 of that plus 1e-12 of Φ keeps margin.
+    for (sigma, alpha, w_u, w_l) in
+        [(0.1, 1.0, 10.0, 0.01), (0.1, 10.0, 10.0, 1.0), (0.05, 50.0, 5.0, 0.5), (1.0, 0.1, 2.0, 1.0)]
+    {
+        let leaf = GoalA { dim: 2, w_u, w_l, sigma, beta: 0.7, alpha, eta: 1.0 };
+        let weight = |s: f64| {
+            let gamma = (-s * s / (2.0 * sigma * sigma)).exp();
+            gamma * w_u + (1.0 - gamma) * w_l
+        };
+        let bump_weight = 0.7 * (w_u - w_l) * sigma * (std::f64::consts::PI / 2.0).sqrt();
+        for k in 0..=200 {
+            let r = k as f64 * 0.5 * sigma;
+            let exact = gauss_legendre(|s| 0.7 * weight(s) * (alpha * s).tanh(), r, 20_000);
+            let z = DVector::from_vec(vec![r * 0.6, -r * 0.8]);
+            let split = leaf.potential(&z);
+            let e = (split - exact).abs();
+            assert!(
+                e <= 1e-7 * bump_weight + 1e-12 * exact.abs(),
+                "σ {sigma}, α {alpha}, r = {r}: {split} vs {exact} ({e})"
+            );
+        }
+    }
+}

@@ -252,7 +252,8 @@ impl BatchLayout {
         if states.len() != self.batch {
             return Err(Error::Dimension { what: "batch of states".into(), expected: self.batch, got: states.len() });
         }
-        (self.positions.clear(), self.velocities.clear());
+        self.positions.clear();
+        self.velocities.clear();
         for (copy, (q, qd)) in states.iter().enumerate() {
             team.check_state(q, qd).map_err(|e| match e {
                 Error::NonFinite { what } => Error::NonFinite { what: format!("{what} in batch copy {copy}") },

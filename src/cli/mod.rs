@@ -18,7 +18,7 @@ use swarm_rmp::{Error, Framework, Result, Scenario};
 #[command(name = "swarm-rmp", version, about)]
 struct Cli {
     /// Threads of the CPU backend [default: RAYON_NUM_THREADS, or all cores].
-    #[arg(long, global = true)]
+    #[arg(long, global = true, allow_negative_numbers = true)]
     threads: Option<std::num::NonZeroUsize>,
     #[command(subcommand)]
     command: Command,

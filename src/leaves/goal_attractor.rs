@@ -1,6 +1,9 @@
 //! Goal attractors on `z = x_i − g(t)`: the soft-normalized RMPa (SPEC §3.5) and the PD
 //! RMPb (SPEC §3.6).
 
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector};
 
@@ -78,39 +81,43 @@ impl GoalA {
         (-self.potential_gradient_in(z) - zd * (T::of(self.eta) * w) - xi, w)
     }
 
-    /// The width of the bump integral's panels, `min(σ/2, 1/(2α))`: each panel spans at most
-    /// half the scale of the Gaussian and of the `tanh`, where 5-point Gauss–Legendre is exact
-    /// to about 1e-11 relative.
+    /// The spacing of the bump integral's knots, `min(σ, 1/α)/8`: an eighth of the scale of
+    /// the Gaussian and of the `tanh`, where quintic Hermite interpolation between knots is
+    /// exact to about 1e-8 of the integral's full value.
     pub fn bump_panel(&self) -> f64 {
-        (0.5 * self.sigma).min(0.5 / self.alpha.max(1e-300))
+        self.sigma.min(1.0 / self.alpha.max(1e-300)) / 8.0
     }
 
-    /// `∫ e^{−s²/2σ²} tanh(α s) ds` over `[a, b]` by 5-point Gauss–Legendre.
-    fn bump_panel_integral<T: Real>(&self, a: T, b: T) -> T {
-        let two_s2 = T::of(2.0 * self.sigma * self.sigma);
-        let (mid, half) = ((a + b) * T::of(0.5), (b - a) * T::of(0.5));
-        let h = |s: T| (-s * s / two_s2).exp() * (T::of(self.alpha) * s).tanh();
-        let sum = GAUSS_LEGENDRE_5.iter().fold(T::zero(), |acc, &(x, w)| acc + T::of(w) * h(mid + half * T::of(x)));
-        sum * half
+    /// The bump integrand `e^{−s²/2σ²} tanh(α s)` and its slope.
+    fn bump_integrand(&self, s: f64) -> (f64, f64) {
+        let (gauss, tanh) = ((-s * s / (2.0 * self.sigma * self.sigma)).exp(), (self.alpha * s).tanh());
+        (gauss * tanh, gauss * (self.alpha * (1.0 - tanh * tanh) - s / (self.sigma * self.sigma) * tanh))
     }
 
-    /// The knots of the bump integral `I(r) = ∫₀^r e^{−s²/2σ²} tanh(α s) ds`: `I(k h)` for
-    /// `k = 0..=K`, `h` = [`GoalA::bump_panel`], `K h ≥ 9σ`. Beyond `9σ` the integrand is below
-    /// `e^{−40.5} ≈ 2.6·10⁻¹⁸`, so `I` is constant there to double precision (SPEC §6).
+    /// The knots of the bump integral `I(r) = ∫₀^r e^{−s²/2σ²} tanh(α s) ds`: `I, I', I''` at
+    /// `r = k h` for `k = 0..=K`, `h` = [`GoalA::bump_panel`], `K h ≥ 9σ`; `I` by 5-point
+    /// Gauss–Legendre on each panel (exact to rounding at this width). Beyond `9σ` the integrand
+    /// is below `e^{−40.5} ≈ 2.6·10⁻¹⁸`, so `I` is constant there to double precision (SPEC §6).
     pub fn bump_knots<T: Real>(&self) -> Vec<T> {
         let h = self.bump_panel();
         let panels = (BUMP_EXTENT * self.sigma / h).ceil() as usize;
-        let mut knots = vec![T::zero()];
-        for k in 0..panels {
-            let (a, b) = (T::of(k as f64 * h), T::of((k + 1) as f64 * h));
-            knots.push(knots[k] + self.bump_panel_integral(a, b));
+        let mut integral = 0.0;
+        let mut knots = Vec::with_capacity(3 * (panels + 1));
+        for k in 0..=panels {
+            let a = k as f64 * h;
+            let (f, slope) = self.bump_integrand(a);
+            knots.extend([integral, f, slope].map(T::of));
+            let (mid, half) = (a + 0.5 * h, 0.5 * h);
+            integral +=
+                GAUSS_LEGENDRE_5.iter().map(|&(x, w)| w * self.bump_integrand(mid + half * x).0).sum::<f64>() * half;
         }
         knots
     }
 
     /// `Φ(r) = (β w_l/α) ln cosh(α r) + β (w_u − w_l) I(r)` (SPEC §6): the `ln cosh` part in
-    /// closed form (without overflow), `I` from its `knots` ([`GoalA::bump_knots`]) and one
-    /// short panel, so that the cost is fixed whatever `r`.
+    /// closed form (without overflow), `I` by quintic Hermite interpolation between its `knots`
+    /// ([`GoalA::bump_knots`]) and constant beyond the last, so that the cost is small and fixed
+    /// whatever `r`.
     pub fn potential_in<T: Real>(&self, r: T, knots: &[T]) -> T {
         let (alpha, beta) = (T::of(self.alpha), T::of(self.beta));
         let ar = (alpha * r).abs();
@@ -122,12 +129,37 @@ impl GoalA {
         };
         let outer = if self.alpha > 0.0 { beta * T::of(self.w_l) / alpha * ln_cosh } else { T::zero() };
         let h = T::of(self.bump_panel());
-        let last = knots.len() - 1;
-        let end = r.min(h * T::of(last as f64));
-        let k = ((end / h).floor().to_f64() as usize).min(last);
-        let bump = if k == last { knots[last] } else { knots[k] + self.bump_panel_integral(h * T::of(k as f64), end) };
+        let last = knots.len() / 3 - 1;
+        let bump = if r >= h * T::of(last as f64) {
+            knots[3 * last]
+        } else {
+            let k = ((r / h).floor().to_f64() as usize).min(last - 1);
+            let t = r / h - T::of(k as f64);
+            let (p, q) = (&knots[3 * k..3 * k + 3], &knots[3 * k + 3..3 * k + 6]);
+            quintic_hermite(t, h, [p[0], p[1], p[2]], [q[0], q[1], q[2]])
+        };
         outer + beta * T::of(self.w_u - self.w_l) * bump
     }
+}
+
+/// The quintic through `(value, slope, curvature)` at `t = 0` and `t = 1` of a panel of width
+/// `h`, at `t`.
+fn quintic_hermite<T: Real>(t: T, h: T, start: [T; 3], end: [T; 3]) -> T {
+    let c = |x: f64| T::of(x);
+    let (t2, t3) = (t * t, t * t * t);
+    let (t4, t5) = (t3 * t, t3 * t2);
+    let h00 = T::one() - c(10.0) * t3 + c(15.0) * t4 - c(6.0) * t5;
+    let h10 = t - c(6.0) * t3 + c(8.0) * t4 - c(3.0) * t5;
+    let h20 = c(0.5) * t2 - c(1.5) * t3 + c(1.5) * t4 - c(0.5) * t5;
+    let h01 = c(10.0) * t3 - c(15.0) * t4 + c(6.0) * t5;
+    let h11 = -c(4.0) * t3 + c(7.0) * t4 - c(3.0) * t5;
+    let h21 = c(0.5) * t3 - t4 + c(0.5) * t5;
+    h00 * start[0]
+        + h10 * h * start[1]
+        + h20 * h * h * start[2]
+        + h01 * end[0]
+        + h11 * h * end[1]
+        + h21 * h * h * end[2]
 }
 
 /// Nodes and weights of 5-point Gauss–Legendre on `[−1, 1]`.
@@ -157,14 +189,21 @@ impl Leaf for GoalA {
         DMatrix::from_diagonal_element(self.dim, self.dim, self.eta * self.weight(z.norm()))
     }
     /// `Φ(z) = ∫₀^{|z|} β w(s) tanh(α s) ds`, the radial potential whose gradient is `∇Φ`, by
-    /// the split of SPEC §6 ([`GoalA::potential_in`]); the knots are built on each call here, so
-    /// the cost is bounded (`9σ/h` panels) whatever `|z|`.
+    /// the split of SPEC §6 ([`GoalA::potential_in`]), with the knots of its `(σ, α)` built once.
     fn potential(&self, z: &DVector<f64>) -> f64 {
-        self.potential_in(z.norm(), &self.bump_knots())
+        self.potential_in(z.norm(), &bump_knots_cached(self))
     }
     fn potential_gradient(&self, z: &DVector<f64>) -> DVector<f64> {
         self.potential_gradient_in(z)
     }
+}
+
+/// The knots of `goal`'s `(σ, α)`, built on first use and shared afterwards.
+fn bump_knots_cached(goal: &GoalA) -> Arc<Vec<f64>> {
+    static CACHE: OnceLock<Mutex<HashMap<(u64, u64), Arc<Vec<f64>>>>> = OnceLock::new();
+    let key = (goal.sigma.to_bits(), goal.alpha.to_bits());
+    let mut cache = CACHE.get_or_init(Default::default).lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    cache.entry(key).or_insert_with(|| Arc::new(goal.bump_knots())).clone()
 }
 
 /// Goal attractor RMPb, a PD controller (SPEC §3.6): `G = c I`, `Φ = ½ α |z|²`, `B = η I`.

@@ -39,11 +39,6 @@ impl<T: Real, const D: usize> Work<T, D> {
     pub(super) fn bytes(&self) -> usize {
         std::mem::size_of_val(&self.r[..]) * 4 + std::mem::size_of_val(&self.partial[..])
     }
-
-    /// Room for the partial sums of [`par_sum`].
-    pub(super) fn partial_mut(&mut self) -> &mut [T] {
-        &mut self.partial
-    }
 }
 
 /// `q = M p` for copy `b`: own blocks plus the pair couplings `−μ n nᵀ p_other`.

@@ -21,37 +21,61 @@ fn point<T: Real, const D: usize>(p: &[f64; 3]) -> V<T, D> {
 }
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
-    /// Fills every slot at the current state and stage time.
+    /// Fills every slot at the current state and stage time. Each copy's slots are evaluated in
+    /// chunks of [`CHUNK`]; with the energies asked for, each chunk's sum is kept in its place,
+    /// so that the monitor adds a copy's chunks in a fixed order.
     pub(super) fn evaluate(&mut self) {
         let time = T::of(self.clock.time(&self.run));
         let energy = self.run.monitor && self.clock.fraction == 0.0;
         let forest = self.run.framework == Framework::Decentralized;
         let layout = &self.layout;
         let (n, p_count, u_count) = (layout.robots, layout.pairs.len(), layout.unaries.len());
-        let pair_slots = layout.batch * p_count;
         let (x, v, knots, current) = (&self.x, &self.v, &self.knots, &self.cycle_current);
-        let chunks = self.slots.par_chunks_mut(CHUNK).zip(self.energies.par_chunks_mut(CHUNK));
-        chunks.enumerate().for_each(|(c, (slots, energies))| {
-            for (o, (slot, e)) in slots.iter_mut().zip(energies).enumerate() {
-                let k = c * CHUNK + o;
-                let (s, leaf_energy) = if k < pair_slots {
-                    let (b, leaf) = (k / p_count, &layout.pairs[k % p_count]);
-                    let (i, j) = (b * n + leaf.i as usize, b * n + leaf.j as usize);
-                    pair_slot(leaf, [x[i], x[j]], [v[i], v[j]], forest, energy)
-                } else {
-                    let (b, u) = ((k - pair_slots) / u_count, (k - pair_slots) % u_count);
-                    let leaf = &layout.unaries[u];
-                    let r = b * n + leaf.robot as usize;
-                    let goal = goal_motion(leaf, &layout.cycle_points, current[b * u_count + u], time);
-                    unary_slot(leaf, x[r], v[r], goal, goal_knots(&leaf.kind, knots), energy)
-                };
-                *slot = s;
-                if energy {
-                    *e = leaf_energy;
-                }
-            }
+        let (pair_slots, unary_slots) = self.slots.split_at_mut(layout.batch * p_count);
+        let copies = pair_slots.par_chunks_mut(p_count.max(1)).zip(self.pair_energy.par_chunks_mut(chunks(p_count)));
+        copies.enumerate().for_each(|(b, (slots, energies))| {
+            evaluate_chunks(slots, energies, energy, |p| {
+                let leaf = &layout.pairs[p];
+                let (i, j) = (b * n + leaf.i as usize, b * n + leaf.j as usize);
+                pair_slot(leaf, [x[i], x[j]], [v[i], v[j]], forest, energy)
+            })
+        });
+        let copies = unary_slots.par_chunks_mut(u_count.max(1)).zip(self.unary_energy.par_chunks_mut(chunks(u_count)));
+        copies.enumerate().for_each(|(b, (slots, energies))| {
+            evaluate_chunks(slots, energies, energy, |u| {
+                let leaf = &layout.unaries[u];
+                let r = b * n + leaf.robot as usize;
+                let goal = goal_motion(leaf, &layout.cycle_points, current[b * u_count + u], time);
+                unary_slot(leaf, x[r], v[r], goal, goal_knots(&leaf.kind, knots), energy)
+            })
         });
     }
+}
+
+/// How many chunks of [`CHUNK`] hold `len` items (at least one).
+pub(super) fn chunks(len: usize) -> usize {
+    len.div_ceil(CHUNK).max(1)
+}
+
+/// Fills one copy's `slots` with `leaf(k)` in parallel chunks, each chunk's energy sum into
+/// `energies` when `energy`.
+fn evaluate_chunks<T: Real, const D: usize>(
+    slots: &mut [Slot<T, D>],
+    energies: &mut [T],
+    energy: bool,
+    leaf: impl Fn(usize) -> (Slot<T, D>, T) + Sync,
+) {
+    slots.par_chunks_mut(CHUNK).zip(energies.par_iter_mut()).enumerate().for_each(|(c, (chunk, sum))| {
+        let mut total = T::zero();
+        for (o, slot) in chunk.iter_mut().enumerate() {
+            let (s, e) = leaf(c * CHUNK + o);
+            *slot = s;
+            total += e;
+        }
+        if energy {
+            *sum = total;
+        }
+    });
 }
 
 /// A pair leaf's slot (SPEC §3.1–§3.4), centralized or as the robots' two forest copies (§5).

@@ -4,7 +4,8 @@
 
 use rayon::prelude::*;
 
-use super::{par_sum, CpuBatch, CHUNK};
+use super::evaluate::chunks;
+use super::{CpuBatch, CHUNK};
 use crate::batch::layout::{PairKind, UnaryKind};
 use crate::real::Real;
 
@@ -63,15 +64,13 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         });
     }
 
-    /// `V` of every copy from its slots' energies (the first evaluation of a step), and the
-    /// largest rise so far.
+    /// `V` of every copy from its leaves' energies (the first evaluation of a step), added chunk
+    /// by chunk in order, and the largest rise so far.
     pub(super) fn monitor(&mut self) {
-        let (batch, p, u) = (self.layout.batch, self.layout.pairs.len(), self.layout.unaries.len());
-        for b in 0..batch {
-            let energies = &self.energies;
-            let energy = |k: usize| if k < p { energies[b * p + k] } else { energies[batch * p + b * u + k - p] };
-            let v = par_sum(self.work.partial_mut(), p + u, energy);
-            let m = &mut self.monitors[b];
+        let (pc, uc) = (chunks(self.layout.pairs.len()), chunks(self.layout.unaries.len()));
+        for (b, m) in self.monitors.iter_mut().enumerate() {
+            let pairs = self.pair_energy[b * pc..(b + 1) * pc].iter();
+            let v = pairs.chain(&self.unary_energy[b * uc..(b + 1) * uc]).fold(T::zero(), |s, e| s + *e);
             match m.last {
                 None => m.initial = Some(v),
                 Some(last) => m.max_increase = Some(m.max_increase.unwrap_or(T::zero()).max(v - last).max(T::zero())),

@@ -99,8 +99,10 @@ pub struct CpuBatch<T: Real, const D: usize> {
     v: Vec<SVector<T, D>>,
     a: Vec<SVector<T, D>>,
     slots: Vec<Slot<T, D>>,
-    /// Each slot's leaf energy (kinetic plus potential) at the last step's start, the monitor on.
-    energies: Vec<T>,
+    /// The leaf energies (kinetic plus potential) at the last step's start, the monitor on,
+    /// summed per chunk of each copy's pair slots `[B][chunks]`, and of its unary slots.
+    pair_energy: Vec<T>,
+    unary_energy: Vec<T>,
     rmps: Vec<RobotRmp<T, D>>,
     singular: Vec<bool>,
     start: Vec<[SVector<T, D>; 2]>,
@@ -170,7 +172,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             v: vectors(&layout.velocities),
             a: vec![SVector::zeros(); b * n],
             slots: vec![Slot::default(); b * layout.slots_per_copy()],
-            energies: vec![T::zero(); b * layout.slots_per_copy()],
+            pair_energy: vec![T::zero(); b * evaluate::chunks(layout.pairs.len())],
+            unary_energy: vec![T::zero(); b * evaluate::chunks(u)],
             rmps: vec![RobotRmp { f: SVector::zeros(), m: SMatrix::zeros() }; b * n],
             singular: vec![false; b * n],
             start: vec![[SVector::zeros(); 2]; b * n],
@@ -218,8 +221,12 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let l = &self.layout;
         let tables = bytes(&l.pairs) + bytes(&l.unaries) + bytes(&l.offsets) + bytes(&l.entries) + bytes(&self.knots);
         let states = bytes(&self.x) + bytes(&self.v) + bytes(&self.a) + bytes(&self.start) + bytes(&self.sums);
-        let stages =
-            bytes(&self.slots) + bytes(&self.energies) + bytes(&self.rmps) + bytes(&self.previous) + bytes(&self.jerk);
+        let stages = bytes(&self.slots)
+            + bytes(&self.pair_energy)
+            + bytes(&self.unary_energy)
+            + bytes(&self.rmps)
+            + bytes(&self.previous)
+            + bytes(&self.jerk);
         let flags = bytes(&self.singular) + bytes(&self.limited) + bytes(&self.collided);
         tables + states + stages + flags + self.work.bytes()
     }
@@ -337,9 +344,7 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
     fn rmps(&mut self) -> Result<Vec<f64>> {
         let mut out = vec![0.0; self.rmps.len() * ROBOT_RMP];
         for (r, o) in self.rmps.iter().zip(out.chunks_exact_mut(ROBOT_RMP)) {
-            for c in 0..D {
-                o[c] = r.f[c].to_f64();
-            }
+            o.iter_mut().zip(r.f.iter()).for_each(|(o, f)| *o = f.to_f64());
             for (k, (i, j)) in UPPER.iter().enumerate() {
                 if *i < D && *j < D {
                     o[3 + k] = r.m[(*i, *j)].to_f64();
