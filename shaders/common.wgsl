@@ -15,7 +15,7 @@ struct Params {
     max_speed: f32, // 0: no limit
     max_accel: f32, // 0: no limit
     cg_max_rounds: u32, // centralized: the most rounds of CG per solve
-    pad0: u32,
+    monitor: u32, // 1: the Lyapunov monitor runs (energies at each step's start)
     pad1: u32,
     pad2: u32,
 }
@@ -82,8 +82,8 @@ struct UnaryLeaf {
     cycle_start: u32,
     cycle_len: u32,
     group: u32, // goals of one group advance together; 0xffffffff: alone
-    pad0: u32,
-    pad1: u32,
+    knots: u32,      // goal RMPa: first bump-integral knot (3 floats each) in `knots`
+    knot_count: u32, // goal RMPa: number of knots
     w_u: f32,
     w_l: f32,
     sigma: f32,

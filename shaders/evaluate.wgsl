@@ -1,6 +1,7 @@
 // Stage 1: evaluate every pair and unary leaf of every batch copy and pull it back into its
-// robots (SPEC §3, §4, §5). One thread per (copy, leaf); each writes one slot.
-// CPU twin: src/batch/evaluate.rs.
+// robots (SPEC §3, §4, §5). One thread per (copy, leaf); each writes one slot, and at a step's
+// start with the monitor on, the leaf's energy (its share of the Lyapunov function, SPEC §6).
+// CPU twin: src/batch/cpu/evaluate.rs.
 
 
 
@@ -13,6 +14,19 @@
 @group(0) @binding(6) var<storage, read> velocities: array<f32>;
 @group(0) @binding(7) var<storage, read_write> slots: array<f32>;
 @group(0) @binding(8) var<storage, read> clock: Clock;
+@group(0) @binding(9) var<storage, read> knots: array<f32>;              // goal RMPa: I, I', I''
+@group(0) @binding(10) var<storage, read_write> energies: array<f32>;    // [B (P + U)]
+
+// Whether this evaluation records the leaves' energies: the monitor on, at a step's start.
+fn recording() -> bool {
+    return params.monitor == 1u && clock.fraction == 0.0;
+}
+
+fn put_energy(k: u32, e: f32) {
+    if recording() {
+        energies[k] = e;
+    }
+}
 
 fn load(buffer_is_position: bool, b: u32, r: u32) -> vec3<f32> {
     var v = vec3<f32>(0.0);
@@ -61,13 +75,14 @@ fn own_curvature(g: Geometry, n: vec3<f32>, rd: vec3<f32>, v: vec3<f32>, s: f32)
     return (dot(rd, v) - dot(n, rd) * dot(n, v)) / (max(g.rho, RHO_MIN) * s);
 }
 
-// ScalarTerms of a 1-D GDS: g, dg_dz, dg_dzd, dphi, b.
+// ScalarTerms of a 1-D GDS: g, dg_dz, dg_dzd, dphi, b, phi.
 struct Terms {
     g: f32,
     dg_dz: f32,
     dg_dzd: f32,
     dphi: f32,
     b: f32,
+    phi: f32,
 }
 
 fn collision_terms(alpha: f32, epsilon: f32, eta: f32, z_in: f32, zd: f32) -> Terms {
@@ -77,11 +92,11 @@ fn collision_terms(alpha: f32, epsilon: f32, eta: f32, z_in: f32, zd: f32) -> Te
     let closing = min(zd, 0.0);
     let u = epsilon + closing * zd;
     let g = w * u;
-    return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g);
+    return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g, 0.5 * alpha * w * w);
 }
 
 fn distance_terms(c: f32, alpha: f32, eta: f32, z: f32) -> Terms {
-    return Terms(c, 0.0, 0.0, alpha * z, eta);
+    return Terms(c, 0.0, 0.0, alpha * z, eta, 0.5 * alpha * z * z);
 }
 
 fn pair_terms(leaf: PairLeaf, z: f32, zd: f32) -> Terms {
@@ -122,31 +137,40 @@ fn evaluate_pair(b: u32, p: u32) {
         // forest's copies see the same force, since ż^i = (v_i, 0) and J̇ = 0.
         let g = geometry(xi - xj, vec3<f32>(0.0), 1.0, 0.0);
         var slope = 2.0 * (g.rho - leaf.length);
+        var e = (g.rho - leaf.length) * (g.rho - leaf.length);
         if leaf.energy == 1u {
-            slope = 4.0 * g.rho * (g.rho * g.rho - leaf.length * leaf.length);
+            let q = g.rho * g.rho - leaf.length * leaf.length;
+            slope = 4.0 * g.rho * q;
+            e = q * q;
         }
         let grad = g.n * (0.5 * leaf.alpha * slope);
         write_slot(k, -grad - vi * leaf.eta, grad - vj * leaf.eta, 0.0, 0.0, leaf.c, g.n);
+        put_energy(k, 0.5 * leaf.c * (dot(vi, vi) + dot(vj, vj)) + 0.5 * leaf.alpha * e);
         return;
     }
     let s = leaf.scale;
     let g = geometry(xi - xj, vi - vj, s, leaf.offset);
     if params.framework == 0u {
         // Centralized: one RMP on the pair, pulled back into both robots (SPEC §3.1).
-        let fm = force_and_metric(pair_terms(leaf, g.z, g.zd), g.zd, g.zd);
+        let t = pair_terms(leaf, g.z, g.zd);
+        let fm = force_and_metric(t, g.zd, g.zd);
         let a = (fm.x - fm.y * g.curvature) / s;
         let mu = fm.y / (s * s);
         write_slot(k, g.n * a, -g.n * a, mu, mu, 0.0, g.n);
+        put_energy(k, 0.5 * t.g * g.zd * g.zd + t.phi);
         return;
     }
     // Decentralized: each robot's own copy (SPEC §5); robot j sees n → −n, ṙ → −ṙ.
     let zd_i = own_rate(g, g.n, vi, s);
-    let fm_i = force_and_metric(pair_terms(leaf, g.z, zd_i), zd_i, g.zd);
+    let t_i = pair_terms(leaf, g.z, zd_i);
+    let fm_i = force_and_metric(t_i, zd_i, g.zd);
     let f_i = g.n * ((fm_i.x - fm_i.y * own_curvature(g, g.n, g.rd, vi, s)) / s);
     let zd_j = own_rate(g, -g.n, vj, s);
-    let fm_j = force_and_metric(pair_terms(leaf, g.z, zd_j), zd_j, g.zd);
+    let t_j = pair_terms(leaf, g.z, zd_j);
+    let fm_j = force_and_metric(t_j, zd_j, g.zd);
     let f_j = -g.n * ((fm_j.x - fm_j.y * own_curvature(g, -g.n, -g.rd, vj, s)) / s);
     write_slot(k, f_i, f_j, fm_i.y / (s * s), fm_j.y / (s * s), 0.0, g.n);
+    put_energy(k, 0.5 * (t_i.g * zd_i * zd_i + t_j.g * zd_j * zd_j) + t_i.phi);
 }
 
 // g(t), ġ(t), g̈(t) of a goal (SPEC §3.5).
@@ -186,6 +210,42 @@ fn soft_normalizer(alpha: f32, r: f32) -> f32 {
     return tanh(ar) / r;
 }
 
+// Goal RMPa's potential by the split of SPEC §6: (β w_l/α) ln cosh(α r) plus β (w_u − w_l)
+// times the bump integral, interpolated between its knots (twin: GoalA::potential_in).
+fn goal_potential(leaf: UnaryLeaf, r: f32) -> f32 {
+    let ar = abs(leaf.alpha * r);
+    var ln_cosh = 0.5 * ar * ar;
+    if ar >= 1e-4 {
+        ln_cosh = ar + log(1.0 + exp(-2.0 * ar)) - 0.6931471805599453;
+    }
+    var outer = 0.0;
+    if leaf.alpha > 0.0 {
+        outer = leaf.beta * leaf.w_l / leaf.alpha * ln_cosh;
+    }
+    let h = min(leaf.sigma, 1.0 / max(leaf.alpha, 1e-30)) / 8.0;
+    let last = leaf.knot_count - 1u;
+    let o = leaf.knots;
+    var bump = knots[3u * (o + last)];
+    if r < h * f32(last) {
+        let k = min(u32(floor(r / h)), last - 1u);
+        let t = r / h - f32(k);
+        let p = 3u * (o + k);
+        let t2 = t * t;
+        let t3 = t2 * t;
+        let t4 = t3 * t;
+        let t5 = t4 * t;
+        let h00 = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5;
+        let h10 = t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5;
+        let h20 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5;
+        let h01 = 10.0 * t3 - 15.0 * t4 + 6.0 * t5;
+        let h11 = -4.0 * t3 + 7.0 * t4 - 3.0 * t5;
+        let h21 = 0.5 * t3 - t4 + 0.5 * t5;
+        bump = h00 * knots[p] + h10 * h * knots[p + 1u] + h20 * h * h * knots[p + 2u] + h01 * knots[p + 3u]
+            + h11 * h * knots[p + 4u] + h21 * h * h * knots[p + 5u];
+    }
+    return outer + leaf.beta * (leaf.w_u - leaf.w_l) * bump;
+}
+
 fn evaluate_unary(b: u32, u: u32) {
     let leaf = unaries[u];
     let x = load(true, b, leaf.robot);
@@ -194,14 +254,17 @@ fn evaluate_unary(b: u32, u: u32) {
     let none = vec3<f32>(0.0);
     if leaf.kind == 2u {
         write_slot(k, -v * leaf.eta, none, 0.0, 0.0, leaf.c, none); // damper (SPEC §3.7)
+        put_energy(k, 0.5 * leaf.c * dot(v, v));
         return;
     }
     if leaf.kind == 3u {
         // Static obstacle: the collision GDS on |x − c|/R − 1 (SPEC §3.2).
         let g = geometry(x - vec3<f32>(leaf.cx, leaf.cy, leaf.cz), v, leaf.radius, 1.0);
-        let fm = force_and_metric(collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, g.z, g.zd), g.zd, g.zd);
+        let t = collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, g.z, g.zd);
+        let fm = force_and_metric(t, g.zd, g.zd);
         let a = (fm.x - fm.y * g.curvature) / leaf.radius;
         write_slot(k, g.n * a, none, fm.y / (leaf.radius * leaf.radius), 0.0, 0.0, g.n);
+        put_energy(k, 0.5 * t.g * g.zd * g.zd + t.phi);
         return;
     }
     let motion = goal_motion(leaf, b, u);
@@ -211,6 +274,7 @@ fn evaluate_unary(b: u32, u: u32) {
         // Goal RMPb (SPEC §3.6); the curvature term of z = x − g(t) is −g̈.
         let f = -z * leaf.alpha - zd * leaf.eta + motion.gdd * leaf.c;
         write_slot(k, f, none, 0.0, 0.0, leaf.c, none);
+        put_energy(k, 0.5 * leaf.c * dot(zd, zd) + 0.5 * leaf.alpha * dot(z, z));
         return;
     }
     // Goal RMPa (SPEC §3.5).
@@ -223,6 +287,9 @@ fn evaluate_unary(b: u32, u: u32) {
     let grad_phi = z * (leaf.beta * w * soft_normalizer(leaf.alpha, r));
     let f = -grad_phi - zd * (leaf.eta * w) - xi + motion.gdd * w;
     write_slot(k, f, none, 0.0, 0.0, w, none);
+    if recording() {
+        energies[k] = 0.5 * w * dot(zd, zd) + goal_potential(leaf, r);
+    }
 }
 
 @compute @workgroup_size(64)

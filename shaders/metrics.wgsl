@@ -2,8 +2,10 @@
 // `observe` (one workgroup per copy) takes the closest approach over pair leaves, flags every
 // collision and obstacle leaf whose pair came inside its safety distance, and the worst
 // relative edge error; `jerk` (one thread per robot) adds |a_k − a_{k−1}|² / dt of the
-// accelerations at the start of each step. Reductions are in a fixed tree order.
-// CPU twin: src/batch/metrics.rs.
+// accelerations at the start of each step; `monitor` (one workgroup per copy) adds the leaves'
+// energies of the step's first evaluation into the Lyapunov function V (SPEC §6) and keeps its
+// largest rise. Reductions are in a fixed tree order.
+// CPU twin: src/batch/cpu/metrics.rs.
 
 struct RunMetrics {
     min_distance: f32,
@@ -26,6 +28,16 @@ struct RunMetrics {
 @group(0) @binding(7) var<storage, read_write> collided: array<u32>; // [B][P + U], sticky
 @group(0) @binding(8) var<storage, read_write> previous: array<f32>; // a at the last step start
 @group(0) @binding(9) var<storage, read_write> jerk: array<f32>;     // per robot
+@group(0) @binding(10) var<storage, read> energies: array<f32>;      // [B (P + U)]
+@group(0) @binding(11) var<storage, read_write> monitors: array<Monitor>;
+
+// A copy's Lyapunov monitor (twin: Monitor in src/batch/gpu/tables.rs).
+struct Monitor {
+    initial: f32,
+    last: f32,
+    max_increase: f32,
+    count: u32, // states monitored
+}
 
 const NO_DISTANCE: f32 = 3.0e38;
 
@@ -110,5 +122,43 @@ fn observe_jerk(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workg
     }
     if clock.step > 0u {
         jerk[k] = jerk[k] + change / params.dt;
+    }
+}
+
+var<workgroup> energy_sums: array<f32, 64>;
+
+@compute @workgroup_size(64)
+fn monitor(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = wg.y * groups.x + wg.x;
+    if b >= params.batch {
+        return;
+    }
+    // Each thread adds a fixed stride of the copy's pair, then unary, energies in order.
+    var sum = 0.0;
+    for (var p = t; p < params.pairs; p += WORKGROUP) {
+        sum += energies[b * params.pairs + p];
+    }
+    for (var u = t; u < params.unaries; u += WORKGROUP) {
+        sum += energies[params.batch * params.pairs + b * params.unaries + u];
+    }
+    energy_sums[t] = sum;
+    workgroupBarrier();
+    for (var half = WORKGROUP / 2u; half > 0u; half /= 2u) {
+        if t < half {
+            energy_sums[t] += energy_sums[t + half];
+        }
+        workgroupBarrier();
+    }
+    if t == 0u {
+        let v = energy_sums[0];
+        var m = monitors[b];
+        if m.count == 0u {
+            m.initial = v;
+        } else {
+            m.max_increase = max(m.max_increase, max(v - m.last, 0.0));
+        }
+        m.last = v;
+        m.count += 1u;
+        monitors[b] = m;
     }
 }

@@ -61,7 +61,7 @@ fn accelerations_match_the_reference(open: Open, tolerance: f64) {
     }
 }
 
-fn every_builtin_matches_the_reference_over_500_steps(backend: Backend, tolerance: f64) {
+fn every_builtin_matches_the_reference_over_500_steps(backend: Backend, tolerance: f64, monitor_tolerance: f64) {
     // Each built-in in both frameworks where it is well posed (cyclic-pursuit's centralized
     // root metric is numerically singular: it is a decentralized scenario).
     for (name, _) in BUILTINS {
@@ -87,6 +87,16 @@ fn every_builtin_matches_the_reference_over_500_steps(backend: Backend, toleranc
             assert_eq!(m.collisions, r.collisions, "{name} ({framework})");
             assert_eq!(m.goal_advances, r.goal_advances, "{name} ({framework})");
             assert_eq!(m.limits_active, r.limits_active, "{name} ({framework})");
+            // The Lyapunov monitor (static goals only): V at the start and its largest rise,
+            // relative to V at the start.
+            // (The potential-based baseline has none on the reference; the batched backends run
+            // its exact RMPb team, which has one.)
+            assert!(m.lyapunov_initial.is_some() || r.lyapunov_initial.is_none(), "{name} ({framework})");
+            if let (Some(v), Some(v_ref)) = (m.lyapunov_initial, r.lyapunov_initial) {
+                let rise = (m.lyapunov_max_increase.unwrap() - r.lyapunov_max_increase.unwrap()).abs();
+                assert!((v - v_ref).abs() <= monitor_tolerance * v_ref, "{name} ({framework}): V {v} vs {v_ref}");
+                assert!(rise <= monitor_tolerance * v_ref, "{name} ({framework}): rises differ by {rise}");
+            }
         }
     }
 }
@@ -155,7 +165,7 @@ fn a_robot_without_metric_is_flagged(open: Open) {
 }
 
 macro_rules! backend_tests {
-    ($name:ident, $open:expr, $backend:expr, $accel_tolerance:expr, $run_tolerance:expr) => {
+    ($name:ident, $open:expr, $backend:expr, $accel_tolerance:expr, $run_tolerance:expr, $monitor_tolerance:expr) => {
         mod $name {
             use super::*;
 
@@ -166,7 +176,7 @@ macro_rules! backend_tests {
 
             #[test]
             fn every_builtin_matches_the_reference_over_500_steps() {
-                super::every_builtin_matches_the_reference_over_500_steps($backend, $run_tolerance);
+                super::every_builtin_matches_the_reference_over_500_steps($backend, $run_tolerance, $monitor_tolerance);
             }
 
             #[test]
@@ -189,12 +199,14 @@ macro_rules! backend_tests {
 
 // The fast CPU backend computes the reference's formulas in f64: per-robot accelerations agree
 // to rounding (1e-12 relative; the centralized conjugate gradients stop at a relative residual
-// of 1e-13 on these well-conditioned teams), and 500-step runs to 1e-9 m.
-backend_tests!(cpu, open_cpu, Backend::Cpu, 1e-12, 1e-9);
+// of 1e-13 on these well-conditioned teams), 500-step runs to 1e-9 m, the Lyapunov monitor to
+// 1e-6 of V (the bound; the same formulas, so in fact to rounding).
+backend_tests!(cpu, open_cpu, Backend::Cpu, 1e-12, 1e-9, 1e-6);
 
 // The GPU computes in f32 (7 digits): per-robot accelerations within 1e-3 relative (a Cholesky
-// or CG solve of a metric with condition up to ~1e3 loses three digits), runs within 1 mm.
-backend_tests!(gpu, open_gpu, Backend::Gpu, 1e-3, 1e-3);
+// or CG solve of a metric with condition up to ~1e3 loses three digits), runs within 1 mm,
+// the monitor within 1e-3 of V (f32 sums of a few thousand terms, differences of V's).
+backend_tests!(gpu, open_gpu, Backend::Gpu, 1e-3, 1e-3, 1e-3);
 
 /// The team without its cycling goals, so that every goal is static and the monitor applies.
 fn static_goals((team, q, qd): (Team, DVector<f64>, DVector<f64>)) -> (Team, DVector<f64>, DVector<f64>) {

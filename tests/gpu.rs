@@ -145,6 +145,8 @@ fn step_params(layout: &BatchLayout, integrator: Integrator, framework: Framewor
         dt: 0.01,
         // Limits low enough to clip some robots of the random batch.
         limits: Limits { max_speed: Some(0.6), max_accel: Some(3.0) },
+        // The monitor's arithmetic, compared here too (the goals move, so V is only a sum).
+        monitor: true,
         ..RunParams::at(layout, framework, 0.4)
     }
 }
@@ -192,6 +194,8 @@ fn stepping_matches_the_cpu_twin_pass_for_pass() {
                 assert_eq!(g.collided, c.collided, "{what}");
                 assert_eq!(g.observations, c.observations, "{what}");
                 let close = |a: f64, b: f64| (a - b).abs() <= 1e-4 * (1.0 + b.abs());
+                let (gv, cv) = (g.lyapunov_initial.unwrap(), c.lyapunov_initial.unwrap());
+                assert!((gv - cv).abs() <= 1e-4 * cv.abs(), "{what}: V {gv} vs {cv}");
                 let (gm, cm) = (g.min_distance.unwrap(), c.min_distance.unwrap());
                 assert!(
                     close(gm, cm) && close(g.edge_max, c.edge_max) && close(g.edge_sum, c.edge_sum),

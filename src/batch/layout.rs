@@ -46,14 +46,14 @@ pub struct Pair {
 /// The leaf of a unary slot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum UnaryKind {
-    /// Goal attractor RMPa (SPEC §3.5); `knots` is the start of its bump-integral knots in
-    /// [`BatchLayout::bump_knots`] (SPEC §6).
+    /// Goal attractor RMPa (SPEC §3.5), with its bump-integral knots (SPEC §6) at
+    /// `bump_knots[knots..knots + knot_count]` of [`BatchLayout`] (`I, I', I''` per knot).
     GoalA {
         /// The leaf.
         leaf: GoalA,
-        /// First knot.
+        /// First float of its knots.
         knots: u32,
-        /// Number of knots.
+        /// Floats of its knots (three per knot).
         knot_count: u32,
     },
     /// Goal attractor RMPb (SPEC §3.6).

@@ -51,12 +51,12 @@ fn kernel(pass: Pass) -> (usize, &'static str, Threads) {
         CgSolve => (4, "main", Threads::Copies),
         Observe => (5, "observe", Threads::Copies),
         ObserveJerk => (5, "observe_jerk", Threads::Robots),
-        Monitor => unreachable!("the GPU has no Lyapunov monitor; its passes are filtered out"),
+        Monitor => (5, "monitor", Threads::Copies),
     }
 }
 
-/// The passes with a GPU kernel, in the order of [`GpuBatch`]'s kernels.
-const KERNEL_PASSES: [Pass; 14] = [
+/// The passes in the order of [`GpuBatch`]'s kernels.
+const KERNEL_PASSES: [Pass; 15] = [
     Pass::Evaluate,
     Pass::Reduce,
     Pass::Resolve,
@@ -71,6 +71,7 @@ const KERNEL_PASSES: [Pass; 14] = [
     Pass::CgSolve,
     Pass::Observe,
     Pass::ObserveJerk,
+    Pass::Monitor,
 ];
 
 /// How a shader binds a buffer.
@@ -108,6 +109,9 @@ struct Buffers {
     jerk: wgpu::Buffer,
     cg_vectors: wgpu::Buffer,
     cg_scalars: wgpu::Buffer,
+    knots: wgpu::Buffer,
+    energies: wgpu::Buffer,
+    monitors: wgpu::Buffer,
 }
 
 impl Buffers {
@@ -144,6 +148,13 @@ impl Buffers {
             jerk: storage_buffer(device, "jerk", &vec![0.0f32; robot_count]),
             cg_vectors: storage_buffer(device, "CG vectors", &vec![0.0f32; 4 * state]),
             cg_scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::default(); layout.batch]),
+            knots: storage_buffer(
+                device,
+                "bump knots",
+                &layout.bump_knots.iter().map(|&k| k as f32).collect::<Vec<_>>(),
+            ),
+            energies: storage_buffer(device, "leaf energies", &vec![0.0f32; slot_count]),
+            monitors: storage_buffer(device, "monitors", &vec![Monitor::default(); layout.batch]),
         }
     }
 
@@ -178,6 +189,8 @@ impl Buffers {
                 (&b.velocities, Read),
                 (&b.slots, Write),
                 (&b.clock, Read),
+                (&b.knots, Read),
+                (&b.energies, Write),
             ],
             vec![(&b.params, Uniform), (&b.offsets, Read), (&b.entries, Read), (&b.slots, Read), (&b.rmps, Write)],
             vec![(&b.params, Uniform), (&b.rmps, Read), (&b.accelerations, Write), (&b.singular, Write)],
@@ -219,6 +232,8 @@ impl Buffers {
                 (&b.collided, Write),
                 (&b.previous, Write),
                 (&b.jerk, Write),
+                (&b.energies, Read),
+                (&b.monitors, Write),
             ],
         ]
     }
@@ -340,7 +355,7 @@ impl GpuBatch {
         Ok(Self { gpu: gpu.clone(), layout, run, buffers, kernels, counts })
     }
 
-    /// Dispatches `passes` back to back in one submission (the monitor has no kernel here).
+    /// Dispatches `passes` back to back in one submission.
     fn dispatch(&self, passes: &[Pass]) {
         let mut encoder = self
             .gpu
@@ -350,7 +365,7 @@ impl GpuBatch {
             let mut pass = encoder
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("passes"), timestamp_writes: None });
             let max = self.gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
-            for p in passes.iter().filter(|&&p| p != Pass::Monitor) {
+            for p in passes {
                 let kernel = &self.kernels[KERNEL_PASSES.iter().position(|q| q == p).expect("every pass has a kernel")];
                 pass.set_pipeline(&kernel.pipeline);
                 pass.set_bind_group(0, &kernel.bind_group, &[]);
@@ -395,8 +410,7 @@ impl BatchBackend for GpuBatch {
     }
 
     fn configure(&mut self, run: &RunParams) -> Result<()> {
-        // No Lyapunov monitor on the GPU yet: its summary says `null`.
-        self.run = RunParams { monitor: false, ..*run };
+        self.run = *run;
         self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&Params::new(&self.layout, run)));
         Ok(())
     }
@@ -408,7 +422,7 @@ impl BatchBackend for GpuBatch {
 
     /// In submissions of at most 64 steps, with no readback.
     fn step(&mut self, steps: usize) -> Result<()> {
-        let one = Pass::step(self.run.integrator, self.run.framework, false);
+        let one = Pass::step(self.run.integrator, self.run.framework, self.run.monitor);
         let mut left = steps;
         while left > 0 {
             let chunk = left.min(64);
@@ -453,6 +467,7 @@ impl BatchBackend for GpuBatch {
         let limited = to_bools(self.read(&self.buffers.limited, self.counts[1])?);
         let advances: Vec<u32> = self.read(&self.buffers.advances, self.counts[2])?;
         let cycles: Vec<u32> = self.read(&self.buffers.cycle_current, self.counts[2])?;
+        let monitors: Vec<Monitor> = self.read(&self.buffers.monitors, self.counts[3])?;
         let (n, u, per_copy) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
         Ok(run
             .iter()
@@ -468,8 +483,8 @@ impl BatchBackend for GpuBatch {
                 limited: limited[b * n..(b + 1) * n].iter().any(|&l| l),
                 advances: advances[b * u..(b + 1) * u].to_vec(),
                 cycles: cycles[b * u..(b + 1) * u].to_vec(),
-                lyapunov_initial: None,
-                lyapunov_max_increase: None,
+                lyapunov_initial: (monitors[b].count > 0).then_some(monitors[b].initial as f64),
+                lyapunov_max_increase: (monitors[b].count > 1).then_some(monitors[b].max_increase as f64),
             })
             .collect())
     }

@@ -90,8 +90,10 @@ pub struct UnaryLeaf {
     pub cycle_len: u32,
     /// Goals of one group advance together; [`NO_GROUP`] advances alone.
     pub group: u32,
-    /// Padding.
-    pub pad0: [u32; 2],
+    /// Goal RMPa: the first of its bump-integral knots (3 floats each).
+    pub knots: u32,
+    /// Goal RMPa: the number of knots.
+    pub knot_count: u32,
     /// `w_u` (goal RMPa).
     pub w_u: f32,
     /// `w_l` (goal RMPa).
@@ -152,8 +154,24 @@ pub struct Params {
     pub max_accel: f32,
     /// Centralized: the most rounds of conjugate gradients per solve.
     pub cg_max_rounds: u32,
+    /// 1 when the Lyapunov monitor runs.
+    pub monitor: u32,
     /// Padding.
-    pub pad: [u32; 3],
+    pub pad: [u32; 2],
+}
+
+/// A copy's Lyapunov monitor on the device (WGSL twin: `Monitor` in `shaders/metrics.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable)]
+pub struct Monitor {
+    /// `V` at the first monitored state.
+    pub initial: f32,
+    /// `V` at the last monitored state.
+    pub last: f32,
+    /// The largest rise of `V` between monitored states, floored at 0.
+    pub max_increase: f32,
+    /// States monitored.
+    pub count: u32,
 }
 
 /// A copy's metrics accumulated on the device (WGSL twin: `RunMetrics` in `shaders/metrics.wgsl`).
@@ -219,7 +237,8 @@ impl Params {
             max_speed: run.limits.max_speed.unwrap_or(0.0) as f32,
             max_accel: run.limits.max_accel.unwrap_or(0.0) as f32,
             cg_max_rounds: run.cg_max_rounds as u32,
-            pad: [0; 3],
+            monitor: run.monitor as u32,
+            pad: [0; 2],
         }
     }
 }
@@ -261,10 +280,12 @@ impl From<&Unary> for UnaryLeaf {
             ..Zeroable::zeroed()
         };
         match u.kind {
-            UnaryKind::GoalA { leaf: g, .. } => {
+            UnaryKind::GoalA { leaf: g, knots, knot_count } => {
                 (leaf.kind, leaf.w_u, leaf.w_l, leaf.sigma) =
                     (UNARY_GOAL_A, g.w_u as f32, g.w_l as f32, g.sigma as f32);
                 (leaf.beta, leaf.alpha, leaf.eta) = (g.beta as f32, g.alpha as f32, g.eta as f32);
+                // The layout counts floats, the shader knots of three floats each.
+                (leaf.knots, leaf.knot_count) = (knots / 3, knot_count / 3);
             }
             UnaryKind::GoalB(g) => {
                 (leaf.kind, leaf.c, leaf.alpha, leaf.eta) = (UNARY_GOAL_B, g.c as f32, g.alpha as f32, g.eta as f32)
