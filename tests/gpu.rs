@@ -8,7 +8,9 @@ mod common;
 
 use common::{random_team, Rng};
 use nalgebra::DVector;
-use swarm_rmp::batch::gpu::{CgScalars, GpuBatch, PairLeaf, Params, RunMetrics, UnaryLeaf};
+use swarm_rmp::batch::gpu::{
+    Access, CgScalars, GpuBatch, Monitor, PairLeaf, Params, RunMetrics, UnaryLeaf, STAGE_BINDINGS,
+};
 use swarm_rmp::batch::{self, shader_source, BatchBackend, BatchLayout, Clock, GoalPath, Pass, RunParams, STAGES};
 use swarm_rmp::gpu::Gpu;
 use swarm_rmp::sim::{Integrator, Limits};
@@ -34,6 +36,34 @@ fn every_shader_is_valid_wgsl() {
 }
 
 #[test]
+fn every_stage_binds_the_buffers_its_shader_declares() {
+    // The host's table of bindings (names, order, access) against each shader's own
+    // declarations, read by naga: a renamed, reordered or re-qualified binding fails here.
+    use naga::{AddressSpace, StorageAccess};
+    for (index, (name, _)) in STAGES.iter().enumerate() {
+        let module = parse(index);
+        let mut declared: Vec<(u32, String, Access)> = module
+            .global_variables
+            .iter()
+            .filter_map(|(_, var)| {
+                let binding = var.binding.as_ref()?;
+                let access = match var.space {
+                    AddressSpace::Uniform => Access::Uniform,
+                    AddressSpace::Storage { access } if access.contains(StorageAccess::STORE) => Access::Write,
+                    AddressSpace::Storage { .. } => Access::Read,
+                    other => panic!("{name}: unexpected address space {other:?}"),
+                };
+                Some((binding.binding, var.name.clone().unwrap_or_default(), access))
+            })
+            .collect();
+        declared.sort_by_key(|d| d.0);
+        let expected: Vec<(u32, String, Access)> =
+            STAGE_BINDINGS[index].iter().enumerate().map(|(k, (n, a))| (k as u32, n.to_string(), *a)).collect();
+        assert_eq!(declared, expected, "{name}");
+    }
+}
+
+#[test]
 fn plain_data_structs_match_their_wgsl_twins_in_size() {
     let module = parse(0);
     let mut layouter = naga::proc::Layouter::default();
@@ -54,8 +84,11 @@ fn plain_data_structs_match_their_wgsl_twins_in_size() {
     let metrics = parse(5);
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(metrics.to_ctx()).unwrap();
-    let (handle, _) = metrics.types.iter().find(|(_, t)| t.name.as_deref() == Some("RunMetrics")).unwrap();
-    assert_eq!(layouter[handle].size as usize, std::mem::size_of::<RunMetrics>());
+    for (wgsl, size) in [("RunMetrics", std::mem::size_of::<RunMetrics>()), ("Monitor", std::mem::size_of::<Monitor>())]
+    {
+        let (handle, _) = metrics.types.iter().find(|(_, t)| t.name.as_deref() == Some(wgsl)).unwrap();
+        assert_eq!(layouter[handle].size as usize, size, "{wgsl}");
+    }
 }
 
 /// `B` random states of a random team, robots apart (every pair beyond 1.25 d_S), speeds

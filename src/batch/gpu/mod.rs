@@ -75,12 +75,79 @@ const KERNEL_PASSES: [Pass; 15] = [
 ];
 
 /// How a shader binds a buffer.
-#[derive(Clone, Copy)]
-enum Access {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// `var<uniform>`.
     Uniform,
+    /// `var<storage, read>`.
     Read,
+    /// `var<storage, read_write>`.
     Write,
 }
+
+/// Each stage's bindings (in [`STAGES`] order) by the WGSL variable's name, in `@binding`
+/// order; a test checks them against the shaders with naga.
+pub const STAGE_BINDINGS: [&[(&str, Access)]; 6] = {
+    use Access::*;
+    [
+        &[
+            ("params", Uniform),
+            ("pairs", Read),
+            ("unaries", Read),
+            ("cycle_points", Read),
+            ("cycle_current", Read),
+            ("positions", Read),
+            ("velocities", Read),
+            ("slots", Write),
+            ("clock", Read),
+            ("knots", Read),
+            ("energies", Write),
+        ],
+        &[("params", Uniform), ("offsets", Read), ("entries", Read), ("slots", Read), ("rmps", Write)],
+        &[("params", Uniform), ("rmps", Read), ("accelerations", Write), ("singular", Write)],
+        &[
+            ("params", Uniform),
+            ("clock", Write),
+            ("positions", Write),
+            ("velocities", Write),
+            ("accelerations", Read),
+            ("start", Write),
+            ("sums", Write),
+            ("limited", Write),
+            ("unaries", Read),
+            ("cycle_points", Read),
+            ("cycle_current", Write),
+            ("arrived", Write),
+            ("advances", Write),
+        ],
+        &[
+            ("params", Uniform),
+            ("pairs", Read),
+            ("offsets", Read),
+            ("entries", Read),
+            ("slots", Read),
+            ("rmps", Read),
+            ("accelerations", Write),
+            ("vectors", Write),
+            ("scalars", Write),
+            ("singular", Write),
+        ],
+        &[
+            ("params", Uniform),
+            ("clock", Read),
+            ("pairs", Read),
+            ("unaries", Read),
+            ("positions", Read),
+            ("accelerations", Read),
+            ("run", Write),
+            ("collided", Write),
+            ("previous", Write),
+            ("jerk", Write),
+            ("energies", Read),
+            ("monitors", Write),
+        ],
+    ]
+};
 
 /// The device buffers of a layout, each created once.
 struct Buffers {
@@ -103,12 +170,12 @@ struct Buffers {
     limited: wgpu::Buffer,
     arrived: wgpu::Buffer,
     advances: wgpu::Buffer,
-    run_metrics: wgpu::Buffer,
+    run: wgpu::Buffer,
     collided: wgpu::Buffer,
     previous: wgpu::Buffer,
     jerk: wgpu::Buffer,
-    cg_vectors: wgpu::Buffer,
-    cg_scalars: wgpu::Buffer,
+    vectors: wgpu::Buffer,
+    scalars: wgpu::Buffer,
     knots: wgpu::Buffer,
     energies: wgpu::Buffer,
     monitors: wgpu::Buffer,
@@ -142,12 +209,12 @@ impl Buffers {
             limited: storage_buffer(device, "limit flags", &vec![0u32; robot_count]),
             arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
             advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
-            run_metrics: storage_buffer(device, "run metrics", &vec![RunMetrics::default(); layout.batch]),
+            run: storage_buffer(device, "run metrics", &vec![RunMetrics::default(); layout.batch]),
             collided: storage_buffer(device, "collided flags", &vec![0u32; slot_count]),
             previous: storage_buffer(device, "previous accelerations", &vec![0.0f32; state]),
             jerk: storage_buffer(device, "jerk", &vec![0.0f32; robot_count]),
-            cg_vectors: storage_buffer(device, "CG vectors", &vec![0.0f32; 4 * state]),
-            cg_scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::default(); layout.batch]),
+            vectors: storage_buffer(device, "CG vectors", &vec![0.0f32; 4 * state]),
+            scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::default(); layout.batch]),
             knots: storage_buffer(
                 device,
                 "bump knots",
@@ -158,84 +225,52 @@ impl Buffers {
         }
     }
 
-    /// Bytes bound by more than one stage beyond their first binding (so that a sum over
-    /// [`Buffers::bindings`] minus this counts each buffer once).
-    fn shared_bytes(&self) -> usize {
-        let mut seen: Vec<*const wgpu::Buffer> = Vec::new();
-        let mut repeated = 0;
-        for (buffer, _) in self.bindings().iter().flatten() {
-            let id: *const wgpu::Buffer = *buffer;
-            if seen.contains(&id) {
-                repeated += buffer.size() as usize;
-            } else {
-                seen.push(id);
-            }
+    /// The buffer a shader names `name`.
+    fn named(&self, name: &str) -> &wgpu::Buffer {
+        match name {
+            "params" => &self.params,
+            "clock" => &self.clock,
+            "pairs" => &self.pairs,
+            "unaries" => &self.unaries,
+            "cycle_points" => &self.cycle_points,
+            "cycle_current" => &self.cycle_current,
+            "offsets" => &self.offsets,
+            "entries" => &self.entries,
+            "positions" => &self.positions,
+            "velocities" => &self.velocities,
+            "slots" => &self.slots,
+            "rmps" => &self.rmps,
+            "accelerations" => &self.accelerations,
+            "singular" => &self.singular,
+            "start" => &self.start,
+            "sums" => &self.sums,
+            "limited" => &self.limited,
+            "arrived" => &self.arrived,
+            "advances" => &self.advances,
+            "run" => &self.run,
+            "collided" => &self.collided,
+            "previous" => &self.previous,
+            "jerk" => &self.jerk,
+            "vectors" => &self.vectors,
+            "scalars" => &self.scalars,
+            "knots" => &self.knots,
+            "energies" => &self.energies,
+            "monitors" => &self.monitors,
+            other => unreachable!("no buffer is bound as `{other}`"),
         }
-        repeated
     }
 
-    /// Each stage's bindings in the order of its `@binding`s.
-    fn bindings(&self) -> [Vec<(&wgpu::Buffer, Access)>; 6] {
-        use Access::*;
-        let b = self;
-        [
-            vec![
-                (&b.params, Uniform),
-                (&b.pairs, Read),
-                (&b.unaries, Read),
-                (&b.cycle_points, Read),
-                (&b.cycle_current, Read),
-                (&b.positions, Read),
-                (&b.velocities, Read),
-                (&b.slots, Write),
-                (&b.clock, Read),
-                (&b.knots, Read),
-                (&b.energies, Write),
-            ],
-            vec![(&b.params, Uniform), (&b.offsets, Read), (&b.entries, Read), (&b.slots, Read), (&b.rmps, Write)],
-            vec![(&b.params, Uniform), (&b.rmps, Read), (&b.accelerations, Write), (&b.singular, Write)],
-            vec![
-                (&b.params, Uniform),
-                (&b.clock, Write),
-                (&b.positions, Write),
-                (&b.velocities, Write),
-                (&b.accelerations, Read),
-                (&b.start, Write),
-                (&b.sums, Write),
-                (&b.limited, Write),
-                (&b.unaries, Read),
-                (&b.cycle_points, Read),
-                (&b.cycle_current, Write),
-                (&b.arrived, Write),
-                (&b.advances, Write),
-            ],
-            vec![
-                (&b.params, Uniform),
-                (&b.pairs, Read),
-                (&b.offsets, Read),
-                (&b.entries, Read),
-                (&b.slots, Read),
-                (&b.rmps, Read),
-                (&b.accelerations, Write),
-                (&b.cg_vectors, Write),
-                (&b.cg_scalars, Write),
-                (&b.singular, Write),
-            ],
-            vec![
-                (&b.params, Uniform),
-                (&b.clock, Read),
-                (&b.pairs, Read),
-                (&b.unaries, Read),
-                (&b.positions, Read),
-                (&b.accelerations, Read),
-                (&b.run_metrics, Write),
-                (&b.collided, Write),
-                (&b.previous, Write),
-                (&b.jerk, Write),
-                (&b.energies, Read),
-                (&b.monitors, Write),
-            ],
-        ]
+    /// Stage `index`'s buffers in `@binding` order.
+    fn bindings(&self, index: usize) -> Vec<(&wgpu::Buffer, Access)> {
+        STAGE_BINDINGS[index].iter().map(|&(name, access)| (self.named(name), access)).collect()
+    }
+
+    /// Bytes of every buffer, each counted once.
+    fn bytes(&self) -> usize {
+        let mut names: Vec<&str> = STAGE_BINDINGS.iter().flat_map(|s| s.iter().map(|(n, _)| *n)).collect();
+        names.sort_unstable();
+        names.dedup();
+        names.iter().map(|n| self.named(n).size() as usize).sum()
     }
 }
 
@@ -331,7 +366,7 @@ impl GpuBatch {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
         let buffers = Buffers::new(device, &layout, &run);
-        let stages: Vec<_> = buffers.bindings().iter().enumerate().map(|(k, b)| stage(device, k, b)).collect();
+        let stages: Vec<_> = (0..STAGES.len()).map(|k| stage(device, k, &buffers.bindings(k))).collect();
         let kernels = KERNEL_PASSES
             .iter()
             .map(|&pass| {
@@ -449,7 +484,7 @@ impl BatchBackend for GpuBatch {
     }
 
     fn cg(&mut self) -> Result<Vec<CgReport>> {
-        let scalars: Vec<CgScalars> = self.read(&self.buffers.cg_scalars, self.counts[3])?;
+        let scalars: Vec<CgScalars> = self.read(&self.buffers.scalars, self.counts[3])?;
         Ok(scalars
             .iter()
             .map(|s| CgReport {
@@ -461,7 +496,7 @@ impl BatchBackend for GpuBatch {
     }
 
     fn report(&mut self) -> Result<Vec<CopyReport>> {
-        let run: Vec<RunMetrics> = self.read(&self.buffers.run_metrics, self.counts[3])?;
+        let run: Vec<RunMetrics> = self.read(&self.buffers.run, self.counts[3])?;
         let collided = to_bools(self.read(&self.buffers.collided, self.counts[0])?);
         let jerk: Vec<f32> = self.read(&self.buffers.jerk, self.counts[1])?;
         let limited = to_bools(self.read(&self.buffers.limited, self.counts[1])?);
@@ -512,7 +547,6 @@ impl BatchBackend for GpuBatch {
     }
 
     fn memory_bytes(&self) -> usize {
-        self.buffers.bindings().iter().flatten().map(|(b, _)| b.size() as usize).sum::<usize>()
-            - self.buffers.shared_bytes()
+        self.buffers.bytes()
     }
 }
