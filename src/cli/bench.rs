@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use swarm_rmp::batch::{self, BatchBackend, BatchLayout, RunParams};
+use swarm_rmp::batch::{self, BatchLayout, RunParams};
 use swarm_rmp::sim::{advance, Backend, Integrator, SimConfig, TeamPolicy};
 use swarm_rmp::workload::{grid_swarm, peer_swarm, Swarm};
 use swarm_rmp::{Error, Framework, Result};
@@ -61,22 +61,29 @@ fn batched_step(
     let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())])?;
     let mut batch = batch::open(backend, layout)?;
     let run = RunParams::for_run(batch.layout(), framework, config);
-    let time = |batch: &mut dyn BatchBackend, run: &RunParams| -> Result<f64> {
+    let mut time = |run: &RunParams, budget: f64| -> Result<f64> {
         batch.configure(run)?;
-        per_step(budget, |n| {
+        let seconds = per_step(budget, |n| {
             batch.step(n)?;
             batch.clock().map(|_| ()) // waits for the device
-        })
+        })?;
+        batch::check(batch.as_mut(), framework)?;
+        Ok(seconds)
     };
-    // The monitor's share: the step without it, timed first on the same batch.
-    let without = match (backend, run.monitor) {
-        (Backend::Cpu, true) => Some(time(batch.as_mut(), &RunParams { monitor: false, ..run })?),
-        _ => None,
+    let (seconds, share) = match (backend, run.monitor) {
+        (Backend::Cpu, true) => {
+            // The monitor's share: steps with and without it, interleaved three times on the
+            // same batch, the fastest of each (a shared machine's noise is one-sided).
+            let (mut with, mut without) = (f64::INFINITY, f64::INFINITY);
+            for _ in 0..3 {
+                without = without.min(time(&RunParams { monitor: false, ..run }, budget / 3.0)?);
+                with = with.min(time(&run, budget / 3.0)?);
+            }
+            (with, Some(((with - without) / with).max(0.0)))
+        }
+        _ => (time(&run, budget)?, None),
     };
-    let seconds = time(batch.as_mut(), &run)?;
-    batch::check(batch.as_mut(), framework)?;
     let bytes = batch.memory_bytes() as f64 / swarm.team.robots().max(1) as f64;
-    let share = without.map(|without| ((seconds - without) / seconds).max(0.0));
     Ok((seconds, bytes, share))
 }
 
@@ -111,17 +118,29 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
             let mut seconds = std::collections::BTreeMap::new();
             for &backend in &plan.backends {
                 let name = backend.to_string();
-                if backend == Backend::Reference {
-                    seconds.insert(name.clone(), reference_step(&swarm, framework, &config, 2.0)?);
+                // A backend that fails (a centralized f32 solve that cannot converge, say) is
+                // reported on its line; the others still run.
+                let timed = if backend == Backend::Reference {
+                    reference_step(&swarm, framework, &config, 2.0).map(|s| (s, None, None))
                 } else {
-                    let (s, bytes, share) = batched_step(backend, &swarm, framework, &config, 2.0)?;
-                    seconds.insert(name.clone(), s);
-                    line[format!("{name}_bytes_per_robot")] = bytes.round().into();
-                    if let Some(share) = share {
-                        line["cpu_monitor_share"] = share.into();
+                    batched_step(backend, &swarm, framework, &config, 2.0).map(|(s, b, m)| (s, Some(b), m))
+                };
+                match timed {
+                    Ok((s, bytes, share)) => {
+                        seconds.insert(name.clone(), s);
+                        line[format!("{name}_step_seconds")] = s.into();
+                        if let Some(bytes) = bytes {
+                            line[format!("{name}_bytes_per_robot")] = bytes.round().into();
+                        }
+                        if let Some(share) = share {
+                            line["cpu_monitor_share"] = share.into();
+                        }
+                    }
+                    Err(e) => {
+                        line[format!("{name}_step_seconds")] = serde_json::Value::Null;
+                        line[format!("{name}_error")] = e.to_string().into();
                     }
                 }
-                line[format!("{name}_step_seconds")] = seconds[&name].into();
             }
             if let (Some(c), Some(g)) = (seconds.get("cpu"), seconds.get("gpu")) {
                 line["gpu_cpu_ratio"] = (g / c).into();
