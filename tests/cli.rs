@@ -267,3 +267,30 @@ fn threads_must_be_a_positive_number() {
     let o = swarm_rmp(&["accel", "goal-swap-rmpa", "--threads", "1"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn bench_reports_every_asked_backend_and_honours_rayon_num_threads() {
+    let o = Command::new(env!("CARGO_BIN_EXE_swarm-rmp"))
+        .args([
+            "bench",
+            "--workload",
+            "peer",
+            "--robots",
+            "9",
+            "--framework",
+            "decentralized",
+            "--backend",
+            "reference,cpu",
+        ])
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(line["threads"], 1);
+    assert_eq!(line["workload"], "peer");
+    for key in ["reference_step_seconds", "cpu_step_seconds", "cpu_bytes_per_robot", "cpu_monitor_share"] {
+        assert!(line[key].as_f64().is_some_and(|v| v >= 0.0), "{key}: {line}");
+    }
+    assert!(line["gpu_step_seconds"].is_null() && line["gpu_cpu_ratio"].is_null(), "{line}");
+}

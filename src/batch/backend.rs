@@ -191,11 +191,12 @@ pub fn simulate(
         let chunk = every.min(config.steps - done);
         backend.step(chunk)?;
         done += chunk;
+        // The flags first: a singular metric or a failed solve explains a non-finite state.
+        metrics.cg_iterations_max = metrics.cg_iterations_max.max(check(backend, framework)?);
         let (x, v) = backend.states()?;
         let (q, qd) = (layout.copy_of(&x, 0), layout.copy_of(&v, 0));
         let where_ = backend.backend();
         crate::error::ensure_finite(q.as_slice(), || format!("positions after step {done} (on the {where_} backend)"))?;
-        metrics.cg_iterations_max = metrics.cg_iterations_max.max(check(backend, framework)?);
         samples.push(Sample { t: done as f64 * config.dt, q, qd });
         on_step(done);
     }
