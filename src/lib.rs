@@ -10,7 +10,10 @@
 //! - a [`Team`] of robots with its subtasks, resolved by centralized RMPflow (SPEC §4) or by
 //!   the decentralized RMP-forest (SPEC §5), and the potential-based baseline (SPEC §3.8);
 //! - [`scenario`] files (TOML) and the paper's built-in scenarios (SPEC §7);
-//! - [`sim`]ulation with metrics and the Lyapunov monitor (SPEC §6), and [`plot`]s.
+//! - [`sim`]ulation with metrics and the Lyapunov monitor (SPEC §6), and [`plot`]s;
+//! - the [`batch`]ed pipeline behind one interface ([`batch::BatchBackend`]): a fast
+//!   multi-threaded `f64` CPU backend and a WGSL GPU backend, both tested against the exact
+//!   reference above ([`sim::Backend`] names the three).
 //!
 //! ```
 //! use swarm_rmp::prelude::*;

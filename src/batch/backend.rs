@@ -101,6 +101,19 @@ pub trait BatchBackend {
 }
 
 /// Opens `backend` (`cpu` or `gpu`) on `layout`.
+///
+/// ```
+/// use swarm_rmp::batch::{self, BatchLayout};
+/// use swarm_rmp::{sim::Backend, Framework, Scenario};
+///
+/// let s = Scenario::builtin("goal-swap-rmpa")?;
+/// let layout = BatchLayout::new(s.team().unwrap(), &[(s.positions.clone(), s.velocities.clone())])?;
+/// let mut cpu = batch::open(Backend::Cpu, layout)?;
+/// let a = batch::accelerations(cpu.as_mut(), Framework::Centralized, 0.0)?;
+/// let exact = s.initial_acceleration(Framework::Centralized)?;
+/// assert!(a.iter().zip(exact.iter()).all(|(x, y)| (x - y).abs() < 1e-12));
+/// # Ok::<(), swarm_rmp::Error>(())
+/// ```
 pub fn open(backend: Backend, layout: BatchLayout) -> Result<Box<dyn BatchBackend>> {
     match backend {
         Backend::Cpu => super::cpu::open::<f64>(layout),
