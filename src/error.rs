@@ -17,6 +17,20 @@ pub enum Error {
         /// What held the value (for example `velocity of robot 3`).
         what: String,
     },
+    /// The integration left its bounds: a non-finite state or a robot far beyond the scenario.
+    #[error("the integration diverged at step {step} (t = {time} s): robot {robot}'s {what}; try a smaller --dt than {dt} s")]
+    Diverged {
+        /// The step after which it was found.
+        step: usize,
+        /// Its time, s.
+        time: f64,
+        /// The first robot out of bounds.
+        robot: usize,
+        /// What left the bounds.
+        what: String,
+        /// The time step.
+        dt: f64,
+    },
     /// Sizes that must agree do not.
     #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
     Dimension {

@@ -116,6 +116,7 @@ fn repeated_runs_are_bit_identical(open: Open) {
                     integrator: Integrator::Rk4,
                     limits: Default::default(),
                     every: 20,
+                    divergence_bound: None,
                 };
                 backend.configure(&RunParams::for_run(&layout, framework, &config)).unwrap();
                 backend.step(20).unwrap();
@@ -130,8 +131,15 @@ fn a_run_in_chunks_equals_one_long_run(open: Open) {
     let mut rng = Rng::new(33);
     let (team, states) = batch_of(&mut rng, 2, 33, 2);
     let layout = BatchLayout::new(&team, &states).unwrap();
-    let config =
-        SimConfig { dim: 2, dt: 0.01, steps: 60, integrator: Integrator::Rk4, limits: Default::default(), every: 1 };
+    let config = SimConfig {
+        dim: 2,
+        dt: 0.01,
+        steps: 60,
+        integrator: Integrator::Rk4,
+        limits: Default::default(),
+        every: 1,
+        divergence_bound: None,
+    };
     let run = RunParams::for_run(&layout, Framework::Decentralized, &config);
     let results: Vec<Vec<u64>> = [vec![60], vec![10, 20, 30]]
         .iter()
@@ -233,6 +241,7 @@ fn cpu_run(
         integrator: Integrator::Rk4,
         limits: Default::default(),
         every: steps,
+        divergence_bound: None,
     };
     let spec = swarm_rmp::sim::MetricSpec { dim: team.dim(), robots: team.robots(), ..Default::default() };
     let run = batch::simulate(backend.as_mut(), team, framework, &config, &spec, |_| {}).unwrap();
@@ -277,6 +286,7 @@ fn cpu_runs_of_random_teams_match_the_reference_over_500_steps() {
                 integrator: Integrator::Rk4,
                 limits: Default::default(),
                 every: 500,
+                divergence_bound: None,
             };
             let spec = swarm_rmp::sim::MetricSpec { dim: d, robots: team.robots(), ..Default::default() };
             let fast = batch::simulate(backend.as_mut(), &team, framework, &config, &spec, |_| {}).unwrap();

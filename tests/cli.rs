@@ -294,3 +294,25 @@ fn bench_reports_every_asked_backend_and_honours_rayon_num_threads() {
     }
     assert!(line["gpu_step_seconds"].is_null() && line["gpu_cpu_ratio"].is_null(), "{line}");
 }
+
+#[test]
+fn a_diverging_integration_is_an_error_on_every_backend_and_writes_nothing() {
+    // goal-swap-rmpa at dt = 2 s blows up in one step (it used to run on silently, or hang in
+    // the monitor): every backend stops, naming the step, the time, the robot and a smaller dt.
+    let dir = tempfile::tempdir().unwrap();
+    for backend in ["reference", "cpu", "gpu"] {
+        let out = dir.path().join(backend);
+        let o =
+            swarm_rmp(&["run", "goal-swap-rmpa", "--dt", "2", "--backend", backend, "--out", out.to_str().unwrap()]);
+        assert!(!o.status.success(), "{backend}");
+        let e = stderr(&o);
+        assert!(e.contains("diverged at step 1 (t = 2 s): robot 0") && e.contains("smaller --dt"), "{backend}: {e}");
+        assert_nothing_written(&out);
+    }
+    // A bound of one's own: 1 mm stops the first step that moves a robot that far.
+    let out = dir.path().join("bound");
+    let o = swarm_rmp(&["run", "goal-swap-rmpa", "--divergence-bound", "1.0001", "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success() && stderr(&o).contains("bound 1.000e0 m"), "{}", stderr(&o));
+    let o = swarm_rmp(&["run", "goal-swap-rmpa", "--divergence-bound", "-1"]);
+    assert!(!o.status.success() && stderr(&o).contains("divergence bound"), "{}", stderr(&o));
+}

@@ -72,8 +72,15 @@ fn a_robot_in_polar_coordinates_moves_as_it_does_in_cartesian_ones() {
     // Over 5 s of RK4 at dt = 0.01 the two coordinate systems discretize the same motion;
     // RK4's global error, O(dt⁴) ≈ 1e-8 here, bounds their difference.
     v.fill(0.0);
-    let config =
-        SimConfig { dim: 1, dt: 0.01, steps: 500, integrator: Integrator::Rk4, limits: Default::default(), every: 500 };
+    let config = SimConfig {
+        dim: 1,
+        dt: 0.01,
+        steps: 500,
+        integrator: Integrator::Rk4,
+        limits: Default::default(),
+        every: 500,
+        divergence_bound: None,
+    };
     let end_polar =
         simulate(&mut tree, &config, &MetricSpec::default(), q0, v.clone(), |_| {}).unwrap().samples.pop().unwrap().q;
     let mut cartesian = scenario.policy(Framework::Centralized);

@@ -208,8 +208,7 @@ pub fn simulate(
         metrics.cg_iterations_max = metrics.cg_iterations_max.max(check(backend, framework)?);
         let (x, v) = backend.states()?;
         let (q, qd) = (layout.copy_of(&x, 0), layout.copy_of(&v, 0));
-        let where_ = backend.backend();
-        crate::error::ensure_finite(q.as_slice(), || format!("positions after step {done} (on the {where_} backend)"))?;
+        crate::sim::check_divergence(config, &q, &qd, done)?;
         samples.push(Sample { t: done as f64 * config.dt, q, qd });
         on_step(done);
     }

@@ -97,8 +97,15 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
     }
     let adapter =
         if plan.backends.contains(&Backend::Gpu) { Some(swarm_rmp::gpu::Gpu::new()?.describe()) } else { None };
-    let config =
-        SimConfig { dim: 2, dt: 0.01, steps: 1, integrator: plan.integrator, limits: Default::default(), every: 1 };
+    let config = SimConfig {
+        dim: 2,
+        dt: 0.01,
+        steps: 1,
+        integrator: plan.integrator,
+        limits: Default::default(),
+        every: 1,
+        divergence_bound: None,
+    };
     for &n in robots {
         let swarm = match plan.workload {
             WorkloadArg::Swarm => grid_swarm(n, plan.pairs_per_robot, 7)?,

@@ -99,6 +99,10 @@ enum Command {
         /// Where to run.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: BackendArg,
+        /// Metres from the origin beyond which a robot means the integration diverged
+        /// [default: 1000 × the scenario's extent].
+        #[arg(long, allow_negative_numbers = true)]
+        divergence_bound: Option<f64>,
     },
     /// List the GPU adapters wgpu sees (`WGPU_BACKEND` narrows the backends).
     Devices,
@@ -229,7 +233,7 @@ pub fn main() -> Result<()> {
                 .initial_acceleration_on(framework.map_or(scenario.framework, Framework::from), backend.into())?;
             write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
         }
-        Command::Run { scenario, out, duration, dt, integrator, framework, every, backend } => {
+        Command::Run { scenario, out, duration, dt, integrator, framework, every, backend, divergence_bound } => {
             let scenario = Scenario::find(&scenario)?;
             let options = RunOptions {
                 framework: framework.map(Into::into),
@@ -238,6 +242,7 @@ pub fn main() -> Result<()> {
                 duration,
                 every: Some(every),
                 backend: backend.into(),
+                divergence_bound,
             };
             let config = scenario.sim_config(&options)?;
             let framework = options.framework.unwrap_or(scenario.framework);

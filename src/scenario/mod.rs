@@ -67,6 +67,8 @@ pub struct RunOptions {
     pub every: Option<usize>,
     /// Where to run (default the CPU).
     pub backend: Backend,
+    /// The divergence bound in metres instead of the default ([`Scenario::divergence_bound`]).
+    pub divergence_bound: Option<f64>,
 }
 
 impl Scenario {
@@ -205,6 +207,20 @@ impl Scenario {
         self.metric_spec().collision_pairs.iter().map(|p| p.2).reduce(f64::min)
     }
 
+    /// The default divergence bound (SPEC-free, this crate's rule): a robot more than 1,000
+    /// times the scenario's extent from the origin — the farthest initial position or goal
+    /// point, at least 1 m — has left any meaningful motion.
+    pub fn divergence_bound(&self) -> f64 {
+        let d = self.dim;
+        let positions = (0..self.robots()).map(|r| self.positions.rows(r * d, d).norm());
+        let goals = self.goals().into_iter().flat_map(|(_, g)| match g {
+            Goal::Fixed(p) => vec![p.norm()],
+            Goal::Circle { center, radius, .. } => vec![center.norm() + radius],
+            Goal::Cycle { points, .. } => points.iter().map(|p| p.norm()).collect(),
+        });
+        1e3 * positions.chain(goals).fold(1.0, f64::max)
+    }
+
     /// The simulation settings with `options` applied.
     pub fn sim_config(&self, options: &RunOptions) -> Result<SimConfig> {
         let dt = options.dt.unwrap_or(self.dt);
@@ -221,6 +237,13 @@ impl Scenario {
         if every == 0 {
             return Err(Error::Invalid { what: "every".into(), message: "must be at least 1".into() });
         }
+        let divergence_bound = options.divergence_bound.unwrap_or_else(|| self.divergence_bound());
+        if !(divergence_bound.is_finite() && divergence_bound > 0.0) {
+            return Err(Error::Invalid {
+                what: "divergence bound".into(),
+                message: format!("must be a positive number of metres, got {divergence_bound}"),
+            });
+        }
         let steps = (duration / dt).round() as usize;
         Ok(SimConfig {
             dim: self.dim,
@@ -229,6 +252,7 @@ impl Scenario {
             integrator: options.integrator.unwrap_or(self.integrator),
             limits: self.limits,
             every,
+            divergence_bound: Some(divergence_bound),
         })
     }
 

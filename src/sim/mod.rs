@@ -50,6 +50,32 @@ pub struct SimConfig {
     pub limits: Limits,
     /// Keep every `every`-th state in the trajectory (the final state is always kept).
     pub every: usize,
+    /// A robot farther than this from the origin (metres), or a non-finite state, means the
+    /// integration diverged: the run stops with [`crate::Error::Diverged`]. `None`: only
+    /// non-finite states.
+    pub divergence_bound: Option<f64>,
+}
+
+/// Checks a state against `config`'s divergence bound after `step` steps: a non-finite
+/// position or velocity, or a robot beyond the bound, is [`crate::Error::Diverged`] naming the
+/// step, the time and the robot.
+pub fn check_divergence(config: &SimConfig, q: &DVector<f64>, qd: &DVector<f64>, step: usize) -> Result<()> {
+    let d = config.dim;
+    for r in 0..q.len() / d {
+        let (x, v) = (q.rows(r * d, d), qd.rows(r * d, d));
+        let what = if !x.iter().chain(v.iter()).all(|c| c.is_finite()) {
+            "state is not finite".to_string()
+        } else {
+            match config.divergence_bound {
+                Some(bound) if x.norm() > bound => {
+                    format!("position is {:.3e} m from the origin (bound {bound:.3e} m)", x.norm())
+                }
+                _ => continue,
+            }
+        };
+        return Err(crate::Error::Diverged { step, time: step as f64 * config.dt, robot: r, what, dt: config.dt });
+    }
+    Ok(())
 }
 
 /// One kept state of a run.
@@ -86,7 +112,7 @@ pub fn advance(
 }
 
 /// Simulates `policy` from `(q0, q̇0)`; `on_step` is told each completed step (for progress).
-/// Any error (singular metric, non-finite state) aborts the run and is returned whole.
+/// Any error (singular metric, a diverging state) aborts the run and is returned whole.
 pub fn simulate(
     policy: &mut dyn Policy,
     config: &SimConfig,
@@ -104,7 +130,7 @@ pub fn simulate(
         let step = config.integrator.step(policy, config, &q, &qd, t)?;
         metrics.observe_step(&step.acceleration, step.limited);
         (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
-        crate::error::ensure_finite(q.as_slice(), || format!("positions after step {k}"))?;
+        check_divergence(config, &q, &qd, k)?;
         metrics.goal_advances += policy.after_step(&q);
         lyapunov = policy.lyapunov(&q, &qd, t);
         metrics.observe_state(&q, lyapunov);
