@@ -66,12 +66,15 @@ fn every_builtin_matches_the_reference_over_500_steps(backend: Backend, toleranc
     // root metric is numerically singular: it is a decentralized scenario).
     for (name, _) in BUILTINS {
         let s = Scenario::builtin(name).unwrap();
-        for framework in [Framework::Decentralized, Framework::Centralized] {
+        // The potential-based baseline has no framework to choose.
+        let frameworks =
+            if s.team().is_some() { vec![Framework::Decentralized, Framework::Centralized] } else { vec![s.framework] };
+        for framework in frameworks {
             if *name == "cyclic-pursuit" && framework == Framework::Centralized {
                 continue;
             }
             let options = RunOptions {
-                framework: Some(framework),
+                framework: s.team().map(|_| framework),
                 duration: Some(500.0 * s.dt),
                 every: Some(500),
                 ..Default::default()

@@ -316,3 +316,41 @@ fn a_diverging_integration_is_an_error_on_every_backend_and_writes_nothing() {
     let o = swarm_rmp(&["run", "goal-swap-rmpa", "--divergence-bound", "-1"]);
     assert!(!o.status.success() && stderr(&o).contains("divergence bound"), "{}", stderr(&o));
 }
+
+#[test]
+fn newcomer_mistakes_get_errors_that_name_the_value_and_what_is_allowed() {
+    let cases: [(&[&str], &str); 9] = [
+        (&["run", "scenarios/nope.toml"], "scenarios/nope.toml: scenario file not found"),
+        (&["run", "goal-swap-rmp"], "did you mean `goal-swap-rmpa`?"),
+        (&["run", "goal-swap-rmpa", "--dt", "-0.01"], "dt: must be a positive number, got -0.01"),
+        (&["run", "goal-swap-rmpa", "--every", "-1"], "'--every <EVERY>'"),
+        (&["run", "goal-swap-rmpa", "--out", "/dev/null/x"], "/dev/null/x"),
+        (&["run", "goal-swap-rmpa", "--duration", "0.001"], "shorter than one step of dt = 0.01 s"),
+        (&["run", "goal-swap-rmpa", "--dt", "50"], "shorter than one step of dt = 50 s"),
+        (&["run", "goal-swap-rmpa", "--duration", "0.015"], "not a whole number of steps of dt = 0.01 s"),
+        (&["run", "potential-equivalence-baseline", "--framework", "decentralized"], "does not apply to it"),
+    ];
+    for (args, expected) in cases {
+        let started = std::time::Instant::now();
+        let o = swarm_rmp(args);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
+        // Checked before anything runs (an unwritable --out no longer fails after the run).
+        assert!(started.elapsed().as_secs_f64() < 10.0, "{args:?} took {:?}", started.elapsed());
+    }
+}
+
+#[test]
+fn gpu_environment_variables_are_checked_and_adapters_told_apart() {
+    let with = |var: &str, value: &str, args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_swarm-rmp")).args(args).env(var, value).output().unwrap()
+    };
+    for args in [&["devices"][..], &["accel", "goal-swap-rmpa", "--backend", "gpu"]] {
+        let o = with("WGPU_BACKEND", "foo", args);
+        assert!(!o.status.success() && stderr(&o).contains("unknown backend `foo`"), "{args:?}: {}", stderr(&o));
+    }
+    let o = with("WGPU_ADAPTER_NAME", "nonexistent", &["accel", "goal-swap-rmpa", "--backend", "gpu"]);
+    assert!(!o.status.success() && stderr(&o).contains("(Vulkan)"), "{}", stderr(&o));
+    let o = with("WGPU_ADAPTER_NAME", "nonexistent", &["devices"]);
+    assert!(!o.status.success() && stderr(&o).contains("matches no adapter"), "{}", stderr(&o));
+}

@@ -226,7 +226,7 @@ pub fn simulate(
     finished.set_unary_cycle_points(&report.cycles);
     metrics.finish(&finished.goal_errors(q, config.steps as f64 * config.dt));
     record(&mut metrics, &layout, spec, &report);
-    Ok(Run { samples, metrics })
+    Ok(Run { samples, metrics, device: Some(backend.describe()) })
 }
 
 /// Fills `metrics` from what the backend accumulated.

@@ -82,10 +82,10 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Duration in seconds instead of the scenario's.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Time step in seconds instead of the scenario's.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         dt: Option<f64>,
         /// Integrator instead of the scenario's.
         #[arg(long, value_enum)]
@@ -94,7 +94,7 @@ enum Command {
         #[arg(long, value_enum)]
         framework: Option<FrameworkArg>,
         /// Write every K-th state to trajectory.csv (the last state is always written).
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         every: usize,
         /// Where to run.
         #[arg(long, value_enum, default_value = "cpu")]
@@ -190,9 +190,13 @@ pub fn main() -> Result<()> {
             }
         }
         Command::Devices => {
-            let adapters = swarm_rmp::gpu::adapters();
+            let adapters = swarm_rmp::gpu::adapters()?;
             if adapters.is_empty() {
-                return Err(Error::NoAdapter { message: "wgpu found no adapter".into() });
+                let message = match std::env::var("WGPU_ADAPTER_NAME") {
+                    Ok(name) => format!("WGPU_ADAPTER_NAME={name:?} matches no adapter"),
+                    Err(_) => "wgpu found no adapter".into(),
+                };
+                return Err(Error::NoAdapter { message });
             }
             for a in adapters {
                 writeln!(
@@ -229,8 +233,10 @@ pub fn main() -> Result<()> {
         }
         Command::Accel { scenario, framework, backend } => {
             let scenario = Scenario::find(&scenario)?;
-            let a = scenario
-                .initial_acceleration_on(framework.map_or(scenario.framework, Framework::from), backend.into())?;
+            let a = scenario.initial_acceleration_on(
+                scenario.run_framework(&RunOptions { framework: framework.map(Into::into), ..Default::default() })?,
+                backend.into(),
+            )?;
             write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
         }
         Command::Run { scenario, out, duration, dt, integrator, framework, every, backend, divergence_bound } => {
@@ -245,7 +251,18 @@ pub fn main() -> Result<()> {
                 divergence_bound,
             };
             let config = scenario.sim_config(&options)?;
-            let framework = options.framework.unwrap_or(scenario.framework);
+            // The flags this run was given, as summary.json records them.
+            let overrides = serde_json::json!({
+                "duration": duration,
+                "dt": dt,
+                "integrator": options.integrator.map(|i| i.to_string()),
+                "framework": options.framework.map(|f| f.to_string()),
+                "every": every,
+                "divergence_bound": divergence_bound,
+            });
+            let framework = scenario.run_framework(&options)?;
+            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+            output::check_writable(&dir)?;
             let bar = indicatif::ProgressBar::new(config.steps as u64).with_message(scenario.name.clone());
             bar.set_style(
                 indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} steps {elapsed}<{eta}")
@@ -259,10 +276,9 @@ pub fn main() -> Result<()> {
             })?;
             bar.finish_and_clear();
             let wall = started.elapsed().as_secs_f64();
-            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
             let framework_name = scenario.framework_name(framework);
             let summary =
-                report::summary_json(&scenario, &framework_name, options.backend, &config, &run.metrics, wall);
+                report::summary_json(&scenario, &framework_name, options.backend, &config, &run, overrides, wall);
             let plot = swarm_rmp::plot::svg(&scenario, &framework_name, &run.samples)
                 .map_err(|message| Error::Invalid { what: "plot".into(), message })?;
             output::write_all(

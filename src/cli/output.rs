@@ -6,6 +6,20 @@ use std::path::Path;
 
 use swarm_rmp::{Error, Result};
 
+/// Checks, before a run, that `dir` can be created and written, so that a run does not fail
+/// only at its end: creates it and writes and removes a probe file.
+pub fn check_writable(dir: &Path) -> Result<()> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| Error::Io { path, source }
+    };
+    fs::create_dir_all(dir).map_err(io(dir))?;
+    let probe = dir.join(".swarm-rmp-probe.partial");
+    fs::write(&probe, b"").map_err(io(&probe))?;
+    fs::remove_file(&probe).map_err(io(&probe))
+}
+
+/// Writes `files` into `dir`, whole or not at all.
 pub fn write_all(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
     let io = |path: &Path| {
         let path = path.to_path_buf();

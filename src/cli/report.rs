@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use nalgebra::DVector;
-use swarm_rmp::sim::{Backend, Metrics, Sample, SimConfig};
+use swarm_rmp::sim::{Backend, Run, Sample, SimConfig};
 use swarm_rmp::Scenario;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -52,13 +52,18 @@ pub fn summary_json(
     framework: &str,
     backend: Backend,
     config: &SimConfig,
-    m: &Metrics,
+    run: &Run,
+    overrides: serde_json::Value,
     wall_seconds: f64,
 ) -> String {
+    let m = &run.metrics;
     let summary = serde_json::json!({
         "scenario": scenario.name,
         "framework": framework,
         "backend": backend.to_string(),
+        "device": run.device,
+        "overrides": overrides,
+        "divergence_bound": config.divergence_bound,
         "robots": scenario.robots(),
         "dim": scenario.dim,
         "steps": m.steps,

@@ -19,12 +19,44 @@ fn instance() -> wgpu::Instance {
     wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
 }
 
-/// Every adapter wgpu sees on the backends `WGPU_BACKEND` allows.
-pub fn adapters() -> Vec<wgpu::AdapterInfo> {
-    pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all().with_env()))
-        .iter()
-        .map(|a| a.get_info())
-        .collect()
+/// The backend names `WGPU_BACKEND` may list (wgpu's own spellings).
+const BACKEND_NAMES: [&str; 10] = ["vulkan", "vk", "dx12", "d3d12", "metal", "mtl", "opengl", "gles", "gl", "webgpu"];
+
+/// Checks `WGPU_BACKEND`: a comma-separated list of backend names; wgpu itself would only log
+/// an unknown one and then find no adapter.
+fn check_backend_env() -> Result<()> {
+    let Ok(list) = std::env::var("WGPU_BACKEND") else { return Ok(()) };
+    for name in list.to_lowercase().split(',').map(str::trim) {
+        if !BACKEND_NAMES.contains(&name) {
+            return Err(Error::Invalid {
+                what: "WGPU_BACKEND".into(),
+                message: format!(
+                    "unknown backend `{name}` in {list:?}: use vulkan, metal, dx12 or gl (comma-separated)"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `name (backend)`, which tells apart one device seen through two APIs.
+fn label(info: &wgpu::AdapterInfo) -> String {
+    format!("{} ({:?})", info.name, info.backend)
+}
+
+/// Every adapter wgpu sees on the backends `WGPU_BACKEND` allows, narrowed to those
+/// `WGPU_ADAPTER_NAME` matches when it is set.
+pub fn adapters() -> Result<Vec<wgpu::AdapterInfo>> {
+    check_backend_env()?;
+    let all: Vec<wgpu::AdapterInfo> =
+        pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all().with_env()))
+            .iter()
+            .map(|a| a.get_info())
+            .collect();
+    Ok(match std::env::var("WGPU_ADAPTER_NAME") {
+        Ok(wanted) => all.into_iter().filter(|a| a.name.to_lowercase().contains(&wanted.to_lowercase())).collect(),
+        Err(_) => all,
+    })
 }
 
 impl Gpu {
@@ -36,10 +68,11 @@ impl Gpu {
     }
 
     async fn open() -> Result<Self> {
+        check_backend_env()?;
         let instance = instance();
         let mut adapters = instance.enumerate_adapters(wgpu::Backends::all().with_env()).await;
         let names =
-            |adapters: &[wgpu::Adapter]| adapters.iter().map(|a| a.get_info().name).collect::<Vec<_>>().join(", ");
+            |adapters: &[wgpu::Adapter]| adapters.iter().map(|a| label(&a.get_info())).collect::<Vec<_>>().join(", ");
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) => {
                 let found =

@@ -16,6 +16,22 @@ use crate::goal::Goal;
 use crate::sim::{simulate, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
 use crate::team::{Framework, PotentialController, Subtask, Team};
 
+/// Levenshtein distance between two names (for "did you mean").
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut previous = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = previous + usize::from(ca != cb);
+            previous = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(previous + 1);
+        }
+    }
+    row[b.len()]
+}
+
 /// What drives the robots of a scenario.
 #[derive(Debug, Clone)]
 pub enum Controller {
@@ -105,12 +121,28 @@ impl Scenario {
         Self::parse(text, &format!("built-in {name}"), name)
     }
 
-    /// A built-in by name, or else a file by path.
+    /// A built-in by name, or else a file by path. A name that looks like a path (with a `/`
+    /// or a `.toml` ending) and is not there is "file not found"; any other unknown name lists
+    /// the built-ins, with the nearest first when one is close.
     pub fn find(name_or_path: &str) -> Result<Self> {
+        let path = Path::new(name_or_path);
         match builtin::text(name_or_path) {
             Some(_) => Self::builtin(name_or_path),
-            None if Path::new(name_or_path).exists() => Self::load(Path::new(name_or_path)),
-            None => Self::builtin(name_or_path),
+            None if path.exists() => Self::load(path),
+            None if name_or_path.contains('/') || name_or_path.ends_with(".toml") => Err(Error::Io {
+                path: path.to_path_buf(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "scenario file not found"),
+            }),
+            None => {
+                let near = BUILTINS.iter().map(|(n, _)| *n).min_by_key(|n| edit_distance(n, name_or_path));
+                match near.filter(|n| edit_distance(n, name_or_path) <= 3) {
+                    Some(n) => Err(Error::Invalid {
+                        what: "scenario name".into(),
+                        message: format!("no built-in scenario `{name_or_path}` and no such file; did you mean `{n}`?"),
+                    }),
+                    None => Self::builtin(name_or_path),
+                }
+            }
         }
     }
 
@@ -221,6 +253,21 @@ impl Scenario {
         1e3 * positions.chain(goals).fold(1.0, f64::max)
     }
 
+    /// The framework a run uses: the file's, or the one asked for. The potential-based baseline
+    /// has none, so asking for one there is an error rather than silently ignored.
+    pub fn run_framework(&self, options: &RunOptions) -> Result<Framework> {
+        match (&self.controller, options.framework) {
+            (Controller::Potential(_), Some(f)) => Err(Error::Invalid {
+                what: "framework".into(),
+                message: format!(
+                    "`{}` runs the degree-normalized potential-based baseline, not RMPflow: --framework {f} does not apply to it",
+                    self.name
+                ),
+            }),
+            (_, f) => Ok(f.unwrap_or(self.framework)),
+        }
+    }
+
     /// The simulation settings with `options` applied.
     pub fn sim_config(&self, options: &RunOptions) -> Result<SimConfig> {
         let dt = options.dt.unwrap_or(self.dt);
@@ -244,7 +291,23 @@ impl Scenario {
                 message: format!("must be a positive number of metres, got {divergence_bound}"),
             });
         }
-        let steps = (duration / dt).round() as usize;
+        let exact = duration / dt;
+        let steps = exact.round() as usize;
+        if steps == 0 {
+            return Err(Error::Invalid {
+                what: "duration".into(),
+                message: format!("{duration} s is shorter than one step of dt = {dt} s: nothing would run"),
+            });
+        }
+        if (exact - steps as f64).abs() > 1e-6 * exact.max(1.0) {
+            return Err(Error::Invalid {
+                what: "duration".into(),
+                message: format!(
+                    "{duration} s is not a whole number of steps of dt = {dt} s ({exact:.3} steps): use --duration {} or a dt that divides it",
+                    steps.max(1) as f64 * dt
+                ),
+            });
+        }
         Ok(SimConfig {
             dim: self.dim,
             dt,
@@ -259,7 +322,7 @@ impl Scenario {
     /// Simulates the scenario; `on_step` is told each completed step.
     pub fn run(&self, options: &RunOptions, on_step: impl FnMut(usize)) -> Result<Run> {
         let config = self.sim_config(options)?;
-        let framework = options.framework.unwrap_or(self.framework);
+        let framework = self.run_framework(options)?;
         let (q0, qd0) = (self.positions.clone(), self.velocities.clone());
         match options.backend {
             Backend::Reference => {

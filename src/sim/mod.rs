@@ -96,6 +96,8 @@ pub struct Run {
     pub samples: Vec<Sample>,
     /// The metrics of SPEC §6 and the summary.
     pub metrics: Metrics,
+    /// What ran it, for batched backends: the adapter, or the CPU pipeline and its threads.
+    pub device: Option<String>,
 }
 
 /// One step of `config.dt` from `(q, q̇)` at time `t`, with `config`'s integrator and limits:
@@ -140,5 +142,5 @@ pub fn simulate(
         on_step(k);
     }
     metrics.finish(&policy.goal_errors(&q, t));
-    Ok(Run { samples, metrics })
+    Ok(Run { samples, metrics, device: None })
 }
