@@ -89,6 +89,19 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// The error with the step where a run met it: `when` reads like "in step 12 (t = 0.12 s)"
+    /// (or "by step …" where a backend checks its flags only every few steps).
+    pub fn during(self, when: &str) -> Self {
+        match self {
+            Error::SingularMetric { node } => Error::SingularMetric { node: format!("{node}, {when}") },
+            Error::NonFinite { what } => Error::NonFinite { what: format!("{what}, {when}") },
+            Error::Invalid { what, message } => Error::Invalid { what, message: format!("{message} ({when})") },
+            other => other,
+        }
+    }
+}
+
 /// The crate's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 

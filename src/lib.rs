@@ -2,8 +2,8 @@
 //!
 //! Multi-robot control policies from Riemannian Motion Policies (RMPs), after Li, Mukadam,
 //! Egerstedt and Boots, "Multi-Objective Policy Generation for Multi-Robot Systems Using
-//! Riemannian Motion Policies". The formulas are restated, with the details the paper leaves
-//! open, in the project's `SPEC.md`; each module cites its sections.
+//! Riemannian Motion Policies". The formulas, with the details the paper leaves open, are
+//! written down in the repository's `docs/math.md`; each module cites its sections as "SPEC §n".
 //!
 //! - [`Rmp`] and the RMP-algebra on a general [`RmpTree`] (SPEC §1);
 //! - the paper's leaf RMPs in [`leaves`] (SPEC §2–§3);

@@ -205,7 +205,9 @@ pub fn simulate(
         backend.step(chunk)?;
         done += chunk;
         // The flags first: a singular metric or a failed solve explains a non-finite state.
-        metrics.cg_iterations_max = metrics.cg_iterations_max.max(check(backend, framework)?);
+        let when = || format!("by step {done} (t = {} s; flags are read every {every} steps)", done as f64 * config.dt);
+        metrics.cg_iterations_max =
+            metrics.cg_iterations_max.max(check(backend, framework).map_err(|e| e.during(&when()))?);
         let (x, v) = backend.states()?;
         let (q, qd) = (layout.copy_of(&x, 0), layout.copy_of(&v, 0));
         crate::sim::check_divergence(config, &q, &qd, done)?;

@@ -129,7 +129,8 @@ pub fn simulate(
     let mut lyapunov = policy.lyapunov(&q, &qd, t);
     metrics.observe_state(&q, lyapunov);
     for k in 1..=config.steps {
-        let step = config.integrator.step(policy, config, &q, &qd, t)?;
+        let when = || format!("in step {k} (t = {} s)", (k - 1) as f64 * config.dt);
+        let step = config.integrator.step(policy, config, &q, &qd, t).map_err(|e| e.during(&when()))?;
         metrics.observe_step(&step.acceleration, step.limited);
         (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
         check_divergence(config, &q, &qd, k)?;
