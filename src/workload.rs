@@ -19,6 +19,10 @@ pub struct Swarm {
     pub velocities: DVector<f64>,
 }
 
+fn invalid(message: String) -> crate::Error {
+    crate::Error::Invalid { what: "synthetic swarm".into(), message }
+}
+
 /// A seeded xorshift64* generator, so that every swarm is reproducible from its seed.
 struct Rng(u64);
 
@@ -37,6 +41,11 @@ impl Rng {
 /// the grid's reading order (so every pair is listed once and the graph is fixed). Every
 /// robot also has a goal RMPa 1 m away and a damper. Leaf parameters are the paper's.
 pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Swarm> {
+    if pairs_per_robot == 0 || pairs_per_robot % 2 == 1 {
+        return Err(invalid(format!(
+            "{pairs_per_robot} pair leaves per robot: the swarm gives each neighbour a collision and a distance leaf, so it must be even and positive"
+        )));
+    }
     let Swarm { mut team, positions, velocities } = jittered_grid(robots, seed)?;
     let side = (robots as f64).sqrt().ceil().max(1.0) as usize;
     // Neighbours ahead of r in the grid's reading order, nearest first: each pair once.
@@ -115,6 +124,14 @@ pub fn peer_swarm(robots: usize, neighbours: usize, seed: u64) -> Result<Swarm> 
         (-reach..=reach).flat_map(|dy| (-reach..=reach).map(move |dx| (dx, dy))).filter(|&o| o != (0, 0)).collect();
     let key = |&(dx, dy): &(isize, isize)| ((dx * dx + dy * dy), (dy as f64).atan2(dx as f64).to_bits() as i64);
     offsets.sort_by_key(key);
+    // A count that splits a ring of equally distant grid points would not be symmetric.
+    let ring = |k: usize| offsets[k].0 * offsets[k].0 + offsets[k].1 * offsets[k].1;
+    if neighbours == 0 || neighbours >= offsets.len() || ring(neighbours - 1) == ring(neighbours) {
+        let whole: Vec<usize> = (1..offsets.len()).filter(|&k| ring(k - 1) != ring(k)).take(8).collect();
+        return Err(invalid(format!(
+            "{neighbours} neighbours splits a ring of equally distant grid points: use one of {whole:?}, …"
+        )));
+    }
     offsets.truncate(neighbours);
     offsets.retain(|&(dx, dy)| dy > 0 || (dy == 0 && dx > 0));
     let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 };

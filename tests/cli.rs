@@ -354,3 +354,15 @@ fn gpu_environment_variables_are_checked_and_adapters_told_apart() {
     let o = with("WGPU_ADAPTER_NAME", "nonexistent", &["devices"]);
     assert!(!o.status.success() && stderr(&o).contains("matches no adapter"), "{}", stderr(&o));
 }
+
+#[test]
+fn bench_rejects_swarms_it_cannot_build_as_asked() {
+    for (args, expected) in [
+        (&["bench", "--robots", "0"][..], "at least 2 robots, got 0"),
+        (&["bench", "--robots", "100", "--pairs-per-robot", "3"], "must be even"),
+        (&["bench", "--workload", "peer", "--robots", "100", "--pairs-per-robot", "6"], "use one of [4, 8, 12, 20"),
+    ] {
+        let o = swarm_rmp(args);
+        assert!(!o.status.success() && stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
+    }
+}

@@ -111,12 +111,14 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
             WorkloadArg::Swarm => grid_swarm(n, plan.pairs_per_robot, 7)?,
             WorkloadArg::Peer => peer_swarm(n, plan.pairs_per_robot, 7)?,
         };
+        let pair_leaves = swarm.team.subtasks().iter().filter(|s| s.robots().len() == 2).count();
         for &framework in &plan.frameworks {
             let mut line = serde_json::json!({
                 "workload": match plan.workload { WorkloadArg::Swarm => "swarm", WorkloadArg::Peer => "peer" },
                 "robots": n,
                 "pairs_per_robot": plan.pairs_per_robot,
-                "pair_leaves": swarm.team.subtasks().iter().filter(|s| s.robots().len() == 2).count(),
+                "pair_leaves": pair_leaves,
+                "pair_leaves_per_robot": 2.0 * pair_leaves as f64 / n as f64,
                 "framework": framework.to_string(),
                 "integrator": plan.integrator.to_string(),
                 "threads": rayon::current_num_threads(),
