@@ -366,3 +366,31 @@ fn bench_rejects_swarms_it_cannot_build_as_asked() {
         assert!(!o.status.success() && stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn a_run_that_does_not_move_says_so() {
+    // two-teams on the RMP-forest freezes (its stiff, strongly damped edges damp each robot's
+    // own velocity): the run warns on stderr and in summary.json; a run that moves does not.
+    let dir = tempfile::tempdir().unwrap();
+    for (name, framework, frozen) in [("two-teams", "decentralized", true), ("formation-rmpa", "centralized", false)] {
+        let out = dir.path().join(name);
+        let args = [
+            "run",
+            name,
+            "--framework",
+            framework,
+            "--duration",
+            "10",
+            "--every",
+            "100",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let o = swarm_rmp(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(stderr(&o).contains("warning: the team barely moved"), frozen, "{name}: {}", stderr(&o));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(summary["warnings"].as_array().unwrap().is_empty(), !frozen, "{name}");
+    }
+}

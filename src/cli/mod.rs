@@ -276,9 +276,21 @@ pub fn main() -> Result<()> {
             })?;
             bar.finish_and_clear();
             let wall = started.elapsed().as_secs_f64();
+            let warnings = scenario.warnings(&run);
+            for w in &warnings {
+                eprintln!("warning: {w}");
+            }
             let framework_name = scenario.framework_name(framework);
-            let summary =
-                report::summary_json(&scenario, &framework_name, options.backend, &config, &run, overrides, wall);
+            let summary = report::summary_json(
+                &scenario,
+                &framework_name,
+                options.backend,
+                &config,
+                &run,
+                overrides,
+                &warnings,
+                wall,
+            );
             let plot = swarm_rmp::plot::svg(&scenario, &framework_name, &run.samples)
                 .map_err(|message| Error::Invalid { what: "plot".into(), message })?;
             output::write_all(

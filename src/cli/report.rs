@@ -54,6 +54,7 @@ pub fn summary_json(
     config: &SimConfig,
     run: &Run,
     overrides: serde_json::Value,
+    warnings: &[String],
     wall_seconds: f64,
 ) -> String {
     let m = &run.metrics;
@@ -83,6 +84,7 @@ pub fn summary_json(
         "limits_active": m.limits_active,
         "goal_advances": m.goal_advances,
         "cg_iterations_max": (backend != Backend::Reference && framework == "centralized").then_some(m.cg_iterations_max),
+        "warnings": warnings,
         "wall_seconds": wall_seconds,
     });
     serde_json::to_string_pretty(&summary).expect("a JSON value serializes")

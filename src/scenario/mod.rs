@@ -212,6 +212,29 @@ impl Scenario {
         })
     }
 
+    /// Warnings about a finished run that a user would otherwise miss: a team that barely
+    /// moved although its goals are far (its robots' largest displacement under 1% of their
+    /// largest initial distance to a goal, at least 1 cm), which usually means over-damping.
+    pub fn warnings(&self, run: &Run) -> Vec<String> {
+        let (first, last) = match (run.samples.first(), run.samples.last()) {
+            (Some(f), Some(l)) => (f, l),
+            _ => return Vec::new(),
+        };
+        let d = self.dim;
+        let moved =
+            (0..self.robots()).map(|r| (last.q.rows(r * d, d) - first.q.rows(r * d, d)).norm()).fold(0.0, f64::max);
+        let far =
+            self.goals().iter().map(|(r, g)| (first.q.rows(r * d, d) - g.position(first.t)).norm()).fold(0.0, f64::max);
+        if far >= 0.01 && moved < 0.01 * far {
+            vec![format!(
+                "the team barely moved: no robot went farther than {moved:.2e} m in {:.3} s, while a goal was {far:.3} m away; the leaves may over-damp the robots (in the RMP-forest, stiff and strongly damped edges damp each robot's own velocity)",
+                last.t - first.t
+            )]
+        } else {
+            Vec::new()
+        }
+    }
+
     /// What the metrics of a run watch.
     pub fn metric_spec(&self) -> MetricSpec {
         let mut spec = MetricSpec { dim: self.dim, robots: self.robots(), ..Default::default() };
