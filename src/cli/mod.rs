@@ -281,16 +281,16 @@ pub fn main() -> Result<()> {
                 eprintln!("warning: {w}");
             }
             let framework_name = scenario.framework_name(framework);
-            let summary = report::summary_json(
-                &scenario,
-                &framework_name,
-                options.backend,
-                &config,
-                &run,
+            let summary = report::summary_json(&report::Summary {
+                scenario: &scenario,
+                framework: &framework_name,
+                backend: options.backend,
+                config: &config,
+                run: &run,
                 overrides,
-                &warnings,
-                wall,
-            );
+                warnings: &warnings,
+                wall_seconds: wall,
+            });
             let plot = swarm_rmp::plot::svg(&scenario, &framework_name, &run.samples)
                 .map_err(|message| Error::Invalid { what: "plot".into(), message })?;
             output::write_all(

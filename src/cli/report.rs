@@ -46,17 +46,30 @@ pub fn acceleration_csv(a: &DVector<f64>, dim: usize) -> String {
     out
 }
 
+/// What a run's summary is made of.
+pub struct Summary<'a> {
+    /// The scenario.
+    pub scenario: &'a Scenario,
+    /// The framework's name as reports give it.
+    pub framework: &'a str,
+    /// The backend.
+    pub backend: Backend,
+    /// The settings it ran with.
+    pub config: &'a SimConfig,
+    /// The run.
+    pub run: &'a Run,
+    /// The flags it was given.
+    pub overrides: serde_json::Value,
+    /// Warnings about it.
+    pub warnings: &'a [String],
+    /// Wall-clock seconds.
+    pub wall_seconds: f64,
+}
+
 /// The run's summary as pretty JSON.
-pub fn summary_json(
-    scenario: &Scenario,
-    framework: &str,
-    backend: Backend,
-    config: &SimConfig,
-    run: &Run,
-    overrides: serde_json::Value,
-    warnings: &[String],
-    wall_seconds: f64,
-) -> String {
+pub fn summary_json(summary: &Summary) -> String {
+    let Summary { scenario, framework, backend, config, run, overrides, warnings, wall_seconds } = summary;
+    let (backend, wall_seconds) = (*backend, *wall_seconds);
     let m = &run.metrics;
     let summary = serde_json::json!({
         "scenario": scenario.name,
@@ -83,7 +96,7 @@ pub fn summary_json(
         "lyapunov_max_increase": m.lyapunov_max_increase,
         "limits_active": m.limits_active,
         "goal_advances": m.goal_advances,
-        "cg_iterations_max": (backend != Backend::Reference && framework == "centralized").then_some(m.cg_iterations_max),
+        "cg_iterations_max": (backend != Backend::Reference && *framework == "centralized").then_some(m.cg_iterations_max),
         "warnings": warnings,
         "wall_seconds": wall_seconds,
     });
