@@ -52,6 +52,11 @@ fn missing_keys_are_named() {
         "framework",
         &["dt"],
     );
+    // A missing `framework` has no line to point at: the message says what to add instead.
+    let err = Scenario::parse(&format!("dim = 2\ndt = 0.01\nduration = 1.0\n{TWO_ROBOTS}{DAMPERS}"), "f.toml", "f")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("missing top-level key `framework`") && !err.contains("line 1"), "{err}");
     let goal = "\n[[goal]]\nkind = \"b\"\nrobot = 0\ntarget = [1.0, 1.0]\nmetric = 1.0\nalpha = 1.0\n";
     assert_names(&format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{goal}"), "[[goal]]", &["eta", "goal kind \"b\""]);
 }

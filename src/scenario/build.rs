@@ -186,6 +186,12 @@ fn goal(ctx: &Context, spec: &Spanned<GoalSpec>, robots: usize, dim: usize) -> R
 }
 
 pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
+    let Some(framework) = file.framework else {
+        return Err(Error::Scenario {
+            source_name: ctx.source_name.into(),
+            message: "missing top-level key `framework`: add `framework = \"centralized\"` or `framework = \"decentralized\"` before the first table".into(),
+        });
+    };
     let dim = *file.dim.get_ref();
     if !(2..=3).contains(&dim) {
         return Err(ctx.error(&file.dim.span(), "dim", format!("must be 2 or 3, got {dim}")));
@@ -287,7 +293,7 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
     Ok(Scenario {
         name: name.to_string(),
         description: file.description,
-        framework: file.framework,
+        framework,
         dim,
         dt: file.dt.0,
         duration: file.duration.0,

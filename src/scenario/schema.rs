@@ -113,7 +113,9 @@ pub enum PotentialKind {
 #[serde(deny_unknown_fields)]
 pub struct File {
     pub description: Option<String>,
-    pub framework: Framework,
+    /// Required; optional here so that a missing one gets a message of its own (a missing
+    /// key has no line to point at).
+    pub framework: Option<Framework>,
     pub dim: Spanned<usize>,
     pub dt: Positive,
     pub duration: Positive,
