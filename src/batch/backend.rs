@@ -194,8 +194,8 @@ pub fn simulate(
     let run = RunParams::for_run(backend.layout(), framework, config);
     backend.configure(&run)?;
     backend.run_passes(&[Pass::Observe])?;
-    let layout = backend.layout().clone();
     let mut metrics = Metrics::new(spec.clone(), config.dt);
+    let layout = backend.layout();
     let mut samples =
         vec![Sample { t: 0.0, q: layout.copy_of(&layout.positions, 0), qd: layout.copy_of(&layout.velocities, 0) }];
     let every = config.every.max(1);
@@ -209,7 +209,7 @@ pub fn simulate(
         metrics.cg_iterations_max =
             metrics.cg_iterations_max.max(check(backend, framework).map_err(|e| e.during(&when()))?);
         let (x, v) = backend.states()?;
-        let (q, qd) = (layout.copy_of(&x, 0), layout.copy_of(&v, 0));
+        let (q, qd) = (backend.layout().copy_of(&x, 0), backend.layout().copy_of(&v, 0));
         crate::sim::check_divergence(config, &q, &qd, done)?;
         samples.push(Sample { t: done as f64 * config.dt, q, qd });
         on_step(done);
@@ -227,7 +227,7 @@ pub fn simulate(
     let mut finished = team.clone();
     finished.set_unary_cycle_points(&report.cycles);
     metrics.finish(&finished.goal_errors(q, config.steps as f64 * config.dt));
-    record(&mut metrics, &layout, spec, &report);
+    record(&mut metrics, backend.layout(), spec, &report);
     Ok(Run { samples, metrics, device: Some(backend.describe()) })
 }
 

@@ -327,7 +327,7 @@ impl Scenario {
                 what: "duration".into(),
                 message: format!(
                     "{duration} s is not a whole number of steps of dt = {dt} s ({exact:.3} steps): use --duration {} or a dt that divides it",
-                    steps.max(1) as f64 * dt
+                    steps as f64 * dt
                 ),
             });
         }

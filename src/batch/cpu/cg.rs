@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::resolve::solve_block;
 use super::{par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
-use crate::batch::layout::{BatchLayout, ENTRY_UNARY};
+use crate::batch::layout::{entry_slot, BatchLayout, ENTRY_UNARY};
 use crate::real::Real;
 
 type V<T, const D: usize> = SVector<T, D>;
@@ -23,15 +23,15 @@ pub(super) struct Work<T: Real, const D: usize> {
 }
 
 impl<T: Real, const D: usize> Work<T, D> {
-    /// Vectors for `robots` robots, and room for the partial sums of `items` terms.
-    pub(super) fn new(robots: usize, items: usize) -> Self {
+    /// Vectors for `robots` robots, and room for their dot products' partial sums.
+    pub(super) fn new(robots: usize) -> Self {
         let zeros = vec![V::<T, D>::zeros(); robots];
         Self {
             r: zeros.clone(),
             z: zeros.clone(),
             p: zeros.clone(),
             q: zeros,
-            partial: vec![T::zero(); robots.max(items).div_ceil(CHUNK).max(1)],
+            partial: vec![T::zero(); robots.div_ceil(CHUNK).max(1)],
         }
     }
 
@@ -58,7 +58,8 @@ fn matvec<T: Real, const D: usize>(
             }
             let leaf = &layout.pairs[entry as usize / 2];
             let other = if entry % 2 == 0 { leaf.j } else { leaf.i } as usize;
-            let s = &slots[b * layout.pairs.len() + entry as usize / 2];
+            let (slot, _) = entry_slot(entry, b, layout.batch, layout.pairs.len(), layout.unaries.len());
+            let s = &slots[slot];
             sum -= s.n * (s.mu[0] * s.n.dot(&p[other]));
         }
         *q = sum;

@@ -105,11 +105,9 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
     let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], s, T::of(leaf.offset));
     let s2 = s * s;
     if !forest {
-        let t = terms(g.z, g.zd);
-        let (f, m) = t.force_and_metric(g.zd, g.zd);
-        let a = (f - m * g.curvature) / s;
-        let e = if energy { half * t.g * g.zd * g.zd + t.phi } else { T::zero() };
-        return (Slot { f: [g.n * a, g.n * -a], mu: [m / s2, m / s2], lambda: T::zero(), n: g.n }, e);
+        let (a, mu, e) = along_n(terms(g.z, g.zd), &g);
+        let e = if energy { e } else { T::zero() };
+        return (Slot { f: [g.n * a, g.n * -a], mu: [mu, mu], lambda: T::zero(), n: g.n }, e);
     }
     let mirrored = g.mirrored();
     let copy = |view: &PairGeometry<T, nalgebra::Const<D>>, vi: &V<T, D>| {
@@ -121,6 +119,15 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
     let ((fi, mi, ki, phi), (fj, mj, kj, _)) = (copy(&g, &v[0]), copy(&mirrored, &v[1]));
     let e = if energy { ki + kj + phi } else { T::zero() };
     (Slot { f: [fi, fj], mu: [mi, mj], lambda: T::zero(), n: g.n }, e)
+}
+
+/// A 1-D GDS on a distance map pulled back with the pair's true rate (SPEC §3.1, §4): the
+/// force along `n`, `(f − M J̇ẋ)/s`, the metric weight `M/s²`, and the leaf's energy
+/// `½ G ż² + Φ`. Centralized pairs and static obstacles share it.
+fn along_n<T: Real, const D: usize>(t: ScalarTerms<T>, g: &PairGeometry<T, nalgebra::Const<D>>) -> (T, T, T) {
+    let (f, m) = t.force_and_metric(g.zd, g.zd);
+    let s = g.scale;
+    ((f - m * g.curvature) / s, m / (s * s), T::of(0.5) * t.g * g.zd * g.zd + t.phi)
 }
 
 /// A unary leaf's slot (SPEC §3.2, §3.5–§3.7), the same in both frameworks; `goal` is
@@ -144,18 +151,9 @@ pub(crate) fn unary_slot<T: Real, const D: usize>(
             slot(d.force_in(&v), c, if energy { half * c * v.norm_squared() } else { T::zero() })
         }
         UnaryKind::Obstacle(c) => {
-            let radius = T::of(leaf.radius);
-            let geometry = PairGeometry::new(x - point::<T, D>(&leaf.center), v, radius, T::one());
-            let t = c.terms_in(geometry.z, geometry.zd);
-            let (f, m) = t.force_and_metric(geometry.zd, geometry.zd);
-            let a = (f - m * geometry.curvature) / radius;
-            let e = half * t.g * geometry.zd * geometry.zd + t.phi;
-            let slot = Slot {
-                f: [geometry.n * a, none],
-                mu: [m / (radius * radius), T::zero()],
-                lambda: T::zero(),
-                n: geometry.n,
-            };
+            let geometry = PairGeometry::new(x - point::<T, D>(&leaf.center), v, T::of(leaf.radius), T::one());
+            let (a, mu, e) = along_n(c.terms_in(geometry.z, geometry.zd), &geometry);
+            let slot = Slot { f: [geometry.n * a, none], mu: [mu, T::zero()], lambda: T::zero(), n: geometry.n };
             (slot, if energy { e } else { T::zero() })
         }
         // The curvature term of z = x − g(t) is −g̈, so f − M(−g̈) = f + λ g̈.

@@ -189,7 +189,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             jerk: vec![T::zero(); b * n],
             monitors: vec![Monitor::default(); b],
             cg: vec![CgState::default(); b],
-            work: cg::Work::new(n, layout.slots_per_copy()),
+            work: cg::Work::new(n),
             layout,
         })
     }
@@ -212,23 +212,6 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             Pass::ObserveJerk => self.observe_jerk(),
             Pass::Monitor => self.monitor(),
         }
-    }
-
-    fn buffer_bytes(&self) -> usize {
-        fn bytes<X>(v: &[X]) -> usize {
-            std::mem::size_of_val(v)
-        }
-        let l = &self.layout;
-        let tables = bytes(&l.pairs) + bytes(&l.unaries) + bytes(&l.offsets) + bytes(&l.entries) + bytes(&self.knots);
-        let states = bytes(&self.x) + bytes(&self.v) + bytes(&self.a) + bytes(&self.start) + bytes(&self.sums);
-        let stages = bytes(&self.slots)
-            + bytes(&self.pair_energy)
-            + bytes(&self.unary_energy)
-            + bytes(&self.rmps)
-            + bytes(&self.previous)
-            + bytes(&self.jerk);
-        let flags = bytes(&self.singular) + bytes(&self.limited) + bytes(&self.collided);
-        tables + states + stages + flags + self.work.bytes()
     }
 
     fn flat(&self, vectors: &[SVector<T, D>]) -> Vec<f64> {
@@ -355,7 +338,20 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
     }
 
     fn memory_bytes(&self) -> usize {
-        self.buffer_bytes()
+        fn bytes<X>(v: &[X]) -> usize {
+            std::mem::size_of_val(v)
+        }
+        let l = &self.layout;
+        let tables = bytes(&l.pairs) + bytes(&l.unaries) + bytes(&l.offsets) + bytes(&l.entries) + bytes(&self.knots);
+        let states = bytes(&self.x) + bytes(&self.v) + bytes(&self.a) + bytes(&self.start) + bytes(&self.sums);
+        let stages = bytes(&self.slots)
+            + bytes(&self.pair_energy)
+            + bytes(&self.unary_energy)
+            + bytes(&self.rmps)
+            + bytes(&self.previous)
+            + bytes(&self.jerk);
+        let flags = bytes(&self.singular) + bytes(&self.limited) + bytes(&self.collided);
+        tables + states + stages + flags + self.work.bytes()
     }
 
     fn set_rmps(&mut self, flat: &[f64]) -> Result<()> {
