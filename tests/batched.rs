@@ -160,6 +160,34 @@ fn a_run_in_chunks_equals_one_long_run(open: Open) {
     assert_eq!(results[0], results[1]);
 }
 
+fn a_copy_runs_the_same_alone_and_in_a_batch(open: Open) {
+    // Copies never share a sum: copy 1 of a batch of three ends with the same bits as the same
+    // state run alone, in both frameworks.
+    let mut rng = Rng::new(36);
+    let (team, states) = batch_of(&mut rng, 2, 23, 3);
+    for framework in [Framework::Decentralized, Framework::Centralized] {
+        let config = SimConfig {
+            dim: 2,
+            dt: 0.01,
+            steps: 15,
+            integrator: Integrator::Rk4,
+            limits: Default::default(),
+            every: 15,
+            divergence_bound: None,
+        };
+        let run = |states: &[(DVector<f64>, DVector<f64>)], copy: usize| -> Vec<u64> {
+            let layout = BatchLayout::new(&team, states).unwrap();
+            let mut backend = open(layout.clone());
+            backend.configure(&RunParams::for_run(&layout, framework, &config)).unwrap();
+            backend.step(15).unwrap();
+            let (x, v) = backend.states().unwrap();
+            let (q, qd) = (layout.copy_of(&x, copy), layout.copy_of(&v, copy));
+            q.iter().chain(qd.iter()).map(|c| c.to_bits()).collect()
+        };
+        assert_eq!(run(&states, 1), run(&states[1..2], 0), "{framework}");
+    }
+}
+
 fn a_robot_without_metric_is_flagged(open: Open) {
     let mut team = Team::new(2, 3).unwrap();
     let damper = swarm_rmp::leaves::Damper { dim: 2, c: 1.0, eta: 1.0 };
@@ -198,6 +226,11 @@ macro_rules! backend_tests {
             #[test]
             fn a_run_in_chunks_equals_one_long_run() {
                 super::a_run_in_chunks_equals_one_long_run($open);
+            }
+
+            #[test]
+            fn a_copy_runs_the_same_alone_and_in_a_batch() {
+                super::a_copy_runs_the_same_alone_and_in_a_batch($open);
             }
 
             #[test]
