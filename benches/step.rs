@@ -17,6 +17,7 @@ const CONFIG: SimConfig = SimConfig {
     integrator: Integrator::Euler,
     limits: swarm_rmp::sim::Limits { max_speed: None, max_accel: None },
     every: 1,
+    plot_every: 1,
     divergence_bound: None,
 };
 

@@ -52,6 +52,7 @@ fn main() -> swarm_rmp::Result<()> {
         integrator: Integrator::Rk4,
         limits: Default::default(),
         every: 200,
+        plot_every: 200,
         divergence_bound: None,
     };
     let run = simulate(&mut tree, &config, &MetricSpec::default(), q0, DVector::zeros(7), |_| {})?;

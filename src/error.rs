@@ -91,7 +91,7 @@ pub enum Error {
 
 impl Error {
     /// The error with the step where a run met it: `when` reads like "in step 12 (t = 0.12 s)"
-    /// (or "by step …" where a backend checks its flags only every few steps).
+    /// (or "in steps 11–20 (…)" where a backend checks its flags only when states come back).
     pub fn during(self, when: &str) -> Self {
         match self {
             Error::SingularMetric { node } => Error::SingularMetric { node: format!("{node}, {when}") },

@@ -119,6 +119,7 @@ fn repeated_runs_are_bit_identical(open: Open) {
                     integrator: Integrator::Rk4,
                     limits: Default::default(),
                     every: 20,
+                    plot_every: 20,
                     divergence_bound: None,
                 };
                 backend.configure(&RunParams::for_run(&layout, framework, &config)).unwrap();
@@ -141,6 +142,7 @@ fn a_run_in_chunks_equals_one_long_run(open: Open) {
         integrator: Integrator::Rk4,
         limits: Default::default(),
         every: 1,
+        plot_every: 1,
         divergence_bound: None,
     };
     let run = RunParams::for_run(&layout, Framework::Decentralized, &config);
@@ -173,6 +175,7 @@ fn a_copy_runs_the_same_alone_and_in_a_batch(open: Open) {
             integrator: Integrator::Rk4,
             limits: Default::default(),
             every: 15,
+            plot_every: 15,
             divergence_bound: None,
         };
         let run = |states: &[(DVector<f64>, DVector<f64>)], copy: usize| -> Vec<u64> {
@@ -277,6 +280,7 @@ fn cpu_run(
         integrator: Integrator::Rk4,
         limits: Default::default(),
         every: steps,
+        plot_every: steps,
         divergence_bound: None,
     };
     let spec = swarm_rmp::sim::MetricSpec { dim: team.dim(), robots: team.robots(), ..Default::default() };
@@ -322,6 +326,7 @@ fn cpu_runs_of_random_teams_match_the_reference_over_500_steps() {
                 integrator: Integrator::Rk4,
                 limits: Default::default(),
                 every: 500,
+                plot_every: 500,
                 divergence_bound: None,
             };
             let spec = swarm_rmp::sim::MetricSpec { dim: d, robots: team.robots(), ..Default::default() };

@@ -91,6 +91,8 @@ fn run_writes_trajectory_summary_and_plot() {
     assert_eq!(summary["max_edge_error"], serde_json::Value::Null);
     let svg = std::fs::read_to_string(out.join("plot.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("goal-swap-rmpa"));
+    let png = std::fs::read(out.join("plot.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "plot.png is not a PNG");
     // The printed summary is the written one.
     assert_eq!(serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()["steps"], 100);
 }
@@ -148,7 +150,7 @@ fn accel_prints_the_resolved_accelerations_to_full_precision() {
 }
 
 fn assert_nothing_written(out: &Path) {
-    for name in ["trajectory.csv", "summary.json", "plot.svg"] {
+    for name in ["trajectory.csv", "summary.json", "plot.svg", "plot.png"] {
         assert!(!out.join(name).exists(), "{name} was written by a failed run");
     }
 }

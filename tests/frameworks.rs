@@ -269,6 +269,7 @@ fn euler_and_rk4_agree_as_dt_shrinks() {
             integrator,
             limits: Default::default(),
             every: 1000000,
+            plot_every: 1000000,
             divergence_bound: None,
         };
         swarm_rmp::sim::simulate(

@@ -79,6 +79,7 @@ fn a_robot_in_polar_coordinates_moves_as_it_does_in_cartesian_ones() {
         integrator: Integrator::Rk4,
         limits: Default::default(),
         every: 500,
+        plot_every: 500,
         divergence_bound: None,
     };
     let end_polar =

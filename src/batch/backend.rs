@@ -181,8 +181,8 @@ pub fn accelerations_on(
 }
 
 /// Simulates copy 0 of the backend's layout with `framework` and `config`. The metrics are
-/// accumulated on the backend at every step; states come back every `config.every` steps, when
-/// the flags are checked too.
+/// accumulated on the backend at every step; states come back at every step the trajectory
+/// or the plot track keeps ([`SimConfig::next_kept`]), when the flags are checked too.
 pub fn simulate(
     backend: &mut dyn BatchBackend,
     team: &Team,
@@ -198,20 +198,32 @@ pub fn simulate(
     let layout = backend.layout();
     let mut samples =
         vec![Sample { t: 0.0, q: layout.copy_of(&layout.positions, 0), qd: layout.copy_of(&layout.velocities, 0) }];
-    let every = config.every.max(1);
+    let mut track = samples.clone();
     let mut done = 0;
     while done < config.steps {
-        let chunk = every.min(config.steps - done);
-        backend.step(chunk)?;
-        done += chunk;
+        let next = config.next_kept(done);
+        backend.step(next - done)?;
         // The flags first: a singular metric or a failed solve explains a non-finite state.
-        let when = || format!("by step {done} (t = {} s; flags are read every {every} steps)", done as f64 * config.dt);
+        let when = || {
+            let t = |k: usize| k as f64 * config.dt;
+            match next - done {
+                1 => format!("in step {next} (t = {} s)", t(done)),
+                _ => format!("in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read when states come back)", done + 1, t(done), t(next - 1)),
+            }
+        };
         metrics.cg_iterations_max =
             metrics.cg_iterations_max.max(check(backend, framework).map_err(|e| e.during(&when()))?);
+        done = next;
         let (x, v) = backend.states()?;
         let (q, qd) = (backend.layout().copy_of(&x, 0), backend.layout().copy_of(&v, 0));
         crate::sim::check_divergence(config, &q, &qd, done)?;
-        samples.push(Sample { t: done as f64 * config.dt, q, qd });
+        let sample = Sample { t: done as f64 * config.dt, q, qd };
+        if config.keeps_track(done) {
+            track.push(sample.clone());
+        }
+        if config.keeps_sample(done) {
+            samples.push(sample);
+        }
         on_step(done);
     }
     if run.monitor {
@@ -228,7 +240,7 @@ pub fn simulate(
     finished.set_unary_cycle_points(&report.cycles);
     metrics.finish(&finished.goal_errors(q, config.steps as f64 * config.dt));
     record(&mut metrics, backend.layout(), spec, &report);
-    Ok(Run { samples, metrics, device: Some(backend.describe()) })
+    Ok(Run { samples, track, metrics, device: Some(backend.describe()) })
 }
 
 /// Fills `metrics` from what the backend accumulated.

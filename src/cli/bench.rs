@@ -104,6 +104,7 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
         integrator: plan.integrator,
         limits: Default::default(),
         every: 1,
+        plot_every: 1,
         divergence_bound: None,
     };
     for &n in robots {

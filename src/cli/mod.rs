@@ -74,7 +74,7 @@ enum Command {
         /// Built-in name (see `swarm-rmp list`).
         name: String,
     },
-    /// Simulate a scenario and write trajectory.csv, summary.json and plot.svg.
+    /// Simulate a scenario and write trajectory.csv, summary.json, plot.svg and plot.png.
     Run {
         /// Built-in name or path to a scenario file.
         scenario: String,
@@ -96,6 +96,10 @@ enum Command {
         /// Write every K-th state to trajectory.csv (the last state is always written).
         #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         every: usize,
+        /// Draw every K-th state in the plot [default: at most 4,000 states per robot];
+        /// the plot's paths are thinned by their geometry, whatever --every is.
+        #[arg(long, allow_negative_numbers = true)]
+        plot_every: Option<usize>,
         /// Where to run.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: BackendArg,
@@ -239,7 +243,18 @@ pub fn main() -> Result<()> {
             )?;
             write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
         }
-        Command::Run { scenario, out, duration, dt, integrator, framework, every, backend, divergence_bound } => {
+        Command::Run {
+            scenario,
+            out,
+            duration,
+            dt,
+            integrator,
+            framework,
+            every,
+            plot_every,
+            backend,
+            divergence_bound,
+        } => {
             let scenario = Scenario::find(&scenario)?;
             let options = RunOptions {
                 framework: framework.map(Into::into),
@@ -247,6 +262,7 @@ pub fn main() -> Result<()> {
                 dt,
                 duration,
                 every: Some(every),
+                plot_every,
                 backend: backend.into(),
                 divergence_bound,
             };
@@ -258,6 +274,7 @@ pub fn main() -> Result<()> {
                 "integrator": options.integrator.map(|i| i.to_string()),
                 "framework": options.framework.map(|f| f.to_string()),
                 "every": every,
+                "plot_every": plot_every,
                 "divergence_bound": divergence_bound,
             });
             let framework = scenario.run_framework(&options)?;
@@ -276,7 +293,12 @@ pub fn main() -> Result<()> {
             })?;
             bar.finish_and_clear();
             let wall = started.elapsed().as_secs_f64();
-            let warnings = scenario.warnings(&run);
+            let plot = swarm_rmp::plot::svg(&scenario, &scenario.framework_name(framework), &run.track);
+            let png = swarm_rmp::plot::png(&plot).map_err(|message| Error::Invalid { what: "plot".into(), message })?;
+            let mut warnings = scenario.warnings(&run);
+            if png.without_text {
+                warnings.push("no system font was found: plot.png has no text (plot.svg has it)".into());
+            }
             for w in &warnings {
                 eprintln!("warning: {w}");
             }
@@ -291,18 +313,17 @@ pub fn main() -> Result<()> {
                 warnings: &warnings,
                 wall_seconds: wall,
             });
-            let plot = swarm_rmp::plot::svg(&scenario, &framework_name, &run.samples)
-                .map_err(|message| Error::Invalid { what: "plot".into(), message })?;
             output::write_all(
                 &dir,
                 &[
                     ("trajectory.csv", report::trajectory_csv(&run.samples, scenario.dim).into_bytes()),
                     ("summary.json", summary.clone().into_bytes()),
                     ("plot.svg", plot.into_bytes()),
+                    ("plot.png", png.bytes),
                 ],
             )?;
             writeln!(stdout, "{summary}").map_err(io_error)?;
-            eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg}}", dir.display());
+            eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png}}", dir.display());
         }
     }
     Ok(())

@@ -81,6 +81,8 @@ pub struct RunOptions {
     pub duration: Option<f64>,
     /// Keep every k-th state (default 1).
     pub every: Option<usize>,
+    /// Keep every k-th state for the plot (default: [`Scenario::plot_every`]).
+    pub plot_every: Option<usize>,
     /// Where to run (default the CPU).
     pub backend: Backend,
     /// The divergence bound in metres instead of the default ([`Scenario::divergence_bound`]).
@@ -307,6 +309,10 @@ impl Scenario {
         if every == 0 {
             return Err(Error::Invalid { what: "every".into(), message: "must be at least 1".into() });
         }
+        let plot_every = options.plot_every.unwrap_or(0);
+        if options.plot_every == Some(0) {
+            return Err(Error::Invalid { what: "plot every".into(), message: "must be at least 1".into() });
+        }
         let divergence_bound = options.divergence_bound.unwrap_or_else(|| self.divergence_bound());
         if !(divergence_bound.is_finite() && divergence_bound > 0.0) {
             return Err(Error::Invalid {
@@ -338,8 +344,16 @@ impl Scenario {
             integrator: options.integrator.unwrap_or(self.integrator),
             limits: self.limits,
             every,
+            plot_every: if plot_every > 0 { plot_every } else { self.plot_every(steps) },
             divergence_bound: Some(divergence_bound),
         })
+    }
+
+    /// The default plot rate for a run of `steps` steps: at most 4,000 states per robot and
+    /// 2·10⁶ positions in all, which keeps a smooth path at a quarter-pixel tolerance.
+    pub fn plot_every(&self, steps: usize) -> usize {
+        let states = (2_000_000 / self.robots().max(1)).clamp(2, 4000);
+        steps.div_ceil(states).max(1)
     }
 
     /// Simulates the scenario; `on_step` is told each completed step.

@@ -50,10 +50,31 @@ pub struct SimConfig {
     pub limits: Limits,
     /// Keep every `every`-th state in the trajectory (the final state is always kept).
     pub every: usize,
+    /// Keep every `plot_every`-th state in the plot track (the final state is always kept),
+    /// whatever `every` is: the plot is thinned by its geometry, not by the trajectory's rate.
+    pub plot_every: usize,
     /// A robot farther than this from the origin (metres), or a non-finite state, means the
     /// integration diverged: the run stops with [`crate::Error::Diverged`]. `None`: only
     /// non-finite states.
     pub divergence_bound: Option<f64>,
+}
+
+impl SimConfig {
+    /// Whether the state after step `k` goes into the trajectory.
+    pub fn keeps_sample(&self, k: usize) -> bool {
+        k % self.every.max(1) == 0 || k == self.steps
+    }
+
+    /// Whether the state after step `k` goes into the plot track.
+    pub fn keeps_track(&self, k: usize) -> bool {
+        k % self.plot_every.max(1) == 0 || k == self.steps
+    }
+
+    /// The next step after `k` whose state is kept in the trajectory or the plot track.
+    pub fn next_kept(&self, k: usize) -> usize {
+        let next = |every: usize| (k / every.max(1) + 1) * every.max(1);
+        next(self.every).min(next(self.plot_every)).min(self.steps)
+    }
 }
 
 /// Checks a state against `config`'s divergence bound after `step` steps: a non-finite
@@ -92,8 +113,10 @@ pub struct Sample {
 /// What a run produced: the kept states and the metrics over every step.
 #[derive(Debug, Clone)]
 pub struct Run {
-    /// Kept states, first and last included.
+    /// Kept states (every `every`-th), first and last included.
     pub samples: Vec<Sample>,
+    /// The plot track (every `plot_every`-th state), first and last included.
+    pub track: Vec<Sample>,
     /// The metrics of SPEC §6 and the summary.
     pub metrics: Metrics,
     /// What ran it, for batched backends: the adapter, or the CPU pipeline and its threads.
@@ -126,6 +149,7 @@ pub fn simulate(
     let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
     let mut metrics = Metrics::new(spec.clone(), config.dt);
     let mut samples = vec![Sample { t, q: q.clone(), qd: qd.clone() }];
+    let mut track = samples.clone();
     let mut lyapunov = policy.lyapunov(&q, &qd, t);
     metrics.observe_state(&q, lyapunov);
     for k in 1..=config.steps {
@@ -137,11 +161,15 @@ pub fn simulate(
         metrics.goal_advances += policy.after_step(&q);
         lyapunov = policy.lyapunov(&q, &qd, t);
         metrics.observe_state(&q, lyapunov);
-        if k % config.every.max(1) == 0 || k == config.steps {
-            samples.push(Sample { t, q: q.clone(), qd: qd.clone() });
+        let sample = || Sample { t, q: q.clone(), qd: qd.clone() };
+        if config.keeps_sample(k) {
+            samples.push(sample());
+        }
+        if config.keeps_track(k) {
+            track.push(sample());
         }
         on_step(k);
     }
     metrics.finish(&policy.goal_errors(&q, t));
-    Ok(Run { samples, metrics, device: None })
+    Ok(Run { samples, track, metrics, device: None })
 }

@@ -1,0 +1,309 @@
+//! Pictures of a run drawn like the paper's figures, fit for a paper: each team (a connected
+//! component of the formation edges) in its own colour with a legend, trajectories thinned by
+//! their geometry to a quarter of a pixel, formations and positions at five instants fading
+//! from light to dark, start, end and goal markers, safety discs at the end, obstacles; 3-D
+//! runs as three labelled projections. As SVG, and as PNG rendered from it.
+
+mod axes;
+mod canvas;
+mod decimate;
+mod teams;
+
+use nalgebra::DVector;
+
+use crate::goal::Goal;
+use crate::scenario::Scenario;
+use crate::sim::Sample;
+use axes::Panel;
+use canvas::{Anchor, Canvas, Colour, Paint};
+
+pub use decimate::decimate;
+
+/// Instants at which formations and positions are drawn: start, three between, end.
+const SNAPSHOTS: usize = 5;
+/// How far a thinned path may stray from the full one, in pixels.
+const PATH_TOLERANCE: f64 = 0.25;
+/// Teams named in the legend; more are summed up in one line.
+const LEGEND_TEAMS: usize = 12;
+/// Layout, in pixels.
+const LEFT: f64 = 72.0;
+const TOP: f64 = 50.0;
+const BOTTOM: f64 = 58.0;
+const GAP: f64 = 86.0;
+const LEGEND_WIDTH: f64 = 300.0;
+const LINE: f64 = 20.0;
+const INK: Colour = Colour(0x33, 0x33, 0x33);
+const GREY: Colour = Colour(0x88, 0x88, 0x88);
+
+/// What a figure shows of a scenario, in its own coordinates (the first `dim` of each point).
+struct Scene<'a> {
+    dim: usize,
+    track: &'a [Sample],
+    teams: Vec<teams::Team>,
+    team_of: Vec<usize>,
+    edges: Vec<(usize, usize)>,
+    goal_points: Vec<(usize, DVector<f64>)>,
+    circles: Vec<Vec<DVector<f64>>>,
+    obstacles: Vec<(DVector<f64>, f64)>,
+    safety_distance: Option<f64>,
+    snapshots: Vec<usize>,
+}
+
+impl Scene<'_> {
+    fn position(&self, sample: usize, robot: usize) -> DVector<f64> {
+        self.track[sample].q.rows(robot * self.dim, self.dim).into_owned()
+    }
+
+    fn robots(&self) -> usize {
+        self.team_of.len()
+    }
+}
+
+/// Draws the run whose plot track is `track` (the states the run kept for its plot, first and
+/// last included) as SVG text. `framework` names the framework in the title.
+pub fn svg(scenario: &Scenario, framework: &str, track: &[Sample]) -> String {
+    let scene = scene(scenario, track);
+    let projections: Vec<(usize, usize)> = if scene.dim >= 3 { vec![(0, 1), (0, 2), (1, 2)] } else { vec![(0, 1)] };
+    let size = if projections.len() > 1 { 400.0 } else { 560.0 };
+    let legend_left = LEFT + projections.len() as f64 * (size + GAP) - GAP + 34.0;
+    let legend = legend_lines(&scene);
+    let height = (TOP + size + BOTTOM).max(TOP + legend.len() as f64 * LINE + 30.0);
+    let mut canvas = Canvas::new(legend_left + LEGEND_WIDTH, height);
+    let title = format!("{} ({framework})", scenario.name);
+    canvas.text((LEFT, 28.0), 17.0, Anchor::Start, 0.0, &title);
+    for (k, &(a, b)) in projections.iter().enumerate() {
+        let left = LEFT + k as f64 * (size + GAP);
+        let panel = Panel::fitting(extent(&scene, a, b), left, TOP, size);
+        draw_panel(&mut canvas, &scene, &panel, (a, b));
+        if projections.len() > 1 {
+            let name = format!("{}\u{2013}{} projection", AXES[a], AXES[b]);
+            canvas.text((left + size / 2.0, TOP - 8.0), 13.0, Anchor::Middle, 0.0, &name);
+        }
+    }
+    draw_legend(&mut canvas, &legend, legend_left, TOP + 6.0);
+    canvas.finish()
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
+    let dim = scenario.dim;
+    let spec = scenario.metric_spec();
+    let edges: Vec<(usize, usize)> = spec.edges.iter().map(|&(i, j, _)| (i, j)).collect();
+    let teams = teams::teams(scenario.robots(), edges.iter().copied());
+    let mut team_of = vec![0; scenario.robots()];
+    for (k, t) in teams.iter().enumerate() {
+        for &r in &t.robots {
+            team_of[r] = k;
+        }
+    }
+    let mut goal_points = Vec::new();
+    let mut circles: Vec<Vec<DVector<f64>>> = Vec::new();
+    let mut seen_circles: Vec<(DVector<f64>, f64)> = Vec::new();
+    for (robot, goal) in scenario.goals() {
+        match goal {
+            Goal::Fixed(p) => goal_points.push((robot, p)),
+            Goal::Cycle { points, .. } => goal_points.extend(points.into_iter().map(|p| (robot, p))),
+            Goal::Circle { center, radius, .. } => {
+                // Robots sharing one circle (cyclic pursuit) draw it once.
+                if !seen_circles.iter().any(|(c, r)| *r == radius && *c == center) {
+                    circles.push(
+                        (0..=96)
+                            .map(|k| std::f64::consts::TAU * k as f64 / 96.0)
+                            .map(|a| {
+                                let mut p = center.clone();
+                                p[0] += radius * a.cos();
+                                p[1] += radius * a.sin();
+                                p
+                            })
+                            .collect(),
+                    );
+                    seen_circles.push((center, radius));
+                }
+            }
+        }
+    }
+    let last = track.last().map_or(0.0, |s| s.t);
+    let snapshots = (0..SNAPSHOTS)
+        .map(|k| last * k as f64 / (SNAPSHOTS - 1) as f64)
+        .map(|t| {
+            (0..track.len()).min_by(|&a, &b| (track[a].t - t).abs().total_cmp(&(track[b].t - t).abs())).unwrap_or(0)
+        })
+        .collect();
+    Scene {
+        dim,
+        track,
+        teams,
+        team_of,
+        edges,
+        goal_points,
+        circles,
+        obstacles: spec.obstacles.iter().map(|(_, c, r)| (c.clone(), *r)).collect(),
+        safety_distance: scenario.safety_distance(),
+        snapshots,
+    }
+}
+
+/// Every point a panel of axes `(a, b)` must show.
+fn extent<'a>(scene: &'a Scene, a: usize, b: usize) -> impl Iterator<Item = (f64, f64)> + 'a {
+    let along = move |p: &DVector<f64>| (p[a], p[b]);
+    let reach = scene.safety_distance.unwrap_or(0.0) / 2.0;
+    let track = scene.track.iter().flat_map(move |s| (0..scene.robots()).map(move |r| (s, r))).map(move |(s, r)| {
+        let d = scene.dim;
+        (s.q[r * d + a], s.q[r * d + b])
+    });
+    let ends = scene.track.last().into_iter().flat_map(move |s| {
+        (0..scene.robots()).flat_map(move |r| {
+            let d = scene.dim;
+            let (x, y) = (s.q[r * d + a], s.q[r * d + b]);
+            [(x - reach, y - reach), (x + reach, y + reach)]
+        })
+    });
+    let goals = scene.goal_points.iter().map(move |(_, p)| along(p));
+    let circles = scene.circles.iter().flatten().map(along);
+    let obstacles =
+        scene.obstacles.iter().flat_map(move |(c, r)| [(c[a] - r, c[b] - r), (c[a] + r, c[b] + r)]);
+    track.chain(ends).chain(goals).chain(circles).chain(obstacles)
+}
+
+fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize, usize)) {
+    let on_page = |p: &DVector<f64>| panel.pixel((p[a], p[b]));
+    panel.draw_frame(canvas, &format!("{} (m)", AXES[a]), &format!("{} (m)", AXES[b]));
+    canvas.begin_clip(panel.left, panel.top, panel.size, panel.size);
+    for (c, r) in &scene.obstacles {
+        canvas.circle(on_page(c), r * panel.scale(), Paint::filled(GREY).opacity(0.35).outlined(INK, 0.8));
+    }
+    for circle in &scene.circles {
+        let points: Vec<(f64, f64)> = circle.iter().map(on_page).collect();
+        canvas.polyline(&points, Paint::line(GREY, 1.2).dashed());
+    }
+    let colour = |r: usize| scene.teams[scene.team_of[r]].colour;
+    for (k, &s) in scene.snapshots.iter().enumerate() {
+        let shade = 0.25 + 0.75 * k as f64 / (SNAPSHOTS - 1) as f64;
+        for &(i, j) in &scene.edges {
+            let ends = [on_page(&scene.position(s, i)), on_page(&scene.position(s, j))];
+            canvas.polyline(&ends, Paint::line(colour(i).darker(0.35), 1.4).opacity(shade));
+        }
+        for r in 0..scene.robots() {
+            canvas.circle(on_page(&scene.position(s, r)), 2.3, Paint::filled(colour(r).darker(0.35)).opacity(shade));
+        }
+    }
+    for r in 0..scene.robots() {
+        let path: Vec<(f64, f64)> = (0..scene.track.len()).map(|s| on_page(&scene.position(s, r))).collect();
+        let kept: Vec<(f64, f64)> = decimate(&path, PATH_TOLERANCE).into_iter().map(|k| path[k]).collect();
+        canvas.polyline(&kept, Paint::line(colour(r), 1.6).opacity(0.85));
+    }
+    let end = scene.track.len().saturating_sub(1);
+    if let Some(ds) = scene.safety_distance {
+        for r in 0..scene.robots() {
+            canvas.circle(on_page(&scene.position(end, r)), ds / 2.0 * panel.scale(), Paint::filled(colour(r)).opacity(0.18));
+        }
+    }
+    for r in 0..scene.robots() {
+        canvas.circle(on_page(&scene.position(0, r)), 4.5, Paint::filled(Colour(255, 255, 255)).outlined(colour(r), 1.7));
+        canvas.circle(on_page(&scene.position(end, r)), 3.6, Paint::filled(colour(r)).outlined(Colour(255, 255, 255), 0.8));
+    }
+    for (r, p) in &scene.goal_points {
+        canvas.polygon(&star(on_page(p), 7.5), Paint::filled(colour(*r)).outlined(INK, 0.8));
+    }
+    canvas.end_group();
+}
+
+/// The five-pointed star marking a goal, `size` pixels from centre to tip.
+fn star(centre: (f64, f64), size: f64) -> Vec<(f64, f64)> {
+    (0..10)
+        .map(|k| {
+            let angle = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 5.0;
+            let r = if k % 2 == 0 { size } else { 0.42 * size };
+            (centre.0 + r * angle.cos(), centre.1 + r * angle.sin())
+        })
+        .collect()
+}
+
+/// One legend line: its swatch and its text.
+enum Swatch {
+    Team(Colour),
+    Start,
+    End,
+    Goal,
+    Circle,
+    Snapshot,
+    Safety,
+    Obstacle,
+    None,
+}
+
+fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
+    let mut lines: Vec<(Swatch, String)> =
+        scene.teams.iter().take(LEGEND_TEAMS).map(|t| (Swatch::Team(t.colour), t.label())).collect();
+    if scene.teams.len() > LEGEND_TEAMS {
+        lines.push((Swatch::None, format!("\u{2026} and {} more", scene.teams.len() - LEGEND_TEAMS)));
+    }
+    lines.push((Swatch::None, String::new()));
+    lines.push((Swatch::Start, "start".into()));
+    lines.push((Swatch::End, "end".into()));
+    if !scene.goal_points.is_empty() {
+        lines.push((Swatch::Goal, "goal".into()));
+    }
+    if !scene.circles.is_empty() {
+        lines.push((Swatch::Circle, "goals' circle".into()));
+    }
+    let times: Vec<String> = scene.snapshots.iter().map(|&s| canvas::number(scene.track[s].t)).collect();
+    let what = if scene.edges.is_empty() { "positions" } else { "formations" };
+    lines.push((Swatch::Snapshot, format!("{what}, light to dark, at")));
+    lines.push((Swatch::None, format!("t = {} s", times.join(", "))));
+    if let Some(ds) = scene.safety_distance {
+        lines.push((Swatch::Safety, format!("safety disc at the end, {} m across", canvas::number(ds))));
+    }
+    if !scene.obstacles.is_empty() {
+        lines.push((Swatch::Obstacle, "obstacle".into()));
+    }
+    lines
+}
+
+fn draw_legend(canvas: &mut Canvas, lines: &[(Swatch, String)], left: f64, top: f64) {
+    let blue = Colour(0x4e, 0x79, 0xa7);
+    for (k, (swatch, text)) in lines.iter().enumerate() {
+        let y = top + k as f64 * LINE;
+        let centre = (left + 12.0, y - 4.0);
+        match swatch {
+            Swatch::Team(c) => canvas.polyline(&[(left, y - 4.0), (left + 24.0, y - 4.0)], Paint::line(*c, 3.0)),
+            Swatch::Start => canvas.circle(centre, 4.5, Paint::filled(Colour(255, 255, 255)).outlined(INK, 1.7)),
+            Swatch::End => canvas.circle(centre, 3.6, Paint::filled(INK)),
+            Swatch::Goal => canvas.polygon(&star(centre, 7.5), Paint::filled(GREY).outlined(INK, 0.8)),
+            Swatch::Circle => {
+                canvas.polyline(&[(left, y - 4.0), (left + 24.0, y - 4.0)], Paint::line(GREY, 1.2).dashed())
+            }
+            Swatch::Snapshot => {
+                canvas.polyline(&[(left, y - 4.0), (left + 24.0, y - 4.0)], Paint::line(blue.darker(0.35), 1.4));
+                canvas.circle((left + 4.0, y - 4.0), 2.3, Paint::filled(blue.darker(0.35)).opacity(0.25));
+                canvas.circle((left + 20.0, y - 4.0), 2.3, Paint::filled(blue.darker(0.35)));
+            }
+            Swatch::Safety => canvas.circle(centre, 7.0, Paint::filled(blue).opacity(0.18)),
+            Swatch::Obstacle => canvas.circle(centre, 7.0, Paint::filled(GREY).opacity(0.35).outlined(INK, 0.8)),
+            Swatch::None => {}
+        }
+        canvas.text((left + 34.0, y), 12.5, Anchor::Start, 0.0, text);
+    }
+}
+
+/// A PNG of an SVG figure, at twice its size, with the text set in the system's fonts.
+pub struct Png {
+    /// The encoded image.
+    pub bytes: Vec<u8>,
+    /// Whether no system font was found, so that the image has no text.
+    pub without_text: bool,
+}
+
+/// Renders `svg` (as [`svg`] draws it) to PNG with resvg.
+pub fn png(svg: &str) -> Result<Png, String> {
+    let mut options = resvg::usvg::Options::default();
+    options.fontdb_mut().load_system_fonts();
+    let without_text = options.fontdb.is_empty();
+    let tree = resvg::usvg::Tree::from_str(svg, &options).map_err(|e| e.to_string())?;
+    let size = tree.size().to_int_size().scale_by(2.0).ok_or("the figure has no size")?;
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("the figure has no size")?;
+    resvg::render(&tree, resvg::tiny_skia::Transform::from_scale(2.0, 2.0), &mut pixmap.as_mut());
+    let bytes = pixmap.encode_png().map_err(|e| e.to_string())?;
+    Ok(Png { bytes, without_text })
+}

@@ -1,0 +1,132 @@
+//! The figures: every built-in drawn small, smooth and legible (sub-pixel coordinates, one
+//! colour per team, no "−0" tick, under 300 KB), the same whatever `--every` is, 3-D runs as
+//! three projections, and the PNG rendered from the SVG at twice its size.
+
+use swarm_rmp::scenario::{RunOptions, BUILTINS};
+use swarm_rmp::{plot, Framework, Scenario};
+
+/// The values of attribute `name` on every element `tag` of `svg`.
+fn attributes<'a>(svg: &'a str, tag: &str, name: &str) -> Vec<&'a str> {
+    svg.split(&format!("<{tag} "))
+        .skip(1)
+        .filter_map(|element| {
+            let element = &element[..element.find('>').unwrap_or(element.len())];
+            let start = element.find(&format!(" {name}=\"")).map(|k| k + name.len() + 3)
+                .or_else(|| element.starts_with(&format!("{name}=\"")).then_some(name.len() + 2))?;
+            Some(&element[start..start + element[start..].find('"')?])
+        })
+        .collect()
+}
+
+fn texts(svg: &str) -> Vec<&str> {
+    svg.split("<text ").skip(1).map(|t| &t[t.find('>').unwrap() + 1..t.find("</text>").unwrap()]).collect()
+}
+
+fn figure(name: &str) -> (Scenario, String) {
+    let scenario = Scenario::builtin(name).unwrap();
+    let run = scenario.run(&RunOptions::default(), |_| {}).unwrap();
+    let framework = scenario.framework_name(scenario.run_framework(&RunOptions::default()).unwrap());
+    let svg = plot::svg(&scenario, &framework, &run.track);
+    (scenario, svg)
+}
+
+#[test]
+fn every_builtin_is_drawn_small_smooth_and_in_team_colours() {
+    for (name, _) in BUILTINS {
+        let (scenario, svg) = figure(name);
+        // The issue's size bound for any built-in.
+        assert!(svg.len() < 300_000, "{name}: the SVG is {} bytes", svg.len());
+        // Paths at sub-pixel precision: some coordinate has a fractional part.
+        let paths = attributes(&svg, "polyline", "points");
+        assert!(paths.iter().any(|p| p.split([' ', ',']).any(|c| c.contains('.'))), "{name}: whole pixels only");
+        // Tick labels never read minus zero.
+        for t in texts(&svg) {
+            let bare = t.trim_start_matches(['-', '\u{2212}']);
+            assert!(!(t != bare && bare.chars().all(|c| c == '0' || c == '.')), "{name}: tick label {t:?}");
+        }
+        // One colour per team: the trajectory strokes (width 1.6) take one colour per
+        // connected component of the formation edges.
+        let spec = scenario.metric_spec();
+        let mut parent: Vec<usize> = (0..scenario.robots()).collect();
+        fn find(p: &mut [usize], r: usize) -> usize {
+            if p[r] == r { r } else { let t = find(p, p[r]); p[r] = t; t }
+        }
+        for &(i, j, _) in &spec.edges {
+            let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+            parent[a] = b;
+        }
+        let components: std::collections::BTreeSet<usize> = (0..scenario.robots()).map(|r| find(&mut parent, r)).collect();
+        let strokes: std::collections::BTreeSet<&str> = svg
+            .lines()
+            .filter(|l| l.starts_with("<polyline") && l.contains("stroke-width=\"1.6\""))
+            .map(|l| attributes(l, "polyline", "stroke")[0])
+            .collect();
+        assert_eq!(strokes.len(), components.len().min(10), "{name}: team colours {strokes:?}");
+        // A legend line per team (up to twelve).
+        let legend = texts(&svg).iter().filter(|t| t.starts_with("robot ") || t.starts_with("formation: ")).count();
+        assert_eq!(legend, components.len().min(12), "{name}");
+    }
+}
+
+#[test]
+fn the_plot_does_not_depend_on_every() {
+    let scenario = Scenario::builtin("formation-rmpa").unwrap();
+    let draw = |every| {
+        let run = scenario.run(&RunOptions { every: Some(every), ..Default::default() }, |_| {}).unwrap();
+        plot::svg(&scenario, "centralized", &run.track)
+    };
+    let (dense, sparse) = (draw(1), draw(1000));
+    assert_eq!(dense, sparse);
+    // And a plot rate of one state in 1,000 draws a coarser, different path.
+    let run = scenario.run(&RunOptions { plot_every: Some(1000), ..Default::default() }, |_| {}).unwrap();
+    assert_ne!(plot::svg(&scenario, "centralized", &run.track), dense);
+}
+
+#[test]
+fn a_3d_run_is_drawn_as_three_labelled_projections() {
+    let text = "framework = \"decentralized\"\ndim = 3\ndt = 0.01\nduration = 2.0\n\n\
+        [[robot]]\nposition = [0.0, 0.0, 0.0]\n\n[[robot]]\nposition = [1.0, 0.0, 0.5]\n\n\
+        [[collision]]\npairs = \"all\"\nsafety_distance = 0.18\nalpha = 1e-5\nepsilon = 1e-8\neta = 0.2\n\n\
+        [[goal]]\nkind = \"b\"\nrobot = 0\ntarget = [1.0, 0.0, 0.5]\nmetric = 1.0\nalpha = 1.0\neta = 2.0\n\n\
+        [[goal]]\nkind = \"b\"\nrobot = 1\ntarget = [0.0, 0.0, 0.0]\nmetric = 1.0\nalpha = 1.0\neta = 2.0\n";
+    let scenario = Scenario::parse(text, "three.toml", "three").unwrap();
+    let run = scenario.run(&RunOptions::default(), |_| {}).unwrap();
+    let svg = plot::svg(&scenario, "decentralized", &run.track);
+    let labels = texts(&svg);
+    for projection in ["x\u{2013}y projection", "x\u{2013}z projection", "y\u{2013}z projection"] {
+        assert!(labels.contains(&projection), "{labels:?}");
+    }
+    assert!(labels.contains(&"z (m)"));
+    assert_eq!(scenario.run_framework(&RunOptions::default()).unwrap(), Framework::Decentralized);
+}
+
+#[test]
+fn the_png_is_the_svg_at_twice_its_size_in_the_teams_colours() {
+    let (_, svg) = figure("two-teams");
+    let png = plot::png(&svg).unwrap();
+    let image = resvg::tiny_skia::Pixmap::decode_png(&png.bytes).unwrap();
+    let width: f64 = attributes(&svg, "svg", "width")[0].parse().unwrap();
+    let height: f64 = attributes(&svg, "svg", "height")[0].parse().unwrap();
+    assert_eq!((image.width() as f64, image.height() as f64), (2.0 * width, 2.0 * height));
+    // Both teams' colours appear: over a thousand pixels within 40 of each in every channel
+    // (paths are drawn anti-aliased at 0.85 opacity, so few pixels hold the exact colour).
+    let strokes: Vec<[u8; 3]> = svg
+        .lines()
+        .filter(|l| l.starts_with("<polyline") && l.contains("stroke-width=\"1.6\""))
+        .map(|l| attributes(l, "polyline", "stroke")[0])
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .map(|c| {
+            let v = u32::from_str_radix(&c[1..], 16).unwrap();
+            [(v >> 16) as u8, (v >> 8) as u8, v as u8]
+        })
+        .collect();
+    assert_eq!(strokes.len(), 2);
+    for colour in strokes {
+        let near = image.pixels().iter().filter(|p| {
+            let c = p.demultiply();
+            [c.red(), c.green(), c.blue()].iter().zip(colour).all(|(&a, b)| (a as i32 - b as i32).abs() < 40)
+        });
+        assert!(near.count() > 1000, "too few pixels near {colour:?}");
+    }
+}
