@@ -64,6 +64,105 @@ fn block_times(m: array<f32, 6>, v: vec3<f32>) -> vec3<f32> {
 
 var<workgroup> partial: array<vec2<f32>, 64>;
 var<workgroup> stop: u32;
+// (α_j, β_j) of the first rounds, for the condition estimate (src/batch/lanczos.rs).
+var<workgroup> lanczos: array<vec2<f32>, 64>;
+
+const LANCZOS_ROUNDS: u32 = 64u;
+const BISECTIONS: u32 = 64u;
+const F32_MAX: f32 = 3.4028235e38; // stands for infinity
+const F32_EPSILON: f32 = 1.1920929e-7;
+
+// T[j][j] and T[j][j+1] of the Lanczos tridiagonal.
+fn lanczos_diagonal(j: u32) -> f32 {
+    let r = lanczos[j];
+    if j == 0u {
+        return 1.0 / r.x;
+    }
+    let previous = lanczos[j - 1u];
+    return 1.0 / r.x + previous.y / previous.x;
+}
+
+fn lanczos_off(j: u32) -> f32 {
+    return sqrt(lanczos[j].y) / lanczos[j].x;
+}
+
+// How many eigenvalues of the k×k tridiagonal lie below x (Sturm count).
+fn eigenvalues_below(x: f32, k: u32) -> u32 {
+    var count = 0u;
+    var d = 1.0;
+    for (var j = 0u; j < k; j++) {
+        var coupling = 0.0;
+        if j > 0u {
+            coupling = lanczos_off(j - 1u) * lanczos_off(j - 1u) / d;
+        }
+        d = lanczos_diagonal(j) - x - coupling;
+        if d == 0.0 {
+            d = -1e-30; // a zero pivot counts as an eigenvalue at x
+        }
+        if d < 0.0 {
+            count += 1u;
+        }
+    }
+    return count;
+}
+
+// κ̂ = λ_max(T) / λ_min(T) from the first k rounds; F32_MAX where a round broke down.
+fn condition(rounds: u32) -> f32 {
+    let k = min(rounds, LANCZOS_ROUNDS);
+    if k == 0u {
+        return 1.0;
+    }
+    var lo = F32_MAX;
+    var hi = -F32_MAX;
+    for (var j = 0u; j < k; j++) {
+        if !(lanczos[j].x > 0.0) || lanczos[j].y < 0.0 {
+            return F32_MAX;
+        }
+        var radius = 0.0;
+        if j > 0u {
+            radius += lanczos_off(j - 1u);
+        }
+        if j + 1u < k {
+            radius += lanczos_off(j);
+        }
+        lo = min(lo, lanczos_diagonal(j) - radius);
+        hi = max(hi, lanczos_diagonal(j) + radius);
+    }
+    var extremes = vec2<f32>(0.0);
+    for (var e = 0u; e < 2u; e++) {
+        let wanted = select(k, 1u, e == 0u);
+        var a = lo;
+        var b = hi;
+        for (var step = 0u; step < BISECTIONS; step++) {
+            let mid = (a + b) * 0.5;
+            if eigenvalues_below(mid, k) >= wanted {
+                b = mid;
+            } else {
+                a = mid;
+            }
+        }
+        extremes[e] = b;
+    }
+    return select(F32_MAX, extremes.y / extremes.x, extremes.x > 0.0);
+}
+
+// The largest (|a|², robot) over the workgroup, the first robot of equals, for every thread.
+fn workgroup_argmax(t: u32, value: vec2<f32>) -> vec2<f32> {
+    partial[t] = value;
+    workgroupBarrier();
+    for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
+        if t < stride {
+            let other = partial[t + stride];
+            if other.x > partial[t].x || (other.x == partial[t].x && other.y < partial[t].y) {
+                partial[t] = other;
+            }
+        }
+        workgroupBarrier();
+    }
+    let best = partial[0];
+    workgroupBarrier();
+    return best;
+}
 
 // The sum over the workgroup of each thread's `value`, in a fixed tree order, for every thread.
 fn workgroup_sum(t: u32, value: vec2<f32>) -> vec2<f32> {
@@ -162,6 +261,9 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         let sums = workgroup_sum(t, local);
         s.iterations = s.iterations + 1u;
         s.beta = select(sums.x / s.rz, 0.0, s.rz == 0.0);
+        if t == 0u && s.iterations <= LANCZOS_ROUNDS {
+            lanczos[s.iterations - 1u] = vec2<f32>(s.alpha, s.beta);
+        }
         s.rz = sums.x;
         s.rr = sums.y;
         converged = sums.y <= tolerance2 * s.ff;
@@ -171,8 +273,36 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         }
         storageBarrier();
     }
+    // The robot with the largest acceleration (each thread reads the robots it wrote).
+    var best = vec2<f32>(0.0);
+    for (var i = t; i < n; i += WORKGROUP) {
+        let a = iterate(b, i);
+        if dot(a, a) > best.x {
+            best = vec2<f32>(dot(a, a), f32(i));
+        }
+    }
+    best = workgroup_argmax(t, best);
     if t == 0u {
         s.converged = select(0u, 1u, converged);
+        s.condition = condition(s.iterations);
+        s.robot = u32(best.y);
+        // The worst solve since the run was configured: the largest error bound κ̂ · max(ρ, ε).
+        let old = scalars[b];
+        let residual = sqrt(s.rr / max(s.ff, 1e-37));
+        let bound = select(F32_MAX, min(s.condition * max(residual, F32_EPSILON), F32_MAX), converged && s.condition < F32_MAX);
+        s.rounds = max(old.rounds, s.iterations);
+        s.worst_bound = old.worst_bound;
+        s.worst_residual = old.worst_residual;
+        s.worst_condition = old.worst_condition;
+        s.worst_robot = old.worst_robot;
+        s.worst_converged = old.worst_converged;
+        if bound > old.worst_bound {
+            s.worst_bound = bound;
+            s.worst_residual = residual;
+            s.worst_condition = s.condition;
+            s.worst_robot = s.robot;
+            s.worst_converged = s.converged;
+        }
         scalars[b] = s;
     }
 }

@@ -58,6 +58,14 @@ struct CgScalars {
     ff: f32,
     iterations: u32,
     converged: u32,
+    condition: f32,
+    robot: u32,
+    worst_bound: f32,
+    worst_residual: f32,
+    worst_condition: f32,
+    worst_robot: u32,
+    worst_converged: u32,
+    rounds: u32,
 }
 
 struct PairLeaf {

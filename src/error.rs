@@ -11,6 +11,22 @@ pub enum Error {
         /// The node, robot or solve whose metric is singular.
         node: String,
     },
+    /// A centralized solve whose answer cannot be trusted: it stopped short of its tolerance,
+    /// or its condition estimate and residual allow a relative error above
+    /// [`crate::batch::ERROR_BOUND_MAX`] (SPEC §4.2).
+    #[error("ill-conditioned centralized solve on the {backend} backend{when}: {detail}; the largest acceleration was robot {robot}'s; {hint}")]
+    IllConditioned {
+        /// The backend that solved.
+        backend: String,
+        /// When, as ", in step 12 (t = 0.11 s)" (empty outside a run).
+        when: String,
+        /// What the solve reached: rounds, residual, condition estimate and error bound.
+        detail: String,
+        /// The robot with the largest acceleration in the suspect answer.
+        robot: usize,
+        /// What to do instead.
+        hint: String,
+    },
     /// A state, parameter or computed value is NaN or infinite.
     #[error("non-finite value in {what}")]
     NonFinite {
@@ -97,6 +113,9 @@ impl Error {
             Error::SingularMetric { node } => Error::SingularMetric { node: format!("{node}, {when}") },
             Error::NonFinite { what } => Error::NonFinite { what: format!("{what}, {when}") },
             Error::Invalid { what, message } => Error::Invalid { what, message: format!("{message} ({when})") },
+            Error::IllConditioned { backend, detail, robot, hint, .. } => {
+                Error::IllConditioned { backend, when: format!(", {when}"), detail, robot, hint }
+            }
             other => other,
         }
     }

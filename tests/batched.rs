@@ -348,3 +348,69 @@ fn cpu_runs_of_random_teams_match_the_reference_over_500_steps() {
         }
     }
 }
+
+/// The CPU backend's condition estimate (SPEC §4.2) against an independent computation: the
+/// dense root metric `M = Σ Jᵀ M_leaf J` assembled from the reference's task points and
+/// leaves, and the exact eigenvalues of the block-Jacobi-preconditioned `L⁻¹ M L⁻ᵀ` (`L Lᵀ`
+/// the Cholesky factors of `M`'s own `d×d` blocks). Lanczos approaches the extremes from
+/// inside, so `κ̂ ≤ κ` (up to rounding, 1e-9); on these small teams (at most 24 unknowns,
+/// CG run to 1e-13) the extremes have converged, so `κ̂` is within 1% of `κ`.
+#[test]
+fn the_condition_estimate_matches_the_preconditioned_root_metric() {
+    use nalgebra::{DMatrix, SymmetricEigen};
+    let mut rng = Rng::new(41);
+    for d in [2, 3] {
+        for _ in 0..3 {
+            let (team, states) = batch_of(&mut rng, d, 8, 1);
+            let (q, qd) = &states[0];
+            let n = team.robots();
+            let mut m = DMatrix::zeros(d * n, d * n);
+            for s in team.subtasks() {
+                let p = team.task_point(s, q, qd, 0.9);
+                let rmp = s.leaf().rmp(&p.z, &p.zd);
+                let pulled = p.jacobian.transpose() * &rmp.m * &p.jacobian;
+                for (a, &ra) in s.robots().iter().enumerate() {
+                    for (b, &rb) in s.robots().iter().enumerate() {
+                        let mut block = m.view_mut((ra * d, rb * d), (d, d));
+                        block += pulled.view((a * d, b * d), (d, d));
+                    }
+                }
+            }
+            let mut scale = DMatrix::zeros(d * n, d * n);
+            for r in 0..n {
+                let l = m.view((r * d, r * d), (d, d)).into_owned().cholesky().unwrap().l();
+                scale.view_mut((r * d, r * d), (d, d)).copy_from(&l.try_inverse().unwrap());
+            }
+            let eigenvalues = SymmetricEigen::new(&scale * &m * scale.transpose()).eigenvalues;
+            let kappa = eigenvalues.max() / eigenvalues.min();
+
+            let mut backend = open_cpu(BatchLayout::new(&team, &states).unwrap());
+            batch::accelerations(backend.as_mut(), Framework::Centralized, 0.9).unwrap();
+            let estimate = backend.cg().unwrap()[0].condition;
+            assert!(estimate <= kappa * (1.0 + 1e-9) && estimate >= 0.99 * kappa, "d = {d}: κ̂ = {estimate:e}, κ = {kappa:e}");
+        }
+    }
+}
+
+/// The error bound is checked for every solve of a run, not only the last before states
+/// come back: a run read back once, at its end, still fails in the step range where the
+/// solve could not be trusted, on both batched backends (the CPU pipeline in f64 at step
+/// 1,543 of cyclic pursuit run centralized; the GPU in f32 from its first step).
+#[test]
+fn an_untrusted_solve_inside_a_chunk_stops_the_run() {
+    let scenario = Scenario::builtin("cyclic-pursuit").unwrap();
+    for backend in [Backend::Cpu, Backend::Gpu] {
+        let options = RunOptions {
+            framework: Some(Framework::Centralized),
+            duration: Some(20.0),
+            every: Some(2000),
+            plot_every: Some(2000),
+            backend,
+            ..Default::default()
+        };
+        let err = scenario.run(&options, |_| {}).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, swarm_rmp::Error::IllConditioned { .. }), "{backend:?}: {text}");
+        assert!(text.contains("in steps 1\u{2013}2000") && text.contains("robot "), "{backend:?}: {text}");
+    }
+}

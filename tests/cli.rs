@@ -396,3 +396,27 @@ fn a_run_that_does_not_move_says_so() {
         assert_eq!(summary["warnings"].as_array().unwrap().is_empty(), !frozen, "{name}");
     }
 }
+
+/// One rule for ill-conditioned centralized solves on every backend (SPEC §4.2): cyclic
+/// pursuit run centralized holds the triangle's rotation only by far-apart collision leaves;
+/// the reference finds the metric singular at step 1,542, the CPU pipeline's f64 solve
+/// cannot be trusted a step later, and the GPU's f32 solve from the first step. Each says
+/// when, and nothing is written.
+#[test]
+fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
+    for (backend, expected) in [("reference", "singular metric"), ("cpu", "ill-conditioned"), ("gpu", "ill-conditioned")] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let o = swarm_rmp(&[
+            "run", "cyclic-pursuit", "--framework", "centralized", "--duration", "20", "--backend", backend,
+            "--out", out.to_str().unwrap(),
+        ]);
+        let e = stderr(&o);
+        assert!(!o.status.success(), "{backend}: {e}");
+        assert!(e.contains(expected) && e.contains("in step") && e.contains("(t = "), "{backend}: {e}");
+        if backend != "reference" {
+            assert!(e.contains("robot ") && e.contains("--backend"), "{backend}: {e}");
+        }
+        assert_nothing_written(&out);
+    }
+}

@@ -166,6 +166,9 @@ fn every_stage_matches_its_cpu_twin_on_ragged_random_batches() {
                     assert!(g.converged && c.converged, "d = {d}: CG did not converge: {g:?} {c:?}");
                     // Rounding may move the stopping round by one or two.
                     assert!(g.iterations.abs_diff(c.iterations) <= 2, "d = {d}: CG rounds {g:?} vs {c:?}");
+                    // The condition estimates from the same rounds (in f32 on both, summed in
+                    // different orders) agree to a few percent.
+                    assert!((g.condition / c.condition - 1.0).abs() < 0.05, "d = {d}: κ̂ {g:?} vs {c:?}");
                 }
             }
         }

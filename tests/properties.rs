@@ -36,7 +36,12 @@ proptest! {
             match result {
                 Ok(a) => prop_assert!(a.iter().all(|v| v.is_finite()), "{backend}, {framework}: {a}"),
                 // The typed failures a state may cause; anything else (an I/O or GPU error) is a bug.
-                Err(Error::SingularMetric { .. } | Error::NonFinite { .. } | Error::Invalid { .. }) => {}
+                Err(
+                    Error::SingularMetric { .. }
+                    | Error::NonFinite { .. }
+                    | Error::IllConditioned { .. }
+                    | Error::Invalid { .. },
+                ) => {}
                 Err(e) => prop_assert!(false, "{backend}, {framework}: unexpected error {e}"),
             }
         }

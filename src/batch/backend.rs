@@ -23,12 +23,37 @@ pub const ROBOT_RMP: usize = 12;
 /// Where one copy's last centralized solve ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CgReport {
-    /// Rounds until convergence (or all of them).
+    /// The most rounds a solve took.
     pub iterations: u32,
-    /// Whether `|r| ≤ tolerance |f|` was reached.
+    /// Whether every solve reached `|r| ≤ tolerance |f|`.
     pub converged: bool,
-    /// `|r| / |f|` at the end.
+    /// `|r| / |f|` at the end of the worst solve (the one with the largest error bound).
     pub residual: f64,
+    /// The worst solve's Lanczos condition estimate `κ̂` (SPEC §4.2).
+    pub condition: f64,
+    /// The worst solve's bound on the relative error of its accelerations,
+    /// `κ̂ · max(|r|/|f|, ε)` with `ε` the solve's machine epsilon; infinite where it did
+    /// not converge.
+    pub error_bound: f64,
+    /// The robot with the largest acceleration in the worst solve.
+    pub robot: usize,
+}
+
+/// The largest error bound a centralized solve may have: beyond it the answer is not
+/// trusted and the run stops (SPEC §4.2).
+pub const ERROR_BOUND_MAX: f64 = 0.1;
+
+impl CgReport {
+    /// `κ̂ · max(ρ, ε)` for a solve that converged, infinite for one that did not.
+    pub fn bound(converged: bool, residual: f64, condition: f64, epsilon: f64) -> f64 {
+        if converged { condition * residual.max(epsilon) } else { f64::INFINITY }
+    }
+
+    /// The report of a run whose worst solve is described by the arguments.
+    pub fn new(iterations: u32, converged: bool, residual: f64, condition: f64, robot: u32, epsilon: f64) -> Self {
+        let error_bound = Self::bound(converged, residual, condition, epsilon);
+        Self { iterations, converged, residual, condition, error_bound, robot: robot as usize }
+    }
 }
 
 /// What a backend accumulated for one copy over a run.
@@ -82,7 +107,7 @@ pub trait BatchBackend {
     fn accelerations(&mut self) -> Result<Vec<f64>>;
     /// Robots `[B][N]` whose metric was singular in some evaluation (sticky).
     fn singular(&mut self) -> Result<Vec<bool>>;
-    /// Where each copy's last centralized solve ended.
+    /// Each copy's centralized solves since the last `configure`: the worst of them.
     fn cg(&mut self) -> Result<Vec<CgReport>>;
     /// The run's metrics per copy.
     fn report(&mut self) -> Result<Vec<CopyReport>>;
@@ -125,8 +150,10 @@ pub fn open(backend: Backend, layout: BatchLayout) -> Result<Box<dyn BatchBacken
     }
 }
 
-/// Turns a backend's flags into errors: a singular metric names the robot, a centralized
-/// solve that stopped short names its residual. Returns the most CG rounds a copy took.
+/// Turns a backend's flags into errors: a singular metric names the robot; a centralized
+/// solve that stopped short, or whose error bound exceeds [`ERROR_BOUND_MAX`], is
+/// [`Error::IllConditioned`] with its rounds, residual and condition estimate. Returns the
+/// most CG rounds a copy took.
 pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<u32> {
     let robots = backend.layout().robots;
     if let Some(k) = backend.singular()?.iter().position(|&s| s) {
@@ -138,21 +165,35 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<u32
         return Ok(0);
     }
     let mut worst = 0;
+    let batch = backend.layout().batch;
     for (b, s) in backend.cg()?.iter().enumerate() {
         worst = worst.max(s.iterations);
-        if !s.converged {
-            let hint = match backend.backend() {
-                Backend::Gpu => "the team's coupled metric is too ill-conditioned for f32; use --backend cpu or --framework decentralized",
-                _ => "the team's coupled metric is too ill-conditioned for conjugate gradients; use --backend reference",
-            };
-            return Err(Error::Invalid {
-                what: format!("centralized solve on the {} backend", backend.backend()),
-                message: format!(
-                    "conjugate gradients on copy {b} stopped at relative residual {:.2e} after {} rounds: {hint}",
-                    s.residual, s.iterations
-                ),
-            });
+        if s.error_bound <= ERROR_BOUND_MAX {
+            continue;
         }
+        let copy = if batch > 1 { format!("copy {b}: ") } else { String::new() };
+        let detail = if s.converged {
+            format!(
+                "{copy}the condition estimate {:.2e} and relative residual {:.2e} allow a relative error up to {:.2e} in the accelerations (at most {ERROR_BOUND_MAX} is accepted)",
+                s.condition, s.residual, s.error_bound
+            )
+        } else {
+            format!(
+                "{copy}conjugate gradients stopped at relative residual {:.2e} after {} rounds (condition estimate {:.2e})",
+                s.residual, s.iterations, s.condition
+            )
+        };
+        let hint = match backend.backend() {
+            Backend::Gpu => "f32 cannot resolve this team's coupled metric: use --backend cpu (float64) or --framework decentralized",
+            _ => "use --backend reference (a direct float64 solve) or --framework decentralized",
+        };
+        return Err(Error::IllConditioned {
+            backend: backend.backend().to_string(),
+            when: String::new(),
+            detail,
+            robot: s.robot,
+            hint: hint.into(),
+        });
     }
     Ok(worst)
 }

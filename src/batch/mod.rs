@@ -15,13 +15,16 @@
 mod backend;
 pub mod cpu;
 pub mod gpu;
+mod lanczos;
 mod layout;
 mod params;
 mod schedule;
 
 pub use backend::{
-    accelerations, accelerations_on, check, open, simulate, BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT,
+    accelerations, accelerations_on, check, open, simulate, BatchBackend, CgReport, CopyReport, ERROR_BOUND_MAX, ROBOT_RMP,
+    SLOT,
 };
+pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;
 pub use params::{Clock, RunParams, CG_MAX_ROUNDS};
 pub use schedule::Pass;

@@ -8,6 +8,8 @@ use rayon::prelude::*;
 
 use super::resolve::solve_block;
 use super::{par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
+use crate::batch::CgReport;
+use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
 use crate::batch::layout::{entry_slot, BatchLayout, ENTRY_UNARY};
 use crate::real::Real;
 
@@ -20,6 +22,8 @@ pub(super) struct Work<T: Real, const D: usize> {
     p: Vec<V<T, D>>,
     q: Vec<V<T, D>>,
     partial: Vec<T>,
+    /// `(α_j, β_j)` of the first rounds, for the condition estimate.
+    rounds: Vec<(T, T)>,
 }
 
 impl<T: Real, const D: usize> Work<T, D> {
@@ -32,6 +36,7 @@ impl<T: Real, const D: usize> Work<T, D> {
             p: zeros.clone(),
             q: zeros,
             partial: vec![T::zero(); robots.div_ceil(CHUNK).max(1)],
+            rounds: Vec::with_capacity(LANCZOS_ROUNDS),
         }
     }
 
@@ -66,6 +71,19 @@ fn matvec<T: Real, const D: usize>(
     });
 }
 
+/// The robot with the largest acceleration (the first of equals): where an ill-conditioned
+/// solve's error goes.
+fn largest<T: Real, const D: usize>(a: &[V<T, D>]) -> u32 {
+    let mut best = (0, T::zero());
+    for (i, a) in a.iter().enumerate() {
+        let size = a.norm_squared();
+        if size > best.1 {
+            best = (i, size);
+        }
+    }
+    best.0 as u32
+}
+
 impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// Solves every copy's root system; robots whose own block is not positive definite are
     /// flagged (their preconditioner block is zero).
@@ -75,7 +93,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let n = self.layout.robots;
         for b in 0..self.layout.batch {
             let rmps = &self.rmps[b * n..(b + 1) * n];
-            let Work { r, z, p, q, partial } = &mut self.work;
+            let Work { r, z, p, q, partial, rounds } = &mut self.work;
+            rounds.clear();
             let x = &mut self.a[b * n..(b + 1) * n];
             x.par_iter_mut().for_each(|x| *x = V::zeros());
             r.par_iter_mut().zip(rmps).for_each(|(r, m)| *r = m.f);
@@ -106,11 +125,21 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 s.rr = par_sum(partial, n, |i| r[i].dot(&r[i]));
                 s.iterations += 1;
                 let beta = if s.rz == T::zero() { T::zero() } else { rz / s.rz };
+                if rounds.len() < LANCZOS_ROUNDS {
+                    rounds.push((alpha, beta));
+                }
                 s.rz = rz;
                 s.converged = s.rr <= tolerance2 * s.ff;
                 p.par_iter_mut().zip(z.par_iter()).with_min_len(CHUNK).for_each(|(p, z)| *p = z + *p * beta);
             }
-            self.cg[b] = s;
+            s.condition = condition(rounds);
+            s.robot = largest(x);
+            let worst = &mut self.cg[b];
+            worst.rounds = worst.rounds.max(s.iterations);
+            let bound = |s: &CgState<T>| CgReport::bound(s.converged, s.residual(), s.condition.to_f64(), T::default_epsilon().to_f64());
+            if worst.solve.as_ref().map_or(true, |w| bound(&s) > bound(w)) {
+                worst.solve = Some(s);
+            }
         }
     }
 }

@@ -77,7 +77,7 @@ struct Monitor<T> {
     max_increase: Option<T>,
 }
 
-/// Where a copy's conjugate gradients are.
+/// Where a copy's conjugate gradients are, or how one solve ended.
 #[derive(Debug, Clone, Copy, Default)]
 struct CgState<T> {
     rz: T,
@@ -85,6 +85,24 @@ struct CgState<T> {
     ff: T,
     iterations: u32,
     converged: bool,
+    /// The Lanczos estimate `κ̂` of the preconditioned root metric's condition number.
+    condition: T,
+    /// The robot with the largest acceleration in the answer.
+    robot: u32,
+}
+
+impl<T: Real> CgState<T> {
+    fn residual(&self) -> f64 {
+        (self.rr.to_f64() / self.ff.to_f64().max(f64::MIN_POSITIVE)).sqrt()
+    }
+}
+
+/// The worst centralized solve of each copy since the run was configured (the largest
+/// error bound), and the most rounds any solve took.
+#[derive(Debug, Clone, Copy, Default)]
+struct CgWorst<T> {
+    solve: Option<CgState<T>>,
+    rounds: u32,
 }
 
 /// The batched pipeline on the CPU for `d = D`, in scalar `T`.
@@ -117,7 +135,7 @@ pub struct CpuBatch<T: Real, const D: usize> {
     previous: Vec<SVector<T, D>>,
     jerk: Vec<T>,
     monitors: Vec<Monitor<T>>,
-    cg: Vec<CgState<T>>,
+    cg: Vec<CgWorst<T>>,
     work: cg::Work<T, D>,
 }
 
@@ -188,7 +206,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             previous: vec![SVector::zeros(); b * n],
             jerk: vec![T::zero(); b * n],
             monitors: vec![Monitor::default(); b],
-            cg: vec![CgState::default(); b],
+            cg: vec![CgWorst::default(); b],
             work: cg::Work::new(n),
             layout,
         })
@@ -234,6 +252,7 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
 
     fn configure(&mut self, run: &RunParams) -> Result<()> {
         self.run = *run;
+        self.cg.iter_mut().for_each(|w| *w = CgWorst::default());
         Ok(())
     }
 
@@ -266,10 +285,9 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         Ok(self
             .cg
             .iter()
-            .map(|s| CgReport {
-                iterations: s.iterations,
-                converged: s.converged,
-                residual: (s.rr.to_f64() / s.ff.to_f64().max(f64::MIN_POSITIVE)).sqrt(),
+            .map(|w| {
+                let s = w.solve.unwrap_or_default();
+                CgReport::new(w.rounds, s.converged || w.solve.is_none(), s.residual(), s.condition.to_f64(), s.robot, T::default_epsilon().to_f64())
             })
             .collect())
     }

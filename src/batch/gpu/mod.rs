@@ -447,6 +447,9 @@ impl BatchBackend for GpuBatch {
     fn configure(&mut self, run: &RunParams) -> Result<()> {
         self.run = *run;
         self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&Params::new(&self.layout, run)));
+        // The worst solve is tracked from here.
+        let fresh = vec![CgScalars::default(); self.layout.batch];
+        self.gpu.queue.write_buffer(&self.buffers.scalars, 0, bytemuck::cast_slice(&fresh));
         Ok(())
     }
 
@@ -487,10 +490,11 @@ impl BatchBackend for GpuBatch {
         let scalars: Vec<CgScalars> = self.read(&self.buffers.scalars, self.counts[3])?;
         Ok(scalars
             .iter()
-            .map(|s| CgReport {
-                iterations: s.iterations,
-                converged: s.converged != 0,
-                residual: (s.rr as f64 / (s.ff as f64).max(f64::MIN_POSITIVE)).sqrt(),
+            .map(|s| {
+                let infinite = |v: f32| if v >= f32::MAX { f64::INFINITY } else { v as f64 };
+                let converged = s.worst_converged != 0 || s.worst_bound == 0.0;
+                let (residual, condition) = (s.worst_residual as f64, infinite(s.worst_condition));
+                CgReport::new(s.rounds, converged, residual, condition, s.worst_robot, f32::EPSILON as f64)
             })
             .collect())
     }

@@ -212,6 +212,22 @@ pub struct CgScalars {
     pub iterations: u32,
     /// 1 once `|r| ≤ tolerance |f|`.
     pub converged: u32,
+    /// This solve's Lanczos condition estimate (`f32::MAX`: infinite).
+    pub condition: f32,
+    /// This solve's robot with the largest acceleration.
+    pub robot: u32,
+    /// The largest error bound of a solve since `configure` (0: none yet).
+    pub worst_bound: f32,
+    /// That solve's `|r|/|f|`.
+    pub worst_residual: f32,
+    /// That solve's condition estimate.
+    pub worst_condition: f32,
+    /// That solve's robot with the largest acceleration.
+    pub worst_robot: u32,
+    /// 1 if that solve converged.
+    pub worst_converged: u32,
+    /// The most rounds a solve took since `configure`.
+    pub rounds: u32,
 }
 
 impl Params {
