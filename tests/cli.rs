@@ -420,3 +420,26 @@ fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
         assert_nothing_written(&out);
     }
 }
+
+/// A centralized batched run reports the quality of its solves (SPEC §4.2): the most rounds,
+/// the largest condition estimate and the largest error bound, which is at least `κ̂ · ε` and
+/// within the accepted 0.1; the reference (a direct solve) reports none.
+#[test]
+fn centralized_runs_report_their_solves_condition_and_error_bound() {
+    for backend in ["cpu", "gpu", "reference"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let o = swarm_rmp(&["run", "formation-rmpa", "--duration", "1", "--backend", backend, "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let (rounds, condition, bound) = (&s["cg_iterations_max"], &s["cg_condition_max"], &s["cg_error_bound_max"]);
+        if backend == "reference" {
+            assert!(rounds.is_null() && condition.is_null() && bound.is_null(), "{s}");
+            continue;
+        }
+        let epsilon = if backend == "gpu" { f32::EPSILON as f64 } else { f64::EPSILON };
+        let (condition, bound) = (condition.as_f64().unwrap(), bound.as_f64().unwrap());
+        assert!(rounds.as_u64().unwrap() > 1 && condition > 1.0, "{backend}: {s}");
+        assert!(bound >= condition * epsilon * (1.0 - 1e-6) && bound <= 0.1, "{backend}: {s}");
+    }
+}

@@ -150,11 +150,34 @@ pub fn open(backend: Backend, layout: BatchLayout) -> Result<Box<dyn BatchBacken
     }
 }
 
+/// The worst of a backend's centralized solves over its copies: the most rounds, the largest
+/// condition estimate and the largest error bound (SPEC §4.2).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SolveQuality {
+    /// The most conjugate-gradient rounds a solve took.
+    pub rounds: u32,
+    /// The largest Lanczos condition estimate of a worst solve.
+    pub condition: f64,
+    /// The largest error bound.
+    pub error_bound: f64,
+}
+
+impl SolveQuality {
+    /// The worse of `self` and `other`, entry by entry.
+    pub fn max(self, other: SolveQuality) -> SolveQuality {
+        SolveQuality {
+            rounds: self.rounds.max(other.rounds),
+            condition: self.condition.max(other.condition),
+            error_bound: self.error_bound.max(other.error_bound),
+        }
+    }
+}
+
 /// Turns a backend's flags into errors: a singular metric names the robot; a centralized
 /// solve that stopped short, or whose error bound exceeds [`ERROR_BOUND_MAX`], is
 /// [`Error::IllConditioned`] with its rounds, residual and condition estimate. Returns the
-/// most CG rounds a copy took.
-pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<u32> {
+/// worst solve's quality (zero for the forest).
+pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<SolveQuality> {
     let robots = backend.layout().robots;
     if let Some(k) = backend.singular()?.iter().position(|&s| s) {
         return Err(Error::SingularMetric {
@@ -162,12 +185,12 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<u32
         });
     }
     if framework == Framework::Decentralized {
-        return Ok(0);
+        return Ok(SolveQuality::default());
     }
-    let mut worst = 0;
+    let mut worst = SolveQuality::default();
     let batch = backend.layout().batch;
     for (b, s) in backend.cg()?.iter().enumerate() {
-        worst = worst.max(s.iterations);
+        worst = worst.max(SolveQuality { rounds: s.iterations, condition: s.condition, error_bound: s.error_bound });
         if s.error_bound <= ERROR_BOUND_MAX {
             continue;
         }
@@ -252,8 +275,10 @@ pub fn simulate(
                 _ => format!("in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read when states come back)", done + 1, t(done), t(next - 1)),
             }
         };
-        metrics.cg_iterations_max =
-            metrics.cg_iterations_max.max(check(backend, framework).map_err(|e| e.during(&when()))?);
+        let quality = check(backend, framework).map_err(|e| e.during(&when()))?;
+        metrics.cg_iterations_max = metrics.cg_iterations_max.max(quality.rounds);
+        metrics.cg_condition_max = metrics.cg_condition_max.max(quality.condition);
+        metrics.cg_error_bound_max = metrics.cg_error_bound_max.max(quality.error_bound);
         done = next;
         let (x, v) = backend.states()?;
         let (q, qd) = (backend.layout().copy_of(&x, 0), backend.layout().copy_of(&v, 0));

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use swarm_rmp::batch::{self, BatchLayout, RunParams};
+use swarm_rmp::batch::{self, BatchLayout, RunParams, SolveQuality};
 use swarm_rmp::sim::{advance, Backend, Integrator, SimConfig, TeamPolicy};
 use swarm_rmp::workload::{grid_swarm, peer_swarm, Swarm};
 use swarm_rmp::{Error, Framework, Result};
@@ -49,25 +49,34 @@ fn reference_step(swarm: &Swarm, framework: Framework, config: &SimConfig, budge
     })
 }
 
-/// Seconds per step of a batched backend, its bytes per robot, and (CPU) the monitor's share
-/// of a step.
+/// What timing a batched backend found: seconds per step, bytes per robot, (CPU) the
+/// monitor's share of a step, and (centralized) the quality of its solves.
+struct Timed {
+    seconds: f64,
+    bytes: f64,
+    monitor_share: Option<f64>,
+    solves: SolveQuality,
+}
+
+/// Times a step of a batched backend.
 fn batched_step(
     backend: Backend,
     swarm: &Swarm,
     framework: Framework,
     config: &SimConfig,
     budget: f64,
-) -> Result<(f64, f64, Option<f64>)> {
+) -> Result<Timed> {
     let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())])?;
     let mut batch = batch::open(backend, layout)?;
     let run = RunParams::for_run(batch.layout(), framework, config);
+    let mut solves = SolveQuality::default();
     let mut time = |run: &RunParams, budget: f64| -> Result<f64> {
         batch.configure(run)?;
         let seconds = per_step(budget, |n| {
             batch.step(n)?;
             batch.clock().map(|_| ()) // waits for the device
         })?;
-        batch::check(batch.as_mut(), framework)?;
+        solves = solves.max(batch::check(batch.as_mut(), framework)?);
         Ok(seconds)
     };
     let (seconds, share) = match (backend, run.monitor) {
@@ -84,7 +93,7 @@ fn batched_step(
         _ => (time(&run, budget)?, None),
     };
     let bytes = batch.memory_bytes() as f64 / swarm.team.robots().max(1) as f64;
-    Ok((seconds, bytes, share))
+    Ok(Timed { seconds, bytes, monitor_share: share, solves })
 }
 
 /// Runs the benchmark and prints one JSON line per size and framework.
@@ -131,19 +140,23 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
                 // A backend that fails (a centralized f32 solve that cannot converge, say) is
                 // reported on its line; the others still run.
                 let timed = if backend == Backend::Reference {
-                    reference_step(&swarm, framework, &config, 2.0).map(|s| (s, None, None))
+                    reference_step(&swarm, framework, &config, 2.0).map(|s| (s, None))
                 } else {
-                    batched_step(backend, &swarm, framework, &config, 2.0).map(|(s, b, m)| (s, Some(b), m))
+                    batched_step(backend, &swarm, framework, &config, 2.0).map(|t| (t.seconds, Some(t)))
                 };
                 match timed {
-                    Ok((s, bytes, share)) => {
+                    Ok((s, batched)) => {
                         seconds.insert(name.clone(), s);
                         line[format!("{name}_step_seconds")] = s.into();
-                        if let Some(bytes) = bytes {
-                            line[format!("{name}_bytes_per_robot")] = bytes.round().into();
-                        }
-                        if let Some(share) = share {
-                            line["cpu_monitor_share"] = share.into();
+                        if let Some(t) = batched {
+                            line[format!("{name}_bytes_per_robot")] = t.bytes.round().into();
+                            if let Some(share) = t.monitor_share {
+                                line["cpu_monitor_share"] = share.into();
+                            }
+                            if framework == Framework::Centralized {
+                                line[format!("{name}_cg_rounds_max")] = t.solves.rounds.into();
+                                line[format!("{name}_cg_error_bound_max")] = t.solves.error_bound.into();
+                            }
                         }
                     }
                     Err(e) => {

@@ -71,6 +71,8 @@ pub fn summary_json(summary: &Summary) -> String {
     let Summary { scenario, framework, backend, config, run, overrides, warnings, wall_seconds } = summary;
     let (backend, wall_seconds) = (*backend, *wall_seconds);
     let m = &run.metrics;
+    // The batched backends' iterative centralized solve (the reference solves directly).
+    let solved = backend != Backend::Reference && *framework == "centralized";
     let summary = serde_json::json!({
         "scenario": scenario.name,
         "framework": framework,
@@ -96,7 +98,9 @@ pub fn summary_json(summary: &Summary) -> String {
         "lyapunov_max_increase": m.lyapunov_max_increase,
         "limits_active": m.limits_active,
         "goal_advances": m.goal_advances,
-        "cg_iterations_max": (backend != Backend::Reference && *framework == "centralized").then_some(m.cg_iterations_max),
+        "cg_iterations_max": solved.then_some(m.cg_iterations_max),
+        "cg_condition_max": solved.then_some(m.cg_condition_max),
+        "cg_error_bound_max": solved.then_some(m.cg_error_bound_max),
         "warnings": warnings,
         "wall_seconds": wall_seconds,
     });

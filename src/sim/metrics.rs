@@ -54,8 +54,12 @@ pub struct Metrics {
     pub limits_active: bool,
     /// How many times a cycling goal moved on to its next point (summed over goals).
     pub goal_advances: usize,
-    /// GPU, centralized: the most conjugate-gradient rounds a checked solve took.
+    /// Batched backends, centralized: the most conjugate-gradient rounds a solve took.
     pub cg_iterations_max: u32,
+    /// Batched backends, centralized: the largest condition estimate `κ̂` of a solve (SPEC §4.2).
+    pub cg_condition_max: f64,
+    /// Batched backends, centralized: the largest error bound `κ̂ · max(|r|/|f|, ε)` of a solve.
+    pub cg_error_bound_max: f64,
     #[serde(skip)]
     collided: BTreeSet<(usize, usize)>,
     #[serde(skip)]
@@ -87,6 +91,8 @@ impl Metrics {
             limits_active: false,
             goal_advances: 0,
             cg_iterations_max: 0,
+            cg_condition_max: 0.0,
+            cg_error_bound_max: 0.0,
             collided: BTreeSet::new(),
             edge_error_sum: 0.0,
             states: 0,
