@@ -443,3 +443,16 @@ fn centralized_runs_report_their_solves_condition_and_error_bound() {
         assert!(bound >= condition * epsilon * (1.0 - 1e-6) && bound <= 0.1, "{backend}: {s}");
     }
 }
+
+/// `accel` on a batched backend says how its centralized solve went (on stderr, so the CSV
+/// stays clean): rounds, condition estimate and error bound; the reference says nothing.
+#[test]
+fn accel_reports_the_centralized_solve() {
+    for backend in ["cpu", "gpu", "reference"] {
+        let o = swarm_rmp(&["accel", "formation-rmpa", "--backend", backend]);
+        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        let said = stderr(&o);
+        assert_eq!(said.contains("centralized solve: ") && said.contains("error bound"), backend != "reference", "{backend}: {said}");
+        assert!(stdout(&o).lines().all(|l| !l.contains("solve")), "{backend}: the CSV is clean");
+    }
+}

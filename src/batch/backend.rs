@@ -224,11 +224,16 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<Sol
 /// The accelerations of every copy of `layout` at its states and time `t`, resolved on
 /// `backend`, `[B][N d]`.
 pub fn accelerations(backend: &mut dyn BatchBackend, framework: Framework, t: f64) -> Result<Vec<f64>> {
+    solve(backend, framework, t).map(|(a, _)| a)
+}
+
+/// [`accelerations`], with the quality of the centralized solves that gave them.
+pub fn solve(backend: &mut dyn BatchBackend, framework: Framework, t: f64) -> Result<(Vec<f64>, SolveQuality)> {
     let run = RunParams::at(backend.layout(), framework, t);
     backend.configure(&run)?;
     backend.run_passes(&Pass::evaluation(framework))?;
-    check(backend, framework)?;
-    backend.accelerations()
+    let quality = check(backend, framework)?;
+    Ok((backend.accelerations()?, quality))
 }
 
 /// Opens `backend` on one copy of `team` at `(q, q̇)` and resolves it at time `t`.
@@ -240,8 +245,21 @@ pub fn accelerations_on(
     qd: &DVector<f64>,
     t: f64,
 ) -> Result<DVector<f64>> {
+    solve_on(backend, team, framework, q, qd, t).map(|(a, _)| a)
+}
+
+/// [`accelerations_on`], with the quality of the centralized solve.
+pub fn solve_on(
+    backend: Backend,
+    team: &Team,
+    framework: Framework,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    t: f64,
+) -> Result<(DVector<f64>, SolveQuality)> {
     let mut batch = open(backend, BatchLayout::new(team, &[(q.clone(), qd.clone())])?)?;
-    Ok(DVector::from_vec(accelerations(batch.as_mut(), framework, t)?))
+    let (a, quality) = solve(batch.as_mut(), framework, t)?;
+    Ok((DVector::from_vec(a), quality))
 }
 
 /// Simulates copy 0 of the backend's layout with `framework` and `config`. The metrics are

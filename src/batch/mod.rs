@@ -21,7 +21,7 @@ mod params;
 mod schedule;
 
 pub use backend::{
-    accelerations, accelerations_on, check, open, simulate, BatchBackend, CgReport, CopyReport, SolveQuality,
+    accelerations, accelerations_on, check, open, simulate, solve, solve_on, BatchBackend, CgReport, CopyReport, SolveQuality,
     ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
 pub use lanczos::{condition, LANCZOS_ROUNDS};

@@ -237,11 +237,16 @@ pub fn main() -> Result<()> {
         }
         Command::Accel { scenario, framework, backend } => {
             let scenario = Scenario::find(&scenario)?;
-            let a = scenario.initial_acceleration_on(
-                scenario.run_framework(&RunOptions { framework: framework.map(Into::into), ..Default::default() })?,
-                backend.into(),
-            )?;
+            let framework =
+                scenario.run_framework(&RunOptions { framework: framework.map(Into::into), ..Default::default() })?;
+            let (a, quality) = scenario.initial_solve_on(framework, backend.into())?;
             write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
+            if let (Some(q), Framework::Centralized) = (quality, framework) {
+                eprintln!(
+                    "centralized solve: {} rounds, condition estimate {:.3e}, error bound {:.3e} (SPEC §4.2)",
+                    q.rounds, q.condition, q.error_bound
+                );
+            }
         }
         Command::Run {
             scenario,

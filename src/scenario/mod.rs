@@ -185,16 +185,27 @@ impl Scenario {
 
     /// The resolved accelerations at the initial state on `backend` (`f32` on the GPU).
     pub fn initial_acceleration_on(&self, framework: Framework, backend: Backend) -> Result<DVector<f64>> {
+        self.initial_solve_on(framework, backend).map(|(a, _)| a)
+    }
+
+    /// [`Scenario::initial_acceleration_on`], with the quality of a batched backend's
+    /// centralized solve (`None` for the reference's direct solve).
+    pub fn initial_solve_on(
+        &self,
+        framework: Framework,
+        backend: Backend,
+    ) -> Result<(DVector<f64>, Option<crate::batch::SolveQuality>)> {
         match backend {
-            Backend::Reference => self.initial_acceleration(framework),
-            batched => crate::batch::accelerations_on(
+            Backend::Reference => Ok((self.initial_acceleration(framework)?, None)),
+            batched => crate::batch::solve_on(
                 batched,
                 &self.batched_team()?,
                 framework,
                 &self.positions,
                 &self.velocities,
                 0.0,
-            ),
+            )
+            .map(|(a, quality)| (a, Some(quality))),
         }
     }
 
