@@ -14,10 +14,10 @@
 @group(0) @binding(1) var<storage, read> pairs: array<PairLeaf>;
 @group(0) @binding(2) var<storage, read> offsets: array<u32>;
 @group(0) @binding(3) var<storage, read> entries: array<u32>;
-@group(0) @binding(4) var<storage, read> slots: array<f32>;
-@group(0) @binding(5) var<storage, read> rmps: array<f32>;
-@group(0) @binding(6) var<storage, read_write> accelerations: array<f32>; // the iterate x
-@group(0) @binding(7) var<storage, read_write> vectors: array<f32>;       // r, z, p, q: [4][d][B][N]
+@group(0) @binding(4) var<storage, read> slots: array<real>;
+@group(0) @binding(5) var<storage, read> rmps: array<real>;
+@group(0) @binding(6) var<storage, read_write> accelerations: array<real>; // the iterate x
+@group(0) @binding(7) var<storage, read_write> vectors: array<real>;       // r, z, p, q: [4][d][B][N]
 @group(0) @binding(8) var<storage, read_write> scalars: array<CgScalars>;
 @group(0) @binding(9) var<storage, read_write> singular: array<u32>;
 
@@ -30,50 +30,48 @@ fn state_len() -> u32 {
     return params.dim * params.batch * params.robots;
 }
 
-fn vector(which: u32, b: u32, i: u32) -> vec3<f32> {
-    var v = vec3<f32>(0.0);
+fn vector(which: u32, b: u32, i: u32) -> vec3<real> {
+    var v = vec3<real>(0.0);
     for (var c = 0u; c < params.dim; c++) {
         v[c] = vectors[which * state_len() + soa(params, c, b, i)];
     }
     return v;
 }
 
-fn set_vector(which: u32, b: u32, i: u32, v: vec3<f32>) {
+fn set_vector(which: u32, b: u32, i: u32, v: vec3<real>) {
     for (var c = 0u; c < params.dim; c++) {
         vectors[which * state_len() + soa(params, c, b, i)] = v[c];
     }
 }
 
-fn iterate(b: u32, i: u32) -> vec3<f32> {
-    var v = vec3<f32>(0.0);
+fn iterate(b: u32, i: u32) -> vec3<real> {
+    var v = vec3<real>(0.0);
     for (var c = 0u; c < params.dim; c++) {
         v[c] = accelerations[soa(params, c, b, i)];
     }
     return v;
 }
 
-fn own_block(k: u32) -> array<f32, 6> {
+fn own_block(k: u32) -> array<real, 6> {
     let o = k * ROBOT_RMP;
-    return array<f32, 6>(rmps[o + 3u], rmps[o + 4u], rmps[o + 5u], rmps[o + 6u], rmps[o + 7u], rmps[o + 8u]);
+    return array<real, 6>(rmps[o + 3u], rmps[o + 4u], rmps[o + 5u], rmps[o + 6u], rmps[o + 7u], rmps[o + 8u]);
 }
 
-fn block_times(m: array<f32, 6>, v: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(m[0] * v.x + m[1] * v.y + m[2] * v.z, m[1] * v.x + m[3] * v.y + m[4] * v.z, m[2] * v.x + m[4] * v.y + m[5] * v.z);
+fn block_times(m: array<real, 6>, v: vec3<real>) -> vec3<real> {
+    return vec3<real>(m[0] * v.x + m[1] * v.y + m[2] * v.z, m[1] * v.x + m[3] * v.y + m[4] * v.z, m[2] * v.x + m[4] * v.y + m[5] * v.z);
 }
 
 
-var<workgroup> partial: array<vec2<f32>, 64>;
+var<workgroup> partial: array<vec2<real>, 64>;
 var<workgroup> stop: u32;
 // (α_j, β_j) of the first rounds, for the condition estimate (src/batch/lanczos.rs).
-var<workgroup> lanczos: array<vec2<f32>, 64>;
+var<workgroup> lanczos: array<vec2<real>, 64>;
 
 const LANCZOS_ROUNDS: u32 = 64u;
 const BISECTIONS: u32 = 64u;
-const F32_MAX: f32 = 3.4028235e38; // stands for infinity
-const F32_EPSILON: f32 = 1.1920929e-7;
 
 // T[j][j] and T[j][j+1] of the Lanczos tridiagonal.
-fn lanczos_diagonal(j: u32) -> f32 {
+fn lanczos_diagonal(j: u32) -> real {
     let r = lanczos[j];
     if j == 0u {
         return 1.0 / r.x;
@@ -82,12 +80,12 @@ fn lanczos_diagonal(j: u32) -> f32 {
     return 1.0 / r.x + previous.y / previous.x;
 }
 
-fn lanczos_off(j: u32) -> f32 {
+fn lanczos_off(j: u32) -> real {
     return sqrt(lanczos[j].y) / lanczos[j].x;
 }
 
 // How many eigenvalues of the k×k tridiagonal lie below x (Sturm count).
-fn eigenvalues_below(x: f32, k: u32) -> u32 {
+fn eigenvalues_below(x: real, k: u32) -> u32 {
     var count = 0u;
     var d = 1.0;
     for (var j = 0u; j < k; j++) {
@@ -106,17 +104,17 @@ fn eigenvalues_below(x: f32, k: u32) -> u32 {
     return count;
 }
 
-// κ̂ = λ_max(T) / λ_min(T) from the first k rounds; F32_MAX where a round broke down.
-fn condition(rounds: u32) -> f32 {
+// κ̂ = λ_max(T) / λ_min(T) from the first k rounds; REAL_MAX where a round broke down.
+fn condition(rounds: u32) -> real {
     let k = min(rounds, LANCZOS_ROUNDS);
     if k == 0u {
         return 1.0;
     }
-    var lo = F32_MAX;
-    var hi = -F32_MAX;
+    var lo = REAL_MAX;
+    var hi = -REAL_MAX;
     for (var j = 0u; j < k; j++) {
         if !(lanczos[j].x > 0.0) || lanczos[j].y < 0.0 {
-            return F32_MAX;
+            return REAL_MAX;
         }
         var radius = 0.0;
         if j > 0u {
@@ -128,7 +126,7 @@ fn condition(rounds: u32) -> f32 {
         lo = min(lo, lanczos_diagonal(j) - radius);
         hi = max(hi, lanczos_diagonal(j) + radius);
     }
-    var extremes = vec2<f32>(0.0);
+    var extremes = vec2<real>(0.0);
     for (var e = 0u; e < 2u; e++) {
         let wanted = select(k, 1u, e == 0u);
         var a = lo;
@@ -143,11 +141,11 @@ fn condition(rounds: u32) -> f32 {
         }
         extremes[e] = b;
     }
-    return select(F32_MAX, extremes.y / extremes.x, extremes.x > 0.0);
+    return select(REAL_MAX, extremes.y / extremes.x, extremes.x > 0.0);
 }
 
 // The largest (|a|², robot) over the workgroup, the first robot of equals, for every thread.
-fn workgroup_argmax(t: u32, value: vec2<f32>) -> vec2<f32> {
+fn workgroup_argmax(t: u32, value: vec2<real>) -> vec2<real> {
     partial[t] = value;
     workgroupBarrier();
     for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
@@ -165,7 +163,7 @@ fn workgroup_argmax(t: u32, value: vec2<f32>) -> vec2<f32> {
 }
 
 // The sum over the workgroup of each thread's `value`, in a fixed tree order, for every thread.
-fn workgroup_sum(t: u32, value: vec2<f32>) -> vec2<f32> {
+fn workgroup_sum(t: u32, value: vec2<real>) -> vec2<real> {
     partial[t] = value;
     workgroupBarrier();
     for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
@@ -187,11 +185,11 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
     }
     let n = params.robots;
     // x = 0, r = f, p = z = P⁻¹ r.
-    var local = vec2<f32>(0.0);
+    var local = vec2<real>(0.0);
     for (var i = t; i < n; i += WORKGROUP) {
         let k = b * n + i;
         let o = k * ROBOT_RMP;
-        let f = vec3<f32>(rmps[o], rmps[o + 1u], rmps[o + 2u]);
+        let f = vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]);
         let z = solve_block(own_block(k), f, params.dim);
         if z.w == 0.0 {
             singular[k] = 1u; // the robot's own block is not positive definite
@@ -202,7 +200,7 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         set_vector(R, b, i, f);
         set_vector(Z, b, i, z.xyz);
         set_vector(P, b, i, z.xyz);
-        local = local + vec2<f32>(dot(f, z.xyz), dot(f, f));
+        local = local + vec2<real>(dot(f, z.xyz), dot(f, f));
     }
     storageBarrier();
     let start = workgroup_sum(t, local);
@@ -220,7 +218,7 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
             break;
         }
         // q = M p, and pᵀq.
-        local = vec2<f32>(0.0);
+        local = vec2<real>(0.0);
         for (var i = t; i < n; i += WORKGROUP) {
             let k = b * n + i;
             let p_i = vector(P, b, i);
@@ -234,17 +232,17 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
                 let leaf = pairs[p];
                 let other = select(leaf.i, leaf.j, entry % 2u == 0u);
                 let o = (b * params.pairs + p) * SLOT;
-                let nn = vec3<f32>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
+                let nn = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
                 q = q - nn * (slots[o + 6u] * dot(nn, vector(P, b, other)));
             }
             set_vector(Q, b, i, q);
-            local = local + vec2<f32>(dot(p_i, q), 0.0);
+            local = local + vec2<real>(dot(p_i, q), 0.0);
         }
         storageBarrier();
         s.pq = workgroup_sum(t, local).x;
         s.alpha = select(s.rz / s.pq, 0.0, s.pq <= 0.0);
         // x += α p, r −= α q, z = P⁻¹ r, and rᵀz, |r|².
-        local = vec2<f32>(0.0);
+        local = vec2<real>(0.0);
         for (var i = t; i < n; i += WORKGROUP) {
             let k = b * n + i;
             let x = iterate(b, i) + vector(P, b, i) * s.alpha;
@@ -255,14 +253,14 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
             let z = solve_block(own_block(k), r, params.dim).xyz;
             set_vector(R, b, i, r);
             set_vector(Z, b, i, z);
-            local = local + vec2<f32>(dot(r, z), dot(r, r));
+            local = local + vec2<real>(dot(r, z), dot(r, r));
         }
         storageBarrier();
         let sums = workgroup_sum(t, local);
         s.iterations = s.iterations + 1u;
         s.beta = select(sums.x / s.rz, 0.0, s.rz == 0.0);
         if t == 0u && s.iterations <= LANCZOS_ROUNDS {
-            lanczos[s.iterations - 1u] = vec2<f32>(s.alpha, s.beta);
+            lanczos[s.iterations - 1u] = vec2<real>(s.alpha, s.beta);
         }
         s.rz = sums.x;
         s.rr = sums.y;
@@ -274,11 +272,11 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         storageBarrier();
     }
     // The robot with the largest acceleration (each thread reads the robots it wrote).
-    var best = vec2<f32>(0.0);
+    var best = vec2<real>(0.0);
     for (var i = t; i < n; i += WORKGROUP) {
         let a = iterate(b, i);
         if dot(a, a) > best.x {
-            best = vec2<f32>(dot(a, a), f32(i));
+            best = vec2<real>(dot(a, a), real(i));
         }
     }
     best = workgroup_argmax(t, best);
@@ -288,8 +286,8 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         s.robot = u32(best.y);
         // The worst solve since the run was configured: the largest error bound κ̂ · max(ρ, ε).
         let old = scalars[b];
-        let residual = sqrt(s.rr / max(s.ff, 1e-37));
-        let bound = select(F32_MAX, min(s.condition * max(residual, F32_EPSILON), F32_MAX), converged && s.condition < F32_MAX);
+        let residual = sqrt(s.rr / max(s.ff, REAL_MIN_POSITIVE));
+        let bound = select(REAL_MAX, min(s.condition * max(residual, REAL_EPSILON), REAL_MAX), converged && s.condition < REAL_MAX);
         s.rounds = max(old.rounds, s.iterations);
         s.worst_bound = old.worst_bound;
         s.worst_residual = old.worst_residual;

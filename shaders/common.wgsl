@@ -1,6 +1,12 @@
 // Definitions shared by every stage; prepended to each shader when it is compiled.
 // Twins: `Params`, `PairLeaf`, `UnaryLeaf` in src/batch/layout.rs; slot and RMP strides too.
 
+// The scalar every stage computes in, and its limits.
+alias real = f32;
+const REAL_MAX: real = 3.4028235e38; // stands for infinity
+const REAL_EPSILON: real = 1.1920929e-7;
+const REAL_MIN_POSITIVE: real = 1.1754944e-38;
+
 struct Params {
     robots: u32,
     batch: u32,
@@ -9,11 +15,11 @@ struct Params {
     unaries: u32,
     framework: u32, // 0 centralized, 1 decentralized
     integrator: u32, // 0 semi-implicit Euler, 1 RK4
-    cg_tolerance: f32, // centralized: relative residual at which CG stops
-    time: f32,      // time at step 0 of this run
-    dt: f32,
-    max_speed: f32, // 0: no limit
-    max_accel: f32, // 0: no limit
+    cg_tolerance: real, // centralized: relative residual at which CG stops
+    time: real,      // time at step 0 of this run
+    dt: real,
+    max_speed: real, // 0: no limit
+    max_accel: real, // 0: no limit
     cg_max_rounds: u32, // centralized: the most rounds of CG per solve
     monitor: u32, // 1: the Lyapunov monitor runs (energies at each step's start)
     pad1: u32,
@@ -23,18 +29,18 @@ struct Params {
 // Where the device is in its run: steps taken and the RK4 stage's fraction of a step.
 struct Clock {
     step: u32,
-    fraction: f32,
+    fraction: real,
 }
 
-fn clock_time(params: Params, clock: Clock) -> f32 {
-    return params.time + (f32(clock.step) + clock.fraction) * params.dt;
+fn clock_time(params: Params, clock: Clock) -> real {
+    return params.time + (real(clock.step) + clock.fraction) * params.dt;
 }
 
 const SLOT: u32 = 12u;       // f_a (3), f_b (3), mu_a, mu_b, lambda, n (3)
 const ROBOT_RMP: u32 = 12u;  // f (3), M xx xy xz yy yz zz, 3 unused
 const ENTRY_UNARY: u32 = 0x80000000u;
-const RHO_MIN: f32 = 1e-9;
-const COLLISION_Z_MIN: f32 = 0.01;
+const RHO_MIN: real = 1e-9;
+const COLLISION_Z_MIN: real = 0.01;
 const WORKGROUP: u32 = 64u;
 
 // Component k of robot r in copy b of a [d][B][N] structure-of-arrays buffer.
@@ -50,19 +56,19 @@ fn flat_index(id: vec3<u32>, groups: vec3<u32>) -> u32 {
 
 // Where a copy's conjugate gradients are (twin: CgScalars in src/batch/pipeline.rs).
 struct CgScalars {
-    rz: f32,
-    pq: f32,
-    alpha: f32,
-    beta: f32,
-    rr: f32,
-    ff: f32,
+    rz: real,
+    pq: real,
+    alpha: real,
+    beta: real,
+    rr: real,
+    ff: real,
     iterations: u32,
     converged: u32,
-    condition: f32,
+    condition: real,
     robot: u32,
-    worst_bound: f32,
-    worst_residual: f32,
-    worst_condition: f32,
+    worst_bound: real,
+    worst_residual: real,
+    worst_condition: real,
     worst_robot: u32,
     worst_converged: u32,
     rounds: u32,
@@ -73,14 +79,14 @@ struct PairLeaf {
     j: u32,
     kind: u32,   // 0 collision, 1 distance RMPa, 2 distance RMPb
     energy: u32, // RMPb: 0 linear, 1 squared
-    scale: f32,
-    offset: f32,
-    c: f32,
-    alpha: f32,
-    eta: f32,
-    epsilon: f32,
-    length: f32,
-    pad: f32,
+    scale: real,
+    offset: real,
+    c: real,
+    alpha: real,
+    eta: real,
+    epsilon: real,
+    length: real,
+    pad: real,
 }
 
 struct UnaryLeaf {
@@ -92,33 +98,33 @@ struct UnaryLeaf {
     group: u32, // goals of one group advance together; 0xffffffff: alone
     knots: u32,      // goal RMPa: first bump-integral knot (3 floats each) in `knots`
     knot_count: u32, // goal RMPa: number of knots
-    w_u: f32,
-    w_l: f32,
-    sigma: f32,
-    beta: f32,
-    alpha: f32,
-    eta: f32,
-    c: f32,
-    epsilon: f32,
-    cx: f32,
-    cy: f32,
-    cz: f32,
-    radius: f32,
-    omega: f32,
-    phase: f32,
-    tolerance: f32,
-    pad3: f32,
+    w_u: real,
+    w_l: real,
+    sigma: real,
+    beta: real,
+    alpha: real,
+    eta: real,
+    c: real,
+    epsilon: real,
+    cx: real,
+    cy: real,
+    cz: real,
+    radius: real,
+    omega: real,
+    phase: real,
+    tolerance: real,
+    pad3: real,
 }
 
 // A block is positive definite when every Cholesky pivot keeps more than this fraction of its
-// diagonal entry: below it, f32 cancellation (about 1e-7 relative) cannot tell the pivot from
+// diagonal entry: below it, real cancellation (about 1e-7 relative) cannot tell the pivot from
 // zero, as for a rank-one block μ n nᵀ or a robot without metric. Twin: PIVOT_MIN in
 // src/batch/resolve.rs.
-const PIVOT_MIN: f32 = 1e-6;
+const PIVOT_MIN: real = 1e-6;
 
 // Solves the d×d block m a = f (m as xx, xy, xz, yy, yz, zz) by Cholesky; w is 1 when m is
 // positive definite and 0 (with a = 0) when it is not.
-fn solve_block(m: array<f32, 6>, f_in: vec3<f32>, dim: u32) -> vec4<f32> {
+fn solve_block(m: array<real, 6>, f_in: vec3<real>, dim: u32) -> vec4<real> {
     var f = f_in;
     let a11 = m[0];
     let a21 = m[1];
@@ -153,7 +159,7 @@ fn solve_block(m: array<f32, 6>, f_in: vec3<f32>, dim: u32) -> vec4<f32> {
     let x2 = (y2 - l32 * x3) / l22;
     let x1 = (y1 - l21 * x2 - l31 * x3) / l11;
     if !ok {
-        return vec4<f32>(0.0);
+        return vec4<real>(0.0);
     }
-    return vec4<f32>(x1, x2, x3, 1.0);
+    return vec4<real>(x1, x2, x3, 1.0);
 }

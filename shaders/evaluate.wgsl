@@ -8,28 +8,28 @@
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pairs: array<PairLeaf>;
 @group(0) @binding(2) var<storage, read> unaries: array<UnaryLeaf>;
-@group(0) @binding(3) var<storage, read> cycle_points: array<f32>;
+@group(0) @binding(3) var<storage, read> cycle_points: array<real>;
 @group(0) @binding(4) var<storage, read> cycle_current: array<u32>;
-@group(0) @binding(5) var<storage, read> positions: array<f32>;
-@group(0) @binding(6) var<storage, read> velocities: array<f32>;
-@group(0) @binding(7) var<storage, read_write> slots: array<f32>;
+@group(0) @binding(5) var<storage, read> positions: array<real>;
+@group(0) @binding(6) var<storage, read> velocities: array<real>;
+@group(0) @binding(7) var<storage, read_write> slots: array<real>;
 @group(0) @binding(8) var<storage, read> clock: Clock;
-@group(0) @binding(9) var<storage, read> knots: array<f32>;              // goal RMPa: I, I', I''
-@group(0) @binding(10) var<storage, read_write> energies: array<f32>;    // [B (P + U)]
+@group(0) @binding(9) var<storage, read> knots: array<real>;              // goal RMPa: I, I', I''
+@group(0) @binding(10) var<storage, read_write> energies: array<real>;    // [B (P + U)]
 
 // Whether this evaluation records the leaves' energies: the monitor on, at a step's start.
 fn recording() -> bool {
     return params.monitor == 1u && clock.fraction == 0.0;
 }
 
-fn put_energy(k: u32, e: f32) {
+fn put_energy(k: u32, e: real) {
     if recording() {
         energies[k] = e;
     }
 }
 
-fn load(buffer_is_position: bool, b: u32, r: u32) -> vec3<f32> {
-    var v = vec3<f32>(0.0);
+fn load(buffer_is_position: bool, b: u32, r: u32) -> vec3<real> {
+    var v = vec3<real>(0.0);
     for (var k = 0u; k < params.dim; k++) {
         if buffer_is_position {
             v[k] = positions[soa(params, k, b, r)];
@@ -42,19 +42,19 @@ fn load(buffer_is_position: bool, b: u32, r: u32) -> vec3<f32> {
 
 // The pair geometry of SPEC §3.1 (n is the first axis for coincident points).
 struct Geometry {
-    rho: f32,
-    n: vec3<f32>,
-    rd: vec3<f32>,
-    z: f32,
-    zd: f32,
-    curvature: f32,
+    rho: real,
+    n: vec3<real>,
+    rd: vec3<real>,
+    z: real,
+    zd: real,
+    curvature: real,
 }
 
-fn geometry(r: vec3<f32>, rd: vec3<f32>, s: f32, o: f32) -> Geometry {
+fn geometry(r: vec3<real>, rd: vec3<real>, s: real, o: real) -> Geometry {
     var g: Geometry;
     g.rho = length(r);
     if g.rho < RHO_MIN {
-        g.n = vec3<f32>(1.0, 0.0, 0.0);
+        g.n = vec3<real>(1.0, 0.0, 0.0);
     } else {
         g.n = r / g.rho;
     }
@@ -67,25 +67,25 @@ fn geometry(r: vec3<f32>, rd: vec3<f32>, s: f32, o: f32) -> Geometry {
 }
 
 // Robot-side rates of the forest (SPEC §5), for the end whose direction is n.
-fn own_rate(g: Geometry, n: vec3<f32>, v: vec3<f32>, s: f32) -> f32 {
+fn own_rate(g: Geometry, n: vec3<real>, v: vec3<real>, s: real) -> real {
     return dot(n, v) / s;
 }
 
-fn own_curvature(g: Geometry, n: vec3<f32>, rd: vec3<f32>, v: vec3<f32>, s: f32) -> f32 {
+fn own_curvature(g: Geometry, n: vec3<real>, rd: vec3<real>, v: vec3<real>, s: real) -> real {
     return (dot(rd, v) - dot(n, rd) * dot(n, v)) / (max(g.rho, RHO_MIN) * s);
 }
 
 // ScalarTerms of a 1-D GDS: g, dg_dz, dg_dzd, dphi, b, phi.
 struct Terms {
-    g: f32,
-    dg_dz: f32,
-    dg_dzd: f32,
-    dphi: f32,
-    b: f32,
-    phi: f32,
+    g: real,
+    dg_dz: real,
+    dg_dzd: real,
+    dphi: real,
+    b: real,
+    phi: real,
 }
 
-fn collision_terms(alpha: f32, epsilon: f32, eta: f32, z_in: f32, zd: f32) -> Terms {
+fn collision_terms(alpha: real, epsilon: real, eta: real, z_in: real, zd: real) -> Terms {
     let z = max(z_in, COLLISION_Z_MIN);
     let w = 1.0 / (z * z * z * z);
     let dw = -4.0 * w / z;
@@ -95,11 +95,11 @@ fn collision_terms(alpha: f32, epsilon: f32, eta: f32, z_in: f32, zd: f32) -> Te
     return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g, 0.5 * alpha * w * w);
 }
 
-fn distance_terms(c: f32, alpha: f32, eta: f32, z: f32) -> Terms {
+fn distance_terms(c: real, alpha: real, eta: real, z: real) -> Terms {
     return Terms(c, 0.0, 0.0, alpha * z, eta, 0.5 * alpha * z * z);
 }
 
-fn pair_terms(leaf: PairLeaf, z: f32, zd: f32) -> Terms {
+fn pair_terms(leaf: PairLeaf, z: real, zd: real) -> Terms {
     if leaf.kind == 0u {
         return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, z, zd);
     }
@@ -107,13 +107,13 @@ fn pair_terms(leaf: PairLeaf, z: f32, zd: f32) -> Terms {
 }
 
 // (f, M) of SPEC §2 (1-D) and §5.
-fn force_and_metric(t: Terms, zd_own: f32, zd_true: f32) -> vec2<f32> {
+fn force_and_metric(t: Terms, zd_own: real, zd_true: real) -> vec2<real> {
     let m = t.g + 0.5 * zd_own * t.dg_dzd;
     let f = -t.dphi - t.b * zd_own - 0.5 * t.dg_dz * zd_true * zd_own;
-    return vec2<f32>(f, m);
+    return vec2<real>(f, m);
 }
 
-fn write_slot(k: u32, fa: vec3<f32>, fb: vec3<f32>, mu_a: f32, mu_b: f32, lambda: f32, n: vec3<f32>) {
+fn write_slot(k: u32, fa: vec3<real>, fb: vec3<real>, mu_a: real, mu_b: real, lambda: real, n: vec3<real>) {
     let o = k * SLOT;
     for (var c = 0u; c < 3u; c++) {
         slots[o + c] = fa[c];
@@ -135,7 +135,7 @@ fn evaluate_pair(b: u32, p: u32) {
     if leaf.kind == 2u {
         // Distance RMPb on (x_i, x_j): M = c I on both robots, no coupling (SPEC §3.4); the
         // forest's copies see the same force, since ż^i = (v_i, 0) and J̇ = 0.
-        let g = geometry(xi - xj, vec3<f32>(0.0), 1.0, 0.0);
+        let g = geometry(xi - xj, vec3<real>(0.0), 1.0, 0.0);
         var slope = 2.0 * (g.rho - leaf.length);
         var e = (g.rho - leaf.length) * (g.rho - leaf.length);
         if leaf.energy == 1u {
@@ -175,26 +175,26 @@ fn evaluate_pair(b: u32, p: u32) {
 
 // g(t), ġ(t), g̈(t) of a goal (SPEC §3.5).
 struct GoalMotion {
-    g: vec3<f32>,
-    gd: vec3<f32>,
-    gdd: vec3<f32>,
+    g: vec3<real>,
+    gd: vec3<real>,
+    gdd: vec3<real>,
 }
 
 fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
     var m: GoalMotion;
-    m.g = vec3<f32>(leaf.cx, leaf.cy, leaf.cz);
-    m.gd = vec3<f32>(0.0);
-    m.gdd = vec3<f32>(0.0);
+    m.g = vec3<real>(leaf.cx, leaf.cy, leaf.cz);
+    m.gd = vec3<real>(0.0);
+    m.gdd = vec3<real>(0.0);
     if leaf.goal == 1u {
         let angle = leaf.omega * clock_time(params, clock) + leaf.phase;
-        let dir = vec3<f32>(cos(angle), sin(angle), 0.0);
-        let side = vec3<f32>(-sin(angle), cos(angle), 0.0);
+        let dir = vec3<real>(cos(angle), sin(angle), 0.0);
+        let side = vec3<real>(-sin(angle), cos(angle), 0.0);
         m.g = m.g + dir * leaf.radius;
         m.gd = side * (leaf.radius * leaf.omega);
         m.gdd = -dir * (leaf.radius * leaf.omega * leaf.omega);
     } else if leaf.goal == 2u {
         let point = leaf.cycle_start + cycle_current[b * params.unaries + u];
-        m.g = vec3<f32>(cycle_points[3u * point], cycle_points[3u * point + 1u], cycle_points[3u * point + 2u]);
+        m.g = vec3<real>(cycle_points[3u * point], cycle_points[3u * point + 1u], cycle_points[3u * point + 2u]);
     }
     if params.dim == 2u {
         m.g.z = 0.0;
@@ -202,7 +202,7 @@ fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
     return m;
 }
 
-fn soft_normalizer(alpha: f32, r: f32) -> f32 {
+fn soft_normalizer(alpha: real, r: real) -> real {
     let ar = alpha * r;
     if ar < 1e-6 {
         return alpha * (1.0 - ar * ar / 3.0);
@@ -212,7 +212,7 @@ fn soft_normalizer(alpha: f32, r: f32) -> f32 {
 
 // Goal RMPa's potential by the split of SPEC §6: (β w_l/α) ln cosh(α r) plus β (w_u − w_l)
 // times the bump integral, interpolated between its knots (twin: GoalA::potential_in).
-fn goal_potential(leaf: UnaryLeaf, r: f32) -> f32 {
+fn goal_potential(leaf: UnaryLeaf, r: real) -> real {
     let ar = abs(leaf.alpha * r);
     var ln_cosh = 0.5 * ar * ar;
     if ar >= 1e-4 {
@@ -226,9 +226,9 @@ fn goal_potential(leaf: UnaryLeaf, r: f32) -> f32 {
     let last = leaf.knot_count - 1u;
     let o = leaf.knots;
     var bump = knots[3u * (o + last)];
-    if r < h * f32(last) {
+    if r < h * real(last) {
         let k = min(u32(floor(r / h)), last - 1u);
-        let t = r / h - f32(k);
+        let t = r / h - real(k);
         let p = 3u * (o + k);
         let t2 = t * t;
         let t3 = t2 * t;
@@ -251,7 +251,7 @@ fn evaluate_unary(b: u32, u: u32) {
     let x = load(true, b, leaf.robot);
     let v = load(false, b, leaf.robot);
     let k = params.batch * params.pairs + b * params.unaries + u;
-    let none = vec3<f32>(0.0);
+    let none = vec3<real>(0.0);
     if leaf.kind == 2u {
         write_slot(k, -v * leaf.eta, none, 0.0, 0.0, leaf.c, none); // damper (SPEC §3.7)
         put_energy(k, 0.5 * leaf.c * dot(v, v));
@@ -259,7 +259,7 @@ fn evaluate_unary(b: u32, u: u32) {
     }
     if leaf.kind == 3u {
         // Static obstacle: the collision GDS on |x − c|/R − 1 (SPEC §3.2).
-        let g = geometry(x - vec3<f32>(leaf.cx, leaf.cy, leaf.cz), v, leaf.radius, 1.0);
+        let g = geometry(x - vec3<real>(leaf.cx, leaf.cy, leaf.cz), v, leaf.radius, 1.0);
         let t = collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, g.z, g.zd);
         let fm = force_and_metric(t, g.zd, g.zd);
         let a = (fm.x - fm.y * g.curvature) / leaf.radius;

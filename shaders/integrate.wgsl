@@ -6,14 +6,14 @@
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> clock: Clock;
-@group(0) @binding(2) var<storage, read_write> positions: array<f32>;
-@group(0) @binding(3) var<storage, read_write> velocities: array<f32>;
-@group(0) @binding(4) var<storage, read> accelerations: array<f32>;
-@group(0) @binding(5) var<storage, read_write> start: array<f32>;  // x0 then v0, [2][d][B][N]
-@group(0) @binding(6) var<storage, read_write> sums: array<f32>;   // Σ w k for x then v
+@group(0) @binding(2) var<storage, read_write> positions: array<real>;
+@group(0) @binding(3) var<storage, read_write> velocities: array<real>;
+@group(0) @binding(4) var<storage, read> accelerations: array<real>;
+@group(0) @binding(5) var<storage, read_write> start: array<real>;  // x0 then v0, [2][d][B][N]
+@group(0) @binding(6) var<storage, read_write> sums: array<real>;   // Σ w k for x then v
 @group(0) @binding(7) var<storage, read_write> limited: array<u32>;
 @group(0) @binding(8) var<storage, read> unaries: array<UnaryLeaf>;
-@group(0) @binding(9) var<storage, read> cycle_points: array<f32>;
+@group(0) @binding(9) var<storage, read> cycle_points: array<real>;
 @group(0) @binding(10) var<storage, read_write> cycle_current: array<u32>;
 @group(0) @binding(11) var<storage, read_write> arrived: array<u32>;
 @group(0) @binding(12) var<storage, read_write> advances: array<u32>; // per cycling goal
@@ -27,8 +27,8 @@ fn state_len() -> u32 {
 }
 
 // Robot k's vector in a [d][B][N] buffer region starting at `base`.
-fn read_vec(which: u32, base: u32, k: u32) -> vec3<f32> {
-    var v = vec3<f32>(0.0);
+fn read_vec(which: u32, base: u32, k: u32) -> vec3<real> {
+    var v = vec3<real>(0.0);
     let b = k / params.robots;
     let r = k % params.robots;
     for (var c = 0u; c < params.dim; c++) {
@@ -44,7 +44,7 @@ fn read_vec(which: u32, base: u32, k: u32) -> vec3<f32> {
     return v;
 }
 
-fn write_vec(which: u32, base: u32, k: u32, v: vec3<f32>) {
+fn write_vec(which: u32, base: u32, k: u32, v: vec3<real>) {
     let b = k / params.robots;
     let r = k % params.robots;
     for (var c = 0u; c < params.dim; c++) {
@@ -59,7 +59,7 @@ fn write_vec(which: u32, base: u32, k: u32, v: vec3<f32>) {
 }
 
 // Scales v down to norm `limit` (0: no limit), raising the robot's flag when it clips.
-fn clip(v: vec3<f32>, limit: f32, k: u32) -> vec3<f32> {
+fn clip(v: vec3<real>, limit: real, k: u32) -> vec3<real> {
     let norm = length(v);
     if limit > 0.0 && norm > limit {
         limited[k] = 1u;
@@ -68,7 +68,7 @@ fn clip(v: vec3<f32>, limit: f32, k: u32) -> vec3<f32> {
     return v;
 }
 
-fn acceleration(k: u32) -> vec3<f32> {
+fn acceleration(k: u32) -> vec3<real> {
     return clip(read_vec(2u, 0u, k), params.max_accel, k);
 }
 
@@ -94,13 +94,13 @@ fn rk4_begin(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     }
     write_vec(3u, 0u, k, read_vec(0u, 0u, k));
     write_vec(3u, state_len(), k, read_vec(1u, 0u, k));
-    write_vec(4u, 0u, k, vec3<f32>(0.0));
-    write_vec(4u, state_len(), k, vec3<f32>(0.0));
+    write_vec(4u, 0u, k, vec3<real>(0.0));
+    write_vec(4u, state_len(), k, vec3<real>(0.0));
 }
 
 // Adds weight × (v, a) of the stage just evaluated to the sums and moves the state to
 // (x0 + next v, v0 + next a), the point of the next stage, `fraction` of a step on.
-fn rk4_stage(id: vec3<u32>, groups: vec3<u32>, weight: f32, next: f32, fraction: f32) {
+fn rk4_stage(id: vec3<u32>, groups: vec3<u32>, weight: real, next: real, fraction: real) {
     let k = robot_of(id, groups);
     if k == 0u {
         clock.fraction = fraction;
@@ -150,9 +150,9 @@ fn rk4_finish(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
     write_vec(1u, 0u, k, clip(v, params.max_speed, k));
 }
 
-fn cycle_point(u: UnaryLeaf, b: u32, index: u32) -> vec3<f32> {
+fn cycle_point(u: UnaryLeaf, b: u32, index: u32) -> vec3<real> {
     let p = u.cycle_start + cycle_current[b * params.unaries + index];
-    var g = vec3<f32>(cycle_points[3u * p], cycle_points[3u * p + 1u], cycle_points[3u * p + 2u]);
+    var g = vec3<real>(cycle_points[3u * p], cycle_points[3u * p + 1u], cycle_points[3u * p + 2u]);
     if params.dim == 2u {
         g.z = 0.0;
     }

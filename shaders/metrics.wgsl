@@ -8,10 +8,10 @@
 // CPU twin: src/batch/cpu/metrics.rs.
 
 struct RunMetrics {
-    min_distance: f32,
-    edge_max: f32,
-    edge_sum: f32,
-    edge_final: f32,
+    min_distance: real,
+    edge_max: real,
+    edge_sum: real,
+    edge_final: real,
     observations: u32,
     pad0: u32,
     pad1: u32,
@@ -22,35 +22,35 @@ struct RunMetrics {
 @group(0) @binding(1) var<storage, read> clock: Clock;
 @group(0) @binding(2) var<storage, read> pairs: array<PairLeaf>;
 @group(0) @binding(3) var<storage, read> unaries: array<UnaryLeaf>;
-@group(0) @binding(4) var<storage, read> positions: array<f32>;
-@group(0) @binding(5) var<storage, read> accelerations: array<f32>;
+@group(0) @binding(4) var<storage, read> positions: array<real>;
+@group(0) @binding(5) var<storage, read> accelerations: array<real>;
 @group(0) @binding(6) var<storage, read_write> run: array<RunMetrics>;
 @group(0) @binding(7) var<storage, read_write> collided: array<u32>; // [B][P + U], sticky
-@group(0) @binding(8) var<storage, read_write> previous: array<f32>; // a at the last step start
-@group(0) @binding(9) var<storage, read_write> jerk: array<f32>;     // per robot
-@group(0) @binding(10) var<storage, read> energies: array<f32>;      // [B (P + U)]
+@group(0) @binding(8) var<storage, read_write> previous: array<real>; // a at the last step start
+@group(0) @binding(9) var<storage, read_write> jerk: array<real>;     // per robot
+@group(0) @binding(10) var<storage, read> energies: array<real>;      // [B (P + U)]
 @group(0) @binding(11) var<storage, read_write> monitors: array<Monitor>;
 
 // A copy's Lyapunov monitor (twin: Monitor in src/batch/gpu/tables.rs).
 struct Monitor {
-    initial: f32,
-    last: f32,
-    max_increase: f32,
+    initial: real,
+    last: real,
+    max_increase: real,
     count: u32, // states monitored
 }
 
-const NO_DISTANCE: f32 = 3.0e38;
+const NO_DISTANCE: real = 3.0e38;
 
-fn position(b: u32, r: u32) -> vec3<f32> {
-    var v = vec3<f32>(0.0);
+fn position(b: u32, r: u32) -> vec3<real> {
+    var v = vec3<real>(0.0);
     for (var c = 0u; c < params.dim; c++) {
         v[c] = positions[soa(params, c, b, r)];
     }
     return v;
 }
 
-var<workgroup> lowest: array<f32, 64>;
-var<workgroup> highest: array<f32, 64>;
+var<workgroup> lowest: array<real, 64>;
+var<workgroup> highest: array<real, 64>;
 
 @compute @workgroup_size(64)
 fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -75,7 +75,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     }
     for (var u = t; u < params.unaries; u += WORKGROUP) {
         let leaf = unaries[u];
-        if leaf.kind == 3u && length(position(b, leaf.robot) - vec3<f32>(leaf.cx, leaf.cy, leaf.cz)) < leaf.radius {
+        if leaf.kind == 3u && length(position(b, leaf.robot) - vec3<real>(leaf.cx, leaf.cy, leaf.cz)) < leaf.radius {
             collided[b * leaves + params.pairs + u] = 1u;
         }
     }
@@ -125,7 +125,7 @@ fn observe_jerk(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workg
     }
 }
 
-var<workgroup> energy_sums: array<f32, 64>;
+var<workgroup> energy_sums: array<real, 64>;
 
 @compute @workgroup_size(64)
 fn monitor(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {

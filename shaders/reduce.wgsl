@@ -5,8 +5,8 @@
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> offsets: array<u32>;
 @group(0) @binding(2) var<storage, read> entries: array<u32>;
-@group(0) @binding(3) var<storage, read> slots: array<f32>;
-@group(0) @binding(4) var<storage, read_write> rmps: array<f32>;
+@group(0) @binding(3) var<storage, read> slots: array<real>;
+@group(0) @binding(4) var<storage, read_write> rmps: array<real>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -16,9 +16,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     let b = k / params.robots;
     let i = k % params.robots;
-    var f = vec3<f32>(0.0);
+    var f = vec3<real>(0.0);
     // M as xx, xy, xz, yy, yz, zz.
-    var m = array<f32, 6>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    var m = array<real, 6>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
         let entry = entries[e];
         var slot: u32;
@@ -31,10 +31,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
             end = entry % 2u;
         }
         let o = slot * SLOT;
-        f = f + vec3<f32>(slots[o + 3u * end], slots[o + 3u * end + 1u], slots[o + 3u * end + 2u]);
+        f = f + vec3<real>(slots[o + 3u * end], slots[o + 3u * end + 1u], slots[o + 3u * end + 2u]);
         let mu = slots[o + 6u + end];
         let lambda = slots[o + 8u];
-        let n = vec3<f32>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
+        let n = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
         m[0] = m[0] + mu * n.x * n.x + lambda;
         m[1] = m[1] + mu * n.x * n.y;
         m[2] = m[2] + mu * n.x * n.z;

@@ -4,8 +4,8 @@
 // CPU twin: src/batch/resolve.rs.
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> rmps: array<f32>;
-@group(0) @binding(2) var<storage, read_write> accelerations: array<f32>;
+@group(0) @binding(1) var<storage, read> rmps: array<real>;
+@group(0) @binding(2) var<storage, read_write> accelerations: array<real>;
 @group(0) @binding(3) var<storage, read_write> singular: array<u32>;
 
 @compute @workgroup_size(64)
@@ -15,8 +15,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         return;
     }
     let o = k * ROBOT_RMP;
-    let m = array<f32, 6>(rmps[o + 3u], rmps[o + 4u], rmps[o + 5u], rmps[o + 6u], rmps[o + 7u], rmps[o + 8u]);
-    let solved = solve_block(m, vec3<f32>(rmps[o], rmps[o + 1u], rmps[o + 2u]), params.dim);
+    let m = array<real, 6>(rmps[o + 3u], rmps[o + 4u], rmps[o + 5u], rmps[o + 6u], rmps[o + 7u], rmps[o + 8u]);
+    let solved = solve_block(m, vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]), params.dim);
     for (var c = 0u; c < params.dim; c++) {
         accelerations[soa(params, c, k / params.robots, k % params.robots)] = solved[c];
     }
