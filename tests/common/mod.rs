@@ -108,3 +108,53 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
     }
     (team, q, qd)
 }
+
+/// A realistic random team of `n` robots in the plane, drawn as issue 8 draws them: robots at
+/// least 1.3 d_S apart in a square holding about one robot per 0.3 m², speeds up to 0.6 m/s in
+/// random directions, formations of five consecutive robots joined in a ring by distance RMPa
+/// edges (the two-teams parameters), collision avoidance between every pair, goal RMPa on each
+/// formation's first robot, a damper on every robot and one static obstacle (paper values).
+pub fn realistic_team(rng: &mut Rng, n: usize) -> (Team, DVector<f64>, DVector<f64>) {
+    let (d, safety) = (2, 0.18);
+    let side = (0.3 * n as f64).sqrt();
+    let mut points: Vec<[f64; 2]> = Vec::new();
+    while points.len() < n {
+        let p = [rng.range(0.0, side), rng.range(0.0, side)];
+        if points.iter().all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= 1.3 * safety) {
+            points.push(p);
+        }
+    }
+    let q = DVector::from_iterator(d * n, points.iter().flatten().copied());
+    let qd = DVector::from_iterator(
+        d * n,
+        (0..n).flat_map(|_| {
+            let (speed, angle) = (0.6 * rng.uniform(), std::f64::consts::TAU * rng.uniform());
+            [speed * angle.cos(), speed * angle.sin()]
+        }),
+    );
+    let mut team = Team::new(d, n).unwrap();
+    for i in 0..n {
+        for j in i + 1..n {
+            let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 1.0 };
+            team.push(Subtask::Collision { pair: [i, j], safety_distance: safety, leaf }).unwrap();
+        }
+        let first = i - i % 5;
+        let size = 5.min(n - first);
+        if size > 1 && (i - first + 1 < size || size > 2) {
+            let j = first + (i - first + 1) % size;
+            let length = (&q.rows(i * d, d) - &q.rows(j * d, d)).norm();
+            let leaf = DistanceA { c: 10.0, alpha: 10.0, eta: 50.0 };
+            team.push(Subtask::DistanceA { pair: [i.min(j), i.max(j)], length, leaf }).unwrap();
+        }
+        if i == first {
+            let goal = Goal::Fixed(rng.vector(d, 0.0, side));
+            let leaf = GoalA { dim: d, w_u: 10.0, w_l: 1.0, sigma: 0.1, beta: 1.0, alpha: 10.0, eta: 2.0 };
+            team.push(Subtask::GoalA { robot: i, goal, leaf }).unwrap();
+        }
+        team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.01, eta: 1.0 } }).unwrap();
+        let center = DVector::from_vec(vec![-0.5, -0.5]);
+        let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 1.0 };
+        team.push(Subtask::Obstacle { robot: i, center, radius: 0.2, leaf }).unwrap();
+    }
+    (team, q, qd)
+}
