@@ -65,9 +65,9 @@ fn block_times(m: array<real, 6>, v: vec3<real>) -> vec3<real> {
 var<workgroup> partial: array<vec2<real>, 64>;
 var<workgroup> stop: u32;
 // (α_j, β_j) of the first rounds, for the condition estimate (src/batch/lanczos.rs).
-var<workgroup> lanczos: array<vec2<real>, 64>;
+var<workgroup> lanczos: array<vec2<real>, 256>;
 
-const LANCZOS_ROUNDS: u32 = 64u;
+const LANCZOS_ROUNDS: u32 = 256u;
 const BISECTIONS: u32 = 64u;
 
 // T[j][j] and T[j][j+1] of the Lanczos tridiagonal.
@@ -141,7 +141,32 @@ fn condition(rounds: u32) -> real {
         }
         extremes[e] = b;
     }
-    return select(REAL_MAX, extremes.y / extremes.x, extremes.x > 0.0);
+    // κ̂ ≥ 1 for a positive definite T; anything else (a NaN among the rounds) is untrusted.
+    let kappa = extremes.y / extremes.x;
+    return select(REAL_MAX, kappa, extremes.x > 0.0 && finite(kappa) && kappa >= 1.0);
+}
+
+// Robot i's row of M p for copy b: its own block plus the pair couplings −μ n nᵀ p_other.
+fn metric_times_p(b: u32, i: u32) -> vec3<real> {
+    var q = block_times(own_block(b * params.robots + i), vector(P, b, i));
+    for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
+        let entry = entries[e];
+        if (entry & ENTRY_UNARY) != 0u {
+            continue;
+        }
+        let p = entry / 2u;
+        let leaf = pairs[p];
+        let other = select(leaf.i, leaf.j, entry % 2u == 0u);
+        let o = (b * params.pairs + p) * SLOT;
+        let nn = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
+        q = q - nn * (slots[o + 6u] * dot(nn, vector(P, b, other)));
+    }
+    return q;
+}
+
+// Whether x is neither infinite nor NaN (by its bits: no compiler may assume it away).
+fn finite(x: real) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
 }
 
 // The largest (|a|², robot) over the workgroup, the first robot of equals, for every thread.
@@ -220,23 +245,9 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         // q = M p, and pᵀq.
         local = vec2<real>(0.0);
         for (var i = t; i < n; i += WORKGROUP) {
-            let k = b * n + i;
-            let p_i = vector(P, b, i);
-            var q = block_times(own_block(k), p_i);
-            for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
-                let entry = entries[e];
-                if (entry & ENTRY_UNARY) != 0u {
-                    continue;
-                }
-                let p = entry / 2u;
-                let leaf = pairs[p];
-                let other = select(leaf.i, leaf.j, entry % 2u == 0u);
-                let o = (b * params.pairs + p) * SLOT;
-                let nn = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
-                q = q - nn * (slots[o + 6u] * dot(nn, vector(P, b, other)));
-            }
+            let q = metric_times_p(b, i);
             set_vector(Q, b, i, q);
-            local = local + vec2<real>(dot(p_i, q), 0.0);
+            local = local + vec2<real>(dot(vector(P, b, i), q), 0.0);
         }
         storageBarrier();
         s.pq = workgroup_sum(t, local).x;
@@ -271,7 +282,9 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         }
         storageBarrier();
     }
-    // The robot with the largest acceleration (each thread reads the robots it wrote).
+    // The robot with the largest acceleration (each thread reads the robots it wrote). The
+    // true residual f − M x is not recomputed here: in f32 its own rounding (u·|M||x|) would
+    // swamp it on crowded teams; a float64 residual is what can check an f32 answer.
     var best = vec2<real>(0.0);
     for (var i = t; i < n; i += WORKGROUP) {
         let a = iterate(b, i);
@@ -287,7 +300,8 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         // The worst solve since the run was configured: the largest error bound κ̂ · max(ρ, ε).
         let old = scalars[b];
         let residual = sqrt(s.rr / max(s.ff, REAL_MIN_POSITIVE));
-        let bound = select(REAL_MAX, min(s.condition * max(residual, REAL_EPSILON), REAL_MAX), converged && s.condition < REAL_MAX);
+        let trusted = converged && finite(residual) && s.condition < REAL_MAX;
+        let bound = select(REAL_MAX, min(s.condition * max(residual, REAL_EPSILON), REAL_MAX), trusted);
         s.rounds = max(old.rounds, s.iterations);
         s.worst_bound = old.worst_bound;
         s.worst_residual = old.worst_residual;

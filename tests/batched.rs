@@ -414,3 +414,22 @@ fn an_untrusted_solve_inside_a_chunk_stops_the_run() {
         assert!(text.contains("in steps 1\u{2013}2000") && text.contains("robot "), "{backend:?}: {text}");
     }
 }
+
+/// The CPU pipeline's error bound (SPEC §4.2) holds on realistic crowded teams (issue 8's
+/// draw: formations of five, collision avoidance between all pairs, speeds up to 0.6 m/s) of
+/// 10 to 150 robots: its answer is within the bound of the reference's direct solve
+/// (`|a − a_ref| / |a_ref|`), and within 1e-6 per robot — the class the reference holds.
+#[test]
+fn the_cpu_error_bound_holds_on_crowded_random_teams() {
+    let mut rng = Rng::new(8);
+    for n in [10, 20, 40, 80, 150] {
+        let (team, q, qd) = common::realistic_team(&mut rng, n);
+        let reference = team.resolve(Framework::Centralized, &q, &qd, 0.0).unwrap();
+        let (a, quality) = batch::solve_on(Backend::Cpu, &team, Framework::Centralized, &q, &qd, 0.0).unwrap();
+        let error = (&a - &reference).norm() / reference.norm();
+        assert!(error <= quality.error_bound, "{n} robots: error {error:e} above the bound {quality:?}");
+        let layout = BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap();
+        let per_robot = worst_per_robot(&layout, a.as_slice(), &[reference]);
+        assert!(per_robot <= 1e-6, "{n} robots: {per_robot:e}");
+    }
+}

@@ -27,7 +27,8 @@ pub struct CgReport {
     pub iterations: u32,
     /// Whether every solve reached `|r| ≤ tolerance |f|`.
     pub converged: bool,
-    /// `|r| / |f|` at the end of the worst solve (the one with the largest error bound).
+    /// `|r| / |f|` at the end of the worst solve (the one with the largest error bound): the
+    /// larger of the recursively updated residual and the true one, `f − M a`, recomputed.
     pub residual: f64,
     /// The worst solve's Lanczos condition estimate `κ̂` (SPEC §4.2).
     pub condition: f64,
@@ -44,9 +45,11 @@ pub struct CgReport {
 pub const ERROR_BOUND_MAX: f64 = 0.1;
 
 impl CgReport {
-    /// `κ̂ · max(ρ, ε)` for a solve that converged, infinite for one that did not.
+    /// `κ̂ · max(ρ, ε)` for a solve that converged, infinite for one that did not (or whose
+    /// residual or estimate is not a number).
     pub fn bound(converged: bool, residual: f64, condition: f64, epsilon: f64) -> f64 {
-        if converged { condition * residual.max(epsilon) } else { f64::INFINITY }
+        let bound = condition * residual.max(epsilon);
+        if converged && residual.is_finite() && bound.is_finite() { bound } else { f64::INFINITY }
     }
 
     /// The report of a run whose worst solve is described by the arguments.

@@ -9,7 +9,7 @@
 use crate::real::Real;
 
 /// Rounds whose coefficients enter the estimate: the extremes settle long before.
-pub const LANCZOS_ROUNDS: usize = 64;
+pub const LANCZOS_ROUNDS: usize = 256;
 /// Bisection steps for each extreme eigenvalue (halving the Gershgorin interval each time).
 const BISECTIONS: usize = 64;
 
@@ -63,7 +63,9 @@ pub fn condition<T: Real>(rounds: &[(T, T)]) -> T {
         b
     };
     let (smallest, largest) = (bisect(1), bisect(k));
-    if smallest > T::zero() { largest / smallest } else { T::of(f64::INFINITY) }
+    let kappa = largest / smallest;
+    // κ̂ ≥ 1 for a positive definite T; anything else (a NaN among the rounds) is untrusted.
+    if smallest > T::zero() && kappa >= T::one() { kappa } else { T::of(f64::INFINITY) }
 }
 
 #[cfg(test)]

@@ -142,7 +142,7 @@ pub fn realistic_team(rng: &mut Rng, n: usize) -> (Team, DVector<f64>, DVector<f
         let size = 5.min(n - first);
         if size > 1 && (i - first + 1 < size || size > 2) {
             let j = first + (i - first + 1) % size;
-            let length = (&q.rows(i * d, d) - &q.rows(j * d, d)).norm();
+            let length = (q.rows(i * d, d) - q.rows(j * d, d)).norm();
             let leaf = DistanceA { c: 10.0, alpha: 10.0, eta: 50.0 };
             team.push(Subtask::DistanceA { pair: [i.min(j), i.max(j)], length, leaf }).unwrap();
         }

@@ -132,6 +132,13 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 s.converged = s.rr <= tolerance2 * s.ff;
                 p.par_iter_mut().zip(z.par_iter()).with_min_len(CHUNK).for_each(|(p, z)| *p = z + *p * beta);
             }
+            // The true residual |f − M a|², which the recursively updated r drifts from in
+            // rounding: the larger of the two is reported (a NaN too).
+            matvec(&self.layout, &self.slots, rmps, b, x, q);
+            let true_rr = par_sum(partial, n, |i| (rmps[i].f - q[i]).norm_squared());
+            if true_rr.partial_cmp(&s.rr) != Some(std::cmp::Ordering::Less) {
+                s.rr = true_rr;
+            }
             s.condition = condition(rounds);
             s.robot = largest(x);
             let worst = &mut self.cg[b];
