@@ -13,6 +13,11 @@ use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
 use crate::batch::layout::{entry_slot, BatchLayout, ENTRY_UNARY};
 use crate::real::Real;
 
+/// At most this many corrections per solve.
+const REFINEMENTS: usize = 12;
+/// The relative residual `|f − M a| / |f|`, in f64, at which refinement stops.
+const REFINED_TOLERANCE: f64 = 1e-12;
+
 type V<T, const D: usize> = SVector<T, D>;
 
 /// The solver's vectors for one copy, kept between solves (no allocation in a step).
@@ -22,41 +27,58 @@ pub(super) struct Work<T: Real, const D: usize> {
     p: Vec<V<T, D>>,
     q: Vec<V<T, D>>,
     partial: Vec<T>,
-    /// `(α_j, β_j)` of the first rounds, for the condition estimate.
+    /// `(α_j, β_j)` of the first solve's first rounds, for the condition estimate.
     rounds: Vec<(T, T)>,
+    /// Refinement in f64: the accumulated answer, the residual `f − M a`, a product, and
+    /// the partial sums of their norms.
+    x64: Vec<V<f64, D>>,
+    r64: Vec<V<f64, D>>,
+    q64: Vec<V<f64, D>>,
+    partial64: Vec<f64>,
 }
 
 impl<T: Real, const D: usize> Work<T, D> {
     /// Vectors for `robots` robots, and room for their dot products' partial sums.
     pub(super) fn new(robots: usize) -> Self {
         let zeros = vec![V::<T, D>::zeros(); robots];
+        let zeros64 = vec![V::<f64, D>::zeros(); robots];
+        let chunks = robots.div_ceil(CHUNK).max(1);
         Self {
             r: zeros.clone(),
             z: zeros.clone(),
             p: zeros.clone(),
             q: zeros,
-            partial: vec![T::zero(); robots.div_ceil(CHUNK).max(1)],
+            partial: vec![T::zero(); chunks],
             rounds: Vec::with_capacity(LANCZOS_ROUNDS),
+            x64: zeros64.clone(),
+            r64: zeros64.clone(),
+            q64: zeros64,
+            partial64: vec![0.0; chunks],
         }
     }
 
     /// Bytes held.
     pub(super) fn bytes(&self) -> usize {
-        std::mem::size_of_val(&self.r[..]) * 4 + std::mem::size_of_val(&self.partial[..])
+        std::mem::size_of_val(&self.r[..]) * 4
+            + std::mem::size_of_val(&self.partial[..])
+            + std::mem::size_of_val(&self.x64[..]) * 3
+            + std::mem::size_of_val(&self.partial64[..])
     }
 }
 
-/// `q = M p` for copy `b`: own blocks plus the pair couplings `−μ n nᵀ p_other`.
-fn matvec<T: Real, const D: usize>(
+/// `q = M p` for copy `b` in scalar `U` (the metric's entries widened from `T`): own blocks
+/// plus the pair couplings `−μ n nᵀ p_other`.
+fn matvec<T: Real, U: Real, const D: usize>(
     layout: &BatchLayout,
     slots: &[Slot<T, D>],
     rmps: &[RobotRmp<T, D>],
     b: usize,
-    p: &[V<T, D>],
-    q: &mut [V<T, D>],
+    p: &[V<U, D>],
+    q: &mut [V<U, D>],
 ) {
+    let widen = |v: T| U::of(v.to_f64());
     par_each(q, |i, q| {
-        let mut sum = rmps[i].m * p[i];
+        let mut sum = rmps[i].m.map(widen) * p[i];
         for &entry in &layout.entries[layout.offsets[i] as usize..layout.offsets[i + 1] as usize] {
             if entry & ENTRY_UNARY != 0 {
                 continue;
@@ -65,7 +87,8 @@ fn matvec<T: Real, const D: usize>(
             let other = if entry % 2 == 0 { leaf.j } else { leaf.i } as usize;
             let (slot, _) = entry_slot(entry, b, layout.batch, layout.pairs.len(), layout.unaries.len());
             let s = &slots[slot];
-            sum -= s.n * (s.mu[0] * s.n.dot(&p[other]));
+            let n = s.n.map(widen);
+            sum -= n * (widen(s.mu[0]) * n.dot(&p[other]));
         }
         *q = sum;
     });
@@ -85,68 +108,114 @@ fn largest<T: Real, const D: usize>(a: &[V<T, D>]) -> u32 {
 }
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
-    /// Solves every copy's root system; robots whose own block is not positive definite are
-    /// flagged (their preconditioner block is zero).
+    /// Solves every copy's root system by mixed-precision iterative refinement (SPEC §4.2): the
+    /// residual `f − M a` and the answer are kept in f64, each correction is solved in `T` by
+    /// preconditioned CG (in f64 the first solve already meets the tolerance), until the
+    /// residual reaches `REFINED_TOLERANCE` or stops shrinking. Robots whose own block is not
+    /// positive definite are flagged (their preconditioner block is zero).
     pub(super) fn cg_solve(&mut self) {
-        let tolerance = self.run.cg_tolerance.unwrap_or_else(T::cg_tolerance);
-        let tolerance2 = T::of(tolerance * tolerance);
         let n = self.layout.robots;
         for b in 0..self.layout.batch {
             let rmps = &self.rmps[b * n..(b + 1) * n];
-            let Work { r, z, p, q, partial, rounds } = &mut self.work;
+            let Work { x64, r64, partial64, rounds, .. } = &mut self.work;
             rounds.clear();
-            let x = &mut self.a[b * n..(b + 1) * n];
-            x.par_iter_mut().for_each(|x| *x = V::zeros());
-            r.par_iter_mut().zip(rmps).for_each(|(r, m)| *r = m.f);
-            let flags = &mut self.singular[b * n..(b + 1) * n];
-            z.par_iter_mut().zip(flags.par_iter_mut()).zip(rmps.par_iter().zip(r.par_iter())).for_each(
-                |((z, flag), (m, r))| match solve_block(&m.m, r) {
-                    Some(v) => *z = v,
-                    None => (*z, *flag) = (V::zeros(), true),
-                },
-            );
-            p.copy_from_slice(z);
-            let ff = par_sum(partial, n, |i| r[i].dot(&r[i]));
-            let mut s = CgState { rz: par_sum(partial, n, |i| r[i].dot(&z[i])), rr: ff, ff, ..Default::default() };
-            s.converged = ff <= tolerance2 * ff;
-            while !s.converged && (s.iterations as usize) < self.run.cg_max_rounds {
-                matvec(&self.layout, &self.slots, rmps, b, p, q);
-                let pq = par_sum(partial, n, |i| p[i].dot(&q[i]));
-                let alpha = if pq <= T::zero() { T::zero() } else { s.rz / pq };
-                let vectors = x.par_iter_mut().zip(r.par_iter_mut()).zip(z.par_iter_mut());
-                vectors.zip(p.par_iter().zip(q.par_iter().zip(rmps))).with_min_len(CHUNK).for_each(
-                    |(((x, r), z), (p, (q, m)))| {
-                        *x += p * alpha;
-                        *r -= q * alpha;
-                        *z = solve_block(&m.m, r).unwrap_or_else(V::zeros);
-                    },
-                );
-                let rz = par_sum(partial, n, |i| r[i].dot(&z[i]));
-                s.rr = par_sum(partial, n, |i| r[i].dot(&r[i]));
-                s.iterations += 1;
-                let beta = if s.rz == T::zero() { T::zero() } else { rz / s.rz };
-                if rounds.len() < LANCZOS_ROUNDS {
-                    rounds.push((alpha, beta));
+            x64.par_iter_mut().for_each(|x| *x = V::zeros());
+            r64.par_iter_mut().zip(rmps).for_each(|(r, m)| *r = m.f.map(|v| v.to_f64()));
+            let ff = par_sum(partial64, n, |i| r64[i].norm_squared());
+            let (mut rr, mut total) = (ff, CgState::<T>::default());
+            for refinement in 0..REFINEMENTS {
+                // The correction's right-hand side, scaled to unit size for T's range (the first
+                // solve runs even for f = 0: it flags robots whose own block is singular).
+                let scale = if rr > 0.0 { rr.sqrt() } else { 1.0 };
+                if rr == 0.0 && refinement > 0 {
+                    break;
                 }
-                s.rz = rz;
-                s.converged = s.rr <= tolerance2 * s.ff;
-                p.par_iter_mut().zip(z.par_iter()).with_min_len(CHUNK).for_each(|(p, z)| *p = z + *p * beta);
+                let Work { r, r64, .. } = &mut self.work;
+                r.par_iter_mut().zip(r64.par_iter()).for_each(|(r, r64)| *r = (r64 / scale).map(T::of));
+                let s = self.pcg(b);
+                if refinement == 0 {
+                    total = s;
+                } else {
+                    total.iterations += s.iterations;
+                }
+                let rmps = &self.rmps[b * n..(b + 1) * n];
+                let Work { x64, r64, q64, partial64, .. } = &mut self.work;
+                let a = &self.a[b * n..(b + 1) * n];
+                x64.par_iter_mut().zip(a).for_each(|(x, a)| *x += a.map(|v| v.to_f64()) * scale);
+                matvec(&self.layout, &self.slots, rmps, b, x64, q64);
+                r64.par_iter_mut().zip(q64.par_iter().zip(rmps)).for_each(|(r, (q, m))| *r = m.f.map(|v| v.to_f64()) - q);
+                let next = par_sum(partial64, n, |i| r64[i].norm_squared());
+                let shrunk = next < 0.25 * rr;
+                rr = next;
+                if !shrunk || rr <= REFINED_TOLERANCE * REFINED_TOLERANCE * ff || rr.is_nan() {
+                    break;
+                }
             }
-            // The true residual |f − M a|², which the recursively updated r drifts from in
-            // rounding: the larger of the two is reported (a NaN too).
-            matvec(&self.layout, &self.slots, rmps, b, x, q);
-            let true_rr = par_sum(partial, n, |i| (rmps[i].f - q[i]).norm_squared());
-            if true_rr.partial_cmp(&s.rr) != Some(std::cmp::Ordering::Less) {
-                s.rr = true_rr;
-            }
-            s.condition = condition(rounds);
-            s.robot = largest(x);
+            let Work { x64, rounds, .. } = &self.work;
+            let x = &mut self.a[b * n..(b + 1) * n];
+            x.par_iter_mut().zip(x64.par_iter()).for_each(|(x, x64)| *x = x64.map(T::of));
+            // Converged: the refined residual meets the solver's own tolerance or the target.
+            let tolerance = self.run.cg_tolerance.unwrap_or_else(T::cg_tolerance).max(REFINED_TOLERANCE);
+            total.converged = rr <= tolerance * tolerance * ff;
+            total.rr = T::of(rr);
+            total.ff = T::of(ff);
+            total.condition = condition(rounds);
+            total.robot = largest(x);
             let worst = &mut self.cg[b];
-            worst.rounds = worst.rounds.max(s.iterations);
+            worst.rounds = worst.rounds.max(total.iterations);
             let bound = |s: &CgState<T>| CgReport::bound(s.converged, s.residual(), s.condition.to_f64(), T::default_epsilon().to_f64());
-            if worst.solve.as_ref().map_or(true, |w| bound(&s) > bound(w)) {
-                worst.solve = Some(s);
+            if worst.solve.as_ref().map_or(true, |w| bound(&total) > bound(w)) {
+                worst.solve = Some(total);
             }
         }
+    }
+
+    /// One preconditioned CG solve of copy `b`'s `M y = r` (`r` in the work vectors) into
+    /// its accelerations, to the tolerance of `T`; the first solve of a refinement keeps its
+    /// rounds' coefficients for the condition estimate.
+    fn pcg(&mut self, b: usize) -> CgState<T> {
+        let tolerance = self.run.cg_tolerance.unwrap_or_else(T::cg_tolerance);
+        let tolerance2 = T::of(tolerance * tolerance);
+        let n = self.layout.robots;
+        let rmps = &self.rmps[b * n..(b + 1) * n];
+        let Work { r, z, p, q, partial, rounds, .. } = &mut self.work;
+        let record = rounds.is_empty();
+        let x = &mut self.a[b * n..(b + 1) * n];
+        x.par_iter_mut().for_each(|x| *x = V::zeros());
+        let flags = &mut self.singular[b * n..(b + 1) * n];
+        z.par_iter_mut().zip(flags.par_iter_mut()).zip(rmps.par_iter().zip(r.par_iter())).for_each(
+            |((z, flag), (m, r))| match solve_block(&m.m, r) {
+                Some(v) => *z = v,
+                None => (*z, *flag) = (V::zeros(), true),
+            },
+        );
+        p.copy_from_slice(z);
+        let ff = par_sum(partial, n, |i| r[i].dot(&r[i]));
+        let mut s = CgState { rz: par_sum(partial, n, |i| r[i].dot(&z[i])), rr: ff, ff, ..Default::default() };
+        s.converged = ff <= tolerance2 * ff;
+        while !s.converged && (s.iterations as usize) < self.run.cg_max_rounds {
+            matvec(&self.layout, &self.slots, rmps, b, p, q);
+            let pq = par_sum(partial, n, |i| p[i].dot(&q[i]));
+            let alpha = if pq <= T::zero() { T::zero() } else { s.rz / pq };
+            let vectors = x.par_iter_mut().zip(r.par_iter_mut()).zip(z.par_iter_mut());
+            vectors.zip(p.par_iter().zip(q.par_iter().zip(rmps))).with_min_len(CHUNK).for_each(
+                |(((x, r), z), (p, (q, m)))| {
+                    *x += p * alpha;
+                    *r -= q * alpha;
+                    *z = solve_block(&m.m, r).unwrap_or_else(V::zeros);
+                },
+            );
+            let rz = par_sum(partial, n, |i| r[i].dot(&z[i]));
+            s.rr = par_sum(partial, n, |i| r[i].dot(&r[i]));
+            s.iterations += 1;
+            let beta = if s.rz == T::zero() { T::zero() } else { rz / s.rz };
+            if record && rounds.len() < LANCZOS_ROUNDS {
+                rounds.push((alpha, beta));
+            }
+            s.rz = rz;
+            s.converged = s.rr <= tolerance2 * s.ff;
+            p.par_iter_mut().zip(z.par_iter()).with_min_len(CHUNK).for_each(|(p, z)| *p = z + *p * beta);
+        }
+        s
     }
 }
