@@ -153,6 +153,17 @@ pub fn open(backend: Backend, layout: BatchLayout) -> Result<Box<dyn BatchBacken
     }
 }
 
+/// A robot whose own metric was singular in some evaluation, as an error naming it.
+fn singular(backend: &mut dyn BatchBackend) -> Result<()> {
+    let robots = backend.layout().robots;
+    if let Some(k) = backend.singular()?.iter().position(|&s| s) {
+        return Err(Error::SingularMetric {
+            node: format!("robot {} (on the {} backend)", k % robots, backend.backend()),
+        });
+    }
+    Ok(())
+}
+
 /// The worst of a backend's centralized solves over its copies: the most rounds, the largest
 /// condition estimate and the largest error bound (SPEC §4.2).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -176,18 +187,14 @@ impl SolveQuality {
     }
 }
 
-/// Turns a backend's flags into errors: a singular metric names the robot; a centralized
-/// solve that stopped short, or whose error bound exceeds [`ERROR_BOUND_MAX`], is
-/// [`Error::IllConditioned`] with its rounds, residual and condition estimate. Returns the
-/// worst solve's quality (zero for the forest).
+/// Turns a backend's flags into errors: a centralized solve that stopped short, or whose
+/// error bound exceeds [`ERROR_BOUND_MAX`], is [`Error::IllConditioned`] with its rounds,
+/// residual and condition estimate (first: the states it leaves behind can make metrics
+/// singular later in the same readback interval); a singular metric names the robot. Returns
+/// the worst solve's quality (zero for the forest).
 pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<SolveQuality> {
-    let robots = backend.layout().robots;
-    if let Some(k) = backend.singular()?.iter().position(|&s| s) {
-        return Err(Error::SingularMetric {
-            node: format!("robot {} (on the {} backend)", k % robots, backend.backend()),
-        });
-    }
     if framework == Framework::Decentralized {
+        singular(backend)?;
         return Ok(SolveQuality::default());
     }
     let mut worst = SolveQuality::default();
@@ -221,6 +228,7 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<Sol
             hint: hint.into(),
         });
     }
+    singular(backend)?;
     Ok(worst)
 }
 
