@@ -187,10 +187,11 @@ impl SolveQuality {
     }
 }
 
-/// Turns a backend's flags into errors: a singular metric names the robot; a centralized
-/// solve that stopped short, or whose error bound exceeds [`ERROR_BOUND_MAX`], is
-/// [`Error::IllConditioned`] with its rounds, residual and condition estimate. Returns the
-/// worst solve's quality (zero for the forest).
+/// Turns a backend's flags into errors: a centralized solve that stopped short, or whose
+/// error bound exceeds [`ERROR_BOUND_MAX`], is [`Error::IllConditioned`] with its rounds,
+/// residual and condition estimate (first: the states it leaves behind can make metrics
+/// singular later in the same readback interval); a singular metric names the robot. Returns
+/// the worst solve's quality (zero for the forest).
 pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<SolveQuality> {
     if framework == Framework::Decentralized {
         singular(backend)?;
