@@ -1,12 +1,12 @@
-// Stage 3 for centralized RMPflow (SPEC §4): the coupled root system M a = f of each copy,
-// solved by preconditioned conjugate gradients. M is never formed: M p sums each robot's own
-// block (from the reduction) and, over its CSR range, the pair couplings −μ n nᵀ p_other.
-// The preconditioner is block-Jacobi (each robot's own block). One workgroup solves one copy
-// from start to finish: its threads share the robots, meet at barriers between the phases of
-// a round, and reduce the dot products in a fixed tree order (bit-identical runs). The copy
-// stops once |r| ≤ params.cg_tolerance · |f|, or after params.cg_max_rounds rounds; the
-// rounds are counted. One dispatch per solve, and no round is run that is not needed.
-// CPU twin: src/batch/cg.rs.
+// Stage 3 for centralized RMPflow (SPEC §4), shared by its two entry points (cg_solve.wgsl,
+// cg_refine.wgsl): the coupled root system M y = rhs of each copy, solved by preconditioned
+// conjugate gradients. M is never formed: M p sums each robot's own block (from the
+// reduction) and, over its CSR range, the pair couplings −μ n nᵀ p_other. The preconditioner
+// is block-Jacobi (each robot's own block). One workgroup solves one copy from start to
+// finish: its threads share the robots, meet at barriers between the phases of a round, and
+// reduce the dot products in a fixed tree order (bit-identical runs). A solve stops once
+// |r| ≤ params.cg_tolerance · |rhs|, or after params.cg_max_rounds rounds; the rounds are
+// counted. CPU twin: src/batch/cpu/cg.rs.
 
 
 
@@ -17,7 +17,7 @@
 @group(0) @binding(4) var<storage, read> slots: array<real>;
 @group(0) @binding(5) var<storage, read> rmps: array<real>;
 @group(0) @binding(6) var<storage, read_write> accelerations: array<real>; // the iterate x
-@group(0) @binding(7) var<storage, read_write> vectors: array<real>;       // r, z, p, q: [4][d][B][N]
+@group(0) @binding(7) var<storage, read_write> vectors: array<real>;       // r, z, p, q, rhs: [5][d][B][N]
 @group(0) @binding(8) var<storage, read_write> scalars: array<CgScalars>;
 @group(0) @binding(9) var<storage, read_write> singular: array<u32>;
 
@@ -25,31 +25,47 @@ const R: u32 = 0u;
 const Z: u32 = 1u;
 const P: u32 = 2u;
 const Q: u32 = 3u;
+const RHS: u32 = 4u;
 
 fn state_len() -> u32 {
     return params.dim * params.batch * params.robots;
 }
 
+// Vectors are read and written component by component without a loop: llvmpipe caps the
+// loop iterations of one invocation all together (at 65,535), and a long solve should spend
+// that budget on rounds.
 fn vector(which: u32, b: u32, i: u32) -> vec3<real> {
-    var v = vec3<real>(0.0);
-    for (var c = 0u; c < params.dim; c++) {
-        v[c] = vectors[which * state_len() + soa(params, c, b, i)];
+    let o = which * state_len();
+    var v = vec3<real>(vectors[o + soa(params, 0u, b, i)], vectors[o + soa(params, 1u, b, i)], 0.0);
+    if params.dim == 3u {
+        v.z = vectors[o + soa(params, 2u, b, i)];
     }
     return v;
 }
 
 fn set_vector(which: u32, b: u32, i: u32, v: vec3<real>) {
-    for (var c = 0u; c < params.dim; c++) {
-        vectors[which * state_len() + soa(params, c, b, i)] = v[c];
+    let o = which * state_len();
+    vectors[o + soa(params, 0u, b, i)] = v.x;
+    vectors[o + soa(params, 1u, b, i)] = v.y;
+    if params.dim == 3u {
+        vectors[o + soa(params, 2u, b, i)] = v.z;
     }
 }
 
 fn iterate(b: u32, i: u32) -> vec3<real> {
-    var v = vec3<real>(0.0);
-    for (var c = 0u; c < params.dim; c++) {
-        v[c] = accelerations[soa(params, c, b, i)];
+    var v = vec3<real>(accelerations[soa(params, 0u, b, i)], accelerations[soa(params, 1u, b, i)], 0.0);
+    if params.dim == 3u {
+        v.z = accelerations[soa(params, 2u, b, i)];
     }
     return v;
+}
+
+fn set_iterate(b: u32, i: u32, v: vec3<real>) {
+    accelerations[soa(params, 0u, b, i)] = v.x;
+    accelerations[soa(params, 1u, b, i)] = v.y;
+    if params.dim == 3u {
+        accelerations[soa(params, 2u, b, i)] = v.z;
+    }
 }
 
 fn own_block(k: u32) -> array<real, 6> {
@@ -202,26 +218,26 @@ fn workgroup_sum(t: u32, value: vec2<real>) -> vec2<real> {
     return sum;
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
-    let b = wg.y * groups.x + wg.x;
-    if b >= params.batch {
-        return;
-    }
+// Robot i's force f in copy b, from the reduction.
+fn force(b: u32, i: u32) -> vec3<real> {
+    let o = (b * params.robots + i) * ROBOT_RMP;
+    return vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]);
+}
+
+// Solves copy b's M y = rhs (the RHS vector) into `accelerations`; the rounds' coefficients go
+// to the condition estimate when `record` is set. Every thread returns the same state.
+fn pcg(b: u32, t: u32, record: bool) -> CgScalars {
     let n = params.robots;
-    // x = 0, r = f, p = z = P⁻¹ r.
+    // y = 0, r = rhs, p = z = P⁻¹ r.
     var local = vec2<real>(0.0);
     for (var i = t; i < n; i += WORKGROUP) {
         let k = b * n + i;
-        let o = k * ROBOT_RMP;
-        let f = vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]);
+        let f = vector(RHS, b, i);
         let z = solve_block(own_block(k), f, params.dim);
         if z.w == 0.0 {
             singular[k] = 1u; // the robot's own block is not positive definite
         }
-        for (var c = 0u; c < params.dim; c++) {
-            accelerations[soa(params, c, b, i)] = 0.0;
-        }
+        set_iterate(b, i, vec3<real>(0.0));
         set_vector(R, b, i, f);
         set_vector(Z, b, i, z.xyz);
         set_vector(P, b, i, z.xyz);
@@ -252,14 +268,11 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         storageBarrier();
         s.pq = workgroup_sum(t, local).x;
         s.alpha = select(s.rz / s.pq, 0.0, s.pq <= 0.0);
-        // x += α p, r −= α q, z = P⁻¹ r, and rᵀz, |r|².
+        // y += α p, r −= α q, z = P⁻¹ r, and rᵀz, |r|².
         local = vec2<real>(0.0);
         for (var i = t; i < n; i += WORKGROUP) {
             let k = b * n + i;
-            let x = iterate(b, i) + vector(P, b, i) * s.alpha;
-            for (var c = 0u; c < params.dim; c++) {
-                accelerations[soa(params, c, b, i)] = x[c];
-            }
+            set_iterate(b, i, iterate(b, i) + vector(P, b, i) * s.alpha);
             let r = vector(R, b, i) - vector(Q, b, i) * s.alpha;
             let z = solve_block(own_block(k), r, params.dim).xyz;
             set_vector(R, b, i, r);
@@ -270,7 +283,7 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         let sums = workgroup_sum(t, local);
         s.iterations = s.iterations + 1u;
         s.beta = select(sums.x / s.rz, 0.0, s.rz == 0.0);
-        if t == 0u && s.iterations <= LANCZOS_ROUNDS {
+        if record && t == 0u && s.iterations <= LANCZOS_ROUNDS {
             lanczos[s.iterations - 1u] = vec2<real>(s.alpha, s.beta);
         }
         s.rz = sums.x;
@@ -282,11 +295,18 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
         }
         storageBarrier();
     }
-    // The robot with the largest acceleration (each thread reads the robots it wrote). The
-    // true residual f − M x is not recomputed here: in f32 its own rounding (u·|M||x|) would
-    // swamp it on crowded teams; a float64 residual is what can check an f32 answer.
+    s.converged = select(0u, 1u, converged);
+    return s;
+}
+
+// Records copy b's solve `s`, whose answer is in `accelerations` with relative residual
+// `residual`: its condition estimate (from the `recorded` rounds' coefficients), its robot
+// with the largest acceleration, and the worst solve since the run was configured (the
+// largest error bound κ̂ · max(ρ, ε)).
+fn finish(b: u32, t: u32, solve: CgScalars, residual: real, recorded: u32) {
+    var s = solve;
     var best = vec2<real>(0.0);
-    for (var i = t; i < n; i += WORKGROUP) {
+    for (var i = t; i < params.robots; i += WORKGROUP) {
         let a = iterate(b, i);
         if dot(a, a) > best.x {
             best = vec2<real>(dot(a, a), real(i));
@@ -294,13 +314,10 @@ fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t
     }
     best = workgroup_argmax(t, best);
     if t == 0u {
-        s.converged = select(0u, 1u, converged);
-        s.condition = condition(s.iterations);
+        s.condition = condition(recorded);
         s.robot = u32(best.y);
-        // The worst solve since the run was configured: the largest error bound κ̂ · max(ρ, ε).
         let old = scalars[b];
-        let residual = sqrt(s.rr / max(s.ff, REAL_MIN_POSITIVE));
-        let trusted = converged && finite(residual) && s.condition < REAL_MAX;
+        let trusted = s.converged == 1u && finite(residual) && s.condition < REAL_MAX;
         let bound = select(REAL_MAX, min(s.condition * max(residual, REAL_EPSILON), REAL_MAX), trusted);
         s.rounds = max(old.rounds, s.iterations);
         s.worst_bound = old.worst_bound;

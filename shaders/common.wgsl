@@ -22,7 +22,7 @@ struct Params {
     max_accel: real, // 0: no limit
     cg_max_rounds: u32, // centralized: the most rounds of CG per solve
     monitor: u32, // 1: the Lyapunov monitor runs (energies at each step's start)
-    pad1: u32,
+    refinements: u32, // centralized, float64 adapters: the most corrections per solve
     pad2: u32,
 }
 

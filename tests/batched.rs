@@ -394,8 +394,8 @@ fn the_condition_estimate_matches_the_preconditioned_root_metric() {
 
 /// The error bound is checked for every solve of a run, not only the last before states
 /// come back: a run read back once, at its end, still fails in the step range where the
-/// solve could not be trusted, on both batched backends (the CPU pipeline in f64 at step
-/// 1,543 of cyclic pursuit run centralized; the GPU in f32 from its first step).
+/// solve could not be trusted, on both batched backends (from step 1,541 of cyclic pursuit
+/// run centralized).
 #[test]
 fn an_untrusted_solve_inside_a_chunk_stops_the_run() {
     let scenario = Scenario::builtin("cyclic-pursuit").unwrap();
@@ -431,5 +431,26 @@ fn the_cpu_error_bound_holds_on_crowded_random_teams() {
         let layout = BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap();
         let per_robot = worst_per_robot(&layout, a.as_slice(), &[reference]);
         assert!(per_robot <= 1e-6, "{n} robots: {per_robot:e}");
+    }
+}
+
+/// Never a silently wrong centralized answer on the GPU (issue 8): on crowded random teams of
+/// 10 to 80 robots its accelerations are within the error bound it reports of the reference's
+/// direct solve (`|a − a_ref| / |a_ref|`), or the solve stops with the documented error. On
+/// lavapipe the refined f32 solve (float64 residual) holds about 1e-4 up to 40 robots; the
+/// 80-robot teams need more CG rounds than llvmpipe lets one invocation run and fail honestly.
+#[test]
+fn the_gpu_is_within_its_error_bound_or_says_it_cannot_be() {
+    let mut rng = Rng::new(8);
+    for n in [10, 20, 40, 80] {
+        let (team, q, qd) = common::realistic_team(&mut rng, n);
+        let reference = team.resolve(Framework::Centralized, &q, &qd, 0.0).unwrap();
+        match batch::solve_on(Backend::Gpu, &team, Framework::Centralized, &q, &qd, 0.0) {
+            Ok((a, quality)) => {
+                let error = (&a - &reference).norm() / reference.norm();
+                assert!(error <= quality.error_bound, "{n} robots: error {error:e} above the bound {quality:?}");
+            }
+            Err(e) => assert!(matches!(e, swarm_rmp::Error::IllConditioned { .. }), "{n} robots: {e}"),
+        }
     }
 }

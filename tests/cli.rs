@@ -399,9 +399,9 @@ fn a_run_that_does_not_move_says_so() {
 
 /// One rule for ill-conditioned centralized solves on every backend (SPEC §4.2): cyclic
 /// pursuit run centralized holds the triangle's rotation only by far-apart collision leaves;
-/// the reference finds the metric singular at step 1,542, the CPU pipeline's f64 solve
-/// cannot be trusted a step later, and the GPU's f32 solve from the first step. Each says
-/// when, and nothing is written.
+/// the reference finds the metric singular at step 1,542, and the CPU pipeline's and the
+/// GPU's refined solves cannot be trusted from step 1,541. Each says when, and nothing is
+/// written.
 #[test]
 fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
     for (backend, expected) in [("reference", "singular metric"), ("cpu", "ill-conditioned"), ("gpu", "ill-conditioned")] {

@@ -27,10 +27,15 @@ fn parse(index: usize) -> naga::Module {
 
 #[test]
 fn every_shader_is_valid_wgsl() {
+    // Only the refinement may use float64 (it is built only where the adapter has it).
     for (index, (name, _)) in STAGES.iter().enumerate() {
         let module = parse(index);
-        let mut validator =
-            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty());
+        let capabilities = if *name == "cg_refine" {
+            naga::valid::Capabilities::FLOAT64
+        } else {
+            naga::valid::Capabilities::empty()
+        };
+        let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities);
         validator.validate(&module).unwrap_or_else(|e| panic!("{name}: {e:?}"));
     }
 }
@@ -128,6 +133,12 @@ fn pair(gpu: &Gpu, layout: &BatchLayout) -> (GpuBatch, Box<dyn BatchBackend>) {
     (GpuBatch::new(gpu, layout.clone()).unwrap(), batch::cpu::open::<f32>(layout.clone()).unwrap())
 }
 
+/// `run` as the device runs it: without float64 the centralized solve is not refined, so
+/// the twin solves once too.
+fn as_device(gpu: &Gpu, run: RunParams) -> RunParams {
+    RunParams { refinements: if gpu.f64 { run.refinements } else { 1 }, ..run }
+}
+
 #[test]
 fn every_stage_matches_its_cpu_twin_on_ragged_random_batches() {
     // Tolerances: f32 carries ~6e-8 relative; the shader's exp, tanh and sqrt may differ from
@@ -143,7 +154,7 @@ fn every_stage_matches_its_cpu_twin_on_ragged_random_batches() {
         let layout = BatchLayout::new(&team, &states).unwrap();
         let (mut device, mut twin) = pair(&gpu, &layout);
         for framework in [Framework::Centralized, Framework::Decentralized] {
-            let run = RunParams::at(&layout, framework, 1.7);
+            let run = as_device(&gpu, RunParams::at(&layout, framework, 1.7));
             device.configure(&run).unwrap();
             twin.configure(&run).unwrap();
             let stages = [Pass::Evaluate, Pass::Reduce, Pass::evaluation(framework)[2]];
@@ -164,8 +175,9 @@ fn every_stage_matches_its_cpu_twin_on_ragged_random_batches() {
             if framework == Framework::Centralized {
                 for (g, c) in device.cg().unwrap().iter().zip(twin.cg().unwrap()) {
                     assert!(g.converged && c.converged, "d = {d}: CG did not converge: {g:?} {c:?}");
-                    // Rounding may move the stopping round by one or two.
-                    assert!(g.iterations.abs_diff(c.iterations) <= 2, "d = {d}: CG rounds {g:?} vs {c:?}");
+                    // Rounding may move each correction's stopping round by one or two.
+                    let slack = 2 + c.iterations / 10;
+                    assert!(g.iterations.abs_diff(c.iterations) <= slack, "d = {d}: CG rounds {g:?} vs {c:?}");
                     // The condition estimates from the same rounds (in f32 on both, summed in
                     // different orders) agree to a few percent.
                     assert!((g.condition / c.condition - 1.0).abs() < 0.05, "d = {d}: κ̂ {g:?} vs {c:?}");
@@ -209,7 +221,7 @@ fn stepping_matches_the_cpu_twin_pass_for_pass() {
                 }
             }
             let (mut device, mut twin) = pair(&gpu, &layout);
-            let run = step_params(&layout, integrator, framework);
+            let run = as_device(&gpu, step_params(&layout, integrator, framework));
             for backend in [&mut device as &mut dyn BatchBackend, twin.as_mut()] {
                 backend.configure(&run).unwrap();
                 backend.run_passes(&[Pass::Observe]).unwrap();

@@ -216,16 +216,21 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<Sol
                 s.residual, s.iterations, s.condition
             )
         };
+        let driver = if backend.describe().contains("llvmpipe") && !s.converged {
+            " (llvmpipe also stops a shader invocation after 65,535 loop iterations in all, which cuts long solves short)"
+        } else {
+            ""
+        };
         let hint = match backend.backend() {
-            Backend::Gpu => "f32 cannot resolve this team's coupled metric: use --backend cpu (float64) or --framework decentralized",
-            _ => "use --backend reference (a direct float64 solve) or --framework decentralized",
+            Backend::Gpu => format!("the GPU's f32 solve cannot resolve this team's coupled metric{driver}: use --backend cpu (float64) or --framework decentralized"),
+            _ => "use --backend reference (a direct float64 solve) or --framework decentralized".to_string(),
         };
         return Err(Error::IllConditioned {
             backend: backend.backend().to_string(),
             when: String::new(),
             detail,
             robot: s.robot,
-            hint: hint.into(),
+            hint,
         });
     }
     singular(backend)?;

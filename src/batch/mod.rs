@@ -26,19 +26,20 @@ pub use backend::{
 };
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;
-pub use params::{Clock, RunParams, CG_MAX_ROUNDS};
+pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};
 pub use schedule::Pass;
 
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
-pub const STAGES: [(&str, &str); 6] = [
+pub const STAGES: [(&str, &str); 7] = [
     ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
     ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
     ("integrate", include_str!("../../shaders/integrate.wgsl")),
-    ("cg", include_str!("../../shaders/cg.wgsl")),
+    ("cg", concat!(include_str!("../../shaders/cg.wgsl"), include_str!("../../shaders/cg_solve.wgsl"))),
     ("metrics", include_str!("../../shaders/metrics.wgsl")),
+    ("cg_refine", concat!(include_str!("../../shaders/cg.wgsl"), include_str!("../../shaders/cg_refine.wgsl"))),
 ];
 
 /// The complete WGSL of stage `index`: the shared definitions, then the stage.

@@ -8,6 +8,8 @@ use crate::team::Framework;
 /// The most rounds of conjugate gradients a centralized solve may take (`2 d N` when smaller:
 /// in exact arithmetic CG ends within the system's dimension).
 pub const CG_MAX_ROUNDS: usize = 1000;
+/// Corrections of the mixed-precision refinement per centralized solve, at most.
+pub const REFINEMENTS: usize = 12;
 
 /// What the passes of a batched backend compute: the framework, the clock's origin and step,
 /// the integrator with its limits, the centralized solve's stopping rule, and whether the
@@ -29,6 +31,9 @@ pub struct RunParams {
     /// Centralized: the relative residual at which conjugate gradients stop; `None` for the
     /// backend's scalar's own ([`crate::Real::cg_tolerance`]).
     pub cg_tolerance: Option<f64>,
+    /// Centralized: the most corrections of the mixed-precision refinement per solve (SPEC
+    /// §4.2); 1 solves once, as a GPU without float64 does.
+    pub refinements: usize,
     /// Whether the Lyapunov monitor of SPEC §6 runs (static goals only).
     pub monitor: bool,
 }
@@ -44,6 +49,7 @@ impl RunParams {
             limits: Limits::default(),
             cg_max_rounds: (2 * layout.dim * layout.robots).clamp(1, CG_MAX_ROUNDS),
             cg_tolerance: None,
+            refinements: REFINEMENTS,
             monitor: false,
         }
     }

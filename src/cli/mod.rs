@@ -202,10 +202,11 @@ pub fn main() -> Result<()> {
                 };
                 return Err(Error::NoAdapter { message });
             }
-            for a in adapters {
+            for (a, f64) in adapters {
+                let solve = if f64 { "float64 refinement" } else { "no float64: f32 solve" };
                 writeln!(
                     stdout,
-                    "{} ({:?}, {:?}; driver {} {})",
+                    "{} ({:?}, {:?}; driver {} {}; centralized: {solve})",
                     a.name, a.backend, a.device_type, a.driver, a.driver_info
                 )
                 .map_err(io_error)?;

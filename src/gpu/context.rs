@@ -1,4 +1,5 @@
-//! Opening a GPU: adapter choice, device with the adapter's own limits and no optional feature.
+//! Opening a GPU: adapter choice, device with the adapter's own limits and, where the adapter
+//! has it, float64 in shaders (the centralized solve's refinement uses it).
 
 use crate::error::{Error, Result};
 
@@ -13,6 +14,8 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// The device's limits (the adapter's own).
     pub limits: wgpu::Limits,
+    /// Whether shaders may compute in float64 (`wgpu::Features::SHADER_F64`).
+    pub f64: bool,
 }
 
 fn instance() -> wgpu::Instance {
@@ -45,16 +48,18 @@ fn label(info: &wgpu::AdapterInfo) -> String {
 }
 
 /// Every adapter wgpu sees on the backends `WGPU_BACKEND` allows, narrowed to those
-/// `WGPU_ADAPTER_NAME` matches when it is set.
-pub fn adapters() -> Result<Vec<wgpu::AdapterInfo>> {
+/// `WGPU_ADAPTER_NAME` matches when it is set, each with whether it has float64 in shaders.
+pub fn adapters() -> Result<Vec<(wgpu::AdapterInfo, bool)>> {
     check_backend_env()?;
-    let all: Vec<wgpu::AdapterInfo> =
+    let all: Vec<(wgpu::AdapterInfo, bool)> =
         pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all().with_env()))
             .iter()
-            .map(|a| a.get_info())
+            .map(|a| (a.get_info(), a.features().contains(wgpu::Features::SHADER_F64)))
             .collect();
     Ok(match std::env::var("WGPU_ADAPTER_NAME") {
-        Ok(wanted) => all.into_iter().filter(|a| a.name.to_lowercase().contains(&wanted.to_lowercase())).collect(),
+        Ok(wanted) => {
+            all.into_iter().filter(|(a, _)| a.name.to_lowercase().contains(&wanted.to_lowercase())).collect()
+        }
         Err(_) => all,
     })
 }
@@ -108,17 +113,24 @@ impl Gpu {
         };
         let info = adapter.get_info();
         let limits = adapter.limits();
-        let descriptor =
-            wgpu::DeviceDescriptor { label: Some("swarm-rmp"), required_limits: limits.clone(), ..Default::default() };
+        let f64 = adapter.features().contains(wgpu::Features::SHADER_F64);
+        let descriptor = wgpu::DeviceDescriptor {
+            label: Some("swarm-rmp"),
+            required_limits: limits.clone(),
+            required_features: if f64 { wgpu::Features::SHADER_F64 } else { wgpu::Features::empty() },
+            ..Default::default()
+        };
         let (device, queue) = adapter
             .request_device(&descriptor)
             .await
             .map_err(|e| Error::Gpu { message: format!("opening a device on {}: {e}", info.name) })?;
-        Ok(Self { device, queue, info, limits })
+        Ok(Self { device, queue, info, limits, f64 })
     }
 
-    /// `name (backend, device type)`, as reports give the adapter.
+    /// `name (backend, device type)`, as reports give the adapter, and how the centralized
+    /// solve refines its answer there.
     pub fn describe(&self) -> String {
-        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+        let refinement = if self.f64 { "float64 refinement" } else { "no float64: f32 solve" };
+        format!("{} ({:?}, {:?}; {refinement})", self.info.name, self.info.backend, self.info.device_type)
     }
 }

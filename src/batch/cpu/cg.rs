@@ -13,8 +13,6 @@ use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
 use crate::batch::layout::{entry_slot, BatchLayout, ENTRY_UNARY};
 use crate::real::Real;
 
-/// At most this many corrections per solve.
-const REFINEMENTS: usize = 12;
 /// The relative residual `|f − M a| / |f|`, in f64, at which refinement stops.
 const REFINED_TOLERANCE: f64 = 1e-12;
 
@@ -123,7 +121,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             r64.par_iter_mut().zip(rmps).for_each(|(r, m)| *r = m.f.map(|v| v.to_f64()));
             let ff = par_sum(partial64, n, |i| r64[i].norm_squared());
             let (mut rr, mut total) = (ff, CgState::<T>::default());
-            for refinement in 0..REFINEMENTS {
+            for refinement in 0..self.run.refinements.max(1) {
                 // The correction's right-hand side, scaled to unit size for T's range (the first
                 // solve runs even for f = 0: it flags robots whose own block is singular).
                 let scale = if rr > 0.0 { rr.sqrt() } else { 1.0 };

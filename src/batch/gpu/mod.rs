@@ -34,7 +34,9 @@ struct Kernel {
 }
 
 /// The stage and entry point of each pass, and how many threads it runs.
-fn kernel(pass: Pass) -> (usize, &'static str, Threads) {
+/// The stage index, entry point and thread layout of `pass`'s kernel; the centralized solve
+/// refines in float64 where the device has it (`f64`).
+fn kernel(pass: Pass, f64: bool) -> (usize, &'static str, Threads) {
     use Pass::*;
     match pass {
         Evaluate => (0, "main", Threads::Slots),
@@ -48,12 +50,15 @@ fn kernel(pass: Pass) -> (usize, &'static str, Threads) {
         Rk4Finish => (3, "rk4_finish", Threads::Robots),
         GoalsArrived => (3, "goals_arrived", Threads::Goals),
         GoalsAdvance => (3, "goals_advance", Threads::Goals),
-        CgSolve => (4, "main", Threads::Copies),
+        CgSolve => (if f64 { CG_REFINE } else { 4 }, "main", Threads::Copies),
         Observe => (5, "observe", Threads::Copies),
         ObserveJerk => (5, "observe_jerk", Threads::Robots),
         Monitor => (5, "monitor", Threads::Copies),
     }
 }
+
+/// The stage that needs float64 in shaders: the centralized solve's refinement.
+const CG_REFINE: usize = 6;
 
 /// The passes in the order of [`GpuBatch`]'s kernels.
 const KERNEL_PASSES: [Pass; 15] = [
@@ -85,9 +90,28 @@ pub enum Access {
     Write,
 }
 
+/// The centralized solve's bindings (cg.wgsl), then `extra` ones of its entry point.
+macro_rules! cg_bindings {
+    ($($extra:expr),*) => {
+        &[
+            ("params", Uniform),
+            ("pairs", Read),
+            ("offsets", Read),
+            ("entries", Read),
+            ("slots", Read),
+            ("rmps", Read),
+            ("accelerations", Write),
+            ("vectors", Write),
+            ("scalars", Write),
+            ("singular", Write),
+            $($extra),*
+        ]
+    };
+}
+
 /// Each stage's bindings (in [`STAGES`] order) by the WGSL variable's name, in `@binding`
 /// order; a test checks them against the shaders with naga.
-pub const STAGE_BINDINGS: [&[(&str, Access)]; 6] = {
+pub const STAGE_BINDINGS: [&[(&str, Access)]; 7] = {
     use Access::*;
     [
         &[
@@ -120,18 +144,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 6] = {
             ("arrived", Write),
             ("advances", Write),
         ],
-        &[
-            ("params", Uniform),
-            ("pairs", Read),
-            ("offsets", Read),
-            ("entries", Read),
-            ("slots", Read),
-            ("rmps", Read),
-            ("accelerations", Write),
-            ("vectors", Write),
-            ("scalars", Write),
-            ("singular", Write),
-        ],
+        cg_bindings!(),
         &[
             ("params", Uniform),
             ("clock", Read),
@@ -146,6 +159,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 6] = {
             ("energies", Read),
             ("monitors", Write),
         ],
+        cg_bindings!(("refined", Write)),
     ]
 };
 
@@ -175,6 +189,7 @@ struct Buffers {
     previous: wgpu::Buffer,
     jerk: wgpu::Buffer,
     vectors: wgpu::Buffer,
+    refined: wgpu::Buffer,
     scalars: wgpu::Buffer,
     knots: wgpu::Buffer,
     energies: wgpu::Buffer,
@@ -213,7 +228,8 @@ impl Buffers {
             collided: storage_buffer(device, "collided flags", &vec![0u32; slot_count]),
             previous: storage_buffer(device, "previous accelerations", &vec![0.0f32; state]),
             jerk: storage_buffer(device, "jerk", &vec![0.0f32; robot_count]),
-            vectors: storage_buffer(device, "CG vectors", &vec![0.0f32; 4 * state]),
+            vectors: storage_buffer(device, "CG vectors", &vec![0.0f32; 5 * state]),
+            refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * state]),
             scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::default(); layout.batch]),
             knots: storage_buffer(
                 device,
@@ -252,6 +268,7 @@ impl Buffers {
             "previous" => &self.previous,
             "jerk" => &self.jerk,
             "vectors" => &self.vectors,
+            "refined" => &self.refined,
             "scalars" => &self.scalars,
             "knots" => &self.knots,
             "energies" => &self.energies,
@@ -366,12 +383,15 @@ impl GpuBatch {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
         let buffers = Buffers::new(device, &layout, &run);
-        let stages: Vec<_> = (0..STAGES.len()).map(|k| stage(device, k, &buffers.bindings(k))).collect();
+        // The refinement's shader only where float64 exists: elsewhere it would not compile.
+        let stages: Vec<_> = (0..STAGES.len())
+            .map(|k| (k != CG_REFINE || gpu.f64).then(|| stage(device, k, &buffers.bindings(k))))
+            .collect();
         let kernels = KERNEL_PASSES
             .iter()
             .map(|&pass| {
-                let (index, entry, threads) = kernel(pass);
-                let (module, pipeline_layout, group) = &stages[index];
+                let (index, entry, threads) = kernel(pass, gpu.f64);
+                let (module, pipeline_layout, group) = stages[index].as_ref().expect("the kernel's stage is built");
                 let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(entry),
                     layout: Some(pipeline_layout),

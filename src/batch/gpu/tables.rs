@@ -156,8 +156,10 @@ pub struct Params {
     pub cg_max_rounds: u32,
     /// 1 when the Lyapunov monitor runs.
     pub monitor: u32,
+    /// Centralized, float64 adapters: the most corrections per solve.
+    pub refinements: u32,
     /// Padding.
-    pub pad: [u32; 2],
+    pub pad: u32,
 }
 
 /// A copy's Lyapunov monitor on the device (WGSL twin: `Monitor` in `shaders/metrics.wgsl`).
@@ -254,7 +256,8 @@ impl Params {
             max_accel: run.limits.max_accel.unwrap_or(0.0) as f32,
             cg_max_rounds: run.cg_max_rounds as u32,
             monitor: run.monitor as u32,
-            pad: [0; 2],
+            refinements: run.refinements as u32,
+            pad: 0,
         }
     }
 }
