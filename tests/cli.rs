@@ -434,9 +434,14 @@ fn centralized_runs_report_their_solves_condition_and_error_bound() {
         let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         let (rounds, condition, bound) = (&s["cg_iterations_max"], &s["cg_condition_max"], &s["cg_error_bound_max"]);
         if backend == "reference" {
-            assert!(rounds.is_null() && condition.is_null() && bound.is_null(), "{s}");
+            assert!(rounds.is_null() && condition.is_null() && bound.is_null() && s["cg_residual_max"].is_null(), "{s}");
             continue;
         }
+        // The float64 residual meets the refinement's target, 1e-12, on the CPU and on a GPU
+        // with float64 (lavapipe has it; the device says so); an f32 solve, its 1e-5.
+        let refined = backend == "cpu" || s["device"].as_str().unwrap().contains("float64 refinement");
+        let residual = s["cg_residual_max"].as_f64().unwrap();
+        assert!(residual > 0.0 && residual <= if refined { 1e-12 } else { 1e-5 }, "{backend}: {s}");
         let epsilon = if backend == "gpu" { f32::EPSILON as f64 } else { f64::EPSILON };
         let (condition, bound) = (condition.as_f64().unwrap(), bound.as_f64().unwrap());
         assert!(rounds.as_u64().unwrap() > 1 && condition > 1.0, "{backend}: {s}");

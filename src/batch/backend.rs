@@ -174,6 +174,8 @@ pub struct SolveQuality {
     pub condition: f64,
     /// The largest error bound.
     pub error_bound: f64,
+    /// The largest final relative residual `|f − M a| / |f|` (float64 where refined).
+    pub residual: f64,
 }
 
 impl SolveQuality {
@@ -183,6 +185,7 @@ impl SolveQuality {
             rounds: self.rounds.max(other.rounds),
             condition: self.condition.max(other.condition),
             error_bound: self.error_bound.max(other.error_bound),
+            residual: self.residual.max(other.residual),
         }
     }
 }
@@ -200,7 +203,9 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<Sol
     let mut worst = SolveQuality::default();
     let batch = backend.layout().batch;
     for (b, s) in backend.cg()?.iter().enumerate() {
-        worst = worst.max(SolveQuality { rounds: s.iterations, condition: s.condition, error_bound: s.error_bound });
+        let quality =
+            SolveQuality { rounds: s.iterations, condition: s.condition, error_bound: s.error_bound, residual: s.residual };
+        worst = worst.max(quality);
         if s.error_bound <= ERROR_BOUND_MAX {
             continue;
         }
@@ -313,6 +318,7 @@ pub fn simulate(
         metrics.cg_iterations_max = metrics.cg_iterations_max.max(quality.rounds);
         metrics.cg_condition_max = metrics.cg_condition_max.max(quality.condition);
         metrics.cg_error_bound_max = metrics.cg_error_bound_max.max(quality.error_bound);
+        metrics.cg_residual_max = metrics.cg_residual_max.max(quality.residual);
         done = next;
         let (x, v) = backend.states()?;
         let (q, qd) = (backend.layout().copy_of(&x, 0), backend.layout().copy_of(&v, 0));

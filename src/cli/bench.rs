@@ -156,6 +156,7 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
                             if framework == Framework::Centralized {
                                 line[format!("{name}_cg_rounds_max")] = t.solves.rounds.into();
                                 line[format!("{name}_cg_error_bound_max")] = t.solves.error_bound.into();
+                                line[format!("{name}_cg_residual_max")] = t.solves.residual.into();
                             }
                         }
                     }

@@ -244,8 +244,8 @@ pub fn main() -> Result<()> {
             write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
             if let (Some(q), Framework::Centralized) = (quality, framework) {
                 eprintln!(
-                    "centralized solve: {} rounds, condition estimate {:.3e}, error bound {:.3e} (SPEC §4.2)",
-                    q.rounds, q.condition, q.error_bound
+                    "centralized solve: {} rounds, relative residual {:.3e}, condition estimate {:.3e}, error bound {:.3e} (SPEC §4.2)",
+                    q.rounds, q.residual, q.condition, q.error_bound
                 );
             }
         }

@@ -101,6 +101,7 @@ pub fn summary_json(summary: &Summary) -> String {
         "cg_iterations_max": solved.then_some(m.cg_iterations_max),
         "cg_condition_max": solved.then_some(m.cg_condition_max),
         "cg_error_bound_max": solved.then_some(m.cg_error_bound_max),
+        "cg_residual_max": solved.then_some(m.cg_residual_max),
         "warnings": warnings,
         "wall_seconds": wall_seconds,
     });

@@ -60,6 +60,9 @@ pub struct Metrics {
     pub cg_condition_max: f64,
     /// Batched backends, centralized: the largest error bound `κ̂ · max(|r|/|f|, ε)` of a solve.
     pub cg_error_bound_max: f64,
+    /// Batched backends, centralized: the largest final relative residual of a solve (float64
+    /// where refined).
+    pub cg_residual_max: f64,
     #[serde(skip)]
     collided: BTreeSet<(usize, usize)>,
     #[serde(skip)]
@@ -93,6 +96,7 @@ impl Metrics {
             cg_iterations_max: 0,
             cg_condition_max: 0.0,
             cg_error_bound_max: 0.0,
+            cg_residual_max: 0.0,
             collided: BTreeSet::new(),
             edge_error_sum: 0.0,
             states: 0,
