@@ -387,7 +387,10 @@ fn the_condition_estimate_matches_the_preconditioned_root_metric() {
             let mut backend = open_cpu(BatchLayout::new(&team, &states).unwrap());
             batch::accelerations(backend.as_mut(), Framework::Centralized, 0.9).unwrap();
             let estimate = backend.cg().unwrap()[0].condition;
-            assert!(estimate <= kappa * (1.0 + 1e-9) && estimate >= 0.99 * kappa, "d = {d}: κ̂ = {estimate:e}, κ = {kappa:e}");
+            assert!(
+                estimate <= kappa * (1.0 + 1e-9) && estimate >= 0.99 * kappa,
+                "d = {d}: κ̂ = {estimate:e}, κ = {kappa:e}"
+            );
         }
     }
 }

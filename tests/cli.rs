@@ -404,12 +404,22 @@ fn a_run_that_does_not_move_says_so() {
 /// written.
 #[test]
 fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
-    for (backend, expected) in [("reference", "singular metric"), ("cpu", "ill-conditioned"), ("gpu", "ill-conditioned")] {
+    for (backend, expected) in
+        [("reference", "singular metric"), ("cpu", "ill-conditioned"), ("gpu", "ill-conditioned")]
+    {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
         let o = swarm_rmp(&[
-            "run", "cyclic-pursuit", "--framework", "centralized", "--duration", "20", "--backend", backend,
-            "--out", out.to_str().unwrap(),
+            "run",
+            "cyclic-pursuit",
+            "--framework",
+            "centralized",
+            "--duration",
+            "20",
+            "--backend",
+            backend,
+            "--out",
+            out.to_str().unwrap(),
         ]);
         let e = stderr(&o);
         assert!(!o.status.success(), "{backend}: {e}");
@@ -429,12 +439,24 @@ fn centralized_runs_report_their_solves_condition_and_error_bound() {
     for backend in ["cpu", "gpu", "reference"] {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
-        let o = swarm_rmp(&["run", "formation-rmpa", "--duration", "1", "--backend", backend, "--out", out.to_str().unwrap()]);
+        let o = swarm_rmp(&[
+            "run",
+            "formation-rmpa",
+            "--duration",
+            "1",
+            "--backend",
+            backend,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
         let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         let (rounds, condition, bound) = (&s["cg_iterations_max"], &s["cg_condition_max"], &s["cg_error_bound_max"]);
         if backend == "reference" {
-            assert!(rounds.is_null() && condition.is_null() && bound.is_null() && s["cg_residual_max"].is_null(), "{s}");
+            assert!(
+                rounds.is_null() && condition.is_null() && bound.is_null() && s["cg_residual_max"].is_null(),
+                "{s}"
+            );
             continue;
         }
         // The float64 residual meets the refinement's target, 1e-12, on the CPU and on a GPU
@@ -457,7 +479,11 @@ fn accel_reports_the_centralized_solve() {
         let o = swarm_rmp(&["accel", "formation-rmpa", "--backend", backend]);
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
         let said = stderr(&o);
-        assert_eq!(said.contains("centralized solve: ") && said.contains("error bound"), backend != "reference", "{backend}: {said}");
+        assert_eq!(
+            said.contains("centralized solve: ") && said.contains("error bound"),
+            backend != "reference",
+            "{backend}: {said}"
+        );
         assert!(stdout(&o).lines().all(|l| !l.contains("solve")), "{backend}: the CSV is clean");
     }
 }

@@ -30,11 +30,8 @@ fn every_shader_is_valid_wgsl() {
     // Only the refinement may use float64 (it is built only where the adapter has it).
     for (index, (name, _)) in STAGES.iter().enumerate() {
         let module = parse(index);
-        let capabilities = if *name == "cg_refine" {
-            naga::valid::Capabilities::FLOAT64
-        } else {
-            naga::valid::Capabilities::empty()
-        };
+        let capabilities =
+            if *name == "cg_refine" { naga::valid::Capabilities::FLOAT64 } else { naga::valid::Capabilities::empty() };
         let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities);
         validator.validate(&module).unwrap_or_else(|e| panic!("{name}: {e:?}"));
     }

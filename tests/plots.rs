@@ -11,7 +11,9 @@ fn attributes<'a>(svg: &'a str, tag: &str, name: &str) -> Vec<&'a str> {
         .skip(1)
         .filter_map(|element| {
             let element = &element[..element.find('>').unwrap_or(element.len())];
-            let start = element.find(&format!(" {name}=\"")).map(|k| k + name.len() + 3)
+            let start = element
+                .find(&format!(" {name}=\""))
+                .map(|k| k + name.len() + 3)
                 .or_else(|| element.starts_with(&format!("{name}=\"")).then_some(name.len() + 2))?;
             Some(&element[start..start + element[start..].find('"')?])
         })
@@ -49,13 +51,20 @@ fn every_builtin_is_drawn_small_smooth_and_in_team_colours() {
         let spec = scenario.metric_spec();
         let mut parent: Vec<usize> = (0..scenario.robots()).collect();
         fn find(p: &mut [usize], r: usize) -> usize {
-            if p[r] == r { r } else { let t = find(p, p[r]); p[r] = t; t }
+            if p[r] == r {
+                r
+            } else {
+                let t = find(p, p[r]);
+                p[r] = t;
+                t
+            }
         }
         for &(i, j, _) in &spec.edges {
             let (a, b) = (find(&mut parent, i), find(&mut parent, j));
             parent[a] = b;
         }
-        let components: std::collections::BTreeSet<usize> = (0..scenario.robots()).map(|r| find(&mut parent, r)).collect();
+        let components: std::collections::BTreeSet<usize> =
+            (0..scenario.robots()).map(|r| find(&mut parent, r)).collect();
         let strokes: std::collections::BTreeSet<&str> = svg
             .lines()
             .filter(|l| l.starts_with("<polyline") && l.contains("stroke-width=\"1.6\""))

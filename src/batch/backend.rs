@@ -49,7 +49,11 @@ impl CgReport {
     /// residual or estimate is not a number).
     pub fn bound(converged: bool, residual: f64, condition: f64, epsilon: f64) -> f64 {
         let bound = condition * residual.max(epsilon);
-        if converged && residual.is_finite() && bound.is_finite() { bound } else { f64::INFINITY }
+        if converged && residual.is_finite() && bound.is_finite() {
+            bound
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The report of a run whose worst solve is described by the arguments.
@@ -203,8 +207,12 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<Sol
     let mut worst = SolveQuality::default();
     let batch = backend.layout().batch;
     for (b, s) in backend.cg()?.iter().enumerate() {
-        let quality =
-            SolveQuality { rounds: s.iterations, condition: s.condition, error_bound: s.error_bound, residual: s.residual };
+        let quality = SolveQuality {
+            rounds: s.iterations,
+            condition: s.condition,
+            error_bound: s.error_bound,
+            residual: s.residual,
+        };
         worst = worst.max(quality);
         if s.error_bound <= ERROR_BOUND_MAX {
             continue;
@@ -311,7 +319,12 @@ pub fn simulate(
             let t = |k: usize| k as f64 * config.dt;
             match next - done {
                 1 => format!("in step {next} (t = {} s)", t(done)),
-                _ => format!("in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read when states come back)", done + 1, t(done), t(next - 1)),
+                _ => format!(
+                    "in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read when states come back)",
+                    done + 1,
+                    t(done),
+                    t(next - 1)
+                ),
             }
         };
         let quality = check(backend, framework).map_err(|e| e.during(&when()))?;

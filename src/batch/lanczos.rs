@@ -27,10 +27,14 @@ pub fn condition<T: Real>(rounds: &[(T, T)]) -> T {
     }
     let diagonal = |j: usize| {
         let (alpha, _) = rounds[j];
-        if j == 0 { T::one() / alpha } else { T::one() / alpha + rounds[j - 1].1 / rounds[j - 1].0 }
+        if j == 0 {
+            T::one() / alpha
+        } else {
+            T::one() / alpha + rounds[j - 1].1 / rounds[j - 1].0
+        }
     };
     let off = |j: usize| rounds[j].1.sqrt() / rounds[j].0; // T[j][j+1]
-    // Gershgorin bounds on the spectrum.
+                                                           // Gershgorin bounds on the spectrum.
     let (mut lo, mut hi) = (T::of(f64::INFINITY), T::of(f64::NEG_INFINITY));
     for j in 0..k {
         let radius = if j > 0 { off(j - 1) } else { T::zero() } + if j + 1 < k { off(j) } else { T::zero() };
@@ -58,14 +62,22 @@ pub fn condition<T: Real>(rounds: &[(T, T)]) -> T {
         let (mut a, mut b) = (lo, hi);
         for _ in 0..BISECTIONS {
             let mid = (a + b) * T::of(0.5);
-            if below(mid) >= target { b = mid } else { a = mid }
+            if below(mid) >= target {
+                b = mid
+            } else {
+                a = mid
+            }
         }
         b
     };
     let (smallest, largest) = (bisect(1), bisect(k));
     let kappa = largest / smallest;
     // κ̂ ≥ 1 for a positive definite T; anything else (a NaN among the rounds) is untrusted.
-    if smallest > T::zero() && kappa >= T::one() { kappa } else { T::of(f64::INFINITY) }
+    if smallest > T::zero() && kappa >= T::one() {
+        kappa
+    } else {
+        T::of(f64::INFINITY)
+    }
 }
 
 #[cfg(test)]

@@ -21,8 +21,8 @@ mod params;
 mod schedule;
 
 pub use backend::{
-    accelerations, accelerations_on, check, open, simulate, solve, solve_on, BatchBackend, CgReport, CopyReport, SolveQuality,
-    ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
+    accelerations, accelerations_on, check, open, simulate, solve, solve_on, BatchBackend, CgReport, CopyReport,
+    SolveQuality, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;

@@ -57,9 +57,7 @@ pub fn adapters() -> Result<Vec<(wgpu::AdapterInfo, bool)>> {
             .map(|a| (a.get_info(), a.features().contains(wgpu::Features::SHADER_F64)))
             .collect();
     Ok(match std::env::var("WGPU_ADAPTER_NAME") {
-        Ok(wanted) => {
-            all.into_iter().filter(|(a, _)| a.name.to_lowercase().contains(&wanted.to_lowercase())).collect()
-        }
+        Ok(wanted) => all.into_iter().filter(|(a, _)| a.name.to_lowercase().contains(&wanted.to_lowercase())).collect(),
         Err(_) => all,
     })
 }

@@ -69,7 +69,16 @@ pub fn tick_step(span: f64) -> f64 {
     let raw = span / 6.0;
     let power = 10f64.powf(raw.log10().floor());
     let mantissa = raw / power;
-    power * if mantissa < 1.5 { 1.0 } else if mantissa < 3.5 { 2.0 } else if mantissa < 7.5 { 5.0 } else { 10.0 }
+    power
+        * if mantissa < 1.5 {
+            1.0
+        } else if mantissa < 3.5 {
+            2.0
+        } else if mantissa < 7.5 {
+            5.0
+        } else {
+            10.0
+        }
 }
 
 /// The multiples of `step` in `[lo, hi]`.

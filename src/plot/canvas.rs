@@ -157,7 +157,8 @@ impl Canvas {
             Anchor::End => "end",
         };
         let (x, y) = (number(at.0), number(at.1));
-        let rotate = if degrees != 0.0 { format!(" transform=\"rotate({} {x} {y})\"", number(degrees)) } else { String::new() };
+        let rotate =
+            if degrees != 0.0 { format!(" transform=\"rotate({} {x} {y})\"", number(degrees)) } else { String::new() };
         writeln!(
             self.text,
             "<text x=\"{x}\" y=\"{y}\" font-size=\"{}\" text-anchor=\"{anchor}\" fill=\"#222222\"{rotate}>{}</text>",
@@ -180,7 +181,11 @@ pub fn number(v: f64) -> String {
     if s.contains('.') {
         s = s.trim_end_matches('0').trim_end_matches('.').to_string();
     }
-    if s == "-0" { "0".to_string() } else { s }
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s
+    }
 }
 
 fn point_list(points: &[(f64, f64)]) -> String {

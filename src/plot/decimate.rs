@@ -15,11 +15,9 @@ pub fn decimate(points: &[(f64, f64)], tolerance: f64) -> Vec<usize> {
     // An explicit stack of spans: the recursion depth would follow the path's length.
     let mut spans = vec![(0, n - 1)];
     while let Some((a, b)) = spans.pop() {
-        let (far, distance) =
-            (a + 1..b).map(|k| (k, distance_to_segment(points[k], points[a], points[b]))).fold(
-                (a, 0.0),
-                |best, c| if c.1 > best.1 { c } else { best },
-            );
+        let (far, distance) = (a + 1..b)
+            .map(|k| (k, distance_to_segment(points[k], points[a], points[b])))
+            .fold((a, 0.0), |best, c| if c.1 > best.1 { c } else { best });
         if distance > tolerance {
             keep[far] = true;
             spans.push((a, far));

@@ -50,8 +50,10 @@ struct Scene<'a> {
 }
 
 impl Scene<'_> {
-    fn position(&self, sample: usize, robot: usize) -> DVector<f64> {
-        self.track[sample].q.rows(robot * self.dim, self.dim).into_owned()
+    /// Robot `robot`'s coordinates `(a, b)` in the track's sample `sample`.
+    fn point(&self, sample: usize, robot: usize, (a, b): (usize, usize)) -> (f64, f64) {
+        let q = &self.track[sample].q;
+        (q[robot * self.dim + a], q[robot * self.dim + b])
     }
 
     fn robots(&self) -> usize {
@@ -148,26 +150,23 @@ fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
 fn extent<'a>(scene: &'a Scene, a: usize, b: usize) -> impl Iterator<Item = (f64, f64)> + 'a {
     let along = move |p: &DVector<f64>| (p[a], p[b]);
     let reach = scene.safety_distance.unwrap_or(0.0) / 2.0;
-    let track = scene.track.iter().flat_map(move |s| (0..scene.robots()).map(move |r| (s, r))).map(move |(s, r)| {
-        let d = scene.dim;
-        (s.q[r * d + a], s.q[r * d + b])
-    });
-    let ends = scene.track.last().into_iter().flat_map(move |s| {
+    let samples = 0..scene.track.len();
+    let track = samples.flat_map(move |s| (0..scene.robots()).map(move |r| scene.point(s, r, (a, b))));
+    let ends = scene.track.len().checked_sub(1).into_iter().flat_map(move |end| {
         (0..scene.robots()).flat_map(move |r| {
-            let d = scene.dim;
-            let (x, y) = (s.q[r * d + a], s.q[r * d + b]);
+            let (x, y) = scene.point(end, r, (a, b));
             [(x - reach, y - reach), (x + reach, y + reach)]
         })
     });
     let goals = scene.goal_points.iter().map(move |(_, p)| along(p));
     let circles = scene.circles.iter().flatten().map(along);
-    let obstacles =
-        scene.obstacles.iter().flat_map(move |(c, r)| [(c[a] - r, c[b] - r), (c[a] + r, c[b] + r)]);
+    let obstacles = scene.obstacles.iter().flat_map(move |(c, r)| [(c[a] - r, c[b] - r), (c[a] + r, c[b] + r)]);
     track.chain(ends).chain(goals).chain(circles).chain(obstacles)
 }
 
 fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize, usize)) {
     let on_page = |p: &DVector<f64>| panel.pixel((p[a], p[b]));
+    let at = |sample: usize, robot: usize| panel.pixel(scene.point(sample, robot, (a, b)));
     panel.draw_frame(canvas, &format!("{} (m)", AXES[a]), &format!("{} (m)", AXES[b]));
     canvas.begin_clip(panel.left, panel.top, panel.size, panel.size);
     for (c, r) in &scene.obstacles {
@@ -181,27 +180,27 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
     for (k, &s) in scene.snapshots.iter().enumerate() {
         let shade = 0.25 + 0.75 * k as f64 / (SNAPSHOTS - 1) as f64;
         for &(i, j) in &scene.edges {
-            let ends = [on_page(&scene.position(s, i)), on_page(&scene.position(s, j))];
+            let ends = [at(s, i), at(s, j)];
             canvas.polyline(&ends, Paint::line(colour(i).darker(0.35), 1.4).opacity(shade));
         }
         for r in 0..scene.robots() {
-            canvas.circle(on_page(&scene.position(s, r)), 2.3, Paint::filled(colour(r).darker(0.35)).opacity(shade));
+            canvas.circle(at(s, r), 2.3, Paint::filled(colour(r).darker(0.35)).opacity(shade));
         }
     }
     for r in 0..scene.robots() {
-        let path: Vec<(f64, f64)> = (0..scene.track.len()).map(|s| on_page(&scene.position(s, r))).collect();
+        let path: Vec<(f64, f64)> = (0..scene.track.len()).map(|s| at(s, r)).collect();
         let kept: Vec<(f64, f64)> = decimate(&path, PATH_TOLERANCE).into_iter().map(|k| path[k]).collect();
         canvas.polyline(&kept, Paint::line(colour(r), 1.6).opacity(0.85));
     }
     let end = scene.track.len().saturating_sub(1);
     if let Some(ds) = scene.safety_distance {
         for r in 0..scene.robots() {
-            canvas.circle(on_page(&scene.position(end, r)), ds / 2.0 * panel.scale(), Paint::filled(colour(r)).opacity(0.18));
+            canvas.circle(at(end, r), ds / 2.0 * panel.scale(), Paint::filled(colour(r)).opacity(0.18));
         }
     }
     for r in 0..scene.robots() {
-        canvas.circle(on_page(&scene.position(0, r)), 4.5, Paint::filled(Colour(255, 255, 255)).outlined(colour(r), 1.7));
-        canvas.circle(on_page(&scene.position(end, r)), 3.6, Paint::filled(colour(r)).outlined(Colour(255, 255, 255), 0.8));
+        canvas.circle(at(0, r), 4.5, Paint::filled(Colour(255, 255, 255)).outlined(colour(r), 1.7));
+        canvas.circle(at(end, r), 3.6, Paint::filled(colour(r)).outlined(Colour(255, 255, 255), 0.8));
     }
     for (r, p) in &scene.goal_points {
         canvas.polygon(&star(on_page(p), 7.5), Paint::filled(colour(*r)).outlined(INK, 0.8));

@@ -320,7 +320,6 @@ impl Scenario {
         if every == 0 {
             return Err(Error::Invalid { what: "every".into(), message: "must be at least 1".into() });
         }
-        let plot_every = options.plot_every.unwrap_or(0);
         if options.plot_every == Some(0) {
             return Err(Error::Invalid { what: "plot every".into(), message: "must be at least 1".into() });
         }
@@ -355,7 +354,7 @@ impl Scenario {
             integrator: options.integrator.unwrap_or(self.integrator),
             limits: self.limits,
             every,
-            plot_every: if plot_every > 0 { plot_every } else { self.plot_every(steps) },
+            plot_every: options.plot_every.unwrap_or_else(|| self.plot_every(steps)),
             divergence_bound: Some(divergence_bound),
         })
     }

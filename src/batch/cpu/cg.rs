@@ -8,7 +8,6 @@ use rayon::prelude::*;
 
 use super::resolve::solve_block;
 use super::{par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
-use crate::batch::CgReport;
 use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
 use crate::batch::layout::{entry_slot, BatchLayout, ENTRY_UNARY};
 use crate::real::Real;
@@ -141,7 +140,9 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 let a = &self.a[b * n..(b + 1) * n];
                 x64.par_iter_mut().zip(a).for_each(|(x, a)| *x += a.map(|v| v.to_f64()) * scale);
                 matvec(&self.layout, &self.slots, rmps, b, x64, q64);
-                r64.par_iter_mut().zip(q64.par_iter().zip(rmps)).for_each(|(r, (q, m))| *r = m.f.map(|v| v.to_f64()) - q);
+                r64.par_iter_mut()
+                    .zip(q64.par_iter().zip(rmps))
+                    .for_each(|(r, (q, m))| *r = m.f.map(|v| v.to_f64()) - q);
                 let next = par_sum(partial64, n, |i| r64[i].norm_squared());
                 let shrunk = next < 0.25 * rr;
                 rr = next;
@@ -155,14 +156,12 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             // Converged: the refined residual meets the solver's own tolerance or the target.
             let tolerance = self.run.cg_tolerance.unwrap_or_else(T::cg_tolerance).max(REFINED_TOLERANCE);
             total.converged = rr <= tolerance * tolerance * ff;
-            total.rr = T::of(rr);
-            total.ff = T::of(ff);
+            total.residual = if ff > 0.0 { (rr / ff).sqrt() } else { 0.0 };
             total.condition = condition(rounds);
             total.robot = largest(x);
             let worst = &mut self.cg[b];
             worst.rounds = worst.rounds.max(total.iterations);
-            let bound = |s: &CgState<T>| CgReport::bound(s.converged, s.residual(), s.condition.to_f64(), T::default_epsilon().to_f64());
-            if worst.solve.as_ref().map_or(true, |w| bound(&total) > bound(w)) {
+            if worst.solve.as_ref().map_or(true, |w| total.bound() > w.bound()) {
                 worst.solve = Some(total);
             }
         }

@@ -89,11 +89,14 @@ struct CgState<T> {
     condition: T,
     /// The robot with the largest acceleration in the answer.
     robot: u32,
+    /// The answer's final `|f − M a| / |f|`, in f64 (`T` could underflow its square).
+    residual: f64,
 }
 
 impl<T: Real> CgState<T> {
-    fn residual(&self) -> f64 {
-        (self.rr.to_f64() / self.ff.to_f64().max(f64::MIN_POSITIVE)).sqrt()
+    /// The solve's error bound (SPEC §4.2) with `T`'s epsilon.
+    fn bound(&self) -> f64 {
+        CgReport::bound(self.converged, self.residual, self.condition.to_f64(), T::default_epsilon().to_f64())
     }
 }
 
@@ -287,7 +290,14 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
             .iter()
             .map(|w| {
                 let s = w.solve.unwrap_or_default();
-                CgReport::new(w.rounds, s.converged || w.solve.is_none(), s.residual(), s.condition.to_f64(), s.robot, T::default_epsilon().to_f64())
+                CgReport::new(
+                    w.rounds,
+                    s.converged || w.solve.is_none(),
+                    s.residual,
+                    s.condition.to_f64(),
+                    s.robot,
+                    T::default_epsilon().to_f64(),
+                )
             })
             .collect())
     }
