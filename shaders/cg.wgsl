@@ -20,6 +20,7 @@
 @group(0) @binding(7) var<storage, read_write> vectors: array<real>;       // r, z, p, q, rhs: [5][d][B][N]
 @group(0) @binding(8) var<storage, read_write> scalars: array<CgScalars>;
 @group(0) @binding(9) var<storage, read_write> singular: array<u32>;
+@group(0) @binding(10) var<storage, read_write> coefficients: array<vec2<real>>; // [B][LANCZOS_ROUNDS]
 
 const R: u32 = 0u;
 const Z: u32 = 1u;
@@ -80,7 +81,8 @@ fn block_times(m: array<real, 6>, v: vec3<real>) -> vec3<real> {
 
 var<workgroup> partial: array<vec2<real>, 64>;
 var<workgroup> stop: u32;
-// (α_j, β_j) of the first rounds, for the condition estimate (src/batch/lanczos.rs).
+// (α_j, β_j) of the first rounds, for the condition estimate (src/batch/lanczos.rs): kept per
+// copy in `coefficients` as the rounds run, copied here to be read.
 var<workgroup> lanczos: array<vec2<real>, 256>;
 
 const LANCZOS_ROUNDS: u32 = 256u;
@@ -103,9 +105,9 @@ fn lanczos_off(j: u32) -> real {
 // How many eigenvalues of the k×k tridiagonal lie below x (Sturm count).
 fn eigenvalues_below(x: real, k: u32) -> u32 {
     var count = 0u;
-    var d = 1.0;
+    var d: real = 1.0;
     for (var j = 0u; j < k; j++) {
-        var coupling = 0.0;
+        var coupling: real = 0.0;
         if j > 0u {
             coupling = lanczos_off(j - 1u) * lanczos_off(j - 1u) / d;
         }
@@ -132,7 +134,7 @@ fn condition(rounds: u32) -> real {
         if !(lanczos[j].x > 0.0) || lanczos[j].y < 0.0 {
             return REAL_MAX;
         }
-        var radius = 0.0;
+        var radius: real = 0.0;
         if j > 0u {
             radius += lanczos_off(j - 1u);
         }
@@ -180,11 +182,6 @@ fn metric_times_p(b: u32, i: u32) -> vec3<real> {
     return q;
 }
 
-// Whether x is neither infinite nor NaN (by its bits: no compiler may assume it away).
-fn finite(x: real) -> bool {
-    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
-}
-
 // The largest (|a|², robot) over the workgroup, the first robot of equals, for every thread.
 fn workgroup_argmax(t: u32, value: vec2<real>) -> vec2<real> {
     partial[t] = value;
@@ -224,11 +221,10 @@ fn force(b: u32, i: u32) -> vec3<real> {
     return vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]);
 }
 
-// Solves copy b's M y = rhs (the RHS vector) into `accelerations`; the rounds' coefficients go
-// to the condition estimate when `record` is set. Every thread returns the same state.
-fn pcg(b: u32, t: u32, record: bool) -> CgScalars {
+// Starts copy b's solve of M y = rhs (the RHS vector) into `accelerations`: y = 0, r = rhs,
+// p = z = P⁻¹ r. Every thread returns the same state, 0 rounds in.
+fn pcg_begin(b: u32, t: u32) -> CgScalars {
     let n = params.robots;
-    // y = 0, r = rhs, p = z = P⁻¹ r.
     var local = vec2<real>(0.0);
     for (var i = t; i < n; i += WORKGROUP) {
         let k = b * n + i;
@@ -249,53 +245,71 @@ fn pcg(b: u32, t: u32, record: bool) -> CgScalars {
     s.rz = start.x;
     s.rr = start.y;
     s.ff = start.y;
-    let tolerance2 = params.cg_tolerance * params.cg_tolerance;
-    var converged = start.y <= tolerance2 * start.y;
+    s.converged = select(0u, 1u, start.y <= params.cg_tolerance * params.cg_tolerance * start.y);
+    return s;
+}
+
+// Whether copy b's solve `s` has ended: converged, or out of rounds (the same for every thread).
+fn pcg_done(t: u32, s: CgScalars) -> bool {
+    if t == 0u {
+        stop = select(0u, 1u, s.converged == 1u || s.iterations >= params.cg_max_rounds);
+    }
+    return workgroupUniformLoad(&stop) == 1u;
+}
+
+// One round of copy b's solve `s`; its coefficients go to the condition estimate when `record`
+// is set.
+fn pcg_round(b: u32, t: u32, state: CgScalars, record: bool) -> CgScalars {
+    let n = params.robots;
+    var s = state;
+    // q = M p, and pᵀq.
+    var local = vec2<real>(0.0);
+    for (var i = t; i < n; i += WORKGROUP) {
+        let q = metric_times_p(b, i);
+        set_vector(Q, b, i, q);
+        local = local + vec2<real>(dot(vector(P, b, i), q), 0.0);
+    }
+    storageBarrier();
+    s.pq = workgroup_sum(t, local).x;
+    s.alpha = select(s.rz / s.pq, 0.0, s.pq <= 0.0);
+    // y += α p, r −= α q, z = P⁻¹ r, and rᵀz, |r|².
+    local = vec2<real>(0.0);
+    for (var i = t; i < n; i += WORKGROUP) {
+        let k = b * n + i;
+        set_iterate(b, i, iterate(b, i) + vector(P, b, i) * s.alpha);
+        let r = vector(R, b, i) - vector(Q, b, i) * s.alpha;
+        let z = solve_block(own_block(k), r, params.dim).xyz;
+        set_vector(R, b, i, r);
+        set_vector(Z, b, i, z);
+        local = local + vec2<real>(dot(r, z), dot(r, r));
+    }
+    storageBarrier();
+    let sums = workgroup_sum(t, local);
+    s.iterations = s.iterations + 1u;
+    s.beta = select(sums.x / s.rz, 0.0, s.rz == 0.0);
+    if record && t == 0u && s.iterations <= LANCZOS_ROUNDS {
+        coefficients[b * LANCZOS_ROUNDS + s.iterations - 1u] = vec2<real>(s.alpha, s.beta);
+    }
+    s.rz = sums.x;
+    s.rr = sums.y;
+    s.converged = select(0u, 1u, sums.y <= params.cg_tolerance * params.cg_tolerance * s.ff);
+    // p = z + β p.
+    for (var i = t; i < n; i += WORKGROUP) {
+        set_vector(P, b, i, vector(Z, b, i) + vector(P, b, i) * s.beta);
+    }
+    storageBarrier();
+    return s;
+}
+
+// Solves copy b's M y = rhs in one invocation (the refinement's corrections).
+fn pcg(b: u32, t: u32, record: bool) -> CgScalars {
+    var s = pcg_begin(b, t);
     loop {
-        if t == 0u {
-            stop = select(0u, 1u, converged || s.iterations >= params.cg_max_rounds);
-        }
-        if workgroupUniformLoad(&stop) == 1u {
+        if pcg_done(t, s) {
             break;
         }
-        // q = M p, and pᵀq.
-        local = vec2<real>(0.0);
-        for (var i = t; i < n; i += WORKGROUP) {
-            let q = metric_times_p(b, i);
-            set_vector(Q, b, i, q);
-            local = local + vec2<real>(dot(vector(P, b, i), q), 0.0);
-        }
-        storageBarrier();
-        s.pq = workgroup_sum(t, local).x;
-        s.alpha = select(s.rz / s.pq, 0.0, s.pq <= 0.0);
-        // y += α p, r −= α q, z = P⁻¹ r, and rᵀz, |r|².
-        local = vec2<real>(0.0);
-        for (var i = t; i < n; i += WORKGROUP) {
-            let k = b * n + i;
-            set_iterate(b, i, iterate(b, i) + vector(P, b, i) * s.alpha);
-            let r = vector(R, b, i) - vector(Q, b, i) * s.alpha;
-            let z = solve_block(own_block(k), r, params.dim).xyz;
-            set_vector(R, b, i, r);
-            set_vector(Z, b, i, z);
-            local = local + vec2<real>(dot(r, z), dot(r, r));
-        }
-        storageBarrier();
-        let sums = workgroup_sum(t, local);
-        s.iterations = s.iterations + 1u;
-        s.beta = select(sums.x / s.rz, 0.0, s.rz == 0.0);
-        if record && t == 0u && s.iterations <= LANCZOS_ROUNDS {
-            lanczos[s.iterations - 1u] = vec2<real>(s.alpha, s.beta);
-        }
-        s.rz = sums.x;
-        s.rr = sums.y;
-        converged = sums.y <= tolerance2 * s.ff;
-        // p = z + β p.
-        for (var i = t; i < n; i += WORKGROUP) {
-            set_vector(P, b, i, vector(Z, b, i) + vector(P, b, i) * s.beta);
-        }
-        storageBarrier();
+        s = pcg_round(b, t, s, record);
     }
-    s.converged = select(0u, 1u, converged);
     return s;
 }
 
@@ -305,6 +319,10 @@ fn pcg(b: u32, t: u32, record: bool) -> CgScalars {
 // largest error bound κ̂ · max(ρ, ε)).
 fn finish(b: u32, t: u32, solve: CgScalars, residual: real, recorded: u32) {
     var s = solve;
+    for (var j = t; j < min(recorded, LANCZOS_ROUNDS); j += WORKGROUP) {
+        lanczos[j] = coefficients[b * LANCZOS_ROUNDS + j];
+    }
+    workgroupBarrier();
     var best = vec2<real>(0.0);
     for (var i = t; i < params.robots; i += WORKGROUP) {
         let a = iterate(b, i);

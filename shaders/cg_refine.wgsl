@@ -4,7 +4,7 @@
 // size; at most params.refinements corrections, stopping once |r| ≤ 1e-12 |f| or when a
 // correction no longer shrinks |r| fourfold. CPU twin: src/batch/cpu/cg.rs.
 
-@group(0) @binding(10) var<storage, read_write> refined: array<f64>; // x, r: [2][d][B][N]
+@group(0) @binding(11) var<storage, read_write> refined: array<f64>; // x, r: [2][d][B][N]
 
 const X64: u32 = 0u;
 const R64: u32 = 1u;

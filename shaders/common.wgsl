@@ -1,13 +1,14 @@
-// Definitions shared by every stage; prepended to each shader when it is compiled.
-// Twins: `Params`, `PairLeaf`, `UnaryLeaf` in src/batch/layout.rs; slot and RMP strides too.
-
-// The scalar every stage computes in, and its limits.
-alias real = f32;
-const REAL_MAX: real = 3.4028235e38; // stands for infinity
-const REAL_EPSILON: real = 1.1920929e-7;
-const REAL_MIN_POSITIVE: real = 1.1754944e-38;
+// Definitions shared by every stage; prepended to each shader when it is compiled, after the
+// scalar's prelude (real_f32.wgsl or real_f64.wgsl), which defines `real`.
+// Twins: `Params`, `PairLeaf`, `UnaryLeaf`, `CgScalars` in src/batch/gpu/tables.rs; slot and
+// RMP strides too. Scalars come before u32s so that neither width leaves padding.
 
 struct Params {
+    cg_tolerance: real, // centralized: relative residual at which CG stops
+    time: real,      // time at step 0 of this run
+    dt: real,
+    max_speed: real, // 0: no limit
+    max_accel: real, // 0: no limit
     robots: u32,
     batch: u32,
     dim: u32,
@@ -15,25 +16,22 @@ struct Params {
     unaries: u32,
     framework: u32, // 0 centralized, 1 decentralized
     integrator: u32, // 0 semi-implicit Euler, 1 RK4
-    cg_tolerance: real, // centralized: relative residual at which CG stops
-    time: real,      // time at step 0 of this run
-    dt: real,
-    max_speed: real, // 0: no limit
-    max_accel: real, // 0: no limit
     cg_max_rounds: u32, // centralized: the most rounds of CG per solve
     monitor: u32, // 1: the Lyapunov monitor runs (energies at each step's start)
-    refinements: u32, // centralized, float64 adapters: the most corrections per solve
-    pad2: u32,
+    refinements: u32, // centralized, float32 on float64 adapters: the most corrections per solve
+    cg_rounds_per_dispatch: u32, // centralized: the most rounds one `rounds` dispatch runs
+    pad: u32,
 }
 
-// Where the device is in its run: steps taken and the RK4 stage's fraction of a step.
+// Where the device is in its run: steps taken and the RK4 stage's fraction of a step (0, ½
+// or 1, exact in f32 whatever the scalar).
 struct Clock {
     step: u32,
-    fraction: real,
+    fraction: f32,
 }
 
 fn clock_time(params: Params, clock: Clock) -> real {
-    return params.time + (real(clock.step) + clock.fraction) * params.dt;
+    return params.time + (real(clock.step) + real(clock.fraction)) * params.dt;
 }
 
 const SLOT: u32 = 12u;       // f_a (3), f_b (3), mu_a, mu_b, lambda, n (3)
@@ -54,7 +52,7 @@ fn flat_index(id: vec3<u32>, groups: vec3<u32>) -> u32 {
     return id.y * groups.x * WORKGROUP + id.x;
 }
 
-// Where a copy's conjugate gradients are (twin: CgScalars in src/batch/pipeline.rs).
+// Where a copy's conjugate gradients are (twin: CgScalars in src/batch/gpu/tables.rs).
 struct CgScalars {
     rz: real,
     pq: real,
@@ -62,13 +60,13 @@ struct CgScalars {
     beta: real,
     rr: real,
     ff: real,
-    iterations: u32,
-    converged: u32,
     condition: real,
-    robot: u32,
     worst_bound: real,
     worst_residual: real,
     worst_condition: real,
+    iterations: u32,
+    converged: u32,
+    robot: u32,
     worst_robot: u32,
     worst_converged: u32,
     rounds: u32,
@@ -116,12 +114,6 @@ struct UnaryLeaf {
     pad3: real,
 }
 
-// A block is positive definite when every Cholesky pivot keeps more than this fraction of its
-// diagonal entry: below it, real cancellation (about 1e-7 relative) cannot tell the pivot from
-// zero, as for a rank-one block μ n nᵀ or a robot without metric. Twin: PIVOT_MIN in
-// src/batch/resolve.rs.
-const PIVOT_MIN: real = 1e-6;
-
 // Solves the d×d block m a = f (m as xx, xy, xz, yy, yz, zz) by Cholesky; w is 1 when m is
 // positive definite and 0 (with a = 0) when it is not.
 fn solve_block(m: array<real, 6>, f_in: vec3<real>, dim: u32) -> vec4<real> {
@@ -139,7 +131,7 @@ fn solve_block(m: array<real, 6>, f_in: vec3<real>, dim: u32) -> vec4<real> {
         a33 = 1.0;
         f.z = 0.0;
     }
-    let floor = 1e-30;
+    let floor: real = 1e-30;
     var ok = a11 > 0.0;
     let l11 = sqrt(max(a11, floor));
     let l21 = a21 / l11;

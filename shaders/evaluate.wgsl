@@ -187,8 +187,9 @@ fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
     m.gdd = vec3<real>(0.0);
     if leaf.goal == 1u {
         let angle = leaf.omega * clock_time(params, clock) + leaf.phase;
-        let dir = vec3<real>(cos(angle), sin(angle), 0.0);
-        let side = vec3<real>(-sin(angle), cos(angle), 0.0);
+        let sc = real_sincos(angle);
+        let dir = vec3<real>(sc.y, sc.x, 0.0);
+        let side = vec3<real>(-sc.x, sc.y, 0.0);
         m.g = m.g + dir * leaf.radius;
         m.gd = side * (leaf.radius * leaf.omega);
         m.gdd = -dir * (leaf.radius * leaf.omega * leaf.omega);
@@ -207,7 +208,7 @@ fn soft_normalizer(alpha: real, r: real) -> real {
     if ar < 1e-6 {
         return alpha * (1.0 - ar * ar / 3.0);
     }
-    return tanh(ar) / r;
+    return real_tanh(ar) / r;
 }
 
 // Goal RMPa's potential by the split of SPEC §6: (β w_l/α) ln cosh(α r) plus β (w_u − w_l)
@@ -216,9 +217,9 @@ fn goal_potential(leaf: UnaryLeaf, r: real) -> real {
     let ar = abs(leaf.alpha * r);
     var ln_cosh = 0.5 * ar * ar;
     if ar >= 1e-4 {
-        ln_cosh = ar + log(1.0 + exp(-2.0 * ar)) - 0.6931471805599453;
+        ln_cosh = ar + real_log1p(real_exp(-2.0 * ar)) - 0.6931471805599453;
     }
-    var outer = 0.0;
+    var outer: real = 0.0;
     if leaf.alpha > 0.0 {
         outer = leaf.beta * leaf.w_l / leaf.alpha * ln_cosh;
     }
@@ -280,7 +281,7 @@ fn evaluate_unary(b: u32, u: u32) {
     // Goal RMPa (SPEC §3.5).
     let s2 = leaf.sigma * leaf.sigma;
     let r = length(z);
-    let gamma = exp(-r * r / (2.0 * s2));
+    let gamma = real_exp(-r * r / (2.0 * s2));
     let w = gamma * leaf.w_u + (1.0 - gamma) * leaf.w_l;
     let grad_w = z * (-(leaf.w_u - leaf.w_l) * gamma / s2);
     let xi = zd * dot(grad_w, zd) - grad_w * (0.5 * dot(zd, zd));

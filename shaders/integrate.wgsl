@@ -103,7 +103,7 @@ fn rk4_begin(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
 fn rk4_stage(id: vec3<u32>, groups: vec3<u32>, weight: real, next: real, fraction: real) {
     let k = robot_of(id, groups);
     if k == 0u {
-        clock.fraction = fraction;
+        clock.fraction = f32(fraction);
     }
     if k >= params.batch * params.robots {
         return;

@@ -37,6 +37,7 @@ struct Monitor {
     last: real,
     max_increase: real,
     count: u32, // states monitored
+    pad: u32,
 }
 
 const NO_DISTANCE: real = 3.0e38;
@@ -60,7 +61,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     }
     let leaves = params.pairs + params.unaries;
     var low = NO_DISTANCE;
-    var high = -1.0;
+    var high: real = -1.0;
     for (var p = t; p < params.pairs; p += WORKGROUP) {
         let leaf = pairs[p];
         let rho = length(position(b, leaf.i) - position(b, leaf.j));
@@ -113,7 +114,7 @@ fn observe_jerk(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workg
     }
     let b = k / params.robots;
     let r = k % params.robots;
-    var change = 0.0;
+    var change: real = 0.0;
     for (var c = 0u; c < params.dim; c++) {
         let i = soa(params, c, b, r);
         let a = accelerations[i];
@@ -134,7 +135,7 @@ fn monitor(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
         return;
     }
     // Each thread adds a fixed stride of the copy's pair, then unary, energies in order.
-    var sum = 0.0;
+    var sum: real = 0.0;
     for (var p = t; p < params.pairs; p += WORKGROUP) {
         sum += energies[b * params.pairs + p];
     }

@@ -1,5 +1,6 @@
-//! The scalar the leaf formulas are written in: `f64` for the exact reference and the fast CPU
-//! backend, `f32` for the GPU and its CPU twin. Each formula is written once, generic over it.
+//! The scalar the leaf formulas are written in: `f64` for the exact reference, the fast CPU
+//! backend and float64 GPU pipelines, `f32` for float32 GPU pipelines and their CPU twin.
+//! Each formula is written once, generic over it; [`Precision`] names the choice.
 
 /// A real scalar: `f32` or `f64`.
 pub trait Real: nalgebra::RealField + Copy + Default + Send + Sync {
@@ -14,9 +15,55 @@ pub trait Real: nalgebra::RealField + Copy + Default + Send + Sync {
     /// The relative residual `|M a − f| / |f|` at which the centralized conjugate gradients stop
     /// in this scalar: `f32` carries about 7 digits, `f64` about 16.
     fn cg_tolerance() -> f64;
+    /// Which scalar it is.
+    const PRECISION: Precision;
+}
+
+/// Which scalar the batched pipeline computes in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    /// Float32: fast everywhere; the centralized solve is refined in float64 where the
+    /// adapter has it, and trusted only within its error bound (SPEC §4.2).
+    F32,
+    /// Float64 in every stage: the same accuracy class as the reference.
+    F64,
+}
+
+impl Precision {
+    /// The precision a GPU run uses when none is asked for: float64 for centralized runs where
+    /// the adapter has it (their root system is ill-conditioned whenever robots close in),
+    /// float32 otherwise (the forest's per-robot blocks are well within its reach).
+    pub fn default_for(framework: crate::Framework, adapter_f64: bool) -> Self {
+        if framework == crate::Framework::Centralized && adapter_f64 {
+            Precision::F64
+        } else {
+            Precision::F32
+        }
+    }
+}
+
+impl std::fmt::Display for Precision {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        })
+    }
+}
+
+impl std::str::FromStr for Precision {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "f32" => Ok(Precision::F32),
+            "f64" => Ok(Precision::F64),
+            other => Err(format!("unknown precision `{other}`: use f32 or f64")),
+        }
+    }
 }
 
 impl Real for f64 {
+    const PRECISION: Precision = Precision::F64;
     fn of(x: f64) -> Self {
         x
     }
@@ -32,6 +79,7 @@ impl Real for f64 {
 }
 
 impl Real for f32 {
+    const PRECISION: Precision = Precision::F32;
     fn of(x: f64) -> Self {
         x as f32
     }

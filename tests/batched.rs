@@ -1,13 +1,13 @@
 //! The batched backends against the exact reference, through the one interface they share:
 //! each test body is written once and instantiated per backend (the fast CPU pipeline in f64,
-//! the GPU in f32), with the tolerance its scalar allows. The GPU instances need an adapter
+//! the GPU in f32 and in f64), with the tolerance its scalar allows. The GPU instances need an adapter
 //! (CI installs lavapipe) and fail, not skip, without one.
 
 mod common;
 
 use common::{random_team, Rng};
 use nalgebra::DVector;
-use swarm_rmp::batch::{self, BatchBackend, BatchLayout, Pass, RunParams};
+use swarm_rmp::batch::{self, BatchBackend, BatchLayout, Pass, Precision, RunParams};
 use swarm_rmp::scenario::{RunOptions, BUILTINS};
 use swarm_rmp::sim::{Backend, Integrator, SimConfig};
 use swarm_rmp::{Framework, Scenario, Team};
@@ -20,7 +20,13 @@ fn open_cpu(layout: BatchLayout) -> Box<dyn BatchBackend> {
 
 fn open_gpu(layout: BatchLayout) -> Box<dyn BatchBackend> {
     let gpu = swarm_rmp::gpu::Gpu::new().unwrap_or_else(|e| panic!("the GPU tests need an adapter: {e}"));
-    Box::new(batch::gpu::GpuBatch::new(&gpu, layout).unwrap())
+    Box::new(batch::gpu::GpuBatch::<f32>::new(&gpu, layout).unwrap())
+}
+
+/// The GPU in float64 (lavapipe has it; an adapter without it fails these tests).
+fn open_gpu64(layout: BatchLayout) -> Box<dyn BatchBackend> {
+    let gpu = swarm_rmp::gpu::Gpu::new().unwrap_or_else(|e| panic!("the GPU tests need an adapter: {e}"));
+    Box::new(batch::gpu::GpuBatch::<f64>::new(&gpu, layout).unwrap())
 }
 
 type States = Vec<(DVector<f64>, DVector<f64>)>;
@@ -61,7 +67,11 @@ fn accelerations_match_the_reference(open: Open, tolerance: f64) {
     }
 }
 
-fn every_builtin_matches_the_reference_over_500_steps(backend: Backend, tolerance: f64, monitor_tolerance: f64) {
+fn every_builtin_matches_the_reference_over_500_steps(
+    (backend, precision): (Backend, Option<Precision>),
+    tolerance: f64,
+    monitor_tolerance: f64,
+) {
     // Each built-in in both frameworks where it is well posed (cyclic-pursuit's centralized
     // root metric is numerically singular: it is a decentralized scenario).
     for (name, _) in BUILTINS {
@@ -80,7 +90,7 @@ fn every_builtin_matches_the_reference_over_500_steps(backend: Backend, toleranc
                 ..Default::default()
             };
             let reference = s.run(&RunOptions { backend: Backend::Reference, ..options }, |_| {}).unwrap();
-            let batched = s.run(&RunOptions { backend, ..options }, |_| {}).unwrap();
+            let batched = s.run(&RunOptions { backend, precision, ..options }, |_| {}).unwrap();
             let (a, b) = (&reference.samples.last().unwrap().q, &batched.samples.last().unwrap().q);
             let worst = (0..s.robots())
                 .map(|r| (a.rows(r * s.dim, s.dim) - b.rows(r * s.dim, s.dim)).norm())
@@ -248,12 +258,18 @@ macro_rules! backend_tests {
 // to rounding (1e-12 relative; the centralized conjugate gradients stop at a relative residual
 // of 1e-13 on these well-conditioned teams), 500-step runs to 1e-9 m, the Lyapunov monitor to
 // 1e-6 of V (the issue's bound; the same formulas, so in fact to rounding).
-backend_tests!(cpu, open_cpu, Backend::Cpu, 1e-12, 1e-9, 1e-6);
+backend_tests!(cpu, open_cpu, (Backend::Cpu, None), 1e-12, 1e-9, 1e-6);
 
-// The GPU computes in f32 (7 digits): per-robot accelerations within 1e-3 relative (a Cholesky
-// or CG solve of a metric with condition up to ~1e3 loses three digits), runs within 1 mm,
-// the monitor within 1e-3 of V (f32 sums of a few thousand terms, differences of V's).
-backend_tests!(gpu, open_gpu, Backend::Gpu, 1e-3, 1e-3, 1e-3);
+// The GPU in f32 (7 digits): per-robot accelerations within 1e-3 relative (a Cholesky or CG
+// solve of a metric with condition up to ~1e3 loses three digits), runs within 1 mm, the
+// monitor within 1e-3 of V (f32 sums of a few thousand terms, differences of V's).
+backend_tests!(gpu, open_gpu, (Backend::Gpu, Some(Precision::F32)), 1e-3, 1e-3, 1e-3);
+
+// The GPU in f64: the CPU backend's classes, but 1e-11 on accelerations, ten times the CPU's:
+// its own exp/tanh/sin/cos (a few ulp, tests/gpu_f64.rs) and sums the driver may contract
+// into fused multiply-adds differ from the CPU's by rounding, which a CG stopping at 1e-13
+// on metrics of condition up to ~1e3 amplifies.
+backend_tests!(gpu64, open_gpu64, (Backend::Gpu, Some(Precision::F64)), 1e-11, 1e-9, 1e-6);
 
 /// The team without its cycling goals, so that every goal is static and the monitor applies.
 fn static_goals((team, q, qd): (Team, DVector<f64>, DVector<f64>)) -> (Team, DVector<f64>, DVector<f64>) {
@@ -428,7 +444,7 @@ fn the_cpu_error_bound_holds_on_crowded_random_teams() {
     for n in [10, 20, 40, 80, 150] {
         let (team, q, qd) = common::realistic_team(&mut rng, n);
         let reference = team.resolve(Framework::Centralized, &q, &qd, 0.0).unwrap();
-        let (a, quality) = batch::solve_on(Backend::Cpu, &team, Framework::Centralized, &q, &qd, 0.0).unwrap();
+        let (a, quality) = batch::solve_on(Backend::Cpu, None, &team, Framework::Centralized, &q, &qd, 0.0).unwrap();
         let error = (&a - &reference).norm() / reference.norm();
         assert!(error <= quality.error_bound, "{n} robots: error {error:e} above the bound {quality:?}");
         let layout = BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap();
@@ -437,18 +453,46 @@ fn the_cpu_error_bound_holds_on_crowded_random_teams() {
     }
 }
 
+/// The GPU's centralized answer in its default precision is as accurate as the reference
+/// (issue 8): on crowded random teams of 10 to 150 robots, within 1e-6 per robot
+/// (`|a − a_ref| / (1 + |a_ref|)`, the reference's accuracy class) and within its own error
+/// bound. On an adapter with float64 (lavapipe has it) the default is a float64 pipeline; one
+/// without it computes in f32 and must then refuse what it cannot hold.
+#[test]
+fn the_gpu_centralized_solve_is_within_1e_6_of_the_reference_on_crowded_teams() {
+    let float64 = swarm_rmp::gpu::Gpu::new().unwrap().f64;
+    let mut rng = Rng::new(8);
+    for n in [10, 20, 40, 80, 150] {
+        let (team, q, qd) = common::realistic_team(&mut rng, n);
+        let reference = team.resolve(Framework::Centralized, &q, &qd, 0.0).unwrap();
+        match batch::solve_on(Backend::Gpu, None, &team, Framework::Centralized, &q, &qd, 0.0) {
+            Ok((a, quality)) => {
+                let layout = BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap();
+                let per_robot = worst_per_robot(&layout, a.as_slice(), &[reference.clone()]);
+                let error = (&a - &reference).norm() / reference.norm();
+                assert!(error <= quality.error_bound, "{n} robots: error {error:e} above the bound {quality:?}");
+                assert!(per_robot <= 1e-6 || !float64, "{n} robots: {per_robot:e} ({quality:?})");
+            }
+            Err(e) => {
+                assert!(!float64, "{n} robots: a float64 GPU refused: {e}");
+                assert!(matches!(e, swarm_rmp::Error::IllConditioned { .. }), "{n} robots: {e}");
+            }
+        }
+    }
+}
+
 /// Never a silently wrong centralized answer on the GPU (issue 8): on crowded random teams of
 /// 10 to 80 robots its accelerations are within the error bound it reports of the reference's
-/// direct solve (`|a − a_ref| / |a_ref|`), or the solve stops with the documented error. On
-/// lavapipe the refined f32 solve (float64 residual) holds about 1e-4 up to 40 robots; the
+/// direct solve (`|a − a_ref| / |a_ref|`), or the solve stops with the documented error. In
+/// f32 on lavapipe the refined solve (float64 residual) holds about 1e-4 up to 40 robots; the
 /// 80-robot teams need more CG rounds than llvmpipe lets one invocation run and fail honestly.
 #[test]
-fn the_gpu_is_within_its_error_bound_or_says_it_cannot_be() {
+fn the_gpu_in_f32_is_within_its_error_bound_or_says_it_cannot_be() {
     let mut rng = Rng::new(8);
     for n in [10, 20, 40, 80] {
         let (team, q, qd) = common::realistic_team(&mut rng, n);
         let reference = team.resolve(Framework::Centralized, &q, &qd, 0.0).unwrap();
-        match batch::solve_on(Backend::Gpu, &team, Framework::Centralized, &q, &qd, 0.0) {
+        match batch::solve_on(Backend::Gpu, Some(Precision::F32), &team, Framework::Centralized, &q, &qd, 0.0) {
             Ok((a, quality)) => {
                 let error = (&a - &reference).norm() / reference.norm();
                 assert!(error <= quality.error_bound, "{n} robots: error {error:e} above the bound {quality:?}");

@@ -436,20 +436,15 @@ fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
 /// within the accepted 0.1; the reference (a direct solve) reports none.
 #[test]
 fn centralized_runs_report_their_solves_condition_and_error_bound() {
-    for backend in ["cpu", "gpu", "reference"] {
+    for (backend, precision) in [("cpu", None), ("gpu", None), ("gpu", Some("f32")), ("reference", None)] {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
-        let o = swarm_rmp(&[
-            "run",
-            "formation-rmpa",
-            "--duration",
-            "1",
-            "--backend",
-            backend,
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        let mut args =
+            vec!["run", "formation-rmpa", "--duration", "1", "--backend", backend, "--out", out.to_str().unwrap()];
+        args.extend(precision.iter().flat_map(|p| ["--precision", *p]));
+        let o = swarm_rmp(&args);
+        let case = format!("{backend} {precision:?}");
+        assert!(o.status.success(), "{case}: {}", stderr(&o));
         let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         let (rounds, condition, bound) = (&s["cg_iterations_max"], &s["cg_condition_max"], &s["cg_error_bound_max"]);
         if backend == "reference" {
@@ -459,15 +454,21 @@ fn centralized_runs_report_their_solves_condition_and_error_bound() {
             );
             continue;
         }
-        // The float64 residual meets the refinement's target, 1e-12, on the CPU and on a GPU
-        // with float64 (lavapipe has it; the device says so); an f32 solve, its 1e-5.
-        let refined = backend == "cpu" || s["device"].as_str().unwrap().contains("float64 refinement");
+        // The device says what ran: float64 (the CPU; the GPU's default for centralized runs
+        // where the adapter has it, as lavapipe does), an f32 solve refined in float64, or an
+        // f32 solve alone. Float64 residuals meet 1e-12 (the refinement's target, and the
+        // float64 CG's 1e-13); an f32 solve alone, its 1e-5.
+        let device = s["device"].as_str().unwrap();
+        let f32_evaluation = device.contains("float32");
+        assert_eq!(f32_evaluation, precision == Some("f32"), "{case}: {device}");
+        let float64_residual = !f32_evaluation || device.contains("float64 refinement");
         let residual = s["cg_residual_max"].as_f64().unwrap();
-        assert!(residual > 0.0 && residual <= if refined { 1e-12 } else { 1e-5 }, "{backend}: {s}");
-        let epsilon = if backend == "gpu" { f32::EPSILON as f64 } else { f64::EPSILON };
+        assert!(residual > 0.0 && residual <= if float64_residual { 1e-12 } else { 1e-5 }, "{case}: {s}");
+        assert_eq!(s["overrides"]["precision"].as_str(), precision, "{case}");
+        let epsilon = if f32_evaluation { f32::EPSILON as f64 } else { f64::EPSILON };
         let (condition, bound) = (condition.as_f64().unwrap(), bound.as_f64().unwrap());
-        assert!(rounds.as_u64().unwrap() > 1 && condition > 1.0, "{backend}: {s}");
-        assert!(bound >= condition * epsilon * (1.0 - 1e-6) && bound <= 0.1, "{backend}: {s}");
+        assert!(rounds.as_u64().unwrap() > 1 && condition > 1.0, "{case}: {s}");
+        assert!(bound >= condition * epsilon * (1.0 - 1e-6) && bound <= 0.1, "{case}: {s}");
     }
 }
 

@@ -9,7 +9,7 @@ mod common;
 use common::{random_team, Rng};
 use nalgebra::DVector;
 use swarm_rmp::batch::gpu::{
-    Access, CgScalars, GpuBatch, Monitor, PairLeaf, Params, RunMetrics, UnaryLeaf, STAGE_BINDINGS,
+    Access, CgScalars, GpuBatch, GpuReal, Monitor, PairLeaf, Params, RunMetrics, UnaryLeaf, STAGE_BINDINGS,
 };
 use swarm_rmp::batch::{self, shader_source, BatchBackend, BatchLayout, Clock, GoalPath, Pass, RunParams, STAGES};
 use swarm_rmp::gpu::Gpu;
@@ -20,14 +20,29 @@ fn gpu() -> Gpu {
     Gpu::new().unwrap_or_else(|e| panic!("the GPU tests need an adapter: {e}"))
 }
 
+fn parse_in<T: GpuReal>(index: usize) -> naga::Module {
+    naga::front::wgsl::parse_str(&shader_source::<T>(index)).unwrap_or_else(|e| {
+        panic!("{} in {}: {}", STAGES[index].0, T::PRECISION, e.emit_to_string(&shader_source::<T>(index)))
+    })
+}
+
 fn parse(index: usize) -> naga::Module {
-    naga::front::wgsl::parse_str(&shader_source(index))
-        .unwrap_or_else(|e| panic!("{}: {}", STAGES[index].0, e.emit_to_string(&shader_source(index))))
+    parse_in::<f32>(index)
+}
+
+fn validate<T: GpuReal>(float64: bool) {
+    for (index, (name, _)) in STAGES.iter().enumerate() {
+        let module = parse_in::<T>(index);
+        let capabilities =
+            if float64 { naga::valid::Capabilities::FLOAT64 } else { naga::valid::Capabilities::empty() };
+        let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities);
+        validator.validate(&module).unwrap_or_else(|e| panic!("{name} in {}: {e:?}", T::PRECISION));
+    }
 }
 
 #[test]
-fn every_shader_is_valid_wgsl() {
-    // Only the refinement may use float64 (it is built only where the adapter has it).
+fn every_shader_is_valid_wgsl_in_both_scalars() {
+    // In f32 only the refinement may use float64 (it is built only where the adapter has it).
     for (index, (name, _)) in STAGES.iter().enumerate() {
         let module = parse(index);
         let capabilities =
@@ -35,6 +50,7 @@ fn every_shader_is_valid_wgsl() {
         let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities);
         validator.validate(&module).unwrap_or_else(|e| panic!("{name}: {e:?}"));
     }
+    validate::<f64>(true);
 }
 
 #[test]
@@ -65,12 +81,10 @@ fn every_stage_binds_the_buffers_its_shader_declares() {
     }
 }
 
-#[test]
-fn plain_data_structs_match_their_wgsl_twins_in_size() {
-    let module = parse(0);
-    let mut layouter = naga::proc::Layouter::default();
-    layouter.update(module.to_ctx()).unwrap();
-    let size = |name: &str| {
+fn sizes_match<T: GpuReal>() {
+    let size_in = |module: &naga::Module, name: &str| {
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).unwrap();
         let (handle, _) = module
             .types
             .iter()
@@ -78,19 +92,21 @@ fn plain_data_structs_match_their_wgsl_twins_in_size() {
             .unwrap_or_else(|| panic!("no WGSL struct {name}"));
         layouter[handle].size as usize
     };
-    assert_eq!(size("PairLeaf"), std::mem::size_of::<PairLeaf>());
-    assert_eq!(size("UnaryLeaf"), std::mem::size_of::<UnaryLeaf>());
-    assert_eq!(size("Params"), std::mem::size_of::<Params>());
-    assert_eq!(size("Clock"), std::mem::size_of::<Clock>());
-    assert_eq!(size("CgScalars"), std::mem::size_of::<CgScalars>());
-    let metrics = parse(5);
-    let mut layouter = naga::proc::Layouter::default();
-    layouter.update(metrics.to_ctx()).unwrap();
-    for (wgsl, size) in [("RunMetrics", std::mem::size_of::<RunMetrics>()), ("Monitor", std::mem::size_of::<Monitor>())]
-    {
-        let (handle, _) = metrics.types.iter().find(|(_, t)| t.name.as_deref() == Some(wgsl)).unwrap();
-        assert_eq!(layouter[handle].size as usize, size, "{wgsl}");
-    }
+    let (evaluate, metrics) = (parse_in::<T>(0), parse_in::<T>(5));
+    let t = T::PRECISION;
+    assert_eq!(size_in(&evaluate, "PairLeaf"), std::mem::size_of::<PairLeaf<T>>(), "{t}");
+    assert_eq!(size_in(&evaluate, "UnaryLeaf"), std::mem::size_of::<UnaryLeaf<T>>(), "{t}");
+    assert_eq!(size_in(&evaluate, "Params"), std::mem::size_of::<Params<T>>(), "{t}");
+    assert_eq!(size_in(&evaluate, "Clock"), std::mem::size_of::<Clock>(), "{t}");
+    assert_eq!(size_in(&evaluate, "CgScalars"), std::mem::size_of::<CgScalars<T>>(), "{t}");
+    assert_eq!(size_in(&metrics, "RunMetrics"), std::mem::size_of::<RunMetrics<T>>(), "{t}");
+    assert_eq!(size_in(&metrics, "Monitor"), std::mem::size_of::<Monitor<T>>(), "{t}");
+}
+
+#[test]
+fn plain_data_structs_match_their_wgsl_twins_in_size_in_both_scalars() {
+    sizes_match::<f32>();
+    sizes_match::<f64>();
 }
 
 /// `B` random states of a random team, robots apart (every pair beyond 1.25 d_S), speeds
@@ -126,7 +142,7 @@ fn in_dim(d: usize, mut rmps: Vec<f64>) -> Vec<f64> {
 }
 
 /// The GPU and its twin on the same layout.
-fn pair(gpu: &Gpu, layout: &BatchLayout) -> (GpuBatch, Box<dyn BatchBackend>) {
+fn pair(gpu: &Gpu, layout: &BatchLayout) -> (GpuBatch<f32>, Box<dyn BatchBackend>) {
     (GpuBatch::new(gpu, layout.clone()).unwrap(), batch::cpu::open::<f32>(layout.clone()).unwrap())
 }
 
@@ -267,7 +283,7 @@ fn conjugate_gradients_report_their_rounds_and_whether_they_converged() {
     let mut rng = Rng::new(26);
     let (team, states) = batch_of(&mut rng, 2, 20, 2);
     let layout = BatchLayout::new(&team, &states).unwrap();
-    let mut device = GpuBatch::new(&gpu, layout.clone()).unwrap();
+    let mut device = GpuBatch::<f32>::new(&gpu, layout.clone()).unwrap();
     let mut run = RunParams::at(&layout, Framework::Centralized, 0.0);
     device.configure(&run).unwrap();
     device.run_passes(&Pass::evaluation(Framework::Centralized)).unwrap();
@@ -299,7 +315,8 @@ fn coincident_robots_and_collided_pairs_stay_finite_on_the_gpu() {
     q[5] = q[1];
     let qd = DVector::from_vec(vec![0.3, 0.0, -0.3, 0.0, 0.0, 0.1]);
     for framework in [Framework::Centralized, Framework::Decentralized] {
-        let mut device = GpuBatch::new(&gpu(), BatchLayout::new(team, &[(q.clone(), qd.clone())]).unwrap()).unwrap();
+        let mut device =
+            GpuBatch::<f32>::new(&gpu(), BatchLayout::new(team, &[(q.clone(), qd.clone())]).unwrap()).unwrap();
         device.configure(&RunParams::at(device.layout(), framework, 0.0)).unwrap();
         device.run_passes(&Pass::evaluation(framework)).unwrap();
         let a = DVector::from_vec(device.accelerations().unwrap());

@@ -8,6 +8,7 @@ use super::layout::BatchLayout;
 use super::params::{Clock, RunParams};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
+use crate::real::Precision;
 use crate::sim::{Backend, MetricSpec, Metrics, Run, Sample, SimConfig};
 use crate::team::{Framework, Team};
 
@@ -130,9 +131,13 @@ pub trait BatchBackend {
     fn set_rmps(&mut self, rmps: &[f64]) -> Result<()>;
     /// Bytes of the backend's own buffers (tables and states), for memory figures.
     fn memory_bytes(&self) -> usize;
+    /// The scalar the pipeline computes in.
+    fn precision(&self) -> Precision;
 }
 
-/// Opens `backend` (`cpu` or `gpu`) on `layout`.
+/// Opens `backend` (`cpu` or `gpu`) on `layout` in `precision`, for runs of `framework`.
+/// Without a precision the CPU computes in float64 and the GPU as
+/// [`Precision::default_for`] says; float64 on a GPU without it is an error.
 ///
 /// ```
 /// use swarm_rmp::batch::{self, BatchLayout};
@@ -140,17 +145,27 @@ pub trait BatchBackend {
 ///
 /// let s = Scenario::builtin("goal-swap-rmpa")?;
 /// let layout = BatchLayout::new(s.team().unwrap(), &[(s.positions.clone(), s.velocities.clone())])?;
-/// let mut cpu = batch::open(Backend::Cpu, layout)?;
+/// let mut cpu = batch::open(Backend::Cpu, layout, Framework::Centralized, None)?;
 /// let a = batch::accelerations(cpu.as_mut(), Framework::Centralized, 0.0)?;
 /// let exact = s.initial_acceleration(Framework::Centralized)?;
 /// assert!(a.iter().zip(exact.iter()).all(|(x, y)| (x - y).abs() < 1e-12));
 /// # Ok::<(), swarm_rmp::Error>(())
 /// ```
-pub fn open(backend: Backend, layout: BatchLayout) -> Result<Box<dyn BatchBackend>> {
-    match backend {
-        Backend::Cpu => super::cpu::open::<f64>(layout),
-        Backend::Gpu => Ok(Box::new(super::gpu::GpuBatch::new(&crate::gpu::Gpu::new()?, layout)?)),
-        Backend::Reference => Err(Error::Invalid {
+pub fn open(
+    backend: Backend,
+    layout: BatchLayout,
+    framework: Framework,
+    precision: Option<Precision>,
+) -> Result<Box<dyn BatchBackend>> {
+    match (backend, precision) {
+        (Backend::Cpu, None | Some(Precision::F64)) => super::cpu::open::<f64>(layout),
+        (Backend::Cpu, Some(Precision::F32)) => super::cpu::open::<f32>(layout),
+        (Backend::Gpu, _) => {
+            let gpu = crate::gpu::Gpu::new()?;
+            let precision = precision.unwrap_or_else(|| Precision::default_for(framework, gpu.f64));
+            super::gpu::open(&gpu, layout, precision)
+        }
+        (Backend::Reference, _) => Err(Error::Invalid {
             what: "backend".into(),
             message: "the reference is the exact RMP-tree, not a batched backend".into(),
         }),
@@ -229,13 +244,15 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<Sol
                 s.residual, s.iterations, s.condition
             )
         };
-        let driver = if backend.describe().contains("llvmpipe") && !s.converged {
-            " (llvmpipe also stops a shader invocation after 65,535 loop iterations in all, which cuts long solves short)"
+        // A float32 solve refined in float64 runs in one invocation, which llvmpipe cuts short.
+        let refined = backend.precision() == Precision::F32 && backend.describe().contains("float64 refinement");
+        let driver = if refined && backend.describe().contains("llvmpipe") && !s.converged {
+            " (llvmpipe also stops a shader invocation after 65,535 loop iterations in all, which cuts long refined solves short)"
         } else {
             ""
         };
-        let hint = match backend.backend() {
-            Backend::Gpu => format!("the GPU's f32 solve cannot resolve this team's coupled metric{driver}: use --backend cpu (float64) or --framework decentralized"),
+        let hint = match (backend.backend(), backend.precision()) {
+            (Backend::Gpu, Precision::F32) => format!("the GPU's f32 solve cannot resolve this team's coupled metric{driver}: use --precision f64 where the adapter has it, --backend cpu (float64) or --framework decentralized"),
             _ => "use --backend reference (a direct float64 solve) or --framework decentralized".to_string(),
         };
         return Err(Error::IllConditioned {
@@ -274,19 +291,21 @@ pub fn accelerations_on(
     qd: &DVector<f64>,
     t: f64,
 ) -> Result<DVector<f64>> {
-    solve_on(backend, team, framework, q, qd, t).map(|(a, _)| a)
+    solve_on(backend, None, team, framework, q, qd, t).map(|(a, _)| a)
 }
 
-/// [`accelerations_on`], with the quality of the centralized solve.
+/// [`accelerations_on`] in `precision` (see [`open`]), with the quality of the centralized
+/// solve.
 pub fn solve_on(
     backend: Backend,
+    precision: Option<Precision>,
     team: &Team,
     framework: Framework,
     q: &DVector<f64>,
     qd: &DVector<f64>,
     t: f64,
 ) -> Result<(DVector<f64>, SolveQuality)> {
-    let mut batch = open(backend, BatchLayout::new(team, &[(q.clone(), qd.clone())])?)?;
+    let mut batch = open(backend, BatchLayout::new(team, &[(q.clone(), qd.clone())])?, framework, precision)?;
     let (a, quality) = solve(batch.as_mut(), framework, t)?;
     Ok((DVector::from_vec(a), quality))
 }

@@ -20,6 +20,7 @@ mod layout;
 mod params;
 mod schedule;
 
+pub use crate::real::Precision;
 pub use backend::{
     accelerations, accelerations_on, check, open, simulate, solve, solve_on, BatchBackend, CgReport, CopyReport,
     SolveQuality, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
@@ -42,7 +43,8 @@ pub const STAGES: [(&str, &str); 7] = [
     ("cg_refine", concat!(include_str!("../../shaders/cg.wgsl"), include_str!("../../shaders/cg_refine.wgsl"))),
 ];
 
-/// The complete WGSL of stage `index`: the shared definitions, then the stage.
-pub fn shader_source(index: usize) -> String {
-    format!("{COMMON}\n{}", STAGES[index].1)
+/// The complete WGSL of stage `index` in the scalar `T`: its prelude, the shared
+/// definitions, then the stage.
+pub fn shader_source<T: gpu::GpuReal>(index: usize) -> String {
+    format!("{}\n{COMMON}\n{}", T::PRELUDE, STAGES[index].1)
 }

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use swarm_rmp::batch::{self, BatchLayout, RunParams, SolveQuality};
+use swarm_rmp::batch::{self, BatchLayout, Precision, RunParams, SolveQuality};
 use swarm_rmp::sim::{advance, Backend, Integrator, SimConfig, TeamPolicy};
 use swarm_rmp::workload::{grid_swarm, peer_swarm, Swarm};
 use swarm_rmp::{Error, Framework, Result};
@@ -23,6 +23,8 @@ pub struct Plan {
     pub frameworks: Vec<Framework>,
     /// The backends.
     pub backends: Vec<Backend>,
+    /// The batched backends' scalar (`None`: their default).
+    pub precision: Option<Precision>,
 }
 
 /// Seconds per step: repeat until at least `budget` seconds or 1,000 steps have run.
@@ -52,6 +54,7 @@ fn reference_step(swarm: &Swarm, framework: Framework, config: &SimConfig, budge
 /// What timing a batched backend found: seconds per step, bytes per robot, (CPU) the
 /// monitor's share of a step, and (centralized) the quality of its solves.
 struct Timed {
+    device: String,
     seconds: f64,
     bytes: f64,
     monitor_share: Option<f64>,
@@ -64,10 +67,12 @@ fn batched_step(
     swarm: &Swarm,
     framework: Framework,
     config: &SimConfig,
+    precision: Option<Precision>,
     budget: f64,
 ) -> Result<Timed> {
     let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())])?;
-    let mut batch = batch::open(backend, layout)?;
+    let mut batch = batch::open(backend, layout, framework, precision)?;
+    let device = batch.describe();
     let run = RunParams::for_run(batch.layout(), framework, config);
     let mut solves = SolveQuality::default();
     let mut time = |run: &RunParams, budget: f64| -> Result<f64> {
@@ -93,7 +98,7 @@ fn batched_step(
         _ => (time(&run, budget)?, None),
     };
     let bytes = batch.memory_bytes() as f64 / swarm.team.robots().max(1) as f64;
-    Ok(Timed { seconds, bytes, monitor_share: share, solves })
+    Ok(Timed { device, seconds, bytes, monitor_share: share, solves })
 }
 
 /// Runs the benchmark and prints one JSON line per size and framework.
@@ -104,8 +109,9 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
             message: format!("a swarm needs at least 2 robots, got {n}"),
         });
     }
-    let adapter =
-        if plan.backends.contains(&Backend::Gpu) { Some(swarm_rmp::gpu::Gpu::new()?.describe()) } else { None };
+    if plan.backends.contains(&Backend::Gpu) {
+        swarm_rmp::gpu::Gpu::new()?; // no adapter fails at once
+    }
     let config = SimConfig {
         dim: 2,
         dt: 0.01,
@@ -132,7 +138,6 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
                 "framework": framework.to_string(),
                 "integrator": plan.integrator.to_string(),
                 "threads": rayon::current_num_threads(),
-                "adapter": adapter,
             });
             let mut seconds = std::collections::BTreeMap::new();
             for &backend in &plan.backends {
@@ -142,13 +147,16 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
                 let timed = if backend == Backend::Reference {
                     reference_step(&swarm, framework, &config, 2.0).map(|s| (s, None))
                 } else {
-                    batched_step(backend, &swarm, framework, &config, 2.0).map(|t| (t.seconds, Some(t)))
+                    batched_step(backend, &swarm, framework, &config, plan.precision, 2.0).map(|t| (t.seconds, Some(t)))
                 };
                 match timed {
                     Ok((s, batched)) => {
                         seconds.insert(name.clone(), s);
                         line[format!("{name}_step_seconds")] = s.into();
                         if let Some(t) = batched {
+                            if backend == Backend::Gpu {
+                                line["adapter"] = t.device.clone().into();
+                            }
                             line[format!("{name}_bytes_per_robot")] = t.bytes.round().into();
                             if let Some(share) = t.monitor_share {
                                 line["cpu_monitor_share"] = share.into();

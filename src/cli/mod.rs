@@ -9,6 +9,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use swarm_rmp::batch::Precision;
 use swarm_rmp::scenario::{RunOptions, BUILTINS};
 use swarm_rmp::sim::{Backend, Integrator};
 use swarm_rmp::{Error, Framework, Result, Scenario};
@@ -45,8 +46,26 @@ enum BackendArg {
     Reference,
     /// The batched pipeline on the CPU, f64, multi-threaded.
     Cpu,
-    /// The batched pipeline on a GPU, f32.
+    /// The batched pipeline on a GPU (f64 for centralized runs where the adapter has it, else f32).
     Gpu,
+}
+
+/// The batched pipeline's scalar.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum PrecisionArg {
+    /// Float32 in every stage (the centralized solve refined in float64 where the adapter has it).
+    F32,
+    /// Float64 in every stage.
+    F64,
+}
+
+impl From<PrecisionArg> for Precision {
+    fn from(p: PrecisionArg) -> Self {
+        match p {
+            PrecisionArg::F32 => Precision::F32,
+            PrecisionArg::F64 => Precision::F64,
+        }
+    }
 }
 
 impl From<BackendArg> for Backend {
@@ -107,6 +126,10 @@ enum Command {
         /// [default: 1000 × the scenario's extent].
         #[arg(long, allow_negative_numbers = true)]
         divergence_bound: Option<f64>,
+        /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
+        /// runs where the adapter has it, f32 otherwise].
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
     },
     /// List the GPU adapters wgpu sees (`WGPU_BACKEND` narrows the backends).
     Devices,
@@ -132,6 +155,10 @@ enum Command {
         /// The integrator of the timed step [default: rk4 for `swarm`, euler for `peer`].
         #[arg(long, value_enum)]
         integrator: Option<IntegratorArg>,
+        /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
+        /// runs where the adapter has it, f32 otherwise].
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
     },
     /// Print the resolved accelerations at the initial state as CSV (17 significant digits).
     Accel {
@@ -143,6 +170,10 @@ enum Command {
         /// Where to resolve.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: BackendArg,
+        /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
+        /// runs where the adapter has it, f32 otherwise].
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
     },
 }
 
@@ -203,16 +234,16 @@ pub fn main() -> Result<()> {
                 return Err(Error::NoAdapter { message });
             }
             for (a, f64) in adapters {
-                let solve = if f64 { "float64 refinement" } else { "no float64: f32 solve" };
+                let solve = if f64 { "float64" } else { "float32 only, no float64" };
                 writeln!(
                     stdout,
-                    "{} ({:?}, {:?}; driver {} {}; centralized: {solve})",
+                    "{} ({:?}, {:?}; driver {} {}; {solve})",
                     a.name, a.backend, a.device_type, a.driver, a.driver_info
                 )
                 .map_err(io_error)?;
             }
         }
-        Command::Bench { robots, workload, pairs_per_robot, framework, backend, integrator } => {
+        Command::Bench { robots, workload, pairs_per_robot, framework, backend, integrator, precision } => {
             let frameworks = match framework {
                 FrameworkChoice::Centralized => vec![Framework::Centralized],
                 FrameworkChoice::Decentralized => vec![Framework::Decentralized],
@@ -228,6 +259,7 @@ pub fn main() -> Result<()> {
                 ),
                 frameworks,
                 backends,
+                precision: precision.map(Into::into),
             };
             bench::run(&robots, &plan, &mut stdout)?;
         }
@@ -236,11 +268,11 @@ pub fn main() -> Result<()> {
             let text = BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).unwrap_or_default();
             write!(stdout, "{text}").map_err(io_error)?;
         }
-        Command::Accel { scenario, framework, backend } => {
+        Command::Accel { scenario, framework, backend, precision } => {
             let scenario = Scenario::find(&scenario)?;
             let framework =
                 scenario.run_framework(&RunOptions { framework: framework.map(Into::into), ..Default::default() })?;
-            let (a, quality) = scenario.initial_solve_on(framework, backend.into())?;
+            let (a, quality) = scenario.initial_solve_on(framework, backend.into(), precision.map(Into::into))?;
             write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
             if let (Some(q), Framework::Centralized) = (quality, framework) {
                 eprintln!(
@@ -260,6 +292,7 @@ pub fn main() -> Result<()> {
             plot_every,
             backend,
             divergence_bound,
+            precision,
         } => {
             let scenario = Scenario::find(&scenario)?;
             let options = RunOptions {
@@ -271,6 +304,7 @@ pub fn main() -> Result<()> {
                 plot_every,
                 backend: backend.into(),
                 divergence_bound,
+                precision: precision.map(Into::into),
             };
             let config = scenario.sim_config(&options)?;
             // The flags this run was given, as summary.json records them.
@@ -282,6 +316,7 @@ pub fn main() -> Result<()> {
                 "every": every,
                 "plot_every": plot_every,
                 "divergence_bound": divergence_bound,
+                "precision": options.precision.map(|p| p.to_string()),
             });
             let framework = scenario.run_framework(&options)?;
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));

@@ -1,5 +1,5 @@
 //! Opening a GPU: adapter choice, device with the adapter's own limits and, where the adapter
-//! has it, float64 in shaders (the centralized solve's refinement uses it).
+//! has it, float64 in shaders (float64 pipelines and the float32 solve's refinement use it).
 
 use crate::error::{Error, Result};
 
@@ -125,10 +125,15 @@ impl Gpu {
         Ok(Self { device, queue, info, limits, f64 })
     }
 
-    /// `name (backend, device type)`, as reports give the adapter, and how the centralized
-    /// solve refines its answer there.
-    pub fn describe(&self) -> String {
-        let refinement = if self.f64 { "float64 refinement" } else { "no float64: f32 solve" };
-        format!("{} ({:?}, {:?}; {refinement})", self.info.name, self.info.backend, self.info.device_type)
+    /// `name (backend, device type; scalar)`, as reports give the adapter and the scalar a
+    /// pipeline in `precision` computes in there, with how a float32 pipeline's centralized
+    /// solve ends.
+    pub fn describe(&self, precision: crate::batch::Precision) -> String {
+        let scalar = match (precision, self.f64) {
+            (crate::batch::Precision::F64, _) => "float64",
+            (crate::batch::Precision::F32, true) => "float32, float64 refinement",
+            (crate::batch::Precision::F32, false) => "float32, no float64 on this adapter",
+        };
+        format!("{} ({:?}, {:?}; {scalar})", self.info.name, self.info.backend, self.info.device_type)
     }
 }

@@ -11,6 +11,7 @@ use std::path::Path;
 
 use nalgebra::DVector;
 
+use crate::batch::Precision;
 use crate::error::{Error, Result};
 use crate::goal::Goal;
 use crate::sim::{simulate, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
@@ -87,6 +88,19 @@ pub struct RunOptions {
     pub backend: Backend,
     /// The divergence bound in metres instead of the default ([`Scenario::divergence_bound`]).
     pub divergence_bound: Option<f64>,
+    /// The batched backends' scalar instead of their default ([`crate::batch::open`]).
+    pub precision: Option<Precision>,
+}
+
+/// The reference computes in float64 only: asking it for another precision is an error.
+fn reference_precision(precision: Option<Precision>) -> Result<()> {
+    match precision {
+        None | Some(Precision::F64) => Ok(()),
+        Some(p) => Err(Error::Invalid {
+            what: "--precision".into(),
+            message: format!("the reference computes in f64 only, not {p}: use --backend cpu or gpu for {p}"),
+        }),
+    }
 }
 
 impl Scenario {
@@ -183,22 +197,29 @@ impl Scenario {
         self.policy(framework).acceleration(&self.positions, &self.velocities, 0.0)
     }
 
-    /// The resolved accelerations at the initial state on `backend` (`f32` on the GPU).
+    /// The resolved accelerations at the initial state on `backend`, in its default precision
+    /// ([`crate::batch::open`]).
     pub fn initial_acceleration_on(&self, framework: Framework, backend: Backend) -> Result<DVector<f64>> {
-        self.initial_solve_on(framework, backend).map(|(a, _)| a)
+        self.initial_solve_on(framework, backend, None).map(|(a, _)| a)
     }
 
-    /// [`Scenario::initial_acceleration_on`], with the quality of a batched backend's
-    /// centralized solve (`None` for the reference's direct solve).
+    /// [`Scenario::initial_acceleration_on`] in `precision` (batched backends only), with the
+    /// quality of a batched backend's centralized solve (`None` for the reference's direct
+    /// solve).
     pub fn initial_solve_on(
         &self,
         framework: Framework,
         backend: Backend,
+        precision: Option<Precision>,
     ) -> Result<(DVector<f64>, Option<crate::batch::SolveQuality>)> {
         match backend {
-            Backend::Reference => Ok((self.initial_acceleration(framework)?, None)),
+            Backend::Reference => {
+                reference_precision(precision)?;
+                Ok((self.initial_acceleration(framework)?, None))
+            }
             batched => crate::batch::solve_on(
                 batched,
+                precision,
                 &self.batched_team()?,
                 framework,
                 &self.positions,
@@ -373,11 +394,13 @@ impl Scenario {
         let (q0, qd0) = (self.positions.clone(), self.velocities.clone());
         match options.backend {
             Backend::Reference => {
+                reference_precision(options.precision)?;
                 simulate(self.policy(framework).as_mut(), &config, &self.metric_spec(), q0, qd0, on_step)
             }
             batched => {
                 let team = self.batched_team()?;
-                let mut backend = crate::batch::open(batched, crate::batch::BatchLayout::new(&team, &[(q0, qd0)])?)?;
+                let layout = crate::batch::BatchLayout::new(&team, &[(q0, qd0)])?;
+                let mut backend = crate::batch::open(batched, layout, framework, options.precision)?;
                 crate::batch::simulate(backend.as_mut(), &team, framework, &config, &self.metric_spec(), on_step)
             }
         }

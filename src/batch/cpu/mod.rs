@@ -246,7 +246,11 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
     }
 
     fn describe(&self) -> String {
-        format!("CPU pipeline ({}, {} threads)", std::any::type_name::<T>(), rayon::current_num_threads())
+        let scalar = match T::PRECISION {
+            crate::real::Precision::F32 => "float32",
+            crate::real::Precision::F64 => "float64",
+        };
+        format!("CPU pipeline ({scalar}, {} threads)", rayon::current_num_threads())
     }
 
     fn layout(&self) -> &BatchLayout {
@@ -363,6 +367,10 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
             }
         }
         Ok(out)
+    }
+
+    fn precision(&self) -> crate::real::Precision {
+        T::PRECISION
     }
 
     fn memory_bytes(&self) -> usize {

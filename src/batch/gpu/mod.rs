@@ -1,9 +1,12 @@
 //! The batched pipeline on the GPU: buffers and pipelines created once for a layout and
 //! reused for every evaluation and step; a run of many steps is one stream of dispatches with
-//! no readback in between. Its CPU twin is the CPU pipeline in `f32` (`batch::cpu`).
+//! no readback in between. It computes in `f32` or, on adapters with float64, in `f64`
+//! ([`Precision`]); its CPU twin is the CPU pipeline in the same scalar (`batch::cpu`).
 
+mod precision;
 mod tables;
 
+pub use precision::GpuReal;
 pub use tables::*;
 
 use super::backend::{BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT};
@@ -12,9 +15,10 @@ use super::params::{Clock, RunParams};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::gpu::{read_back, storage_buffer, uniform_buffer, Gpu};
+use crate::real::Precision;
 use crate::sim::Backend;
 
-use super::{shader_source, STAGES};
+use super::{shader_source, LANCZOS_ROUNDS, STAGES};
 
 /// How many threads a kernel runs.
 #[derive(Clone, Copy)]
@@ -26,38 +30,46 @@ enum Threads {
     Copies,
 }
 
-/// One entry point with its bind group.
+/// One entry point with its bind group; `repeat`: dispatched once per slice of a centralized
+/// solve's rounds (the `rounds` of `cg_solve.wgsl`).
 struct Kernel {
     pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
     threads: Threads,
+    repeat: bool,
 }
 
-/// The stage and entry point of each pass, and how many threads it runs.
-/// The stage index, entry point and thread layout of `pass`'s kernel; the centralized solve
-/// refines in float64 where the device has it (`f64`).
-fn kernel(pass: Pass, f64: bool) -> (usize, &'static str, Threads) {
+/// The stage index, entry point, thread layout and repetition of each kernel of `pass`; the
+/// centralized solve of a float32 pipeline is refined in float64 where the device has it
+/// (`refine`), in one dispatch; otherwise it spans `begin`, repeated `rounds` and `end`.
+fn kernels_of(pass: Pass, refine: bool) -> Vec<(usize, &'static str, Threads, bool)> {
     use Pass::*;
+    let once = |stage, entry, threads| vec![(stage, entry, threads, false)];
     match pass {
-        Evaluate => (0, "main", Threads::Slots),
-        Reduce => (1, "main", Threads::Robots),
-        Resolve => (2, "main", Threads::Robots),
-        Euler => (3, "euler", Threads::Robots),
-        Rk4Begin => (3, "rk4_begin", Threads::Robots),
-        Rk4K1 => (3, "rk4_k1", Threads::Robots),
-        Rk4K2 => (3, "rk4_k2", Threads::Robots),
-        Rk4K3 => (3, "rk4_k3", Threads::Robots),
-        Rk4Finish => (3, "rk4_finish", Threads::Robots),
-        GoalsArrived => (3, "goals_arrived", Threads::Goals),
-        GoalsAdvance => (3, "goals_advance", Threads::Goals),
-        CgSolve => (if f64 { CG_REFINE } else { 4 }, "main", Threads::Copies),
-        Observe => (5, "observe", Threads::Copies),
-        ObserveJerk => (5, "observe_jerk", Threads::Robots),
-        Monitor => (5, "monitor", Threads::Copies),
+        Evaluate => once(0, "main", Threads::Slots),
+        Reduce => once(1, "main", Threads::Robots),
+        Resolve => once(2, "main", Threads::Robots),
+        Euler => once(3, "euler", Threads::Robots),
+        Rk4Begin => once(3, "rk4_begin", Threads::Robots),
+        Rk4K1 => once(3, "rk4_k1", Threads::Robots),
+        Rk4K2 => once(3, "rk4_k2", Threads::Robots),
+        Rk4K3 => once(3, "rk4_k3", Threads::Robots),
+        Rk4Finish => once(3, "rk4_finish", Threads::Robots),
+        GoalsArrived => once(3, "goals_arrived", Threads::Goals),
+        GoalsAdvance => once(3, "goals_advance", Threads::Goals),
+        CgSolve if refine => once(CG_REFINE, "main", Threads::Copies),
+        CgSolve => vec![
+            (4, "begin", Threads::Copies, false),
+            (4, "rounds", Threads::Copies, true),
+            (4, "end", Threads::Copies, false),
+        ],
+        Observe => once(5, "observe", Threads::Copies),
+        ObserveJerk => once(5, "observe_jerk", Threads::Robots),
+        Monitor => once(5, "monitor", Threads::Copies),
     }
 }
 
-/// The stage that needs float64 in shaders: the centralized solve's refinement.
+/// The stage that refines a float32 solve in float64.
 const CG_REFINE: usize = 6;
 
 /// The passes in the order of [`GpuBatch`]'s kernels.
@@ -78,6 +90,10 @@ const KERNEL_PASSES: [Pass; 15] = [
     Pass::ObserveJerk,
     Pass::Monitor,
 ];
+
+/// Dispatches one submission holds at most (a run's steps are cut into submissions of at most
+/// 64 steps, fewer where a step has many).
+const DISPATCHES_PER_SUBMISSION: usize = 4096;
 
 /// How a shader binds a buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -104,6 +120,7 @@ macro_rules! cg_bindings {
             ("vectors", Write),
             ("scalars", Write),
             ("singular", Write),
+            ("coefficients", Write),
             $($extra),*
         ]
     };
@@ -191,21 +208,23 @@ struct Buffers {
     vectors: wgpu::Buffer,
     refined: wgpu::Buffer,
     scalars: wgpu::Buffer,
+    coefficients: wgpu::Buffer,
     knots: wgpu::Buffer,
     energies: wgpu::Buffer,
     monitors: wgpu::Buffer,
 }
 
 impl Buffers {
-    fn new(device: &wgpu::Device, layout: &BatchLayout, run: &RunParams) -> Self {
+    fn new<T: GpuReal>(device: &wgpu::Device, layout: &BatchLayout, run: &RunParams) -> Self {
         let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
         let (goal_count, state) = (layout.batch * layout.unaries.len(), robot_count * layout.dim);
-        let pairs: Vec<PairLeaf> = layout.pairs.iter().map(PairLeaf::from).collect();
-        let unaries: Vec<UnaryLeaf> = layout.unaries.iter().map(UnaryLeaf::from).collect();
-        let cycle_points: Vec<f32> = layout.cycle_points.iter().flat_map(|p| p.map(|c| c as f32)).collect();
-        let f32s = |flat: &[f64]| layout.to_soa(flat).iter().map(|&v| v as f32).collect::<Vec<f32>>();
+        let pairs: Vec<PairLeaf<T>> = layout.pairs.iter().map(PairLeaf::from).collect();
+        let unaries: Vec<UnaryLeaf<T>> = layout.unaries.iter().map(UnaryLeaf::from).collect();
+        let cycle_points: Vec<T> = layout.cycle_points.iter().flat_map(|p| p.map(T::of)).collect();
+        let reals = |flat: &[f64]| flat.iter().map(|&v| T::of(v)).collect::<Vec<T>>();
+        let zeros = |n: usize| vec![T::zero(); n];
         Self {
-            params: uniform_buffer(device, "params", &Params::new(layout, run)),
+            params: uniform_buffer(device, "params", &Params::<T>::new(layout, run)),
             clock: storage_buffer(device, "clock", &[Clock::default()]),
             pairs: storage_buffer(device, "pair leaves", &pairs),
             unaries: storage_buffer(device, "unary leaves", &unaries),
@@ -213,31 +232,28 @@ impl Buffers {
             cycle_current: storage_buffer(device, "cycle current", &layout.cycle_current),
             offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
             entries: storage_buffer(device, "CSR entries", &layout.entries),
-            positions: storage_buffer(device, "positions", &f32s(&layout.positions)),
-            velocities: storage_buffer(device, "velocities", &f32s(&layout.velocities)),
-            slots: storage_buffer(device, "leaf slots", &vec![0.0f32; slot_count * SLOT]),
-            rmps: storage_buffer(device, "robot RMPs", &vec![0.0f32; robot_count * ROBOT_RMP]),
-            accelerations: storage_buffer(device, "accelerations", &vec![0.0f32; state]),
+            positions: storage_buffer(device, "positions", &reals(&layout.to_soa(&layout.positions))),
+            velocities: storage_buffer(device, "velocities", &reals(&layout.to_soa(&layout.velocities))),
+            slots: storage_buffer(device, "leaf slots", &zeros(slot_count * SLOT)),
+            rmps: storage_buffer(device, "robot RMPs", &zeros(robot_count * ROBOT_RMP)),
+            accelerations: storage_buffer(device, "accelerations", &zeros(state)),
             singular: storage_buffer(device, "singular flags", &vec![0u32; robot_count]),
-            start: storage_buffer(device, "RK4 start", &vec![0.0f32; 2 * state]),
-            sums: storage_buffer(device, "RK4 sums", &vec![0.0f32; 2 * state]),
+            start: storage_buffer(device, "RK4 start", &zeros(2 * state)),
+            sums: storage_buffer(device, "RK4 sums", &zeros(2 * state)),
             limited: storage_buffer(device, "limit flags", &vec![0u32; robot_count]),
             arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
             advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
-            run: storage_buffer(device, "run metrics", &vec![RunMetrics::default(); layout.batch]),
+            run: storage_buffer(device, "run metrics", &vec![RunMetrics::<T>::default(); layout.batch]),
             collided: storage_buffer(device, "collided flags", &vec![0u32; slot_count]),
-            previous: storage_buffer(device, "previous accelerations", &vec![0.0f32; state]),
-            jerk: storage_buffer(device, "jerk", &vec![0.0f32; robot_count]),
-            vectors: storage_buffer(device, "CG vectors", &vec![0.0f32; 5 * state]),
+            previous: storage_buffer(device, "previous accelerations", &zeros(state)),
+            jerk: storage_buffer(device, "jerk", &zeros(robot_count)),
+            vectors: storage_buffer(device, "CG vectors", &zeros(5 * state)),
             refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * state]),
-            scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::default(); layout.batch]),
-            knots: storage_buffer(
-                device,
-                "bump knots",
-                &layout.bump_knots.iter().map(|&k| k as f32).collect::<Vec<_>>(),
-            ),
-            energies: storage_buffer(device, "leaf energies", &vec![0.0f32; slot_count]),
-            monitors: storage_buffer(device, "monitors", &vec![Monitor::default(); layout.batch]),
+            scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
+            coefficients: storage_buffer(device, "Lanczos coefficients", &zeros(2 * LANCZOS_ROUNDS * layout.batch)),
+            knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
+            energies: storage_buffer(device, "leaf energies", &zeros(slot_count)),
+            monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
         }
     }
 
@@ -270,6 +286,7 @@ impl Buffers {
             "vectors" => &self.vectors,
             "refined" => &self.refined,
             "scalars" => &self.scalars,
+            "coefficients" => &self.coefficients,
             "knots" => &self.knots,
             "energies" => &self.energies,
             "monitors" => &self.monitors,
@@ -291,8 +308,8 @@ impl Buffers {
     }
 }
 
-/// One stage's shader module and pipeline layout, with its bind group.
-fn stage(
+/// One stage's shader module (in the scalar `T`) and pipeline layout, with its bind group.
+fn stage<T: GpuReal>(
     device: &wgpu::Device,
     index: usize,
     bindings: &[(&wgpu::Buffer, Access)],
@@ -300,7 +317,7 @@ fn stage(
     let name = STAGES[index].0;
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(shader_source(index).into()),
+        source: wgpu::ShaderSource::Wgsl(shader_source::<T>(index).into()),
     });
     let ty = |access: Access| match access {
         Access::Uniform => wgpu::BufferBindingType::Uniform,
@@ -337,15 +354,17 @@ fn stage(
     (module, pipeline_layout, group)
 }
 
-/// The batched pipeline on a GPU, for one [`BatchLayout`].
-pub struct GpuBatch {
+/// The batched pipeline on a GPU in the scalar `T`, for one [`BatchLayout`].
+pub struct GpuBatch<T> {
     gpu: Gpu,
     layout: BatchLayout,
     run: RunParams,
     buffers: Buffers,
-    kernels: Vec<Kernel>,
+    /// Each pass's kernels, in [`KERNEL_PASSES`] order.
+    kernels: Vec<Vec<Kernel>>,
     /// Threads of each kind: slots, robots, goals, copies.
     counts: [usize; 4],
+    scalar: std::marker::PhantomData<T>,
 }
 
 /// `groups` workgroups as a grid of at most `max` per row (at least one).
@@ -362,17 +381,41 @@ fn to_bools(flags: Vec<u32>) -> Vec<bool> {
     flags.into_iter().map(|f| f != 0).collect()
 }
 
-impl GpuBatch {
+/// Opens the pipeline for `layout` in `precision` on `gpu`; float64 on an adapter without it
+/// is an error that says so.
+pub fn open(gpu: &Gpu, layout: BatchLayout, precision: Precision) -> Result<Box<dyn BatchBackend>> {
+    Ok(match precision {
+        Precision::F32 => Box::new(GpuBatch::<f32>::new(gpu, layout)?),
+        Precision::F64 if gpu.f64 => Box::new(GpuBatch::<f64>::new(gpu, layout)?),
+        Precision::F64 => {
+            return Err(Error::Gpu {
+                message: format!(
+                "{} has no float64 in shaders (wgpu's SHADER_F64): use --precision f32, or --backend cpu for float64",
+                gpu.info.name
+            ),
+            })
+        }
+    })
+}
+
+impl<T: GpuReal> GpuBatch<T> {
     /// Creates the buffers, pipelines and bind groups for `layout`. A buffer larger than the
-    /// adapter's largest storage binding is an error that names it.
+    /// adapter's largest storage binding is an error that names it; so is `T = f64` on an
+    /// adapter without float64.
     pub fn new(gpu: &Gpu, layout: BatchLayout) -> Result<Self> {
+        if T::PRECISION == Precision::F64 && !gpu.f64 {
+            return Err(Error::Gpu {
+                message: format!("{} has no float64 in shaders (wgpu's SHADER_F64)", gpu.info.name),
+            });
+        }
+        let width = std::mem::size_of::<T>();
         let device = &gpu.device;
         let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
-            ("leaf slots", slot_count * SLOT * 4),
-            ("robot RMPs", robot_count * ROBOT_RMP * 4),
-            ("RK4 start states", 2 * robot_count * layout.dim * 4),
+            ("leaf slots", slot_count * SLOT * width),
+            ("robot RMPs", robot_count * ROBOT_RMP * width),
+            ("RK4 start states", 2 * robot_count * layout.dim * width),
         ] {
             if bytes > limit {
                 return Err(Error::Gpu {
@@ -382,32 +425,39 @@ impl GpuBatch {
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
-        let buffers = Buffers::new(device, &layout, &run);
-        // The refinement's shader only where float64 exists: elsewhere it would not compile.
+        let buffers = Buffers::new::<T>(device, &layout, &run);
+        // A float32 pipeline refines its solves in float64 where the adapter has it (elsewhere
+        // the refinement would not compile); a float64 one needs no refinement.
+        let refine = T::PRECISION == Precision::F32 && gpu.f64;
         let stages: Vec<_> = (0..STAGES.len())
-            .map(|k| (k != CG_REFINE || gpu.f64).then(|| stage(device, k, &buffers.bindings(k))))
+            .map(|k| (k != CG_REFINE || refine).then(|| stage::<T>(device, k, &buffers.bindings(k))))
             .collect();
         let kernels = KERNEL_PASSES
             .iter()
             .map(|&pass| {
-                let (index, entry, threads) = kernel(pass, gpu.f64);
-                let (module, pipeline_layout, group) = stages[index].as_ref().expect("the kernel's stage is built");
-                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(entry),
-                    layout: Some(pipeline_layout),
-                    module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                });
-                Kernel { pipeline, bind_group: group.clone(), threads }
+                kernels_of(pass, refine)
+                    .into_iter()
+                    .map(|(index, entry, threads, repeat)| {
+                        let (module, pipeline_layout, group) =
+                            stages[index].as_ref().expect("the kernel's stage is built");
+                        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                            label: Some(entry),
+                            layout: Some(pipeline_layout),
+                            module,
+                            entry_point: Some(entry),
+                            compilation_options: Default::default(),
+                            cache: None,
+                        });
+                        Kernel { pipeline, bind_group: group.clone(), threads, repeat }
+                    })
+                    .collect()
             })
             .collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
         }
         let counts = [slot_count, robot_count, layout.batch * layout.unaries.len(), layout.batch];
-        Ok(Self { gpu: gpu.clone(), layout, run, buffers, kernels, counts })
+        Ok(Self { gpu: gpu.clone(), layout, run, buffers, kernels, counts, scalar: std::marker::PhantomData })
     }
 
     /// Dispatches `passes` back to back in one submission.
@@ -421,43 +471,67 @@ impl GpuBatch {
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("passes"), timestamp_writes: None });
             let max = self.gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
             for p in passes {
-                let kernel = &self.kernels[KERNEL_PASSES.iter().position(|q| q == p).expect("every pass has a kernel")];
-                pass.set_pipeline(&kernel.pipeline);
-                pass.set_bind_group(0, &kernel.bind_group, &[]);
-                let groups = match kernel.threads {
-                    Threads::Slots => self.counts[0].div_ceil(64),
-                    Threads::Robots => self.counts[1].div_ceil(64),
-                    Threads::Goals => self.counts[2].div_ceil(64),
-                    Threads::Copies => self.counts[3],
-                };
-                let (x, y) = grid(groups, max);
-                pass.dispatch_workgroups(x as u32, y as u32, 1);
+                let index = KERNEL_PASSES.iter().position(|q| q == p).expect("every pass has a kernel");
+                for kernel in &self.kernels[index] {
+                    pass.set_pipeline(&kernel.pipeline);
+                    pass.set_bind_group(0, &kernel.bind_group, &[]);
+                    let groups = match kernel.threads {
+                        Threads::Slots => self.counts[0].div_ceil(64),
+                        Threads::Robots => self.counts[1].div_ceil(64),
+                        Threads::Goals => self.counts[2].div_ceil(64),
+                        Threads::Copies => self.counts[3],
+                    };
+                    let (x, y) = grid(groups, max);
+                    for _ in 0..if kernel.repeat { self.round_dispatches() } else { 1 } {
+                        pass.dispatch_workgroups(x as u32, y as u32, 1);
+                    }
+                }
             }
         }
         self.gpu.queue.submit([encoder.finish()]);
     }
 
-    fn read<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<T>> {
+    /// How many `rounds` dispatches a centralized solve takes: enough for its most rounds.
+    fn round_dispatches(&self) -> usize {
+        self.run.cg_max_rounds.div_ceil(rounds_per_dispatch(&self.layout) as usize).max(1)
+    }
+
+    /// Dispatches of one step of the current run.
+    fn dispatches_per_step(&self) -> usize {
+        let one = Pass::step(self.run.integrator, self.run.framework, self.run.monitor);
+        one.iter()
+            .map(|p| {
+                let index = KERNEL_PASSES.iter().position(|q| q == p).expect("every pass has a kernel");
+                self.kernels[index].iter().map(|k| if k.repeat { self.round_dispatches() } else { 1 }).sum::<usize>()
+            })
+            .sum()
+    }
+
+    fn read<V: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<V>> {
         read_back(&self.gpu.device, &self.gpu.queue, buffer, len)
     }
 
     fn read_f64(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<f64>> {
-        Ok(self.read::<f32>(buffer, len)?.into_iter().map(f64::from).collect())
+        Ok(self.read::<T>(buffer, len)?.into_iter().map(T::to_f64).collect())
     }
 
-    fn write_f32(&self, buffer: &wgpu::Buffer, values: &[f64]) {
-        let values: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+    fn write_reals(&self, buffer: &wgpu::Buffer, values: &[f64]) {
+        let values: Vec<T> = values.iter().map(|&v| T::of(v)).collect();
         self.gpu.queue.write_buffer(buffer, 0, bytemuck::cast_slice(&values));
     }
 }
 
-impl BatchBackend for GpuBatch {
+impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     fn backend(&self) -> Backend {
         Backend::Gpu
     }
 
     fn describe(&self) -> String {
-        self.gpu.describe()
+        self.gpu.describe(T::PRECISION)
+    }
+
+    fn precision(&self) -> Precision {
+        T::PRECISION
     }
 
     fn layout(&self) -> &BatchLayout {
@@ -466,9 +540,9 @@ impl BatchBackend for GpuBatch {
 
     fn configure(&mut self, run: &RunParams) -> Result<()> {
         self.run = *run;
-        self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&Params::new(&self.layout, run)));
+        self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&Params::<T>::new(&self.layout, run)));
         // The worst solve is tracked from here.
-        let fresh = vec![CgScalars::default(); self.layout.batch];
+        let fresh = vec![CgScalars::<T>::default(); self.layout.batch];
         self.gpu.queue.write_buffer(&self.buffers.scalars, 0, bytemuck::cast_slice(&fresh));
         Ok(())
     }
@@ -478,12 +552,14 @@ impl BatchBackend for GpuBatch {
         Ok(())
     }
 
-    /// In submissions of at most 64 steps, with no readback.
+    /// In submissions of at most 64 steps (fewer where a step takes many dispatches), with no
+    /// readback.
     fn step(&mut self, steps: usize) -> Result<()> {
         let one = Pass::step(self.run.integrator, self.run.framework, self.run.monitor);
+        let per_submission = (DISPATCHES_PER_SUBMISSION / self.dispatches_per_step().max(1)).clamp(1, 64);
         let mut left = steps;
         while left > 0 {
-            let chunk = left.min(64);
+            let chunk = left.min(per_submission);
             self.dispatch(&one.repeat(chunk));
             left -= chunk;
         }
@@ -507,43 +583,43 @@ impl BatchBackend for GpuBatch {
     }
 
     fn cg(&mut self) -> Result<Vec<CgReport>> {
-        let scalars: Vec<CgScalars> = self.read(&self.buffers.scalars, self.counts[3])?;
+        let scalars: Vec<CgScalars<T>> = self.read(&self.buffers.scalars, self.counts[3])?;
         Ok(scalars
             .iter()
             .map(|s| {
-                let infinite = |v: f32| if v >= f32::MAX { f64::INFINITY } else { v as f64 };
-                let converged = s.worst_converged != 0 || s.worst_bound == 0.0;
-                let (residual, condition) = (s.worst_residual as f64, infinite(s.worst_condition));
-                CgReport::new(s.rounds, converged, residual, condition, s.worst_robot, f32::EPSILON as f64)
+                let infinite = |v: T| if v >= T::max_value().expect("a float") { f64::INFINITY } else { v.to_f64() };
+                let converged = s.worst_converged != 0 || s.worst_bound == T::zero();
+                let (residual, condition) = (s.worst_residual.to_f64(), infinite(s.worst_condition));
+                CgReport::new(s.rounds, converged, residual, condition, s.worst_robot, T::default_epsilon().to_f64())
             })
             .collect())
     }
 
     fn report(&mut self) -> Result<Vec<CopyReport>> {
-        let run: Vec<RunMetrics> = self.read(&self.buffers.run, self.counts[3])?;
+        let run: Vec<RunMetrics<T>> = self.read(&self.buffers.run, self.counts[3])?;
         let collided = to_bools(self.read(&self.buffers.collided, self.counts[0])?);
-        let jerk: Vec<f32> = self.read(&self.buffers.jerk, self.counts[1])?;
+        let jerk: Vec<T> = self.read(&self.buffers.jerk, self.counts[1])?;
         let limited = to_bools(self.read(&self.buffers.limited, self.counts[1])?);
         let advances: Vec<u32> = self.read(&self.buffers.advances, self.counts[2])?;
         let cycles: Vec<u32> = self.read(&self.buffers.cycle_current, self.counts[2])?;
-        let monitors: Vec<Monitor> = self.read(&self.buffers.monitors, self.counts[3])?;
+        let monitors: Vec<Monitor<T>> = self.read(&self.buffers.monitors, self.counts[3])?;
         let (n, u, per_copy) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
         Ok(run
             .iter()
             .enumerate()
             .map(|(b, m)| CopyReport {
-                min_distance: (!self.layout.pairs.is_empty()).then_some(m.min_distance as f64),
+                min_distance: (!self.layout.pairs.is_empty()).then_some(m.min_distance.to_f64()),
                 collided: collided[b * per_copy..(b + 1) * per_copy].to_vec(),
-                edge_max: m.edge_max as f64,
-                edge_sum: m.edge_sum as f64,
-                edge_final: m.edge_final as f64,
+                edge_max: m.edge_max.to_f64(),
+                edge_sum: m.edge_sum.to_f64(),
+                edge_final: m.edge_final.to_f64(),
                 observations: m.observations,
-                jerk: jerk[b * n..(b + 1) * n].iter().map(|&j| j as f64).sum(),
+                jerk: jerk[b * n..(b + 1) * n].iter().map(|&j| j.to_f64()).sum(),
                 limited: limited[b * n..(b + 1) * n].iter().any(|&l| l),
                 advances: advances[b * u..(b + 1) * u].to_vec(),
                 cycles: cycles[b * u..(b + 1) * u].to_vec(),
-                lyapunov_initial: (monitors[b].count > 0).then_some(monitors[b].initial as f64),
-                lyapunov_max_increase: (monitors[b].count > 1).then_some(monitors[b].max_increase as f64),
+                lyapunov_initial: (monitors[b].count > 0).then_some(monitors[b].initial.to_f64()),
+                lyapunov_max_increase: (monitors[b].count > 1).then_some(monitors[b].max_increase.to_f64()),
             })
             .collect())
     }
@@ -557,7 +633,7 @@ impl BatchBackend for GpuBatch {
     }
 
     fn set_slots(&mut self, slots: &[f64]) -> Result<()> {
-        self.write_f32(&self.buffers.slots, slots);
+        self.write_reals(&self.buffers.slots, slots);
         Ok(())
     }
 
@@ -566,7 +642,7 @@ impl BatchBackend for GpuBatch {
     }
 
     fn set_rmps(&mut self, rmps: &[f64]) -> Result<()> {
-        self.write_f32(&self.buffers.rmps, rmps);
+        self.write_reals(&self.buffers.rmps, rmps);
         Ok(())
     }
 

@@ -1,13 +1,16 @@
-//! Plain data that crosses to the GPU: the `f32` leaf tables, constants and accumulators, each
-//! `#[repr(C)]` beside its WGSL twin (sizes checked against naga in `tests/gpu.rs`), and their
-//! conversion from the batched layout.
+//! Plain data that crosses to the GPU: the leaf tables, constants and accumulators in the
+//! pipeline's scalar `T` (`f32` or `f64`), each `#[repr(C)]` beside its WGSL twin (sizes checked
+//! against naga in `tests/gpu.rs` for both scalars), and their conversion from the batched
+//! layout. Fields are ordered so that neither width leaves padding: the scalars of a struct
+//! first where `u32`s follow them, and an even number of `u32`s.
 
 use bytemuck::{Pod, Zeroable};
 
 use crate::batch::layout::{BatchLayout, GoalPath, Pair, PairKind, Unary, UnaryKind, NO_GROUP};
 use crate::batch::params::RunParams;
 use crate::leaves::Energy;
-use crate::real::Real;
+
+use super::GpuReal;
 use crate::sim::Integrator;
 use crate::team::Framework;
 
@@ -46,8 +49,8 @@ pub const INTEGRATOR_RK4: u32 = 1;
 
 /// One pair leaf (WGSL twin: `PairLeaf` in `shaders/common.wgsl`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct PairLeaf {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairLeaf<T> {
     /// First robot.
     pub i: u32,
     /// Second robot.
@@ -57,27 +60,27 @@ pub struct PairLeaf {
     /// RMPb's energy: 0 linear, 1 squared.
     pub energy: u32,
     /// Map scale `s`.
-    pub scale: f32,
+    pub scale: T,
     /// Map offset `o`.
-    pub offset: f32,
+    pub offset: T,
     /// Metric `c` (distance leaves).
-    pub c: f32,
+    pub c: T,
     /// `α`.
-    pub alpha: f32,
+    pub alpha: T,
     /// `η`.
-    pub eta: f32,
+    pub eta: T,
     /// `ε` (collision).
-    pub epsilon: f32,
+    pub epsilon: T,
     /// Target length (RMPb).
-    pub length: f32,
+    pub length: T,
     /// Padding.
-    pub pad: f32,
+    pub pad: T,
 }
 
 /// One unary leaf (WGSL twin: `UnaryLeaf` in `shaders/common.wgsl`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct UnaryLeaf {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnaryLeaf<T> {
     /// The robot.
     pub robot: u32,
     /// `UNARY_*`.
@@ -95,39 +98,49 @@ pub struct UnaryLeaf {
     /// Goal RMPa: the number of knots.
     pub knot_count: u32,
     /// `w_u` (goal RMPa).
-    pub w_u: f32,
+    pub w_u: T,
     /// `w_l` (goal RMPa).
-    pub w_l: f32,
+    pub w_l: T,
     /// `σ` (goal RMPa).
-    pub sigma: f32,
+    pub sigma: T,
     /// `β` (goal RMPa).
-    pub beta: f32,
+    pub beta: T,
     /// `α`.
-    pub alpha: f32,
+    pub alpha: T,
     /// `η`.
-    pub eta: f32,
+    pub eta: T,
     /// Metric `c` (goal RMPb, damper).
-    pub c: f32,
+    pub c: T,
     /// `ε` (obstacle).
-    pub epsilon: f32,
+    pub epsilon: T,
     /// Target, circle centre or obstacle centre.
-    pub center: [f32; 3],
+    pub center: [T; 3],
     /// Circle or obstacle radius.
-    pub radius: f32,
+    pub radius: T,
     /// Circle rate `ω`.
-    pub omega: f32,
+    pub omega: T,
     /// Circle phase `φ`.
-    pub phase: f32,
+    pub phase: T,
     /// Cycle tolerance.
-    pub tolerance: f32,
+    pub tolerance: T,
     /// Padding.
-    pub pad1: f32,
+    pub pad1: T,
 }
 
 /// The per-dispatch constants (WGSL twin: `Params` in `shaders/common.wgsl`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Params {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params<T> {
+    /// Centralized: the relative residual at which conjugate gradients stop.
+    pub cg_tolerance: T,
+    /// Time at step 0 (the time of a lone evaluation).
+    pub time: T,
+    /// Time step.
+    pub dt: T,
+    /// Largest speed of a robot; 0 for none.
+    pub max_speed: T,
+    /// Largest acceleration of a robot; 0 for none.
+    pub max_accel: T,
     /// `N`.
     pub robots: u32,
     /// `B`.
@@ -142,52 +155,47 @@ pub struct Params {
     pub framework: u32,
     /// `INTEGRATOR_*`.
     pub integrator: u32,
-    /// Centralized: the relative residual at which conjugate gradients stop.
-    pub cg_tolerance: f32,
-    /// Time at step 0 (the time of a lone evaluation).
-    pub time: f32,
-    /// Time step.
-    pub dt: f32,
-    /// Largest speed of a robot; 0 for none.
-    pub max_speed: f32,
-    /// Largest acceleration of a robot; 0 for none.
-    pub max_accel: f32,
     /// Centralized: the most rounds of conjugate gradients per solve.
     pub cg_max_rounds: u32,
     /// 1 when the Lyapunov monitor runs.
     pub monitor: u32,
-    /// Centralized, float64 adapters: the most corrections per solve.
+    /// Centralized, float32 pipelines on float64 adapters: the most corrections per solve.
     pub refinements: u32,
+    /// Centralized: the most rounds of conjugate gradients one dispatch runs
+    /// ([`rounds_per_dispatch`]).
+    pub cg_rounds_per_dispatch: u32,
     /// Padding.
     pub pad: u32,
 }
 
 /// A copy's Lyapunov monitor on the device (WGSL twin: `Monitor` in `shaders/metrics.wgsl`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable)]
-pub struct Monitor {
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Monitor<T> {
     /// `V` at the first monitored state.
-    pub initial: f32,
+    pub initial: T,
     /// `V` at the last monitored state.
-    pub last: f32,
+    pub last: T,
     /// The largest rise of `V` between monitored states, floored at 0.
-    pub max_increase: f32,
+    pub max_increase: T,
     /// States monitored.
     pub count: u32,
+    /// Padding.
+    pub pad: u32,
 }
 
 /// A copy's metrics accumulated on the device (WGSL twin: `RunMetrics` in `shaders/metrics.wgsl`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable)]
-pub struct RunMetrics {
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunMetrics<T> {
     /// Closest approach over pair leaves.
-    pub min_distance: f32,
+    pub min_distance: T,
     /// Worst relative edge error (negative: no edges).
-    pub edge_max: f32,
+    pub edge_max: T,
     /// Sum over observations of the worst relative edge error.
-    pub edge_sum: f32,
+    pub edge_sum: T,
     /// The last observation's worst relative edge error.
-    pub edge_final: f32,
+    pub edge_final: T,
     /// States observed.
     pub observations: u32,
     /// Padding.
@@ -196,34 +204,34 @@ pub struct RunMetrics {
 
 /// Where a copy's conjugate gradients ended (WGSL twin: `CgScalars` in `shaders/common.wgsl`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable)]
-pub struct CgScalars {
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CgScalars<T> {
     /// `rᵀ z`.
-    pub rz: f32,
+    pub rz: T,
     /// `pᵀ q`.
-    pub pq: f32,
+    pub pq: T,
     /// The last step length.
-    pub alpha: f32,
+    pub alpha: T,
     /// The last direction weight.
-    pub beta: f32,
+    pub beta: T,
     /// `|r|²`.
-    pub rr: f32,
+    pub rr: T,
     /// `|f|²`.
-    pub ff: f32,
+    pub ff: T,
+    /// This solve's Lanczos condition estimate (`REAL_MAX`: infinite).
+    pub condition: T,
+    /// The largest error bound of a solve since `configure` (0: none yet).
+    pub worst_bound: T,
+    /// That solve's `|r|/|f|`.
+    pub worst_residual: T,
+    /// That solve's condition estimate.
+    pub worst_condition: T,
     /// Rounds until convergence (or all of them).
     pub iterations: u32,
     /// 1 once `|r| ≤ tolerance |f|`.
     pub converged: u32,
-    /// This solve's Lanczos condition estimate (`f32::MAX`: infinite).
-    pub condition: f32,
     /// This solve's robot with the largest acceleration.
     pub robot: u32,
-    /// The largest error bound of a solve since `configure` (0: none yet).
-    pub worst_bound: f32,
-    /// That solve's `|r|/|f|`.
-    pub worst_residual: f32,
-    /// That solve's condition estimate.
-    pub worst_condition: f32,
     /// That solve's robot with the largest acceleration.
     pub worst_robot: u32,
     /// 1 if that solve converged.
@@ -232,7 +240,31 @@ pub struct CgScalars {
     pub rounds: u32,
 }
 
-impl Params {
+/// `Pod` for both scalars (the only [`GpuReal`]s): with the field order above neither leaves
+/// padding, which the assertions check (`T`s and `u32`s counted by hand).
+macro_rules! plain {
+    ($($name:ident: $reals:expr, $words:expr;)*) => {
+        $(
+            // SAFETY: `#[repr(C)]` of `u32`s and `T`s, with no padding for f32 or f64 (asserted
+            // below), and GpuReal is implemented for those two only.
+            unsafe impl<T: GpuReal> Zeroable for $name<T> {}
+            unsafe impl<T: GpuReal> Pod for $name<T> {}
+            const _: () = assert!(std::mem::size_of::<$name<f32>>() == 4 * ($reals + $words));
+            const _: () = assert!(std::mem::size_of::<$name<f64>>() == 8 * $reals + 4 * $words);
+        )*
+    };
+}
+
+plain! {
+    PairLeaf: 8, 4;
+    UnaryLeaf: 16, 8;
+    Params: 5, 12;
+    Monitor: 3, 2;
+    RunMetrics: 4, 4;
+    CgScalars: 10, 6;
+}
+
+impl<T: GpuReal> Params<T> {
     /// The constants of `run` on `layout`.
     pub fn new(layout: &BatchLayout, run: &RunParams) -> Self {
         Self {
@@ -249,80 +281,94 @@ impl Params {
                 Integrator::Euler => INTEGRATOR_EULER,
                 Integrator::Rk4 => INTEGRATOR_RK4,
             },
-            cg_tolerance: run.cg_tolerance.unwrap_or_else(f32::cg_tolerance) as f32,
-            time: run.time as f32,
-            dt: run.dt as f32,
-            max_speed: run.limits.max_speed.unwrap_or(0.0) as f32,
-            max_accel: run.limits.max_accel.unwrap_or(0.0) as f32,
+            cg_tolerance: T::of(run.cg_tolerance.unwrap_or_else(T::cg_tolerance)),
+            time: T::of(run.time),
+            dt: T::of(run.dt),
+            max_speed: T::of(run.limits.max_speed.unwrap_or(0.0)),
+            max_accel: T::of(run.limits.max_accel.unwrap_or(0.0)),
             cg_max_rounds: run.cg_max_rounds as u32,
             monitor: run.monitor as u32,
             refinements: run.refinements as u32,
+            cg_rounds_per_dispatch: rounds_per_dispatch(layout),
             pad: 0,
         }
     }
 }
 
-impl From<&Pair> for PairLeaf {
+/// Loop trips one invocation of a `rounds` dispatch may spend: a quarter of the 65,535 after
+/// which llvmpipe stops an invocation, so that the estimate below may be off by 4×.
+const TRIPS_PER_DISPATCH: usize = 16_384;
+
+/// The rounds of conjugate gradients one dispatch runs on `layout`, from the loop trips of a
+/// round on one thread of a copy's workgroup: its robots (one in 64) times the largest CSR
+/// range, plus the tree reductions; between 1 and 64.
+pub fn rounds_per_dispatch(layout: &BatchLayout) -> u32 {
+    let widest = layout.offsets.windows(2).map(|w| (w[1] - w[0]) as usize).max().unwrap_or(0);
+    let trips = layout.robots.div_ceil(64) * (widest + 8) + 64;
+    (TRIPS_PER_DISPATCH / trips).clamp(1, 64) as u32
+}
+
+impl<T: GpuReal> From<&Pair> for PairLeaf<T> {
     fn from(p: &Pair) -> Self {
-        let base = PairLeaf { i: p.i, j: p.j, scale: p.scale as f32, offset: p.offset as f32, ..Zeroable::zeroed() };
+        let base = PairLeaf { i: p.i, j: p.j, scale: T::of(p.scale), offset: T::of(p.offset), ..Zeroable::zeroed() };
         match p.kind {
             PairKind::Collision(c) => PairLeaf {
                 kind: PAIR_COLLISION,
-                alpha: c.alpha as f32,
-                eta: c.eta as f32,
-                epsilon: c.epsilon as f32,
+                alpha: T::of(c.alpha),
+                eta: T::of(c.eta),
+                epsilon: T::of(c.epsilon),
                 ..base
             },
             PairKind::DistanceA(a) => {
-                PairLeaf { kind: PAIR_DISTANCE_A, c: a.c as f32, alpha: a.alpha as f32, eta: a.eta as f32, ..base }
+                PairLeaf { kind: PAIR_DISTANCE_A, c: T::of(a.c), alpha: T::of(a.alpha), eta: T::of(a.eta), ..base }
             }
             PairKind::DistanceB(b) => PairLeaf {
                 kind: PAIR_DISTANCE_B,
                 energy: (b.energy == Energy::Squared) as u32,
-                c: b.c as f32,
-                alpha: b.alpha as f32,
-                eta: b.eta as f32,
-                length: b.length as f32,
+                c: T::of(b.c),
+                alpha: T::of(b.alpha),
+                eta: T::of(b.eta),
+                length: T::of(b.length),
                 ..base
             },
         }
     }
 }
 
-impl From<&Unary> for UnaryLeaf {
+impl<T: GpuReal> From<&Unary> for UnaryLeaf<T> {
     fn from(u: &Unary) -> Self {
         let mut leaf = UnaryLeaf {
             robot: u.robot,
             group: NO_GROUP,
-            center: u.center.map(|c| c as f32),
-            radius: u.radius as f32,
+            center: u.center.map(T::of),
+            radius: T::of(u.radius),
             ..Zeroable::zeroed()
         };
         match u.kind {
             UnaryKind::GoalA { leaf: g, knots, knot_count } => {
                 (leaf.kind, leaf.w_u, leaf.w_l, leaf.sigma) =
-                    (UNARY_GOAL_A, g.w_u as f32, g.w_l as f32, g.sigma as f32);
-                (leaf.beta, leaf.alpha, leaf.eta) = (g.beta as f32, g.alpha as f32, g.eta as f32);
+                    (UNARY_GOAL_A, T::of(g.w_u), T::of(g.w_l), T::of(g.sigma));
+                (leaf.beta, leaf.alpha, leaf.eta) = (T::of(g.beta), T::of(g.alpha), T::of(g.eta));
                 // The layout counts floats, the shader knots of three floats each.
                 (leaf.knots, leaf.knot_count) = (knots / 3, knot_count / 3);
             }
             UnaryKind::GoalB(g) => {
-                (leaf.kind, leaf.c, leaf.alpha, leaf.eta) = (UNARY_GOAL_B, g.c as f32, g.alpha as f32, g.eta as f32)
+                (leaf.kind, leaf.c, leaf.alpha, leaf.eta) = (UNARY_GOAL_B, T::of(g.c), T::of(g.alpha), T::of(g.eta))
             }
-            UnaryKind::Damper(d) => (leaf.kind, leaf.c, leaf.eta) = (UNARY_DAMPER, d.c as f32, d.eta as f32),
+            UnaryKind::Damper(d) => (leaf.kind, leaf.c, leaf.eta) = (UNARY_DAMPER, T::of(d.c), T::of(d.eta)),
             UnaryKind::Obstacle(c) => {
                 (leaf.kind, leaf.alpha, leaf.eta, leaf.epsilon) =
-                    (UNARY_OBSTACLE, c.alpha as f32, c.eta as f32, c.epsilon as f32)
+                    (UNARY_OBSTACLE, T::of(c.alpha), T::of(c.eta), T::of(c.epsilon))
             }
         }
         match u.goal {
             GoalPath::None | GoalPath::Fixed => leaf.goal = GOAL_FIXED,
             GoalPath::Circle { omega, phase } => {
-                (leaf.goal, leaf.omega, leaf.phase) = (GOAL_CIRCLE, omega as f32, phase as f32)
+                (leaf.goal, leaf.omega, leaf.phase) = (GOAL_CIRCLE, T::of(omega), T::of(phase))
             }
             GoalPath::Cycle { start, len, tolerance, group } => {
                 (leaf.goal, leaf.cycle_start, leaf.cycle_len) = (GOAL_CYCLE, start, len);
-                (leaf.tolerance, leaf.group) = (tolerance as f32, group);
+                (leaf.tolerance, leaf.group) = (T::of(tolerance), group);
             }
         }
         leaf
