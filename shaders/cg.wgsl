@@ -1,6 +1,6 @@
-// Stage 3 for centralized RMPflow (SPEC §4), shared by its two entry points (cg_solve.wgsl,
-// cg_refine.wgsl): the coupled root system M y = rhs of each copy, solved by preconditioned
-// conjugate gradients. M is never formed: M p sums each robot's own block (from the
+// Stage 3 for centralized RMPflow (SPEC §4), shared by its two forms (cg_solve.wgsl, and
+// cg_refine.wgsl with its wide scalar): the coupled root system M y = rhs of each copy, solved
+// by preconditioned conjugate gradients. M is never formed: M p sums each robot's own block (from the
 // reduction) and, over its CSR range, the pair couplings −μ n nᵀ p_other. The preconditioner
 // is block-Jacobi (each robot's own block). One workgroup solves one copy from start to
 // finish: its threads share the robots, meet at barriers between the phases of a round, and
@@ -120,6 +120,21 @@ fn eigenvalues_below(x: real, k: u32) -> u32 {
         }
     }
     return count;
+}
+
+// Copy b's κ̂ from the first `rounds` rounds of its solve (read on thread 0; every thread must
+// call it).
+fn estimate(b: u32, t: u32, rounds: u32) -> real {
+    for (var j = t; j < min(rounds, LANCZOS_ROUNDS); j += WORKGROUP) {
+        lanczos[j] = coefficients[b * LANCZOS_ROUNDS + j];
+    }
+    workgroupBarrier();
+    var kappa: real = 1.0;
+    if t == 0u {
+        kappa = condition(rounds);
+    }
+    workgroupBarrier();
+    return kappa;
 }
 
 // κ̂ = λ_max(T) / λ_min(T) from the first k rounds; REAL_MAX where a round broke down.
@@ -301,28 +316,12 @@ fn pcg_round(b: u32, t: u32, state: CgScalars, record: bool) -> CgScalars {
     return s;
 }
 
-// Solves copy b's M y = rhs in one invocation (the refinement's corrections).
-fn pcg(b: u32, t: u32, record: bool) -> CgScalars {
-    var s = pcg_begin(b, t);
-    loop {
-        if pcg_done(t, s) {
-            break;
-        }
-        s = pcg_round(b, t, s, record);
-    }
-    return s;
-}
-
 // Records copy b's solve `s`, whose answer is in `accelerations` with relative residual
-// `residual`: its condition estimate (from the `recorded` rounds' coefficients), its robot
-// with the largest acceleration, and the worst solve since the run was configured (the
-// largest error bound κ̂ · max(ρ, ε)).
-fn finish(b: u32, t: u32, solve: CgScalars, residual: real, recorded: u32) {
+// `residual` and condition estimate `condition`: that, its robot with the largest
+// acceleration, and the worst solve since the run was configured (the largest error bound
+// κ̂ · max(ρ, ε)).
+fn finish(b: u32, t: u32, solve: CgScalars, residual: real, condition: real) {
     var s = solve;
-    for (var j = t; j < min(recorded, LANCZOS_ROUNDS); j += WORKGROUP) {
-        lanczos[j] = coefficients[b * LANCZOS_ROUNDS + j];
-    }
-    workgroupBarrier();
     var best = vec2<real>(0.0);
     for (var i = t; i < params.robots; i += WORKGROUP) {
         let a = iterate(b, i);
@@ -332,11 +331,11 @@ fn finish(b: u32, t: u32, solve: CgScalars, residual: real, recorded: u32) {
     }
     best = workgroup_argmax(t, best);
     if t == 0u {
-        s.condition = condition(recorded);
+        s.condition = condition;
         s.robot = u32(best.y);
         let old = scalars[b];
         let trusted = s.converged == 1u && finite(residual) && s.condition < REAL_MAX;
-        let bound = select(REAL_MAX, min(s.condition * max(residual, REAL_EPSILON), REAL_MAX), trusted);
+        let bound = select(REAL_MAX, min(s.condition * max(residual, params.epsilon), REAL_MAX), trusted);
         s.rounds = max(old.rounds, s.iterations);
         s.worst_bound = old.worst_bound;
         s.worst_residual = old.worst_residual;
@@ -353,3 +352,45 @@ fn finish(b: u32, t: u32, solve: CgScalars, residual: real, recorded: u32) {
         scalars[b] = s;
     }
 }
+
+// A solve spans dispatches: each form starts one (`begin`, `correction_begin`), each `rounds`
+// dispatch runs at most params.cg_rounds_per_dispatch rounds from where the last one stopped
+// (its state in `vectors`, `accelerations` and `scalars`) and returns at once after the solve
+// has ended. Drivers may bound the work of one invocation (llvmpipe stops it after 65,535
+// loop iterations): the host sizes the rounds per dispatch to stay well within that.
+
+// The copy a workgroup solves, or none past the batch.
+fn copy_of(wg: vec3<u32>, groups: vec3<u32>) -> u32 {
+    return wg.y * groups.x + wg.x;
+}
+
+// Keeps a solve's progress between dispatches (not the worst solve since configure).
+fn save(b: u32, s: CgScalars) {
+    scalars[b].rz = s.rz;
+    scalars[b].pq = s.pq;
+    scalars[b].alpha = s.alpha;
+    scalars[b].beta = s.beta;
+    scalars[b].rr = s.rr;
+    scalars[b].ff = s.ff;
+    scalars[b].iterations = s.iterations;
+    scalars[b].converged = s.converged;
+}
+
+@compute @workgroup_size(64)
+fn rounds(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = copy_of(wg, groups);
+    if b >= params.batch {
+        return;
+    }
+    var s = scalars[b];
+    for (var k = 0u; k < params.cg_rounds_per_dispatch; k++) {
+        if pcg_done(t, s) {
+            break;
+        }
+        s = pcg_round(b, t, s, true);
+    }
+    if t == 0u {
+        save(b, s);
+    }
+}
+

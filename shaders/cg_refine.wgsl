@@ -1,26 +1,53 @@
-// Stage 3, centralized, where the adapter has float64 (SPEC §4.2): mixed-precision iterative
-// refinement. The answer x and the residual r = f − M x are kept in f64 (M's f32 entries
-// widened); each correction M δ = r is solved by the f32 PCG of cg.wgsl on r scaled to unit
+// Stage 3, centralized, for float32 pipelines (SPEC §4.1): mixed-precision iterative
+// refinement. The answer x and the residual r = f − M x are kept in the wide scalar (f64 where
+// the adapter has it, else double-single: wide_f64.wgsl, wide_ds.wgsl), M's f32 entries
+// widened; each correction M δ = r is solved by the f32 PCG of cg.wgsl on r scaled to unit
 // size; at most params.refinements corrections, stopping once |r| ≤ 1e-12 |f| or when a
-// correction no longer shrinks |r| fourfold. CPU twin: src/batch/cpu/cg.rs.
+// correction no longer shrinks |r| fourfold. Dispatches: `refine_begin`, then per correction
+// `correction_begin`, `rounds` (cg.wgsl) as often as it takes and `correction_end`, then
+// `refine_end`. CPU twin: src/batch/cpu/cg.rs.
 
-@group(0) @binding(11) var<storage, read_write> refined: array<f64>; // x, r: [2][d][B][N]
+@group(0) @binding(11) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
+@group(0) @binding(12) var<storage, read_write> refinement: array<Refinement>; // [B]
 
-const X64: u32 = 0u;
-const R64: u32 = 1u;
-const REFINED_TOLERANCE: f64 = 1e-12;
+// Where a copy's refinement is between dispatches.
+struct Refinement {
+    ff: wide,         // |f|²
+    rr: wide,         // |r|²
+    scale: wide,      // |r| when the current correction began
+    condition: wide,  // the largest of the corrections' condition estimates
+    corrections: u32, // corrections begun
+    stopped: u32,     // 1 once no further correction runs
+    iterations: u32,  // PCG rounds of all corrections
+    pad: u32,
+}
 
-// The f64 twins of cg.wgsl's vector and set_vector (WGSL has no generics).
-fn wide(which: u32, b: u32, i: u32) -> vec3<f64> {
+// A 1 the shader compiler cannot see (for the double-single arithmetic of wide_ds.wgsl).
+fn runtime_one() -> f32 {
+    return f32(params.one);
+}
+
+const X: u32 = 0u;
+const RESIDUAL: u32 = 1u;
+const REFINED_TOLERANCE: real = 1e-12;
+
+// A d-vector of wide scalars (z unused in 2-D).
+struct Wide3 {
+    x: wide,
+    y: wide,
+    z: wide,
+}
+
+fn wide_vector(which: u32, b: u32, i: u32) -> Wide3 {
     let o = which * state_len();
-    var v = vec3<f64>(refined[o + soa(params, 0u, b, i)], refined[o + soa(params, 1u, b, i)], 0.0);
+    var v = Wide3(refined[o + soa(params, 0u, b, i)], refined[o + soa(params, 1u, b, i)], wide_of(0.0));
     if params.dim == 3u {
         v.z = refined[o + soa(params, 2u, b, i)];
     }
     return v;
 }
 
-fn set_wide(which: u32, b: u32, i: u32, v: vec3<f64>) {
+fn set_wide_vector(which: u32, b: u32, i: u32, v: Wide3) {
     let o = which * state_len();
     refined[o + soa(params, 0u, b, i)] = v.x;
     refined[o + soa(params, 1u, b, i)] = v.y;
@@ -29,14 +56,32 @@ fn set_wide(which: u32, b: u32, i: u32, v: vec3<f64>) {
     }
 }
 
-// Robot i's row of M x in f64 (the twin of metric_times_p, widened; WGSL has no generics).
-fn metric_times_x64(b: u32, i: u32) -> vec3<f64> {
+fn widen(v: vec3<real>) -> Wide3 {
+    return Wide3(wide_of(v.x), wide_of(v.y), wide_of(v.z));
+}
+
+fn narrow3(v: Wide3) -> vec3<real> {
+    return vec3<real>(narrow(v.x), narrow(v.y), narrow(v.z));
+}
+
+// Σ_k a_k b_k, one factor f32.
+fn wide_dot(a: vec3<real>, b: Wide3) -> wide {
+    return wide_add(wide_add(wide_mul(wide_of(a.x), b.x), wide_mul(wide_of(a.y), b.y)), wide_mul(wide_of(a.z), b.z));
+}
+
+fn wide_norm2(a: Wide3) -> wide {
+    return wide_add(wide_add(wide_mul(a.x, a.x), wide_mul(a.y, a.y)), wide_mul(a.z, a.z));
+}
+
+// Robot i's row of f − M x in the wide scalar (the twin of metric_times_p, widened).
+fn residual_of(b: u32, i: u32) -> Wide3 {
     let m = own_block(b * params.robots + i);
-    let x = wide(X64, b, i);
-    var q = vec3<f64>(
-        f64(m[0]) * x.x + f64(m[1]) * x.y + f64(m[2]) * x.z,
-        f64(m[1]) * x.x + f64(m[3]) * x.y + f64(m[4]) * x.z,
-        f64(m[2]) * x.x + f64(m[4]) * x.y + f64(m[5]) * x.z,
+    let x = wide_vector(X, b, i);
+    let f = force(b, i);
+    var r = Wide3(
+        wide_sub(wide_of(f.x), wide_dot(vec3<real>(m[0], m[1], m[2]), x)),
+        wide_sub(wide_of(f.y), wide_dot(vec3<real>(m[1], m[3], m[4]), x)),
+        wide_sub(wide_of(f.z), wide_dot(vec3<real>(m[2], m[4], m[5]), x)),
     );
     for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
         let entry = entries[e];
@@ -47,21 +92,24 @@ fn metric_times_x64(b: u32, i: u32) -> vec3<f64> {
         let leaf = pairs[p];
         let other = select(leaf.i, leaf.j, entry % 2u == 0u);
         let o = (b * params.pairs + p) * SLOT;
-        let nn = vec3<f64>(f64(slots[o + 9u]), f64(slots[o + 10u]), f64(slots[o + 11u]));
-        q = q - nn * (f64(slots[o + 6u]) * dot(nn, wide(X64, b, other)));
+        let nn = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
+        let c = wide_mul(wide_of(slots[o + 6u]), wide_dot(nn, wide_vector(X, b, other)));
+        r.x = wide_add(r.x, wide_mul(wide_of(nn.x), c));
+        r.y = wide_add(r.y, wide_mul(wide_of(nn.y), c));
+        r.z = wide_add(r.z, wide_mul(wide_of(nn.z), c));
     }
-    return q;
+    return r;
 }
 
-var<workgroup> wide_partial: array<f64, 64>;
+var<workgroup> wide_partial: array<wide, 64>;
 
-// The sum over the workgroup of each thread's `value` in f64, in a fixed tree order.
-fn workgroup_sum_wide(t: u32, value: f64) -> f64 {
+// The sum over the workgroup of each thread's `value`, in a fixed tree order.
+fn workgroup_sum_wide(t: u32, value: wide) -> wide {
     wide_partial[t] = value;
     workgroupBarrier();
     for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
         if t < stride {
-            wide_partial[t] = wide_partial[t] + wide_partial[t + stride];
+            wide_partial[t] = wide_add(wide_partial[t], wide_partial[t + stride]);
         }
         workgroupBarrier();
     }
@@ -70,71 +118,120 @@ fn workgroup_sum_wide(t: u32, value: f64) -> f64 {
     return sum;
 }
 
+// Whether copy b's refinement has stopped (the same for every thread).
+fn refinement_stopped(t: u32, b: u32) -> bool {
+    if t == 0u {
+        stop = refinement[b].stopped;
+    }
+    return workgroupUniformLoad(&stop) == 1u;
+}
+
 @compute @workgroup_size(64)
-fn main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
-    let b = wg.y * groups.x + wg.x;
+fn refine_begin(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = copy_of(wg, groups);
     if b >= params.batch {
         return;
     }
-    let n = params.robots;
-    var local: f64 = 0.0;
-    for (var i = t; i < n; i += WORKGROUP) {
-        let f = vec3<f64>(force(b, i));
-        set_wide(X64, b, i, vec3<f64>(0.0));
-        set_wide(R64, b, i, f);
-        local += dot(f, f);
+    var local = wide_of(0.0);
+    for (var i = t; i < params.robots; i += WORKGROUP) {
+        let f = widen(force(b, i));
+        set_wide_vector(X, b, i, widen(vec3<real>(0.0)));
+        set_wide_vector(RESIDUAL, b, i, f);
+        local = wide_add(local, wide_norm2(f));
     }
-    storageBarrier();
     let ff = workgroup_sum_wide(t, local);
-    var rr = ff;
-    var total: CgScalars;
-    var recorded = 0u;
-    for (var k = 0u; k < params.refinements; k++) {
-        // The first correction runs even for f = 0: it flags robots whose block is singular.
-        if t == 0u {
-            stop = select(0u, 1u, k > 0u && rr == 0.0);
-        }
-        if workgroupUniformLoad(&stop) == 1u {
-            break;
-        }
-        let scale = select(f64(1.0), sqrt(rr), rr > 0.0);
-        for (var i = t; i < n; i += WORKGROUP) {
-            set_vector(RHS, b, i, vec3<real>(wide(R64, b, i) / scale));
-        }
-        storageBarrier();
-        let s = pcg(b, t, k == 0u);
-        if k == 0u {
-            total = s;
-            recorded = s.iterations;
-        } else {
-            total.iterations += s.iterations;
-        }
-        for (var i = t; i < n; i += WORKGROUP) {
-            set_wide(X64, b, i, wide(X64, b, i) + vec3<f64>(iterate(b, i)) * scale);
-        }
-        storageBarrier();
-        local = 0.0;
-        for (var i = t; i < n; i += WORKGROUP) {
-            let r = vec3<f64>(force(b, i)) - metric_times_x64(b, i);
-            set_wide(R64, b, i, r);
-            local += dot(r, r);
-        }
-        storageBarrier();
-        let next = workgroup_sum_wide(t, local);
-        let shrunk = next < 0.25 * rr;
-        rr = next;
-        if t == 0u {
-            stop = select(0u, 1u, !shrunk || rr <= REFINED_TOLERANCE * REFINED_TOLERANCE * ff);
-        }
-        if workgroupUniformLoad(&stop) == 1u {
-            break;
-        }
+    if t == 0u {
+        refinement[b] = Refinement(ff, ff, wide_of(1.0), wide_of(1.0), 0u, 0u, 0u, 0u);
     }
-    for (var i = t; i < n; i += WORKGROUP) {
-        set_iterate(b, i, vec3<real>(wide(X64, b, i)));
+}
+
+@compute @workgroup_size(64)
+fn correction_begin(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = copy_of(wg, groups);
+    if b >= params.batch {
+        return;
+    }
+    // The first correction runs even for f = 0: it flags robots whose block is singular.
+    if t == 0u {
+        let state = refinement[b];
+        if state.corrections > 0u && narrow(state.rr) == 0.0 {
+            refinement[b].stopped = 1u;
+        }
     }
     storageBarrier();
-    let tolerance = max(f64(params.cg_tolerance), REFINED_TOLERANCE);
-    total.converged = select(0u, 1u, rr <= tolerance * tolerance * ff);
-    finish(b, t, total, real(sqrt(rr / max(ff, f64(REAL_MIN_POSITIVE)))), recorded);
+    if refinement_stopped(t, b) {
+        if t == 0u {
+            scalars[b].converged = 1u; // the rounds dispatches return at once
+        }
+        return;
+    }
+    let rr = refinement[b].rr;
+    let scale = select(wide_of(1.0), wide_sqrt(rr), narrow(rr) > 0.0);
+    for (var i = t; i < params.robots; i += WORKGROUP) {
+        set_vector(RHS, b, i, narrow3(wide_vector(RESIDUAL, b, i)) / narrow(scale));
+    }
+    storageBarrier();
+    let s = pcg_begin(b, t);
+    workgroupBarrier();
+    if t == 0u {
+        save(b, s);
+        refinement[b].scale = scale;
+        refinement[b].corrections += 1u;
+    }
+}
+
+@compute @workgroup_size(64)
+fn correction_end(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = copy_of(wg, groups);
+    if b >= params.batch || refinement_stopped(t, b) {
+        return;
+    }
+    let scale = refinement[b].scale;
+    for (var i = t; i < params.robots; i += WORKGROUP) {
+        let x = wide_vector(X, b, i);
+        let y = iterate(b, i);
+        let step = Wide3(wide_mul(wide_of(y.x), scale), wide_mul(wide_of(y.y), scale), wide_mul(wide_of(y.z), scale));
+        set_wide_vector(X, b, i, Wide3(wide_add(x.x, step.x), wide_add(x.y, step.y), wide_add(x.z, step.z)));
+    }
+    storageBarrier();
+    var local = wide_of(0.0);
+    for (var i = t; i < params.robots; i += WORKGROUP) {
+        let r = residual_of(b, i);
+        set_wide_vector(RESIDUAL, b, i, r);
+        local = wide_add(local, wide_norm2(r));
+    }
+    let rr = workgroup_sum_wide(t, local);
+    // Each correction's own estimate: later corrections' right-hand sides are the modes the
+    // earlier ones left, which shows small eigenvalues the first (stopped at 1e-5) may not
+    // have reached.
+    let kappa = estimate(b, t, scalars[b].iterations);
+    if t == 0u {
+        let state = refinement[b];
+        let pcg = scalars[b];
+        let shrunk = narrow(rr) < 0.25 * narrow(state.rr);
+        let met = narrow(rr) <= REFINED_TOLERANCE * REFINED_TOLERANCE * narrow(state.ff);
+        refinement[b].rr = rr;
+        refinement[b].iterations = state.iterations + pcg.iterations;
+        refinement[b].condition = wide_of(max(narrow(state.condition), kappa));
+        refinement[b].stopped = select(0u, 1u, !shrunk || met || state.corrections >= params.refinements);
+    }
+}
+
+@compute @workgroup_size(64)
+fn refine_end(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = copy_of(wg, groups);
+    if b >= params.batch {
+        return;
+    }
+    for (var i = t; i < params.robots; i += WORKGROUP) {
+        set_iterate(b, i, narrow3(wide_vector(X, b, i)));
+    }
+    storageBarrier();
+    let state = refinement[b];
+    var s = scalars[b];
+    s.iterations = state.iterations;
+    let tolerance = max(params.cg_tolerance, REFINED_TOLERANCE);
+    let relative = narrow(state.rr) / max(narrow(state.ff), REAL_MIN_POSITIVE);
+    s.converged = select(0u, 1u, relative <= tolerance * tolerance);
+    finish(b, t, s, sqrt(relative), narrow(state.condition));
 }

@@ -9,6 +9,8 @@ struct Params {
     dt: real,
     max_speed: real, // 0: no limit
     max_accel: real, // 0: no limit
+    one: real,       // 1, unknown to the compiler (cg_refine.wgsl's runtime_one)
+    epsilon: real,   // the rounding of the evaluated root system (the error bound's ε)
     robots: u32,
     batch: u32,
     dim: u32,

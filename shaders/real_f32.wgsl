@@ -4,7 +4,6 @@
 
 alias real = f32;
 const REAL_MAX: real = 3.4028235e38; // stands for infinity
-const REAL_EPSILON: real = 1.1920929e-7;
 const REAL_MIN_POSITIVE: real = 1.1754944e-38;
 
 // A block is positive definite when every Cholesky pivot keeps more than this fraction of its

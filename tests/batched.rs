@@ -468,7 +468,7 @@ fn the_gpu_centralized_solve_is_within_1e_6_of_the_reference_on_crowded_teams() 
         match batch::solve_on(Backend::Gpu, None, &team, Framework::Centralized, &q, &qd, 0.0) {
             Ok((a, quality)) => {
                 let layout = BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap();
-                let per_robot = worst_per_robot(&layout, a.as_slice(), &[reference.clone()]);
+                let per_robot = worst_per_robot(&layout, a.as_slice(), std::slice::from_ref(&reference));
                 let error = (&a - &reference).norm() / reference.norm();
                 assert!(error <= quality.error_bound, "{n} robots: error {error:e} above the bound {quality:?}");
                 assert!(per_robot <= 1e-6 || !float64, "{n} robots: {per_robot:e} ({quality:?})");
@@ -481,15 +481,51 @@ fn the_gpu_centralized_solve_is_within_1e_6_of_the_reference_on_crowded_teams() 
     }
 }
 
-/// Never a silently wrong centralized answer on the GPU (issue 8): on crowded random teams of
-/// 10 to 80 robots its accelerations are within the error bound it reports of the reference's
-/// direct solve (`|a − a_ref| / |a_ref|`), or the solve stops with the documented error. In
-/// f32 on lavapipe the refined solve (float64 residual) holds about 1e-4 up to 40 robots; the
-/// 80-robot teams need more CG rounds than llvmpipe lets one invocation run and fail honestly.
+/// The double-single refinement (pairs of f32, for adapters without float64) is used only
+/// where the adapter computes it exactly: `double_single_works` agrees with a direct probe of
+/// the adapter's sums (llvmpipe reassociates them, `(a + b) − a` = `b`, so there it must say
+/// no). Forced anyway, its answers on crowded teams of 10 to 150 robots stay within the bound
+/// they report; where the check passes they also reach the float64 refinement's class
+/// (within twice its error, plus 1e-6 where that is rounding-small).
+#[test]
+fn double_single_refinement_is_used_only_where_it_is_exact_and_stays_within_its_bound() {
+    use swarm_rmp::batch::gpu::{double_single_works, GpuBatch, Refinement};
+    let gpu = swarm_rmp::gpu::Gpu::new().unwrap();
+    let probe = "@group(0) @binding(0) var<storage, read_write> v: array<f32>;
+        @compute @workgroup_size(1) fn main() { v[2] = (v[0] + v[1]) - v[0]; }";
+    let reassociates = gpu.run_once(probe, &[1e8, 1.0, 0.0]).unwrap()[2] != 0.0;
+    let works = double_single_works(&gpu).unwrap();
+    assert!(!(works && reassociates), "{}: the check passed on reassociating sums", gpu.info.name);
+    if !reassociates {
+        assert!(works, "{}: sums are IEEE, but the check failed", gpu.info.name);
+    }
+    let mut rng = Rng::new(8);
+    for n in [10, 20, 40, 80, 150] {
+        let (team, q, qd) = common::realistic_team(&mut rng, n);
+        let reference = team.resolve(Framework::Centralized, &q, &qd, 0.0).unwrap();
+        let layout = BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap();
+        let solve = |refinement| {
+            let mut backend = GpuBatch::<f32>::with_refinement(&gpu, layout.clone(), refinement).unwrap();
+            let (a, quality) = batch::solve(&mut backend, Framework::Centralized, 0.0).unwrap();
+            ((&DVector::from_vec(a) - &reference).norm() / reference.norm(), quality)
+        };
+        let (ds, quality) = solve(Refinement::DoubleSingle);
+        assert!(ds <= quality.error_bound, "{n} robots: double-single error {ds:e} above its bound {quality:?}");
+        if works && gpu.f64 {
+            let (double, _) = solve(Refinement::Float64);
+            assert!(ds <= 2.0 * double + 1e-6, "{n} robots: double-single {ds:e}, float64 {double:e}");
+        }
+    }
+}
+
+/// Never a silently wrong centralized answer on the GPU in f32 (issue 8): on crowded random
+/// teams of 10 to 150 robots its accelerations are within the error bound it reports of the
+/// reference's direct solve (`|a − a_ref| / |a_ref|`), or the solve stops with the
+/// documented error. On lavapipe the refined f32 solve holds 2e-5 to 1e-2.
 #[test]
 fn the_gpu_in_f32_is_within_its_error_bound_or_says_it_cannot_be() {
     let mut rng = Rng::new(8);
-    for n in [10, 20, 40, 80] {
+    for n in [10, 20, 40, 80, 150] {
         let (team, q, qd) = common::realistic_team(&mut rng, n);
         let reference = team.resolve(Framework::Centralized, &q, &qd, 0.0).unwrap();
         match batch::solve_on(Backend::Gpu, Some(Precision::F32), &team, Framework::Centralized, &q, &qd, 0.0) {

@@ -9,7 +9,8 @@ mod common;
 use common::{random_team, Rng};
 use nalgebra::DVector;
 use swarm_rmp::batch::gpu::{
-    Access, CgScalars, GpuBatch, GpuReal, Monitor, PairLeaf, Params, RunMetrics, UnaryLeaf, STAGE_BINDINGS,
+    Access, CgScalars, GpuBatch, GpuReal, Monitor, PairLeaf, Params, RunMetrics, UnaryLeaf, REFINEMENT_BYTES,
+    STAGE_BINDINGS,
 };
 use swarm_rmp::batch::{self, shader_source, BatchBackend, BatchLayout, Clock, GoalPath, Pass, RunParams, STAGES};
 use swarm_rmp::gpu::Gpu;
@@ -42,7 +43,8 @@ fn validate<T: GpuReal>(float64: bool) {
 
 #[test]
 fn every_shader_is_valid_wgsl_in_both_scalars() {
-    // In f32 only the refinement may use float64 (it is built only where the adapter has it).
+    // In f32 only the float64 refinement may use float64 (it is built only where the adapter
+    // has it); the double-single one must not.
     for (index, (name, _)) in STAGES.iter().enumerate() {
         let module = parse(index);
         let capabilities =
@@ -101,6 +103,9 @@ fn sizes_match<T: GpuReal>() {
     assert_eq!(size_in(&evaluate, "CgScalars"), std::mem::size_of::<CgScalars<T>>(), "{t}");
     assert_eq!(size_in(&metrics, "RunMetrics"), std::mem::size_of::<RunMetrics<T>>(), "{t}");
     assert_eq!(size_in(&metrics, "Monitor"), std::mem::size_of::<Monitor<T>>(), "{t}");
+    for refine in [6, 7] {
+        assert_eq!(size_in(&parse_in::<T>(refine), "Refinement"), REFINEMENT_BYTES, "{t}, {}", STAGES[refine].0);
+    }
 }
 
 #[test]

@@ -34,8 +34,8 @@ pub struct CgReport {
     /// The worst solve's Lanczos condition estimate `κ̂` (SPEC §4.2).
     pub condition: f64,
     /// The worst solve's bound on the relative error of its accelerations,
-    /// `κ̂ · max(|r|/|f|, ε)` with `ε` the solve's machine epsilon; infinite where it did
-    /// not converge.
+    /// `κ̂ · max(|r|/|f|, ε)` with `ε` the rounding of the evaluated root system
+    /// ([`BatchLayout::evaluation_epsilon`]); infinite where it did not converge.
     pub error_bound: f64,
     /// The robot with the largest acceleration in the worst solve.
     pub robot: usize,
@@ -244,15 +244,8 @@ pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<Sol
                 s.residual, s.iterations, s.condition
             )
         };
-        // A float32 solve refined in float64 runs in one invocation, which llvmpipe cuts short.
-        let refined = backend.precision() == Precision::F32 && backend.describe().contains("float64 refinement");
-        let driver = if refined && backend.describe().contains("llvmpipe") && !s.converged {
-            " (llvmpipe also stops a shader invocation after 65,535 loop iterations in all, which cuts long refined solves short)"
-        } else {
-            ""
-        };
         let hint = match (backend.backend(), backend.precision()) {
-            (Backend::Gpu, Precision::F32) => format!("the GPU's f32 solve cannot resolve this team's coupled metric{driver}: use --precision f64 where the adapter has it, --backend cpu (float64) or --framework decentralized"),
+            (Backend::Gpu, Precision::F32) => "the GPU's f32 solve cannot resolve this team's coupled metric: use --precision f64 where the adapter has it, --backend cpu (float64) or --framework decentralized".to_string(),
             _ => "use --backend reference (a direct float64 solve) or --framework decentralized".to_string(),
         };
         return Err(Error::IllConditioned {

@@ -298,6 +298,18 @@ impl BatchLayout {
     pub fn slots_per_copy(&self) -> usize {
         self.pairs.len() + self.unaries.len()
     }
+
+    /// The most slots one robot's row of the root system sums (its widest CSR range).
+    pub fn widest_row(&self) -> usize {
+        self.offsets.windows(2).map(|w| (w[1] - w[0]) as usize).max().unwrap_or(0)
+    }
+
+    /// The relative rounding of the root system `M`, `f` evaluated in a scalar of machine
+    /// epsilon `epsilon`: a row sums at most [`BatchLayout::widest_row`] pullbacks, whose
+    /// rounding errors grow like the square root of their number (SPEC §4.2).
+    pub fn evaluation_epsilon(&self, epsilon: f64) -> f64 {
+        epsilon * (self.widest_row().max(1) as f64).sqrt()
+    }
 }
 
 /// Each robot's entries in the fixed order of the reduction: its pair-slot ends by pair index,

@@ -33,14 +33,29 @@ pub use schedule::Pass;
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
-pub const STAGES: [(&str, &str); 7] = [
+pub const STAGES: [(&str, &str); 8] = [
     ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
     ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
     ("integrate", include_str!("../../shaders/integrate.wgsl")),
     ("cg", concat!(include_str!("../../shaders/cg.wgsl"), include_str!("../../shaders/cg_solve.wgsl"))),
     ("metrics", include_str!("../../shaders/metrics.wgsl")),
-    ("cg_refine", concat!(include_str!("../../shaders/cg.wgsl"), include_str!("../../shaders/cg_refine.wgsl"))),
+    (
+        "cg_refine",
+        concat!(
+            include_str!("../../shaders/wide_f64.wgsl"),
+            include_str!("../../shaders/cg.wgsl"),
+            include_str!("../../shaders/cg_refine.wgsl")
+        ),
+    ),
+    (
+        "cg_refine_ds",
+        concat!(
+            include_str!("../../shaders/wide_ds.wgsl"),
+            include_str!("../../shaders/cg.wgsl"),
+            include_str!("../../shaders/cg_refine.wgsl")
+        ),
+    ),
 ];
 
 /// The complete WGSL of stage `index` in the scalar `T`: its prelude, the shared

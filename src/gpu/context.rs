@@ -125,15 +125,45 @@ impl Gpu {
         Ok(Self { device, queue, info, limits, f64 })
     }
 
-    /// `name (backend, device type; scalar)`, as reports give the adapter and the scalar a
-    /// pipeline in `precision` computes in there, with how a float32 pipeline's centralized
-    /// solve ends.
-    pub fn describe(&self, precision: crate::batch::Precision) -> String {
-        let scalar = match (precision, self.f64) {
-            (crate::batch::Precision::F64, _) => "float64",
-            (crate::batch::Precision::F32, true) => "float32, float64 refinement",
-            (crate::batch::Precision::F32, false) => "float32, no float64 on this adapter",
-        };
-        format!("{} ({:?}, {:?}; {scalar})", self.info.name, self.info.backend, self.info.device_type)
+    /// `name (backend, device type; detail)`, as reports give the adapter.
+    pub fn describe(&self, detail: &str) -> String {
+        format!("{} ({:?}, {:?}; {detail})", self.info.name, self.info.backend, self.info.device_type)
+    }
+
+    /// Runs `wgsl`'s entry point `main` once, one workgroup, on a read-write storage buffer
+    /// `v` holding `values`, and returns the buffer afterwards.
+    pub fn run_once(&self, wgsl: &str, values: &[f32]) -> Result<Vec<f32>> {
+        let device = &self.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("check"),
+            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("check"),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let buffer = super::storage_buffer(device, "check", values);
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("check"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
+        });
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            pass.dispatch_workgroups(1, 1, 1);
+        }
+        self.queue.submit([encoder.finish()]);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu { message: format!("running a check kernel: {e}") });
+        }
+        super::read_back(device, &self.queue, &buffer, values.len())
     }
 }

@@ -24,7 +24,7 @@ pub(super) struct Work<T: Real, const D: usize> {
     p: Vec<V<T, D>>,
     q: Vec<V<T, D>>,
     partial: Vec<T>,
-    /// `(α_j, β_j)` of the first solve's first rounds, for the condition estimate.
+    /// `(α_j, β_j)` of the current solve's first rounds, for the condition estimate.
     rounds: Vec<(T, T)>,
     /// Refinement in f64: the accumulated answer, the residual `f − M a`, a product, and
     /// the partial sums of their norms.
@@ -114,12 +114,11 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let n = self.layout.robots;
         for b in 0..self.layout.batch {
             let rmps = &self.rmps[b * n..(b + 1) * n];
-            let Work { x64, r64, partial64, rounds, .. } = &mut self.work;
-            rounds.clear();
+            let Work { x64, r64, partial64, .. } = &mut self.work;
             x64.par_iter_mut().for_each(|x| *x = V::zeros());
             r64.par_iter_mut().zip(rmps).for_each(|(r, m)| *r = m.f.map(|v| v.to_f64()));
             let ff = par_sum(partial64, n, |i| r64[i].norm_squared());
-            let (mut rr, mut total) = (ff, CgState::<T>::default());
+            let (mut rr, mut total, mut kappa) = (ff, CgState::<T>::default(), T::one());
             for refinement in 0..self.run.refinements.max(1) {
                 // The correction's right-hand side, scaled to unit size for T's range (the first
                 // solve runs even for f = 0: it flags robots whose own block is singular).
@@ -129,7 +128,12 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 }
                 let Work { r, r64, .. } = &mut self.work;
                 r.par_iter_mut().zip(r64.par_iter()).for_each(|(r, r64)| *r = (r64 / scale).map(T::of));
+                self.work.rounds.clear();
                 let s = self.pcg(b);
+                // Each correction's own estimate; later corrections' right-hand sides are the
+                // modes the earlier ones left, which shows the small eigenvalues the first
+                // (stopped at T's tolerance) may not have reached.
+                kappa = kappa.max(condition(&self.work.rounds));
                 if refinement == 0 {
                     total = s;
                 } else {
@@ -150,33 +154,33 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     break;
                 }
             }
-            let Work { x64, rounds, .. } = &self.work;
+            let Work { x64, .. } = &self.work;
             let x = &mut self.a[b * n..(b + 1) * n];
             x.par_iter_mut().zip(x64.par_iter()).for_each(|(x, x64)| *x = x64.map(T::of));
             // Converged: the refined residual meets the solver's own tolerance or the target.
             let tolerance = self.run.cg_tolerance.unwrap_or_else(T::cg_tolerance).max(REFINED_TOLERANCE);
             total.converged = rr <= tolerance * tolerance * ff;
             total.residual = if ff > 0.0 { (rr / ff).sqrt() } else { 0.0 };
-            total.condition = condition(rounds);
+            total.condition = kappa;
             total.robot = largest(x);
             let worst = &mut self.cg[b];
             worst.rounds = worst.rounds.max(total.iterations);
-            if worst.solve.as_ref().map_or(true, |w| total.bound() > w.bound()) {
+            let epsilon = self.layout.evaluation_epsilon(T::default_epsilon().to_f64());
+            if worst.solve.as_ref().map_or(true, |w| total.bound(epsilon) > w.bound(epsilon)) {
                 worst.solve = Some(total);
             }
         }
     }
 
     /// One preconditioned CG solve of copy `b`'s `M y = r` (`r` in the work vectors) into
-    /// its accelerations, to the tolerance of `T`; the first solve of a refinement keeps its
-    /// rounds' coefficients for the condition estimate.
+    /// its accelerations, to the tolerance of `T`, keeping its rounds' coefficients for the
+    /// condition estimate.
     fn pcg(&mut self, b: usize) -> CgState<T> {
         let tolerance = self.run.cg_tolerance.unwrap_or_else(T::cg_tolerance);
         let tolerance2 = T::of(tolerance * tolerance);
         let n = self.layout.robots;
         let rmps = &self.rmps[b * n..(b + 1) * n];
         let Work { r, z, p, q, partial, rounds, .. } = &mut self.work;
-        let record = rounds.is_empty();
         let x = &mut self.a[b * n..(b + 1) * n];
         x.par_iter_mut().for_each(|x| *x = V::zeros());
         let flags = &mut self.singular[b * n..(b + 1) * n];
@@ -206,7 +210,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             s.rr = par_sum(partial, n, |i| r[i].dot(&r[i]));
             s.iterations += 1;
             let beta = if s.rz == T::zero() { T::zero() } else { rz / s.rz };
-            if record && rounds.len() < LANCZOS_ROUNDS {
+            if rounds.len() < LANCZOS_ROUNDS {
                 rounds.push((alpha, beta));
             }
             s.rz = rz;

@@ -94,9 +94,9 @@ struct CgState<T> {
 }
 
 impl<T: Real> CgState<T> {
-    /// The solve's error bound (SPEC §4.2) with `T`'s epsilon.
-    fn bound(&self) -> f64 {
-        CgReport::bound(self.converged, self.residual, self.condition.to_f64(), T::default_epsilon().to_f64())
+    /// The solve's error bound (SPEC §4.2) with the evaluation's rounding `epsilon`.
+    fn bound(&self, epsilon: f64) -> f64 {
+        CgReport::bound(self.converged, self.residual, self.condition.to_f64(), epsilon)
     }
 }
 
@@ -300,7 +300,7 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
                     s.residual,
                     s.condition.to_f64(),
                     s.robot,
-                    T::default_epsilon().to_f64(),
+                    self.layout.evaluation_epsilon(T::default_epsilon().to_f64()),
                 )
             })
             .collect())

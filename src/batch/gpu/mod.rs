@@ -30,21 +30,124 @@ enum Threads {
     Copies,
 }
 
-/// One entry point with its bind group; `repeat`: dispatched once per slice of a centralized
-/// solve's rounds (the `rounds` of `cg_solve.wgsl`).
+/// How often a kernel runs in its pass.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Repeat {
+    Once,
+    /// Once per slice of a centralized solve's rounds (`rounds` in cg.wgsl).
+    Rounds,
+    /// Once per correction of a refined solve.
+    PerCorrection,
+    /// Once per slice of rounds of each correction.
+    RoundsPerCorrection,
+}
+
+/// One entry point with its bind group.
 struct Kernel {
     pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
     threads: Threads,
-    repeat: bool,
+    repeat: Repeat,
 }
 
-/// The stage index, entry point, thread layout and repetition of each kernel of `pass`; the
-/// centralized solve of a float32 pipeline is refined in float64 where the device has it
-/// (`refine`), in one dispatch; otherwise it spans `begin`, repeated `rounds` and `end`.
-fn kernels_of(pass: Pass, refine: bool) -> Vec<(usize, &'static str, Threads, bool)> {
+/// How a float32 pipeline's centralized solve is refined (SPEC §4.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refinement {
+    /// Solved once in the pipeline's scalar (float64 pipelines; float32 where neither below
+    /// is available).
+    None,
+    /// Answer and residual in float64 (adapters with `SHADER_F64`).
+    Float64,
+    /// Answer and residual in double-single, pairs of f32 (adapters without float64 whose
+    /// arithmetic passes [`double_single_works`]).
+    DoubleSingle,
+}
+
+/// Whether double-single arithmetic works on `gpu`: `two_sum` and `two_product` of
+/// `shaders/wide_ds.wgsl` run on the adapter must give the exact rounding errors of f32 sums
+/// and products (computed exactly in f64: 24 by 24 bits fits in 53), and `wide_add`,
+/// `wide_mul` and `wide_sqrt` must agree with f64 to 2⁻⁴⁴, over a spread of mantissas and
+/// exponents. False where the driver reorders, fuses or simplifies what Knuth's and Dekker's
+/// algorithms rely on (llvmpipe reassociates sums: `(a + b) − a` gives `b`).
+pub fn double_single_works(gpu: &Gpu) -> Result<bool> {
+    let source = format!(
+        "{}\n{}\n{}",
+        <f32 as GpuReal>::PRELUDE,
+        include_str!("../../../shaders/wide_ds.wgsl"),
+        "@group(0) @binding(0) var<storage, read_write> v: array<f32>; // 14 per case, then 1
+        fn runtime_one() -> f32 { return v[arrayLength(&v) - 1u]; }
+        @compute @workgroup_size(1) fn main() {
+            for (var k = 0u; k < arrayLength(&v) / 14u; k++) {
+                let o = 14u * k;
+                let a = vec2<f32>(v[o], v[o + 1u]);
+                let b = vec2<f32>(v[o + 2u], v[o + 3u]);
+                let p = two_product(a.x, b.x);
+                let s = two_sum(a.x, b.x);
+                let root = wide_sqrt(select(a, -a, a.x < 0.0));
+                let results = array<vec2<f32>, 5>(p, s, wide_add(a, b), wide_mul(a, b), root);
+                for (var j = 0u; j < 5u; j++) {
+                    v[o + 4u + 2u * j] = results[j].x;
+                    v[o + 5u + 2u * j] = results[j].y;
+                }
+            }
+        }"
+    );
+    // Double-singles from a fixed linear congruential sequence: hi with exponents from 2⁻²⁰ to
+    // 2²⁰, lo at most half an ulp of hi.
+    let mut state = 0x2545_f491u32;
+    let mut next = || {
+        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        let hi = (1.0 + (state >> 8) as f32 / (1u32 << 24) as f32) * 2f32.powi((state % 41) as i32 - 20);
+        let hi = if state & 1 == 0 { hi } else { -hi };
+        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (hi, hi * f32::EPSILON * 0.5 * ((state >> 8) as f32 / (1u32 << 24) as f32 - 0.5))
+    };
+    let cases: Vec<((f32, f32), (f32, f32))> = (0..256).map(|_| (next(), next())).collect();
+    let mut input: Vec<f32> =
+        cases.iter().flat_map(|&((a, a_lo), (b, b_lo))| [&[a, a_lo, b, b_lo][..], &[0.0; 10]].concat()).collect();
+    input.push(1.0);
+    let output = gpu.run_once(&source, &input)?;
+    let wide = |hi: f32, lo: f32| hi as f64 + lo as f64;
+    Ok(cases.iter().zip(output.chunks_exact(14)).all(|(&((a, a_lo), (b, b_lo)), got)| {
+        let (p, s) = (a * b, a + b);
+        let exact_product = got[4] == p && got[5] as f64 == a as f64 * b as f64 - p as f64;
+        let exact_sum = got[6] == s && got[7] as f64 == a as f64 + b as f64 - s as f64;
+        let (x, y) = (wide(a, a_lo), wide(b, b_lo));
+        let close = |got: f64, want: f64, scale: f64| (got - want).abs() <= 2f64.powi(-44) * scale;
+        let add = close(wide(got[8], got[9]), x + y, x.abs() + y.abs());
+        let mul = close(wide(got[10], got[11]), x * y, (x * y).abs());
+        let root = close(wide(got[12], got[13]), x.abs().sqrt(), x.abs().sqrt());
+        exact_product && exact_sum && add && mul && root
+    }))
+}
+
+impl Refinement {
+    /// The refinement's stage, if any.
+    fn stage(self) -> Option<usize> {
+        match self {
+            Refinement::None => None,
+            Refinement::Float64 => Some(CG_REFINE),
+            Refinement::DoubleSingle => Some(CG_REFINE_DS),
+        }
+    }
+}
+
+/// The stage index, entry point, thread layout and repetition of each kernel of `pass`. A
+/// centralized solve spans `begin`, repeated `rounds` and `end`; refined, `refine_begin`, then
+/// per correction `correction_begin`, repeated `rounds` and `correction_end`, then
+/// `refine_end`.
+fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, Threads, Repeat)> {
     use Pass::*;
-    let once = |stage, entry, threads| vec![(stage, entry, threads, false)];
+    let once = |stage, entry, threads| vec![(stage, entry, threads, Repeat::Once)];
+    if let (CgSolve, Some(stage)) = (pass, refinement.stage()) {
+        return vec![
+            (stage, "refine_begin", Threads::Copies, Repeat::Once),
+            (stage, "correction_begin", Threads::Copies, Repeat::PerCorrection),
+            (stage, "rounds", Threads::Copies, Repeat::RoundsPerCorrection),
+            (stage, "correction_end", Threads::Copies, Repeat::PerCorrection),
+            (stage, "refine_end", Threads::Copies, Repeat::Once),
+        ];
+    }
     match pass {
         Evaluate => once(0, "main", Threads::Slots),
         Reduce => once(1, "main", Threads::Robots),
@@ -57,11 +160,10 @@ fn kernels_of(pass: Pass, refine: bool) -> Vec<(usize, &'static str, Threads, bo
         Rk4Finish => once(3, "rk4_finish", Threads::Robots),
         GoalsArrived => once(3, "goals_arrived", Threads::Goals),
         GoalsAdvance => once(3, "goals_advance", Threads::Goals),
-        CgSolve if refine => once(CG_REFINE, "main", Threads::Copies),
         CgSolve => vec![
-            (4, "begin", Threads::Copies, false),
-            (4, "rounds", Threads::Copies, true),
-            (4, "end", Threads::Copies, false),
+            (4, "begin", Threads::Copies, Repeat::Once),
+            (4, "rounds", Threads::Copies, Repeat::Rounds),
+            (4, "end", Threads::Copies, Repeat::Once),
         ],
         Observe => once(5, "observe", Threads::Copies),
         ObserveJerk => once(5, "observe_jerk", Threads::Robots),
@@ -71,6 +173,8 @@ fn kernels_of(pass: Pass, refine: bool) -> Vec<(usize, &'static str, Threads, bo
 
 /// The stage that refines a float32 solve in float64.
 const CG_REFINE: usize = 6;
+/// The stage that refines a float32 solve in double-single.
+const CG_REFINE_DS: usize = 7;
 
 /// The passes in the order of [`GpuBatch`]'s kernels.
 const KERNEL_PASSES: [Pass; 15] = [
@@ -90,6 +194,10 @@ const KERNEL_PASSES: [Pass; 15] = [
     Pass::ObserveJerk,
     Pass::Monitor,
 ];
+
+/// Bytes of a copy's refinement state (`Refinement` in `shaders/cg_refine.wgsl`: four wide
+/// scalars of 8 bytes and four `u32`s; checked against naga in `tests/gpu.rs`).
+pub const REFINEMENT_BYTES: usize = 48;
 
 /// Dispatches one submission holds at most (a run's steps are cut into submissions of at most
 /// 64 steps, fewer where a step has many).
@@ -128,7 +236,7 @@ macro_rules! cg_bindings {
 
 /// Each stage's bindings (in [`STAGES`] order) by the WGSL variable's name, in `@binding`
 /// order; a test checks them against the shaders with naga.
-pub const STAGE_BINDINGS: [&[(&str, Access)]; 7] = {
+pub const STAGE_BINDINGS: [&[(&str, Access)]; 8] = {
     use Access::*;
     [
         &[
@@ -176,7 +284,8 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 7] = {
             ("energies", Read),
             ("monitors", Write),
         ],
-        cg_bindings!(("refined", Write)),
+        cg_bindings!(("refined", Write), ("refinement", Write)),
+        cg_bindings!(("refined", Write), ("refinement", Write)),
     ]
 };
 
@@ -207,6 +316,7 @@ struct Buffers {
     jerk: wgpu::Buffer,
     vectors: wgpu::Buffer,
     refined: wgpu::Buffer,
+    refinement: wgpu::Buffer,
     scalars: wgpu::Buffer,
     coefficients: wgpu::Buffer,
     knots: wgpu::Buffer,
@@ -248,7 +358,9 @@ impl Buffers {
             previous: storage_buffer(device, "previous accelerations", &zeros(state)),
             jerk: storage_buffer(device, "jerk", &zeros(robot_count)),
             vectors: storage_buffer(device, "CG vectors", &zeros(5 * state)),
+            // Either wide scalar (f64, or a pair of f32) takes 8 bytes.
             refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * state]),
+            refinement: storage_buffer(device, "refinement state", &vec![0u8; REFINEMENT_BYTES * layout.batch]),
             scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
             coefficients: storage_buffer(device, "Lanczos coefficients", &zeros(2 * LANCZOS_ROUNDS * layout.batch)),
             knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
@@ -285,6 +397,7 @@ impl Buffers {
             "jerk" => &self.jerk,
             "vectors" => &self.vectors,
             "refined" => &self.refined,
+            "refinement" => &self.refinement,
             "scalars" => &self.scalars,
             "coefficients" => &self.coefficients,
             "knots" => &self.knots,
@@ -364,6 +477,7 @@ pub struct GpuBatch<T> {
     kernels: Vec<Vec<Kernel>>,
     /// Threads of each kind: slots, robots, goals, copies.
     counts: [usize; 4],
+    refinement: Refinement,
     scalar: std::marker::PhantomData<T>,
 }
 
@@ -403,6 +517,28 @@ impl<T: GpuReal> GpuBatch<T> {
     /// adapter's largest storage binding is an error that names it; so is `T = f64` on an
     /// adapter without float64.
     pub fn new(gpu: &Gpu, layout: BatchLayout) -> Result<Self> {
+        let refinement = match T::PRECISION {
+            Precision::F64 => Refinement::None,
+            Precision::F32 if gpu.f64 => Refinement::Float64,
+            Precision::F32 if double_single_works(gpu)? => Refinement::DoubleSingle,
+            Precision::F32 => Refinement::None,
+        };
+        Self::with_refinement(gpu, layout, refinement)
+    }
+
+    /// [`GpuBatch::new`] with the centralized solve refined as `refinement` says (float32
+    /// pipelines only; float64 refinement only where the adapter has float64).
+    pub fn with_refinement(gpu: &Gpu, layout: BatchLayout, refinement: Refinement) -> Result<Self> {
+        let unsupported = match refinement {
+            Refinement::None => false,
+            Refinement::Float64 => T::PRECISION == Precision::F64 || !gpu.f64,
+            Refinement::DoubleSingle => T::PRECISION == Precision::F64,
+        };
+        if unsupported {
+            return Err(Error::Gpu {
+                message: format!("a {} pipeline on {} cannot refine in {refinement:?}", T::PRECISION, gpu.info.name),
+            });
+        }
         if T::PRECISION == Precision::F64 && !gpu.f64 {
             return Err(Error::Gpu {
                 message: format!("{} has no float64 in shaders (wgpu's SHADER_F64)", gpu.info.name),
@@ -426,16 +562,17 @@ impl<T: GpuReal> GpuBatch<T> {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
         let buffers = Buffers::new::<T>(device, &layout, &run);
-        // A float32 pipeline refines its solves in float64 where the adapter has it (elsewhere
-        // the refinement would not compile); a float64 one needs no refinement.
-        let refine = T::PRECISION == Precision::F32 && gpu.f64;
+        // Only the refinement in use is built (the float64 one would not compile elsewhere).
         let stages: Vec<_> = (0..STAGES.len())
-            .map(|k| (k != CG_REFINE || refine).then(|| stage::<T>(device, k, &buffers.bindings(k))))
+            .map(|k| {
+                let unused = (k == CG_REFINE || k == CG_REFINE_DS) && refinement.stage() != Some(k);
+                (!unused).then(|| stage::<T>(device, k, &buffers.bindings(k)))
+            })
             .collect();
         let kernels = KERNEL_PASSES
             .iter()
             .map(|&pass| {
-                kernels_of(pass, refine)
+                kernels_of(pass, refinement)
                     .into_iter()
                     .map(|(index, entry, threads, repeat)| {
                         let (module, pipeline_layout, group) =
@@ -457,7 +594,16 @@ impl<T: GpuReal> GpuBatch<T> {
             return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
         }
         let counts = [slot_count, robot_count, layout.batch * layout.unaries.len(), layout.batch];
-        Ok(Self { gpu: gpu.clone(), layout, run, buffers, kernels, counts, scalar: std::marker::PhantomData })
+        Ok(Self {
+            gpu: gpu.clone(),
+            layout,
+            run,
+            buffers,
+            kernels,
+            counts,
+            refinement,
+            scalar: std::marker::PhantomData,
+        })
     }
 
     /// Dispatches `passes` back to back in one submission.
@@ -470,9 +616,8 @@ impl<T: GpuReal> GpuBatch<T> {
             let mut pass = encoder
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("passes"), timestamp_writes: None });
             let max = self.gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
-            for p in passes {
-                let index = KERNEL_PASSES.iter().position(|q| q == p).expect("every pass has a kernel");
-                for kernel in &self.kernels[index] {
+            for &p in passes {
+                for kernel in self.program(p) {
                     pass.set_pipeline(&kernel.pipeline);
                     pass.set_bind_group(0, &kernel.bind_group, &[]);
                     let groups = match kernel.threads {
@@ -482,9 +627,7 @@ impl<T: GpuReal> GpuBatch<T> {
                         Threads::Copies => self.counts[3],
                     };
                     let (x, y) = grid(groups, max);
-                    for _ in 0..if kernel.repeat { self.round_dispatches() } else { 1 } {
-                        pass.dispatch_workgroups(x as u32, y as u32, 1);
-                    }
+                    pass.dispatch_workgroups(x as u32, y as u32, 1);
                 }
             }
         }
@@ -496,14 +639,40 @@ impl<T: GpuReal> GpuBatch<T> {
         self.run.cg_max_rounds.div_ceil(rounds_per_dispatch(&self.layout) as usize).max(1)
     }
 
+    /// The dispatches of `pass` in order: its kernels, the repeated ones as often as the run
+    /// needs them.
+    fn program(&self, pass: Pass) -> Vec<&Kernel> {
+        let kernels = &self.kernels[KERNEL_PASSES.iter().position(|&q| q == pass).expect("every pass has a kernel")];
+        let rounds = self.round_dispatches();
+        let mut program = Vec::new();
+        let mut k = 0;
+        while k < kernels.len() {
+            match kernels[k].repeat {
+                Repeat::Once => program.push(&kernels[k]),
+                Repeat::Rounds => program.extend(std::iter::repeat(&kernels[k]).take(rounds)),
+                Repeat::PerCorrection | Repeat::RoundsPerCorrection => {
+                    // One correction: the run of kernels that repeat per correction.
+                    let end = (k..kernels.len()).find(|&e| kernels[e].repeat == Repeat::Once).unwrap_or(kernels.len());
+                    for _ in 0..self.run.refinements.max(1) {
+                        for kernel in &kernels[k..end] {
+                            let times = if kernel.repeat == Repeat::RoundsPerCorrection { rounds } else { 1 };
+                            program.extend(std::iter::repeat(kernel).take(times));
+                        }
+                    }
+                    k = end;
+                    continue;
+                }
+            }
+            k += 1;
+        }
+        program
+    }
+
     /// Dispatches of one step of the current run.
     fn dispatches_per_step(&self) -> usize {
-        let one = Pass::step(self.run.integrator, self.run.framework, self.run.monitor);
-        one.iter()
-            .map(|p| {
-                let index = KERNEL_PASSES.iter().position(|q| q == p).expect("every pass has a kernel");
-                self.kernels[index].iter().map(|k| if k.repeat { self.round_dispatches() } else { 1 }).sum::<usize>()
-            })
+        Pass::step(self.run.integrator, self.run.framework, self.run.monitor)
+            .iter()
+            .map(|&p| self.program(p).len())
             .sum()
     }
 
@@ -527,7 +696,13 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn describe(&self) -> String {
-        self.gpu.describe(T::PRECISION)
+        let scalar = match (T::PRECISION, self.refinement) {
+            (Precision::F64, _) => "float64",
+            (Precision::F32, Refinement::Float64) => "float32, float64 refinement",
+            (Precision::F32, Refinement::DoubleSingle) => "float32, double-single refinement",
+            (Precision::F32, Refinement::None) => "float32, no refinement",
+        };
+        self.gpu.describe(scalar)
     }
 
     fn precision(&self) -> Precision {
@@ -584,13 +759,14 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
 
     fn cg(&mut self) -> Result<Vec<CgReport>> {
         let scalars: Vec<CgScalars<T>> = self.read(&self.buffers.scalars, self.counts[3])?;
+        let epsilon = self.layout.evaluation_epsilon(T::default_epsilon().to_f64());
         Ok(scalars
             .iter()
             .map(|s| {
                 let infinite = |v: T| if v >= T::max_value().expect("a float") { f64::INFINITY } else { v.to_f64() };
                 let converged = s.worst_converged != 0 || s.worst_bound == T::zero();
                 let (residual, condition) = (s.worst_residual.to_f64(), infinite(s.worst_condition));
-                CgReport::new(s.rounds, converged, residual, condition, s.worst_robot, T::default_epsilon().to_f64())
+                CgReport::new(s.rounds, converged, residual, condition, s.worst_robot, epsilon)
             })
             .collect())
     }

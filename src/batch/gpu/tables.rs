@@ -141,6 +141,12 @@ pub struct Params<T> {
     pub max_speed: T,
     /// Largest acceleration of a robot; 0 for none.
     pub max_accel: T,
+    /// 1, which shader compilers cannot see, so that they cannot simplify away the rounding
+    /// terms of double-single arithmetic (`shaders/wide_ds.wgsl`).
+    pub one: T,
+    /// The rounding of the evaluated root system, the error bound's `ε`
+    /// ([`BatchLayout::evaluation_epsilon`]).
+    pub epsilon: T,
     /// `N`.
     pub robots: u32,
     /// `B`.
@@ -258,7 +264,7 @@ macro_rules! plain {
 plain! {
     PairLeaf: 8, 4;
     UnaryLeaf: 16, 8;
-    Params: 5, 12;
+    Params: 7, 12;
     Monitor: 3, 2;
     RunMetrics: 4, 4;
     CgScalars: 10, 6;
@@ -286,6 +292,8 @@ impl<T: GpuReal> Params<T> {
             dt: T::of(run.dt),
             max_speed: T::of(run.limits.max_speed.unwrap_or(0.0)),
             max_accel: T::of(run.limits.max_accel.unwrap_or(0.0)),
+            one: T::one(),
+            epsilon: T::of(layout.evaluation_epsilon(T::default_epsilon().to_f64())),
             cg_max_rounds: run.cg_max_rounds as u32,
             monitor: run.monitor as u32,
             refinements: run.refinements as u32,
@@ -303,8 +311,7 @@ const TRIPS_PER_DISPATCH: usize = 16_384;
 /// round on one thread of a copy's workgroup: its robots (one in 64) times the largest CSR
 /// range, plus the tree reductions; between 1 and 64.
 pub fn rounds_per_dispatch(layout: &BatchLayout) -> u32 {
-    let widest = layout.offsets.windows(2).map(|w| (w[1] - w[0]) as usize).max().unwrap_or(0);
-    let trips = layout.robots.div_ceil(64) * (widest + 8) + 64;
+    let trips = layout.robots.div_ceil(64) * (layout.widest_row() + 8) + 64;
     (TRIPS_PER_DISPATCH / trips).clamp(1, 64) as u32
 }
 
