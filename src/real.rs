@@ -22,8 +22,9 @@ pub trait Real: nalgebra::RealField + Copy + Default + Send + Sync {
 /// Which scalar the batched pipeline computes in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Precision {
-    /// Float32: fast everywhere; the centralized solve is refined in float64 where the
-    /// adapter has it, and trusted only within its error bound (SPEC §4.2).
+    /// Float32: fast everywhere; on the GPU the centralized solve is refined in float64 (or
+    /// double-single where the adapter has no float64 but computes it exactly), and trusted
+    /// only within its error bound (SPEC §4.1, §4.2).
     F32,
     /// Float64 in every stage: the same accuracy class as the reference.
     F64,

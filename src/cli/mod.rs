@@ -53,7 +53,7 @@ enum BackendArg {
 /// The batched pipeline's scalar.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum PrecisionArg {
-    /// Float32 in every stage (the centralized solve refined in float64 where the adapter has it).
+    /// Float32 in every stage (the centralized solve refined in float64, or double-single).
     F32,
     /// Float64 in every stage.
     F64,
