@@ -6,9 +6,11 @@
 //! the rounds of preconditioned conjugate gradients to a relative residual of 1e-13 are
 //! printed:
 //!
-//! - block-Jacobi per robot (what both batched backends use): each robot's own `d×d` block;
+//! - block-Jacobi per robot (what both batched backends used before): each robot's own `d×d`
+//!   block;
 //! - block-Jacobi per formation: the block of each connected component of the formation
-//!   edges (robots in no formation alone), factorized densely.
+//!   edges (robots in no formation alone), factorized densely. The batched backends now use
+//!   this, in groups of at most 8 consecutive robots (`batch::groups`).
 //!
 //! Run with `cargo run --release --example preconditioners`.
 

@@ -2,7 +2,7 @@
 // cg_refine.wgsl with its wide scalar): the coupled root system M y = rhs of each copy, solved
 // by preconditioned conjugate gradients. M is never formed: M p sums each robot's own block (from the
 // reduction) and, over its CSR range, the pair couplings −μ n nᵀ p_other. The preconditioner
-// is block-Jacobi (each robot's own block). One workgroup solves one copy from start to
+// is block-Jacobi: each robot's own block, or its group's block where it is in a formation. One workgroup solves one copy from start to
 // finish: its threads share the robots, meet at barriers between the phases of a round, and
 // reduce the dot products in a fixed tree order (bit-identical runs). A solve stops once
 // |r| ≤ params.cg_tolerance · |rhs|, or after params.cg_max_rounds rounds; the rounds are
@@ -21,6 +21,8 @@
 @group(0) @binding(8) var<storage, read_write> scalars: array<CgScalars>;
 @group(0) @binding(9) var<storage, read_write> singular: array<u32>;
 @group(0) @binding(10) var<storage, read_write> coefficients: array<vec2<real>>; // [B][LANCZOS_ROUNDS]
+@group(0) @binding(11) var<storage, read> grouping: array<u32>; // group starts [G + 1], factor offsets [G + 1]
+@group(0) @binding(12) var<storage, read_write> factors: array<real>; // [B][table]
 
 const R: u32 = 0u;
 const Z: u32 = 1u;
@@ -236,6 +238,149 @@ fn force(b: u32, i: u32) -> vec3<real> {
     return vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]);
 }
 
+// The preconditioner's groups (SPEC §4.1; twin: src/batch/cpu/precondition.rs): runs of
+// consecutive robots of one formation, grouping[g]..grouping[g + 1]; a group of two or more
+// robots has its block of M — own blocks and the couplings −μ n nᵀ among them — factored by
+// dense Cholesky into `factors` once per solve (`factor`, one thread per copy and group), and
+// z = P⁻¹ r solved with it in every round (`precondition_groups`). A block that is not
+// positive definite keeps a zero first pivot, and its robots keep their own blocks' z.
+const GROUP_MAX: u32 = 8u;
+
+fn factor_base(b: u32, g: u32) -> u32 {
+    let offsets = params.groups + 1u;
+    return b * grouping[offsets + params.groups] + grouping[offsets + g];
+}
+
+// Entry (u, v) of a packed symmetric 3×3 block (xx, xy, xz, yy, yz, zz).
+fn packed(m: array<real, 6>, u: u32, v: u32) -> real {
+    var block = m;
+    var index = array<u32, 9>(0u, 1u, 2u, 1u, 3u, 4u, 2u, 4u, 5u);
+    return block[index[3u * u + v]];
+}
+
+@compute @workgroup_size(64)
+fn factor(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let k = flat_index(id, groups);
+    if k >= params.batch * params.groups {
+        return;
+    }
+    let b = k / params.groups;
+    let g = k % params.groups;
+    let start = grouping[g];
+    let end = grouping[g + 1u];
+    if end - start < 2u {
+        return;
+    }
+    let d = params.dim;
+    let n = (end - start) * d;
+    let o = factor_base(b, g);
+    for (var e = 0u; e < n * n; e++) {
+        factors[o + e] = 0.0;
+    }
+    for (var a = start; a < end; a++) {
+        let row = (a - start) * d;
+        let m = own_block(b * params.robots + a);
+        for (var u = 0u; u < d; u++) {
+            for (var v = 0u; v < d; v++) {
+                factors[o + (row + u) * n + row + v] = packed(m, u, v);
+            }
+        }
+        for (var e = offsets[a]; e < offsets[a + 1u]; e++) {
+            let entry = entries[e];
+            if (entry & ENTRY_UNARY) != 0u {
+                continue;
+            }
+            let p = entry / 2u;
+            let leaf = pairs[p];
+            let other = select(leaf.i, leaf.j, entry % 2u == 0u);
+            if other < start || other >= a {
+                continue; // outside the group, or above the diagonal
+            }
+            let col = (other - start) * d;
+            let slot = (b * params.pairs + p) * SLOT;
+            let nn = vec3<real>(slots[slot + 9u], slots[slot + 10u], slots[slot + 11u]);
+            for (var u = 0u; u < d; u++) {
+                for (var v = 0u; v < d; v++) {
+                    factors[o + (row + u) * n + col + v] -= slots[slot + 6u] * nn[u] * nn[v];
+                }
+            }
+        }
+    }
+    var scale: real = 0.0;
+    for (var j = 0u; j < n; j++) {
+        scale = max(scale, abs(factors[o + j * n + j]));
+    }
+    for (var j = 0u; j < n; j++) {
+        var pivot = factors[o + j * n + j];
+        for (var c = 0u; c < j; c++) {
+            pivot -= factors[o + j * n + c] * factors[o + j * n + c];
+        }
+        if !(pivot > PIVOT_MIN * scale && scale > 0.0) {
+            factors[o] = 0.0; // not positive definite: its robots keep their own blocks
+            return;
+        }
+        let l = sqrt(pivot);
+        factors[o + j * n + j] = l;
+        for (var i = j + 1u; i < n; i++) {
+            var sum = factors[o + i * n + j];
+            for (var c = 0u; c < j; c++) {
+                sum -= factors[o + i * n + c] * factors[o + j * n + c];
+            }
+            factors[o + i * n + j] = sum / l;
+        }
+    }
+}
+
+// Z = P⁻¹ R over the factored groups of two or more robots that thread t holds.
+fn precondition_groups(b: u32, t: u32) {
+    let rows = state_len();
+    for (var g = t; g < params.groups; g += WORKGROUP) {
+        let start = grouping[g];
+        let end = grouping[g + 1u];
+        let o = factor_base(b, g);
+        if end - start < 2u || factors[o] == 0.0 {
+            continue;
+        }
+        let d = params.dim;
+        let n = (end - start) * d;
+        // L y = r, then Lᵀ x = y.
+        var x: array<real, 24>;
+        for (var i = 0u; i < n; i++) {
+            var sum = vectors[R * rows + soa(params, i % d, b, start + i / d)];
+            for (var c = 0u; c < i; c++) {
+                sum -= factors[o + i * n + c] * x[c];
+            }
+            x[i] = sum / factors[o + i * n + i];
+        }
+        for (var step = 0u; step < n; step++) {
+            let i = n - 1u - step;
+            var sum = x[i];
+            for (var c = i + 1u; c < n; c++) {
+                sum -= factors[o + c * n + i] * x[c];
+            }
+            x[i] = sum / factors[o + i * n + i];
+        }
+        for (var i = 0u; i < n; i++) {
+            vectors[Z * rows + soa(params, i % d, b, start + i / d)] = x[i];
+        }
+    }
+}
+
+// After the robots' own-block z: the groups' z, and the thread's share of rᵀz from them.
+fn precondition(b: u32, t: u32, own: real) -> real {
+    if params.groups == params.robots {
+        return own; // no group of two or more
+    }
+    storageBarrier();
+    precondition_groups(b, t);
+    storageBarrier();
+    var rz: real = 0.0;
+    for (var i = t; i < params.robots; i += WORKGROUP) {
+        rz += dot(vector(R, b, i), vector(Z, b, i));
+    }
+    return rz;
+}
+
 // Starts copy b's solve of M y = rhs (the RHS vector) into `accelerations`: y = 0, r = rhs,
 // p = z = P⁻¹ r. Every thread returns the same state, 0 rounds in.
 fn pcg_begin(b: u32, t: u32) -> CgScalars {
@@ -251,8 +396,12 @@ fn pcg_begin(b: u32, t: u32) -> CgScalars {
         set_iterate(b, i, vec3<real>(0.0));
         set_vector(R, b, i, f);
         set_vector(Z, b, i, z.xyz);
-        set_vector(P, b, i, z.xyz);
         local = local + vec2<real>(dot(f, z.xyz), dot(f, f));
+    }
+    local.x = precondition(b, t, local.x);
+    storageBarrier();
+    for (var i = t; i < n; i += WORKGROUP) {
+        set_vector(P, b, i, vector(Z, b, i));
     }
     storageBarrier();
     let start = workgroup_sum(t, local);
@@ -298,6 +447,7 @@ fn pcg_round(b: u32, t: u32, state: CgScalars, record: bool) -> CgScalars {
         set_vector(Z, b, i, z);
         local = local + vec2<real>(dot(r, z), dot(r, r));
     }
+    local.x = precondition(b, t, local.x);
     storageBarrier();
     let sums = workgroup_sum(t, local);
     s.iterations = s.iterations + 1u;

@@ -22,7 +22,7 @@ struct Params {
     monitor: u32, // 1: the Lyapunov monitor runs (energies at each step's start)
     refinements: u32, // centralized, float32 on float64 adapters: the most corrections per solve
     cg_rounds_per_dispatch: u32, // centralized: the most rounds one `rounds` dispatch runs
-    pad: u32,
+    groups: u32, // centralized: the preconditioner's groups of robots (cg.wgsl)
 }
 
 // Where the device is in its run: steps taken and the RK4 stage's fraction of a step (0, ½

@@ -368,7 +368,8 @@ fn cpu_runs_of_random_teams_match_the_reference_over_500_steps() {
 /// The CPU backend's condition estimate (SPEC §4.2) against an independent computation: the
 /// dense root metric `M = Σ Jᵀ M_leaf J` assembled from the reference's task points and
 /// leaves, and the exact eigenvalues of the block-Jacobi-preconditioned `L⁻¹ M L⁻ᵀ` (`L Lᵀ`
-/// the Cholesky factors of `M`'s own `d×d` blocks). Lanczos approaches the extremes from
+/// the Cholesky factors of `M`'s diagonal blocks over the preconditioner's groups: a
+/// formation's consecutive robots, or one robot). Lanczos approaches the extremes from
 /// inside, so `κ̂ ≤ κ` (up to rounding, 1e-9); on these small teams (at most 24 unknowns,
 /// CG run to 1e-13) the extremes have converged, so `κ̂` is within 1% of `κ`.
 #[test]
@@ -392,15 +393,20 @@ fn the_condition_estimate_matches_the_preconditioned_root_metric() {
                     }
                 }
             }
+            // The preconditioner's blocks: M's diagonal blocks over the layout's groups (a
+            // formation's consecutive robots; one robot where it is in none).
+            let layout = BatchLayout::new(&team, &states).unwrap();
+            assert!(layout.groups.len() - 1 < n, "the random team has formations");
             let mut scale = DMatrix::zeros(d * n, d * n);
-            for r in 0..n {
-                let l = m.view((r * d, r * d), (d, d)).into_owned().cholesky().unwrap().l();
-                scale.view_mut((r * d, r * d), (d, d)).copy_from(&l.try_inverse().unwrap());
+            for w in layout.groups.windows(2) {
+                let (start, size) = (w[0] as usize * d, (w[1] - w[0]) as usize * d);
+                let l = m.view((start, start), (size, size)).into_owned().cholesky().unwrap().l();
+                scale.view_mut((start, start), (size, size)).copy_from(&l.try_inverse().unwrap());
             }
             let eigenvalues = SymmetricEigen::new(&scale * &m * scale.transpose()).eigenvalues;
             let kappa = eigenvalues.max() / eigenvalues.min();
 
-            let mut backend = open_cpu(BatchLayout::new(&team, &states).unwrap());
+            let mut backend = open_cpu(layout);
             batch::accelerations(backend.as_mut(), Framework::Centralized, 0.9).unwrap();
             let estimate = backend.cg().unwrap()[0].condition;
             assert!(
@@ -408,6 +414,28 @@ fn the_condition_estimate_matches_the_preconditioned_root_metric() {
                 "d = {d}: κ̂ = {estimate:e}, κ = {kappa:e}"
             );
         }
+    }
+}
+
+/// A block per formation (SPEC §4.1): two-teams' robots are coupled mostly inside their two
+/// formations, so preconditioned by its formations' blocks the root metric is almost the
+/// identity — two rounds of conjugate gradients, against 24 with a block per robot — on the
+/// CPU and on the GPU in both scalars, with the answer unchanged (within each scalar's
+/// tolerance of the reference: 1e-10 in f64, the f32 refinement's 1e-4).
+#[test]
+fn formation_blocks_solve_two_teams_in_a_few_rounds_on_every_backend() {
+    let s = Scenario::builtin("two-teams").unwrap();
+    let reference = s.initial_acceleration(Framework::Centralized).unwrap();
+    for (backend, precision, rounds, tolerance) in [
+        (Backend::Cpu, None, 3, 1e-10),
+        (Backend::Gpu, Some(Precision::F64), 3, 1e-10),
+        (Backend::Gpu, Some(Precision::F32), 12, 1e-4),
+    ] {
+        let (a, quality) = s.initial_solve_on(Framework::Centralized, backend, precision).unwrap();
+        let quality = quality.unwrap();
+        let error = (&a - &reference).norm() / reference.norm();
+        assert!(quality.rounds <= rounds, "{backend} {precision:?}: {quality:?}");
+        assert!(error <= tolerance, "{backend} {precision:?}: error {error:e}");
     }
 }
 

@@ -467,7 +467,9 @@ fn centralized_runs_report_their_solves_condition_and_error_bound() {
         assert_eq!(s["overrides"]["precision"].as_str(), precision, "{case}");
         let epsilon = if f32_evaluation { f32::EPSILON as f64 } else { f64::EPSILON };
         let (condition, bound) = (condition.as_f64().unwrap(), bound.as_f64().unwrap());
-        assert!(rounds.as_u64().unwrap() > 1 && condition > 1.0, "{case}: {s}");
+        // formation-rmpa is one formation, whose block preconditions it exactly: a round or
+        // two, and κ̂ = 1 (up to rounding).
+        assert!(rounds.as_u64().unwrap() >= 1 && condition >= 1.0 - 1e-6, "{case}: {s}");
         assert!(bound >= condition * epsilon * (1.0 - 1e-6) && bound <= 0.1, "{case}: {s}");
     }
 }

@@ -297,7 +297,9 @@ fn conjugate_gradients_report_their_rounds_and_whether_they_converged() {
         assert!(s.iterations > 1 && s.iterations as usize <= run.cg_max_rounds, "{s:?}");
         assert!(s.residual <= 1e-5, "{s:?}");
     }
-    run.cg_max_rounds = 1;
+    // One round and no further correction (corrections of one round each could still reach
+    // the tolerance together).
+    (run.cg_max_rounds, run.refinements) = (1, 1);
     device.configure(&run).unwrap();
     device.run_passes(&Pass::evaluation(Framework::Centralized)).unwrap();
     assert!(device.cg().unwrap().iter().all(|s| !s.converged && s.iterations == 1));

@@ -135,6 +135,10 @@ pub struct BatchLayout {
     pub velocities: Vec<f64>,
     /// Whether every goal is static, so that the Lyapunov monitor applies (SPEC §6).
     pub goals_static: bool,
+    /// The centralized preconditioner's groups of robots (`batch::groups`), `[G + 1]` starts.
+    pub groups: Vec<u32>,
+    /// Where each group's factor starts in a copy's table, `[G + 1]`.
+    pub factor_offsets: Vec<u32>,
 }
 
 fn point3(v: &DVector<f64>) -> [f64; 3] {
@@ -167,6 +171,8 @@ impl BatchLayout {
             positions: Vec::new(),
             velocities: Vec::new(),
             goals_static: team.goals_static(),
+            groups: Vec::new(),
+            factor_offsets: Vec::new(),
         };
         let mut groups = Vec::new();
         let mut knot_tables: Vec<((u64, u64), u32, u32)> = Vec::new();
@@ -174,6 +180,8 @@ impl BatchLayout {
             layout.push(subtask, &mut groups, &mut knot_tables);
         }
         (layout.offsets, layout.entries) = csr(layout.robots, &layout.pairs, &layout.unaries);
+        layout.groups = super::groups::formation_groups(layout.robots, &layout.pairs);
+        layout.factor_offsets = super::groups::factor_offsets(&layout.groups, layout.dim);
         layout.set_states(team, states)?;
         Ok(layout)
     }

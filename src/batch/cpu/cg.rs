@@ -1,11 +1,13 @@
 //! Stage 3 for centralized RMPflow on the CPU (twin of `shaders/cg.wgsl`): each copy's coupled
-//! root system (SPEC §4) by block-Jacobi preconditioned conjugate gradients, matrix-free, with
+//! root system (SPEC §4) by block-Jacobi preconditioned conjugate gradients (blocks per
+//! robot, or per group of a formation's robots: `precondition.rs`), matrix-free, with
 //! the shader's rounds and stopping rule; products and dot products split over threads in
 //! fixed chunks.
 
 use nalgebra::SVector;
 use rayon::prelude::*;
 
+use super::precondition::{factor_groups, precondition_groups};
 use super::resolve::solve_block;
 use super::{par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
 use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
@@ -32,11 +34,15 @@ pub(super) struct Work<T: Real, const D: usize> {
     r64: Vec<V<f64, D>>,
     q64: Vec<V<f64, D>>,
     partial64: Vec<f64>,
+    /// The preconditioner's factored group blocks of the copy being solved.
+    factors: Vec<T>,
 }
 
 impl<T: Real, const D: usize> Work<T, D> {
-    /// Vectors for `robots` robots, and room for their dot products' partial sums.
-    pub(super) fn new(robots: usize) -> Self {
+    /// Vectors for `layout`'s robots, room for their dot products' partial sums and for its
+    /// group factors.
+    pub(super) fn new(layout: &BatchLayout) -> Self {
+        let robots = layout.robots;
         let zeros = vec![V::<T, D>::zeros(); robots];
         let zeros64 = vec![V::<f64, D>::zeros(); robots];
         let chunks = robots.div_ceil(CHUNK).max(1);
@@ -51,6 +57,7 @@ impl<T: Real, const D: usize> Work<T, D> {
             r64: zeros64.clone(),
             q64: zeros64,
             partial64: vec![0.0; chunks],
+            factors: vec![T::zero(); *layout.factor_offsets.last().unwrap_or(&0) as usize],
         }
     }
 
@@ -60,6 +67,7 @@ impl<T: Real, const D: usize> Work<T, D> {
             + std::mem::size_of_val(&self.partial[..])
             + std::mem::size_of_val(&self.x64[..]) * 3
             + std::mem::size_of_val(&self.partial64[..])
+            + std::mem::size_of_val(&self.factors[..])
     }
 }
 
@@ -114,6 +122,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let n = self.layout.robots;
         for b in 0..self.layout.batch {
             let rmps = &self.rmps[b * n..(b + 1) * n];
+            factor_groups(&self.layout, &self.slots, rmps, b, &mut self.work.factors);
             let Work { x64, r64, partial64, .. } = &mut self.work;
             x64.par_iter_mut().for_each(|x| *x = V::zeros());
             r64.par_iter_mut().zip(rmps).for_each(|(r, m)| *r = m.f.map(|v| v.to_f64()));
@@ -180,7 +189,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let tolerance2 = T::of(tolerance * tolerance);
         let n = self.layout.robots;
         let rmps = &self.rmps[b * n..(b + 1) * n];
-        let Work { r, z, p, q, partial, rounds, .. } = &mut self.work;
+        let Work { r, z, p, q, partial, rounds, factors, .. } = &mut self.work;
         let x = &mut self.a[b * n..(b + 1) * n];
         x.par_iter_mut().for_each(|x| *x = V::zeros());
         let flags = &mut self.singular[b * n..(b + 1) * n];
@@ -190,6 +199,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 None => (*z, *flag) = (V::zeros(), true),
             },
         );
+        precondition_groups(&self.layout, factors, r, z);
         p.copy_from_slice(z);
         let ff = par_sum(partial, n, |i| r[i].dot(&r[i]));
         let mut s = CgState { rz: par_sum(partial, n, |i| r[i].dot(&z[i])), rr: ff, ff, ..Default::default() };
@@ -206,6 +216,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     *z = solve_block(&m.m, r).unwrap_or_else(V::zeros);
                 },
             );
+            precondition_groups(&self.layout, factors, r, z);
             let rz = par_sum(partial, n, |i| r[i].dot(&z[i]));
             s.rr = par_sum(partial, n, |i| r[i].dot(&r[i]));
             s.iterations += 1;

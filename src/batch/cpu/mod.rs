@@ -12,6 +12,7 @@ mod evaluate;
 mod goals;
 mod integrate;
 mod metrics;
+mod precondition;
 mod reduce;
 mod resolve;
 
@@ -210,7 +211,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             jerk: vec![T::zero(); b * n],
             monitors: vec![Monitor::default(); b],
             cg: vec![CgWorst::default(); b],
-            work: cg::Work::new(n),
+            work: cg::Work::new(&layout),
             layout,
         })
     }

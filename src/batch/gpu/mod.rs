@@ -28,6 +28,8 @@ enum Threads {
     Goals,
     /// One workgroup per batch copy.
     Copies,
+    /// One thread per copy and preconditioner group.
+    Groups,
 }
 
 /// How often a kernel runs in its pass.
@@ -141,6 +143,7 @@ fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, T
     let once = |stage, entry, threads| vec![(stage, entry, threads, Repeat::Once)];
     if let (CgSolve, Some(stage)) = (pass, refinement.stage()) {
         return vec![
+            (stage, "factor", Threads::Groups, Repeat::Once),
             (stage, "refine_begin", Threads::Copies, Repeat::Once),
             (stage, "correction_begin", Threads::Copies, Repeat::PerCorrection),
             (stage, "rounds", Threads::Copies, Repeat::RoundsPerCorrection),
@@ -161,6 +164,7 @@ fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, T
         GoalsArrived => once(3, "goals_arrived", Threads::Goals),
         GoalsAdvance => once(3, "goals_advance", Threads::Goals),
         CgSolve => vec![
+            (4, "factor", Threads::Groups, Repeat::Once),
             (4, "begin", Threads::Copies, Repeat::Once),
             (4, "rounds", Threads::Copies, Repeat::Rounds),
             (4, "end", Threads::Copies, Repeat::Once),
@@ -229,6 +233,8 @@ macro_rules! cg_bindings {
             ("scalars", Write),
             ("singular", Write),
             ("coefficients", Write),
+            ("grouping", Read),
+            ("factors", Write),
             $($extra),*
         ]
     };
@@ -319,6 +325,8 @@ struct Buffers {
     refinement: wgpu::Buffer,
     scalars: wgpu::Buffer,
     coefficients: wgpu::Buffer,
+    grouping: wgpu::Buffer,
+    factors: wgpu::Buffer,
     knots: wgpu::Buffer,
     energies: wgpu::Buffer,
     monitors: wgpu::Buffer,
@@ -363,6 +371,16 @@ impl Buffers {
             refinement: storage_buffer(device, "refinement state", &vec![0u8; REFINEMENT_BYTES * layout.batch]),
             scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
             coefficients: storage_buffer(device, "Lanczos coefficients", &zeros(2 * LANCZOS_ROUNDS * layout.batch)),
+            grouping: storage_buffer(
+                device,
+                "preconditioner groups",
+                &[&layout.groups[..], &layout.factor_offsets].concat(),
+            ),
+            factors: storage_buffer(
+                device,
+                "preconditioner factors",
+                &zeros(layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize),
+            ),
             knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
             energies: storage_buffer(device, "leaf energies", &zeros(slot_count)),
             monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
@@ -400,6 +418,8 @@ impl Buffers {
             "refinement" => &self.refinement,
             "scalars" => &self.scalars,
             "coefficients" => &self.coefficients,
+            "grouping" => &self.grouping,
+            "factors" => &self.factors,
             "knots" => &self.knots,
             "energies" => &self.energies,
             "monitors" => &self.monitors,
@@ -475,8 +495,8 @@ pub struct GpuBatch<T> {
     buffers: Buffers,
     /// Each pass's kernels, in [`KERNEL_PASSES`] order.
     kernels: Vec<Vec<Kernel>>,
-    /// Threads of each kind: slots, robots, goals, copies.
-    counts: [usize; 4],
+    /// Threads of each kind: slots, robots, goals, copies, copies × groups.
+    counts: [usize; 5],
     refinement: Refinement,
     scalar: std::marker::PhantomData<T>,
 }
@@ -593,7 +613,8 @@ impl<T: GpuReal> GpuBatch<T> {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
         }
-        let counts = [slot_count, robot_count, layout.batch * layout.unaries.len(), layout.batch];
+        let groups = layout.batch * (layout.groups.len() - 1);
+        let counts = [slot_count, robot_count, layout.batch * layout.unaries.len(), layout.batch, groups];
         Ok(Self {
             gpu: gpu.clone(),
             layout,
@@ -625,6 +646,7 @@ impl<T: GpuReal> GpuBatch<T> {
                         Threads::Robots => self.counts[1].div_ceil(64),
                         Threads::Goals => self.counts[2].div_ceil(64),
                         Threads::Copies => self.counts[3],
+                        Threads::Groups => self.counts[4].div_ceil(64),
                     };
                     let (x, y) = grid(groups, max);
                     pass.dispatch_workgroups(x as u32, y as u32, 1);

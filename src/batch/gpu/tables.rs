@@ -170,8 +170,8 @@ pub struct Params<T> {
     /// Centralized: the most rounds of conjugate gradients one dispatch runs
     /// ([`rounds_per_dispatch`]).
     pub cg_rounds_per_dispatch: u32,
-    /// Padding.
-    pub pad: u32,
+    /// Centralized: the preconditioner's groups of robots (`BatchLayout::groups`).
+    pub groups: u32,
 }
 
 /// A copy's Lyapunov monitor on the device (WGSL twin: `Monitor` in `shaders/metrics.wgsl`).
@@ -298,7 +298,7 @@ impl<T: GpuReal> Params<T> {
             monitor: run.monitor as u32,
             refinements: run.refinements as u32,
             cg_rounds_per_dispatch: rounds_per_dispatch(layout),
-            pad: 0,
+            groups: (layout.groups.len() - 1) as u32,
         }
     }
 }
@@ -309,9 +309,14 @@ const TRIPS_PER_DISPATCH: usize = 16_384;
 
 /// The rounds of conjugate gradients one dispatch runs on `layout`, from the loop trips of a
 /// round on one thread of a copy's workgroup: its robots (one in 64) times the largest CSR
-/// range, plus the tree reductions; between 1 and 64.
+/// range, its groups (one in 64) times the largest group's triangular solves, plus the tree
+/// reductions; between 1 and 64.
 pub fn rounds_per_dispatch(layout: &BatchLayout) -> u32 {
-    let trips = layout.robots.div_ceil(64) * (layout.widest_row() + 8) + 64;
+    let groups = layout.groups.len() - 1;
+    let widest_group = layout.groups.windows(2).map(|w| (w[1] - w[0]) as usize * layout.dim).max().unwrap_or(0);
+    let trips = layout.robots.div_ceil(64) * (layout.widest_row() + 12)
+        + groups.div_ceil(64) * widest_group * (widest_group + 2)
+        + 64;
     (TRIPS_PER_DISPATCH / trips).clamp(1, 64) as u32
 }
 
