@@ -1,9 +1,10 @@
 //! The block-Jacobi groups of the centralized solve's preconditioner (SPEC §4.1): runs of
-//! consecutive robots of one formation (a connected component of the distance leaves), of at
-//! most [`GROUP_MAX`] robots and never across a multiple of the CPU pipeline's chunk of
-//! robots. A group's block of the root metric — its robots' own blocks and the pair
-//! couplings among them — is factored once per solve; a robot in no formation is a group of
-//! one, its own `d×d` block as before.
+//! consecutive robots of one formation (a connected component of the distance leaves) of at
+//! most [`GROUP_MAX`] robots, never across a multiple of the CPU pipeline's chunk of robots.
+//! A group's block of the root metric — its robots' own blocks and the pair couplings among
+//! them — is factored once per solve. A robot in no formation, or in one larger than
+//! [`GROUP_MAX`] (a lattice, where runs of a few robots barely cut the rounds but cost dense
+//! solves), is a group of one: its own `d×d` block.
 
 use super::layout::{Pair, PairKind};
 
@@ -30,10 +31,14 @@ pub fn formation_groups(robots: usize, pairs: &[Pair]) -> Vec<u32> {
             parent[a.max(b)] = a.min(b);
         }
     }
+    let roots: Vec<usize> = (0..robots).map(|i| root(&mut parent, i)).collect();
+    let mut sizes = vec![0usize; robots];
+    roots.iter().for_each(|&r| sizes[r] += 1);
+    let grouped = |i: usize| sizes[roots[i]] > 1 && sizes[roots[i]] <= GROUP_MAX;
     let mut starts = vec![0u32];
     for i in 1..robots {
-        let size = i - *starts.last().unwrap() as usize;
-        if root(&mut parent, i) != root(&mut parent, i - 1) || size == GROUP_MAX || i % ALIGN == 0 {
+        let apart = roots[i] != roots[i - 1] || !grouped(i);
+        if apart || i % ALIGN == 0 {
             starts.push(i as u32);
         }
     }
@@ -74,14 +79,16 @@ mod tests {
         // Formations {0, 1, 2} (a chain), {4, 5} and {3} alone; collisions join nothing.
         let pairs = [pair(0, 1, true), pair(1, 2, true), pair(4, 5, true), pair(2, 3, false), pair(3, 4, false)];
         assert_eq!(formation_groups(6, &pairs), vec![0, 3, 4, 6]);
-        // A formation of 20 robots is cut every GROUP_MAX robots.
+        // A formation of more than GROUP_MAX robots keeps a block per robot.
         let chain: Vec<Pair> = (0..19).map(|i| pair(i, i + 1, true)).collect();
-        assert_eq!(formation_groups(20, &chain), vec![0, 8, 16, 20]);
+        assert_eq!(formation_groups(20, &chain), (0..=20).collect::<Vec<u32>>());
+        // Robots of one formation apart from each other make separate runs.
+        assert_eq!(formation_groups(4, &[pair(0, 2, true)]), vec![0, 1, 2, 3, 4]);
         // No group crosses a multiple of the CPU's chunk, and the last ends at the team.
-        let chain: Vec<Pair> = (250..259).map(|i| pair(i, i + 1, true)).collect();
+        let chain: Vec<Pair> = (252..259).map(|i| pair(i, i + 1, true)).collect();
         let groups = formation_groups(300, &chain);
         assert!(groups.windows(2).all(|w| w[0] / 256 == (w[1] - 1) / 256 && w[1] > w[0]));
-        assert!(groups.contains(&250) && groups.contains(&256) && groups.contains(&260));
+        assert!([252, 256, 260].iter().all(|s| groups.contains(s)) && !groups.contains(&253));
         assert_eq!(*groups.last().unwrap(), 300);
         assert_eq!(factor_offsets(&[0, 3, 4, 6], 2), vec![0, 36, 40, 56]);
     }
