@@ -1,40 +1,49 @@
 // The refinement's wide scalar where the adapter has no float64: double-single, an unevaluated
 // sum hi + lo of two f32 with |lo| ≤ ½ ulp(hi), about 48 bits (Dekker; Hida, Li and Bailey's
 // QD library). Sums use Knuth's two-sum and products Dekker's split, both exact in IEEE f32
-// arithmetic; but shader compilers may simplify algebraically (Mesa turns a − (s − (s − a))
-// into 0), so every rounding term is multiplied by `runtime_one()`, a 1 the compiler cannot
-// see (`params.one` in the stages). WGSL does not promise even that much, so the host runs
-// these on the adapter against exact arithmetic before it uses them (`double_single_works`). Twin
-// of wide_f64.wgsl.
+// arithmetic; but shader compilers may reassociate and simplify (llvmpipe computes
+// (a + b) − a as b), so every intermediate the algorithms rely on passes through `opaque`,
+// which the compiler cannot see through (`runtime_one()` is `params.one` in the stages). WGSL
+// does not promise even that much, so the host runs these on the adapter against exact
+// arithmetic before it uses them (`double_single_works`). Twin of wide_f64.wgsl.
 
 alias wide = vec2<f32>;
 
+// x, hidden from the compiler: XOR with the bits of a runtime 1 XOR those of 1.0 (zero, which
+// it cannot know), so that no float rewrite (reassociation, cancellation, fusion) reaches
+// through it.
+fn opaque(x: f32) -> f32 {
+    return bitcast<f32>(bitcast<u32>(x) ^ (bitcast<u32>(runtime_one()) ^ 0x3f800000u));
+}
+
 // a + b = s + e exactly.
 fn two_sum(a: f32, b: f32) -> vec2<f32> {
-    let s = a + b;
-    let v = (s - a) * runtime_one();
-    return vec2<f32>(s, (a - (s - v)) + (b - v));
+    let s = opaque(a + b);
+    let v = opaque(s - a);
+    let t = opaque(a - (s - v));
+    return vec2<f32>(s, t + (b - v));
 }
 
 // a + b = s + e exactly, for |a| ≥ |b|.
 fn quick_two_sum(a: f32, b: f32) -> vec2<f32> {
-    let s = a + b;
-    return vec2<f32>(s, b - (s - a) * runtime_one());
+    let s = opaque(a + b);
+    return vec2<f32>(s, b - opaque(s - a));
 }
 
 // a = hi + lo with 12-bit halves, whose products are exact in f32.
 fn split(a: f32) -> vec2<f32> {
-    let c = 4097.0 * a; // 2¹² + 1
-    let hi = c - (c - a) * runtime_one();
+    let c = opaque(4097.0 * a); // 2¹² + 1
+    let hi = c - opaque(c - a);
     return vec2<f32>(hi, a - hi);
 }
 
-// a · b = p + e exactly.
+// a · b = p + e exactly, each partial sum of Dekker's kept in its order.
 fn two_product(a: f32, b: f32) -> vec2<f32> {
-    let p = a * b;
+    let p = opaque(a * b);
     let x = split(a);
     let y = split(b);
-    return vec2<f32>(p, ((x.x * y.x - p) + x.x * y.y + x.y * y.x) + x.y * y.y);
+    let e = opaque(opaque(opaque(x.x * y.x - p) + x.x * y.y) + x.y * y.x);
+    return vec2<f32>(p, e + x.y * y.y);
 }
 
 fn wide_of(x: real) -> wide {

@@ -509,23 +509,26 @@ fn the_gpu_centralized_solve_is_within_1e_6_of_the_reference_on_crowded_teams() 
     }
 }
 
-/// The double-single refinement (pairs of f32, for adapters without float64) is used only
-/// where the adapter computes it exactly: `double_single_works` agrees with a direct probe of
-/// the adapter's sums (llvmpipe reassociates them, `(a + b) − a` = `b`, so there it must say
-/// no). Forced anyway, its answers on crowded teams of 10 to 150 robots stay within the bound
-/// they report; where the check passes they also reach the float64 refinement's class
-/// (within twice its error, plus 1e-6 where that is rounding-small).
+/// The double-single refinement (pairs of f32, for adapters without float64), forced on an
+/// adapter that has float64, gives the float64 refinement's accuracy class on crowded teams of
+/// 10 to 150 robots: within its own bound, within twice the float64-refined error (plus 1e-6
+/// where that is rounding-small), its residual within 10× float64's (48 bits against 53).
+/// Its arithmetic is exact on the adapter (`double_single_works`), and the check is not a
+/// formality: where the adapter reassociates plain f32 sums (llvmpipe: `(a + b) − a` = `b`),
+/// the same functions without `opaque` fail it.
 #[test]
-fn double_single_refinement_is_used_only_where_it_is_exact_and_stays_within_its_bound() {
-    use swarm_rmp::batch::gpu::{double_single_works, GpuBatch, Refinement};
+fn double_single_refinement_matches_float64_refinement() {
+    use swarm_rmp::batch::gpu::{double_single_works, double_single_works_in, GpuBatch, Refinement, WIDE_DS};
     let gpu = swarm_rmp::gpu::Gpu::new().unwrap();
+    assert!(gpu.f64, "{}: this test compares with float64", gpu.info.name);
+    assert!(double_single_works(&gpu).unwrap(), "{}: double-single is not exact", gpu.info.name);
     let probe = "@group(0) @binding(0) var<storage, read_write> v: array<f32>;
         @compute @workgroup_size(1) fn main() { v[2] = (v[0] + v[1]) - v[0]; }";
-    let reassociates = gpu.run_once(probe, &[1e8, 1.0, 0.0]).unwrap()[2] != 0.0;
-    let works = double_single_works(&gpu).unwrap();
-    assert!(!(works && reassociates), "{}: the check passed on reassociating sums", gpu.info.name);
-    if !reassociates {
-        assert!(works, "{}: sums are IEEE, but the check failed", gpu.info.name);
+    if gpu.run_once(probe, &[1e8, 1.0, 0.0]).unwrap()[2] != 0.0 {
+        let opaque = "return bitcast<f32>(bitcast<u32>(x) ^ (bitcast<u32>(runtime_one()) ^ 0x3f800000u));";
+        assert!(WIDE_DS.contains(opaque));
+        let unprotected = WIDE_DS.replace(opaque, "return x;");
+        assert!(!double_single_works_in(&gpu, &unprotected).unwrap(), "{}: reassociated sums passed", gpu.info.name);
     }
     let mut rng = Rng::new(8);
     for n in [10, 20, 40, 80, 150] {
@@ -537,12 +540,10 @@ fn double_single_refinement_is_used_only_where_it_is_exact_and_stays_within_its_
             let (a, quality) = batch::solve(&mut backend, Framework::Centralized, 0.0).unwrap();
             ((&DVector::from_vec(a) - &reference).norm() / reference.norm(), quality)
         };
-        let (ds, quality) = solve(Refinement::DoubleSingle);
-        assert!(ds <= quality.error_bound, "{n} robots: double-single error {ds:e} above its bound {quality:?}");
-        if works && gpu.f64 {
-            let (double, _) = solve(Refinement::Float64);
-            assert!(ds <= 2.0 * double + 1e-6, "{n} robots: double-single {ds:e}, float64 {double:e}");
-        }
+        let ((double, q64), (ds, qds)) = (solve(Refinement::Float64), solve(Refinement::DoubleSingle));
+        assert!(ds <= qds.error_bound, "{n} robots: double-single error {ds:e} above its bound {qds:?}");
+        assert!(ds <= 2.0 * double + 1e-6, "{n} robots: double-single {ds:e}, float64 {double:e}");
+        assert!(qds.residual <= 10.0 * q64.residual + 1e-13, "{n} robots: residuals {qds:?} {q64:?}");
     }
 }
 

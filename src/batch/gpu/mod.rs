@@ -67,15 +67,25 @@ pub enum Refinement {
 
 /// Whether double-single arithmetic works on `gpu`: `two_sum` and `two_product` of
 /// `shaders/wide_ds.wgsl` run on the adapter must give the exact rounding errors of f32 sums
-/// and products (computed exactly in f64: 24 by 24 bits fits in 53), and `wide_add`,
+/// and products (computed exactly in f64: a 24 by 24-bit product fits in 53 bits), and `wide_add`,
 /// `wide_mul` and `wide_sqrt` must agree with f64 to 2⁻⁴⁴, over a spread of mantissas and
 /// exponents. False where the driver reorders, fuses or simplifies what Knuth's and Dekker's
-/// algorithms rely on (llvmpipe reassociates sums: `(a + b) − a` gives `b`).
+/// algorithms rely on in spite of `opaque` (llvmpipe reassociates plain sums: `(a + b) − a`
+/// gives `b`).
 pub fn double_single_works(gpu: &Gpu) -> Result<bool> {
+    double_single_works_in(gpu, WIDE_DS)
+}
+
+/// The double-single scalar's WGSL (`shaders/wide_ds.wgsl`).
+pub const WIDE_DS: &str = include_str!("../../../shaders/wide_ds.wgsl");
+
+/// [`double_single_works`] for the double-single functions in `wide_ds` (the shipped ones are
+/// [`WIDE_DS`]; tests pass broken variants to see the check refuse them).
+pub fn double_single_works_in(gpu: &Gpu, wide_ds: &str) -> Result<bool> {
     let source = format!(
         "{}\n{}\n{}",
         <f32 as GpuReal>::PRELUDE,
-        include_str!("../../../shaders/wide_ds.wgsl"),
+        wide_ds,
         "@group(0) @binding(0) var<storage, read_write> v: array<f32>; // 14 per case, then 1
         fn runtime_one() -> f32 { return v[arrayLength(&v) - 1u]; }
         @compute @workgroup_size(1) fn main() {
@@ -113,7 +123,10 @@ pub fn double_single_works(gpu: &Gpu) -> Result<bool> {
     Ok(cases.iter().zip(output.chunks_exact(14)).all(|(&((a, a_lo), (b, b_lo)), got)| {
         let (p, s) = (a * b, a + b);
         let exact_product = got[4] == p && got[5] as f64 == a as f64 * b as f64 - p as f64;
-        let exact_sum = got[6] == s && got[7] as f64 == a as f64 + b as f64 - s as f64;
+        // The sum's error is `small − (s − big)`: `s − big` is exact in f64 (their exponents
+        // are within one), and so is the difference, whose exact value is an f32.
+        let (big, small) = if a.abs() >= b.abs() { (a, b) } else { (b, a) };
+        let exact_sum = got[6] == s && got[7] as f64 == small as f64 - (s as f64 - big as f64);
         let (x, y) = (wide(a, a_lo), wide(b, b_lo));
         let close = |got: f64, want: f64, scale: f64| (got - want).abs() <= 2f64.powi(-44) * scale;
         let add = close(wide(got[8], got[9]), x + y, x.abs() + y.abs());
