@@ -533,15 +533,7 @@ fn to_bools(flags: Vec<u32>) -> Vec<bool> {
 pub fn open(gpu: &Gpu, layout: BatchLayout, precision: Precision) -> Result<Box<dyn BatchBackend>> {
     Ok(match precision {
         Precision::F32 => Box::new(GpuBatch::<f32>::new(gpu, layout)?),
-        Precision::F64 if gpu.f64 => Box::new(GpuBatch::<f64>::new(gpu, layout)?),
-        Precision::F64 => {
-            return Err(Error::Gpu {
-                message: format!(
-                "{} has no float64 in shaders (wgpu's SHADER_F64): use --precision f32, or --backend cpu for float64",
-                gpu.info.name
-            ),
-            })
-        }
+        Precision::F64 => Box::new(GpuBatch::<f64>::new(gpu, layout)?),
     })
 }
 
@@ -574,7 +566,10 @@ impl<T: GpuReal> GpuBatch<T> {
         }
         if T::PRECISION == Precision::F64 && !gpu.f64 {
             return Err(Error::Gpu {
-                message: format!("{} has no float64 in shaders (wgpu's SHADER_F64)", gpu.info.name),
+                message: format!(
+                    "{} has no float64 in shaders (wgpu's SHADER_F64): use --precision f32, or --backend cpu for float64",
+                    gpu.info.name
+                ),
             });
         }
         let width = std::mem::size_of::<T>();
@@ -585,6 +580,8 @@ impl<T: GpuReal> GpuBatch<T> {
             ("leaf slots", slot_count * SLOT * width),
             ("robot RMPs", robot_count * ROBOT_RMP * width),
             ("RK4 start states", 2 * robot_count * layout.dim * width),
+            ("CG vectors", 5 * robot_count * layout.dim * width),
+            ("preconditioner factors", layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * width),
         ] {
             if bytes > limit {
                 return Err(Error::Gpu {
