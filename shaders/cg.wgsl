@@ -181,20 +181,35 @@ fn condition(rounds: u32) -> real {
     return select(REAL_MAX, kappa, extremes.x > 0.0 && finite(kappa) && kappa >= 1.0);
 }
 
+// A CSR entry's pair coupling −μ n nᵀ in copy b: the robot at its other end (NO_ROBOT for a
+// unary slot, which couples no one), μ and n.
+struct Coupling {
+    other: u32,
+    mu: real,
+    n: vec3<real>,
+}
+
+const NO_ROBOT: u32 = 0xffffffffu;
+
+fn coupling(b: u32, entry: u32) -> Coupling {
+    if (entry & ENTRY_UNARY) != 0u {
+        return Coupling(NO_ROBOT, 0.0, vec3<real>(0.0));
+    }
+    let p = entry / 2u;
+    let leaf = pairs[p];
+    let o = (b * params.pairs + p) * SLOT;
+    let n = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
+    return Coupling(select(leaf.i, leaf.j, entry % 2u == 0u), slots[o + 6u], n);
+}
+
 // Robot i's row of M p for copy b: its own block plus the pair couplings −μ n nᵀ p_other.
 fn metric_times_p(b: u32, i: u32) -> vec3<real> {
     var q = block_times(own_block(b * params.robots + i), vector(P, b, i));
     for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
-        let entry = entries[e];
-        if (entry & ENTRY_UNARY) != 0u {
-            continue;
+        let c = coupling(b, entries[e]);
+        if c.other != NO_ROBOT {
+            q = q - c.n * (c.mu * dot(c.n, vector(P, b, c.other)));
         }
-        let p = entry / 2u;
-        let leaf = pairs[p];
-        let other = select(leaf.i, leaf.j, entry % 2u == 0u);
-        let o = (b * params.pairs + p) * SLOT;
-        let nn = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
-        q = q - nn * (slots[o + 6u] * dot(nn, vector(P, b, other)));
     }
     return q;
 }
@@ -286,22 +301,14 @@ fn factor(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
             }
         }
         for (var e = offsets[a]; e < offsets[a + 1u]; e++) {
-            let entry = entries[e];
-            if (entry & ENTRY_UNARY) != 0u {
-                continue;
+            let c = coupling(b, entries[e]);
+            if c.other == NO_ROBOT || c.other < start || c.other >= a {
+                continue; // a unary slot, outside the group, or above the diagonal
             }
-            let p = entry / 2u;
-            let leaf = pairs[p];
-            let other = select(leaf.i, leaf.j, entry % 2u == 0u);
-            if other < start || other >= a {
-                continue; // outside the group, or above the diagonal
-            }
-            let col = (other - start) * d;
-            let slot = (b * params.pairs + p) * SLOT;
-            let nn = vec3<real>(slots[slot + 9u], slots[slot + 10u], slots[slot + 11u]);
+            let col = (c.other - start) * d;
             for (var u = 0u; u < d; u++) {
                 for (var v = 0u; v < d; v++) {
-                    factors[o + (row + u) * n + col + v] -= slots[slot + 6u] * nn[u] * nn[v];
+                    factors[o + (row + u) * n + col + v] -= c.mu * c.n[u] * c.n[v];
                 }
             }
         }
@@ -344,7 +351,7 @@ fn precondition_groups(b: u32, t: u32) {
         let d = params.dim;
         let n = (end - start) * d;
         // L y = r, then Lᵀ x = y.
-        var x: array<real, 24>;
+        var x: array<real, GROUP_MAX * 3u>;
         for (var i = 0u; i < n; i++) {
             var sum = vectors[R * rows + soa(params, i % d, b, start + i / d)];
             for (var c = 0u; c < i; c++) {

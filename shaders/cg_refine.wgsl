@@ -84,19 +84,14 @@ fn residual_of(b: u32, i: u32) -> Wide3 {
         wide_sub(wide_of(f.z), wide_dot(vec3<real>(m[2], m[4], m[5]), x)),
     );
     for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
-        let entry = entries[e];
-        if (entry & ENTRY_UNARY) != 0u {
+        let c = coupling(b, entries[e]);
+        if c.other == NO_ROBOT {
             continue;
         }
-        let p = entry / 2u;
-        let leaf = pairs[p];
-        let other = select(leaf.i, leaf.j, entry % 2u == 0u);
-        let o = (b * params.pairs + p) * SLOT;
-        let nn = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
-        let c = wide_mul(wide_of(slots[o + 6u]), wide_dot(nn, wide_vector(X, b, other)));
-        r.x = wide_add(r.x, wide_mul(wide_of(nn.x), c));
-        r.y = wide_add(r.y, wide_mul(wide_of(nn.y), c));
-        r.z = wide_add(r.z, wide_mul(wide_of(nn.z), c));
+        let t = wide_mul(wide_of(c.mu), wide_dot(c.n, wide_vector(X, b, c.other)));
+        r.x = wide_add(r.x, wide_mul(wide_of(c.n.x), t));
+        r.y = wide_add(r.y, wide_mul(wide_of(c.n.y), t));
+        r.z = wide_add(r.z, wide_mul(wide_of(c.n.z), t));
     }
     return r;
 }

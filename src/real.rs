@@ -52,17 +52,6 @@ impl std::fmt::Display for Precision {
     }
 }
 
-impl std::str::FromStr for Precision {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "f32" => Ok(Precision::F32),
-            "f64" => Ok(Precision::F64),
-            other => Err(format!("unknown precision `{other}`: use f32 or f64")),
-        }
-    }
-}
-
 impl Real for f64 {
     const PRECISION: Precision = Precision::F64;
     fn of(x: f64) -> Self {

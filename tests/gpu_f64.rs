@@ -4,7 +4,7 @@
 
 use swarm_rmp::batch::gpu::GpuReal;
 use swarm_rmp::batch::{shader_source, STAGES};
-use swarm_rmp::gpu::{read_back, storage_buffer, Gpu};
+use swarm_rmp::gpu::Gpu;
 
 /// Runs `real_exp`, `real_expm1`, `real_log1p`, `real_tanh` and `real_sincos` of the float64
 /// prelude on `xs`, six values per input.
@@ -13,58 +13,28 @@ fn on_device(gpu: &Gpu, xs: &[f64]) -> Vec<[f64; 6]> {
         "{}\n{}",
         <f64 as GpuReal>::PRELUDE,
         r#"
-@group(0) @binding(0) var<storage, read> xs: array<f64>;
-@group(0) @binding(1) var<storage, read_write> out: array<f64>;
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let k = id.x;
-    if k >= arrayLength(&xs) {
-        return;
+@group(0) @binding(0) var<storage, read_write> v: array<f64>; // xs [n], then six values each
+@compute @workgroup_size(1)
+fn main() {
+    let n = arrayLength(&v) / 7u;
+    for (var k = 0u; k < n; k++) {
+        let x = v[k];
+        let sc = real_sincos(x);
+        let o = n + 6u * k;
+        v[o] = real_exp(x);
+        v[o + 1u] = real_expm1(x);
+        v[o + 2u] = real_log1p(clamp(abs(x), 0.0, 1.0));
+        v[o + 3u] = real_tanh(x);
+        v[o + 4u] = sc.x;
+        v[o + 5u] = sc.y;
     }
-    let x = xs[k];
-    let sc = real_sincos(x);
-    out[6u * k] = real_exp(x);
-    out[6u * k + 1u] = real_expm1(x);
-    out[6u * k + 2u] = real_log1p(clamp(abs(x), 0.0, 1.0));
-    out[6u * k + 3u] = real_tanh(x);
-    out[6u * k + 4u] = sc.x;
-    out[6u * k + 5u] = sc.y;
 }
 "#
     );
-    let device = &gpu.device;
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("real_f64"),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("real_f64"),
-        layout: None,
-        module: &module,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
-    let input = storage_buffer(device, "xs", xs);
-    let output = storage_buffer(device, "out", &vec![0.0f64; 6 * xs.len()]);
-    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("real_f64"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
-        ],
-    });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_compute_pass(&Default::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &group, &[]);
-        pass.dispatch_workgroups(xs.len().div_ceil(64) as u32, 1, 1);
-    }
-    gpu.queue.submit([encoder.finish()]);
-    let flat: Vec<f64> = read_back(device, &gpu.queue, &output, 6 * xs.len()).unwrap();
-    flat.chunks_exact(6).map(|c| c.try_into().unwrap()).collect()
+    let mut values = xs.to_vec();
+    values.resize(7 * xs.len(), 0.0);
+    let out = gpu.run_once(&source, &values).unwrap();
+    out[xs.len()..].chunks_exact(6).map(|c| c.try_into().unwrap()).collect()
 }
 
 #[test]

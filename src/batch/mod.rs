@@ -26,7 +26,6 @@ pub use backend::{
     accelerations, accelerations_on, check, open, simulate, solve, solve_on, BatchBackend, CgReport, CopyReport,
     SolveQuality, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
-pub use groups::GROUP_MAX;
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;
 pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};

@@ -132,7 +132,7 @@ impl Gpu {
 
     /// Runs `wgsl`'s entry point `main` once, one workgroup, on a read-write storage buffer
     /// `v` holding `values`, and returns the buffer afterwards.
-    pub fn run_once(&self, wgsl: &str, values: &[f32]) -> Result<Vec<f32>> {
+    pub fn run_once<V: bytemuck::Pod>(&self, wgsl: &str, values: &[V]) -> Result<Vec<V>> {
         let device = &self.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {

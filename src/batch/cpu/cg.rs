@@ -85,18 +85,30 @@ fn matvec<T: Real, U: Real, const D: usize>(
     par_each(q, |i, q| {
         let mut sum = rmps[i].m.map(widen) * p[i];
         for &entry in &layout.entries[layout.offsets[i] as usize..layout.offsets[i + 1] as usize] {
-            if entry & ENTRY_UNARY != 0 {
-                continue;
+            if let Some((other, s)) = coupling(layout, slots, b, entry) {
+                let n = s.n.map(widen);
+                sum -= n * (widen(s.mu[0]) * n.dot(&p[other]));
             }
-            let leaf = &layout.pairs[entry as usize / 2];
-            let other = if entry % 2 == 0 { leaf.j } else { leaf.i } as usize;
-            let (slot, _) = entry_slot(entry, b, layout.batch, layout.pairs.len(), layout.unaries.len());
-            let s = &slots[slot];
-            let n = s.n.map(widen);
-            sum -= n * (widen(s.mu[0]) * n.dot(&p[other]));
         }
         *q = sum;
     });
+}
+
+/// A CSR entry's pair coupling `−μ n nᵀ` in copy `b` (twin: `coupling` in `shaders/cg.wgsl`):
+/// the robot at its other end and the slot holding `μ` and `n`; `None` for a unary slot.
+pub(super) fn coupling<'a, T: Real, const D: usize>(
+    layout: &BatchLayout,
+    slots: &'a [Slot<T, D>],
+    b: usize,
+    entry: u32,
+) -> Option<(usize, &'a Slot<T, D>)> {
+    if entry & ENTRY_UNARY != 0 {
+        return None;
+    }
+    let leaf = &layout.pairs[entry as usize / 2];
+    let other = if entry % 2 == 0 { leaf.j } else { leaf.i } as usize;
+    let (slot, _) = entry_slot(entry, b, layout.batch, layout.pairs.len(), layout.unaries.len());
+    Some((other, &slots[slot]))
 }
 
 /// The robot with the largest acceleration (the first of equals): where an ill-conditioned
@@ -120,6 +132,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// positive definite are flagged (their preconditioner block is zero).
     pub(super) fn cg_solve(&mut self) {
         let n = self.layout.robots;
+        let epsilon = self.layout.evaluation_epsilon(T::default_epsilon().to_f64());
         for b in 0..self.layout.batch {
             let rmps = &self.rmps[b * n..(b + 1) * n];
             factor_groups(&self.layout, &self.slots, rmps, b, &mut self.work.factors);
@@ -174,7 +187,6 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             total.robot = largest(x);
             let worst = &mut self.cg[b];
             worst.rounds = worst.rounds.max(total.iterations);
-            let epsilon = self.layout.evaluation_epsilon(T::default_epsilon().to_f64());
             if worst.solve.as_ref().map_or(true, |w| total.bound(epsilon) > w.bound(epsilon)) {
                 worst.solve = Some(total);
             }

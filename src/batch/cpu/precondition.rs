@@ -8,9 +8,10 @@
 use nalgebra::SVector;
 use rayon::prelude::*;
 
+use super::cg::coupling;
 use super::{RobotRmp, Slot, CHUNK};
 use crate::batch::groups::GROUP_MAX;
-use crate::batch::layout::{entry_slot, BatchLayout, ENTRY_UNARY};
+use crate::batch::layout::BatchLayout;
 use crate::real::Real;
 
 type V<T, const D: usize> = SVector<T, D>;
@@ -62,16 +63,11 @@ pub(super) fn factor_groups<T: Real, const D: usize>(
                 block[(row + u) * n + row + v] = rmp.m[(u, v)];
             }
             for &entry in &layout.entries[layout.offsets[a] as usize..layout.offsets[a + 1] as usize] {
-                if entry & ENTRY_UNARY != 0 {
-                    continue;
-                }
-                let leaf = &layout.pairs[entry as usize / 2];
-                let other = if entry % 2 == 0 { leaf.j } else { leaf.i } as usize;
+                let Some((other, s)) = coupling(layout, slots, b, entry) else { continue };
                 if other < start || other >= a {
                     continue; // outside the group, or above the diagonal
                 }
-                let (slot, _) = entry_slot(entry, b, layout.batch, layout.pairs.len(), layout.unaries.len());
-                let (s, col) = (&slots[slot], (other - start) * D);
+                let col = (other - start) * D;
                 for (u, v) in (0..D).flat_map(|u| (0..D).map(move |v| (u, v))) {
                     block[(row + u) * n + col + v] -= s.mu[0] * s.n[u] * s.n[v];
                 }

@@ -511,6 +511,8 @@ pub struct GpuBatch<T> {
     /// Threads of each kind: slots, robots, goals, copies, copies × groups.
     counts: [usize; 5],
     refinement: Refinement,
+    /// Rounds one `rounds` dispatch runs ([`rounds_per_dispatch`], as `Params` has it).
+    rounds_per_dispatch: usize,
     scalar: std::marker::PhantomData<T>,
 }
 
@@ -627,6 +629,7 @@ impl<T: GpuReal> GpuBatch<T> {
         let counts = [slot_count, robot_count, layout.batch * layout.unaries.len(), layout.batch, groups];
         Ok(Self {
             gpu: gpu.clone(),
+            rounds_per_dispatch: rounds_per_dispatch(&layout) as usize,
             layout,
             run,
             buffers,
@@ -668,7 +671,7 @@ impl<T: GpuReal> GpuBatch<T> {
 
     /// How many `rounds` dispatches a centralized solve takes: enough for its most rounds.
     fn round_dispatches(&self) -> usize {
-        self.run.cg_max_rounds.div_ceil(rounds_per_dispatch(&self.layout) as usize).max(1)
+        self.run.cg_max_rounds.div_ceil(self.rounds_per_dispatch).max(1)
     }
 
     /// The dispatches of `pass` in order: its kernels, the repeated ones as often as the run
