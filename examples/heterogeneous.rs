@@ -31,7 +31,7 @@ fn main() -> swarm_rmp::Result<()> {
             team.push(Subtask::Collision {
                 pair: [i, j],
                 safety_distance: 0.18,
-                leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.2 },
+                leaf: Collision::new(1e-5, 1e-8, 0.2),
             })?;
         }
     }

@@ -86,7 +86,8 @@ struct PairLeaf {
     eta: real,
     epsilon: real,
     length: real,
-    pad: real,
+    taper_end: real,   // collision: z at the cutoff (SPEC §3.2.1)
+    taper_width: real, // collision: the taper's width in z; 0 without a cutoff
 }
 
 struct UnaryLeaf {
@@ -113,12 +114,22 @@ struct UnaryLeaf {
     omega: real,
     phase: real,
     tolerance: real,
-    pad3: real,
+    taper_end: real,   // obstacle: z at the cutoff (SPEC §3.2.1)
+    taper_width: real, // obstacle: the taper's width in z; 0 without a cutoff
 }
 
 // Solves the d×d block m a = f (m as xx, xy, xz, yy, yz, zz) by Cholesky; w is 1 when m is
-// positive definite and 0 (with a = 0) when it is not.
+// positive definite and 0 (with a = 0) when it is not. A zero block (a robot on which no leaf
+// acts) gives a = 0 with w = 1: the zero-metric rule of SPEC §3.2.1.
+// CPU twin: `solve_block` in src/batch/cpu/resolve.rs.
 fn solve_block(m: array<real, 6>, f_in: vec3<real>, dim: u32) -> vec4<real> {
+    var zero = m[0] == 0.0 && m[1] == 0.0 && m[3] == 0.0;
+    if dim == 3u {
+        zero = zero && m[2] == 0.0 && m[4] == 0.0 && m[5] == 0.0;
+    }
+    if zero {
+        return vec4<real>(0.0, 0.0, 0.0, 1.0);
+    }
     var f = f_in;
     let a11 = m[0];
     let a21 = m[1];

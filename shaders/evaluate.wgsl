@@ -85,10 +85,19 @@ struct Terms {
     phi: real,
 }
 
-fn collision_terms(alpha: real, epsilon: real, eta: real, z_in: real, zd: real) -> Terms {
+// The collision GDS (SPEC §3.2) with its optional C² taper to zero at the cutoff (§3.2.1).
+// CPU twin: `Collision::terms_in` in src/leaves/collision.rs.
+fn collision_terms(alpha: real, epsilon: real, eta: real, taper_end: real, taper_width: real, z_in: real, zd: real) -> Terms {
     let z = max(z_in, COLLISION_Z_MIN);
-    let w = 1.0 / (z * z * z * z);
-    let dw = -4.0 * w / z;
+    var w = 1.0 / (z * z * z * z);
+    var dw = -4.0 * w / z;
+    if taper_width > 0.0 {
+        let t = clamp((z_in - (taper_end - taper_width)) / taper_width, 0.0, 1.0);
+        let tau = 1.0 - t * t * t * (t * (6.0 * t - 15.0) + 10.0);
+        let dtau = -30.0 * t * t * (1.0 - t) * (1.0 - t) / taper_width;
+        dw = dw * tau + w * dtau;
+        w = w * tau;
+    }
     let closing = min(zd, 0.0);
     let u = epsilon + closing * zd;
     let g = w * u;
@@ -101,7 +110,7 @@ fn distance_terms(c: real, alpha: real, eta: real, z: real) -> Terms {
 
 fn pair_terms(leaf: PairLeaf, z: real, zd: real) -> Terms {
     if leaf.kind == 0u {
-        return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, z, zd);
+        return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, leaf.taper_end, leaf.taper_width, z, zd);
     }
     return distance_terms(leaf.c, leaf.alpha, leaf.eta, z);
 }
@@ -261,7 +270,7 @@ fn evaluate_unary(b: u32, u: u32) {
     if leaf.kind == 3u {
         // Static obstacle: the collision GDS on |x − c|/R − 1 (SPEC §3.2).
         let g = geometry(x - vec3<real>(leaf.cx, leaf.cy, leaf.cz), v, leaf.radius, 1.0);
-        let t = collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, g.z, g.zd);
+        let t = collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, leaf.taper_end, leaf.taper_width, g.z, g.zd);
         let fm = force_and_metric(t, g.zd, g.zd);
         let a = (fm.x - fm.y * g.curvature) / leaf.radius;
         write_slot(k, g.n * a, none, fm.y / (leaf.radius * leaf.radius), 0.0, 0.0, g.n);

@@ -1,7 +1,8 @@
 // Stage 3 (RMP-forest, SPEC §5): each robot solves its own d×d system M a = f by Cholesky.
-// A metric that is not positive definite gives a = 0 and raises the robot's flag, which the
+// A robot with no metric (M_i = 0) does not accelerate (SPEC §3.2.1); any other metric that
+// is not positive definite gives a = 0 and raises the robot's flag, which the
 // host reports as a singular metric naming the robot (the CPU path's rule).
-// CPU twin: src/batch/resolve.rs.
+// CPU twin: src/batch/cpu/resolve.rs.
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> rmps: array<real>;

@@ -39,7 +39,8 @@ impl Rmp {
         self.f.len()
     }
 
-    /// `a = M⁻¹ f` by Cholesky; a metric that is not positive definite is
+    /// `a = M⁻¹ f` by Cholesky; `a = 0` for `M = 0` (the pseudo-inverse's answer: nothing acts
+    /// on this node, SPEC §3.2.1); any other metric that is not positive definite is
     /// [`Error::SingularMetric`] naming `node`.
     ///
     /// ```
@@ -47,12 +48,17 @@ impl Rmp {
     /// use swarm_rmp::Rmp;
     /// let rmp = Rmp { f: DVector::from_vec(vec![2.0, 3.0]), m: DMatrix::from_diagonal_element(2, 2, 4.0) };
     /// assert_eq!(rmp.resolve("root").unwrap(), DVector::from_vec(vec![0.5, 0.75]));
-    /// assert!(Rmp::zeros(2).resolve("root").is_err());
+    /// assert_eq!(Rmp::zeros(2).resolve("root").unwrap(), DVector::zeros(2));
+    /// let rank_one = Rmp { f: DVector::zeros(2), m: DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]) };
+    /// assert!(rank_one.resolve("root").is_err());
     /// ```
     pub fn resolve(&self, node: &str) -> Result<DVector<f64>> {
         let singular = || Error::SingularMetric { node: node.to_string() };
         if !self.m.iter().chain(self.f.iter()).all(|v| v.is_finite()) {
             return Err(Error::NonFinite { what: format!("RMP at {node}") });
+        }
+        if self.m.iter().all(|&v| v == 0.0) {
+            return Ok(DVector::zeros(self.dim()));
         }
         let chol = self.m.clone().cholesky().ok_or_else(singular)?;
         // A Cholesky factor with a tiny pivot is numerically singular: reject it too.

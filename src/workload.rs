@@ -69,7 +69,7 @@ pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Sw
             team.push(Subtask::Collision {
                 pair: [r, s],
                 safety_distance: 0.18,
-                leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 },
+                leaf: Collision::new(1e-5, 1e-8, 0.5),
             })?;
             team.push(Subtask::DistanceA { pair: [r, s], length, leaf: DistanceA { c: 1.0, alpha: 1.0, eta: 2.0 } })?;
         }
@@ -134,7 +134,7 @@ pub fn peer_swarm(robots: usize, neighbours: usize, seed: u64) -> Result<Swarm> 
     }
     offsets.truncate(neighbours);
     offsets.retain(|&(dx, dy)| dy > 0 || (dy == 0 && dx > 0));
-    let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 };
+    let leaf = Collision::new(1e-5, 1e-8, 0.5);
     for r in 0..robots as isize {
         let (cx, cy) = (r % side, r / side);
         for &(dx, dy) in &offsets {

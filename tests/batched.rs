@@ -201,18 +201,41 @@ fn a_copy_runs_the_same_alone_and_in_a_batch(open: Open) {
     }
 }
 
-fn a_robot_without_metric_is_flagged(open: Open) {
-    let mut team = Team::new(2, 3).unwrap();
+fn a_robot_without_metric_is_at_rest_and_a_singular_one_is_flagged(open: Open) {
+    // Robot 1 has no leaf: the zero-metric rule gives a = 0, with no flag (SPEC §3.2.1).
+    // Robot 2's only leaf is a distance leaf: a rank-one metric, singular and flagged.
+    let mut team = Team::new(2, 4).unwrap();
     let damper = swarm_rmp::leaves::Damper { dim: 2, c: 1.0, eta: 1.0 };
+    let leaf = swarm_rmp::leaves::DistanceA { c: 1.0, alpha: 1.0, eta: 1.0 };
     team.push(swarm_rmp::Subtask::Damper { robot: 0, leaf: damper }).unwrap();
-    team.push(swarm_rmp::Subtask::Damper { robot: 2, leaf: damper }).unwrap();
-    let q = DVector::from_vec(vec![0.0, 0.0, 1.0, 0.0, 2.0, 0.0]);
+    team.push(swarm_rmp::Subtask::Damper { robot: 3, leaf: damper }).unwrap();
+    team.push(swarm_rmp::Subtask::DistanceA { pair: [3, 2], length: 0.5, leaf }).unwrap();
+    let q = DVector::from_vec(vec![0.0, 0.0, 1.0, 0.0, 2.0, 0.0, 3.0, 0.2]);
+    let qd = DVector::from_vec(vec![0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     for framework in [Framework::Decentralized, Framework::Centralized] {
-        let mut backend = open(BatchLayout::new(&team, &[(q.clone(), DVector::zeros(6))]).unwrap());
+        let mut backend = open(BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap());
         let err = batch::accelerations(backend.as_mut(), framework, 0.0).unwrap_err().to_string();
-        assert!(err.contains("singular metric at robot 1"), "{framework}: {err}");
-        assert_eq!(backend.singular().unwrap(), vec![false, true, false], "{framework}");
-        assert!(backend.accelerations().unwrap().iter().all(|v| v.is_finite()), "{framework}");
+        // The centralized solve cannot converge on a singular system and says so first.
+        let named = err.contains("singular metric at robot 2")
+            || (framework == Framework::Centralized && err.contains("ill-conditioned"));
+        assert!(named, "{framework}: {err}");
+        assert_eq!(backend.singular().unwrap(), vec![false, false, true, false], "{framework}");
+        let a = backend.accelerations().unwrap();
+        assert!(a.iter().all(|v| v.is_finite()), "{framework}");
+        assert_eq!(&a[2..4], &[0.0, 0.0], "{framework}: robot 1 has no metric");
+    }
+    let mut at_rest = Team::new(2, 2).unwrap();
+    at_rest.push(swarm_rmp::Subtask::Damper { robot: 0, leaf: damper }).unwrap();
+    for framework in [Framework::Decentralized, Framework::Centralized] {
+        let reference = at_rest.resolve(framework, &q.rows(0, 4).into_owned(), &qd.rows(0, 4).into_owned(), 0.0);
+        let mut backend =
+            open(BatchLayout::new(&at_rest, &[(q.rows(0, 4).into_owned(), qd.rows(0, 4).into_owned())]).unwrap());
+        let a = batch::accelerations(backend.as_mut(), framework, 0.0).unwrap();
+        let expected = reference.unwrap();
+        for (k, (x, y)) in a.iter().zip(expected.iter()).enumerate() {
+            assert!((x - y).abs() <= 1e-6 * (1.0 + y.abs()), "{framework}: component {k}: {x} vs {y}");
+        }
+        assert_eq!(&a[2..4], &[0.0, 0.0], "{framework}");
     }
 }
 
@@ -247,8 +270,8 @@ macro_rules! backend_tests {
             }
 
             #[test]
-            fn a_robot_without_metric_is_flagged() {
-                super::a_robot_without_metric_is_flagged($open);
+            fn a_robot_without_metric_is_at_rest_and_a_singular_one_is_flagged() {
+                super::a_robot_without_metric_is_at_rest_and_a_singular_one_is_flagged($open);
             }
         }
     };

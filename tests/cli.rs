@@ -172,9 +172,10 @@ fn bad_input_is_an_error_that_names_it_and_writes_nothing() {
     assert!(stderr(&o).contains("line 10") && stderr(&o).contains("robot index 3"), "{}", stderr(&o));
     assert_nothing_written(&out);
 
-    // A robot with no leaf has a singular metric: the run fails before writing anything.
+    // A robot whose only leaf is a distance leaf has a singular (rank-one) metric: the run
+    // fails before writing anything.
     let singular = dir.path().join("singular.toml");
-    std::fs::write(&singular, "framework = \"decentralized\"\ndim = 2\ndt = 0.01\nduration = 1.0\n\n[[robot]]\nposition = [0.0, 0.0]\n\n[[robot]]\nposition = [1.0, 0.0]\n\n[[damper]]\nrobots = [0]\nmetric = 1.0\neta = 1.0\n").unwrap();
+    std::fs::write(&singular, "framework = \"decentralized\"\ndim = 2\ndt = 0.01\nduration = 1.0\n\n[[robot]]\nposition = [0.0, 0.0]\n\n[[robot]]\nposition = [1.0, 0.0]\n\n[[damper]]\nrobots = [0]\nmetric = 1.0\neta = 1.0\n\n[[distance]]\nkind = \"a\"\nedges = [[0, 1]]\nmetric = 1.0\neta = 1.0\n").unwrap();
     let o = swarm_rmp(&["run", singular.to_str().unwrap(), "--out", out_arg]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("singular metric at robot 1"), "{}", stderr(&o));

@@ -199,23 +199,28 @@ fn forest_damping_power(team: &Team, q: &DVector<f64>, qd: &DVector<f64>) -> f64
 }
 
 #[test]
-fn a_robot_without_leaves_is_a_singular_metric_named_in_the_error() {
-    let mut team = Team::new(2, 3).unwrap();
-    team.push(Subtask::DistanceA { pair: [0, 1], length: 0.5, leaf: DistanceA { c: 1.0, alpha: 1.0, eta: 1.0 } })
-        .unwrap();
-    team.push(Subtask::Damper { robot: 0, leaf: Damper { dim: 2, c: 1.0, eta: 1.0 } }).unwrap();
-    team.push(Subtask::Damper { robot: 1, leaf: Damper { dim: 2, c: 1.0, eta: 1.0 } }).unwrap();
-    let q = DVector::from_vec(vec![0.0, 0.0, 1.0, 0.0, 2.0, 0.0]);
-    let qd = DVector::zeros(6);
+fn a_robot_without_leaves_does_not_accelerate_in_either_framework() {
+    // SPEC §3.2.1, the zero-metric rule: robot 2 has no leaf, so M_2 = 0 and a_2 = 0, and the
+    // others move exactly as in the team without it.
+    let leaves = |robots| {
+        let mut team = Team::new(2, robots).unwrap();
+        let leaf = DistanceA { c: 1.0, alpha: 1.0, eta: 1.0 };
+        team.push(Subtask::DistanceA { pair: [0, 1], length: 0.5, leaf }).unwrap();
+        team.push(Subtask::Damper { robot: 0, leaf: Damper { dim: 2, c: 1.0, eta: 1.0 } }).unwrap();
+        team.push(Subtask::Damper { robot: 1, leaf: Damper { dim: 2, c: 1.0, eta: 1.0 } }).unwrap();
+        team
+    };
+    let q = DVector::from_vec(vec![0.0, 0.0, 1.0, 0.3, 2.0, 0.0]);
+    let qd = DVector::from_vec(vec![0.1, -0.2, 0.0, 0.4, 1.0, 1.0]);
     for framework in [Framework::Centralized, Framework::Decentralized] {
-        match team.resolve(framework, &q, &qd, 0.0) {
-            Err(Error::SingularMetric { node }) => {
-                assert!(node.contains("robot 2"), "{framework}: {node}")
-            }
-            other => panic!("{framework}: expected a singular metric, got {other:?}"),
-        }
+        let a = leaves(3).resolve(framework, &q, &qd, 0.0).unwrap();
+        let two = leaves(2).resolve(framework, &q.rows(0, 4).into_owned(), &qd.rows(0, 4).into_owned(), 0.0).unwrap();
+        assert_eq!(a.rows(0, 4), two.rows(0, 4), "{framework}");
+        assert_eq!(a.rows(4, 2), DVector::zeros(2).rows(0, 2), "{framework}");
     }
-    match team.paper_tree().unwrap().resolve(&q, &qd, 0.0) {
+    // The general tree resolves its root as one RMP: a root metric with zero rows among
+    // non-zero ones is singular there (the rule is per robot, for teams).
+    match leaves(3).paper_tree().unwrap().resolve(&q, &qd, 0.0) {
         Err(Error::SingularMetric { node }) => assert_eq!(node, "root"),
         other => panic!("tree: expected a singular metric, got {other:?}"),
     }

@@ -5,7 +5,7 @@ mod common;
 
 use common::{gradient, jacobian, rel_err, Rng};
 use nalgebra::{DMatrix, DVector};
-use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Leaf};
+use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Leaf, ScalarGds, Taper};
 
 const H: f64 = 1e-6;
 /// Central differences of smooth `G` and `Φ` with h = 1e-6 err by ~1e-10 relative; the
@@ -47,7 +47,7 @@ fn check(name: &str, leaf: &dyn Leaf, z: &DVector<f64>, zd: &DVector<f64>) {
 
 #[test]
 fn collision_leaf_is_its_gds() {
-    let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 };
+    let leaf = Collision::new(1e-5, 1e-8, 0.5);
     let mut rng = Rng::new(3);
     for _ in 0..200 {
         // Away from ż = 0, where min(0, ż) has a kink, and above the floor of z.
@@ -58,6 +58,81 @@ fn collision_leaf_is_its_gds() {
         }
         check("collision", &leaf, &z, &DVector::from_element(1, zd));
     }
+}
+
+/// A tapered collision leaf as a scenario would give it: d_S = 0.18, cutoff 1 m, taper 0.25 m,
+/// so `z` runs from 0 to the taper's start at 3.17 and to the cutoff at 4.56.
+fn tapered() -> Collision {
+    Collision { taper: Some(Taper::new(1.0, 0.25, 0.18)), ..Collision::new(1e-5, 1e-8, 0.5) }
+}
+
+#[test]
+fn tapered_collision_leaf_is_its_gds() {
+    // SPEC §3.2.1: with w̃ = w τ every formula of §3.2 still comes from one GDS, across the
+    // untapered part, the taper and its two ends (the same 1e-6 as the untapered leaf).
+    let leaf = tapered();
+    let end = leaf.taper.unwrap().end;
+    let mut rng = Rng::new(31);
+    for _ in 0..300 {
+        let z = DVector::from_element(1, rng.range(0.05, end - 1e-3));
+        let zd = rng.range(0.01, 2.0) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+        check("tapered collision", &leaf, &z, &DVector::from_element(1, zd));
+    }
+}
+
+#[test]
+fn the_taper_matches_its_definition_in_metres_and_is_twice_differentiable() {
+    // τ from SPEC §3.2.1's own form in ρ, t = (ρ − (r_c − h))/h, against Taper's form in
+    // z = ρ/s − 1 (rounding only: 1e-12); dτ/dz = s dτ/dρ by central differences of τ (the
+    // quintic's fourth derivative is 360/h⁴ ≈ 1e5 for h = 0.25, so h_fd = 1e-5 errs ~1e-6).
+    let (r_c, h, s) = (1.0, 0.25, 0.18);
+    let taper = Taper::new(r_c, h, s);
+    let exact = |rho: f64| {
+        let t = ((rho - (r_c - h)) / h).clamp(0.0, 1.0);
+        1.0 - (6.0 * t.powi(5) - 15.0 * t.powi(4) + 10.0 * t.powi(3))
+    };
+    for k in 0..=400 {
+        let rho = 0.7 + 0.35 * k as f64 / 400.0;
+        let z = rho / s - 1.0;
+        let (tau, dtau) = taper.factor(z);
+        assert!((tau - exact(rho)).abs() < 1e-12, "ρ = {rho}: τ = {tau}, expected {}", exact(rho));
+        let fd = s * (exact(rho + 1e-5) - exact(rho - 1e-5)) / 2e-5;
+        assert!((dtau - fd).abs() < 1e-5, "ρ = {rho}: dτ/dz = {dtau}, by differences {fd}");
+    }
+    // C² at both ends: τ' and τ'' vanish there, so w̃'' is continuous where the taper starts
+    // and the leaf meets zero smoothly at the cutoff. τ'' by differences of τ' on each side.
+    let z_start = (r_c - h) / s - 1.0;
+    for z0 in [z_start, taper.end] {
+        for side in [-1.0, 1.0] {
+            let z = z0 + side * 1e-7;
+            let second = (taper.factor(z + 1e-9).1 - taper.factor(z - 1e-9).1) / 2e-9;
+            assert!(taper.factor(z).1.abs() < 1e-9, "τ' at z = {z}");
+            assert!(second.abs() < 1e-3, "τ'' = {second} at z = {z}");
+        }
+    }
+}
+
+#[test]
+fn beyond_the_cutoff_the_collision_leaf_is_exactly_zero() {
+    // SPEC §3.2.1: for ρ ≥ r_c, f = 0, M = 0 and Φ = 0 exactly (not merely small), so a
+    // neighbour search gives exactly the all-pairs policy.
+    let leaf = tapered();
+    let end = leaf.taper.unwrap().end;
+    for z in [end, end + 1e-12, end + 0.5, 10.0 * end, 1e6] {
+        for zd in [-3.0, -1e-3, 0.0, 2.0] {
+            let t = leaf.terms(z, zd);
+            let (f, m) = t.force_and_metric(zd, zd);
+            assert_eq!((f, m, t.phi, t.g, t.b), (0.0, 0.0, 0.0, 0.0, 0.0), "z = {z}, ż = {zd}");
+        }
+    }
+    // Just inside, the leaf still acts (the taper is not a step).
+    let (_, m) = leaf.terms(end - 0.05, -1.0).force_and_metric(-1.0, -1.0);
+    assert!(m > 0.0);
+    // And without a cutoff the paper's leaf is untouched: bit-identical to w = z⁻⁴.
+    let paper = Collision::new(1e-5, 1e-8, 0.5);
+    let z: f64 = 0.7;
+    let w = 1.0 / (z * z * z * z);
+    assert_eq!(paper.terms(z, 0.0).phi, 0.5 * 1e-5 * w * w);
 }
 
 #[test]
@@ -124,7 +199,7 @@ fn goal_rmpb_and_damper_are_their_gds() {
 #[test]
 fn collision_leaf_stays_finite_at_and_inside_the_safety_distance() {
     // SPEC §3.2: z ≤ 0 follows the documented floor; never inf or NaN.
-    let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.2 };
+    let leaf = Collision::new(1e-5, 1e-8, 0.2);
     for z in [0.0, -0.5, -1.0, 1e-12] {
         for zd in [-100.0, 0.0, 100.0] {
             let rmp = leaf.rmp(&DVector::from_element(1, z), &DVector::from_element(1, zd));

@@ -141,9 +141,12 @@ fn inconsistent_tables_are_named() {
 }
 
 #[test]
-fn a_scenario_without_metric_on_a_robot_fails_when_resolved_naming_the_robot() {
+fn a_robot_with_a_rank_deficient_metric_fails_when_resolved_naming_the_robot() {
+    // Robot 1's only leaf is a distance leaf along x: its metric c n nᵀ is singular (not zero,
+    // which the zero-metric rule would resolve to a = 0).
+    let distance = "\n[[distance]]\nkind = \"a\"\nedges = [[0, 1]]\nmetric = 1.0\neta = 1.0\n";
     let s = Scenario::parse(
-        &format!("{HEAD}{TWO_ROBOTS}\n[[damper]]\nrobots = [0]\nmetric = 1.0\neta = 1.0\n"),
+        &format!("{HEAD}{TWO_ROBOTS}{distance}\n[[damper]]\nrobots = [0]\nmetric = 1.0\neta = 1.0\n"),
         "test.toml",
         "test",
     )
@@ -152,4 +155,57 @@ fn a_scenario_without_metric_on_a_robot_fails_when_resolved_naming_the_robot() {
         let err = s.initial_acceleration(framework).unwrap_err().to_string();
         assert!(err.contains("robot 1"), "{err}");
     }
+}
+
+#[test]
+fn a_robot_without_leaves_does_not_accelerate() {
+    let s = Scenario::parse(
+        &format!("{HEAD}{TWO_ROBOTS}\n[[damper]]\nrobots = [0]\nmetric = 1.0\neta = 1.0\n"),
+        "test.toml",
+        "test",
+    )
+    .unwrap();
+    for framework in [Framework::Centralized, Framework::Decentralized] {
+        let a = s.initial_acceleration(framework).unwrap();
+        assert_eq!(a.as_slice(), &[0.0; 4], "{framework}");
+    }
+}
+
+#[test]
+fn cutoff_and_taper_errors_name_the_key_and_line() {
+    // SPEC §3.2.1: `cutoff` > safety distance (or obstacle radius), 0 < `taper` ≤ cutoff − it,
+    // the default taper cutoff/4 must fit too, and `taper` needs a `cutoff`.
+    let collision = |extra: &str| {
+        format!(
+            "{HEAD}{TWO_ROBOTS}{DAMPERS}\n[[collision]]\npairs = \"all\"\nsafety_distance = 0.2\nalpha = 1e-5\nepsilon = 1e-8\neta = 0.2\n{extra}"
+        )
+    };
+    assert_names(&collision("cutoff = 0.2\n"), "cutoff", &["cutoff", "safety_distance = 0.2", "got 0.2"]);
+    assert_names(&collision("cutoff = 0.25\n"), "cutoff", &["cutoff", "default taper", "give `taper`"]);
+    assert_names(&collision("cutoff = 1.0\ntaper = 0.9\n"), "taper", &["taper", "at most", "0.8"]);
+    assert_names(&collision("cutoff = 1.0\ntaper = 0.0\n"), "taper", &["taper", "greater than 0"]);
+    assert_names(&collision("taper = 0.1\n"), "taper", &["taper", "needs a `cutoff`"]);
+    assert_names(&collision("cutoff = -1.0\n"), "cutoff", &["cutoff", "greater than 0"]);
+    let obstacle = |extra: &str| {
+        format!(
+            "{HEAD}{TWO_ROBOTS}{DAMPERS}\n[[obstacle]]\ncenter = [0.0, 2.0]\nradius = 0.3\nrobots = \"all\"\nalpha = 1e-5\nepsilon = 1e-8\neta = 0.0\n{extra}"
+        )
+    };
+    assert_names(&obstacle("cutoff = 0.3\n"), "cutoff", &["cutoff", "radius = 0.3"]);
+    assert_names(&obstacle("cutoff = 1.0\ntaper = 0.8\n"), "taper", &["taper", "cutoff − radius"]);
+    // Valid: both default and explicit tapers parse, and the leaf carries the cutoff in z.
+    for extra in ["cutoff = 1.0\n", "cutoff = 1.0\ntaper = 0.8\n"] {
+        Scenario::parse(&collision(extra), "test.toml", "test").unwrap();
+    }
+    let s = Scenario::parse(&obstacle("cutoff = 1.5\n"), "test.toml", "test").unwrap();
+    let team = s.team().unwrap();
+    let taper = team
+        .subtasks()
+        .iter()
+        .find_map(|t| match t {
+            swarm_rmp::Subtask::Obstacle { leaf, .. } => leaf.taper,
+            _ => None,
+        })
+        .unwrap();
+    assert!((taper.end - 4.0).abs() < 1e-15 && (taper.width - 1.25).abs() < 1e-15, "{taper:?}");
 }

@@ -69,7 +69,7 @@ mod tests {
         let kind = if distance {
             PairKind::DistanceA(DistanceA { c: 1.0, alpha: 1.0, eta: 1.0 })
         } else {
-            PairKind::Collision(Collision { alpha: 1.0, epsilon: 1e-8, eta: 1.0 })
+            PairKind::Collision(Collision::new(1.0, 1e-8, 1.0))
         };
         Pair { i, j, scale: 1.0, offset: 0.0, kind }
     }

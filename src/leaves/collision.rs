@@ -1,4 +1,5 @@
-//! Pairwise collision avoidance and static obstacles (SPEC §3.2).
+//! Pairwise collision avoidance and static obstacles (SPEC §3.2), with the optional cutoff and
+//! its C² taper (SPEC §3.2.1).
 
 use super::{ScalarGds, ScalarTerms};
 use crate::real::Real;
@@ -9,7 +10,8 @@ use crate::real::Real;
 pub const COLLISION_Z_MIN: f64 = 0.01;
 
 /// The collision-avoidance GDS on `z = ρ/d_S − 1` (SPEC §3.2):
-/// `G = w u`, `w = z⁻⁴`, `u = ε + min(0, ż) ż`, `Φ = ½ α w²`, `B = η G`.
+/// `G = w u`, `w = z⁻⁴`, `u = ε + min(0, ż) ż`, `Φ = ½ α w²`, `B = η G`; with a [`Taper`],
+/// `w` is replaced by `w τ` (SPEC §3.2.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Collision {
     /// Barrier gain `α` (paper: 1e-5).
@@ -18,19 +20,60 @@ pub struct Collision {
     pub epsilon: f64,
     /// Damping `η`.
     pub eta: f64,
+    /// The cutoff beyond which the leaf is exactly zero, or `None` (the paper's leaf).
+    pub taper: Option<Taper>,
+}
+
+/// The cutoff of SPEC §3.2.1 in the leaf's own coordinate `z = ρ/s − 1`: the weight is scaled
+/// by `τ = 1 − (6t⁵ − 15t⁴ + 10t³)`, `t = clamp((z − (end − width))/width, 0, 1)`, which is 1
+/// up to `end − width`, 0 from `end` on, and twice continuously differentiable throughout.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Taper {
+    /// `z` at the cutoff, `r_c/s − 1`.
+    pub end: f64,
+    /// The taper's width in `z`, `h/s`.
+    pub width: f64,
+}
+
+impl Taper {
+    /// The taper of a cutoff `r_c` with taper width `h` (metres) on a map of scale `s`.
+    pub fn new(cutoff: f64, taper: f64, scale: f64) -> Self {
+        Self { end: cutoff / scale - 1.0, width: taper / scale }
+    }
+
+    /// `(τ, dτ/dz)` at `z`.
+    pub fn factor<T: Real>(&self, z: T) -> (T, T) {
+        let width = T::of(self.width);
+        let t = ((z - (T::of(self.end) - width)) / width).max(T::zero()).min(T::one());
+        let smooth = t * t * t * (t * (T::of(6.0) * t - T::of(15.0)) + T::of(10.0));
+        let one_minus = T::one() - t;
+        (T::one() - smooth, T::of(-30.0) * t * t * one_minus * one_minus / width)
+    }
 }
 
 impl Collision {
-    /// `(w, w')` with the documented floor on `z`.
-    fn w<T: Real>(z: T) -> (T, T) {
-        let z = z.max(T::of(COLLISION_Z_MIN));
-        let w = T::one() / (z * z * z * z);
-        (w, T::of(-4.0) * w / z)
+    /// The paper's leaf, without a cutoff.
+    pub fn new(alpha: f64, epsilon: f64, eta: f64) -> Self {
+        Self { alpha, epsilon, eta, taper: None }
     }
 
-    /// The GDS parts at `(z, ż)` in any scalar (SPEC §3.2).
+    /// `(w, w')` with the documented floor on `z`, tapered when the leaf has a cutoff.
+    fn w<T: Real>(&self, z: T) -> (T, T) {
+        let floored = z.max(T::of(COLLISION_Z_MIN));
+        let w = T::one() / (floored * floored * floored * floored);
+        let dw = T::of(-4.0) * w / floored;
+        match self.taper {
+            None => (w, dw),
+            Some(taper) => {
+                let (tau, dtau) = taper.factor(z);
+                (w * tau, dw * tau + w * dtau)
+            }
+        }
+    }
+
+    /// The GDS parts at `(z, ż)` in any scalar (SPEC §3.2, §3.2.1).
     pub fn terms_in<T: Real>(&self, z: T, zd: T) -> ScalarTerms<T> {
-        let (w, dw) = Self::w(z);
+        let (w, dw) = self.w(z);
         let closing = zd.min(T::zero());
         let u = T::of(self.epsilon) + closing * zd;
         let g = w * u;
@@ -45,9 +88,7 @@ impl Collision {
             phi: half * alpha * w * w,
         }
     }
-}
 
-impl Collision {
     /// `Φ = ½ α w²` in any scalar, with the floor on `z`.
     pub fn potential_in<T: Real>(&self, z: T) -> T {
         self.terms_in(z, T::zero()).phi

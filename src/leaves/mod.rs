@@ -10,7 +10,7 @@ mod damper;
 mod distance;
 mod goal_attractor;
 
-pub use collision::{Collision, COLLISION_Z_MIN};
+pub use collision::{Collision, Taper, COLLISION_Z_MIN};
 pub use damper::Damper;
 pub use distance::{DistanceA, DistanceB, Energy};
 pub use goal_attractor::{GoalA, GoalB};

@@ -6,11 +6,11 @@ use std::ops::Range;
 use nalgebra::DVector;
 use toml::Spanned;
 
-use super::schema::{File, GoalSpec, Kind, PotentialKind, Real, Selection};
+use super::schema::{File, GoalSpec, Kind, Positive, PotentialKind, Real, Selection};
 use super::{Controller, Scenario};
 use crate::error::{Error, Result};
 use crate::goal::Goal;
-use crate::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB};
+use crate::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Taper};
 use crate::sim::{Integrator, Limits};
 use crate::team::{PotentialController, Subtask, Team};
 
@@ -75,10 +75,54 @@ impl Context<'_> {
             .collect()
     }
 
+    /// The cutoff and taper of SPEC §3.2.1 on a map of scale `scale` (the `scale_key`):
+    /// `cutoff` > scale, `0 < taper ≤ cutoff − scale`, `taper` by default `cutoff/4`.
+    fn taper(
+        &self,
+        cutoff: &Option<Spanned<Positive>>,
+        taper: &Option<Spanned<Positive>>,
+        scale: f64,
+        scale_key: &str,
+    ) -> Result<Option<Taper>> {
+        let Some(cutoff) = cutoff else {
+            return match taper {
+                Some(t) => Err(self.error(&t.span(), "taper", "needs a `cutoff` in the same table")),
+                None => Ok(None),
+            };
+        };
+        let r_c = cutoff.get_ref().0;
+        if r_c <= scale {
+            return Err(self.error(&cutoff.span(), "cutoff", format!("must exceed {scale_key} = {scale}, got {r_c}")));
+        }
+        let room = r_c - scale;
+        let h = match taper {
+            Some(t) if t.get_ref().0 > room => {
+                return Err(self.error(
+                    &t.span(),
+                    "taper",
+                    format!("must be at most cutoff − {scale_key} = {room}, got {}", t.get_ref().0),
+                ))
+            }
+            Some(t) => t.get_ref().0,
+            None if r_c / 4.0 > room => {
+                return Err(self.error(
+                    &cutoff.span(),
+                    "cutoff",
+                    format!(
+                        "the default taper cutoff/4 = {} exceeds cutoff − {scale_key} = {room}: give `taper` or a larger cutoff",
+                        r_c / 4.0
+                    ),
+                ))
+            }
+            None => r_c / 4.0,
+        };
+        Ok(Some(Taper::new(r_c, h, scale)))
+    }
+
     /// Target lengths: as given, or the initial distances when omitted.
     fn lengths(
         &self,
-        given: Option<&Spanned<Vec<super::schema::Positive>>>,
+        given: Option<&Spanned<Vec<Positive>>>,
         edges: &Spanned<Vec<[usize; 2]>>,
         q: &DVector<f64>,
         dim: usize,
@@ -218,7 +262,8 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             Selection::All => (0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).collect(),
             Selection::List(list) => ctx.pairs(list, &c.pairs.span(), "pairs", n)?,
         };
-        let leaf = Collision { alpha: c.alpha.0, epsilon: c.epsilon.0, eta: c.eta.0 };
+        let taper = ctx.taper(&c.cutoff, &c.taper, c.safety_distance.0, "safety_distance")?;
+        let leaf = Collision { taper, ..Collision::new(c.alpha.0, c.epsilon.0, c.eta.0) };
         for pair in pairs {
             team.push(Subtask::Collision { pair, safety_distance: c.safety_distance.0, leaf })?;
         }
@@ -226,7 +271,8 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
     for o in &file.obstacle {
         let o = o.get_ref();
         let center = ctx.vector(&o.center, "center", dim)?;
-        let leaf = Collision { alpha: o.alpha.0, epsilon: o.epsilon.0, eta: o.eta.0 };
+        let taper = ctx.taper(&o.cutoff, &o.taper, o.radius.0, "radius")?;
+        let leaf = Collision { taper, ..Collision::new(o.alpha.0, o.epsilon.0, o.eta.0) };
         for robot in ctx.robots(&o.robots, "robots", n)? {
             team.push(Subtask::Obstacle { robot, center: center.clone(), radius: o.radius.0, leaf })?;
         }

@@ -154,6 +154,8 @@ pub struct CollisionSpec {
     pub alpha: NonNegative,
     pub epsilon: Positive,
     pub eta: NonNegative,
+    pub cutoff: Option<Spanned<Positive>>,
+    pub taper: Option<Spanned<Positive>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -165,6 +167,8 @@ pub struct ObstacleSpec {
     pub alpha: NonNegative,
     pub epsilon: Positive,
     pub eta: NonNegative,
+    pub cutoff: Option<Spanned<Positive>>,
+    pub taper: Option<Spanned<Positive>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -34,20 +34,33 @@ impl BlockSparse {
         }
     }
 
-    /// Solves `M a = f`. A robot whose own block is not positive definite is named in the
-    /// error; otherwise a failed factorization names the team's root.
+    /// Solves `M a = f`. A robot whose block is zero, with no coupling, does not accelerate
+    /// (the zero-metric rule, SPEC §3.2.1) and is left out of the system. A robot whose own
+    /// block is otherwise not positive definite is named in the error; otherwise a failed
+    /// factorization names the team's root.
     pub fn solve(&self, f: &DVector<f64>) -> Result<DVector<f64>> {
+        let zero = |block: &DMatrix<f64>| block.iter().all(|&v| v == 0.0);
+        let mut coupled = vec![false; self.diag.len()];
+        for (&(a, b), block) in &self.off {
+            if !zero(block) {
+                (coupled[a], coupled[b]) = (true, true);
+            }
+        }
         for (r, block) in self.diag.iter().enumerate() {
-            if block.clone().cholesky().is_none() {
+            if (coupled[r] || !zero(block)) && block.clone().cholesky().is_none() {
                 return Err(Error::SingularMetric { node: format!("robot {r} (its block of the root metric)") });
             }
         }
-        let order = self.reverse_cuthill_mckee();
-        let mut position = vec![0; order.len()];
+        let order: Vec<usize> =
+            self.reverse_cuthill_mckee().into_iter().filter(|&r| coupled[r] || !zero(&self.diag[r])).collect();
+        if order.is_empty() {
+            return Ok(DVector::zeros(f.len()));
+        }
+        let mut position = vec![usize::MAX; self.diag.len()];
         for (k, &r) in order.iter().enumerate() {
             position[r] = k;
         }
-        let (d, n) = (self.d, self.diag.len());
+        let (d, n) = (self.d, order.len());
         let mut coo = CooMatrix::new(d * n, d * n);
         let mut put = |a: usize, b: usize, block: &DMatrix<f64>| {
             for u in 0..d {
@@ -56,23 +69,29 @@ impl BlockSparse {
                 }
             }
         };
-        for (r, block) in self.diag.iter().enumerate() {
-            put(r, r, block);
+        for &r in &order {
+            put(r, r, &self.diag[r]);
         }
-        for (&(a, b), block) in &self.off {
+        for (&(a, b), block) in self.off.iter().filter(|(_, block)| !zero(block)) {
             put(a, b, block);
             put(b, a, &block.transpose());
         }
         let chol = CscCholesky::factor(&CscMatrix::from(&coo))
             .map_err(|_| Error::SingularMetric { node: "root (the team's coupled metric)".into() })?;
         let mut rhs = DMatrix::zeros(d * n, 1);
-        for r in 0..n {
+        for &r in &order {
             for u in 0..d {
                 rhs[(position[r] * d + u, 0)] = f[r * d + u];
             }
         }
         let x = chol.solve(&rhs);
-        Ok(DVector::from_fn(d * n, |k, _| x[(position[k / d] * d + k % d, 0)]))
+        let mut a = DVector::zeros(f.len());
+        for &r in &order {
+            for u in 0..d {
+                a[r * d + u] = x[(position[r] * d + u, 0)];
+            }
+        }
+        Ok(a)
     }
 
     /// A bandwidth-reducing order of the robots: breadth-first from a least-connected robot of

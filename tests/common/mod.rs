@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use nalgebra::{DMatrix, DVector};
-use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB};
+use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Taper};
 use swarm_rmp::{Goal, Subtask, Team};
 
 /// A small seeded generator (xorshift64*), so every test input is reproducible.
@@ -56,6 +56,9 @@ pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// A random team in `R^d` with every kind of leaf, robots spread so that pairs are apart.
+/// Robot `r` sits near `(0.7 r, 0.21 r, …)`, so a pair `m` robots apart is about `0.73 m` apart.
+/// Pairs and obstacles of even robots have a cutoff (SPEC §3.2.1) that leaves pairs one apart
+/// untapered, puts pairs two apart inside the taper and pairs three apart beyond the cutoff.
 pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Team, DVector<f64>, DVector<f64>) {
     let mut team = Team::new(d, n).unwrap();
     let q = DVector::from_fn(d * n, |k, _| {
@@ -64,12 +67,9 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
     let qd = rng.vector(d * n, -1.0, 1.0);
     for i in 0..n {
         for j in i + 1..n.min(i + 4) {
-            team.push(Subtask::Collision {
-                pair: [i, j],
-                safety_distance: 0.18,
-                leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.5 },
-            })
-            .unwrap();
+            let taper = (i % 2 == 0).then(|| Taper::new(1.8, 0.6, 0.18));
+            let leaf = Collision { taper, ..Collision::new(1e-5, 1e-8, 0.5) };
+            team.push(Subtask::Collision { pair: [i, j], safety_distance: 0.18, leaf }).unwrap();
             team.push(Subtask::DistanceA {
                 pair: [i, j],
                 length: 0.5,
@@ -96,7 +96,10 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
             robot: i,
             center: DVector::from_element(d, -1.0),
             radius: 0.3,
-            leaf: Collision { alpha: 1e-5, epsilon: 1e-8, eta: 0.0 },
+            leaf: Collision {
+                taper: (i % 2 == 0).then(|| Taper::new(2.5, 1.5, 0.3)),
+                ..Collision::new(1e-5, 1e-8, 0.0)
+            },
         })
         .unwrap();
         team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.01, eta: 0.01 } }).unwrap();
@@ -135,7 +138,7 @@ pub fn realistic_team(rng: &mut Rng, n: usize) -> (Team, DVector<f64>, DVector<f
     let mut team = Team::new(d, n).unwrap();
     for i in 0..n {
         for j in i + 1..n {
-            let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 1.0 };
+            let leaf = Collision::new(1e-5, 1e-8, 1.0);
             team.push(Subtask::Collision { pair: [i, j], safety_distance: safety, leaf }).unwrap();
         }
         let first = i - i % 5;
@@ -153,7 +156,7 @@ pub fn realistic_team(rng: &mut Rng, n: usize) -> (Team, DVector<f64>, DVector<f
         }
         team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.01, eta: 1.0 } }).unwrap();
         let center = DVector::from_vec(vec![-0.5, -0.5]);
-        let leaf = Collision { alpha: 1e-5, epsilon: 1e-8, eta: 1.0 };
+        let leaf = Collision::new(1e-5, 1e-8, 1.0);
         team.push(Subtask::Obstacle { robot: i, center, radius: 0.2, leaf }).unwrap();
     }
     (team, q, qd)

@@ -1,6 +1,6 @@
 //! Stage 3 for the RMP-forest on the CPU (twin of `shaders/resolve.wgsl`): one `d×d` Cholesky
-//! solve per robot (SPEC §5). A metric that is not positive definite gives zero and a raised
-//! flag.
+//! solve per robot (SPEC §5). A robot on which no leaf acts (`M_i = 0`) does not accelerate
+//! (SPEC §3.2.1); any other metric that is not positive definite gives zero and a raised flag.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -9,9 +9,13 @@ use rayon::prelude::*;
 use super::{CpuBatch, CHUNK};
 use crate::real::Real;
 
-/// Solves `m a = f` by Cholesky; `None` when `m` is not positive definite: some pivot keeps no
-/// more than [`Real::pivot_min`] of the largest diagonal entry (the shaders' `solve_block`).
+/// Solves `m a = f` by Cholesky; `a = 0` when `m = 0` (the zero-metric rule, SPEC §3.2.1);
+/// `None` when `m` is otherwise not positive definite: some pivot keeps no more than
+/// [`Real::pivot_min`] of the largest diagonal entry (the shaders' `solve_block`).
 pub(crate) fn solve_block<T: Real, const D: usize>(m: &SMatrix<T, D, D>, f: &SVector<T, D>) -> Option<SVector<T, D>> {
+    if m.iter().all(|&v| v == T::zero()) {
+        return Some(SVector::zeros());
+    }
     let scale = m.diagonal().iter().fold(T::zero(), |s, &x| s.max(x.abs()));
     let chol = m.cholesky()?;
     let pivots_ok = chol.l_dirty().diagonal().iter().all(|&l| l * l > T::pivot_min() * scale);

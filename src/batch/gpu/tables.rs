@@ -8,7 +8,7 @@ use bytemuck::{Pod, Zeroable};
 
 use crate::batch::layout::{BatchLayout, GoalPath, Pair, PairKind, Unary, UnaryKind, NO_GROUP};
 use crate::batch::params::RunParams;
-use crate::leaves::Energy;
+use crate::leaves::{Collision, Energy};
 
 use super::GpuReal;
 use crate::sim::Integrator;
@@ -73,8 +73,10 @@ pub struct PairLeaf<T> {
     pub epsilon: T,
     /// Target length (RMPb).
     pub length: T,
-    /// Padding.
-    pub pad: T,
+    /// Collision: `z` at the cutoff (SPEC §3.2.1).
+    pub taper_end: T,
+    /// Collision: the taper's width in `z`; 0 without a cutoff.
+    pub taper_width: T,
 }
 
 /// One unary leaf (WGSL twin: `UnaryLeaf` in `shaders/common.wgsl`).
@@ -123,8 +125,10 @@ pub struct UnaryLeaf<T> {
     pub phase: T,
     /// Cycle tolerance.
     pub tolerance: T,
-    /// Padding.
-    pub pad1: T,
+    /// Obstacle: `z` at the cutoff (SPEC §3.2.1).
+    pub taper_end: T,
+    /// Obstacle: the taper's width in `z`; 0 without a cutoff.
+    pub taper_width: T,
 }
 
 /// The per-dispatch constants (WGSL twin: `Params` in `shaders/common.wgsl`).
@@ -262,8 +266,8 @@ macro_rules! plain {
 }
 
 plain! {
-    PairLeaf: 8, 4;
-    UnaryLeaf: 16, 8;
+    PairLeaf: 9, 4;
+    UnaryLeaf: 17, 8;
     Params: 7, 12;
     Monitor: 3, 2;
     RunMetrics: 4, 4;
@@ -320,17 +324,27 @@ pub fn rounds_per_dispatch(layout: &BatchLayout) -> u32 {
     (TRIPS_PER_DISPATCH / trips).clamp(1, 64) as u32
 }
 
+/// A collision leaf's cutoff as the shaders take it: `(end, width)` in `z`, width 0 for none.
+fn taper<T: GpuReal>(c: &Collision) -> (T, T) {
+    c.taper.map_or((T::zero(), T::zero()), |t| (T::of(t.end), T::of(t.width)))
+}
+
 impl<T: GpuReal> From<&Pair> for PairLeaf<T> {
     fn from(p: &Pair) -> Self {
         let base = PairLeaf { i: p.i, j: p.j, scale: T::of(p.scale), offset: T::of(p.offset), ..Zeroable::zeroed() };
         match p.kind {
-            PairKind::Collision(c) => PairLeaf {
-                kind: PAIR_COLLISION,
-                alpha: T::of(c.alpha),
-                eta: T::of(c.eta),
-                epsilon: T::of(c.epsilon),
-                ..base
-            },
+            PairKind::Collision(c) => {
+                let (taper_end, taper_width) = taper(&c);
+                PairLeaf {
+                    kind: PAIR_COLLISION,
+                    alpha: T::of(c.alpha),
+                    eta: T::of(c.eta),
+                    epsilon: T::of(c.epsilon),
+                    taper_end,
+                    taper_width,
+                    ..base
+                }
+            }
             PairKind::DistanceA(a) => {
                 PairLeaf { kind: PAIR_DISTANCE_A, c: T::of(a.c), alpha: T::of(a.alpha), eta: T::of(a.eta), ..base }
             }
@@ -370,7 +384,8 @@ impl<T: GpuReal> From<&Unary> for UnaryLeaf<T> {
             UnaryKind::Damper(d) => (leaf.kind, leaf.c, leaf.eta) = (UNARY_DAMPER, T::of(d.c), T::of(d.eta)),
             UnaryKind::Obstacle(c) => {
                 (leaf.kind, leaf.alpha, leaf.eta, leaf.epsilon) =
-                    (UNARY_OBSTACLE, T::of(c.alpha), T::of(c.eta), T::of(c.epsilon))
+                    (UNARY_OBSTACLE, T::of(c.alpha), T::of(c.eta), T::of(c.epsilon));
+                (leaf.taper_end, leaf.taper_width) = taper(&c);
             }
         }
         match u.goal {
