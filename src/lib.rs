@@ -9,6 +9,7 @@
 //! - the paper's leaf RMPs in [`leaves`] (SPEC §2–§3);
 //! - a [`Team`] of robots with its subtasks, resolved by centralized RMPflow (SPEC §4) or by
 //!   the decentralized RMP-forest (SPEC §5), and the potential-based baseline (SPEC §3.8);
+//! - a [`neighbours`] search for collision avoidance with a cutoff (SPEC §3.2.1);
 //! - [`scenario`] files (TOML) and the paper's built-in scenarios (SPEC §7);
 //! - [`sim`]ulation with metrics and the Lyapunov monitor (SPEC §6), and [`plot`]s;
 //! - the [`batch`]ed pipeline behind one interface ([`batch::BatchBackend`]): a fast
@@ -28,6 +29,7 @@ mod error;
 mod goal;
 pub mod gpu;
 pub mod leaves;
+pub mod neighbours;
 pub mod plot;
 mod real;
 mod rmp;
@@ -43,7 +45,7 @@ pub use goal::Goal;
 pub use real::Real;
 pub use rmp::{CanonicalRmp, Rmp};
 pub use scenario::Scenario;
-pub use team::{Framework, PotentialController, Subtask, TaskPoint, Team};
+pub use team::{Framework, NeighbourCollision, PotentialController, Subtask, TaskPoint, Team};
 pub use tree::{NodeId, RmpTree, TreeState};
 
 /// The README's examples, compiled and run as doctests.

@@ -71,6 +71,12 @@ pub struct CopyReport {
     pub min_distance: Option<f64>,
     /// Whether each leaf `[P + U]` ever came inside its safety distance.
     pub collided: Vec<bool>,
+    /// The pairs `(i, j)`, `i < j`, of a neighbour collision that came inside its safety
+    /// distance, ascending.
+    pub neighbour_collisions: Vec<(u32, u32)>,
+    /// A neighbour collision's pairs within the cutoff per robot: the most, and the mean over
+    /// robots and observations.
+    pub neighbours: Option<(u32, f64)>,
     /// Worst relative edge error (negative: no edges).
     pub edge_max: f64,
     /// Sum over observations of the worst relative edge error.
@@ -377,7 +383,10 @@ pub fn simulate(
 /// Fills `metrics` from what the backend accumulated.
 fn record(metrics: &mut Metrics, layout: &BatchLayout, spec: &MetricSpec, m: &CopyReport) {
     metrics.min_pair_distance = m.min_distance;
-    if !spec.collision_pairs.is_empty() || !spec.obstacles.is_empty() {
+    if let Some((most, mean)) = m.neighbours {
+        (metrics.neighbours_max, metrics.neighbours_mean) = (Some(most as usize), Some(mean));
+    }
+    if spec.has_collisions() {
         // Distinct robot pairs (or robot–obstacle leaves) that came inside their safety distance.
         let p = layout.pairs.len();
         let keys: std::collections::BTreeSet<(usize, usize)> = m
@@ -389,6 +398,7 @@ fn record(metrics: &mut Metrics, layout: &BatchLayout, spec: &MetricSpec, m: &Co
                 Some(leaf) => (leaf.i.min(leaf.j) as usize, leaf.i.max(leaf.j) as usize),
                 None => (layout.unaries[k - p].robot as usize, layout.robots + k - p),
             })
+            .chain(m.neighbour_collisions.iter().map(|&(i, j)| (i as usize, j as usize)))
             .collect();
         metrics.collisions = Some(keys.len());
     }

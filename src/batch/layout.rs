@@ -9,7 +9,7 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::goal::Goal;
 use crate::leaves::{Collision, Damper, DistanceA, DistanceB, GoalA, GoalB};
-use crate::team::{Subtask, Team};
+use crate::team::{NeighbourCollision, Subtask, Team};
 
 /// A flag in a CSR entry: the entry is a unary slot, not a pair slot's end.
 pub const ENTRY_UNARY: u32 = 1 << 31;
@@ -139,6 +139,9 @@ pub struct BatchLayout {
     pub groups: Vec<u32>,
     /// Where each group's factor starts in a copy's table, `[G + 1]`.
     pub factor_offsets: Vec<u32>,
+    /// Collision avoidance on every pair within a cutoff, its pairs found by each backend's
+    /// neighbour search (SPEC §3.2.1); its leaf is stored once, not per pair.
+    pub neighbours: Option<NeighbourCollision>,
 }
 
 fn point3(v: &DVector<f64>) -> [f64; 3] {
@@ -173,6 +176,7 @@ impl BatchLayout {
             goals_static: team.goals_static(),
             groups: Vec::new(),
             factor_offsets: Vec::new(),
+            neighbours: team.neighbour_collision().copied(),
         };
         let mut groups = Vec::new();
         let mut knot_tables: Vec<((u64, u64), u32, u32)> = Vec::new();
@@ -253,6 +257,37 @@ impl BatchLayout {
             }
         }
         u
+    }
+
+    /// The pair leaf of the neighbour collision between robots `i` and `j`.
+    pub fn neighbour_pair(&self, i: u32, j: u32) -> Option<Pair> {
+        self.neighbours.map(|nc| Pair {
+            i,
+            j,
+            scale: nc.safety_distance,
+            offset: 1.0,
+            kind: PairKind::Collision(nc.leaf),
+        })
+    }
+
+    /// The same layout with the neighbour collision listed as a pair leaf on every pair `i < j`
+    /// (exact, since the tapered leaf is zero beyond its cutoff; for backends without a
+    /// neighbour search, and small teams).
+    pub fn with_all_pairs(mut self) -> Self {
+        if self.neighbours.is_none() {
+            return self;
+        }
+        let n = self.robots as u32;
+        let all: Vec<Pair> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .filter_map(|(i, j)| self.neighbour_pair(i, j))
+            .collect();
+        self.pairs.extend(all);
+        self.neighbours = None;
+        (self.offsets, self.entries) = csr(self.robots, &self.pairs, &self.unaries);
+        self.groups = super::groups::formation_groups(self.robots, &self.pairs);
+        self.factor_offsets = super::groups::factor_offsets(&self.groups, self.dim);
+        self
     }
 
     /// Replaces the `B` states, checking their sizes and finiteness.

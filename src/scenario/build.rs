@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::goal::Goal;
 use crate::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Taper};
 use crate::sim::{Integrator, Limits};
-use crate::team::{PotentialController, Subtask, Team};
+use crate::team::{NeighbourCollision, PotentialController, Subtask, Team};
 
 /// Builds errors that point at a line of the source text.
 pub(super) struct Context<'a> {
@@ -258,12 +258,23 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
     let mut team = Team::new(dim, n)?;
     for c in &file.collision {
         let c = c.get_ref();
+        let taper = ctx.taper(&c.cutoff, &c.taper, c.safety_distance.0, "safety_distance")?;
+        let leaf = Collision { taper, ..Collision::new(c.alpha.0, c.epsilon.0, c.eta.0) };
         let pairs = match c.pairs.get_ref() {
+            // All pairs within a cutoff: found by a neighbour search at every state.
+            Selection::All if taper.is_some() => {
+                team.set_neighbour_collision(NeighbourCollision::new(c.safety_distance.0, leaf)?).map_err(|_| {
+                    ctx.error(
+                        &c.pairs.span(),
+                        "pairs",
+                        "a second table of all pairs within a cutoff: merge them into one",
+                    )
+                })?;
+                continue;
+            }
             Selection::All => (0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).collect(),
             Selection::List(list) => ctx.pairs(list, &c.pairs.span(), "pairs", n)?,
         };
-        let taper = ctx.taper(&c.cutoff, &c.taper, c.safety_distance.0, "safety_distance")?;
-        let leaf = Collision { taper, ..Collision::new(c.alpha.0, c.epsilon.0, c.eta.0) };
         for pair in pairs {
             team.push(Subtask::Collision { pair, safety_distance: c.safety_distance.0, leaf })?;
         }
@@ -314,14 +325,14 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
         }
     }
     let controller = match file.potential_controller.as_slice() {
-        [] if team.subtasks().is_empty() => {
+        [] if team.subtasks().is_empty() && team.neighbour_collision().is_none() => {
             return Err(Error::Scenario {
                 source_name: ctx.source_name.into(),
                 message: "no leaves and no [[potential_controller]]: nothing to run".into(),
             })
         }
         [] => Controller::Rmp(team),
-        [p] if team.subtasks().is_empty() => {
+        [p] if team.subtasks().is_empty() && team.neighbour_collision().is_none() => {
             let p = p.get_ref();
             let edges = ctx.pairs(p.edges.get_ref(), &p.edges.span(), "edges", n)?;
             let lengths = ctx.lengths(p.lengths.as_ref(), &p.edges, &q, dim)?;

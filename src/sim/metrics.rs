@@ -18,6 +18,16 @@ pub struct MetricSpec {
     pub obstacles: Vec<(usize, DVector<f64>, f64)>,
     /// Formation edges `(i, j, d_ij)`.
     pub edges: Vec<(usize, usize, f64)>,
+    /// Collision avoidance on every pair within a cutoff: its pairs are watched where a
+    /// neighbour search finds them.
+    pub neighbours: Option<crate::team::NeighbourCollision>,
+}
+
+impl MetricSpec {
+    /// Whether any leaf avoids collisions, so that they are counted.
+    pub fn has_collisions(&self) -> bool {
+        !self.collision_pairs.is_empty() || !self.obstacles.is_empty() || self.neighbours.is_some()
+    }
 }
 
 /// The metrics of one run, over every step (not only the kept samples).
@@ -54,6 +64,12 @@ pub struct Metrics {
     pub limits_active: bool,
     /// How many times a cycling goal moved on to its next point (summed over goals).
     pub goal_advances: usize,
+    /// Collision avoidance within a cutoff: the most pairs within it one robot had at an
+    /// observed state.
+    pub neighbours_max: Option<usize>,
+    /// Collision avoidance within a cutoff: the mean pairs within it per robot, over robots and
+    /// observed states.
+    pub neighbours_mean: Option<f64>,
     /// Batched backends, centralized: the most conjugate-gradient rounds a solve took.
     pub cg_iterations_max: u32,
     /// Batched backends, centralized: the largest condition estimate `κ̂` of a solve (SPEC §4.2).
@@ -68,6 +84,8 @@ pub struct Metrics {
     #[serde(skip)]
     edge_error_sum: f64,
     #[serde(skip)]
+    neighbour_total: usize,
+    #[serde(skip)]
     states: usize,
     #[serde(skip)]
     last_lyapunov: Option<f64>,
@@ -77,9 +95,8 @@ pub struct Metrics {
 
 impl Metrics {
     pub(crate) fn new(spec: MetricSpec, dt: f64) -> Self {
-        let has_collisions = !spec.collision_pairs.is_empty() || !spec.obstacles.is_empty();
         Self {
-            collisions: has_collisions.then_some(0),
+            collisions: spec.has_collisions().then_some(0),
             spec,
             dt,
             steps: 0,
@@ -93,12 +110,15 @@ impl Metrics {
             lyapunov_max_increase: None,
             limits_active: false,
             goal_advances: 0,
+            neighbours_max: None,
+            neighbours_mean: None,
             cg_iterations_max: 0,
             cg_condition_max: 0.0,
             cg_error_bound_max: 0.0,
             cg_residual_max: 0.0,
             collided: BTreeSet::new(),
             edge_error_sum: 0.0,
+            neighbour_total: 0,
             states: 0,
             last_lyapunov: None,
             last_acceleration: None,
@@ -136,6 +156,24 @@ impl Metrics {
             if self.distance(q, i, j) < ds {
                 self.collided.insert((i.min(j), i.max(j)));
             }
+        }
+        if let Some(nc) = self.spec.neighbours {
+            let lists = nc.lists(q, d);
+            let (safety, cutoff) = (nc.safety_distance, nc.cutoff());
+            for [i, j] in lists.pairs() {
+                let rho = self.distance(q, i, j);
+                if rho >= cutoff {
+                    continue; // no leaf acts on it
+                }
+                self.min_pair_distance = Some(self.min_pair_distance.map_or(rho, |m| m.min(rho)));
+                if rho < safety {
+                    self.collided.insert((i, j));
+                }
+            }
+            let within = |i: usize| lists.of(i).iter().filter(|&&j| self.distance(q, i, j as usize) < cutoff).count();
+            let counts: Vec<usize> = (0..n).map(within).collect();
+            self.neighbours_max = Some(self.neighbours_max.unwrap_or(0).max(counts.iter().copied().max().unwrap_or(0)));
+            self.neighbour_total += counts.iter().sum::<usize>();
         }
         for (k, (r, center, radius)) in self.spec.obstacles.iter().enumerate() {
             if (q.rows(r * d, d) - center).norm() < *radius {
@@ -176,5 +214,8 @@ impl Metrics {
             self.mean_edge_error = Some(self.edge_error_sum / self.states as f64);
         }
         self.final_goal_error = goal_errors.iter().copied().reduce(f64::max);
+        if self.spec.neighbours.is_some() {
+            self.neighbours_mean = Some(self.neighbour_total as f64 / (self.states * self.spec.robots).max(1) as f64);
+        }
     }
 }

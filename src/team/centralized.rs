@@ -14,7 +14,7 @@ impl Team {
         let d = self.dim;
         let mut metric = BlockSparse::new(d, self.robots);
         let mut f_root = DVector::zeros(d * self.robots);
-        for subtask in &self.subtasks {
+        for subtask in self.subtasks_at(q).iter() {
             let p = self.task_point(subtask, q, qd, t);
             let rmp = subtask.leaf().rmp(&p.z, &p.zd);
             rmp.ensure_finite(|| subtask.name())?;
@@ -35,7 +35,7 @@ impl Team {
 
     /// `V = ½ q̇ᵀ G_root q̇ + Σ_k Φ_k = Σ_k (½ żᵀ G_k ż + Φ_k)` (SPEC §6).
     pub(crate) fn lyapunov_centralized(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> f64 {
-        self.subtasks
+        self.subtasks_at(q)
             .iter()
             .map(|s| {
                 let p = self.task_point(s, q, qd, t);

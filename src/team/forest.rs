@@ -21,7 +21,7 @@ impl Team {
     pub(crate) fn resolve_forest(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
         let d = self.dim;
         let mut rmps = vec![Rmp::zeros(d); self.robots];
-        for subtask in &self.subtasks {
+        for subtask in self.subtasks_at(q).iter() {
             for copy in self.copies(subtask, q, qd, t) {
                 copy.rmp.ensure_finite(|| format!("robot {}'s copy of {}", copy.robot, subtask.name()))?;
                 rmps[copy.robot] += &copy.rmp;
@@ -36,7 +36,7 @@ impl Team {
 
     /// `V = Σ_i ½ v_iᵀ G_i v_i + Σ_k Φ_k` with the forest's metrics (SPEC §5, §6).
     pub(crate) fn lyapunov_forest(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> f64 {
-        self.subtasks
+        self.subtasks_at(q)
             .iter()
             .map(|s| {
                 let kinetic: f64 = self.copies(s, q, qd, t).iter().map(|c| c.kinetic).sum();

@@ -4,11 +4,13 @@
 mod baseline;
 mod centralized;
 mod forest;
+mod neighbourhood;
 mod paper_tree;
 mod sparse;
 mod subtask;
 
 pub use baseline::PotentialController;
+pub use neighbourhood::NeighbourCollision;
 pub use subtask::Subtask;
 
 use nalgebra::{DMatrix, DVector};
@@ -42,6 +44,8 @@ pub struct Team {
     dim: usize,
     robots: usize,
     subtasks: Vec<Subtask>,
+    /// Collision avoidance on every pair within a cutoff, its pairs found by a search.
+    neighbour_collision: Option<NeighbourCollision>,
 }
 
 /// A subtask's task-space state and map derivatives at one instant (the pushforward of the
@@ -67,7 +71,7 @@ impl Team {
                 message: format!("dimension must be 2 or 3, got {dim}"),
             });
         }
-        Ok(Self { dim, robots, subtasks: Vec::new() })
+        Ok(Self { dim, robots, subtasks: Vec::new(), neighbour_collision: None })
     }
 
     /// Adds a subtask, checking its robot indices and dimensions.
@@ -109,7 +113,8 @@ impl Team {
         self.robots
     }
 
-    /// The subtasks in the order they were added.
+    /// The listed subtasks in the order they were added (without the pairs of a
+    /// [`NeighbourCollision`]: see [`Team::subtasks_at`]).
     pub fn subtasks(&self) -> &[Subtask] {
         &self.subtasks
     }

@@ -39,7 +39,7 @@ impl Team {
         };
         let mut tree = RmpTree::new(root_dim);
         let mut nodes = BTreeMap::new();
-        for subtask in &self.subtasks {
+        for subtask in self.subtasks_all_pairs().iter() {
             let robots = subtask.robots().to_vec();
             let parent = match nodes.get(&robots) {
                 Some(&node) => node,

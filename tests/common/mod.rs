@@ -161,3 +161,65 @@ pub fn realistic_team(rng: &mut Rng, n: usize) -> (Team, DVector<f64>, DVector<f
     }
     (team, q, qd)
 }
+
+/// A swarm of `n` robots in `R^d` at about `density` robots per unit area (volume), at least
+/// 1.5 d_S apart, moving at up to 0.4 m/s, each with a goal RMPa and a damper,
+/// and collision avoidance on every pair within a 1 m cutoff (SPEC §3.2.1, d_S 0.18, the
+/// default taper 0.25 m). With `listed`, the same collision leaf is listed on every pair
+/// instead (no search: the exact all-pairs policy to compare with).
+pub fn swarm_team(rng: &mut Rng, d: usize, n: usize, density: f64, listed: bool) -> (Team, DVector<f64>, DVector<f64>) {
+    let side = (n as f64 / density).powf(1.0 / d as f64);
+    let mut points: Vec<DVector<f64>> = Vec::new();
+    while points.len() < n {
+        let p = rng.vector(d, 0.0, side);
+        if points.iter().all(|o| (o - &p).norm() >= 1.5 * 0.18) {
+            points.push(p);
+        }
+    }
+    let q = DVector::from_iterator(d * n, points.iter().flat_map(|p| p.iter().copied().collect::<Vec<_>>()));
+    let qd = rng.vector(d * n, -0.3, 0.3);
+    (swarm_team_at(rng, d, &q, listed), q, qd)
+}
+
+/// [`swarm_team`] at rest, robots at least 2 d_S apart: a start that RK4 at dt = 0.01 follows
+/// smoothly (random velocities of closing pairs store `½ w ż⁴`-sized energy in the collision
+/// metric, which can fling robots against each other's barrier).
+pub fn swarm_at_rest(rng: &mut Rng, d: usize, n: usize, density: f64, listed: bool) -> (Team, DVector<f64>) {
+    let side = (n as f64 / density).powf(1.0 / d as f64);
+    let mut points: Vec<DVector<f64>> = Vec::new();
+    while points.len() < n {
+        let p = rng.vector(d, 0.0, side);
+        if points.iter().all(|o| (o - &p).norm() >= 2.0 * 0.18) {
+            points.push(p);
+        }
+    }
+    let q = DVector::from_iterator(d * n, points.iter().flat_map(|p| p.iter().copied().collect::<Vec<_>>()));
+    (swarm_team_at(rng, d, &q, listed), q)
+}
+
+/// [`swarm_team`]'s leaves on robots at `q`, each goal 0.5 m along the first axis from its
+/// robot's start, give or take 0.1 m per axis: the swarm travels and its pairs close and open,
+/// but it is not driven into a jam, where the barrier's `z⁻⁹` force near the safety distance
+/// would be too stiff for RK4 at dt = 0.01.
+pub fn swarm_team_at(rng: &mut Rng, d: usize, q: &DVector<f64>, listed: bool) -> Team {
+    let n = q.len() / d;
+    let mut team = Team::new(d, n).unwrap();
+    let leaf = Collision { taper: Some(Taper::new(1.0, 0.25, 0.18)), ..Collision::new(1e-5, 1e-8, 0.5) };
+    if listed {
+        for i in 0..n {
+            for j in i + 1..n {
+                team.push(Subtask::Collision { pair: [i, j], safety_distance: 0.18, leaf }).unwrap();
+            }
+        }
+    } else {
+        team.set_neighbour_collision(swarm_rmp::NeighbourCollision::new(0.18, leaf).unwrap()).unwrap();
+    }
+    for i in 0..n {
+        let leaf = GoalA { dim: d, w_u: 10.0, w_l: 1.0, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 };
+        let mut goal = q.rows(i * d, d) + rng.vector(d, -0.1, 0.1);
+        goal[0] += 0.5;
+        team.push(Subtask::GoalA { robot: i, goal: Goal::Fixed(goal), leaf }).unwrap();
+        team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.5, eta: 0.5 } }).unwrap();
+    }
+    team
+}

@@ -7,11 +7,13 @@
 use nalgebra::SVector;
 use rayon::prelude::*;
 
+use super::neighbours::Contact;
 use super::precondition::{factor_groups, precondition_groups};
 use super::resolve::solve_block;
 use super::{par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
 use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
 use crate::batch::layout::{entry_slot, BatchLayout, ENTRY_UNARY};
+use crate::neighbours::NeighbourLists;
 use crate::real::Real;
 
 /// The relative residual `|f − M a| / |f|`, in f64, at which refinement stops.
@@ -71,11 +73,15 @@ impl<T: Real, const D: usize> Work<T, D> {
     }
 }
 
+/// A copy's neighbour lists with the coupling of each entry.
+type Neighbours<'a, T, const D: usize> = Option<(&'a NeighbourLists, &'a [Contact<T, D>])>;
+
 /// `q = M p` for copy `b` in scalar `U` (the metric's entries widened from `T`): own blocks
-/// plus the pair couplings `−μ n nᵀ p_other`.
+/// plus the pair couplings `−μ n nᵀ p_other`, the listed pairs' and then the neighbours'.
 fn matvec<T: Real, U: Real, const D: usize>(
     layout: &BatchLayout,
     slots: &[Slot<T, D>],
+    neighbours: Neighbours<T, D>,
     rmps: &[RobotRmp<T, D>],
     b: usize,
     p: &[V<U, D>],
@@ -88,6 +94,13 @@ fn matvec<T: Real, U: Real, const D: usize>(
             if let Some((other, s)) = coupling(layout, slots, b, entry) {
                 let n = s.n.map(widen);
                 sum -= n * (widen(s.mu[0]) * n.dot(&p[other]));
+            }
+        }
+        if let Some((lists, contacts)) = neighbours {
+            let start = lists.offsets[i] as usize;
+            for (&j, c) in lists.of(i).iter().zip(&contacts[start..]) {
+                let n = c.n.map(widen);
+                sum -= n * (widen(c.mu) * n.dot(&p[j as usize]));
             }
         }
         *q = sum;
@@ -165,7 +178,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 let Work { x64, r64, q64, partial64, .. } = &mut self.work;
                 let a = &self.a[b * n..(b + 1) * n];
                 x64.par_iter_mut().zip(a).for_each(|(x, a)| *x += a.map(|v| v.to_f64()) * scale);
-                matvec(&self.layout, &self.slots, rmps, b, x64, q64);
+                let neighbours = self.neighbourhood.as_ref().map(|nb| (&nb.lists[b], &nb.contacts[b][..]));
+                matvec(&self.layout, &self.slots, neighbours, rmps, b, x64, q64);
                 r64.par_iter_mut()
                     .zip(q64.par_iter().zip(rmps))
                     .for_each(|(r, (q, m))| *r = m.f.map(|v| v.to_f64()) - q);
@@ -217,7 +231,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let mut s = CgState { rz: par_sum(partial, n, |i| r[i].dot(&z[i])), rr: ff, ff, ..Default::default() };
         s.converged = ff <= tolerance2 * ff;
         while !s.converged && (s.iterations as usize) < self.run.cg_max_rounds {
-            matvec(&self.layout, &self.slots, rmps, b, p, q);
+            let neighbours = self.neighbourhood.as_ref().map(|nb| (&nb.lists[b], &nb.contacts[b][..]));
+            matvec(&self.layout, &self.slots, neighbours, rmps, b, p, q);
             let pq = par_sum(partial, n, |i| p[i].dot(&q[i]));
             let alpha = if pq <= T::zero() { T::zero() } else { s.rz / pq };
             let vectors = x.par_iter_mut().zip(r.par_iter_mut()).zip(z.par_iter_mut());

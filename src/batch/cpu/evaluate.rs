@@ -103,28 +103,41 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
     };
     let s = T::of(leaf.scale);
     let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], s, T::of(leaf.offset));
-    let s2 = s * s;
     if !forest {
         let (a, mu, e) = along_n(terms(g.z, g.zd), &g);
         let e = if energy { e } else { T::zero() };
         return (Slot { f: [g.n * a, g.n * -a], mu: [mu, mu], lambda: T::zero(), n: g.n }, e);
     }
     let mirrored = g.mirrored();
-    let copy = |view: &PairGeometry<T, nalgebra::Const<D>>, vi: &V<T, D>| {
-        let zd_own = view.own_rate(vi);
-        let t = terms(view.z, zd_own);
-        let (f, m) = t.force_and_metric(zd_own, g.zd);
-        (view.n * ((f - m * view.own_curvature(vi)) / s), m / s2, half * t.g * zd_own * zd_own, t.phi)
-    };
-    let ((fi, mi, ki, phi), (fj, mj, kj, _)) = (copy(&g, &v[0]), copy(&mirrored, &v[1]));
+    let ((fi, mi, ki, phi), (fj, mj, kj, _)) =
+        (forest_copy(terms, &g, g.zd, &v[0]), forest_copy(terms, &mirrored, g.zd, &v[1]));
     let e = if energy { ki + kj + phi } else { T::zero() };
     (Slot { f: [fi, fj], mu: [mi, mj], lambda: T::zero(), n: g.n }, e)
+}
+
+/// One robot's copy of a 1-D pair leaf in the RMP-forest (SPEC §5), seen from its side of the
+/// pair (`view`, with the pair's true rate `zd_true`): its force `n (f − M J̇^i v_i)/s`, its
+/// metric weight `M/s²` along `n`, its kinetic share `½ G ż^i²`, and `Φ`.
+pub(crate) fn forest_copy<T: Real, const D: usize>(
+    terms: &dyn Fn(T, T) -> ScalarTerms<T>,
+    view: &PairGeometry<T, nalgebra::Const<D>>,
+    zd_true: T,
+    vi: &V<T, D>,
+) -> (V<T, D>, T, T, T) {
+    let s = view.scale;
+    let zd_own = view.own_rate(vi);
+    let t = terms(view.z, zd_own);
+    let (f, m) = t.force_and_metric(zd_own, zd_true);
+    (view.n * ((f - m * view.own_curvature(vi)) / s), m / (s * s), T::of(0.5) * t.g * zd_own * zd_own, t.phi)
 }
 
 /// A 1-D GDS on a distance map pulled back with the pair's true rate (SPEC §3.1, §4): the
 /// force along `n`, `(f − M J̇ẋ)/s`, the metric weight `M/s²`, and the leaf's energy
 /// `½ G ż² + Φ`. Centralized pairs and static obstacles share it.
-fn along_n<T: Real, const D: usize>(t: ScalarTerms<T>, g: &PairGeometry<T, nalgebra::Const<D>>) -> (T, T, T) {
+pub(crate) fn along_n<T: Real, const D: usize>(
+    t: ScalarTerms<T>,
+    g: &PairGeometry<T, nalgebra::Const<D>>,
+) -> (T, T, T) {
     let (f, m) = t.force_and_metric(g.zd, g.zd);
     let s = g.scale;
     ((f - m * g.curvature) / s, m / (s * s), T::of(0.5) * t.g * g.zd * g.zd + t.phi)

@@ -12,6 +12,7 @@ use crate::real::Real;
 impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// One observation of every copy's state.
     pub(super) fn observe(&mut self) {
+        let closest = self.observe_neighbours();
         let layout = &self.layout;
         let (n, p_count, per_copy) = (layout.robots, layout.pairs.len(), layout.slots_per_copy());
         for b in 0..layout.batch {
@@ -43,7 +44,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 }
             }
             let m = &mut self.metrics[b];
-            m.min_distance = m.min_distance.min(low);
+            m.min_distance = m.min_distance.min(low).min(closest.get(b).copied().unwrap_or(low));
             m.edge_max = m.edge_max.max(high);
             m.edge_sum += high.max(T::zero());
             m.edge_final = high;
@@ -68,9 +69,12 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// by chunk in order, and the largest rise so far.
     pub(super) fn monitor(&mut self) {
         let (pc, uc) = (chunks(self.layout.pairs.len()), chunks(self.layout.unaries.len()));
+        let n = self.layout.robots;
         for (b, m) in self.monitors.iter_mut().enumerate() {
             let pairs = self.pair_energy[b * pc..(b + 1) * pc].iter();
-            let v = pairs.chain(&self.unary_energy[b * uc..(b + 1) * uc]).fold(T::zero(), |s, e| s + *e);
+            let neighbours = self.neighbourhood.as_ref().map_or(&[][..], |nb| &nb.energy[b * n..(b + 1) * n]);
+            let v =
+                pairs.chain(&self.unary_energy[b * uc..(b + 1) * uc]).chain(neighbours).fold(T::zero(), |s, e| s + *e);
             match m.last {
                 None => m.initial = Some(v),
                 Some(last) => m.max_increase = Some(m.max_increase.unwrap_or(T::zero()).max(v - last).max(T::zero())),

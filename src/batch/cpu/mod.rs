@@ -12,6 +12,7 @@ mod evaluate;
 mod goals;
 mod integrate;
 mod metrics;
+mod neighbours;
 mod precondition;
 mod reduce;
 mod resolve;
@@ -141,6 +142,8 @@ pub struct CpuBatch<T: Real, const D: usize> {
     monitors: Vec<Monitor<T>>,
     cg: Vec<CgWorst<T>>,
     work: cg::Work<T, D>,
+    /// Collision avoidance on every pair within a cutoff (SPEC §3.2.1), if the layout has it.
+    neighbourhood: Option<neighbours::Neighbourhood<T, D>>,
 }
 
 /// Opens the CPU pipeline in scalar `T` on `layout`, for its dimension.
@@ -212,6 +215,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             monitors: vec![Monitor::default(); b],
             cg: vec![CgWorst::default(); b],
             work: cg::Work::new(&layout),
+            neighbourhood: layout.neighbours.map(|nc| {
+                let pair = layout.neighbour_pair(0, 0).expect("the layout has a neighbour collision");
+                neighbours::Neighbourhood::new(pair, nc.cutoff(), b, n)
+            }),
             layout,
         })
     }
@@ -313,10 +320,14 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
             .map(|b| {
                 let m = &self.metrics[b];
                 let monitor = &self.monitors[b];
+                let watch = self.neighbourhood.as_ref().map(|nb| &nb.watch[b]);
+                let watched = !self.layout.pairs.is_empty() || self.neighbourhood.is_some();
                 CopyReport {
-                    min_distance: (!self.layout.pairs.is_empty() && m.observations > 0)
+                    min_distance: (watched && m.observations > 0 && m.min_distance.to_f64().is_finite())
                         .then(|| m.min_distance.to_f64()),
                     collided: self.collided[b * slots..(b + 1) * slots].to_vec(),
+                    neighbour_collisions: watch.map_or(Vec::new(), |w| w.collided.iter().copied().collect()),
+                    neighbours: watch.map(|w| (w.most, w.total as f64 / (m.observations.max(1) as usize * n) as f64)),
                     edge_max: m.edge_max.to_f64(),
                     edge_sum: m.edge_sum.to_f64(),
                     edge_final: m.edge_final.to_f64(),
@@ -388,7 +399,8 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
             + bytes(&self.previous)
             + bytes(&self.jerk);
         let flags = bytes(&self.singular) + bytes(&self.limited) + bytes(&self.collided);
-        tables + states + stages + flags + self.work.bytes()
+        let neighbours = self.neighbourhood.as_ref().map_or(0, |nb| nb.bytes());
+        tables + states + stages + flags + self.work.bytes() + neighbours
     }
 
     fn set_rmps(&mut self, flat: &[f64]) -> Result<()> {

@@ -8,7 +8,7 @@ use crate::batch::layout::entry_slot;
 use crate::real::Real;
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
-    /// Every robot's RMP from its slots.
+    /// Every robot's RMP from its slots, then from its neighbour pairs.
     pub(super) fn reduce(&mut self) {
         let layout = &self.layout;
         let (n, batch, p, u) = (layout.robots, layout.batch, layout.pairs.len(), layout.unaries.len());
@@ -27,5 +27,6 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             }
             *rmp = RobotRmp { f, m };
         });
+        self.reduce_neighbours();
     }
 }

@@ -533,6 +533,23 @@ fn to_bools(flags: Vec<u32>) -> Vec<bool> {
 /// Opens the pipeline for `layout` in `precision` on `gpu`; float64 on an adapter without it
 /// is an error that says so.
 pub fn open(gpu: &Gpu, layout: BatchLayout, precision: Precision) -> Result<Box<dyn BatchBackend>> {
+    // No neighbour search in the shaders yet: the pairs within a cutoff are listed in full,
+    // which is refused before it is built where the slots could not be bound.
+    if layout.neighbours.is_some() {
+        let width = if precision == Precision::F64 { 8 } else { 4 };
+        let n = layout.robots;
+        let bytes = layout.batch * (n * n.saturating_sub(1) / 2 + layout.slots_per_copy()) * SLOT * width;
+        let limit = gpu.limits.max_storage_buffer_binding_size as usize;
+        if bytes > limit {
+            return Err(Error::Gpu {
+                message: format!(
+                    "the GPU backend lists all {} pairs of a cutoff collision in full (it has no neighbour search yet), and their leaf slots need {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use --backend cpu",
+                    n * n.saturating_sub(1) / 2
+                ),
+            });
+        }
+    }
+    let layout = layout.with_all_pairs();
     Ok(match precision {
         Precision::F32 => Box::new(GpuBatch::<f32>::new(gpu, layout)?),
         Precision::F64 => Box::new(GpuBatch::<f64>::new(gpu, layout)?),
@@ -821,6 +838,8 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
             .map(|(b, m)| CopyReport {
                 min_distance: (!self.layout.pairs.is_empty()).then_some(m.min_distance.to_f64()),
                 collided: collided[b * per_copy..(b + 1) * per_copy].to_vec(),
+                neighbour_collisions: Vec::new(),
+                neighbours: None,
                 edge_max: m.edge_max.to_f64(),
                 edge_sum: m.edge_sum.to_f64(),
                 edge_final: m.edge_final.to_f64(),

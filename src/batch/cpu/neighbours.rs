@@ -1,0 +1,252 @@
+//! The collision avoidance on every pair within a cutoff on the CPU (SPEC §3.2.1): each copy's
+//! neighbour lists, kept as Verlet lists, and each robot's own sum over its list.
+//!
+//! The lists hold every pair closer than `r_c + skin` at the last build and are rebuilt as
+//! soon as some robot of the copy has moved more than half the skin since: a pair within `r_c`
+//! now was then within `r_c + skin`, so the lists never miss one, and the pairs they hold
+//! beyond `r_c` add exact zeros. The result is the same as a fresh search at every evaluation.
+//!
+//! Every robot evaluates its pairs itself, in its list's (ascending) order, with the pair's
+//! geometry taken from its lower-numbered robot, so the two sides of a pair see the same bits.
+//! Centralized runs keep each entry's coupling `μ n nᵀ` for the conjugate gradients.
+
+use std::collections::BTreeSet;
+
+use nalgebra::SVector;
+use rayon::prelude::*;
+
+use super::evaluate::{along_n, forest_copy};
+use super::{CpuBatch, RobotRmp, CHUNK};
+use crate::batch::layout::{Pair, PairKind};
+use crate::leaves::ScalarTerms;
+use crate::neighbours::{NeighbourLists, NeighbourSearch};
+use crate::real::Real;
+use crate::taskmap::PairGeometry;
+
+type V<T, const D: usize> = SVector<T, D>;
+
+/// The skin of the Verlet lists, as a fraction of the cutoff: lists about 1.4 times longer,
+/// rebuilt after a robot moves 0.1 `r_c`.
+const SKIN: f64 = 0.2;
+
+/// One list entry's coupling in the root metric: `−μ n nᵀ` between the robot and that neighbour.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Contact<T: Real, const D: usize> {
+    pub mu: T,
+    pub n: V<T, D>,
+}
+
+impl<T: Real, const D: usize> Default for Contact<T, D> {
+    fn default() -> Self {
+        Self { mu: T::zero(), n: V::zeros() }
+    }
+}
+
+/// What a copy's observations of its neighbour pairs found.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Watch {
+    /// Pairs `(i, j)`, `i < j`, that came inside the safety distance.
+    pub collided: BTreeSet<(u32, u32)>,
+    /// The most pairs within the cutoff one robot had.
+    pub most: u32,
+    /// Pairs within the cutoff, summed over robots and observations.
+    pub total: u64,
+}
+
+/// The neighbour collision's state on the CPU.
+pub(super) struct Neighbourhood<T: Real, const D: usize> {
+    /// The leaf, as a pair leaf between robots to be filled in.
+    pair: Pair,
+    cutoff: T,
+    search: NeighbourSearch,
+    /// Half the skin, squared: the displacement that forces a rebuild.
+    trigger: T,
+    /// Each copy's lists, the positions they were built at (`[B][N]`), and whether built.
+    pub lists: Vec<NeighbourLists>,
+    built_at: Vec<V<T, D>>,
+    built: Vec<bool>,
+    /// Centralized: each copy's couplings, one per list entry.
+    pub contacts: Vec<Vec<Contact<T, D>>>,
+    /// Each robot's share of the pairs' energy at the last monitored evaluation, `[B][N]`.
+    pub energy: Vec<T>,
+    pub watch: Vec<Watch>,
+    /// How many times the lists were rebuilt (all copies).
+    pub rebuilds: u64,
+}
+
+impl<T: Real, const D: usize> Neighbourhood<T, D> {
+    /// The state for `pair` (the leaf with its safety distance) with cutoff `cutoff`, for
+    /// `batch` copies of `robots` robots.
+    pub fn new(pair: Pair, cutoff: f64, batch: usize, robots: usize) -> Self {
+        let skin = SKIN * cutoff;
+        Self {
+            pair,
+            cutoff: T::of(cutoff),
+            search: NeighbourSearch::new(cutoff + skin),
+            trigger: T::of(0.25 * skin * skin),
+            lists: vec![NeighbourLists::default(); batch],
+            built_at: vec![V::zeros(); batch * robots],
+            built: vec![false; batch],
+            contacts: vec![Vec::new(); batch],
+            energy: vec![T::zero(); batch * robots],
+            watch: vec![Watch::default(); batch],
+            rebuilds: 0,
+        }
+    }
+
+    /// Rebuilds copy `b`'s lists if some robot of `x` (the copy's positions) has moved more than
+    /// half the skin since they were built.
+    pub fn refresh(&mut self, b: usize, x: &[V<T, D>]) {
+        let n = x.len();
+        let at = &mut self.built_at[b * n..(b + 1) * n];
+        let trigger = self.trigger;
+        let moved = self.built[b]
+            && x.par_iter().zip(at.par_iter()).with_min_len(CHUNK).any(|(x, a)| (x - a).norm_squared() > trigger);
+        if self.built[b] && !moved {
+            return;
+        }
+        self.search.search(x, &mut self.lists[b]);
+        at.copy_from_slice(x);
+        self.built[b] = true;
+        self.rebuilds += 1;
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        let lists: usize = self.lists.iter().map(|l| (l.offsets.capacity() + l.indices.capacity()) * 4).sum();
+        let contacts: usize = self.contacts.iter().map(|c| c.capacity() * std::mem::size_of::<Contact<T, D>>()).sum();
+        lists + contacts + std::mem::size_of_val(&self.built_at[..]) + std::mem::size_of_val(&self.energy[..])
+    }
+}
+
+/// Robot `i`'s part of the pair `(i, j)`: its force, its coupling's weight and direction, and
+/// its share of the pair's energy, from the geometry of the lower-numbered robot.
+fn contribution<T: Real, const D: usize>(
+    pair: &Pair,
+    i: usize,
+    j: usize,
+    x: &[V<T, D>],
+    v: &[V<T, D>],
+    forest: bool,
+) -> (V<T, D>, Contact<T, D>, T) {
+    let PairKind::Collision(leaf) = &pair.kind else { unreachable!("the neighbour pair is a collision leaf") };
+    let terms = |z, zd| leaf.terms_in(z, zd);
+    let terms: &dyn Fn(T, T) -> ScalarTerms<T> = &terms;
+    let (a, b) = (i.min(j), i.max(j));
+    let g = PairGeometry::new(x[a] - x[b], v[a] - v[b], T::of(pair.scale), T::of(pair.offset));
+    let view = if i == a { g.clone() } else { g.mirrored() };
+    if forest {
+        let (f, mu, kinetic, phi) = forest_copy(terms, &view, g.zd, &v[i]);
+        let potential = if i == a { phi } else { T::zero() };
+        (f, Contact { mu, n: view.n }, kinetic + potential)
+    } else {
+        let (along, mu, e) = along_n(terms(g.z, g.zd), &g);
+        (view.n * along, Contact { mu, n: view.n }, if i == a { e } else { T::zero() })
+    }
+}
+
+/// Robot `i`'s neighbour pairs added to its RMP in its list's order, each entry's coupling
+/// handed to `keep`; returns the robot's share of their energy.
+#[allow(clippy::too_many_arguments)]
+fn robot_sum<T: Real, const D: usize>(
+    pair: &Pair,
+    lists: &NeighbourLists,
+    i: usize,
+    x: &[V<T, D>],
+    v: &[V<T, D>],
+    forest: bool,
+    rmp: &mut RobotRmp<T, D>,
+    mut keep: impl FnMut(usize, Contact<T, D>),
+) -> T {
+    let mut energy = T::zero();
+    for (k, &j) in lists.of(i).iter().enumerate() {
+        let (f, contact, share) = contribution(pair, i, j as usize, x, v, forest);
+        rmp.f += f;
+        rmp.m += contact.n * contact.n.transpose() * contact.mu;
+        energy += share;
+        keep(k, contact);
+    }
+    energy
+}
+
+impl<T: Real, const D: usize> CpuBatch<T, D> {
+    /// Adds every robot's neighbour pairs to its RMP (after the reduction of its listed
+    /// leaves), keeping the couplings for a centralized solve and, at a monitored step's
+    /// start, the pairs' energies.
+    pub(super) fn reduce_neighbours(&mut self) {
+        let Some(nb) = self.neighbourhood.as_mut() else { return };
+        let n = self.layout.robots;
+        let forest = self.run.framework == crate::Framework::Decentralized;
+        let monitored = self.run.monitor && self.clock.fraction == 0.0;
+        for b in 0..self.layout.batch {
+            let (x, v) = (&self.x[b * n..(b + 1) * n], &self.v[b * n..(b + 1) * n]);
+            nb.refresh(b, x);
+            let (lists, pair) = (&nb.lists[b], &nb.pair);
+            let rmps = &mut self.rmps[b * n..(b + 1) * n];
+            let energy = &mut nb.energy[b * n..(b + 1) * n];
+            if forest {
+                let len = lists.indices.len();
+                lists.par_rows_mut(&mut vec![(); len], rmps, energy, |i, _, rmp, e| {
+                    let total = robot_sum(pair, lists, i, x, v, true, rmp, |_, _| ());
+                    if monitored {
+                        *e = total;
+                    }
+                });
+            } else {
+                let contacts = &mut nb.contacts[b];
+                contacts.resize(lists.indices.len(), Contact::default());
+                lists.par_rows_mut(contacts, rmps, energy, |i, row, rmp, e| {
+                    let total = robot_sum(pair, lists, i, x, v, false, rmp, |k, c| row[k] = c);
+                    if monitored {
+                        *e = total;
+                    }
+                });
+            }
+        }
+    }
+
+    /// One observation of every copy's neighbour pairs within the cutoff (those a leaf acts
+    /// on): the closest approach, the pairs inside the safety distance, and their number per
+    /// robot. Returns each copy's closest approach (infinite where no pair is within it).
+    pub(super) fn observe_neighbours(&mut self) -> Vec<T> {
+        let Some(nb) = self.neighbourhood.as_mut() else { return Vec::new() };
+        let n = self.layout.robots;
+        let (safety, cutoff) = (T::of(nb.pair.scale), nb.cutoff);
+        (0..self.layout.batch)
+            .map(|b| {
+                let x = &self.x[b * n..(b + 1) * n];
+                nb.refresh(b, x);
+                let lists = &nb.lists[b];
+                let (low, collided, most, total) = (0..n)
+                    .into_par_iter()
+                    .with_min_len(CHUNK)
+                    .map(|i| {
+                        let (mut low, mut hits, mut within) = (T::of(f64::INFINITY), Vec::new(), 0u32);
+                        for &j in lists.of(i) {
+                            let rho = (x[i] - x[j as usize]).norm();
+                            within += (rho < cutoff) as u32;
+                            if (j as usize) > i && rho < cutoff {
+                                low = low.min(rho);
+                                if rho < safety {
+                                    hits.push((i as u32, j));
+                                }
+                            }
+                        }
+                        (low, hits, within, within as u64)
+                    })
+                    .reduce(
+                        || (T::of(f64::INFINITY), Vec::new(), 0, 0),
+                        |mut a, c| {
+                            a.1.extend(c.1);
+                            (a.0.min(c.0), a.1, a.2.max(c.2), a.3 + c.3)
+                        },
+                    );
+                let watch = &mut nb.watch[b];
+                watch.collided.extend(collided);
+                watch.most = watch.most.max(most);
+                watch.total += total;
+                low
+            })
+            .collect()
+    }
+}
