@@ -8,7 +8,7 @@ mod common;
 use common::{random_team, Rng};
 use nalgebra::DVector;
 use swarm_rmp::batch::{self, BatchBackend, BatchLayout, Pass, Precision, RunParams};
-use swarm_rmp::scenario::{RunOptions, BUILTINS};
+use swarm_rmp::scenario::{RunOptions, BUILTINS, SIZED};
 use swarm_rmp::sim::{Backend, Integrator, SimConfig};
 use swarm_rmp::{Framework, Scenario, Team};
 
@@ -74,8 +74,14 @@ fn every_builtin_matches_the_reference_over_500_steps(
 ) {
     // Each built-in in both frameworks where it is well posed (cyclic-pursuit's centralized
     // root metric is numerically singular: it is a decentralized scenario).
-    for (name, _) in BUILTINS {
-        let s = Scenario::builtin(name).unwrap();
+    // The sized built-ins at 30 robots (their pairs within the cutoff found by each backend's
+    // search, or listed in full where it has none), over 200 steps: a crowd jammed by its goals
+    // is chaotic (the centralized CPU's rounding grows from 1e-15 to 1e-13 over 200 steps of
+    // circle-swap, and to 5e-7 over 500), so longer runs would compare two butterflies.
+    let sized = SIZED.iter().map(|s| (s.0, Scenario::find_sized(s.0, Some(30), None).unwrap(), 200.0));
+    let paper = BUILTINS.iter().map(|b| (b.0, Scenario::builtin(b.0).unwrap(), 500.0));
+    for (name, s, steps) in paper.chain(sized) {
+        let name = &name;
         // The potential-based baseline has no framework to choose.
         let frameworks =
             if s.team().is_some() { vec![Framework::Decentralized, Framework::Centralized] } else { vec![s.framework] };
@@ -85,8 +91,8 @@ fn every_builtin_matches_the_reference_over_500_steps(
             }
             let options = RunOptions {
                 framework: s.team().map(|_| framework),
-                duration: Some(500.0 * s.dt),
-                every: Some(500),
+                duration: Some(steps * s.dt),
+                every: Some(steps as usize),
                 ..Default::default()
             };
             let reference = s.run(&RunOptions { backend: Backend::Reference, ..options }, |_| {}).unwrap();

@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use swarm_rmp::scenario::BUILTINS;
+use swarm_rmp::scenario::{BUILTINS, SIZED};
 use swarm_rmp::{Framework, Scenario};
 
 fn swarm_rmp(args: &[&str]) -> Output {
@@ -32,8 +32,14 @@ fn list_and_show_give_every_builtin() {
         assert!(shown.status.success());
         assert_eq!(stdout(&shown), *text, "show {name}");
     }
+    for (name, _, _) in SIZED {
+        assert!(stdout(&o).lines().any(|l| l.starts_with(name)), "{name} missing from list");
+        let shown = swarm_rmp(&["show", name, "--robots", "5"]);
+        assert!(shown.status.success() && stdout(&shown).matches("[[robot]]").count() == 5, "show {name}");
+    }
     let o = swarm_rmp(&["show", "no-such"]);
     assert!(!o.status.success() && stderr(&o).contains("no built-in scenario `no-such`"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("random-goals"), "{}", stderr(&o));
 }
 
 #[test]
@@ -490,4 +496,56 @@ fn accel_reports_the_centralized_solve() {
         );
         assert!(stdout(&o).lines().all(|l| !l.contains("solve")), "{backend}: the CSV is clean");
     }
+}
+
+#[test]
+fn sized_builtins_run_at_any_size_and_report_goals_and_neighbours() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = swarm_rmp(&[
+        "run",
+        "random-goals",
+        "--robots",
+        "40",
+        "--seed",
+        "5",
+        "--duration",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["robots"], 40);
+    assert_eq!(summary["cutoff"], 1.0);
+    assert_eq!(summary["overrides"]["robots"], 40);
+    assert_eq!(summary["overrides"]["seed"], 5);
+    let reached = summary["goals_reached"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&reached), "{summary}");
+    assert!(summary["time_to_goals"].is_null(), "not all 40 reach their goals in 1 s: {summary}");
+    let (most, mean) = (summary["neighbours_max"].as_u64().unwrap(), summary["neighbours_mean"].as_f64().unwrap());
+    assert!(most >= 1 && mean > 0.5 && mean <= most as f64, "{summary}");
+    // `show` writes the generated file, which runs as the built-in does.
+    let file = dir.path().join("swarm.toml");
+    let o = swarm_rmp(&["show", "random-goals", "--robots", "40", "--seed", "5"]);
+    std::fs::write(&file, o.stdout).unwrap();
+    let from_file = dir.path().join("from-file");
+    let o = swarm_rmp(&["run", file.to_str().unwrap(), "--duration", "1", "--out", from_file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let same = |path: &Path| std::fs::read_to_string(path.join("trajectory.csv")).unwrap();
+    assert_eq!(same(&out), same(&from_file));
+    // A size where none applies names the flag and the built-in.
+    let o = swarm_rmp(&["run", "two-teams", "--robots", "10"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--robots") && stderr(&o).contains("two-teams"), "{}", stderr(&o));
+    // And the paper scenarios have goals the summary can say were reached.
+    let gs = dir.path().join("gs");
+    swarm_rmp(&["run", "goal-swap-rmpa", "--out", gs.to_str().unwrap()]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(gs.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["goals_reached"], 1.0, "{summary}");
+    let t = summary["time_to_goals"].as_f64().unwrap();
+    assert!(t > 1.0 && t < 20.0, "{summary}");
+    assert!(summary["cutoff"].is_null());
 }

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use swarm_rmp::batch::Precision;
-use swarm_rmp::scenario::{RunOptions, BUILTINS};
+use swarm_rmp::scenario::{RunOptions, BUILTINS, SIZED};
 use swarm_rmp::sim::{Backend, Integrator};
 use swarm_rmp::{Error, Framework, Result, Scenario};
 
@@ -92,11 +92,15 @@ enum Command {
     Show {
         /// Built-in name (see `swarm-rmp list`).
         name: String,
+        #[command(flatten)]
+        size: SizeArgs,
     },
     /// Simulate a scenario and write trajectory.csv, summary.json, plot.svg and plot.png.
     Run {
         /// Built-in name or path to a scenario file.
         scenario: String,
+        #[command(flatten)]
+        size: SizeArgs,
         /// Output directory [default: out/NAME].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -164,6 +168,8 @@ enum Command {
     Accel {
         /// Built-in name or path to a scenario file.
         scenario: String,
+        #[command(flatten)]
+        size: SizeArgs,
         /// Framework instead of the scenario's.
         #[arg(long, value_enum)]
         framework: Option<FrameworkArg>,
@@ -175,6 +181,17 @@ enum Command {
         #[arg(long, value_enum)]
         precision: Option<PrecisionArg>,
     },
+}
+
+/// The size of a sized built-in (`circle-swap`, `random-goals`).
+#[derive(clap::Args, Clone, Copy)]
+struct SizeArgs {
+    /// Robots of a sized built-in (circle-swap, random-goals) [default: its own].
+    #[arg(long)]
+    robots: Option<usize>,
+    /// Seed of a sized built-in's random layout (random-goals) [default: 1].
+    #[arg(long)]
+    seed: Option<u64>,
 }
 
 /// The benchmark's swarm.
@@ -223,6 +240,9 @@ pub fn main() -> Result<()> {
                 let description = Scenario::builtin(name)?.description.unwrap_or_default();
                 writeln!(stdout, "{name:32} {description}").map_err(io_error)?;
             }
+            for (name, description, _) in SIZED {
+                writeln!(stdout, "{name:32} {description}").map_err(io_error)?;
+            }
         }
         Command::Devices => {
             let adapters = swarm_rmp::gpu::adapters()?;
@@ -263,13 +283,12 @@ pub fn main() -> Result<()> {
             };
             bench::run(&robots, &plan, &mut stdout)?;
         }
-        Command::Show { name } => {
-            Scenario::builtin(&name)?;
-            let text = BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).unwrap_or_default();
+        Command::Show { name, size } => {
+            let text = Scenario::builtin_text(&name, size.robots, size.seed)?;
             write!(stdout, "{text}").map_err(io_error)?;
         }
-        Command::Accel { scenario, framework, backend, precision } => {
-            let scenario = Scenario::find(&scenario)?;
+        Command::Accel { scenario, size, framework, backend, precision } => {
+            let scenario = Scenario::find_sized(&scenario, size.robots, size.seed)?;
             let framework =
                 scenario.run_framework(&RunOptions { framework: framework.map(Into::into), ..Default::default() })?;
             let (a, quality) = scenario.initial_solve_on(framework, backend.into(), precision.map(Into::into))?;
@@ -283,6 +302,7 @@ pub fn main() -> Result<()> {
         }
         Command::Run {
             scenario,
+            size,
             out,
             duration,
             dt,
@@ -294,7 +314,7 @@ pub fn main() -> Result<()> {
             divergence_bound,
             precision,
         } => {
-            let scenario = Scenario::find(&scenario)?;
+            let scenario = Scenario::find_sized(&scenario, size.robots, size.seed)?;
             let options = RunOptions {
                 framework: framework.map(Into::into),
                 integrator: integrator.map(Into::into),
@@ -317,6 +337,8 @@ pub fn main() -> Result<()> {
                 "plot_every": plot_every,
                 "divergence_bound": divergence_bound,
                 "precision": options.precision.map(|p| p.to_string()),
+                "robots": size.robots,
+                "seed": size.seed,
             });
             let framework = scenario.run_framework(&options)?;
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));

@@ -33,12 +33,14 @@ pub struct Taper {
     pub end: f64,
     /// The taper's width in `z`, `h/s`.
     pub width: f64,
+    /// The cutoff `r_c` in metres, as given.
+    pub cutoff: f64,
 }
 
 impl Taper {
     /// The taper of a cutoff `r_c` with taper width `h` (metres) on a map of scale `s`.
     pub fn new(cutoff: f64, taper: f64, scale: f64) -> Self {
-        Self { end: cutoff / scale - 1.0, width: taper / scale }
+        Self { end: cutoff / scale - 1.0, width: taper / scale, cutoff }
     }
 
     /// `(τ, dτ/dz)` at `z`.

@@ -4,8 +4,10 @@
 mod build;
 mod builtin;
 mod schema;
+mod sized;
 
 pub use builtin::BUILTINS;
+pub use sized::SIZED;
 
 use std::path::Path;
 
@@ -31,6 +33,35 @@ fn edit_distance(a: &str, b: &str) -> usize {
         }
     }
     row[b.len()]
+}
+
+/// Every built-in's name: the paper's, then the sized ones.
+fn builtin_names() -> impl Iterator<Item = &'static str> {
+    BUILTINS.iter().map(|b| b.0).chain(SIZED.iter().map(|s| s.0))
+}
+
+fn unknown_builtin(name: &str) -> Error {
+    Error::Invalid {
+        what: "scenario name".into(),
+        message: format!(
+            "no built-in scenario `{name}`; built-ins: {}",
+            builtin_names().collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// A size or a seed is an error for `name`, which is not a sized built-in.
+fn fixed_size(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<()> {
+    match [(robots.is_some(), "--robots"), (seed.is_some(), "--seed")].into_iter().find(|f| f.0) {
+        None => Ok(()),
+        Some((_, flag)) => Err(Error::Invalid {
+            what: flag.into(),
+            message: format!(
+                "`{name}` is not a sized built-in; {flag} applies to: {}",
+                SIZED.iter().map(|s| s.0).collect::<Vec<_>>().join(", ")
+            ),
+        }),
+    }
 }
 
 /// What drives the robots of a scenario.
@@ -127,13 +158,10 @@ impl Scenario {
 
     /// A built-in scenario by name (see [`BUILTINS`]).
     pub fn builtin(name: &str) -> Result<Self> {
-        let text = builtin::text(name).ok_or_else(|| Error::Invalid {
-            what: "scenario name".into(),
-            message: format!(
-                "no built-in scenario `{name}`; built-ins: {}",
-                BUILTINS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
-            ),
-        })?;
+        if let Some(s) = sized::scenario(name, None, None)? {
+            return Ok(s);
+        }
+        let text = builtin::text(name).ok_or_else(|| unknown_builtin(name))?;
         Self::parse(text, &format!("built-in {name}"), name)
     }
 
@@ -142,7 +170,7 @@ impl Scenario {
     /// the built-ins, with the nearest first when one is close.
     pub fn find(name_or_path: &str) -> Result<Self> {
         let path = Path::new(name_or_path);
-        match builtin::text(name_or_path) {
+        match builtin::text(name_or_path).or(SIZED.iter().find(|s| s.0 == name_or_path).map(|s| s.1)) {
             Some(_) => Self::builtin(name_or_path),
             None if path.exists() => Self::load(path),
             None if name_or_path.contains('/') || name_or_path.ends_with(".toml") => Err(Error::Io {
@@ -150,7 +178,7 @@ impl Scenario {
                 source: std::io::Error::new(std::io::ErrorKind::NotFound, "scenario file not found"),
             }),
             None => {
-                let near = BUILTINS.iter().map(|(n, _)| *n).min_by_key(|n| edit_distance(n, name_or_path));
+                let near = builtin_names().min_by_key(|n| edit_distance(n, name_or_path));
                 match near.filter(|n| edit_distance(n, name_or_path) <= 3) {
                     Some(n) => Err(Error::Invalid {
                         what: "scenario name".into(),
@@ -160,6 +188,26 @@ impl Scenario {
                 }
             }
         }
+    }
+
+    /// [`Scenario::find`], or a sized built-in ([`SIZED`]) with `robots` robots and `seed`
+    /// (their defaults where `None`). A size or a seed for a fixed built-in or a file is an
+    /// error naming it.
+    pub fn find_sized(name_or_path: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Self> {
+        match sized::scenario(name_or_path, robots, seed)? {
+            Some(s) => Ok(s),
+            None => fixed_size(name_or_path, robots, seed).and_then(|_| Self::find(name_or_path)),
+        }
+    }
+
+    /// The scenario file a built-in equals: a fixed built-in's text, or a sized one's
+    /// generated for `robots` and `seed`.
+    pub fn builtin_text(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<String> {
+        if let Some(text) = sized::toml(name, robots, seed)? {
+            return Ok(text);
+        }
+        let text = builtin::text(name).ok_or_else(|| unknown_builtin(name))?;
+        fixed_size(name, robots, seed).map(|_| text.to_string())
     }
 
     /// The team of an RMP scenario.
@@ -275,6 +323,7 @@ impl Scenario {
         match &self.controller {
             Controller::Potential(p) => spec.edges = p.edges().to_vec(),
             Controller::Rmp(team) => {
+                spec.neighbours = team.neighbour_collision().copied();
                 for s in team.subtasks() {
                     match s {
                         Subtask::Collision { pair, safety_distance, .. } => {
@@ -293,7 +342,9 @@ impl Scenario {
 
     /// The smallest safety distance of the collision leaves, if any.
     pub fn safety_distance(&self) -> Option<f64> {
-        self.metric_spec().collision_pairs.iter().map(|p| p.2).reduce(f64::min)
+        let spec = self.metric_spec();
+        let pairs = spec.collision_pairs.iter().map(|p| p.2);
+        pairs.chain(spec.neighbours.map(|nc| nc.safety_distance)).reduce(f64::min)
     }
 
     /// The default divergence bound (SPEC-free, this crate's rule): a robot more than 1,000
@@ -392,7 +443,7 @@ impl Scenario {
         let config = self.sim_config(options)?;
         let framework = self.run_framework(options)?;
         let (q0, qd0) = (self.positions.clone(), self.velocities.clone());
-        match options.backend {
+        let mut run = match options.backend {
             Backend::Reference => {
                 reference_precision(options.precision)?;
                 simulate(self.policy(framework).as_mut(), &config, &self.metric_spec(), q0, qd0, on_step)
@@ -403,6 +454,34 @@ impl Scenario {
                 let mut backend = crate::batch::open(batched, layout, framework, options.precision)?;
                 crate::batch::simulate(backend.as_mut(), &team, framework, &config, &self.metric_spec(), on_step)
             }
+        }?;
+        run.metrics.time_to_goals = self.time_to_goals(&run);
+        Ok(run)
+    }
+
+    /// The first time among the run's kept states (trajectory and plot track) at which every
+    /// goal leaf's robot was within [`crate::sim::GOAL_REACHED`] of its goal; `None` if never,
+    /// without goals, or where a goal cycles (it has no single place to reach).
+    fn time_to_goals(&self, run: &Run) -> Option<f64> {
+        let team = self.team()?;
+        let goals = self.goals();
+        if goals.is_empty() || goals.iter().any(|(_, g)| matches!(g, Goal::Cycle { .. })) {
+            return None;
         }
+        let mut kept: Vec<&crate::sim::Sample> = run.samples.iter().chain(&run.track).collect();
+        kept.sort_by(|a, b| a.t.total_cmp(&b.t));
+        kept.iter().find(|s| team.goal_errors(&s.q, s.t).iter().all(|&e| e <= crate::sim::GOAL_REACHED)).map(|s| s.t)
+    }
+
+    /// The collision cutoff of SPEC §3.2.1 (the smallest, where leaves differ), if any leaf
+    /// has one.
+    pub fn cutoff(&self) -> Option<f64> {
+        let team = self.team()?;
+        let neighbours = team.neighbour_collision().map(|nc| nc.cutoff());
+        let listed = team.subtasks().iter().filter_map(|s| match s {
+            Subtask::Collision { leaf, .. } | Subtask::Obstacle { leaf, .. } => leaf.taper.map(|t| t.cutoff),
+            _ => None,
+        });
+        listed.chain(neighbours).reduce(f64::min)
     }
 }

@@ -5,6 +5,9 @@ use std::collections::BTreeSet;
 
 use nalgebra::DVector;
 
+/// A robot is at its goal within this distance (metres).
+pub const GOAL_REACHED: f64 = 0.05;
+
 /// What the metrics watch: the team's size and the pairs, obstacles and edges that matter.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct MetricSpec {
@@ -54,6 +57,11 @@ pub struct Metrics {
     pub final_edge_error: Option<f64>,
     /// Largest distance of a goal robot from its goal at the end.
     pub final_goal_error: Option<f64>,
+    /// The fraction of goal leaves whose robot is within [`GOAL_REACHED`] of its goal at the end.
+    pub goals_reached: Option<f64>,
+    /// The first kept state's time at which every goal leaf's robot was within
+    /// [`GOAL_REACHED`] of its goal (`None`: never, or the goals cycle).
+    pub time_to_goals: Option<f64>,
     /// `∫ Σ_i |ȧ_i|² dt`, from differences of the accelerations at the steps' starts.
     pub jerk_integral: f64,
     /// `V` at the start, where the Lyapunov monitor applies.
@@ -105,6 +113,8 @@ impl Metrics {
             mean_edge_error: None,
             final_edge_error: None,
             final_goal_error: None,
+            goals_reached: None,
+            time_to_goals: None,
             jerk_integral: 0.0,
             lyapunov_initial: None,
             lyapunov_max_increase: None,
@@ -214,6 +224,8 @@ impl Metrics {
             self.mean_edge_error = Some(self.edge_error_sum / self.states as f64);
         }
         self.final_goal_error = goal_errors.iter().copied().reduce(f64::max);
+        let reached = goal_errors.iter().filter(|&&e| e <= GOAL_REACHED).count();
+        self.goals_reached = (!goal_errors.is_empty()).then(|| reached as f64 / goal_errors.len() as f64);
         if self.spec.neighbours.is_some() {
             self.neighbours_mean = Some(self.neighbour_total as f64 / (self.states * self.spec.robots).max(1) as f64);
         }

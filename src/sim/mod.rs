@@ -6,7 +6,7 @@ mod metrics;
 mod policy;
 
 pub use integrator::{Integrator, Limits};
-pub use metrics::{MetricSpec, Metrics};
+pub use metrics::{MetricSpec, Metrics, GOAL_REACHED};
 pub use policy::{Policy, TeamPolicy};
 
 use nalgebra::DVector;

@@ -35,7 +35,7 @@ impl NeighbourCollision {
 
     /// The cutoff `r_c` in metres.
     pub fn cutoff(&self) -> f64 {
-        self.leaf.taper.map_or(f64::INFINITY, |t| (t.end + 1.0) * self.safety_distance)
+        self.leaf.taper.map_or(f64::INFINITY, |t| t.cutoff)
     }
 
     /// Every robot's neighbours within the cutoff at positions `q` (a flat team vector in

@@ -1,0 +1,93 @@
+//! The sized built-ins (`circle-swap`, `random-goals`): the file `show` writes is the scenario
+//! `run` runs, their layouts keep their promises, and a size for a fixed built-in is an error.
+
+use swarm_rmp::{Scenario, Subtask};
+
+fn starts(s: &Scenario) -> Vec<[f64; 2]> {
+    s.positions.as_slice().chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+}
+
+fn goals(s: &Scenario) -> Vec<[f64; 2]> {
+    s.goals().iter().map(|(_, g)| [g.position(0.0)[0], g.position(0.0)[1]]).collect()
+}
+
+fn closest(points: &[[f64; 2]]) -> f64 {
+    let mut low = f64::INFINITY;
+    for (k, p) in points.iter().enumerate() {
+        for q in &points[k + 1..] {
+            low = low.min((p[0] - q[0]).hypot(p[1] - q[1]));
+        }
+    }
+    low
+}
+
+#[test]
+fn the_written_file_is_the_generated_scenario() {
+    for (name, seed) in [("circle-swap", None), ("random-goals", Some(7))] {
+        let generated = Scenario::find_sized(name, Some(60), seed).unwrap();
+        let text = Scenario::builtin_text(name, Some(60), seed).unwrap();
+        let parsed = Scenario::parse(&text, "shown.toml", name).unwrap();
+        assert_eq!(starts(&parsed), starts(&generated), "{name}: starts");
+        assert_eq!(goals(&parsed), goals(&generated), "{name}: goals");
+        assert_eq!(
+            (parsed.duration, parsed.dt, parsed.framework),
+            (generated.duration, generated.dt, generated.framework)
+        );
+        let (a, b) = (parsed.team().unwrap(), generated.team().unwrap());
+        assert_eq!(a.neighbour_collision(), b.neighbour_collision(), "{name}: collision");
+        assert_eq!(a.subtasks().len(), b.subtasks().len(), "{name}: leaves");
+        assert_eq!(parsed.cutoff(), Some(1.0));
+        let damped = a.subtasks().iter().filter(|s| matches!(s, Subtask::Damper { .. })).count();
+        assert_eq!(damped, 60);
+    }
+}
+
+#[test]
+fn circle_swap_puts_neighbours_0_3_m_apart_and_goals_at_the_antipodes() {
+    for n in [10, 250, 1000] {
+        let s = Scenario::find_sized("circle-swap", Some(n), None).unwrap();
+        let (p, g) = (starts(&s), goals(&s));
+        assert_eq!(p.len(), n);
+        let radius = (p[0][0].powi(2) + p[0][1].powi(2)).sqrt();
+        let arc = radius * std::f64::consts::TAU / n as f64;
+        assert!((arc - 0.3).abs() < 1e-12, "n {n}: arc {arc}");
+        for (a, b) in p.iter().zip(&g) {
+            assert!((a[0] + b[0]).abs() < 1e-9 && (a[1] + b[1]).abs() < 1e-9, "n {n}: {a:?} → {b:?}");
+        }
+        if n == 250 {
+            assert!((radius - 11.94).abs() < 0.01, "RVO2's Circle has radius ~12 m at 250 robots, got {radius}");
+        }
+    }
+}
+
+#[test]
+fn random_goals_keeps_its_density_and_spacing_and_follows_its_seed() {
+    let n = 2000;
+    let s = Scenario::find_sized("random-goals", Some(n), Some(3)).unwrap();
+    let (p, g) = (starts(&s), goals(&s));
+    let side = (0.25 * n as f64).sqrt();
+    for points in [&p, &g] {
+        assert_eq!(points.len(), n);
+        assert!(points.iter().flatten().all(|&c| (0.0..=side).contains(&c)));
+        assert!(closest(points) >= 0.36, "two points closer than 2 d_S: {}", closest(points));
+    }
+    assert_eq!(starts(&Scenario::find_sized("random-goals", Some(n), Some(3)).unwrap()), p);
+    assert_ne!(starts(&Scenario::find_sized("random-goals", Some(n), Some(4)).unwrap()), p);
+    // The default is 1000 robots, seed 1.
+    assert_eq!(
+        starts(&Scenario::builtin("random-goals").unwrap()),
+        starts(&Scenario::find_sized("random-goals", None, Some(1)).unwrap())
+    );
+}
+
+#[test]
+fn a_size_or_seed_where_none_applies_is_an_error_naming_it() {
+    let e = Scenario::find_sized("two-teams", Some(10), None).unwrap_err().to_string();
+    assert!(e.contains("--robots") && e.contains("two-teams") && e.contains("circle-swap"), "{e}");
+    let e = Scenario::find_sized("circle-swap", None, Some(2)).unwrap_err().to_string();
+    assert!(e.contains("--seed") && e.contains("circle-swap"), "{e}");
+    let e = Scenario::find_sized("random-goals", Some(1), None).unwrap_err().to_string();
+    assert!(e.contains("--robots") && e.contains("at least 2"), "{e}");
+    let e = Scenario::builtin_text("formation-rmpa", None, Some(1)).unwrap_err().to_string();
+    assert!(e.contains("--seed") && e.contains("formation-rmpa"), "{e}");
+}
