@@ -5,6 +5,7 @@
 use std::time::Instant;
 
 use swarm_rmp::batch::{self, BatchLayout, Precision, RunParams, SolveQuality};
+use swarm_rmp::plot::Series;
 use swarm_rmp::sim::{advance, Backend, Integrator, SimConfig, TeamPolicy};
 use swarm_rmp::workload::{grid_swarm, peer_swarm, Swarm};
 use swarm_rmp::{Error, Framework, Result};
@@ -15,6 +16,8 @@ use super::WorkloadArg;
 pub struct Plan {
     /// Which swarm.
     pub workload: WorkloadArg,
+    /// A sized built-in to time instead of the workload (`random-goals`, `circle-swap`).
+    pub scenario: Option<String>,
     /// Pair leaves (`swarm`) or neighbours (`peer`) per robot.
     pub pairs_per_robot: usize,
     /// The integrator of the timed step.
@@ -25,7 +28,13 @@ pub struct Plan {
     pub backends: Vec<Backend>,
     /// The batched backends' scalar (`None`: their default).
     pub precision: Option<Precision>,
+    /// Where to draw step time against size (SVG), if anywhere.
+    pub plot: Option<std::path::PathBuf>,
 }
+
+/// The largest swarm whose cutoff collision is also timed with every pair listed, on the CPU
+/// (its `N(N−1)/2` slots: 2·10⁶ pairs at 2,000 robots).
+const ALL_PAIRS_MAX: usize = 2000;
 
 /// Seconds per step: repeat until at least `budget` seconds or 1,000 steps have run.
 fn per_step(budget: f64, mut step: impl FnMut(usize) -> Result<()>) -> Result<f64> {
@@ -64,13 +73,13 @@ struct Timed {
 /// Times a step of a batched backend.
 fn batched_step(
     backend: Backend,
-    swarm: &Swarm,
+    layout: BatchLayout,
     framework: Framework,
     config: &SimConfig,
     precision: Option<Precision>,
     budget: f64,
 ) -> Result<Timed> {
-    let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())])?;
+    let robots = layout.robots;
     let mut batch = batch::open(backend, layout, framework, precision)?;
     let device = batch.describe();
     let run = RunParams::for_run(batch.layout(), framework, config);
@@ -97,8 +106,18 @@ fn batched_step(
         }
         _ => (time(&run, budget)?, None),
     };
-    let bytes = batch.memory_bytes() as f64 / swarm.team.robots().max(1) as f64;
+    let bytes = batch.memory_bytes() as f64 / robots.max(1) as f64;
     Ok(Timed { device, seconds, bytes, monitor_share: share, solves })
+}
+
+/// Sized built-in `name` with `robots` robots as a swarm to time.
+fn scenario_swarm(name: &str, robots: usize) -> Result<Swarm> {
+    let scenario = swarm_rmp::Scenario::find_sized(name, Some(robots), None)?;
+    let team = scenario.team().cloned().ok_or_else(|| Error::Invalid {
+        what: "--scenario".into(),
+        message: format!("`{name}` has no RMP team to time"),
+    })?;
+    Ok(Swarm { team, positions: scenario.positions.clone(), velocities: scenario.velocities.clone() })
 }
 
 /// Runs the benchmark and prints one JSON line per size and framework.
@@ -122,23 +141,47 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
         plot_every: 1,
         divergence_bound: None,
     };
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for &n in robots {
-        let swarm = match plan.workload {
-            WorkloadArg::Swarm => grid_swarm(n, plan.pairs_per_robot, 7)?,
-            WorkloadArg::Peer => peer_swarm(n, plan.pairs_per_robot, 7)?,
+        let swarm = match (&plan.scenario, plan.workload) {
+            (Some(name), _) => scenario_swarm(name, n)?,
+            (None, WorkloadArg::Swarm) => grid_swarm(n, plan.pairs_per_robot, 7)?,
+            (None, WorkloadArg::Peer) => peer_swarm(n, plan.pairs_per_robot, 7)?,
         };
         let pair_leaves = swarm.team.subtasks().iter().filter(|s| s.robots().len() == 2).count();
+        let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())])?;
         for &framework in &plan.frameworks {
+            let workload = match (&plan.scenario, plan.workload) {
+                (Some(name), _) => name.as_str(),
+                (None, WorkloadArg::Swarm) => "swarm",
+                (None, WorkloadArg::Peer) => "peer",
+            };
             let mut line = serde_json::json!({
-                "workload": match plan.workload { WorkloadArg::Swarm => "swarm", WorkloadArg::Peer => "peer" },
+                "workload": workload,
                 "robots": n,
-                "pairs_per_robot": plan.pairs_per_robot,
-                "pair_leaves": pair_leaves,
-                "pair_leaves_per_robot": 2.0 * pair_leaves as f64 / n as f64,
                 "framework": framework.to_string(),
                 "integrator": plan.integrator.to_string(),
                 "threads": rayon::current_num_threads(),
             });
+            match swarm.team.neighbour_collision() {
+                // Pairs found by the search: how many are within the cutoff at the start.
+                Some(nc) => {
+                    let lists = nc.lists(&swarm.positions, 2);
+                    let within = |i: usize| {
+                        let x = |r: usize| swarm.positions.rows(2 * r, 2);
+                        lists.of(i).iter().filter(|&&j| (x(i) - x(j as usize)).norm() < nc.cutoff()).count()
+                    };
+                    let counts: Vec<usize> = (0..n).map(within).collect();
+                    line["cutoff"] = nc.cutoff().into();
+                    line["neighbours_max"] = counts.iter().max().copied().unwrap_or(0).into();
+                    line["neighbours_mean"] = (counts.iter().sum::<usize>() as f64 / n as f64).into();
+                }
+                None => {
+                    line["pairs_per_robot"] = plan.pairs_per_robot.into();
+                    line["pair_leaves"] = pair_leaves.into();
+                    line["pair_leaves_per_robot"] = (2.0 * pair_leaves as f64 / n as f64).into();
+                }
+            }
             let mut seconds = std::collections::BTreeMap::new();
             for &backend in &plan.backends {
                 let name = backend.to_string();
@@ -147,7 +190,8 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
                 let timed = if backend == Backend::Reference {
                     reference_step(&swarm, framework, &config, 2.0).map(|s| (s, None))
                 } else {
-                    batched_step(backend, &swarm, framework, &config, plan.precision, 2.0).map(|t| (t.seconds, Some(t)))
+                    batched_step(backend, layout.clone(), framework, &config, plan.precision, 2.0)
+                        .map(|t| (t.seconds, Some(t)))
                 };
                 match timed {
                     Ok((s, batched)) => {
@@ -177,8 +221,42 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
             if let (Some(c), Some(g)) = (seconds.get("cpu"), seconds.get("gpu")) {
                 line["gpu_cpu_ratio"] = (g / c).into();
             }
+            // The same policy with every pair listed, where that still fits, in the same run.
+            if layout.neighbours.is_some() && n <= ALL_PAIRS_MAX && plan.backends.contains(&Backend::Cpu) {
+                let all = batched_step(
+                    Backend::Cpu,
+                    layout.clone().with_all_pairs(),
+                    framework,
+                    &config,
+                    plan.precision,
+                    2.0,
+                )?;
+                line["cpu_all_pairs_step_seconds"] = all.seconds.into();
+                line["cpu_all_pairs_bytes_per_robot"] = all.bytes.round().into();
+                seconds.insert("cpu all pairs".into(), all.seconds);
+            }
+            for (name, s) in &seconds {
+                let key = format!("{name}, {framework}");
+                match series.iter_mut().find(|(k, _)| *k == key) {
+                    Some((_, points)) => points.push((n as f64, *s)),
+                    None => series.push((key, vec![(n as f64, *s)])),
+                }
+            }
             writeln!(out, "{line}").map_err(|source| Error::Io { path: "standard output".into(), source })?;
         }
+    }
+    if let Some(path) = &plan.plot {
+        let title = format!(
+            "{}: one {} step ({} threads)",
+            plan.scenario.as_deref().unwrap_or(match plan.workload {
+                WorkloadArg::Swarm => "swarm",
+                WorkloadArg::Peer => "peer",
+            }),
+            plan.integrator,
+            rayon::current_num_threads()
+        );
+        let series: Vec<Series> = series.into_iter().map(|(name, points)| Series { name, points }).collect();
+        super::output::write_file(path, swarm_rmp::plot::scaling_svg(&title, &series, (1e3, 1e5)).as_bytes())?;
     }
     Ok(())
 }

@@ -146,6 +146,10 @@ enum Command {
         /// damper) or `peer` (collision with the 20 nearest grid neighbours, goal RMPa, damper).
         #[arg(long, value_enum, default_value = "swarm")]
         workload: WorkloadArg,
+        /// Time a sized built-in instead (random-goals or circle-swap, with the search of
+        /// SPEC §3.2.1), at each of --robots.
+        #[arg(long, conflicts_with_all = ["workload", "pairs_per_robot"])]
+        scenario: Option<String>,
         /// `swarm`: pair leaves per robot (a collision and a distance leaf with each of half as
         /// many neighbours); `peer`: neighbours per robot.
         #[arg(long)]
@@ -156,13 +160,18 @@ enum Command {
         /// Which backends to time, comma-separated.
         #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu,gpu")]
         backend: Vec<BackendArg>,
-        /// The integrator of the timed step [default: rk4 for `swarm`, euler for `peer`].
+        /// The integrator of the timed step [default: rk4 for `swarm`, euler for `peer` and
+        /// --scenario].
         #[arg(long, value_enum)]
         integrator: Option<IntegratorArg>,
         /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
         /// runs where the adapter has it, f32 otherwise].
         #[arg(long, value_enum)]
         precision: Option<PrecisionArg>,
+        /// Also draw step time against robots on log-log axes, with fitted slopes, into this
+        /// SVG file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Print the resolved accelerations at the initial state as CSV (17 significant digits).
     Accel {
@@ -263,7 +272,17 @@ pub fn main() -> Result<()> {
                 .map_err(io_error)?;
             }
         }
-        Command::Bench { robots, workload, pairs_per_robot, framework, backend, integrator, precision } => {
+        Command::Bench {
+            robots,
+            workload,
+            scenario,
+            pairs_per_robot,
+            framework,
+            backend,
+            integrator,
+            precision,
+            plot,
+        } => {
             let frameworks = match framework {
                 FrameworkChoice::Centralized => vec![Framework::Centralized],
                 FrameworkChoice::Decentralized => vec![Framework::Decentralized],
@@ -272,14 +291,20 @@ pub fn main() -> Result<()> {
             let backends: Vec<Backend> = backend.into_iter().map(Into::into).collect();
             let plan = bench::Plan {
                 workload,
+                scenario: scenario.clone(),
                 pairs_per_robot: pairs_per_robot.unwrap_or(if workload == WorkloadArg::Peer { 20 } else { 16 }),
                 integrator: integrator.map_or(
-                    if workload == WorkloadArg::Peer { Integrator::Euler } else { Integrator::Rk4 },
+                    if workload == WorkloadArg::Peer || scenario.is_some() {
+                        Integrator::Euler
+                    } else {
+                        Integrator::Rk4
+                    },
                     Into::into,
                 ),
                 frameworks,
                 backends,
                 precision: precision.map(Into::into),
+                plot,
             };
             bench::run(&robots, &plan, &mut stdout)?;
         }

@@ -39,3 +39,13 @@ pub fn write_all(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
     }
     renamed
 }
+
+/// Writes one file whole or not at all.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).ok_or_else(|| Error::Invalid {
+        what: "output path".into(),
+        message: format!("{} names no file", path.display()),
+    })?;
+    write_all(dir, &[(&name, bytes.to_vec())])
+}

@@ -7,6 +7,7 @@
 mod axes;
 mod canvas;
 mod decimate;
+mod scaling;
 mod teams;
 
 use nalgebra::DVector;
@@ -18,6 +19,7 @@ use axes::Panel;
 use canvas::{Anchor, Canvas, Colour, Paint};
 
 pub use decimate::decimate;
+pub use scaling::{scaling_svg, slope, Series};
 
 /// Instants at which formations and positions are drawn: start, three between, end.
 const SNAPSHOTS: usize = 5;

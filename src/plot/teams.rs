@@ -4,7 +4,7 @@
 use super::canvas::Colour;
 
 /// Tableau's ten categorical colours, distinguishable in print and for most colour-blind readers.
-const PALETTE: [Colour; 10] = [
+pub(super) const PALETTE: [Colour; 10] = [
     Colour(0x4e, 0x79, 0xa7),
     Colour(0xf2, 0x8e, 0x2b),
     Colour(0xe1, 0x57, 0x59),

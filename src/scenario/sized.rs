@@ -130,7 +130,10 @@ fn circle_swap(robots: usize) -> Swarm {
 fn random_goals(robots: usize, seed: u64) -> Swarm {
     let side = (AREA_PER_ROBOT * robots as f64).sqrt();
     let mut random = SplitMix(seed);
-    let starts = spread(&mut random, robots, side, 2.0 * SAFETY);
+    let mut starts = spread(&mut random, robots, side, 2.0 * SAFETY);
+    // Robots numbered row by row of 1 m strips, so that neighbours have nearby indices (and
+    // nearby memory); each keeps its random goal.
+    starts.sort_by(|a, b| (a[1].floor(), a[0]).partial_cmp(&(b[1].floor(), b[0])).expect("finite"));
     let goals = spread(&mut random, robots, side, 2.0 * SAFETY);
     Swarm {
         name: "random-goals",
