@@ -70,8 +70,6 @@ pub(super) struct Neighbourhood<T: Real, const D: usize> {
     /// Each robot's share of the pairs' energy at the last monitored evaluation, `[B][N]`.
     pub energy: Vec<T>,
     pub watch: Vec<Watch>,
-    /// How many times the lists were rebuilt (all copies).
-    pub rebuilds: u64,
 }
 
 impl<T: Real, const D: usize> Neighbourhood<T, D> {
@@ -90,7 +88,6 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
             contacts: vec![Vec::new(); batch],
             energy: vec![T::zero(); batch * robots],
             watch: vec![Watch::default(); batch],
-            rebuilds: 0,
         }
     }
 
@@ -108,7 +105,6 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
         self.search.search(x, &mut self.lists[b]);
         at.copy_from_slice(x);
         self.built[b] = true;
-        self.rebuilds += 1;
     }
 
     /// Bytes held.
@@ -145,28 +141,29 @@ fn contribution<T: Real, const D: usize>(
     }
 }
 
-/// Robot `i`'s neighbour pairs added to its RMP in its list's order, each entry's coupling
-/// handed to `keep`; returns the robot's share of their energy.
-#[allow(clippy::too_many_arguments)]
-fn robot_sum<T: Real, const D: usize>(
-    pair: &Pair,
-    lists: &NeighbourLists,
-    i: usize,
-    x: &[V<T, D>],
-    v: &[V<T, D>],
+/// One copy's neighbour pairs as one robot's sum sees them.
+struct Sweep<'a, T: Real, const D: usize> {
+    pair: &'a Pair,
+    lists: &'a NeighbourLists,
+    x: &'a [V<T, D>],
+    v: &'a [V<T, D>],
     forest: bool,
-    rmp: &mut RobotRmp<T, D>,
-    mut keep: impl FnMut(usize, Contact<T, D>),
-) -> T {
-    let mut energy = T::zero();
-    for (k, &j) in lists.of(i).iter().enumerate() {
-        let (f, contact, share) = contribution(pair, i, j as usize, x, v, forest);
-        rmp.f += f;
-        rmp.m += contact.n * contact.n.transpose() * contact.mu;
-        energy += share;
-        keep(k, contact);
+}
+
+impl<T: Real, const D: usize> Sweep<'_, T, D> {
+    /// Robot `i`'s neighbour pairs added to its RMP in its list's order, each entry's coupling
+    /// handed to `keep`; returns the robot's share of their energy.
+    fn robot(&self, i: usize, rmp: &mut RobotRmp<T, D>, mut keep: impl FnMut(usize, Contact<T, D>)) -> T {
+        let mut energy = T::zero();
+        for (k, &j) in self.lists.of(i).iter().enumerate() {
+            let (f, contact, share) = contribution(self.pair, i, j as usize, self.x, self.v, self.forest);
+            rmp.f += f;
+            rmp.m += contact.n * contact.n.transpose() * contact.mu;
+            energy += share;
+            keep(k, contact);
+        }
+        energy
     }
-    energy
 }
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
@@ -181,13 +178,14 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         for b in 0..self.layout.batch {
             let (x, v) = (&self.x[b * n..(b + 1) * n], &self.v[b * n..(b + 1) * n]);
             nb.refresh(b, x);
-            let (lists, pair) = (&nb.lists[b], &nb.pair);
+            let lists = &nb.lists[b];
+            let sweep = Sweep { pair: &nb.pair, lists, x, v, forest };
             let rmps = &mut self.rmps[b * n..(b + 1) * n];
             let energy = &mut nb.energy[b * n..(b + 1) * n];
             if forest {
                 let len = lists.indices.len();
                 lists.par_rows_mut(&mut vec![(); len], rmps, energy, |i, _, rmp, e| {
-                    let total = robot_sum(pair, lists, i, x, v, true, rmp, |_, _| ());
+                    let total = sweep.robot(i, rmp, |_, _| ());
                     if monitored {
                         *e = total;
                     }
@@ -196,7 +194,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 let contacts = &mut nb.contacts[b];
                 contacts.resize(lists.indices.len(), Contact::default());
                 lists.par_rows_mut(contacts, rmps, energy, |i, row, rmp, e| {
-                    let total = robot_sum(pair, lists, i, x, v, false, rmp, |k, c| row[k] = c);
+                    let total = sweep.robot(i, rmp, |k, c| row[k] = c);
                     if monitored {
                         *e = total;
                     }

@@ -4,9 +4,11 @@
 //! ([`Precision`]); its CPU twin is the CPU pipeline in the same scalar (`batch::cpu`).
 
 mod precision;
+mod search;
 mod tables;
 
 pub use precision::GpuReal;
+pub use search::GpuSearch;
 pub use tables::*;
 
 use super::backend::{BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT};
