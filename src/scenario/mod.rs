@@ -170,23 +170,26 @@ impl Scenario {
     /// the built-ins, with the nearest first when one is close.
     pub fn find(name_or_path: &str) -> Result<Self> {
         let path = Path::new(name_or_path);
-        match builtin::text(name_or_path).or(SIZED.iter().find(|s| s.0 == name_or_path).map(|s| s.1)) {
-            Some(_) => Self::builtin(name_or_path),
-            None if path.exists() => Self::load(path),
-            None if name_or_path.contains('/') || name_or_path.ends_with(".toml") => Err(Error::Io {
+        let built_in = builtin_names().any(|n| n == name_or_path);
+        if built_in {
+            return Self::builtin(name_or_path);
+        }
+        if path.exists() {
+            return Self::load(path);
+        }
+        if name_or_path.contains('/') || name_or_path.ends_with(".toml") {
+            return Err(Error::Io {
                 path: path.to_path_buf(),
                 source: std::io::Error::new(std::io::ErrorKind::NotFound, "scenario file not found"),
+            });
+        }
+        let near = builtin_names().min_by_key(|n| edit_distance(n, name_or_path));
+        match near.filter(|n| edit_distance(n, name_or_path) <= 3) {
+            Some(n) => Err(Error::Invalid {
+                what: "scenario name".into(),
+                message: format!("no built-in scenario `{name_or_path}` and no such file; did you mean `{n}`?"),
             }),
-            None => {
-                let near = builtin_names().min_by_key(|n| edit_distance(n, name_or_path));
-                match near.filter(|n| edit_distance(n, name_or_path) <= 3) {
-                    Some(n) => Err(Error::Invalid {
-                        what: "scenario name".into(),
-                        message: format!("no built-in scenario `{name_or_path}` and no such file; did you mean `{n}`?"),
-                    }),
-                    None => Self::builtin(name_or_path),
-                }
-            }
+            None => Self::builtin(name_or_path),
         }
     }
 
