@@ -3,7 +3,7 @@
 // integer atomics, the counts scanned into bucket starts, the robots scattered into their
 // buckets, and each robot's neighbours gathered from the 3^d buckets around its cell into a list
 // of at most `capacity`, sorted by index. The scatter's order within a bucket depends on the
-// scheduler; the sorted lists do not.
+// scheduler; the sorted lists do not. After the scalar's prelude and common.wgsl.
 
 struct SearchParams {
     robots: u32,
@@ -28,13 +28,8 @@ struct SearchParams {
 @group(0) @binding(7) var<storage, read_write> lists: array<u32>; // [B][N][capacity]
 @group(0) @binding(8) var<storage, read_write> found: array<u32>; // [B][N] neighbours found
 
-const WORKGROUP: u32 = 64u;
 const SCAN_THREADS: u32 = 256u;
 const SCAN_BLOCK: u32 = 1024u; // four buckets per thread
-
-fn flat(id: vec3<u32>, groups: vec3<u32>) -> u32 {
-    return id.x + id.y * groups.x * WORKGROUP;
-}
 
 fn position(b: u32, i: u32) -> vec3<real> {
     var p = vec3<real>(0.0);
@@ -61,7 +56,7 @@ fn hash(c: vec3<i32>) -> u32 {
 // Each robot's bucket, and the buckets' counts.
 @compute @workgroup_size(64)
 fn keys(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let k = flat(id, groups);
+    let k = flat_index(id, groups);
     if k >= params.batch * params.robots {
         return;
     }
@@ -125,7 +120,7 @@ fn scan_totals(@builtin(workgroup_id) group: vec3<u32>) {
 // Adds each block's offset to its starts, and sets the buckets' scatter cursors to them.
 @compute @workgroup_size(64)
 fn scan_apply(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let k = flat(id, groups);
+    let k = flat_index(id, groups);
     if k >= params.batch * params.table {
         return;
     }
@@ -139,7 +134,7 @@ fn scan_apply(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
 // Each robot into its bucket (in scheduler order; the gather sorts).
 @compute @workgroup_size(64)
 fn scatter(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let k = flat(id, groups);
+    let k = flat_index(id, groups);
     if k >= params.batch * params.robots {
         return;
     }
@@ -152,7 +147,7 @@ fn scatter(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
 // the radius, up to `capacity` of them in its list, sorted by index; `found` counts them all.
 @compute @workgroup_size(64)
 fn gather(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let k = flat(id, groups);
+    let k = flat_index(id, groups);
     if k >= params.batch * params.robots {
         return;
     }

@@ -131,6 +131,11 @@ impl NeighbourSearch {
         self.radius
     }
 
+    /// The side of its cells.
+    pub fn cell(&self) -> f64 {
+        self.cell
+    }
+
     fn cell_of<T: Real, const D: usize>(&self, x: &SVector<T, D>) -> [i64; 3] {
         let mut c = [0i64; 3];
         for (k, c) in c.iter_mut().enumerate().take(D) {

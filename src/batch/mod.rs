@@ -31,7 +31,7 @@ pub use layout::*;
 pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};
 pub use schedule::Pass;
 
-const COMMON: &str = include_str!("../../shaders/common.wgsl");
+pub(crate) const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
 pub const STAGES: [(&str, &str); 8] = [

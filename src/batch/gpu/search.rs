@@ -8,11 +8,11 @@ use bytemuck::{Pod, Zeroable};
 use super::GpuReal;
 use crate::error::{Error, Result};
 use crate::gpu::{read_back, storage_buffer, uniform_buffer, Gpu};
-use crate::neighbours::{NeighbourLists, SEARCH_MARGIN};
+use crate::neighbours::{NeighbourLists, NeighbourSearch};
 
 /// Buckets one `scan_blocks` workgroup scans (twin: `SCAN_BLOCK`).
 const SCAN_BLOCK: usize = 1024;
-/// Threads of a robot-wide or bucket-wide workgroup (twin: `WORKGROUP`).
+/// Threads of a robot-wide or bucket-wide workgroup (twin: `WORKGROUP` in `common.wgsl`).
 const WORKGROUP: usize = 64;
 
 /// The search's constants (WGSL twin: `SearchParams`).
@@ -72,7 +72,9 @@ impl GpuSearch {
                 });
             }
         }
-        let radius = cutoff * (1.0 + SEARCH_MARGIN);
+        // The CPU search's radius and cells, so both find the same pairs.
+        let geometry = NeighbourSearch::new(cutoff);
+        let radius = geometry.radius();
         let params = SearchParams::<T> {
             robots: robots as u32,
             batch: batch as u32,
@@ -81,7 +83,7 @@ impl GpuSearch {
             capacity: capacity as u32,
             blocks: blocks as u32,
             pad: [0; 2],
-            cell: T::of(radius * (1.0 + 1e-6)),
+            cell: T::of(geometry.cell()),
             radius2: T::of(radius * radius),
         };
         let device = &gpu.device;
@@ -96,16 +98,17 @@ impl GpuSearch {
         let sorted = storage_buffer(device, "search sorted", &zeros(batch * robots));
         let lists = storage_buffer(device, "neighbour lists", &zeros(batch * robots * capacity));
         let found = storage_buffer(device, "neighbours found", &zeros(batch * robots));
-        let source = format!("{}{}", T::PRELUDE, include_str!("../../../shaders/neighbours.wgsl"));
+        let source =
+            format!("{}\n{}\n{}", T::PRELUDE, crate::batch::COMMON, include_str!("../../../shaders/neighbours.wgsl"));
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("neighbours"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
         let all = [&uniform, &positions, &bucket, &counts, &starts, &block_sums, &sorted, &lists, &found];
+        let max = gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
         let groups = |threads: usize| {
-            let g = threads.div_ceil(WORKGROUP).max(1) as u32;
-            let x = g.min(65_535);
-            [x, g.div_ceil(x), 1]
+            let (x, y) = super::grid(threads.div_ceil(WORKGROUP), max);
+            [x as u32, y as u32, 1]
         };
         let entries = [
             ("keys", groups(batch * robots)),
