@@ -166,12 +166,7 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
             match swarm.team.neighbour_collision() {
                 // Pairs found by the search: how many are within the cutoff at the start.
                 Some(nc) => {
-                    let lists = nc.lists(&swarm.positions, 2);
-                    let within = |i: usize| {
-                        let x = |r: usize| swarm.positions.rows(2 * r, 2);
-                        lists.of(i).iter().filter(|&&j| (x(i) - x(j as usize)).norm() < nc.cutoff()).count()
-                    };
-                    let counts: Vec<usize> = (0..n).map(within).collect();
+                    let counts = nc.counts_within(&nc.lists(&swarm.positions, 2), &swarm.positions, 2);
                     line["cutoff"] = nc.cutoff().into();
                     line["neighbours_max"] = counts.iter().max().copied().unwrap_or(0).into();
                     line["neighbours_mean"] = (counts.iter().sum::<usize>() as f64 / n as f64).into();

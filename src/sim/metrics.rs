@@ -180,8 +180,7 @@ impl Metrics {
                     self.collided.insert((i, j));
                 }
             }
-            let within = |i: usize| lists.of(i).iter().filter(|&&j| self.distance(q, i, j as usize) < cutoff).count();
-            let counts: Vec<usize> = (0..n).map(within).collect();
+            let counts = nc.counts_within(&lists, q, d);
             self.neighbours_max = Some(self.neighbours_max.unwrap_or(0).max(counts.iter().copied().max().unwrap_or(0)));
             self.neighbour_total += counts.iter().sum::<usize>();
         }

@@ -55,6 +55,16 @@ impl NeighbourCollision {
     }
 }
 
+impl NeighbourCollision {
+    /// Each robot's pairs in `lists` closer than the cutoff at positions `q` (those a leaf
+    /// acts on).
+    pub fn counts_within(&self, lists: &NeighbourLists, q: &DVector<f64>, dim: usize) -> Vec<usize> {
+        let x = |r: usize| q.rows(r * dim, dim);
+        let within = |i: usize| lists.of(i).iter().filter(|&&j| (x(i) - x(j as usize)).norm() < self.cutoff()).count();
+        (0..lists.robots()).map(within).collect()
+    }
+}
+
 impl Team {
     /// Adds collision avoidance on every pair within a cutoff (at most one per team).
     pub fn set_neighbour_collision(&mut self, collision: NeighbourCollision) -> Result<()> {
