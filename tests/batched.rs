@@ -9,7 +9,7 @@ use common::{random_team, Rng};
 use nalgebra::DVector;
 use swarm_rmp::batch::{self, BatchBackend, BatchLayout, Pass, Precision, RunParams};
 use swarm_rmp::scenario::{RunOptions, BUILTINS, SIZED};
-use swarm_rmp::sim::{Backend, Integrator, SimConfig};
+use swarm_rmp::sim::Backend;
 use swarm_rmp::{Framework, Scenario, Team};
 
 type Open = fn(BatchLayout) -> Box<dyn BatchBackend>;
@@ -128,16 +128,7 @@ fn repeated_runs_are_bit_identical(open: Open) {
         let runs: Vec<Vec<u64>> = (0..2)
             .map(|_| {
                 let mut backend = open(layout.clone());
-                let config = SimConfig {
-                    dim: 2,
-                    dt: 0.01,
-                    steps: 20,
-                    integrator: Integrator::Rk4,
-                    limits: Default::default(),
-                    every: 20,
-                    plot_every: 20,
-                    divergence_bound: None,
-                };
+                let config = common::rk4_config(2, 20, 20);
                 backend.configure(&RunParams::for_run(&layout, framework, &config)).unwrap();
                 backend.step(20).unwrap();
                 backend.states().unwrap().0.iter().map(|v| v.to_bits()).collect()
@@ -151,16 +142,7 @@ fn a_run_in_chunks_equals_one_long_run(open: Open) {
     let mut rng = Rng::new(33);
     let (team, states) = batch_of(&mut rng, 2, 33, 2);
     let layout = BatchLayout::new(&team, &states).unwrap();
-    let config = SimConfig {
-        dim: 2,
-        dt: 0.01,
-        steps: 60,
-        integrator: Integrator::Rk4,
-        limits: Default::default(),
-        every: 1,
-        plot_every: 1,
-        divergence_bound: None,
-    };
+    let config = common::rk4_config(2, 60, 1);
     let run = RunParams::for_run(&layout, Framework::Decentralized, &config);
     let results: Vec<Vec<u64>> = [vec![60], vec![10, 20, 30]]
         .iter()
@@ -184,16 +166,7 @@ fn a_copy_runs_the_same_alone_and_in_a_batch(open: Open) {
     let mut rng = Rng::new(36);
     let (team, states) = batch_of(&mut rng, 2, 23, 3);
     for framework in [Framework::Decentralized, Framework::Centralized] {
-        let config = SimConfig {
-            dim: 2,
-            dt: 0.01,
-            steps: 15,
-            integrator: Integrator::Rk4,
-            limits: Default::default(),
-            every: 15,
-            plot_every: 15,
-            divergence_bound: None,
-        };
+        let config = common::rk4_config(2, 15, 15);
         let run = |states: &[(DVector<f64>, DVector<f64>)], copy: usize| -> Vec<u64> {
             let layout = BatchLayout::new(&team, states).unwrap();
             let mut backend = open(layout.clone());
@@ -318,16 +291,7 @@ fn cpu_run(
     steps: usize,
 ) -> (Vec<u64>, Option<f64>, Option<f64>) {
     let mut backend = open_cpu(BatchLayout::new(team, &[(q.clone(), qd.clone())]).unwrap());
-    let config = SimConfig {
-        dim: team.dim(),
-        dt: 0.01,
-        steps,
-        integrator: Integrator::Rk4,
-        limits: Default::default(),
-        every: steps,
-        plot_every: steps,
-        divergence_bound: None,
-    };
+    let config = common::rk4_config(team.dim(), steps, steps);
     let spec = swarm_rmp::sim::MetricSpec { dim: team.dim(), robots: team.robots(), ..Default::default() };
     let run = batch::simulate(backend.as_mut(), team, framework, &config, &spec, |_| {}).unwrap();
     let last = run.samples.last().unwrap();
@@ -364,16 +328,7 @@ fn cpu_runs_of_random_teams_match_the_reference_over_500_steps() {
             let (team, q, qd) = static_goals(random_team(&mut rng, d, 12, false));
             let qd = qd * 0.3;
             let mut backend = open_cpu(BatchLayout::new(&team, &[(q.clone(), qd.clone())]).unwrap());
-            let config = SimConfig {
-                dim: d,
-                dt: 0.01,
-                steps: 500,
-                integrator: Integrator::Rk4,
-                limits: Default::default(),
-                every: 500,
-                plot_every: 500,
-                divergence_bound: None,
-            };
+            let config = common::rk4_config(d, 500, 500);
             let spec = swarm_rmp::sim::MetricSpec { dim: d, robots: team.robots(), ..Default::default() };
             let fast = batch::simulate(backend.as_mut(), &team, framework, &config, &spec, |_| {}).unwrap();
             let mut policy = swarm_rmp::sim::TeamPolicy { team: team.clone(), framework };

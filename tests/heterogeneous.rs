@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use common::rel_err;
 use nalgebra::{DMatrix, DVector};
-use swarm_rmp::sim::{simulate, Integrator, MetricSpec, SimConfig};
+use swarm_rmp::sim::{simulate, MetricSpec};
 use swarm_rmp::taskmap::{Identity, TaskMap};
 use swarm_rmp::{Framework, Scenario};
 
@@ -72,16 +72,7 @@ fn a_robot_in_polar_coordinates_moves_as_it_does_in_cartesian_ones() {
     // Over 5 s of RK4 at dt = 0.01 the two coordinate systems discretize the same motion;
     // RK4's global error, O(dt⁴) ≈ 1e-8 here, bounds their difference.
     v.fill(0.0);
-    let config = SimConfig {
-        dim: 1,
-        dt: 0.01,
-        steps: 500,
-        integrator: Integrator::Rk4,
-        limits: Default::default(),
-        every: 500,
-        plot_every: 500,
-        divergence_bound: None,
-    };
+    let config = common::rk4_config(1, 500, 500);
     let end_polar =
         simulate(&mut tree, &config, &MetricSpec::default(), q0, v.clone(), |_| {}).unwrap().samples.pop().unwrap().q;
     let mut cartesian = scenario.policy(Framework::Centralized);

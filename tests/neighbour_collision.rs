@@ -8,7 +8,6 @@ mod common;
 use common::{swarm_at_rest, swarm_team, Rng};
 use nalgebra::DVector;
 use swarm_rmp::batch::{self, BatchLayout, Pass, RunParams};
-use swarm_rmp::sim::{Integrator, SimConfig};
 use swarm_rmp::Framework;
 
 /// Worst per-robot `|a − a_ref| / (1 + |a_ref|)`.
@@ -76,16 +75,7 @@ fn the_gpu_gives_the_all_pairs_policy() {
 /// Copy `b`'s state after `steps` RK4 steps of `dt` 0.01 on a CPU pipeline of `layout`.
 fn run(layout: &BatchLayout, framework: Framework, steps: usize) -> (Vec<f64>, Vec<f64>) {
     let mut cpu = batch::cpu::open::<f64>(layout.clone()).unwrap();
-    let config = SimConfig {
-        dim: layout.dim,
-        dt: 0.01,
-        steps,
-        integrator: Integrator::Rk4,
-        limits: Default::default(),
-        every: steps,
-        plot_every: steps,
-        divergence_bound: None,
-    };
+    let config = common::rk4_config(layout.dim, steps, steps);
     cpu.configure(&RunParams::for_run(layout, framework, &config)).unwrap();
     cpu.run_passes(&[Pass::Observe]).unwrap();
     cpu.step(steps).unwrap();

@@ -162,21 +162,27 @@ pub fn realistic_team(rng: &mut Rng, n: usize) -> (Team, DVector<f64>, DVector<f
     (team, q, qd)
 }
 
+/// `n` random points of `R^d` at about `density` per unit area (volume), no two closer than
+/// `gap`, as a flat team vector.
+fn spread(rng: &mut Rng, d: usize, n: usize, density: f64, gap: f64) -> DVector<f64> {
+    let side = (n as f64 / density).powf(1.0 / d as f64);
+    let mut points: Vec<DVector<f64>> = Vec::new();
+    while points.len() < n {
+        let p = rng.vector(d, 0.0, side);
+        if points.iter().all(|o| (o - &p).norm() >= gap) {
+            points.push(p);
+        }
+    }
+    DVector::from_iterator(d * n, points.iter().flat_map(|p| p.iter().copied().collect::<Vec<_>>()))
+}
+
 /// A swarm of `n` robots in `R^d` at about `density` robots per unit area (volume), at least
 /// 1.5 d_S apart, moving at up to 0.4 m/s, each with a goal RMPa and a damper,
 /// and collision avoidance on every pair within a 1 m cutoff (SPEC §3.2.1, d_S 0.18, the
 /// default taper 0.25 m). With `listed`, the same collision leaf is listed on every pair
 /// instead (no search: the exact all-pairs policy to compare with).
 pub fn swarm_team(rng: &mut Rng, d: usize, n: usize, density: f64, listed: bool) -> (Team, DVector<f64>, DVector<f64>) {
-    let side = (n as f64 / density).powf(1.0 / d as f64);
-    let mut points: Vec<DVector<f64>> = Vec::new();
-    while points.len() < n {
-        let p = rng.vector(d, 0.0, side);
-        if points.iter().all(|o| (o - &p).norm() >= 1.5 * 0.18) {
-            points.push(p);
-        }
-    }
-    let q = DVector::from_iterator(d * n, points.iter().flat_map(|p| p.iter().copied().collect::<Vec<_>>()));
+    let q = spread(rng, d, n, density, 1.5 * 0.18);
     let qd = rng.vector(d * n, -0.3, 0.3);
     (swarm_team_at(rng, d, &q, listed), q, qd)
 }
@@ -185,15 +191,7 @@ pub fn swarm_team(rng: &mut Rng, d: usize, n: usize, density: f64, listed: bool)
 /// smoothly (random velocities of closing pairs store `½ w ż⁴`-sized energy in the collision
 /// metric, which can fling robots against each other's barrier).
 pub fn swarm_at_rest(rng: &mut Rng, d: usize, n: usize, density: f64, listed: bool) -> (Team, DVector<f64>) {
-    let side = (n as f64 / density).powf(1.0 / d as f64);
-    let mut points: Vec<DVector<f64>> = Vec::new();
-    while points.len() < n {
-        let p = rng.vector(d, 0.0, side);
-        if points.iter().all(|o| (o - &p).norm() >= 2.0 * 0.18) {
-            points.push(p);
-        }
-    }
-    let q = DVector::from_iterator(d * n, points.iter().flat_map(|p| p.iter().copied().collect::<Vec<_>>()));
+    let q = spread(rng, d, n, density, 2.0 * 0.18);
     (swarm_team_at(rng, d, &q, listed), q)
 }
 
@@ -222,4 +220,19 @@ pub fn swarm_team_at(rng: &mut Rng, d: usize, q: &DVector<f64>, listed: bool) ->
         team.push(Subtask::Damper { robot: i, leaf: Damper { dim: d, c: 0.5, eta: 0.5 } }).unwrap();
     }
     team
+}
+
+/// RK4 at dt = 0.01 s for `steps` steps in `R^dim`, keeping every `every`-th state, no limits,
+/// no divergence bound: the runs the equivalence tests compare.
+pub fn rk4_config(dim: usize, steps: usize, every: usize) -> swarm_rmp::sim::SimConfig {
+    swarm_rmp::sim::SimConfig {
+        dim,
+        dt: 0.01,
+        steps,
+        integrator: swarm_rmp::sim::Integrator::Rk4,
+        limits: Default::default(),
+        every,
+        plot_every: every,
+        divergence_bound: None,
+    }
 }
