@@ -1,7 +1,7 @@
 // Stage 3 for centralized RMPflow (SPEC §4), shared by its two forms (cg_solve.wgsl, and
 // cg_refine.wgsl with its wide scalar): the coupled root system M y = rhs of each copy, solved
 // by preconditioned conjugate gradients. M is never formed: M p sums each robot's own block (from the
-// reduction) and, over its CSR range, the pair couplings −μ n nᵀ p_other. The preconditioner
+// reduction) and, over its CSR range and its neighbour list, the pair couplings −μ n nᵀ p_other. The preconditioner
 // is block-Jacobi: each robot's own block, or its group's block where it is in a formation. One workgroup solves one copy from start to
 // finish: its threads share the robots, meet at barriers between the phases of a round, and
 // reduce the dot products in a fixed tree order (bit-identical runs). A solve stops once
@@ -23,6 +23,10 @@
 @group(0) @binding(10) var<storage, read_write> coefficients: array<vec2<real>>; // [B][LANCZOS_ROUNDS]
 @group(0) @binding(11) var<storage, read> grouping: array<u32>; // group starts [G + 1], factor offsets [G + 1]
 @group(0) @binding(12) var<storage, read_write> factors: array<real>; // [B][table]
+@group(0) @binding(13) var<storage, read> positions: array<real>;  // for the neighbour couplings
+@group(0) @binding(14) var<storage, read> velocities: array<real>;
+@group(0) @binding(15) var<storage, read> lists: array<u32>;       // the neighbour search's
+@group(0) @binding(16) var<storage, read> found: array<u32>;
 
 const R: u32 = 0u;
 const Z: u32 = 1u;
@@ -202,12 +206,26 @@ fn coupling(b: u32, entry: u32) -> Coupling {
     return Coupling(select(leaf.i, leaf.j, entry % 2u == 0u), slots[o + 6u], n);
 }
 
-// Robot i's row of M p for copy b: its own block plus the pair couplings −μ n nᵀ p_other.
+// Robot i's e-th neighbour of the neighbour collision and their coupling, recomputed from the
+// state (neighbour_term.wgsl) rather than stored.
+fn neighbour_coupling(b: u32, i: u32, e: u32) -> Coupling {
+    let t = neighbour_term(b, i, e, false);
+    return Coupling(t.j, t.mu, t.n);
+}
+
+// Robot i's row of M p for copy b: its own block plus the pair couplings −μ n nᵀ p_other, the
+// listed pairs' and then the neighbours'.
 fn metric_times_p(b: u32, i: u32) -> vec3<real> {
     var q = block_times(own_block(b * params.robots + i), vector(P, b, i));
     for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
         let c = coupling(b, entries[e]);
         if c.other != NO_ROBOT {
+            q = q - c.n * (c.mu * dot(c.n, vector(P, b, c.other)));
+        }
+    }
+    if params.neighbours == 1u {
+        for (var e = 0u; e < neighbour_count(b, i); e++) {
+            let c = neighbour_coupling(b, i, e);
             q = q - c.n * (c.mu * dot(c.n, vector(P, b, c.other)));
         }
     }

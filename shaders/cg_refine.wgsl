@@ -7,8 +7,8 @@
 // `correction_begin`, `rounds` (cg.wgsl) as often as it takes and `correction_end`, then
 // `refine_end`. CPU twin: src/batch/cpu/cg.rs.
 
-@group(0) @binding(13) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
-@group(0) @binding(14) var<storage, read_write> refinement: array<Refinement>; // [B]
+@group(0) @binding(17) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
+@group(0) @binding(18) var<storage, read_write> refinement: array<Refinement>; // [B]
 
 // Where a copy's refinement is between dispatches.
 struct Refinement {
@@ -85,15 +85,26 @@ fn residual_of(b: u32, i: u32) -> Wide3 {
     );
     for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
         let c = coupling(b, entries[e]);
-        if c.other == NO_ROBOT {
-            continue;
+        if c.other != NO_ROBOT {
+            r = plus_coupling(r, c, b);
         }
-        let t = wide_mul(wide_of(c.mu), wide_dot(c.n, wide_vector(X, b, c.other)));
-        r.x = wide_add(r.x, wide_mul(wide_of(c.n.x), t));
-        r.y = wide_add(r.y, wide_mul(wide_of(c.n.y), t));
-        r.z = wide_add(r.z, wide_mul(wide_of(c.n.z), t));
+    }
+    if params.neighbours == 1u {
+        for (var e = 0u; e < neighbour_count(b, i); e++) {
+            r = plus_coupling(r, neighbour_coupling(b, i, e), b);
+        }
     }
     return r;
+}
+
+// r + μ n nᵀ x_other in the wide scalar.
+fn plus_coupling(r: Wide3, c: Coupling, b: u32) -> Wide3 {
+    let t = wide_mul(wide_of(c.mu), wide_dot(c.n, wide_vector(X, b, c.other)));
+    return Wide3(
+        wide_add(r.x, wide_mul(wide_of(c.n.x), t)),
+        wide_add(r.y, wide_mul(wide_of(c.n.y), t)),
+        wide_add(r.z, wide_mul(wide_of(c.n.z), t)),
+    );
 }
 
 var<workgroup> wide_partial: array<wide, 64>;

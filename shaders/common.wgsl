@@ -11,6 +11,7 @@ struct Params {
     max_accel: real, // 0: no limit
     one: real,       // 1, unknown to the compiler (cg_refine.wgsl's runtime_one)
     epsilon: real,   // the rounding of the evaluated root system (the error bound's ε)
+    cutoff: real,    // the neighbour collision's cutoff r_c (SPEC §3.2.1), metres
     robots: u32,
     batch: u32,
     dim: u32,
@@ -23,6 +24,8 @@ struct Params {
     refinements: u32, // centralized, float32 on float64 adapters: the most corrections per solve
     cg_rounds_per_dispatch: u32, // centralized: the most rounds one `rounds` dispatch runs
     groups: u32, // centralized: the preconditioner's groups of robots (cg.wgsl)
+    neighbours: u32, // 1: a neighbour collision, its leaf at pairs[pairs] (neighbour_pairs.wgsl)
+    capacity: u32,   // the neighbour search's list capacity per robot
 }
 
 // Where the device is in its run: steps taken and the RK4 stage's fraction of a step (0, ½

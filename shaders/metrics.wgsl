@@ -1,7 +1,8 @@
 // Stage 4's metrics, accumulated on the device step after step (SPEC §6 and the run summary):
 // `observe` (one workgroup per copy) takes the closest approach over pair leaves, flags every
-// collision and obstacle leaf whose pair came inside its safety distance, and the worst
-// relative edge error; `jerk` (one thread per robot) adds |a_k − a_{k−1}|² / dt of the
+// collision and obstacle leaf whose pair came inside its safety distance, the worst relative
+// edge error and, with a neighbour collision, folds observe_robots' workgroups
+// (neighbour_pairs.wgsl) into the closest approach and the pairs per robot; `jerk` (one thread per robot) adds |a_k − a_{k−1}|² / dt of the
 // accelerations at the start of each step; `monitor` (one workgroup per copy) adds the leaves'
 // energies of the step's first evaluation into the Lyapunov function V (SPEC §6) and keeps its
 // largest rise. Reductions are in a fixed tree order.
@@ -13,9 +14,9 @@ struct RunMetrics {
     edge_sum: real,
     edge_final: real,
     observations: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
+    neighbours_most: u32,     // the most pairs within the cutoff one robot had
+    neighbours_total_lo: u32, // pairs within the cutoff, summed over robots and observations,
+    neighbours_total_hi: u32, // as a 64-bit count
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -30,6 +31,8 @@ struct RunMetrics {
 @group(0) @binding(9) var<storage, read_write> jerk: array<real>;     // per robot
 @group(0) @binding(10) var<storage, read> energies: array<real>;      // [B (P + U)]
 @group(0) @binding(11) var<storage, read_write> monitors: array<Monitor>;
+@group(0) @binding(12) var<storage, read> closest: array<real>; // neighbour_pairs.wgsl's, [B][W]
+@group(0) @binding(13) var<storage, read> counted: array<u32>;  // [B][W][2]: most, total
 
 // A copy's Lyapunov monitor (twin: Monitor in src/batch/gpu/tables.rs).
 struct Monitor {
@@ -52,6 +55,8 @@ fn position(b: u32, r: u32) -> vec3<real> {
 
 var<workgroup> lowest: array<real, 64>;
 var<workgroup> highest: array<real, 64>;
+var<workgroup> mosts: array<u32, 64>;
+var<workgroup> totals: array<u32, 64>;
 
 @compute @workgroup_size(64)
 fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -80,13 +85,27 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
             collided[b * leaves + params.pairs + u] = 1u;
         }
     }
+    var most = 0u;
+    var total = 0u;
+    if params.neighbours == 1u {
+        let per_copy = (params.robots + WORKGROUP - 1u) / WORKGROUP;
+        for (var w = t; w < per_copy; w += WORKGROUP) {
+            low = min(low, closest[b * per_copy + w]);
+            most = max(most, counted[2u * (b * per_copy + w)]);
+            total += counted[2u * (b * per_copy + w) + 1u];
+        }
+    }
     lowest[t] = low;
     highest[t] = high;
+    mosts[t] = most;
+    totals[t] = total;
     workgroupBarrier();
     for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
         if t < stride {
             lowest[t] = min(lowest[t], lowest[t + stride]);
             highest[t] = max(highest[t], highest[t + stride]);
+            mosts[t] = max(mosts[t], mosts[t + stride]);
+            totals[t] += totals[t + stride];
         }
         workgroupBarrier();
     }
@@ -102,6 +121,10 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
         m.edge_sum = m.edge_sum + max(highest[0], 0.0);
         m.edge_final = highest[0];
         m.observations = m.observations + 1u;
+        m.neighbours_most = max(m.neighbours_most, mosts[0]);
+        let lo = m.neighbours_total_lo + totals[0];
+        m.neighbours_total_hi += select(0u, 1u, lo < m.neighbours_total_lo);
+        m.neighbours_total_lo = lo;
         run[b] = m;
     }
 }
@@ -134,13 +157,20 @@ fn monitor(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     if b >= params.batch {
         return;
     }
-    // Each thread adds a fixed stride of the copy's pair, then unary, energies in order.
+    // Each thread adds a fixed stride of the copy's pair, then unary, then neighbour energies
+    // in order.
     var sum: real = 0.0;
     for (var p = t; p < params.pairs; p += WORKGROUP) {
         sum += energies[b * params.pairs + p];
     }
     for (var u = t; u < params.unaries; u += WORKGROUP) {
         sum += energies[params.batch * params.pairs + b * params.unaries + u];
+    }
+    if params.neighbours == 1u {
+        // The neighbour pairs' energy, per robot, after every leaf's (neighbour_pairs.wgsl).
+        for (var r = t; r < params.robots; r += WORKGROUP) {
+            sum += energies[params.batch * (params.pairs + params.unaries) + b * params.robots + r];
+        }
     }
     energy_sums[t] = sum;
     workgroupBarrier();

@@ -2,8 +2,9 @@
 // robots hashed by cell into a table of `table` buckets (a power of two, about 2N), counted with
 // integer atomics, the counts scanned into bucket starts, the robots scattered into their
 // buckets, and each robot's neighbours gathered from the 3^d buckets around its cell into a list
-// of at most `capacity`, sorted by index. The scatter's order within a bucket depends on the
-// scheduler; the sorted lists do not. After the scalar's prelude and common.wgsl.
+// of at most `capacity`, sorted by index; a robot with more keeps its largest count in
+// `overflow`, which the host turns into an error naming it. The scatter's order within a bucket
+// depends on the scheduler; the sorted lists do not. After the scalar's prelude and common.wgsl.
 
 struct SearchParams {
     robots: u32,
@@ -27,6 +28,7 @@ struct SearchParams {
 @group(0) @binding(6) var<storage, read_write> sorted: array<u32>; // [B][N]
 @group(0) @binding(7) var<storage, read_write> lists: array<u32>; // [B][N][capacity]
 @group(0) @binding(8) var<storage, read_write> found: array<u32>; // [B][N] neighbours found
+@group(0) @binding(9) var<storage, read_write> overflow: array<u32>; // [B][N] the most found beyond capacity, sticky
 
 const SCAN_THREADS: u32 = 256u;
 const SCAN_BLOCK: u32 = 1024u; // four buckets per thread
@@ -51,6 +53,15 @@ fn hash(c: vec3<i32>) -> u32 {
     var h = (bitcast<u32>(c.x) * 0x9E3779B1u) ^ (bitcast<u32>(c.y) * 0x85EBCA77u) ^ (bitcast<u32>(c.z) * 0xC2B2AE3Du);
     h = h ^ (h >> 15u);
     return h & (params.table - 1u);
+}
+
+// Empties the buckets' counts before a search.
+@compute @workgroup_size(64)
+fn clear(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let k = flat_index(id, groups);
+    if k < params.batch * params.table {
+        atomicStore(&counts[k], 0u);
+    }
 }
 
 // Each robot's bucket, and the buckets' counts.
@@ -202,4 +213,7 @@ fn gather(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
         }
     }
     found[k] = n;
+    if n > params.capacity {
+        overflow[k] = max(overflow[k], n);
+    }
 }

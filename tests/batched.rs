@@ -75,7 +75,7 @@ fn every_builtin_matches_the_reference_over_500_steps(
     // Each built-in in both frameworks where it is well posed (cyclic-pursuit's centralized
     // root metric is numerically singular: it is a decentralized scenario).
     // The sized built-ins at 30 robots (their pairs within the cutoff found by each backend's
-    // search, or listed in full where it has none), over 200 steps: a crowd jammed by its goals
+    // search), over 200 steps: a crowd jammed by its goals
     // is chaotic (the centralized CPU's rounding grows from 1e-15 to 1e-13 over 200 steps of
     // circle-swap, and to 5e-7 over 500), so longer runs would compare two butterflies.
     let sized = SIZED.iter().map(|s| (s.0, Scenario::find_sized(s.0, Some(30), None).unwrap(), 200.0));

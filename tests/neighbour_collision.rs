@@ -8,6 +8,7 @@ mod common;
 use common::{swarm_at_rest, swarm_team, Rng};
 use nalgebra::DVector;
 use swarm_rmp::batch::{self, BatchLayout, Pass, RunParams};
+use swarm_rmp::leaves::{Collision, GoalB, Taper};
 use swarm_rmp::Framework;
 
 /// Worst per-robot `|a − a_ref| / (1 + |a_ref|)`.
@@ -53,23 +54,148 @@ fn the_search_gives_the_all_pairs_policy_on_the_reference_and_the_cpu() {
     }
 }
 
+fn gpu() -> swarm_rmp::gpu::Gpu {
+    swarm_rmp::gpu::Gpu::new().unwrap_or_else(|e| panic!("the GPU tests need an adapter: {e}"))
+}
+
 #[test]
-fn the_gpu_gives_the_all_pairs_policy() {
-    // 1e-3: the float32 pipeline's tolerance against the reference (tests/batched.rs).
-    let gpu = swarm_rmp::gpu::Gpu::new().unwrap_or_else(|e| panic!("the GPU tests need an adapter: {e}"));
+fn the_gpu_search_gives_the_all_pairs_policy() {
+    // The scalars' tolerances against the reference (tests/batched.rs): 1e-3 in float32, 1e-11
+    // in float64, or the centralized solve's own error bound where larger (as on the CPU).
+    let gpu = gpu();
     let mut rng = Rng::new(72);
-    for framework in [Framework::Decentralized, Framework::Centralized] {
-        let seed = (rng.uniform() * 1e9) as u64;
-        let (searched, q, qd) = swarm_team(&mut Rng::new(seed), 2, 60, 4.0, false);
-        let (listed, _, _) = swarm_team(&mut Rng::new(seed), 2, 60, 4.0, true);
-        let exact = listed.resolve(framework, &q, &qd, 0.0).unwrap();
-        let layout = BatchLayout::new(&searched, &[(q.clone(), qd.clone())]).unwrap();
-        let precision = batch::Precision::default_for(framework, gpu.f64);
-        let mut backend = batch::gpu::open(&gpu, layout, precision).unwrap();
-        let a = batch::accelerations(backend.as_mut(), framework, 0.0).unwrap();
-        let e = worst(&a, &exact, 2);
-        assert!(e < 1e-3, "{framework}: GPU off by {e}");
+    for d in [2, 3] {
+        let density = if d == 2 { 4.0 } else { 6.0 };
+        for framework in [Framework::Decentralized, Framework::Centralized] {
+            let seed = (rng.uniform() * 1e9) as u64;
+            let (searched, q, qd) = swarm_team(&mut Rng::new(seed), d, 60, density, false);
+            let (listed, _, _) = swarm_team(&mut Rng::new(seed), d, 60, density, true);
+            let exact = listed.resolve(framework, &q, &qd, 0.0).unwrap();
+            for (precision, tolerance) in [(batch::Precision::F32, 1e-3), (batch::Precision::F64, 1e-11f64)] {
+                let layout = BatchLayout::new(&searched, &[(q.clone(), qd.clone())]).unwrap();
+                let mut backend = batch::gpu::open(&gpu, layout, precision).unwrap();
+                let (a, quality) = batch::solve(backend.as_mut(), framework, 0.0).unwrap();
+                let e = worst(&a, &exact, d);
+                let tolerance = tolerance.max(quality.error_bound);
+                assert!(e < tolerance, "d {d} {framework} {precision}: GPU off by {e} (bound {tolerance})");
+            }
+        }
     }
+}
+
+/// `layout` after `steps` RK4 steps on `backend`: the states and the metrics of each copy.
+fn run_on(
+    mut backend: Box<dyn batch::BatchBackend>,
+    framework: Framework,
+    steps: usize,
+) -> (Vec<f64>, Vec<f64>, Vec<batch::CopyReport>) {
+    let layout = backend.layout().clone();
+    let config = common::rk4_config(layout.dim, steps, steps);
+    backend.configure(&RunParams::for_run(&layout, framework, &config)).unwrap();
+    backend.run_passes(&[Pass::Observe]).unwrap();
+    backend.step(steps).unwrap();
+    batch::check(backend.as_mut(), framework).unwrap();
+    let (x, v) = backend.states().unwrap();
+    (x, v, backend.report().unwrap())
+}
+
+#[test]
+fn gpu_runs_with_the_search_agree_with_the_cpu_and_repeat_bit_for_bit() {
+    // Float64 on the GPU against the CPU pipeline: 1e-9 m after 300 steps (the batched
+    // equivalence tests' float64 tolerance), and the same pairs within the cutoff (the most per
+    // robot exactly, the mean within 1e-12: a pair at the cutoff to the last bit could flip).
+    let gpu = gpu();
+    let mut rng = Rng::new(74);
+    for framework in [Framework::Decentralized, Framework::Centralized] {
+        let (searched, q) = swarm_at_rest(&mut rng, 2, 80, 3.0, false);
+        let states = [(q.clone(), q.map(|_| 0.0)), (&q * 1.01, q.map(|_| 0.01))];
+        let layout = BatchLayout::new(&searched, &states).unwrap();
+        let steps = 300;
+        let (x, v, cpu) = run_on(batch::cpu::open::<f64>(layout.clone()).unwrap(), framework, steps);
+        let gpu64 = batch::gpu::open(&gpu, layout.clone(), batch::Precision::F64).unwrap();
+        let (gx, gv, reports) = run_on(gpu64, framework, steps);
+        let gap = x.iter().zip(&gx).chain(v.iter().zip(&gv)).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(gap < 1e-9, "{framework}: the GPU ends {gap} from the CPU");
+        for (c, g) in cpu.iter().zip(&reports) {
+            let ((most, mean), (g_most, g_mean)) = (c.neighbours.unwrap(), g.neighbours.unwrap());
+            assert_eq!(most, g_most, "{framework}");
+            assert!((mean - g_mean).abs() < 1e-12 * mean, "{framework}: {mean} vs {g_mean} pairs per robot");
+            let (low, g_low) = (c.min_distance.unwrap(), g.min_distance.unwrap());
+            assert!((low - g_low).abs() < 1e-9, "{framework}: closest {low} vs {g_low}");
+            assert!(low > 0.18 && c.neighbour_collisions.is_empty() && g.neighbour_collisions.is_empty());
+            let (l, g_l) = (c.lyapunov_max_increase, g.lyapunov_max_increase);
+            assert_eq!(l.is_some(), g_l.is_some(), "{framework}: monitored on one backend only");
+        }
+        // Float32: repeated runs are bit-identical, and a copy alone runs as it does in the batch.
+        let f32_run = |layout: &BatchLayout| {
+            run_on(batch::gpu::open(&gpu, layout.clone(), batch::Precision::F32).unwrap(), framework, 100)
+        };
+        let (one, two) = (f32_run(&layout), f32_run(&layout));
+        assert!(one.0 == two.0 && one.1 == two.1, "{framework}: repeated GPU runs differ");
+        let alone = f32_run(&BatchLayout::new(&searched, &states[1..]).unwrap());
+        let n2 = q.len();
+        assert!(alone.0[..] == one.0[n2..] && alone.1[..] == one.1[n2..], "{framework}: GPU batch copies interfere");
+    }
+}
+
+#[test]
+fn the_gpu_records_the_pairs_that_collide_as_the_cpu_does() {
+    // Two rows of robots 0.1 m apart, inside the safety distance of the one across their
+    // column (the others are 0.45 m away or more), pulled apart by their goals: every such
+    // pair collides at the start (and, pushed sideways, some neighbours in a row later).
+    let (d, columns) = (2, 12);
+    let n = 2 * columns;
+    let mut q = DVector::zeros(d * n);
+    let mut team = swarm_rmp::Team::new(d, n).unwrap();
+    let weak = Collision { taper: Some(Taper::new(1.0, 0.25, 0.18)), ..Collision::new(1e-12, 1e-8, 0.0) };
+    team.set_neighbour_collision(swarm_rmp::NeighbourCollision::new(0.18, weak).unwrap()).unwrap();
+    for r in 0..n {
+        let (column, row) = (r % columns, r / columns);
+        let x = 0.5 * column as f64 + 0.05 * row as f64;
+        let y = if row == 0 { -0.05 } else { 0.05 };
+        (q[d * r], q[d * r + 1]) = (x, y);
+        let goal = DVector::from_vec(vec![x, 20.0 * y]);
+        let leaf = GoalB { dim: d, c: 1.0, alpha: 4.0, eta: 4.0 };
+        team.push(swarm_rmp::Subtask::GoalB { robot: r, goal: swarm_rmp::Goal::Fixed(goal), leaf }).unwrap();
+    }
+    let layout = BatchLayout::new(&team, &[(q.clone(), q.map(|_| 0.0))]).unwrap();
+    let framework = Framework::Decentralized;
+    let (.., cpu) = run_on(batch::cpu::open::<f64>(layout.clone()).unwrap(), framework, 300);
+    let (.., gpu) = run_on(batch::gpu::open(&gpu(), layout, batch::Precision::F64).unwrap(), framework, 300);
+    let mut at_start = (0..columns as u32).map(|c| (c, c + columns as u32));
+    assert!(at_start.all(|p| cpu[0].neighbour_collisions.contains(&p)), "{:?}", cpu[0].neighbour_collisions);
+    assert_eq!(gpu[0].neighbour_collisions, cpu[0].neighbour_collisions);
+}
+
+#[test]
+fn a_robot_beyond_the_gpu_lists_capacity_is_an_error_naming_it() {
+    // 80 robots on a circle of radius 3 m (about 8 neighbours each at the start, so lists of the
+    // smallest capacity, 64) pulled into its centre by stiff goals through a weak collision
+    // leaf: once they crowd within the cutoff, robots have up to 79 neighbours.
+    let (d, n) = (2, 80);
+    let mut team = swarm_rmp::Team::new(d, n).unwrap();
+    let weak = Collision { taper: Some(Taper::new(1.0, 0.25, 0.01)), ..Collision::new(1e-12, 1e-8, 0.0) };
+    team.set_neighbour_collision(swarm_rmp::NeighbourCollision::new(0.01, weak).unwrap()).unwrap();
+    let mut q = DVector::zeros(d * n);
+    for r in 0..n {
+        let angle = std::f64::consts::TAU * r as f64 / n as f64;
+        (q[d * r], q[d * r + 1]) = (3.0 * angle.cos(), 3.0 * angle.sin());
+        let leaf = GoalB { dim: d, c: 1.0, alpha: 4.0, eta: 4.0 };
+        team.push(swarm_rmp::Subtask::GoalB { robot: r, goal: swarm_rmp::Goal::Fixed(DVector::zeros(d)), leaf })
+            .unwrap();
+    }
+    let layout = BatchLayout::new(&team, &[(q.clone(), q.map(|_| 0.0))]).unwrap();
+    let mut backend = batch::gpu::open(&gpu(), layout.clone(), batch::Precision::F32).unwrap();
+    let config = common::rk4_config(d, 300, 300);
+    backend.configure(&RunParams::for_run(&layout, Framework::Decentralized, &config)).unwrap();
+    backend.step(300).unwrap();
+    let message = batch::check(backend.as_mut(), Framework::Decentralized).unwrap_err().to_string();
+    // "robot R of batch copy 0 has K neighbours within the cutoff, more than ... capacity of 64".
+    let words: Vec<&str> = message.split_whitespace().collect();
+    let at = words.iter().position(|&w| w == "robot").expect(&message);
+    let (robot, count): (usize, usize) = (words[at + 1].parse().unwrap(), words[at + 7].parse().unwrap());
+    assert!(robot < n && words[at + 2..at + 6] == ["of", "batch", "copy", "0"], "{message}");
+    assert!((65..n).contains(&count) && message.contains("capacity of 64"), "{message}");
 }
 
 /// Copy `b`'s state after `steps` RK4 steps of `dt` 0.01 on a CPU pipeline of `layout`.

@@ -139,3 +139,17 @@ fn the_png_is_the_svg_at_twice_its_size_in_the_teams_colours() {
         assert!(near.count() > 1000, "too few pixels near {colour:?}");
     }
 }
+
+#[test]
+fn a_large_swarm_is_drawn_one_robot_in_k_and_renders() {
+    // 5,000 robots: one in every 3 drawn (at most 2,000), said in the legend; the SVG stays
+    // renderable (every robot of 10⁵ overflowed resvg's node limit).
+    let scenario = Scenario::find_sized("random-goals", Some(5000), None).unwrap();
+    let options = RunOptions { duration: Some(0.05), ..RunOptions::default() };
+    let run = scenario.run(&options, |_| {}).unwrap();
+    let svg = plot::svg(&scenario, "decentralized", &run.track);
+    assert!(texts(&svg).contains(&"one robot in 3 drawn (1667 of 5000)"), "{:?}", texts(&svg));
+    let paths = svg.lines().filter(|l| l.starts_with("<polyline") && l.contains("stroke-width=\"1.6\"")).count();
+    assert_eq!(paths, 1667);
+    assert!(plot::png(&svg).is_ok());
+}

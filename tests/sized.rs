@@ -91,3 +91,41 @@ fn a_size_or_seed_where_none_applies_is_an_error_naming_it() {
     let e = Scenario::builtin_text("formation-rmpa", None, Some(1)).unwrap_err().to_string();
     assert!(e.contains("--seed") && e.contains("formation-rmpa"), "{e}");
 }
+
+/// `swarm-rmp run NAME --robots N --duration T --backend BACKEND`, keeping the first and last
+/// states only: its summary.
+fn run_large(name: &str, robots: usize, duration: f64, backend: &str) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let steps = (duration / 0.01).round().to_string();
+    let (robots, duration) = (robots.to_string(), duration.to_string());
+    let args = ["run", name, "--robots", &robots, "--duration", &duration, "--backend", backend];
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_swarm-rmp"))
+        .args(args)
+        .args(["--every", &steps, "--out", dir.path().to_str().unwrap()])
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{name} on {backend}: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn large_swarms_run_on_the_gpu_as_on_the_cpu() {
+    // The two runs on the software adapter. Float32 positions on the GPU against float64
+    // on the CPU: the closest approach within 1e-3 m (circle-swap's robots sit 477 m out, where
+    // float32's spacing is 3e-5 m while a step moves them about 1e-4 m, so each step's rounding
+    // is a sizeable share of it, over 200 steps), the pairs within the cutoff per robot the same
+    // at most and within 1e-4 relative on average (a pair at the cutoff to float32's rounding may
+    // count on one backend only).
+    for (name, robots, duration) in [("circle-swap", 10_000, 2.0), ("random-goals", 100_000, 0.1)] {
+        let (gpu, cpu) = (run_large(name, robots, duration, "gpu"), run_large(name, robots, duration, "cpu"));
+        let number = |s: &serde_json::Value, key: &str| s[key].as_f64().unwrap_or_else(|| panic!("{name}: {key}"));
+        assert_eq!(number(&gpu, "steps"), (duration / 0.01).round(), "{name}");
+        assert_eq!(gpu["collisions"], 0, "{name}");
+        assert_eq!(gpu["neighbours_max"], cpu["neighbours_max"], "{name}");
+        let (mean, cpu_mean) = (number(&gpu, "neighbours_mean"), number(&cpu, "neighbours_mean"));
+        assert!((mean - cpu_mean).abs() < 1e-4 * cpu_mean, "{name}: {mean} vs {cpu_mean} pairs per robot");
+        let (low, cpu_low) = (number(&gpu, "min_pair_distance"), number(&cpu, "min_pair_distance"));
+        assert!((low - cpu_low).abs() < 1e-3 && low > 0.18, "{name}: closest {low} vs {cpu_low}");
+    }
+}

@@ -121,6 +121,9 @@ pub trait BatchBackend {
     fn accelerations(&mut self) -> Result<Vec<f64>>;
     /// Robots `[B][N]` whose metric was singular in some evaluation (sticky).
     fn singular(&mut self) -> Result<Vec<bool>>;
+    /// An error naming a robot that had more neighbours than the backend's neighbour lists
+    /// hold in some evaluation so far (the GPU's have a fixed capacity; the CPU's grow).
+    fn lists_fit(&mut self) -> Result<()>;
     /// Each copy's centralized solves since the last `configure`: the worst of them.
     fn cg(&mut self) -> Result<Vec<CgReport>>;
     /// The run's metrics per copy.
@@ -221,6 +224,7 @@ impl SolveQuality {
 /// singular later in the same readback interval); a singular metric names the robot. Returns
 /// the worst solve's quality (zero for the forest).
 pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<SolveQuality> {
+    backend.lists_fit()?;
     if framework == Framework::Decentralized {
         singular(backend)?;
         return Ok(SolveQuality::default());

@@ -271,8 +271,8 @@ impl BatchLayout {
     }
 
     /// The same layout with the neighbour collision listed as a pair leaf on every pair `i < j`
-    /// (exact, since the tapered leaf is zero beyond its cutoff; for backends without a
-    /// neighbour search, and small teams).
+    /// (exact, since the tapered leaf is zero beyond its cutoff): what the search is compared
+    /// with, in tests and `bench`.
     pub fn with_all_pairs(mut self) -> Self {
         if self.neighbours.is_none() {
             return self;

@@ -4,7 +4,8 @@
 //! ([`gpu`], a WGSL kernel per stage in `shaders/`).
 //!
 //! 1. evaluate: every pair and unary leaf, pulled back into its robots' slots;
-//! 2. reduce: each robot gathers its slots over its CSR range, in a fixed order;
+//! 2. reduce: each robot gathers its slots over its CSR range, in a fixed order, then its
+//!    pairs of a neighbour collision over its neighbour list (SPEC §3.2.1);
 //! 3. resolve: one `d×d` solve per robot (the RMP-forest, SPEC §5), or conjugate gradients on
 //!    the centralized root system (SPEC §4);
 //! 4. integrate: semi-implicit Euler or RK4 with the limits, and the cycling goals; the run's
@@ -34,17 +35,27 @@ pub use schedule::Pass;
 pub(crate) const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
-pub const STAGES: [(&str, &str); 8] = [
-    ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
+pub const STAGES: [(&str, &str); 9] = [
+    ("evaluate", concat!(include_str!("../../shaders/pair.wgsl"), include_str!("../../shaders/evaluate.wgsl"))),
     ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
     ("integrate", include_str!("../../shaders/integrate.wgsl")),
-    ("cg", concat!(include_str!("../../shaders/cg.wgsl"), include_str!("../../shaders/cg_solve.wgsl"))),
+    (
+        "cg",
+        concat!(
+            include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/neighbour_term.wgsl"),
+            include_str!("../../shaders/cg.wgsl"),
+            include_str!("../../shaders/cg_solve.wgsl")
+        ),
+    ),
     ("metrics", include_str!("../../shaders/metrics.wgsl")),
     (
         "cg_refine",
         concat!(
             include_str!("../../shaders/wide_f64.wgsl"),
+            include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/cg.wgsl"),
             include_str!("../../shaders/cg_refine.wgsl")
         ),
@@ -53,8 +64,18 @@ pub const STAGES: [(&str, &str); 8] = [
         "cg_refine_ds",
         concat!(
             include_str!("../../shaders/wide_ds.wgsl"),
+            include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/cg.wgsl"),
             include_str!("../../shaders/cg_refine.wgsl")
+        ),
+    ),
+    (
+        "neighbour_pairs",
+        concat!(
+            include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/neighbour_term.wgsl"),
+            include_str!("../../shaders/neighbour_pairs.wgsl")
         ),
     ),
 ];

@@ -27,6 +27,10 @@ const SNAPSHOTS: usize = 5;
 const PATH_TOLERANCE: f64 = 0.25;
 /// Teams named in the legend; more are summed up in one line.
 const LEGEND_TEAMS: usize = 12;
+/// The most robots a figure draws: of a larger swarm, one robot in every `k`, where `k` keeps
+/// them within this (a figure of every robot of a swarm of 10⁵ would be a blot, and too large
+/// for an SVG renderer).
+const DRAWN_MAX: usize = 2000;
 /// Layout, in pixels.
 const LEFT: f64 = 72.0;
 const TOP: f64 = 50.0;
@@ -49,6 +53,8 @@ struct Scene<'a> {
     obstacles: Vec<(DVector<f64>, f64)>,
     safety_distance: Option<f64>,
     snapshots: Vec<usize>,
+    /// The robots drawn: all, or one in every `stride`.
+    stride: usize,
 }
 
 impl Scene<'_> {
@@ -60,6 +66,11 @@ impl Scene<'_> {
 
     fn robots(&self) -> usize {
         self.team_of.len()
+    }
+
+    /// The robots drawn, in order.
+    fn drawn(&self) -> impl Iterator<Item = usize> {
+        (0..self.robots()).step_by(self.stride)
     }
 }
 
@@ -101,10 +112,13 @@ fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
             team_of[r] = k;
         }
     }
+    let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
+    let drawn = |r: &usize| r % stride == 0;
+    let edges: Vec<(usize, usize)> = edges.into_iter().filter(|(i, j)| drawn(i) && drawn(j)).collect();
     let mut goal_points = Vec::new();
     let mut circles: Vec<Vec<DVector<f64>>> = Vec::new();
     let mut seen_circles: Vec<(DVector<f64>, f64)> = Vec::new();
-    for (robot, goal) in scenario.goals() {
+    for (robot, goal) in scenario.goals().into_iter().filter(|(r, _)| drawn(r)) {
         match goal {
             Goal::Fixed(p) => goal_points.push((robot, p)),
             Goal::Cycle { points, .. } => goal_points.extend(points.into_iter().map(|p| (robot, p))),
@@ -145,6 +159,7 @@ fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         obstacles: spec.obstacles.iter().map(|(_, c, r)| (c.clone(), *r)).collect(),
         safety_distance: scenario.safety_distance(),
         snapshots,
+        stride,
     }
 }
 
@@ -185,22 +200,22 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
             let ends = [at(s, i), at(s, j)];
             canvas.polyline(&ends, Paint::line(colour(i).darker(0.35), 1.4).opacity(shade));
         }
-        for r in 0..scene.robots() {
+        for r in scene.drawn() {
             canvas.circle(at(s, r), 2.3, Paint::filled(colour(r).darker(0.35)).opacity(shade));
         }
     }
-    for r in 0..scene.robots() {
+    for r in scene.drawn() {
         let path: Vec<(f64, f64)> = (0..scene.track.len()).map(|s| at(s, r)).collect();
         let kept: Vec<(f64, f64)> = decimate(&path, PATH_TOLERANCE).into_iter().map(|k| path[k]).collect();
         canvas.polyline(&kept, Paint::line(colour(r), 1.6).opacity(0.85));
     }
     let end = scene.track.len().saturating_sub(1);
     if let Some(ds) = scene.safety_distance {
-        for r in 0..scene.robots() {
+        for r in scene.drawn() {
             canvas.circle(at(end, r), ds / 2.0 * panel.scale(), Paint::filled(colour(r)).opacity(0.18));
         }
     }
-    for r in 0..scene.robots() {
+    for r in scene.drawn() {
         canvas.circle(at(0, r), 4.5, Paint::filled(Colour(255, 255, 255)).outlined(colour(r), 1.7));
         canvas.circle(at(end, r), 3.6, Paint::filled(colour(r)).outlined(Colour(255, 255, 255), 0.8));
     }
@@ -239,6 +254,10 @@ fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
         scene.teams.iter().take(LEGEND_TEAMS).map(|t| (Swatch::Team(t.colour), t.label())).collect();
     if scene.teams.len() > LEGEND_TEAMS {
         lines.push((Swatch::None, format!("\u{2026} and {} more", scene.teams.len() - LEGEND_TEAMS)));
+    }
+    if scene.stride > 1 {
+        let shown = scene.robots().div_ceil(scene.stride);
+        lines.push((Swatch::None, format!("one robot in {} drawn ({shown} of {})", scene.stride, scene.robots())));
     }
     lines.push((Swatch::None, String::new()));
     lines.push((Swatch::Start, "start".into()));

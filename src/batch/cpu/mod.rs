@@ -314,6 +314,10 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
             .collect())
     }
 
+    fn lists_fit(&mut self) -> Result<()> {
+        Ok(())
+    }
+
     fn report(&mut self) -> Result<Vec<CopyReport>> {
         let (n, u, slots) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
         Ok((0..self.layout.batch)

@@ -32,6 +32,10 @@ enum Threads {
     Copies,
     /// One thread per copy and preconditioner group.
     Groups,
+    /// One workgroup per 64 robots of one copy (none spans two).
+    RobotsByCopy,
+    /// The neighbour search's own grid.
+    Grid([u32; 3]),
 }
 
 /// How often a kernel runs in its pass.
@@ -190,10 +194,27 @@ fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, T
     }
 }
 
+/// An entry point of a stage with its threads.
+type StageKernel = (&'static str, Threads);
+
+/// The kernels of a neighbour collision around `pass`'s own: whether the neighbour search runs
+/// first (before each evaluation and observation, on the current positions), and then those of
+/// its stage ([`NEIGHBOUR_PAIRS`]) that run before and after `pass`'s kernels.
+fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel], &'static [StageKernel]) {
+    match pass {
+        Pass::Evaluate => (true, &[], &[]),
+        Pass::Reduce => (false, &[], &[("sum", Threads::Robots)]),
+        Pass::Observe => (true, &[("observe_robots", Threads::RobotsByCopy)], &[]),
+        _ => (false, &[], &[]),
+    }
+}
+
 /// The stage that refines a float32 solve in float64.
 const CG_REFINE: usize = 6;
 /// The stage that refines a float32 solve in double-single.
 const CG_REFINE_DS: usize = 7;
+/// The neighbour collision's stage (`shaders/neighbour_pairs.wgsl`).
+const NEIGHBOUR_PAIRS: usize = 8;
 
 /// The passes in the order of [`GpuBatch`]'s kernels.
 const KERNEL_PASSES: [Pass; 15] = [
@@ -250,6 +271,10 @@ macro_rules! cg_bindings {
             ("coefficients", Write),
             ("grouping", Read),
             ("factors", Write),
+            ("positions", Read),
+            ("velocities", Read),
+            ("lists", Read),
+            ("found", Read),
             $($extra),*
         ]
     };
@@ -257,7 +282,7 @@ macro_rules! cg_bindings {
 
 /// Each stage's bindings (in [`STAGES`] order) by the WGSL variable's name, in `@binding`
 /// order; a test checks them against the shaders with naga.
-pub const STAGE_BINDINGS: [&[(&str, Access)]; 8] = {
+pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
     use Access::*;
     [
         &[
@@ -304,9 +329,25 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 8] = {
             ("jerk", Write),
             ("energies", Read),
             ("monitors", Write),
+            ("closest", Read),
+            ("counted", Read),
         ],
         cg_bindings!(("refined", Write), ("refinement", Write)),
         cg_bindings!(("refined", Write), ("refinement", Write)),
+        &[
+            ("params", Uniform),
+            ("clock", Read),
+            ("pairs", Read),
+            ("positions", Read),
+            ("velocities", Read),
+            ("lists", Read),
+            ("found", Read),
+            ("rmps", Write),
+            ("energies", Write),
+            ("closest", Write),
+            ("counted", Write),
+            ("partners", Write),
+        ],
     ]
 };
 
@@ -345,19 +386,60 @@ struct Buffers {
     knots: wgpu::Buffer,
     energies: wgpu::Buffer,
     monitors: wgpu::Buffer,
+    /// The neighbour search, with a neighbour collision.
+    search: Option<GpuSearch>,
+    /// The search's lists and counts (a word each without one).
+    lists: wgpu::Buffer,
+    found: wgpu::Buffer,
+    /// Per copy and workgroup of 64 robots: the closest neighbour pair, and the most and total
+    /// pairs within the cutoff, at the last observation.
+    closest: wgpu::Buffer,
+    counted: wgpu::Buffer,
+    /// Per robot: the partners inside the safety distance so far (`PARTNERS` in
+    /// `shaders/neighbour_pairs.wgsl`), and whether there were more.
+    partners: wgpu::Buffer,
 }
 
+/// Partners inside the safety distance a robot's record holds (twin: `PARTNERS` in
+/// `shaders/neighbour_pairs.wgsl`).
+const PARTNERS: usize = 4;
+/// An empty partner entry.
+const NO_PARTNER: u32 = u32::MAX;
+
 impl Buffers {
-    fn new<T: GpuReal>(device: &wgpu::Device, layout: &BatchLayout, run: &RunParams) -> Self {
+    /// The buffers of `layout` for `run`, with neighbour lists of `capacity`; an error where the
+    /// search's would not fit the adapter's bindings.
+    fn new<T: GpuReal>(gpu: &Gpu, layout: &BatchLayout, run: &RunParams, capacity: usize) -> Result<Self> {
+        let device = &gpu.device;
         let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
         let (goal_count, state) = (layout.batch * layout.unaries.len(), robot_count * layout.dim);
-        let pairs: Vec<PairLeaf<T>> = layout.pairs.iter().map(PairLeaf::from).collect();
+        // The neighbour collision's leaf, stored once after the listed pairs.
+        let neighbour_leaf = layout.neighbour_pair(0, 0);
+        let pairs: Vec<PairLeaf<T>> = layout.pairs.iter().chain(&neighbour_leaf).map(PairLeaf::from).collect();
+        let neighbour_robots = if neighbour_leaf.is_some() { robot_count } else { 0 };
+        let workgroups = layout.batch * layout.robots.div_ceil(64);
+        let reals = |flat: &[f64]| flat.iter().map(|&v| T::of(v)).collect::<Vec<T>>();
+        let positions = storage_buffer(device, "positions", &reals(&layout.to_soa(&layout.positions)));
+        let search = match layout.neighbours {
+            None => None,
+            Some(nc) => Some(GpuSearch::on::<T>(
+                gpu,
+                positions.clone(),
+                layout.dim,
+                layout.robots,
+                layout.batch,
+                nc.cutoff(),
+                capacity,
+            )?),
+        };
+        let word = || storage_buffer(device, "no neighbours", &[0u32]);
+        let mut partners = vec![NO_PARTNER; neighbour_robots * (PARTNERS + 1)];
+        partners.iter_mut().skip(PARTNERS).step_by(PARTNERS + 1).for_each(|more| *more = 0);
         let unaries: Vec<UnaryLeaf<T>> = layout.unaries.iter().map(UnaryLeaf::from).collect();
         let cycle_points: Vec<T> = layout.cycle_points.iter().flat_map(|p| p.map(T::of)).collect();
-        let reals = |flat: &[f64]| flat.iter().map(|&v| T::of(v)).collect::<Vec<T>>();
         let zeros = |n: usize| vec![T::zero(); n];
-        Self {
-            params: uniform_buffer(device, "params", &Params::<T>::new(layout, run)),
+        Ok(Self {
+            params: uniform_buffer(device, "params", &Params::<T>::new(layout, run, capacity)),
             clock: storage_buffer(device, "clock", &[Clock::default()]),
             pairs: storage_buffer(device, "pair leaves", &pairs),
             unaries: storage_buffer(device, "unary leaves", &unaries),
@@ -365,7 +447,7 @@ impl Buffers {
             cycle_current: storage_buffer(device, "cycle current", &layout.cycle_current),
             offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
             entries: storage_buffer(device, "CSR entries", &layout.entries),
-            positions: storage_buffer(device, "positions", &reals(&layout.to_soa(&layout.positions))),
+            positions,
             velocities: storage_buffer(device, "velocities", &reals(&layout.to_soa(&layout.velocities))),
             slots: storage_buffer(device, "leaf slots", &zeros(slot_count * SLOT)),
             rmps: storage_buffer(device, "robot RMPs", &zeros(robot_count * ROBOT_RMP)),
@@ -397,9 +479,15 @@ impl Buffers {
                 &zeros(layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize),
             ),
             knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
-            energies: storage_buffer(device, "leaf energies", &zeros(slot_count)),
+            energies: storage_buffer(device, "leaf energies", &zeros(slot_count + neighbour_robots)),
             monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
-        }
+            lists: search.as_ref().map_or_else(word, |s| s.lists.clone()),
+            found: search.as_ref().map_or_else(word, |s| s.found.clone()),
+            search,
+            closest: storage_buffer(device, "closest neighbours", &zeros(workgroups)),
+            counted: storage_buffer(device, "neighbours counted", &vec![0u32; 2 * workgroups]),
+            partners: storage_buffer(device, "collided partners", &partners),
+        })
     }
 
     /// The buffer a shader names `name`.
@@ -438,6 +526,11 @@ impl Buffers {
             "knots" => &self.knots,
             "energies" => &self.energies,
             "monitors" => &self.monitors,
+            "lists" => &self.lists,
+            "found" => &self.found,
+            "closest" => &self.closest,
+            "counted" => &self.counted,
+            "partners" => &self.partners,
             other => unreachable!("no buffer is bound as `{other}`"),
         }
     }
@@ -447,12 +540,14 @@ impl Buffers {
         STAGE_BINDINGS[index].iter().map(|&(name, access)| (self.named(name), access)).collect()
     }
 
-    /// Bytes of every buffer, each counted once.
+    /// Bytes of every buffer, each counted once (the search's lists and counts among its own).
     fn bytes(&self) -> usize {
         let mut names: Vec<&str> = STAGE_BINDINGS.iter().flat_map(|s| s.iter().map(|(n, _)| *n)).collect();
+        names.retain(|n| self.search.is_none() || !matches!(*n, "lists" | "found"));
         names.sort_unstable();
         names.dedup();
-        names.iter().map(|n| self.named(n).size() as usize).sum()
+        let search = self.search.as_ref().map_or(0, |s| s.bytes);
+        names.iter().map(|n| self.named(n).size() as usize).sum::<usize>() + search
     }
 }
 
@@ -515,6 +610,8 @@ pub struct GpuBatch<T> {
     refinement: Refinement,
     /// Rounds one `rounds` dispatch runs ([`rounds_per_dispatch`], as `Params` has it).
     rounds_per_dispatch: usize,
+    /// The neighbour lists' capacity per robot (0 without a neighbour collision).
+    capacity: usize,
     scalar: std::marker::PhantomData<T>,
 }
 
@@ -528,6 +625,25 @@ fn grid(groups: usize, max: usize) -> (usize, usize) {
     }
 }
 
+/// The pairs `(i, j)`, `i < j`, of copy `b` (of `n` robots) that came inside the safety
+/// distance, from each robot's record in `partners`; an error naming a robot that had more
+/// partners than its record holds.
+fn collided_partners(partners: &[u32], b: usize, n: usize) -> Result<Vec<(u32, u32)>> {
+    let mut pairs = Vec::new();
+    for (i, record) in partners.chunks_exact(PARTNERS + 1).skip(b * n).take(n).enumerate() {
+        if record[PARTNERS] != 0 {
+            return Err(Error::Gpu {
+                message: format!(
+                    "robot {i} of batch copy {b} came inside the safety distance of more than {PARTNERS} robots of higher index, more than the GPU backend records per robot: use --backend cpu to count its collisions"
+                ),
+            });
+        }
+        pairs.extend(record[..PARTNERS].iter().filter(|&&j| j != NO_PARTNER).map(|&j| (i as u32, j)));
+    }
+    pairs.sort_unstable();
+    Ok(pairs)
+}
+
 fn to_bools(flags: Vec<u32>) -> Vec<bool> {
     flags.into_iter().map(|f| f != 0).collect()
 }
@@ -535,23 +651,6 @@ fn to_bools(flags: Vec<u32>) -> Vec<bool> {
 /// Opens the pipeline for `layout` in `precision` on `gpu`; float64 on an adapter without it
 /// is an error that says so.
 pub fn open(gpu: &Gpu, layout: BatchLayout, precision: Precision) -> Result<Box<dyn BatchBackend>> {
-    // No neighbour search in the shaders yet: the pairs within a cutoff are listed in full,
-    // which is refused before it is built where the slots could not be bound.
-    if layout.neighbours.is_some() {
-        let width = if precision == Precision::F64 { 8 } else { 4 };
-        let n = layout.robots;
-        let bytes = layout.batch * (n * n.saturating_sub(1) / 2 + layout.slots_per_copy()) * SLOT * width;
-        let limit = gpu.limits.max_storage_buffer_binding_size as usize;
-        if bytes > limit {
-            return Err(Error::Gpu {
-                message: format!(
-                    "the GPU backend lists all {} pairs of a cutoff collision in full (it has no neighbour search yet), and their leaf slots need {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use --backend cpu",
-                    n * n.saturating_sub(1) / 2
-                ),
-            });
-        }
-    }
-    let layout = layout.with_all_pairs();
     Ok(match precision {
         Precision::F32 => Box::new(GpuBatch::<f32>::new(gpu, layout)?),
         Precision::F64 => Box::new(GpuBatch::<f64>::new(gpu, layout)?),
@@ -610,35 +709,49 @@ impl<T: GpuReal> GpuBatch<T> {
                 });
             }
         }
+        let capacity = search::capacity(&layout, limit)?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
-        let buffers = Buffers::new::<T>(device, &layout, &run);
-        // Only the refinement in use is built (the float64 one would not compile elsewhere).
+        let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity)?;
+        // Only the refinement in use is built (the float64 one would not compile elsewhere),
+        // and the neighbour collision's stage only with one.
         let stages: Vec<_> = (0..STAGES.len())
             .map(|k| {
-                let unused = (k == CG_REFINE || k == CG_REFINE_DS) && refinement.stage() != Some(k);
+                let unused = ((k == CG_REFINE || k == CG_REFINE_DS) && refinement.stage() != Some(k))
+                    || (k == NEIGHBOUR_PAIRS && buffers.search.is_none());
                 (!unused).then(|| stage::<T>(device, k, &buffers.bindings(k)))
             })
             .collect();
+        let kernel = |index: usize, entry: &str, threads, repeat| {
+            let (module, pipeline_layout, group) = stages[index].as_ref().expect("the kernel's stage is built");
+            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(pipeline_layout),
+                module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            Kernel { pipeline, bind_group: group.clone(), threads, repeat }
+        };
         let kernels = KERNEL_PASSES
             .iter()
             .map(|&pass| {
-                kernels_of(pass, refinement)
+                let own = kernels_of(pass, refinement)
                     .into_iter()
-                    .map(|(index, entry, threads, repeat)| {
-                        let (module, pipeline_layout, group) =
-                            stages[index].as_ref().expect("the kernel's stage is built");
-                        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                            label: Some(entry),
-                            layout: Some(pipeline_layout),
-                            module,
-                            entry_point: Some(entry),
-                            compilation_options: Default::default(),
-                            cache: None,
-                        });
-                        Kernel { pipeline, bind_group: group.clone(), threads, repeat }
-                    })
-                    .collect()
+                    .map(|(index, entry, threads, repeat)| kernel(index, entry, threads, repeat));
+                let Some(search) = &buffers.search else { return own.collect() };
+                let (searches, before, after) = neighbour_kernels_of(pass);
+                let searched = search.kernels.iter().filter(|_| searches).map(|(pipeline, bind_group, grid)| Kernel {
+                    pipeline: pipeline.clone(),
+                    bind_group: bind_group.clone(),
+                    threads: Threads::Grid(*grid),
+                    repeat: Repeat::Once,
+                });
+                let extra = |list: &[StageKernel]| -> Vec<Kernel> {
+                    list.iter().map(|&(entry, threads)| kernel(NEIGHBOUR_PAIRS, entry, threads, Repeat::Once)).collect()
+                };
+                searched.chain(extra(before)).chain(own).chain(extra(after)).collect()
             })
             .collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -648,7 +761,8 @@ impl<T: GpuReal> GpuBatch<T> {
         let counts = [slot_count, robot_count, layout.batch * layout.unaries.len(), layout.batch, groups];
         Ok(Self {
             gpu: gpu.clone(),
-            rounds_per_dispatch: rounds_per_dispatch(&layout) as usize,
+            rounds_per_dispatch: rounds_per_dispatch(&layout, capacity) as usize,
+            capacity,
             layout,
             run,
             buffers,
@@ -679,6 +793,11 @@ impl<T: GpuReal> GpuBatch<T> {
                         Threads::Goals => self.counts[2].div_ceil(64),
                         Threads::Copies => self.counts[3],
                         Threads::Groups => self.counts[4].div_ceil(64),
+                        Threads::RobotsByCopy => self.layout.batch * self.layout.robots.div_ceil(64),
+                        Threads::Grid([x, y, z]) => {
+                            pass.dispatch_workgroups(x, y, z);
+                            continue;
+                        }
                     };
                     let (x, y) = grid(groups, max);
                     pass.dispatch_workgroups(x as u32, y as u32, 1);
@@ -769,7 +888,11 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
 
     fn configure(&mut self, run: &RunParams) -> Result<()> {
         self.run = *run;
-        self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&Params::<T>::new(&self.layout, run)));
+        self.gpu.queue.write_buffer(
+            &self.buffers.params,
+            0,
+            bytemuck::bytes_of(&Params::<T>::new(&self.layout, run, self.capacity)),
+        );
         // The worst solve is tracked from here.
         let fresh = vec![CgScalars::<T>::default(); self.layout.batch];
         self.gpu.queue.write_buffer(&self.buffers.scalars, 0, bytemuck::cast_slice(&fresh));
@@ -834,26 +957,38 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         let cycles: Vec<u32> = self.read(&self.buffers.cycle_current, self.counts[2])?;
         let monitors: Vec<Monitor<T>> = self.read(&self.buffers.monitors, self.counts[3])?;
         let (n, u, per_copy) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
-        Ok(run
-            .iter()
+        let neighbours = self.buffers.search.is_some();
+        let partners: Vec<u32> =
+            if neighbours { self.read(&self.buffers.partners, self.counts[1] * (PARTNERS + 1))? } else { Vec::new() };
+        let watched = !self.layout.pairs.is_empty() || neighbours;
+        run.iter()
             .enumerate()
-            .map(|(b, m)| CopyReport {
-                min_distance: (!self.layout.pairs.is_empty()).then_some(m.min_distance.to_f64()),
-                collided: collided[b * per_copy..(b + 1) * per_copy].to_vec(),
-                neighbour_collisions: Vec::new(),
-                neighbours: None,
-                edge_max: m.edge_max.to_f64(),
-                edge_sum: m.edge_sum.to_f64(),
-                edge_final: m.edge_final.to_f64(),
-                observations: m.observations,
-                jerk: jerk[b * n..(b + 1) * n].iter().map(|&j| j.to_f64()).sum(),
-                limited: limited[b * n..(b + 1) * n].iter().any(|&l| l),
-                advances: advances[b * u..(b + 1) * u].to_vec(),
-                cycles: cycles[b * u..(b + 1) * u].to_vec(),
-                lyapunov_initial: (monitors[b].count > 0).then_some(monitors[b].initial.to_f64()),
-                lyapunov_max_increase: (monitors[b].count > 1).then_some(monitors[b].max_increase.to_f64()),
+            .map(|(b, m)| {
+                let closest = m.min_distance.to_f64();
+                let total = m.neighbours_total[0] as f64 + m.neighbours_total[1] as f64 * 2f64.powi(32);
+                Ok(CopyReport {
+                    min_distance: (watched && m.observations > 0 && closest < 3.0e38).then_some(closest),
+                    collided: collided[b * per_copy..(b + 1) * per_copy].to_vec(),
+                    neighbour_collisions: collided_partners(&partners, b, n)?,
+                    neighbours: neighbours
+                        .then(|| (m.neighbours_most, total / (m.observations.max(1) as usize * n) as f64)),
+                    edge_max: m.edge_max.to_f64(),
+                    edge_sum: m.edge_sum.to_f64(),
+                    edge_final: m.edge_final.to_f64(),
+                    observations: m.observations,
+                    jerk: jerk[b * n..(b + 1) * n].iter().map(|&j| j.to_f64()).sum(),
+                    limited: limited[b * n..(b + 1) * n].iter().any(|&l| l),
+                    advances: advances[b * u..(b + 1) * u].to_vec(),
+                    cycles: cycles[b * u..(b + 1) * u].to_vec(),
+                    lyapunov_initial: (monitors[b].count > 0).then_some(monitors[b].initial.to_f64()),
+                    lyapunov_max_increase: (monitors[b].count > 1).then_some(monitors[b].max_increase.to_f64()),
+                })
             })
-            .collect())
+            .collect()
+    }
+
+    fn lists_fit(&mut self) -> Result<()> {
+        self.buffers.search.as_ref().map_or(Ok(()), |s| s.check(&self.gpu))
     }
 
     fn clock(&mut self) -> Result<Clock> {

@@ -151,6 +151,8 @@ pub struct Params<T> {
     /// The rounding of the evaluated root system, the error bound's `ε`
     /// ([`BatchLayout::evaluation_epsilon`]).
     pub epsilon: T,
+    /// The neighbour collision's cutoff `r_c` in metres (0 without one).
+    pub cutoff: T,
     /// `N`.
     pub robots: u32,
     /// `B`.
@@ -176,6 +178,10 @@ pub struct Params<T> {
     pub cg_rounds_per_dispatch: u32,
     /// Centralized: the preconditioner's groups of robots (`BatchLayout::groups`).
     pub groups: u32,
+    /// 1 with a neighbour collision, whose leaf follows the listed pairs in the pair table.
+    pub neighbours: u32,
+    /// The neighbour search's list capacity per robot.
+    pub capacity: u32,
 }
 
 /// A copy's Lyapunov monitor on the device (WGSL twin: `Monitor` in `shaders/metrics.wgsl`).
@@ -208,8 +214,11 @@ pub struct RunMetrics<T> {
     pub edge_final: T,
     /// States observed.
     pub observations: u32,
-    /// Padding.
-    pub pad: [u32; 3],
+    /// The most pairs within the neighbour collision's cutoff one robot had.
+    pub neighbours_most: u32,
+    /// Pairs within the cutoff summed over robots and observations, as the low and high
+    /// words of a 64-bit count.
+    pub neighbours_total: [u32; 2],
 }
 
 /// Where a copy's conjugate gradients ended (WGSL twin: `CgScalars` in `shaders/common.wgsl`).
@@ -268,15 +277,15 @@ macro_rules! plain {
 plain! {
     PairLeaf: 9, 4;
     UnaryLeaf: 17, 8;
-    Params: 7, 12;
+    Params: 8, 14;
     Monitor: 3, 2;
     RunMetrics: 4, 4;
     CgScalars: 10, 6;
 }
 
 impl<T: GpuReal> Params<T> {
-    /// The constants of `run` on `layout`.
-    pub fn new(layout: &BatchLayout, run: &RunParams) -> Self {
+    /// The constants of `run` on `layout`, whose neighbour lists hold `capacity` robots.
+    pub fn new(layout: &BatchLayout, run: &RunParams, capacity: usize) -> Self {
         Self {
             robots: layout.robots as u32,
             batch: layout.batch as u32,
@@ -301,8 +310,11 @@ impl<T: GpuReal> Params<T> {
             cg_max_rounds: run.cg_max_rounds as u32,
             monitor: run.monitor as u32,
             refinements: run.refinements as u32,
-            cg_rounds_per_dispatch: rounds_per_dispatch(layout),
+            cg_rounds_per_dispatch: rounds_per_dispatch(layout, capacity),
             groups: (layout.groups.len() - 1) as u32,
+            cutoff: T::of(layout.neighbours.map_or(0.0, |nc| nc.cutoff())),
+            neighbours: layout.neighbours.is_some() as u32,
+            capacity: capacity as u32,
         }
     }
 }
@@ -313,12 +325,12 @@ const TRIPS_PER_DISPATCH: usize = 16_384;
 
 /// The rounds of conjugate gradients one dispatch runs on `layout`, from the loop trips of a
 /// round on one thread of a copy's workgroup: its robots (one in 64) times the largest CSR
-/// range, its groups (one in 64) times the largest group's triangular solves, plus the tree
-/// reductions; between 1 and 64.
-pub fn rounds_per_dispatch(layout: &BatchLayout) -> u32 {
+/// range and neighbour list (`capacity`), its groups (one in 64) times the largest group's
+/// triangular solves, plus the tree reductions; between 1 and 64.
+pub fn rounds_per_dispatch(layout: &BatchLayout, capacity: usize) -> u32 {
     let groups = layout.groups.len() - 1;
     let widest_group = layout.groups.windows(2).map(|w| (w[1] - w[0]) as usize * layout.dim).max().unwrap_or(0);
-    let trips = layout.robots.div_ceil(64) * (layout.widest_row() + 12)
+    let trips = layout.robots.div_ceil(64) * (layout.widest_row() + capacity + 12)
         + groups.div_ceil(64) * widest_group * (widest_group + 2)
         + 64;
     (TRIPS_PER_DISPATCH / trips).clamp(1, 64) as u32

@@ -1,0 +1,71 @@
+// One pair of the neighbour collision (SPEC §3.2.1) as one of its robots sees it, for the
+// stages that bind `params`, `pairs` (the neighbour collision's leaf after the listed pairs),
+// `positions`, `velocities`, and the search's `lists` ([B][N][capacity]) and `found` ([B][N]).
+// The pair's geometry is the lower-numbered robot's, mirrored for the other (n → −n, ṙ → −ṙ),
+// so both ends of a pair see the same bits. Components are read without a loop (llvmpipe caps an invocation's
+// loop trips, which a centralized solve spends on its rounds).
+// CPU twin: `contribution` in src/batch/cpu/neighbours.rs.
+
+// Robot i's side of the pair with its list entry j: the force on i, the metric weight μ along
+// n (the unit vector from j to i), and i's share of the pair's energy (the kinetic share of
+// its copy in the forest; the potential, and centrally the whole energy, to the lower robot).
+struct NeighbourTerm {
+    j: u32,
+    f: vec3<real>,
+    mu: real,
+    n: vec3<real>,
+    energy: real,
+}
+
+fn neighbour_component(buffer_is_position: bool, b: u32, r: u32, c: u32) -> real {
+    if buffer_is_position {
+        return positions[soa(params, c, b, r)];
+    }
+    return velocities[soa(params, c, b, r)];
+}
+
+fn neighbour_load(buffer_is_position: bool, b: u32, r: u32) -> vec3<real> {
+    var v = vec3<real>(neighbour_component(buffer_is_position, b, r, 0u), neighbour_component(buffer_is_position, b, r, 1u), 0.0);
+    if params.dim == 3u {
+        v.z = neighbour_component(buffer_is_position, b, r, 2u);
+    }
+    return v;
+}
+
+// Robot i's neighbours in copy b: the entries of its list (a count beyond the capacity is
+// the search's overflow, an error).
+fn neighbour_count(b: u32, i: u32) -> u32 {
+    return min(found[b * params.robots + i], params.capacity);
+}
+
+fn neighbour_term(b: u32, i: u32, e: u32, forest: bool) -> NeighbourTerm {
+    let leaf = pairs[params.pairs];
+    let j = lists[(b * params.robots + i) * params.capacity + e];
+    let low = i < j;
+    let a = min(i, j);
+    let c = max(i, j);
+    let va = neighbour_load(false, b, a);
+    let vc = neighbour_load(false, b, c);
+    let s = leaf.scale;
+    let g = geometry(neighbour_load(true, b, a) - neighbour_load(true, b, c), va - vc, s, leaf.offset);
+    let sign = select(real(-1.0), real(1.0), low);
+    var out: NeighbourTerm;
+    out.j = j;
+    out.n = g.n * sign;
+    if forest {
+        let v = select(vc, va, low);
+        let zd = own_rate(g, out.n, v, s);
+        let t = pair_terms(leaf, g.z, zd);
+        let fm = force_and_metric(t, zd, g.zd);
+        out.f = out.n * ((fm.x - fm.y * own_curvature(g, out.n, g.rd * sign, v, s)) / s);
+        out.mu = fm.y / (s * s);
+        out.energy = 0.5 * t.g * zd * zd + select(0.0, t.phi, low);
+    } else {
+        let t = pair_terms(leaf, g.z, g.zd);
+        let fm = force_and_metric(t, g.zd, g.zd);
+        out.f = out.n * ((fm.x - fm.y * g.curvature) / s);
+        out.mu = fm.y / (s * s);
+        out.energy = select(0.0, 0.5 * t.g * g.zd * g.zd + t.phi, low);
+    }
+    return out;
+}

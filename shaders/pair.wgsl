@@ -1,0 +1,86 @@
+// The pair leaves' mathematics, shared by the stages that evaluate pairs (evaluate.wgsl, the
+// neighbour collision's stage and the centralized solve's couplings): the pair geometry of
+// SPEC §3.1, the 1-D GDS terms of the collision (with its cutoff, §3.2.1) and distance leaves,
+// and the force and metric they pull back (§2, §5). Pure functions of their arguments.
+
+// The pair geometry of SPEC §3.1 (n is the first axis for coincident points).
+struct Geometry {
+    rho: real,
+    n: vec3<real>,
+    rd: vec3<real>,
+    z: real,
+    zd: real,
+    curvature: real,
+}
+
+fn geometry(r: vec3<real>, rd: vec3<real>, s: real, o: real) -> Geometry {
+    var g: Geometry;
+    g.rho = length(r);
+    if g.rho < RHO_MIN {
+        g.n = vec3<real>(1.0, 0.0, 0.0);
+    } else {
+        g.n = r / g.rho;
+    }
+    g.rd = rd;
+    let nrd = dot(g.n, rd);
+    g.curvature = max(dot(rd, rd) - nrd * nrd, 0.0) / (max(g.rho, RHO_MIN) * s);
+    g.z = g.rho / s - o;
+    g.zd = nrd / s;
+    return g;
+}
+
+// Robot-side rates of the forest (SPEC §5), for the end whose direction is n.
+fn own_rate(g: Geometry, n: vec3<real>, v: vec3<real>, s: real) -> real {
+    return dot(n, v) / s;
+}
+
+fn own_curvature(g: Geometry, n: vec3<real>, rd: vec3<real>, v: vec3<real>, s: real) -> real {
+    return (dot(rd, v) - dot(n, rd) * dot(n, v)) / (max(g.rho, RHO_MIN) * s);
+}
+
+// ScalarTerms of a 1-D GDS: g, dg_dz, dg_dzd, dphi, b, phi.
+struct Terms {
+    g: real,
+    dg_dz: real,
+    dg_dzd: real,
+    dphi: real,
+    b: real,
+    phi: real,
+}
+
+// The collision GDS (SPEC §3.2) with its optional C² taper to zero at the cutoff (§3.2.1).
+// CPU twin: `Collision::terms_in` in src/leaves/collision.rs.
+fn collision_terms(alpha: real, epsilon: real, eta: real, taper_end: real, taper_width: real, z_in: real, zd: real) -> Terms {
+    let z = max(z_in, COLLISION_Z_MIN);
+    var w = 1.0 / (z * z * z * z);
+    var dw = -4.0 * w / z;
+    if taper_width > 0.0 {
+        let t = clamp((z_in - (taper_end - taper_width)) / taper_width, 0.0, 1.0);
+        let tau = 1.0 - t * t * t * (t * (6.0 * t - 15.0) + 10.0);
+        let dtau = -30.0 * t * t * (1.0 - t) * (1.0 - t) / taper_width;
+        dw = dw * tau + w * dtau;
+        w = w * tau;
+    }
+    let closing = min(zd, 0.0);
+    let u = epsilon + closing * zd;
+    let g = w * u;
+    return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g, 0.5 * alpha * w * w);
+}
+
+fn distance_terms(c: real, alpha: real, eta: real, z: real) -> Terms {
+    return Terms(c, 0.0, 0.0, alpha * z, eta, 0.5 * alpha * z * z);
+}
+
+fn pair_terms(leaf: PairLeaf, z: real, zd: real) -> Terms {
+    if leaf.kind == 0u {
+        return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, leaf.taper_end, leaf.taper_width, z, zd);
+    }
+    return distance_terms(leaf.c, leaf.alpha, leaf.eta, z);
+}
+
+// (f, M) of SPEC §2 (1-D) and §5.
+fn force_and_metric(t: Terms, zd_own: real, zd_true: real) -> vec2<real> {
+    let m = t.g + 0.5 * zd_own * t.dg_dzd;
+    let f = -t.dphi - t.b * zd_own - 0.5 * t.dg_dz * zd_true * zd_own;
+    return vec2<real>(f, m);
+}
