@@ -1,6 +1,6 @@
 // Definitions shared by every stage; prepended to each shader when it is compiled, after the
 // scalar's prelude (real_f32.wgsl or real_f64.wgsl), which defines `real`.
-// Twins: `Params`, `PairLeaf`, `UnaryLeaf`, `CgScalars` in src/batch/gpu/tables.rs; slot and
+// Twins: `Params`, `PairLeaf`, `UnaryEntry`, `UnaryParams`, `CgScalars` in src/batch/gpu/tables.rs; slot and
 // RMP strides too. Scalars come before u32s so that neither width leaves padding.
 
 struct Params {
@@ -93,8 +93,18 @@ struct PairLeaf {
     taper_width: real, // collision: the taper's width in z; 0 without a cutoff
 }
 
-struct UnaryLeaf {
+// A unary leaf's own part (twin: UnaryEntry in src/batch/gpu/tables.rs): its robot, its
+// parameters' index in the table of distinct ones, and its centre (target, circle or obstacle).
+struct UnaryEntry {
     robot: u32,
+    params: u32,
+    cx: real,
+    cy: real,
+    cz: real,
+}
+
+// The parameters unary leaves share, stored once per distinct set (twin: UnaryParams).
+struct UnaryParams {
     kind: u32, // 0 goal RMPa, 1 goal RMPb, 2 damper, 3 obstacle
     goal: u32, // 0 fixed, 1 circle, 2 cycle
     cycle_start: u32,
@@ -102,6 +112,7 @@ struct UnaryLeaf {
     group: u32, // goals of one group advance together; 0xffffffff: alone
     knots: u32,      // goal RMPa: first bump-integral knot (3 floats each) in `knots`
     knot_count: u32, // goal RMPa: number of knots
+    pad: u32,
     w_u: real,
     w_l: real,
     sigma: real,
@@ -110,15 +121,41 @@ struct UnaryLeaf {
     eta: real,
     c: real,
     epsilon: real,
-    cx: real,
-    cy: real,
-    cz: real,
     radius: real,
     omega: real,
     phase: real,
     tolerance: real,
     taper_end: real,   // obstacle: z at the cutoff (SPEC §3.2.1)
     taper_width: real, // obstacle: the taper's width in z; 0 without a cutoff
+}
+
+// A unary leaf whole, as unary.wgsl assembles it from its entry and its parameters.
+struct UnaryLeaf {
+    robot: u32,
+    cx: real,
+    cy: real,
+    cz: real,
+    kind: u32,
+    goal: u32,
+    cycle_start: u32,
+    cycle_len: u32,
+    group: u32,
+    knots: u32,
+    knot_count: u32,
+    w_u: real,
+    w_l: real,
+    sigma: real,
+    beta: real,
+    alpha: real,
+    eta: real,
+    c: real,
+    epsilon: real,
+    radius: real,
+    omega: real,
+    phase: real,
+    tolerance: real,
+    taper_end: real,
+    taper_width: real,
 }
 
 // Solves the d×d block m a = f (m as xx, xy, xz, yy, yz, zz) by Cholesky; w is 1 when m is

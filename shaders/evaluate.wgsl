@@ -5,7 +5,7 @@
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pairs: array<PairLeaf>;
-@group(0) @binding(2) var<storage, read> unaries: array<UnaryLeaf>;
+@group(0) @binding(2) var<storage, read> unaries: array<UnaryEntry>;
 @group(0) @binding(3) var<storage, read> cycle_points: array<real>;
 @group(0) @binding(4) var<storage, read> cycle_current: array<u32>;
 @group(0) @binding(5) var<storage, read> positions: array<real>;
@@ -14,6 +14,7 @@
 @group(0) @binding(8) var<storage, read> clock: Clock;
 @group(0) @binding(9) var<storage, read> knots: array<real>;              // goal RMPa: I, I', I''
 @group(0) @binding(10) var<storage, read_write> energies: array<real>;    // [B (P + U)]
+@group(0) @binding(11) var<storage, read> unary_params: array<UnaryParams>;
 
 // Whether this evaluation records the leaves' energies: the monitor on, at a step's start.
 fn recording() -> bool {
@@ -173,7 +174,7 @@ fn goal_potential(leaf: UnaryLeaf, r: real) -> real {
 }
 
 fn evaluate_unary(b: u32, u: u32) {
-    let leaf = unaries[u];
+    let leaf = unary_leaf(u);
     let x = load(true, b, leaf.robot);
     let v = load(false, b, leaf.robot);
     let k = params.batch * params.pairs + b * params.unaries + u;

@@ -12,11 +12,12 @@
 @group(0) @binding(5) var<storage, read_write> start: array<real>;  // x0 then v0, [2][d][B][N]
 @group(0) @binding(6) var<storage, read_write> sums: array<real>;   // Σ w k for x then v
 @group(0) @binding(7) var<storage, read_write> limited: array<u32>;
-@group(0) @binding(8) var<storage, read> unaries: array<UnaryLeaf>;
+@group(0) @binding(8) var<storage, read> unaries: array<UnaryEntry>;
 @group(0) @binding(9) var<storage, read> cycle_points: array<real>;
 @group(0) @binding(10) var<storage, read_write> cycle_current: array<u32>;
 @group(0) @binding(11) var<storage, read_write> arrived: array<u32>;
 @group(0) @binding(12) var<storage, read_write> advances: array<u32>; // per cycling goal
+@group(0) @binding(13) var<storage, read> unary_params: array<UnaryParams>;
 
 fn robot_of(id: vec3<u32>, groups: vec3<u32>) -> u32 {
     return flat_index(id, groups);
@@ -167,7 +168,7 @@ fn goals_arrived(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_work
         return;
     }
     let b = k / params.unaries;
-    let u = unaries[k % params.unaries];
+    let u = unary_leaf(k % params.unaries);
     let x = read_vec(0u, 0u, b * params.robots + u.robot);
     arrived[k] = select(0u, 1u, u.goal == 2u && length(x - cycle_point(u, b, k % params.unaries)) <= u.tolerance);
 }
@@ -181,13 +182,13 @@ fn goals_advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_work
     }
     let b = k / params.unaries;
     let me = k % params.unaries;
-    let u = unaries[me];
+    let u = unary_leaf(me);
     if u.goal != 2u || arrived[k] == 0u {
         return;
     }
     if u.group != 0xffffffffu {
         for (var other = 0u; other < params.unaries; other++) {
-            let o = unaries[other];
+            let o = unary_leaf(other);
             if o.goal == 2u && o.group == u.group && arrived[b * params.unaries + other] == 0u {
                 return;
             }

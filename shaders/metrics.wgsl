@@ -22,7 +22,7 @@ struct RunMetrics {
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> clock: Clock;
 @group(0) @binding(2) var<storage, read> pairs: array<PairLeaf>;
-@group(0) @binding(3) var<storage, read> unaries: array<UnaryLeaf>;
+@group(0) @binding(3) var<storage, read> unaries: array<UnaryEntry>;
 @group(0) @binding(4) var<storage, read> positions: array<real>;
 @group(0) @binding(5) var<storage, read> accelerations: array<real>;
 @group(0) @binding(6) var<storage, read_write> run: array<RunMetrics>;
@@ -33,6 +33,7 @@ struct RunMetrics {
 @group(0) @binding(11) var<storage, read_write> monitors: array<Monitor>;
 @group(0) @binding(12) var<storage, read> closest: array<real>; // neighbour_pairs.wgsl's, [B][W]
 @group(0) @binding(13) var<storage, read> counted: array<u32>;  // [B][W][2]: most, total
+@group(0) @binding(14) var<storage, read> unary_params: array<UnaryParams>;
 
 // A copy's Lyapunov monitor (twin: Monitor in src/batch/gpu/tables.rs).
 struct Monitor {
@@ -80,7 +81,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
         }
     }
     for (var u = t; u < params.unaries; u += WORKGROUP) {
-        let leaf = unaries[u];
+        let leaf = unary_leaf(u);
         if leaf.kind == 3u && length(position(b, leaf.robot) - vec3<real>(leaf.cx, leaf.cy, leaf.cz)) < leaf.radius {
             collided[b * leaves + params.pairs + u] = 1u;
         }

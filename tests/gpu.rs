@@ -9,8 +9,8 @@ mod common;
 use common::{random_team, Rng};
 use nalgebra::DVector;
 use swarm_rmp::batch::gpu::{
-    Access, CgScalars, GpuBatch, GpuReal, Monitor, PairLeaf, Params, RunMetrics, UnaryLeaf, REFINEMENT_BYTES,
-    STAGE_BINDINGS,
+    Access, CgScalars, GpuBatch, GpuReal, Monitor, PairLeaf, Params, RunMetrics, UnaryEntry, UnaryParams,
+    REFINEMENT_BYTES, STAGE_BINDINGS,
 };
 use swarm_rmp::batch::{self, shader_source, BatchBackend, BatchLayout, Clock, GoalPath, Pass, RunParams, STAGES};
 use swarm_rmp::gpu::Gpu;
@@ -97,7 +97,8 @@ fn sizes_match<T: GpuReal>() {
     let (evaluate, metrics) = (parse_in::<T>(0), parse_in::<T>(5));
     let t = T::PRECISION;
     assert_eq!(size_in(&evaluate, "PairLeaf"), std::mem::size_of::<PairLeaf<T>>(), "{t}");
-    assert_eq!(size_in(&evaluate, "UnaryLeaf"), std::mem::size_of::<UnaryLeaf<T>>(), "{t}");
+    assert_eq!(size_in(&evaluate, "UnaryEntry"), std::mem::size_of::<UnaryEntry<T>>(), "{t}");
+    assert_eq!(size_in(&evaluate, "UnaryParams"), std::mem::size_of::<UnaryParams<T>>(), "{t}");
     assert_eq!(size_in(&evaluate, "Params"), std::mem::size_of::<Params<T>>(), "{t}");
     assert_eq!(size_in(&evaluate, "Clock"), std::mem::size_of::<Clock>(), "{t}");
     assert_eq!(size_in(&evaluate, "CgScalars"), std::mem::size_of::<CgScalars<T>>(), "{t}");

@@ -36,10 +36,17 @@ pub(crate) const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
 pub const STAGES: [(&str, &str); 9] = [
-    ("evaluate", concat!(include_str!("../../shaders/pair.wgsl"), include_str!("../../shaders/evaluate.wgsl"))),
+    (
+        "evaluate",
+        concat!(
+            include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/unary.wgsl"),
+            include_str!("../../shaders/evaluate.wgsl")
+        ),
+    ),
     ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
-    ("integrate", include_str!("../../shaders/integrate.wgsl")),
+    ("integrate", concat!(include_str!("../../shaders/unary.wgsl"), include_str!("../../shaders/integrate.wgsl"))),
     (
         "cg",
         concat!(
@@ -49,7 +56,7 @@ pub const STAGES: [(&str, &str); 9] = [
             include_str!("../../shaders/cg_solve.wgsl")
         ),
     ),
-    ("metrics", include_str!("../../shaders/metrics.wgsl")),
+    ("metrics", concat!(include_str!("../../shaders/unary.wgsl"), include_str!("../../shaders/metrics.wgsl"))),
     (
         "cg_refine",
         concat!(

@@ -297,6 +297,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("clock", Read),
             ("knots", Read),
             ("energies", Write),
+            ("unary_params", Read),
         ],
         &[("params", Uniform), ("offsets", Read), ("entries", Read), ("slots", Read), ("rmps", Write)],
         &[("params", Uniform), ("rmps", Read), ("accelerations", Write), ("singular", Write)],
@@ -314,6 +315,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("cycle_current", Write),
             ("arrived", Write),
             ("advances", Write),
+            ("unary_params", Read),
         ],
         cg_bindings!(),
         &[
@@ -331,6 +333,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("monitors", Write),
             ("closest", Read),
             ("counted", Read),
+            ("unary_params", Read),
         ],
         cg_bindings!(("refined", Write), ("refinement", Write)),
         cg_bindings!(("refined", Write), ("refinement", Write)),
@@ -357,6 +360,7 @@ struct Buffers {
     clock: wgpu::Buffer,
     pairs: wgpu::Buffer,
     unaries: wgpu::Buffer,
+    unary_params: wgpu::Buffer,
     cycle_points: wgpu::Buffer,
     cycle_current: wgpu::Buffer,
     offsets: wgpu::Buffer,
@@ -435,7 +439,7 @@ impl Buffers {
         let word = || storage_buffer(device, "no neighbours", &[0u32]);
         let mut partners = vec![NO_PARTNER; neighbour_robots * (PARTNERS + 1)];
         partners.iter_mut().skip(PARTNERS).step_by(PARTNERS + 1).for_each(|more| *more = 0);
-        let unaries: Vec<UnaryLeaf<T>> = layout.unaries.iter().map(UnaryLeaf::from).collect();
+        let (unaries, unary_params) = unary_tables::<T>(&layout.unaries);
         let cycle_points: Vec<T> = layout.cycle_points.iter().flat_map(|p| p.map(T::of)).collect();
         let zeros = |n: usize| vec![T::zero(); n];
         Ok(Self {
@@ -443,6 +447,7 @@ impl Buffers {
             clock: storage_buffer(device, "clock", &[Clock::default()]),
             pairs: storage_buffer(device, "pair leaves", &pairs),
             unaries: storage_buffer(device, "unary leaves", &unaries),
+            unary_params: storage_buffer(device, "unary parameters", &unary_params),
             cycle_points: storage_buffer(device, "cycle points", &cycle_points),
             cycle_current: storage_buffer(device, "cycle current", &layout.cycle_current),
             offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
@@ -497,6 +502,7 @@ impl Buffers {
             "clock" => &self.clock,
             "pairs" => &self.pairs,
             "unaries" => &self.unaries,
+            "unary_params" => &self.unary_params,
             "cycle_points" => &self.cycle_points,
             "cycle_current" => &self.cycle_current,
             "offsets" => &self.offsets,
@@ -538,6 +544,12 @@ impl Buffers {
     /// Stage `index`'s buffers in `@binding` order.
     fn bindings(&self, index: usize) -> Vec<(&wgpu::Buffer, Access)> {
         STAGE_BINDINGS[index].iter().map(|&(name, access)| (self.named(name), access)).collect()
+    }
+
+    /// The first bound buffer (by its shaders' name) larger than `limit` bytes, and its size.
+    fn oversized(&self, limit: u64) -> Option<(&'static str, u64)> {
+        let names = STAGE_BINDINGS.iter().flat_map(|s| s.iter()).filter(|(_, access)| *access != Access::Uniform);
+        names.map(|&(name, _)| (name, self.named(name).size())).find(|&(_, bytes)| bytes > limit)
     }
 
     /// Bytes of every buffer, each counted once (the search's lists and counts among its own).
@@ -713,6 +725,11 @@ impl<T: GpuReal> GpuBatch<T> {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
         let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity)?;
+        if let Some((name, bytes)) = buffers.oversized(limit as u64) {
+            return Err(Error::Gpu {
+                message: format!("the `{name}` buffer needs {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or swarm, or --backend cpu"),
+            });
+        }
         // Only the refinement in use is built (the float64 one would not compile elsewhere),
         // and the neighbour collision's stage only with one.
         let stages: Vec<_> = (0..STAGES.len())

@@ -79,12 +79,25 @@ pub struct PairLeaf<T> {
     pub taper_width: T,
 }
 
-/// One unary leaf (WGSL twin: `UnaryLeaf` in `shaders/common.wgsl`).
+/// One unary leaf's own part (WGSL twin: `UnaryEntry` in `shaders/common.wgsl`): its robot,
+/// its parameters in the table of distinct ones, and its centre.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UnaryLeaf<T> {
+pub struct UnaryEntry<T> {
     /// The robot.
     pub robot: u32,
+    /// Its [`UnaryParams`] in the parameter table.
+    pub params: u32,
+    /// Target, circle centre or obstacle centre.
+    pub center: [T; 3],
+}
+
+/// The parameters of unary leaves, stored once for every leaf that has them (WGSL twin:
+/// `UnaryParams` in `shaders/common.wgsl`): a swarm's goals share a handful, however many
+/// robots it has.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnaryParams<T> {
     /// `UNARY_*`.
     pub kind: u32,
     /// `GOAL_*`.
@@ -99,6 +112,8 @@ pub struct UnaryLeaf<T> {
     pub knots: u32,
     /// Goal RMPa: the number of knots.
     pub knot_count: u32,
+    /// Padding.
+    pub pad: u32,
     /// `w_u` (goal RMPa).
     pub w_u: T,
     /// `w_l` (goal RMPa).
@@ -115,8 +130,6 @@ pub struct UnaryLeaf<T> {
     pub c: T,
     /// `ε` (obstacle).
     pub epsilon: T,
-    /// Target, circle centre or obstacle centre.
-    pub center: [T; 3],
     /// Circle or obstacle radius.
     pub radius: T,
     /// Circle rate `ω`.
@@ -276,7 +289,8 @@ macro_rules! plain {
 
 plain! {
     PairLeaf: 9, 4;
-    UnaryLeaf: 17, 8;
+    UnaryEntry: 3, 2;
+    UnaryParams: 14, 8;
     Params: 8, 14;
     Monitor: 3, 2;
     RunMetrics: 4, 4;
@@ -373,15 +387,29 @@ impl<T: GpuReal> From<&Pair> for PairLeaf<T> {
     }
 }
 
-impl<T: GpuReal> From<&Unary> for UnaryLeaf<T> {
+/// The unary leaves of a layout as the shaders take them: one entry per leaf, and the
+/// distinct parameter sets in order of first use.
+pub fn unary_tables<T: GpuReal>(unaries: &[Unary]) -> (Vec<UnaryEntry<T>>, Vec<UnaryParams<T>>) {
+    let mut table: Vec<UnaryParams<T>> = Vec::new();
+    let mut index: std::collections::HashMap<Vec<u8>, u32> = std::collections::HashMap::new();
+    let entries = unaries
+        .iter()
+        .map(|u| {
+            let params = UnaryParams::from(u);
+            let key = bytemuck::bytes_of(&params).to_vec();
+            let params = *index.entry(key).or_insert_with(|| {
+                table.push(params);
+                table.len() as u32 - 1
+            });
+            UnaryEntry { robot: u.robot, params, center: u.center.map(T::of) }
+        })
+        .collect();
+    (entries, table)
+}
+
+impl<T: GpuReal> From<&Unary> for UnaryParams<T> {
     fn from(u: &Unary) -> Self {
-        let mut leaf = UnaryLeaf {
-            robot: u.robot,
-            group: NO_GROUP,
-            center: u.center.map(T::of),
-            radius: T::of(u.radius),
-            ..Zeroable::zeroed()
-        };
+        let mut leaf = UnaryParams { group: NO_GROUP, radius: T::of(u.radius), ..Zeroable::zeroed() };
         match u.kind {
             UnaryKind::GoalA { leaf: g, knots, knot_count } => {
                 (leaf.kind, leaf.w_u, leaf.w_l, leaf.sigma) =
