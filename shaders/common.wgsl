@@ -25,7 +25,7 @@ struct Params {
     cg_rounds_per_dispatch: u32, // centralized: the most rounds one `rounds` dispatch runs
     groups: u32, // centralized: the preconditioner's groups of robots (cg.wgsl)
     neighbours: u32, // 1: a neighbour collision, its leaf at pairs[pairs] (neighbour_pairs.wgsl)
-    capacity: u32,   // the neighbour search's list capacity per robot
+    capacity: u32,   // the room of each copy's neighbour lists, in entries
 }
 
 // Where the device is in its run: steps taken and the RK4 stage's fraction of a step (0, ½

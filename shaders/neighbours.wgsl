@@ -1,20 +1,22 @@
 // The neighbour search on the GPU (SPEC §3.2.1; CPU twin: src/neighbours.rs): each copy's
 // robots hashed by cell into a table of `table` buckets (a power of two, about 2N), counted with
 // integer atomics, the counts scanned into bucket starts, the robots scattered into their
-// buckets, and each robot's neighbours gathered from the 3^d buckets around its cell into a list
-// of at most `capacity`, sorted by index; a robot with more keeps its largest count in
-// `overflow`, which the host turns into an error naming it. The scatter's order within a bucket
-// depends on the scheduler; the sorted lists do not. After the scalar's prelude and common.wgsl.
+// buckets; each robot's neighbours gathered from the 3^d buckets around its cell and counted,
+// the counts scanned into list starts (the same scan), and the gather run again to write each
+// robot's list, sorted by index, into its copy's room for `capacity` entries. Lists that do not
+// fit are recorded in `overflow`, which the host turns into an error naming the robot. The
+// scatter's order within a bucket depends on the scheduler; the sorted lists do not. After the
+// scalar's prelude and common.wgsl.
 
 struct SearchParams {
     robots: u32,
     batch: u32,
     dim: u32,
     table: u32,
-    capacity: u32,
-    blocks: u32, // scan blocks per copy, SCAN_BLOCK buckets each
-    pad0: u32,
-    pad1: u32,
+    capacity: u32,     // list entries per copy
+    blocks: u32,       // scan blocks of a copy's buckets, SCAN_BLOCK each
+    robot_blocks: u32, // scan blocks of a copy's robots
+    pad: u32,
     cell: real,
     radius2: real,
 }
@@ -24,14 +26,19 @@ struct SearchParams {
 @group(0) @binding(2) var<storage, read_write> bucket: array<u32>; // [B][N]
 @group(0) @binding(3) var<storage, read_write> counts: array<atomic<u32>>; // [B][table]
 @group(0) @binding(4) var<storage, read_write> starts: array<u32>; // [B][table]
-@group(0) @binding(5) var<storage, read_write> block_sums: array<u32>; // [B][blocks]
+@group(0) @binding(5) var<storage, read_write> block_sums: array<u32>; // [B][blocks], then [B][robot_blocks]
 @group(0) @binding(6) var<storage, read_write> sorted: array<u32>; // [B][N]
-@group(0) @binding(7) var<storage, read_write> lists: array<u32>; // [B][N][capacity]
-@group(0) @binding(8) var<storage, read_write> found: array<u32>; // [B][N] neighbours found
-@group(0) @binding(9) var<storage, read_write> overflow: array<u32>; // [B][N] the most found beyond capacity, sticky
+@group(0) @binding(7) var<storage, read_write> lists: array<u32>; // [B][capacity]
+@group(0) @binding(8) var<storage, read_write> found: array<u32>; // [B][N] neighbours of each robot
+@group(0) @binding(9) var<storage, read_write> list_starts: array<u32>; // [B][N] within the copy's lists
+@group(0) @binding(10) var<storage, read_write> overflow: array<u32>; // [B][2]: pairs in all, robot where room ran out
 
 const SCAN_THREADS: u32 = 256u;
-const SCAN_BLOCK: u32 = 1024u; // four buckets per thread
+const SCAN_BLOCK: u32 = 1024u; // four entries per thread
+// What a scan scans: the buckets' counts into their starts, or the robots' neighbour counts
+// into their lists' starts.
+const BUCKETS: u32 = 0u;
+const ROBOTS: u32 = 1u;
 
 fn position(b: u32, i: u32) -> vec3<real> {
     var p = vec3<real>(0.0);
@@ -77,21 +84,52 @@ fn keys(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     atomicAdd(&counts[b * params.table + key], 1u);
 }
 
+// A copy's entries in a scan of `what`, its scan blocks, and where its block totals are.
+fn scan_len(what: u32) -> u32 {
+    return select(params.robots, params.table, what == BUCKETS);
+}
+
+fn scan_blocks_of(what: u32) -> u32 {
+    return select(params.robot_blocks, params.blocks, what == BUCKETS);
+}
+
+fn block_base(what: u32, b: u32) -> u32 {
+    return select(params.batch * params.blocks + b * params.robot_blocks, b * params.blocks, what == BUCKETS);
+}
+
+fn scan_value(what: u32, k: u32) -> u32 {
+    if what == BUCKETS {
+        return atomicLoad(&counts[k]);
+    }
+    return found[k];
+}
+
+fn set_start(what: u32, k: u32, start: u32) {
+    if what == BUCKETS {
+        starts[k] = start;
+    } else {
+        list_starts[k] = start;
+    }
+}
+
+fn start_of(what: u32, k: u32) -> u32 {
+    if what == BUCKETS {
+        return starts[k];
+    }
+    return list_starts[k];
+}
+
 var<workgroup> scan: array<u32, 256>;
 
-// Exclusive scan of one block of SCAN_BLOCK counts of copy id.y into `starts`, its total into
-// `block_sums`.
-@compute @workgroup_size(256)
-fn scan_blocks(@builtin(local_invocation_id) local: vec3<u32>, @builtin(workgroup_id) group: vec3<u32>) {
-    let t = local.x;
-    let g = group.x;
-    let b = group.y;
-    let base = b * params.table + g * SCAN_BLOCK + t * 4u;
+// Exclusive scan of block g of copy b's entries of `what`, its total into `block_sums`.
+fn scan_block(what: u32, t: u32, g: u32, b: u32) {
+    let len = scan_len(what);
+    let base = b * len + g * SCAN_BLOCK + t * 4u;
     var values = array<u32, 4>(0u, 0u, 0u, 0u);
     var sum = 0u;
     for (var e = 0u; e < 4u; e++) {
-        if g * SCAN_BLOCK + t * 4u + e < params.table {
-            values[e] = atomicLoad(&counts[base + e]);
+        if g * SCAN_BLOCK + t * 4u + e < len {
+            values[e] = scan_value(what, base + e);
         }
         sum += values[e];
     }
@@ -106,43 +144,71 @@ fn scan_blocks(@builtin(local_invocation_id) local: vec3<u32>, @builtin(workgrou
     }
     var running = scan[t] - sum;
     for (var e = 0u; e < 4u; e++) {
-        if g * SCAN_BLOCK + t * 4u + e < params.table {
-            starts[base + e] = running;
+        if g * SCAN_BLOCK + t * 4u + e < len {
+            set_start(what, base + e, running);
         }
         running += values[e];
     }
     if t == SCAN_THREADS - 1u {
-        block_sums[b * params.blocks + g] = scan[t];
+        block_sums[block_base(what, b) + g] = scan[t];
     }
 }
 
-// Exclusive scan of copy id.x's block totals, in order, by one thread.
-@compute @workgroup_size(1)
-fn scan_totals(@builtin(workgroup_id) group: vec3<u32>) {
-    let b = group.x;
+// Exclusive scan of copy b's block totals of `what`, in order, by one thread.
+fn scan_totals_of(what: u32, b: u32) {
+    let base = block_base(what, b);
     var running = 0u;
-    for (var g = 0u; g < params.blocks; g++) {
-        let total = block_sums[b * params.blocks + g];
-        block_sums[b * params.blocks + g] = running;
+    for (var g = 0u; g < scan_blocks_of(what); g++) {
+        let total = block_sums[base + g];
+        block_sums[base + g] = running;
         running += total;
     }
 }
 
-// Adds each block's offset to its starts, and sets the buckets' scatter cursors to them.
-@compute @workgroup_size(64)
-fn scan_apply(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let k = flat_index(id, groups);
-    if k >= params.batch * params.table {
+// Adds entry k's block offset to its start; a bucket's scatter cursor is set to it.
+fn scan_apply_of(what: u32, k: u32) {
+    let len = scan_len(what);
+    if k >= params.batch * len {
         return;
     }
-    let b = k / params.table;
-    let j = k % params.table;
-    let start = starts[k] + block_sums[b * params.blocks + j / SCAN_BLOCK];
-    starts[k] = start;
-    atomicStore(&counts[k], start);
+    let start = start_of(what, k) + block_sums[block_base(what, k / len) + (k % len) / SCAN_BLOCK];
+    set_start(what, k, start);
+    if what == BUCKETS {
+        atomicStore(&counts[k], start);
+    }
 }
 
-// Each robot into its bucket (in scheduler order; the gather sorts).
+@compute @workgroup_size(256)
+fn scan_blocks(@builtin(local_invocation_id) local: vec3<u32>, @builtin(workgroup_id) group: vec3<u32>) {
+    scan_block(BUCKETS, local.x, group.x, group.y);
+}
+
+@compute @workgroup_size(1)
+fn scan_totals(@builtin(workgroup_id) group: vec3<u32>) {
+    scan_totals_of(BUCKETS, group.x);
+}
+
+@compute @workgroup_size(64)
+fn scan_apply(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    scan_apply_of(BUCKETS, flat_index(id, groups));
+}
+
+@compute @workgroup_size(256)
+fn scan_list_blocks(@builtin(local_invocation_id) local: vec3<u32>, @builtin(workgroup_id) group: vec3<u32>) {
+    scan_block(ROBOTS, local.x, group.x, group.y);
+}
+
+@compute @workgroup_size(1)
+fn scan_list_totals(@builtin(workgroup_id) group: vec3<u32>) {
+    scan_totals_of(ROBOTS, group.x);
+}
+
+@compute @workgroup_size(64)
+fn scan_list_apply(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    scan_apply_of(ROBOTS, flat_index(id, groups));
+}
+
+// Each robot into its bucket (in scheduler order; the lists are sorted).
 @compute @workgroup_size(64)
 fn scatter(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let k = flat_index(id, groups);
@@ -155,13 +221,9 @@ fn scatter(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
 }
 
 // Robot k's neighbours: every robot of the buckets around its cell (each bucket once) within
-// the radius, up to `capacity` of them in its list, sorted by index; `found` counts them all.
-@compute @workgroup_size(64)
-fn gather(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let k = flat_index(id, groups);
-    if k >= params.batch * params.robots {
-        return;
-    }
+// the radius. Counted (`fill` false), or written to its list sorted by index, where the
+// copy's lists have room for it.
+fn visit(k: u32, fill: bool) -> u32 {
     let b = k / params.robots;
     let i = k % params.robots;
     let x = position(b, i);
@@ -190,7 +252,9 @@ fn gather(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
             }
         }
     }
-    let list = k * params.capacity;
+    let start = list_starts[k];
+    let writes = fill && start + found[k] <= params.capacity;
+    let list = b * params.capacity + start;
     var n = 0u;
     for (var e = 0u; e < count; e++) {
         let slot = b * params.table + near[e];
@@ -199,7 +263,7 @@ fn gather(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
             let j = sorted[b * params.robots + s];
             let r = x - position(b, j);
             if j != i && dot(r, r) < params.radius2 {
-                if n < params.capacity {
+                if writes {
                     // Insertion by index.
                     var at = n;
                     while at > 0u && lists[list + at - 1u] > j {
@@ -212,8 +276,41 @@ fn gather(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
             }
         }
     }
-    found[k] = n;
-    if n > params.capacity {
-        overflow[k] = max(overflow[k], n);
+    return n;
+}
+
+@compute @workgroup_size(64)
+fn count_neighbours(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let k = flat_index(id, groups);
+    if k < params.batch * params.robots {
+        found[k] = visit(k, false);
+    }
+}
+
+// Fills the lists; the copy's last robot checks that they had room, and if not records the
+// copy's pairs and the robot whose list did not fit (the first time only).
+@compute @workgroup_size(64)
+fn fill_lists(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let k = flat_index(id, groups);
+    if k >= params.batch * params.robots {
+        return;
+    }
+    visit(k, true);
+    let b = k / params.robots;
+    let total = list_starts[k] + found[k];
+    if k % params.robots == params.robots - 1u && total > params.capacity && overflow[2u * b] == 0u {
+        // The last robot whose list starts within the room.
+        var low = 0u;
+        var high = params.robots - 1u;
+        while low < high {
+            let mid = (low + high + 1u) / 2u;
+            if list_starts[b * params.robots + mid] <= params.capacity {
+                low = mid;
+            } else {
+                high = mid - 1u;
+            }
+        }
+        overflow[2u * b] = total;
+        overflow[2u * b + 1u] = low;
     }
 }

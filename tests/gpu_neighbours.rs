@@ -37,7 +37,7 @@ fn check<T: swarm_rmp::batch::gpu::GpuReal, const D: usize>(
     cutoff: f64,
 ) {
     let n = copies[0].len();
-    let search = GpuSearch::new::<T>(gpu, D, n, copies.len(), cutoff, n.min(256)).unwrap();
+    let search = GpuSearch::new::<T>(gpu, D, n, copies.len(), cutoff, n * (n - 1)).unwrap();
     let lists = search.run::<T>(gpu, &soa::<T, D>(copies)).unwrap();
     for (b, copy) in copies.iter().enumerate() {
         let x: Vec<SVector<T, D>> = copy.iter().map(|v| v.map(T::of)).collect();
@@ -85,11 +85,16 @@ fn the_gpu_search_matches_brute_force() {
 }
 
 #[test]
-fn a_robot_past_the_capacity_is_an_error_naming_it() {
+fn lists_past_their_room_are_an_error_naming_the_robot() {
+    // 50 robots 5 m apart (no pairs), then 12 in one spot (11 neighbours each): with room for
+    // 64 entries, robot 50 + k's list starts at 11 k, so robot 55's is the first that does not
+    // fit (55 to 65 past 64), among 132 entries in all.
     let gpu = gpu();
-    let mut x = random::<2>(&mut Rng::new(96), 50, 40.0);
+    let mut x: Vec<SVector<f64, 2>> =
+        (0..50).map(|k| SVector::from([5.0 * (k % 10) as f64, 5.0 * (k / 10) as f64])).collect();
     x.extend([SVector::from([100.0, 100.0]); 12]);
-    let search = GpuSearch::new::<f32>(&gpu, 2, x.len(), 1, 1.0, 8).unwrap();
+    let search = GpuSearch::new::<f32>(&gpu, 2, x.len(), 1, 1.0, 64).unwrap();
     let e = search.run::<f32>(&gpu, &soa::<f32, 2>(&[x])).unwrap_err().to_string();
-    assert!(e.contains("robot 50") && e.contains("11 neighbours") && e.contains("capacity of 8"), "{e}");
+    assert!(e.contains("batch copy 0 ran out of room at robot 55") && e.contains("132 pairs"), "{e}");
+    assert!(e.contains("room for 64"), "{e}");
 }

@@ -168,10 +168,10 @@ fn the_gpu_records_the_pairs_that_collide_as_the_cpu_does() {
 }
 
 #[test]
-fn a_robot_beyond_the_gpu_lists_capacity_is_an_error_naming_it() {
-    // 80 robots on a circle of radius 3 m (about 8 neighbours each at the start, so lists of the
-    // smallest capacity, 64) pulled into its centre by stiff goals through a weak collision
-    // leaf: once they crowd within the cutoff, robots have up to 79 neighbours.
+fn lists_beyond_the_gpu_room_are_an_error_naming_the_robot() {
+    // 80 robots on a circle of radius 3 m (640 list entries at the start, so room for
+    // 2 · 640 + 8 · 80 = 1,920) pulled into its centre by stiff goals through a weak collision
+    // leaf: crowded within the cutoff, they have up to 80 · 79 = 6,320.
     let (d, n) = (2, 80);
     let mut team = swarm_rmp::Team::new(d, n).unwrap();
     let weak = Collision { taper: Some(Taper::new(1.0, 0.25, 0.01)), ..Collision::new(1e-12, 1e-8, 0.0) };
@@ -185,17 +185,19 @@ fn a_robot_beyond_the_gpu_lists_capacity_is_an_error_naming_it() {
             .unwrap();
     }
     let layout = BatchLayout::new(&team, &[(q.clone(), q.map(|_| 0.0))]).unwrap();
+    assert_eq!(layout.neighbours.unwrap().lists(&q, d).indices.len(), 640);
     let mut backend = batch::gpu::open(&gpu(), layout.clone(), batch::Precision::F32).unwrap();
     let config = common::rk4_config(d, 300, 300);
     backend.configure(&RunParams::for_run(&layout, Framework::Decentralized, &config)).unwrap();
     backend.step(300).unwrap();
     let message = batch::check(backend.as_mut(), Framework::Decentralized).unwrap_err().to_string();
-    // "robot R of batch copy 0 has K neighbours within the cutoff, more than ... capacity of 64".
+    // "... batch copy 0 ran out of room at robot R: the copy has P pairs ... room for 1920 ...".
     let words: Vec<&str> = message.split_whitespace().collect();
     let at = words.iter().position(|&w| w == "robot").expect(&message);
-    let (robot, count): (usize, usize) = (words[at + 1].parse().unwrap(), words[at + 7].parse().unwrap());
-    assert!(robot < n && words[at + 2..at + 6] == ["of", "batch", "copy", "0"], "{message}");
-    assert!((65..n).contains(&count) && message.contains("capacity of 64"), "{message}");
+    let robot: usize = words[at + 1].trim_end_matches(':').parse().unwrap();
+    let pairs: usize = words[at + 5].parse().unwrap();
+    assert!(message.contains("batch copy 0 ran out of room") && robot < n, "{message}");
+    assert!((1921..=6320).contains(&pairs) && message.contains("room for 1920"), "{message}");
 }
 
 /// Copy `b`'s state after `steps` RK4 steps of `dt` 0.01 on a CPU pipeline of `layout`.

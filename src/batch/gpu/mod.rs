@@ -275,6 +275,7 @@ macro_rules! cg_bindings {
             ("velocities", Read),
             ("lists", Read),
             ("found", Read),
+            ("list_starts", Read),
             $($extra),*
         ]
     };
@@ -345,6 +346,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("velocities", Read),
             ("lists", Read),
             ("found", Read),
+            ("list_starts", Read),
             ("rmps", Write),
             ("energies", Write),
             ("closest", Write),
@@ -392,9 +394,10 @@ struct Buffers {
     monitors: wgpu::Buffer,
     /// The neighbour search, with a neighbour collision.
     search: Option<GpuSearch>,
-    /// The search's lists and counts (a word each without one).
+    /// The search's lists, counts and list starts (a word each without one).
     lists: wgpu::Buffer,
     found: wgpu::Buffer,
+    list_starts: wgpu::Buffer,
     /// Per copy and workgroup of 64 robots: the closest neighbour pair, and the most and total
     /// pairs within the cutoff, at the last observation.
     closest: wgpu::Buffer,
@@ -488,6 +491,7 @@ impl Buffers {
             monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
             lists: search.as_ref().map_or_else(word, |s| s.lists.clone()),
             found: search.as_ref().map_or_else(word, |s| s.found.clone()),
+            list_starts: search.as_ref().map_or_else(word, |s| s.list_starts.clone()),
             search,
             closest: storage_buffer(device, "closest neighbours", &zeros(workgroups)),
             counted: storage_buffer(device, "neighbours counted", &vec![0u32; 2 * workgroups]),
@@ -534,6 +538,7 @@ impl Buffers {
             "monitors" => &self.monitors,
             "lists" => &self.lists,
             "found" => &self.found,
+            "list_starts" => &self.list_starts,
             "closest" => &self.closest,
             "counted" => &self.counted,
             "partners" => &self.partners,
@@ -555,7 +560,7 @@ impl Buffers {
     /// Bytes of every buffer, each counted once (the search's lists and counts among its own).
     fn bytes(&self) -> usize {
         let mut names: Vec<&str> = STAGE_BINDINGS.iter().flat_map(|s| s.iter().map(|(n, _)| *n)).collect();
-        names.retain(|n| self.search.is_none() || !matches!(*n, "lists" | "found"));
+        names.retain(|n| self.search.is_none() || !matches!(*n, "lists" | "found" | "list_starts"));
         names.sort_unstable();
         names.dedup();
         let search = self.search.as_ref().map_or(0, |s| s.bytes);
@@ -569,10 +574,20 @@ fn stage<T: GpuReal>(
     index: usize,
     bindings: &[(&wgpu::Buffer, Access)],
 ) -> (wgpu::ShaderModule, wgpu::PipelineLayout, wgpu::BindGroup) {
-    let name = STAGES[index].0;
+    module_with(device, STAGES[index].0, shader_source::<T>(index), bindings)
+}
+
+/// The shader module `name` of WGSL `source`, with a pipeline layout and bind group for
+/// `bindings` in `@binding` order (every entry point of the module may use any of them).
+fn module_with(
+    device: &wgpu::Device,
+    name: &str,
+    source: String,
+    bindings: &[(&wgpu::Buffer, Access)],
+) -> (wgpu::ShaderModule, wgpu::PipelineLayout, wgpu::BindGroup) {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(shader_source::<T>(index).into()),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
     });
     let ty = |access: Access| match access {
         Access::Uniform => wgpu::BufferBindingType::Uniform,
@@ -622,7 +637,7 @@ pub struct GpuBatch<T> {
     refinement: Refinement,
     /// Rounds one `rounds` dispatch runs ([`rounds_per_dispatch`], as `Params` has it).
     rounds_per_dispatch: usize,
-    /// The neighbour lists' capacity per robot (0 without a neighbour collision).
+    /// The room of each copy's neighbour lists, in entries (0 without a neighbour collision).
     capacity: usize,
     scalar: std::marker::PhantomData<T>,
 }

@@ -6,7 +6,7 @@
 use bytemuck::{Pod, Zeroable};
 use nalgebra::DVector;
 
-use super::GpuReal;
+use super::{Access, GpuReal};
 use crate::batch::BatchLayout;
 use crate::error::{Error, Result};
 use crate::gpu::{read_back, storage_buffer, uniform_buffer, Gpu};
@@ -27,7 +27,8 @@ struct SearchParams<T> {
     table: u32,
     capacity: u32,
     blocks: u32,
-    pad: [u32; 2],
+    robot_blocks: u32,
+    pad: u32,
     cell: T,
     radius2: T,
 }
@@ -42,11 +43,14 @@ pub struct GpuSearch {
     batch: usize,
     capacity: usize,
     positions: wgpu::Buffer,
-    /// Each robot's neighbours, `[B][N][capacity]`, ascending.
+    /// Each copy's lists, `[B][capacity]`: robot `i`'s neighbours, ascending, from its start.
     pub(super) lists: wgpu::Buffer,
-    /// How many neighbours each robot has, `[B][N]` (the lists hold at most `capacity`).
+    /// How many neighbours each robot has, `[B][N]`.
     pub(super) found: wgpu::Buffer,
-    /// Each robot's largest count beyond the capacity, `[B][N]`, sticky; 0 if none.
+    /// Where each robot's list starts in its copy's, `[B][N]`.
+    pub(super) list_starts: wgpu::Buffer,
+    /// Per copy, the first time its lists did not fit: its pairs in all and the robot whose
+    /// list did not (`[B][2]`, 0 pairs where they always fitted).
     overflow: wgpu::Buffer,
     /// Bytes of its buffers other than the positions.
     pub(super) bytes: usize,
@@ -56,7 +60,7 @@ pub struct GpuSearch {
 
 impl GpuSearch {
     /// A search for pairs closer than `cutoff` (widened as the CPU's is) among `batch` copies
-    /// of `robots` robots in `R^dim`, with room for `capacity` neighbours per robot, in scalar
+    /// of `robots` robots in `R^dim`, with room for `capacity` list entries per copy, in scalar
     /// `T`, on positions given to [`GpuSearch::run`]. A buffer beyond the adapter's largest
     /// storage binding is an error naming it.
     pub fn new<T: GpuReal>(
@@ -83,10 +87,10 @@ impl GpuSearch {
         capacity: usize,
     ) -> Result<Self> {
         let table = (2 * robots).next_power_of_two().max(SCAN_BLOCK);
-        let blocks = table / SCAN_BLOCK;
+        let (blocks, robot_blocks) = (table / SCAN_BLOCK, robots.div_ceil(SCAN_BLOCK));
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
-            ("neighbour lists", batch * robots * capacity * 4),
+            ("neighbour lists", batch * capacity * 4),
             ("search buckets", batch * table * 4),
             ("positions", batch * robots * dim * std::mem::size_of::<T>()),
         ] {
@@ -106,7 +110,8 @@ impl GpuSearch {
             table: table as u32,
             capacity: capacity as u32,
             blocks: blocks as u32,
-            pad: [0; 2],
+            robot_blocks: robot_blocks as u32,
+            pad: 0,
             cell: T::of(geometry.cell()),
             radius2: T::of(radius * radius),
         };
@@ -117,22 +122,21 @@ impl GpuSearch {
         let bucket = storage_buffer(device, "search bucket", &zeros(batch * robots));
         let counts = storage_buffer(device, "search counts", &zeros(batch * table));
         let starts = storage_buffer(device, "search starts", &zeros(batch * table));
-        let block_sums = storage_buffer(device, "search block sums", &zeros(batch * blocks));
+        let block_sums = storage_buffer(device, "search block sums", &zeros(batch * (blocks + robot_blocks)));
         let sorted = storage_buffer(device, "search sorted", &zeros(batch * robots));
-        let lists = storage_buffer(device, "neighbour lists", &zeros(batch * robots * capacity));
+        let lists = storage_buffer(device, "neighbour lists", &zeros(batch * capacity));
         let found = storage_buffer(device, "neighbours found", &zeros(batch * robots));
-        let overflow = storage_buffer(device, "neighbour overflow", &zeros(batch * robots));
+        let list_starts = storage_buffer(device, "neighbour list starts", &zeros(batch * robots));
+        let overflow = storage_buffer(device, "neighbour overflow", &zeros(2 * batch));
         let source =
             format!("{}\n{}\n{}", T::PRELUDE, crate::batch::COMMON, include_str!("../../../shaders/neighbours.wgsl"));
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("neighbours"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let all = [&uniform, &positions, &bucket, &counts, &starts, &block_sums, &sorted, &lists, &found, &overflow];
-        let bytes = [&bucket, &counts, &starts, &block_sums, &sorted, &lists, &found, &overflow]
-            .iter()
-            .map(|b| b.size() as usize)
-            .sum();
+        let own = [&bucket, &counts, &starts, &block_sums, &sorted, &lists, &found, &list_starts, &overflow];
+        let bytes = own.iter().map(|b| b.size() as usize).sum();
+        let bindings: Vec<(&wgpu::Buffer, Access)> = [(&uniform, Access::Uniform), (&positions, Access::Read)]
+            .into_iter()
+            .chain(own.iter().map(|&b| (b, Access::Write)))
+            .collect();
+        let (module, layout, group) = super::module_with(device, "neighbours", source, &bindings);
         let max = gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
         let groups = |threads: usize| {
             let (x, y) = super::grid(threads.div_ceil(WORKGROUP), max);
@@ -145,42 +149,30 @@ impl GpuSearch {
             ("scan_totals", [batch as u32, 1, 1]),
             ("scan_apply", groups(batch * table)),
             ("scatter", groups(batch * robots)),
-            ("gather", groups(batch * robots)),
+            ("count_neighbours", groups(batch * robots)),
+            ("scan_list_blocks", [robot_blocks as u32, batch as u32, 1]),
+            ("scan_list_totals", [batch as u32, 1, 1]),
+            ("scan_list_apply", groups(batch * robots)),
+            ("fill_lists", groups(batch * robots)),
         ];
         let kernels = entries
             .iter()
             .map(|&(entry, dispatch)| {
                 let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(entry),
-                    layout: None,
+                    layout: Some(&layout),
                     module: &module,
                     entry_point: Some(entry),
                     compilation_options: Default::default(),
                     cache: None,
                 });
-                let layout = pipeline.get_bind_group_layout(0);
-                // Auto layouts hold only the bindings an entry uses.
-                let used: Vec<wgpu::BindGroupEntry> = all
-                    .iter()
-                    .enumerate()
-                    .filter(|(binding, _)| binding_used(entry, *binding))
-                    .map(|(binding, buffer)| wgpu::BindGroupEntry {
-                        binding: binding as u32,
-                        resource: buffer.as_entire_binding(),
-                    })
-                    .collect();
-                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(entry),
-                    layout: &layout,
-                    entries: &used,
-                });
-                (pipeline, group, dispatch)
+                (pipeline, group.clone(), dispatch)
             })
             .collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu { message: format!("building the neighbour search: {e}") });
         }
-        Ok(Self { robots, batch, capacity, positions, lists, found, overflow, bytes, kernels })
+        Ok(Self { robots, batch, capacity, positions, lists, found, list_starts, overflow, bytes, kernels })
     }
 
     /// Searches at `positions` (`[d][B][N]`, the pipeline's state layout) and returns each
@@ -199,15 +191,16 @@ impl GpuSearch {
         }
         gpu.queue.submit([encoder.finish()]);
         self.check(gpu)?;
-        let (n, k) = (self.robots, self.capacity);
+        let (n, room) = (self.robots, self.capacity);
         let found: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.found, self.batch * n)?;
-        let lists: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.lists, self.batch * n * k)?;
+        let starts: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.list_starts, self.batch * n)?;
+        let lists: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.lists, self.batch * room)?;
         Ok((0..self.batch)
             .map(|b| {
                 let mut out = NeighbourLists { offsets: vec![0], indices: Vec::new() };
-                for i in 0..n {
-                    let r = b * n + i;
-                    out.indices.extend_from_slice(&lists[r * k..r * k + found[r] as usize]);
+                for r in b * n..(b + 1) * n {
+                    let start = b * room + starts[r] as usize;
+                    out.indices.extend_from_slice(&lists[start..start + found[r] as usize]);
                     out.offsets.push(out.indices.len() as u32);
                 }
                 out
@@ -215,64 +208,50 @@ impl GpuSearch {
             .collect())
     }
 
-    /// An error naming the first robot that has had more neighbours than the capacity in some
-    /// search so far, with its largest count.
+    /// An error naming the first batch copy whose lists have not fitted their room in some
+    /// search so far, the robot whose list did not, and the copy's pairs.
     pub(super) fn check(&self, gpu: &Gpu) -> Result<()> {
-        let overflow: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.overflow, self.batch * self.robots)?;
-        match overflow.iter().position(|&c| c > 0) {
+        let overflow: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.overflow, 2 * self.batch)?;
+        match overflow.chunks_exact(2).position(|o| o[0] > 0) {
             None => Ok(()),
-            Some(r) => Err(Error::Gpu {
+            Some(b) => Err(Error::Gpu {
                 message: format!(
-                    "robot {} of batch copy {} has {} neighbours within the cutoff, more than the GPU search's capacity of {}: use --backend cpu",
-                    r % self.robots,
-                    r / self.robots,
-                    overflow[r],
-                    self.capacity
+                    "the neighbour lists of batch copy {b} ran out of room at robot {}: the copy has {} pairs within the cutoff (counted from both ends), more than the GPU lists' room for {} ({} per robot): use --backend cpu",
+                    overflow[2 * b + 1],
+                    overflow[2 * b],
+                    self.capacity,
+                    self.capacity / self.robots.max(1)
                 ),
             }),
         }
     }
 }
 
-/// Whether entry point `entry` of `neighbours.wgsl` uses binding `binding`.
-fn binding_used(entry: &str, binding: usize) -> bool {
-    let used: &[usize] = match entry {
-        "clear" => &[0, 3],
-        "keys" => &[0, 1, 2, 3],
-        "scan_blocks" => &[0, 3, 4, 5],
-        "scan_totals" => &[0, 5],
-        "scan_apply" => &[0, 3, 4, 5],
-        "scatter" => &[0, 2, 3, 6],
-        _ => &[0, 1, 3, 4, 6, 7, 8, 9],
-    };
-    used.contains(&binding)
-}
+/// List entries per robot of room beyond twice the start's pairs.
+const SLACK: usize = 8;
 
-/// The fewest neighbours a list has room for.
-const CAPACITY_MIN: usize = 64;
-
-/// The list capacity for the neighbour collision of `layout`: room for twice the most
-/// neighbours a robot has at the start, plus 16, at least [`CAPACITY_MIN`] and a multiple of 8,
-/// but no more than lets every robot's list fit one binding of `limit` bytes. An error where
-/// not even the start's lists fit.
+/// The room of each copy's lists for the neighbour collision of `layout`, in entries: twice the
+/// most pairs (counted from both ends) a copy has at the start, plus [`SLACK`] per robot, but
+/// no more than lets every copy's lists fit one binding of `limit` bytes. The room is shared by
+/// the copy's robots, so a crowd that packs some robots closer keeps within it as long as the
+/// swarm's mean density does. An error where not even the start's lists fit.
 pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
     let Some(nc) = layout.neighbours else { return Ok(0) };
     let team = layout.robots * layout.dim;
     let most = layout
         .positions
         .chunks_exact(team.max(1))
-        .map(|q| nc.lists(&DVector::from_column_slice(q), layout.dim).max())
+        .map(|q| nc.lists(&DVector::from_column_slice(q), layout.dim).indices.len())
         .max()
         .unwrap_or(0);
-    let want = (2 * most + 16).max(CAPACITY_MIN).next_multiple_of(8);
-    let fit = limit / (4 * layout.batch * layout.robots).max(1);
+    let fit = limit / (4 * layout.batch).max(1);
     if fit <= most {
         return Err(Error::Gpu {
             message: format!(
-                "the GPU's neighbour lists for {} robots × {} copies with {most} neighbours per robot at the start need more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or --backend cpu",
-                layout.robots, layout.batch
+                "the GPU's neighbour lists of {} copies of {} robots with {most} pairs at the start need more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or --backend cpu",
+                layout.batch, layout.robots
             ),
         });
     }
-    Ok(want.min(fit))
+    Ok((2 * most + SLACK * layout.robots).min(fit))
 }

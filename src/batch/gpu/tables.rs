@@ -193,7 +193,7 @@ pub struct Params<T> {
     pub groups: u32,
     /// 1 with a neighbour collision, whose leaf follows the listed pairs in the pair table.
     pub neighbours: u32,
-    /// The neighbour search's list capacity per robot.
+    /// The room of each copy's neighbour lists, in entries.
     pub capacity: u32,
 }
 
@@ -298,7 +298,8 @@ plain! {
 }
 
 impl<T: GpuReal> Params<T> {
-    /// The constants of `run` on `layout`, whose neighbour lists hold `capacity` robots.
+    /// The constants of `run` on `layout`, whose copies' neighbour lists have room for
+    /// `capacity` entries.
     pub fn new(layout: &BatchLayout, run: &RunParams, capacity: usize) -> Self {
         Self {
             robots: layout.robots as u32,
@@ -339,12 +340,12 @@ const TRIPS_PER_DISPATCH: usize = 16_384;
 
 /// The rounds of conjugate gradients one dispatch runs on `layout`, from the loop trips of a
 /// round on one thread of a copy's workgroup: its robots (one in 64) times the largest CSR
-/// range and neighbour list (`capacity`), its groups (one in 64) times the largest group's
+/// range and its share of the copy's neighbour lists' room (`capacity`), its groups (one in 64) times the largest group's
 /// triangular solves, plus the tree reductions; between 1 and 64.
 pub fn rounds_per_dispatch(layout: &BatchLayout, capacity: usize) -> u32 {
     let groups = layout.groups.len() - 1;
     let widest_group = layout.groups.windows(2).map(|w| (w[1] - w[0]) as usize * layout.dim).max().unwrap_or(0);
-    let trips = layout.robots.div_ceil(64) * (layout.widest_row() + capacity + 12)
+    let trips = layout.robots.div_ceil(64) * (layout.widest_row() + capacity.div_ceil(layout.robots.max(1)) + 12)
         + groups.div_ceil(64) * widest_group * (widest_group + 2)
         + 64;
     (TRIPS_PER_DISPATCH / trips).clamp(1, 64) as u32
