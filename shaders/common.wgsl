@@ -40,7 +40,7 @@ fn clock_time(params: Params, clock: Clock) -> real {
 }
 
 const SLOT: u32 = 12u;       // f_a (3), f_b (3), mu_a, mu_b, lambda, n (3)
-const ROBOT_RMP: u32 = 12u;  // f (3), M xx xy xz yy yz zz, 3 unused
+const ROBOT_RMP: u32 = 9u;   // f (3), M xx xy xz yy yz zz
 const ENTRY_UNARY: u32 = 0x80000000u;
 const RHO_MIN: real = 1e-9;
 const COLLISION_Z_MIN: real = 0.01;

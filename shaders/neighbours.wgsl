@@ -1,12 +1,12 @@
 // The neighbour search on the GPU (SPEC §3.2.1; CPU twin: src/neighbours.rs): each copy's
-// robots hashed by cell into a table of `table` buckets (a power of two, about 2N), counted with
-// integer atomics, the counts scanned into bucket starts, the robots scattered into their
-// buckets; each robot's neighbours gathered from the 3^d buckets around its cell and counted,
-// the counts scanned into list starts (the same scan), and the gather run again to write each
-// robot's list, sorted by index, into its copy's room for `capacity` entries. Lists that do not
-// fit are recorded in `overflow`, which the host turns into an error naming the robot. The
-// scatter's order within a bucket depends on the scheduler; the sorted lists do not. After the
-// scalar's prelude and common.wgsl.
+// robots hashed by cell into a table of `table` buckets (the power of two from N to 2N),
+// counted with integer atomics, the counts scanned into bucket starts, the robots scattered
+// into their buckets; each robot's neighbours gathered from the 3^d buckets around its cell
+// and counted, the counts scanned into list starts (the same scan), and the gather run again to
+// write each robot's list, sorted by index, into its copy's room for `capacity` entries. Lists
+// that do not fit are recorded in `overflow`, which the host turns into an error naming the
+// robot. The scatter's order within a bucket depends on the scheduler; the sorted lists do
+// not. After the scalar's prelude and common.wgsl.
 
 struct SearchParams {
     robots: u32,

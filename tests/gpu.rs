@@ -142,7 +142,6 @@ fn in_dim(d: usize, mut rmps: Vec<f64>) -> Vec<f64> {
                 rmp[3 + k] = 0.0;
             }
         }
-        rmp[9..].iter_mut().for_each(|v| *v = 0.0);
     }
     rmps
 }

@@ -18,8 +18,8 @@ use crate::team::{Framework, Team};
 pub const SLOT: usize = 12;
 
 /// Floats per robot RMP after the reduction, in flat form: `f (3)`, `M` as
-/// `xx, xy, xz, yy, yz, zz`, 3 unused.
-pub const ROBOT_RMP: usize = 12;
+/// `xx, xy, xz, yy, yz, zz`.
+pub const ROBOT_RMP: usize = 9;
 
 /// Where one copy's last centralized solve ended.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -40,6 +40,11 @@ pub enum Pass {
 }
 
 impl Pass {
+    /// Whether the pass moves the robots (writes their positions).
+    pub fn moves_robots(self) -> bool {
+        matches!(self, Pass::Euler | Pass::Rk4K1 | Pass::Rk4K2 | Pass::Rk4K3 | Pass::Rk4Finish)
+    }
+
     /// The passes that resolve accelerations at the current state: the forest's per-robot
     /// solves, or the centralized system by conjugate gradients.
     pub fn evaluation(framework: Framework) -> [Pass; 3] {

@@ -197,9 +197,9 @@ fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, T
 /// An entry point of a stage with its threads.
 type StageKernel = (&'static str, Threads);
 
-/// The kernels of a neighbour collision around `pass`'s own: whether the neighbour search runs
-/// first (before each evaluation and observation, on the current positions), and then those of
-/// its stage ([`NEIGHBOUR_PAIRS`]) that run before and after `pass`'s kernels.
+/// The kernels of a neighbour collision around `pass`'s own: whether it needs the lists of
+/// the current positions (the search runs first where the robots have moved since the last),
+/// and the kernels of its stage ([`NEIGHBOUR_PAIRS`]) that run before and after `pass`'s.
 fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel], &'static [StageKernel]) {
     match pass {
         Pass::Evaluate => (true, &[], &[]),
@@ -632,6 +632,10 @@ pub struct GpuBatch<T> {
     buffers: Buffers,
     /// Each pass's kernels, in [`KERNEL_PASSES`] order.
     kernels: Vec<Vec<Kernel>>,
+    /// The neighbour search's kernels (none without a neighbour collision).
+    search_kernels: Vec<Kernel>,
+    /// Whether the neighbour lists are those of the robots' current positions.
+    searched: bool,
     /// Threads of each kind: slots, robots, goals, copies, copies × groups.
     counts: [usize; 5],
     refinement: Refinement,
@@ -772,18 +776,23 @@ impl<T: GpuReal> GpuBatch<T> {
                 let own = kernels_of(pass, refinement)
                     .into_iter()
                     .map(|(index, entry, threads, repeat)| kernel(index, entry, threads, repeat));
-                let Some(search) = &buffers.search else { return own.collect() };
-                let (searches, before, after) = neighbour_kernels_of(pass);
-                let searched = search.kernels.iter().filter(|_| searches).map(|(pipeline, bind_group, grid)| Kernel {
-                    pipeline: pipeline.clone(),
-                    bind_group: bind_group.clone(),
-                    threads: Threads::Grid(*grid),
-                    repeat: Repeat::Once,
-                });
+                if buffers.search.is_none() {
+                    return own.collect();
+                }
+                let (_, before, after) = neighbour_kernels_of(pass);
                 let extra = |list: &[StageKernel]| -> Vec<Kernel> {
                     list.iter().map(|&(entry, threads)| kernel(NEIGHBOUR_PAIRS, entry, threads, Repeat::Once)).collect()
                 };
-                searched.chain(extra(before)).chain(own).chain(extra(after)).collect()
+                extra(before).into_iter().chain(own).chain(extra(after)).collect()
+            })
+            .collect();
+        let search_kernels = buffers.search.iter().flat_map(|s| &s.kernels);
+        let search_kernels = search_kernels
+            .map(|(pipeline, bind_group, grid)| Kernel {
+                pipeline: pipeline.clone(),
+                bind_group: bind_group.clone(),
+                threads: Threads::Grid(*grid),
+                repeat: Repeat::Once,
             })
             .collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -799,14 +808,18 @@ impl<T: GpuReal> GpuBatch<T> {
             run,
             buffers,
             kernels,
+            search_kernels,
+            searched: false,
             counts,
             refinement,
             scalar: std::marker::PhantomData,
         })
     }
 
-    /// Dispatches `passes` back to back in one submission.
-    fn dispatch(&self, passes: &[Pass]) {
+    /// Dispatches `passes` back to back in one submission, each that needs the neighbour lists
+    /// after a search where the robots have moved since the last.
+    fn dispatch(&mut self, passes: &[Pass]) {
+        let mut searched = self.searched;
         let mut encoder = self
             .gpu
             .device
@@ -816,7 +829,10 @@ impl<T: GpuReal> GpuBatch<T> {
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("passes"), timestamp_writes: None });
             let max = self.gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
             for &p in passes {
-                for kernel in self.program(p) {
+                let search = !searched && neighbour_kernels_of(p).0;
+                let kernels = self.search_kernels.iter().filter(|_| search).chain(self.program(p));
+                searched = (searched || search) && !p.moves_robots();
+                for kernel in kernels {
                     pass.set_pipeline(&kernel.pipeline);
                     pass.set_bind_group(0, &kernel.bind_group, &[]);
                     let groups = match kernel.threads {
@@ -837,6 +853,7 @@ impl<T: GpuReal> GpuBatch<T> {
             }
         }
         self.gpu.queue.submit([encoder.finish()]);
+        self.searched = searched;
     }
 
     /// How many `rounds` dispatches a centralized solve takes: enough for its most rounds.
@@ -873,11 +890,12 @@ impl<T: GpuReal> GpuBatch<T> {
         program
     }
 
-    /// Dispatches of one step of the current run.
+    /// Dispatches of one step of the current run (at most: a search before each pass that
+    /// needs one).
     fn dispatches_per_step(&self) -> usize {
         Pass::step(self.run.integrator, self.run.framework, self.run.monitor)
             .iter()
-            .map(|&p| self.program(p).len())
+            .map(|&p| self.program(p).len() + if neighbour_kernels_of(p).0 { self.search_kernels.len() } else { 0 })
             .sum()
     }
 

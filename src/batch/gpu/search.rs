@@ -86,7 +86,7 @@ impl GpuSearch {
         cutoff: f64,
         capacity: usize,
     ) -> Result<Self> {
-        let table = (2 * robots).next_power_of_two().max(SCAN_BLOCK);
+        let table = robots.next_power_of_two().max(SCAN_BLOCK);
         let (blocks, robot_blocks) = (table / SCAN_BLOCK, robots.div_ceil(SCAN_BLOCK));
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
