@@ -4,8 +4,8 @@
 // into their buckets; each robot's neighbours gathered from the 3^d buckets around its cell
 // and counted, the counts scanned into list starts (the same scan), and the gather run again to
 // write each robot's list, sorted by index, into its copy's room for `capacity` entries. Lists
-// that do not fit are recorded in `overflow`, which the host turns into an error naming the
-// robot. The scatter's order within a bucket depends on the scheduler; the sorted lists do
+// that do not fit are recorded in `totals`, which the host turns into an error naming the
+// robot (and from whose pairs it grows the room between runs of steps). The scatter's order within a bucket depends on the scheduler; the sorted lists do
 // not. After the scalar's prelude and common.wgsl.
 
 struct SearchParams {
@@ -31,7 +31,7 @@ struct SearchParams {
 @group(0) @binding(7) var<storage, read_write> lists: array<u32>; // [B][capacity]
 @group(0) @binding(8) var<storage, read_write> found: array<u32>; // [B][N] neighbours of each robot
 @group(0) @binding(9) var<storage, read_write> list_starts: array<u32>; // [B][N] within the copy's lists
-@group(0) @binding(10) var<storage, read_write> overflow: array<u32>; // [B][2]: pairs in all, robot where room ran out
+@group(0) @binding(10) var<storage, read_write> totals: array<u32>; // [B][3]: pairs; the first overflow's pairs, robot
 
 const SCAN_THREADS: u32 = 256u;
 const SCAN_BLOCK: u32 = 1024u; // four entries per thread
@@ -287,8 +287,8 @@ fn count_neighbours(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_w
     }
 }
 
-// Fills the lists; the copy's last robot checks that they had room, and if not records the
-// copy's pairs and the robot whose list did not fit (the first time only).
+// Fills the lists; the copy's last robot records the copy's pairs and, the first time they
+// did not fit, the pairs and the robot whose list did not.
 @compute @workgroup_size(64)
 fn fill_lists(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let k = flat_index(id, groups);
@@ -298,7 +298,10 @@ fn fill_lists(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
     visit(k, true);
     let b = k / params.robots;
     let total = list_starts[k] + found[k];
-    if k % params.robots == params.robots - 1u && total > params.capacity && overflow[2u * b] == 0u {
+    if k % params.robots == params.robots - 1u {
+        totals[3u * b] = total;
+    }
+    if k % params.robots == params.robots - 1u && total > params.capacity && totals[3u * b + 1u] == 0u {
         // The last robot whose list starts within the room.
         var low = 0u;
         var high = params.robots - 1u;
@@ -310,7 +313,7 @@ fn fill_lists(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
                 high = mid - 1u;
             }
         }
-        overflow[2u * b] = total;
-        overflow[2u * b + 1u] = low;
+        totals[3u * b + 1u] = total;
+        totals[3u * b + 2u] = low;
     }
 }

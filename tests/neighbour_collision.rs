@@ -167,11 +167,10 @@ fn the_gpu_records_the_pairs_that_collide_as_the_cpu_does() {
     assert_eq!(gpu[0].neighbour_collisions, cpu[0].neighbour_collisions);
 }
 
-#[test]
-fn lists_beyond_the_gpu_room_are_an_error_naming_the_robot() {
-    // 80 robots on a circle of radius 3 m (640 list entries at the start, so room for
-    // 2 · 640 + 8 · 80 = 1,920) pulled into its centre by stiff goals through a weak collision
-    // leaf: crowded within the cutoff, they have up to 80 · 79 = 6,320.
+/// 80 robots on a circle of radius 3 m (640 list entries at the start, so room for
+/// 2 · 640 + 8 · 80 = 1,920) pulled into its centre by goals of stiffness `alpha` through a weak
+/// collision leaf: crowded within the cutoff, they have up to 80 · 79 = 6,320.
+fn crowding(alpha: f64) -> BatchLayout {
     let (d, n) = (2, 80);
     let mut team = swarm_rmp::Team::new(d, n).unwrap();
     let weak = Collision { taper: Some(Taper::new(1.0, 0.25, 0.01)), ..Collision::new(1e-12, 1e-8, 0.0) };
@@ -180,14 +179,21 @@ fn lists_beyond_the_gpu_room_are_an_error_naming_the_robot() {
     for r in 0..n {
         let angle = std::f64::consts::TAU * r as f64 / n as f64;
         (q[d * r], q[d * r + 1]) = (3.0 * angle.cos(), 3.0 * angle.sin());
-        let leaf = GoalB { dim: d, c: 1.0, alpha: 4.0, eta: 4.0 };
+        let leaf = GoalB { dim: d, c: 1.0, alpha, eta: 2.0 * alpha.sqrt() };
         team.push(swarm_rmp::Subtask::GoalB { robot: r, goal: swarm_rmp::Goal::Fixed(DVector::zeros(d)), leaf })
             .unwrap();
     }
     let layout = BatchLayout::new(&team, &[(q.clone(), q.map(|_| 0.0))]).unwrap();
     assert_eq!(layout.neighbours.unwrap().lists(&q, d).indices.len(), 640);
+    layout
+}
+
+#[test]
+fn lists_beyond_the_gpu_room_are_an_error_naming_the_robot() {
+    // A fast crowd, checked only at the end: the room cannot grow in time.
+    let layout = crowding(4.0);
     let mut backend = batch::gpu::open(&gpu(), layout.clone(), batch::Precision::F32).unwrap();
-    let config = common::rk4_config(d, 300, 300);
+    let config = common::rk4_config(2, 300, 300);
     backend.configure(&RunParams::for_run(&layout, Framework::Decentralized, &config)).unwrap();
     backend.step(300).unwrap();
     let message = batch::check(backend.as_mut(), Framework::Decentralized).unwrap_err().to_string();
@@ -196,8 +202,34 @@ fn lists_beyond_the_gpu_room_are_an_error_naming_the_robot() {
     let at = words.iter().position(|&w| w == "robot").expect(&message);
     let robot: usize = words[at + 1].trim_end_matches(':').parse().unwrap();
     let pairs: usize = words[at + 5].parse().unwrap();
-    assert!(message.contains("batch copy 0 ran out of room") && robot < n, "{message}");
+    assert!(message.contains("batch copy 0 ran out of room") && robot < 80, "{message}");
     assert!((1921..=6320).contains(&pairs) && message.contains("room for 1920"), "{message}");
+}
+
+#[test]
+fn the_gpu_lists_room_grows_as_a_crowd_gathers() {
+    // A slower crowd, checked every 10 steps as runs are: the room grows from 1,920 entries to
+    // hold all 6,320 pairs, every robot ends with the 79 others as neighbours, as on the CPU.
+    let layout = crowding(0.5);
+    let config = common::rk4_config(2, 600, 600);
+    let run = RunParams::for_run(&layout, Framework::Decentralized, &config);
+    let mut reports = Vec::new();
+    for mut backend in [
+        batch::cpu::open::<f64>(layout.clone()).unwrap(),
+        batch::gpu::open(&gpu(), layout.clone(), batch::Precision::F32).unwrap(),
+    ] {
+        backend.configure(&run).unwrap();
+        let before = backend.memory_bytes();
+        for _ in 0..60 {
+            backend.step(10).unwrap();
+            batch::check(backend.as_mut(), Framework::Decentralized).unwrap();
+        }
+        let grown = backend.memory_bytes() - before;
+        reports.push((backend.report().unwrap().swap_remove(0).neighbours.unwrap().0, grown));
+    }
+    assert_eq!(reports[0].0, 79, "the CPU's crowd did not gather");
+    assert_eq!(reports[1].0, 79, "the GPU's crowd did not gather");
+    assert!(reports[1].1 >= 4 * (6320 - 1920), "the GPU's lists grew by only {} bytes", reports[1].1);
 }
 
 /// Copy `b`'s state after `steps` RK4 steps of `dt` 0.01 on a CPU pipeline of `layout`.

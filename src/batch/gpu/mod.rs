@@ -54,8 +54,19 @@ enum Repeat {
 struct Kernel {
     pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
+    /// Its stage in [`STAGES`] (none for the neighbour search's).
+    stage: Option<usize>,
     threads: Threads,
     repeat: Repeat,
+}
+
+/// A shader module with its pipeline layout, its bind group layout and the bind group of its
+/// buffers.
+struct Stage {
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
+    bind_layout: wgpu::BindGroupLayout,
+    group: wgpu::BindGroup,
 }
 
 /// How a float32 pipeline's centralized solve is refined (SPEC §4.1).
@@ -208,6 +219,9 @@ fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel], &'static [
         _ => (false, &[], &[]),
     }
 }
+
+/// The share of its room a copy's neighbour lists may fill before the room grows.
+const ROOM_FILLED: f64 = 0.75;
 
 /// The stage that refines a float32 solve in float64.
 const CG_REFINE: usize = 6;
@@ -563,28 +577,34 @@ impl Buffers {
         names.retain(|n| self.search.is_none() || !matches!(*n, "lists" | "found" | "list_starts"));
         names.sort_unstable();
         names.dedup();
-        let search = self.search.as_ref().map_or(0, |s| s.bytes);
+        let search = self.search.as_ref().map_or(0, |s| s.bytes());
         names.iter().map(|n| self.named(n).size() as usize).sum::<usize>() + search
     }
 }
 
-/// One stage's shader module (in the scalar `T`) and pipeline layout, with its bind group.
-fn stage<T: GpuReal>(
-    device: &wgpu::Device,
-    index: usize,
-    bindings: &[(&wgpu::Buffer, Access)],
-) -> (wgpu::ShaderModule, wgpu::PipelineLayout, wgpu::BindGroup) {
+/// One stage's shader module (in the scalar `T`) and layouts, with its bind group.
+fn stage<T: GpuReal>(device: &wgpu::Device, index: usize, bindings: &[(&wgpu::Buffer, Access)]) -> Stage {
     module_with(device, STAGES[index].0, shader_source::<T>(index), bindings)
 }
 
-/// The shader module `name` of WGSL `source`, with a pipeline layout and bind group for
-/// `bindings` in `@binding` order (every entry point of the module may use any of them).
-fn module_with(
+/// The bind group of `buffers` (in `@binding` order) for `layout`.
+fn bind_group(
     device: &wgpu::Device,
     name: &str,
-    source: String,
-    bindings: &[(&wgpu::Buffer, Access)],
-) -> (wgpu::ShaderModule, wgpu::PipelineLayout, wgpu::BindGroup) {
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(b, buffer)| wgpu::BindGroupEntry { binding: b as u32, resource: buffer.as_entire_binding() })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(name), layout, entries: &entries })
+}
+
+/// The shader module `name` of WGSL `source`, with layouts and a bind group for `bindings` in
+/// `@binding` order (every entry point of the module may use any of them).
+fn module_with(device: &wgpu::Device, name: &str, source: String, bindings: &[(&wgpu::Buffer, Access)]) -> Stage {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(name),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -606,22 +626,14 @@ fn module_with(
         .collect();
     let bind_layout =
         device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
-    let bind_entries: Vec<wgpu::BindGroupEntry> = bindings
-        .iter()
-        .enumerate()
-        .map(|(b, (buffer, _))| wgpu::BindGroupEntry { binding: b as u32, resource: buffer.as_entire_binding() })
-        .collect();
-    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(name),
-        layout: &bind_layout,
-        entries: &bind_entries,
-    });
+    let buffers: Vec<&wgpu::Buffer> = bindings.iter().map(|(buffer, _)| *buffer).collect();
+    let group = bind_group(device, name, &bind_layout, &buffers);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(name),
         bind_group_layouts: &[Some(&bind_layout)],
         immediate_size: 0,
     });
-    (module, pipeline_layout, group)
+    Stage { module, pipeline_layout, bind_layout, group }
 }
 
 /// The batched pipeline on a GPU in the scalar `T`, for one [`BatchLayout`].
@@ -630,6 +642,8 @@ pub struct GpuBatch<T> {
     layout: BatchLayout,
     run: RunParams,
     buffers: Buffers,
+    /// The stages built, in [`STAGES`] order.
+    stages: Vec<Option<Stage>>,
     /// Each pass's kernels, in [`KERNEL_PASSES`] order.
     kernels: Vec<Vec<Kernel>>,
     /// The neighbour search's kernels (none without a neighbour collision).
@@ -759,16 +773,16 @@ impl<T: GpuReal> GpuBatch<T> {
             })
             .collect();
         let kernel = |index: usize, entry: &str, threads, repeat| {
-            let (module, pipeline_layout, group) = stages[index].as_ref().expect("the kernel's stage is built");
+            let stage = stages[index].as_ref().expect("the kernel's stage is built");
             let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(entry),
-                layout: Some(pipeline_layout),
-                module,
+                layout: Some(&stage.pipeline_layout),
+                module: &stage.module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),
                 cache: None,
             });
-            Kernel { pipeline, bind_group: group.clone(), threads, repeat }
+            Kernel { pipeline, bind_group: stage.group.clone(), stage: Some(index), threads, repeat }
         };
         let kernels = KERNEL_PASSES
             .iter()
@@ -791,6 +805,7 @@ impl<T: GpuReal> GpuBatch<T> {
             .map(|(pipeline, bind_group, grid)| Kernel {
                 pipeline: pipeline.clone(),
                 bind_group: bind_group.clone(),
+                stage: None,
                 threads: Threads::Grid(*grid),
                 repeat: Repeat::Once,
             })
@@ -807,6 +822,7 @@ impl<T: GpuReal> GpuBatch<T> {
             layout,
             run,
             buffers,
+            stages,
             kernels,
             search_kernels,
             searched: false,
@@ -854,6 +870,33 @@ impl<T: GpuReal> GpuBatch<T> {
         }
         self.gpu.queue.submit([encoder.finish()]);
         self.searched = searched;
+    }
+
+    /// Gives each copy's neighbour lists room for `capacity` entries, and binds the new lists
+    /// wherever the old were; the next pass that needs them searches afresh.
+    fn grow_lists(&mut self, capacity: usize) {
+        let search = self.buffers.search.as_mut().expect("a neighbour search");
+        search.grow::<T>(&self.gpu, capacity);
+        self.buffers.lists = search.lists.clone();
+        let group = search.kernels[0].1.clone();
+        self.search_kernels.iter_mut().for_each(|k| k.bind_group = group.clone());
+        for (index, stage) in self.stages.iter_mut().enumerate() {
+            let binds_lists = STAGE_BINDINGS[index].iter().any(|(name, _)| *name == "lists");
+            if let (Some(stage), true) = (stage, binds_lists) {
+                let buffers: Vec<&wgpu::Buffer> = self.buffers.bindings(index).into_iter().map(|(b, _)| b).collect();
+                stage.group = bind_group(&self.gpu.device, STAGES[index].0, &stage.bind_layout, &buffers);
+            }
+        }
+        for kernel in self.kernels.iter_mut().flatten() {
+            if let Some(stage) = kernel.stage.and_then(|k| self.stages[k].as_ref()) {
+                kernel.bind_group = stage.group.clone();
+            }
+        }
+        self.capacity = capacity;
+        self.rounds_per_dispatch = rounds_per_dispatch(&self.layout, capacity) as usize;
+        let params = Params::<T>::new(&self.layout, &self.run, capacity);
+        self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&params));
+        self.searched = false;
     }
 
     /// How many `rounds` dispatches a centralized solve takes: enough for its most rounds.
@@ -1037,8 +1080,19 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
             .collect()
     }
 
+    /// An error where a copy's lists have run out of room; otherwise, where the last search
+    /// filled more than [`ROOM_FILLED`] of it, the room grows to what [`search::capacity`]
+    /// would give those pairs at the start (as far as a binding holds).
     fn lists_fit(&mut self) -> Result<()> {
-        self.buffers.search.as_ref().map_or(Ok(()), |s| s.check(&self.gpu))
+        let Some(search) = &self.buffers.search else { return Ok(()) };
+        search.check(&self.gpu)?;
+        let most = search.most_pairs(&self.gpu)?;
+        let limit = self.gpu.limits.max_storage_buffer_binding_size as usize;
+        let room = search::room(most, &self.layout, limit);
+        if most as f64 > ROOM_FILLED * self.capacity as f64 && room > self.capacity {
+            self.grow_lists(room);
+        }
+        Ok(())
     }
 
     fn clock(&mut self) -> Result<Clock> {

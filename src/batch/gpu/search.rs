@@ -20,7 +20,7 @@ const WORKGROUP: usize = 64;
 /// The search's constants (WGSL twin: `SearchParams`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
-struct SearchParams<T> {
+pub(super) struct SearchParams<T> {
     robots: u32,
     batch: u32,
     dim: u32,
@@ -41,7 +41,11 @@ unsafe impl<T: GpuReal> Pod for SearchParams<T> {}
 pub struct GpuSearch {
     robots: usize,
     batch: usize,
-    capacity: usize,
+    /// The room of each copy's lists, in entries.
+    pub(super) capacity: usize,
+    /// Its constants (the scalars in f64, converted for the shader).
+    params: SearchParams<f64>,
+    uniform: wgpu::Buffer,
     positions: wgpu::Buffer,
     /// Each copy's lists, `[B][capacity]`: robot `i`'s neighbours, ascending, from its start.
     pub(super) lists: wgpu::Buffer,
@@ -49,11 +53,12 @@ pub struct GpuSearch {
     pub(super) found: wgpu::Buffer,
     /// Where each robot's list starts in its copy's, `[B][N]`.
     pub(super) list_starts: wgpu::Buffer,
-    /// Per copy, the first time its lists did not fit: its pairs in all and the robot whose
-    /// list did not (`[B][2]`, 0 pairs where they always fitted).
-    overflow: wgpu::Buffer,
-    /// Bytes of its buffers other than the positions.
-    pub(super) bytes: usize,
+    /// Per copy: its pairs at the last search, then, the first time its lists did not fit,
+    /// its pairs and the robot whose list did not (`[B][3]`).
+    totals: wgpu::Buffer,
+    /// Its buffers in `@binding` order, and their layout.
+    bound: Vec<wgpu::Buffer>,
+    bind_layout: wgpu::BindGroupLayout,
     /// Its kernels in order with their workgroup grids.
     pub(super) kernels: Vec<(wgpu::ComputePipeline, wgpu::BindGroup, [u32; 3])>,
 }
@@ -103,7 +108,7 @@ impl GpuSearch {
         // The CPU search's radius and cells, so both find the same pairs.
         let geometry = NeighbourSearch::new(cutoff);
         let radius = geometry.radius();
-        let params = SearchParams::<T> {
+        let params = SearchParams::<f64> {
             robots: robots as u32,
             batch: batch as u32,
             dim: dim as u32,
@@ -112,13 +117,13 @@ impl GpuSearch {
             blocks: blocks as u32,
             robot_blocks: robot_blocks as u32,
             pad: 0,
-            cell: T::of(geometry.cell()),
-            radius2: T::of(radius * radius),
+            cell: geometry.cell(),
+            radius2: radius * radius,
         };
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let zeros = |n: usize| vec![0u32; n.max(1)];
-        let uniform = uniform_buffer(device, "search params", &params);
+        let uniform = uniform_buffer(device, "search params", &in_scalar::<T>(params));
         let bucket = storage_buffer(device, "search bucket", &zeros(batch * robots));
         let counts = storage_buffer(device, "search counts", &zeros(batch * table));
         let starts = storage_buffer(device, "search starts", &zeros(batch * table));
@@ -127,16 +132,25 @@ impl GpuSearch {
         let lists = storage_buffer(device, "neighbour lists", &zeros(batch * capacity));
         let found = storage_buffer(device, "neighbours found", &zeros(batch * robots));
         let list_starts = storage_buffer(device, "neighbour list starts", &zeros(batch * robots));
-        let overflow = storage_buffer(device, "neighbour overflow", &zeros(2 * batch));
+        let totals = storage_buffer(device, "neighbour totals", &zeros(3 * batch));
         let source =
             format!("{}\n{}\n{}", T::PRELUDE, crate::batch::COMMON, include_str!("../../../shaders/neighbours.wgsl"));
-        let own = [&bucket, &counts, &starts, &block_sums, &sorted, &lists, &found, &list_starts, &overflow];
-        let bytes = own.iter().map(|b| b.size() as usize).sum();
-        let bindings: Vec<(&wgpu::Buffer, Access)> = [(&uniform, Access::Uniform), (&positions, Access::Read)]
-            .into_iter()
-            .chain(own.iter().map(|&b| (b, Access::Write)))
-            .collect();
-        let (module, layout, group) = super::module_with(device, "neighbours", source, &bindings);
+        let bound = vec![
+            uniform.clone(),
+            positions.clone(),
+            bucket,
+            counts,
+            starts,
+            block_sums,
+            sorted,
+            lists.clone(),
+            found.clone(),
+            list_starts.clone(),
+            totals.clone(),
+        ];
+        let access = |k: usize| [Access::Uniform, Access::Read].get(k).copied().unwrap_or(Access::Write);
+        let bindings: Vec<(&wgpu::Buffer, Access)> = bound.iter().enumerate().map(|(k, b)| (b, access(k))).collect();
+        let stage = super::module_with(device, "neighbours", source, &bindings);
         let max = gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
         let groups = |threads: usize| {
             let (x, y) = super::grid(threads.div_ceil(WORKGROUP), max);
@@ -160,19 +174,57 @@ impl GpuSearch {
             .map(|&(entry, dispatch)| {
                 let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(entry),
-                    layout: Some(&layout),
-                    module: &module,
+                    layout: Some(&stage.pipeline_layout),
+                    module: &stage.module,
                     entry_point: Some(entry),
                     compilation_options: Default::default(),
                     cache: None,
                 });
-                (pipeline, group.clone(), dispatch)
+                (pipeline, stage.group.clone(), dispatch)
             })
             .collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu { message: format!("building the neighbour search: {e}") });
         }
-        Ok(Self { robots, batch, capacity, positions, lists, found, list_starts, overflow, bytes, kernels })
+        Ok(Self {
+            robots,
+            batch,
+            capacity,
+            params,
+            uniform,
+            positions,
+            lists,
+            found,
+            list_starts,
+            totals,
+            bound,
+            bind_layout: stage.bind_layout,
+            kernels,
+        })
+    }
+
+    /// Bytes of its buffers other than the constants and positions.
+    pub(super) fn bytes(&self) -> usize {
+        self.bound[2..].iter().map(|b| b.size() as usize).sum()
+    }
+
+    /// Gives each copy's lists room for `capacity` entries: new (empty) lists, bound in place of
+    /// the old ones; they fill at the next search.
+    pub(super) fn grow<T: GpuReal>(&mut self, gpu: &Gpu, capacity: usize) {
+        self.capacity = capacity;
+        self.params.capacity = capacity as u32;
+        gpu.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&in_scalar::<T>(self.params)));
+        self.lists = storage_buffer(&gpu.device, "neighbour lists", &vec![0u32; self.batch * capacity]);
+        self.bound[LISTS] = self.lists.clone();
+        let buffers: Vec<&wgpu::Buffer> = self.bound.iter().collect();
+        let group = super::bind_group(&gpu.device, "neighbours", &self.bind_layout, &buffers);
+        self.kernels.iter_mut().for_each(|k| k.1 = group.clone());
+    }
+
+    /// The most pairs (counted from both ends) a copy had at the last search.
+    pub(super) fn most_pairs(&self, gpu: &Gpu) -> Result<usize> {
+        let totals: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.totals, 3 * self.batch)?;
+        Ok(totals.chunks_exact(3).map(|t| t[0] as usize).max().unwrap_or(0))
     }
 
     /// Searches at `positions` (`[d][B][N]`, the pipeline's state layout) and returns each
@@ -211,14 +263,14 @@ impl GpuSearch {
     /// An error naming the first batch copy whose lists have not fitted their room in some
     /// search so far, the robot whose list did not, and the copy's pairs.
     pub(super) fn check(&self, gpu: &Gpu) -> Result<()> {
-        let overflow: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.overflow, 2 * self.batch)?;
-        match overflow.chunks_exact(2).position(|o| o[0] > 0) {
+        let totals: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.totals, 3 * self.batch)?;
+        match totals.chunks_exact(3).position(|t| t[1] > 0) {
             None => Ok(()),
             Some(b) => Err(Error::Gpu {
                 message: format!(
                     "the neighbour lists of batch copy {b} ran out of room at robot {}: the copy has {} pairs within the cutoff (counted from both ends), more than the GPU lists' room for {} ({} per robot): use --backend cpu",
-                    overflow[2 * b + 1],
-                    overflow[2 * b],
+                    totals[3 * b + 2],
+                    totals[3 * b + 1],
                     self.capacity,
                     self.capacity / self.robots.max(1)
                 ),
@@ -227,14 +279,35 @@ impl GpuSearch {
     }
 }
 
-/// List entries per robot of room beyond twice the start's pairs.
+/// The binding of the lists among the search's buffers.
+const LISTS: usize = 7;
+
+/// The search's constants in scalar `T`.
+fn in_scalar<T: GpuReal>(p: SearchParams<f64>) -> SearchParams<T> {
+    let SearchParams { robots, batch, dim, table, capacity, blocks, robot_blocks, pad, cell, radius2 } = p;
+    SearchParams {
+        robots,
+        batch,
+        dim,
+        table,
+        capacity,
+        blocks,
+        robot_blocks,
+        pad,
+        cell: T::of(cell),
+        radius2: T::of(radius2),
+    }
+}
+
+/// List entries per robot of room beyond twice a copy's pairs.
 const SLACK: usize = 8;
 
 /// The room of each copy's lists for the neighbour collision of `layout`, in entries: twice the
-/// most pairs (counted from both ends) a copy has at the start, plus [`SLACK`] per robot, but
-/// no more than lets every copy's lists fit one binding of `limit` bytes. The room is shared by
-/// the copy's robots, so a crowd that packs some robots closer keeps within it as long as the
-/// swarm's mean density does. An error where not even the start's lists fit.
+/// most pairs (counted from both ends) a copy has at the start, plus [`SLACK`] per robot, as
+/// far as one binding of `limit` bytes holds every copy's. The room is shared by the copy's
+/// robots, so a crowd that packs some robots closer keeps within it as long as the swarm's mean
+/// density does; the pipeline grows it as the pairs grow ([`room`]). An error where not even
+/// the start's lists fit.
 pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
     let Some(nc) = layout.neighbours else { return Ok(0) };
     let team = layout.robots * layout.dim;
@@ -244,8 +317,7 @@ pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
         .map(|q| nc.lists(&DVector::from_column_slice(q), layout.dim).indices.len())
         .max()
         .unwrap_or(0);
-    let fit = limit / (4 * layout.batch).max(1);
-    if fit <= most {
+    if room(most, layout, limit) <= most {
         return Err(Error::Gpu {
             message: format!(
                 "the GPU's neighbour lists of {} copies of {} robots with {most} pairs at the start need more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or --backend cpu",
@@ -253,5 +325,11 @@ pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
             ),
         });
     }
-    Ok((2 * most + SLACK * layout.robots).min(fit))
+    Ok(room(most, layout, limit))
+}
+
+/// The room for copies of `layout` with at most `pairs` pairs: twice them plus [`SLACK`] per
+/// robot, as far as one binding of `limit` bytes holds every copy's.
+pub(super) fn room(pairs: usize, layout: &BatchLayout, limit: usize) -> usize {
+    (2 * pairs + SLACK * layout.robots).min(limit / (4 * layout.batch).max(1))
 }
