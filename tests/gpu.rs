@@ -334,3 +334,28 @@ fn coincident_robots_and_collided_pairs_stay_finite_on_the_gpu() {
         }
     }
 }
+
+#[test]
+fn a_forest_pipeline_leaves_the_centralized_solve_out_and_steps_the_same() {
+    // The forest-only pipeline has no centralized vectors (five f32 and two 8-byte wide
+    // scalars per coordinate: 36 bytes), refuses a centralized run, and steps the forest bit
+    // for bit as the full pipeline does.
+    let gpu = gpu();
+    let (team, states) = batch_of(&mut Rng::new(25), 2, 29, 2);
+    let layout = BatchLayout::new(&team, &states).unwrap();
+    let (mut full, mut forest) =
+        (GpuBatch::<f32>::new(&gpu, layout.clone()).unwrap(), GpuBatch::<f32>::forest(&gpu, layout.clone()).unwrap());
+    let coordinates = layout.batch * layout.robots * layout.dim;
+    // (Less the one placeholder element each buffer keeps: wgpu binds no empty buffer.)
+    let saved = full.memory_bytes() - forest.memory_bytes();
+    assert!(saved + 12 >= 36 * coordinates, "{saved} bytes saved for {coordinates} coordinates");
+    let centralized = step_params(&layout, Integrator::Rk4, Framework::Centralized);
+    let refused = forest.configure(&as_device(&gpu, centralized)).unwrap_err().to_string();
+    assert!(refused.contains("opened for the RMP-forest only"), "{refused}");
+    let run = as_device(&gpu, step_params(&layout, Integrator::Rk4, Framework::Decentralized));
+    for backend in [&mut full as &mut dyn BatchBackend, &mut forest] {
+        backend.configure(&run).unwrap();
+        backend.step(5).unwrap();
+    }
+    assert!(full.states().unwrap() == forest.states().unwrap(), "the forest-only pipeline steps differently");
+}

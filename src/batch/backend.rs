@@ -144,7 +144,8 @@ pub trait BatchBackend {
     fn precision(&self) -> Precision;
 }
 
-/// Opens `backend` (`cpu` or `gpu`) on `layout` in `precision`, for runs of `framework`.
+/// Opens `backend` (`cpu` or `gpu`) on `layout` in `precision`, for runs of `framework` (the
+/// GPU's forest leaves the centralized solve's buffers out).
 /// Without a precision the CPU computes in float64 and the GPU as
 /// [`Precision::default_for`] says; float64 on a GPU without it is an error.
 ///
@@ -172,7 +173,7 @@ pub fn open(
         (Backend::Gpu, _) => {
             let gpu = crate::gpu::Gpu::new()?;
             let precision = precision.unwrap_or_else(|| Precision::default_for(framework, gpu.f64));
-            super::gpu::open(&gpu, layout, precision)
+            super::gpu::open_for(&gpu, layout, precision, framework)
         }
         (Backend::Reference, _) => Err(Error::Invalid {
             what: "backend".into(),

@@ -223,6 +223,8 @@ fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel], &'static [
 /// The share of its room a copy's neighbour lists may fill before the room grows.
 const ROOM_FILLED: f64 = 0.75;
 
+/// The centralized solve's stage.
+const CG: usize = 4;
 /// The stage that refines a float32 solve in float64.
 const CG_REFINE: usize = 6;
 /// The stage that refines a float32 solve in double-single.
@@ -430,10 +432,18 @@ const NO_PARTNER: u32 = u32::MAX;
 impl Buffers {
     /// The buffers of `layout` for `run`, with neighbour lists of `capacity`; an error where the
     /// search's would not fit the adapter's bindings.
-    fn new<T: GpuReal>(gpu: &Gpu, layout: &BatchLayout, run: &RunParams, capacity: usize) -> Result<Self> {
+    fn new<T: GpuReal>(
+        gpu: &Gpu,
+        layout: &BatchLayout,
+        run: &RunParams,
+        capacity: usize,
+        centralized: bool,
+    ) -> Result<Self> {
         let device = &gpu.device;
         let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
         let (goal_count, state) = (layout.batch * layout.unaries.len(), robot_count * layout.dim);
+        // The centralized solve's state-sized vectors (none for a forest-only pipeline).
+        let solved = if centralized { state } else { 0 };
         // The neighbour collision's leaf, stored once after the listed pairs.
         let neighbour_leaf = layout.neighbour_pair(0, 0);
         let pairs: Vec<PairLeaf<T>> = layout.pairs.iter().chain(&neighbour_leaf).map(PairLeaf::from).collect();
@@ -484,9 +494,9 @@ impl Buffers {
             collided: storage_buffer(device, "collided flags", &vec![0u32; slot_count]),
             previous: storage_buffer(device, "previous accelerations", &zeros(state)),
             jerk: storage_buffer(device, "jerk", &zeros(robot_count)),
-            vectors: storage_buffer(device, "CG vectors", &zeros(5 * state)),
+            vectors: storage_buffer(device, "CG vectors", &zeros(5 * solved)),
             // Either wide scalar (f64, or a pair of f32) takes 8 bytes.
-            refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * state]),
+            refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * solved]),
             refinement: storage_buffer(device, "refinement state", &vec![0u8; REFINEMENT_BYTES * layout.batch]),
             scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
             coefficients: storage_buffer(device, "Lanczos coefficients", &zeros(2 * LANCZOS_ROUNDS * layout.batch)),
@@ -650,6 +660,8 @@ pub struct GpuBatch<T> {
     search_kernels: Vec<Kernel>,
     /// Whether the neighbour lists are those of the robots' current positions.
     searched: bool,
+    /// Whether it can run the centralized framework (see [`GpuBatch::forest`]).
+    centralized: bool,
     /// Threads of each kind: slots, robots, goals, copies, copies × groups.
     counts: [usize; 5],
     refinement: Refinement,
@@ -702,6 +714,21 @@ pub fn open(gpu: &Gpu, layout: BatchLayout, precision: Precision) -> Result<Box<
     })
 }
 
+/// [`open`] for runs of `framework` only: the forest's pipeline leaves the centralized solve
+/// out ([`GpuBatch::forest`]).
+pub fn open_for(
+    gpu: &Gpu,
+    layout: BatchLayout,
+    precision: Precision,
+    framework: crate::Framework,
+) -> Result<Box<dyn BatchBackend>> {
+    Ok(match (framework, precision) {
+        (crate::Framework::Centralized, _) => open(gpu, layout, precision)?,
+        (crate::Framework::Decentralized, Precision::F32) => Box::new(GpuBatch::<f32>::forest(gpu, layout)?),
+        (crate::Framework::Decentralized, Precision::F64) => Box::new(GpuBatch::<f64>::forest(gpu, layout)?),
+    })
+}
+
 impl<T: GpuReal> GpuBatch<T> {
     /// Creates the buffers, pipelines and bind groups for `layout`. A buffer larger than the
     /// adapter's largest storage binding is an error that names it; so is `T = f64` on an
@@ -719,6 +746,16 @@ impl<T: GpuReal> GpuBatch<T> {
     /// [`GpuBatch::new`] with the centralized solve refined as `refinement` says (float32
     /// pipelines only; float64 refinement only where the adapter has float64).
     pub fn with_refinement(gpu: &Gpu, layout: BatchLayout, refinement: Refinement) -> Result<Self> {
+        Self::build(gpu, layout, refinement, true)
+    }
+
+    /// A pipeline for the RMP-forest only: without the centralized solve's buffers (five
+    /// state-sized vectors and the refinement's two) and kernels. It refuses a centralized run.
+    pub fn forest(gpu: &Gpu, layout: BatchLayout) -> Result<Self> {
+        Self::build(gpu, layout, Refinement::None, false)
+    }
+
+    fn build(gpu: &Gpu, layout: BatchLayout, refinement: Refinement, centralized: bool) -> Result<Self> {
         let unsupported = match refinement {
             Refinement::None => false,
             Refinement::Float64 => T::PRECISION == Precision::F64 || !gpu.f64,
@@ -745,7 +782,7 @@ impl<T: GpuReal> GpuBatch<T> {
             ("leaf slots", slot_count * SLOT * width),
             ("robot RMPs", robot_count * ROBOT_RMP * width),
             ("RK4 start states", 2 * robot_count * layout.dim * width),
-            ("CG vectors", 5 * robot_count * layout.dim * width),
+            ("CG vectors", 5 * robot_count * layout.dim * width * centralized as usize),
             ("preconditioner factors", layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * width),
         ] {
             if bytes > limit {
@@ -757,17 +794,19 @@ impl<T: GpuReal> GpuBatch<T> {
         let capacity = search::capacity(&layout, limit)?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
-        let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity)?;
+        let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity, centralized)?;
         if let Some((name, bytes)) = buffers.oversized(limit as u64) {
             return Err(Error::Gpu {
                 message: format!("the `{name}` buffer needs {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or swarm, or --backend cpu"),
             });
         }
         // Only the refinement in use is built (the float64 one would not compile elsewhere),
-        // and the neighbour collision's stage only with one.
+        // the centralized solve's stages only for centralized runs, and the neighbour
+        // collision's stage only with one.
         let stages: Vec<_> = (0..STAGES.len())
             .map(|k| {
                 let unused = ((k == CG_REFINE || k == CG_REFINE_DS) && refinement.stage() != Some(k))
+                    || (matches!(k, CG | CG_REFINE | CG_REFINE_DS) && !centralized)
                     || (k == NEIGHBOUR_PAIRS && buffers.search.is_none());
                 (!unused).then(|| stage::<T>(device, k, &buffers.bindings(k)))
             })
@@ -789,6 +828,7 @@ impl<T: GpuReal> GpuBatch<T> {
             .map(|&pass| {
                 let own = kernels_of(pass, refinement)
                     .into_iter()
+                    .filter(|_| centralized || pass != Pass::CgSolve)
                     .map(|(index, entry, threads, repeat)| kernel(index, entry, threads, repeat));
                 if buffers.search.is_none() {
                     return own.collect();
@@ -826,6 +866,7 @@ impl<T: GpuReal> GpuBatch<T> {
             kernels,
             search_kernels,
             searched: false,
+            centralized,
             counts,
             refinement,
             scalar: std::marker::PhantomData,
@@ -964,6 +1005,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     fn describe(&self) -> String {
         let scalar = match (T::PRECISION, self.refinement) {
             (Precision::F64, _) => "float64",
+            (Precision::F32, _) if !self.centralized => "float32",
             (Precision::F32, Refinement::Float64) => "float32, float64 refinement",
             (Precision::F32, Refinement::DoubleSingle) => "float32, double-single refinement",
             (Precision::F32, Refinement::None) => "float32, no refinement",
@@ -980,6 +1022,9 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn configure(&mut self, run: &RunParams) -> Result<()> {
+        if run.framework == crate::Framework::Centralized && !self.centralized {
+            return Err(Error::Gpu { message: "this GPU pipeline was opened for the RMP-forest only".into() });
+        }
         self.run = *run;
         self.gpu.queue.write_buffer(
             &self.buffers.params,
