@@ -129,33 +129,10 @@ struct UnaryParams {
     taper_width: real, // obstacle: the taper's width in z; 0 without a cutoff
 }
 
-// A unary leaf whole, as unary.wgsl assembles it from its entry and its parameters.
+// A unary leaf whole: its entry and its parameters (unary.wgsl's `unary_leaf`).
 struct UnaryLeaf {
-    robot: u32,
-    cx: real,
-    cy: real,
-    cz: real,
-    kind: u32,
-    goal: u32,
-    cycle_start: u32,
-    cycle_len: u32,
-    group: u32,
-    knots: u32,
-    knot_count: u32,
-    w_u: real,
-    w_l: real,
-    sigma: real,
-    beta: real,
-    alpha: real,
-    eta: real,
-    c: real,
-    epsilon: real,
-    radius: real,
-    omega: real,
-    phase: real,
-    tolerance: real,
-    taper_end: real,
-    taper_width: real,
+    e: UnaryEntry,
+    p: UnaryParams,
 }
 
 // Solves the d×d block m a = f (m as xx, xy, xz, yy, yz, zz) by Cholesky; w is 1 when m is

@@ -108,19 +108,19 @@ struct GoalMotion {
 
 fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
     var m: GoalMotion;
-    m.g = vec3<real>(leaf.cx, leaf.cy, leaf.cz);
+    m.g = vec3<real>(leaf.e.cx, leaf.e.cy, leaf.e.cz);
     m.gd = vec3<real>(0.0);
     m.gdd = vec3<real>(0.0);
-    if leaf.goal == 1u {
-        let angle = leaf.omega * clock_time(params, clock) + leaf.phase;
+    if leaf.p.goal == 1u {
+        let angle = leaf.p.omega * clock_time(params, clock) + leaf.p.phase;
         let sc = real_sincos(angle);
         let dir = vec3<real>(sc.y, sc.x, 0.0);
         let side = vec3<real>(-sc.x, sc.y, 0.0);
-        m.g = m.g + dir * leaf.radius;
-        m.gd = side * (leaf.radius * leaf.omega);
-        m.gdd = -dir * (leaf.radius * leaf.omega * leaf.omega);
-    } else if leaf.goal == 2u {
-        let point = leaf.cycle_start + cycle_current[b * params.unaries + u];
+        m.g = m.g + dir * leaf.p.radius;
+        m.gd = side * (leaf.p.radius * leaf.p.omega);
+        m.gdd = -dir * (leaf.p.radius * leaf.p.omega * leaf.p.omega);
+    } else if leaf.p.goal == 2u {
+        let point = leaf.p.cycle_start + cycle_current[b * params.unaries + u];
         m.g = vec3<real>(cycle_points[3u * point], cycle_points[3u * point + 1u], cycle_points[3u * point + 2u]);
     }
     if params.dim == 2u {
@@ -140,18 +140,18 @@ fn soft_normalizer(alpha: real, r: real) -> real {
 // Goal RMPa's potential by the split of SPEC §6: (β w_l/α) ln cosh(α r) plus β (w_u − w_l)
 // times the bump integral, interpolated between its knots (twin: GoalA::potential_in).
 fn goal_potential(leaf: UnaryLeaf, r: real) -> real {
-    let ar = abs(leaf.alpha * r);
+    let ar = abs(leaf.p.alpha * r);
     var ln_cosh = 0.5 * ar * ar;
     if ar >= 1e-4 {
         ln_cosh = ar + real_log1p(real_exp(-2.0 * ar)) - 0.6931471805599453;
     }
     var outer: real = 0.0;
-    if leaf.alpha > 0.0 {
-        outer = leaf.beta * leaf.w_l / leaf.alpha * ln_cosh;
+    if leaf.p.alpha > 0.0 {
+        outer = leaf.p.beta * leaf.p.w_l / leaf.p.alpha * ln_cosh;
     }
-    let h = min(leaf.sigma, 1.0 / max(leaf.alpha, 1e-30)) / 8.0;
-    let last = leaf.knot_count - 1u;
-    let o = leaf.knots;
+    let h = min(leaf.p.sigma, 1.0 / max(leaf.p.alpha, 1e-30)) / 8.0;
+    let last = leaf.p.knot_count - 1u;
+    let o = leaf.p.knots;
     var bump = knots[3u * (o + last)];
     if r < h * real(last) {
         let k = min(u32(floor(r / h)), last - 1u);
@@ -170,49 +170,49 @@ fn goal_potential(leaf: UnaryLeaf, r: real) -> real {
         bump = h00 * knots[p] + h10 * h * knots[p + 1u] + h20 * h * h * knots[p + 2u] + h01 * knots[p + 3u]
             + h11 * h * knots[p + 4u] + h21 * h * h * knots[p + 5u];
     }
-    return outer + leaf.beta * (leaf.w_u - leaf.w_l) * bump;
+    return outer + leaf.p.beta * (leaf.p.w_u - leaf.p.w_l) * bump;
 }
 
 fn evaluate_unary(b: u32, u: u32) {
     let leaf = unary_leaf(u);
-    let x = load(true, b, leaf.robot);
-    let v = load(false, b, leaf.robot);
+    let x = load(true, b, leaf.e.robot);
+    let v = load(false, b, leaf.e.robot);
     let k = params.batch * params.pairs + b * params.unaries + u;
     let none = vec3<real>(0.0);
-    if leaf.kind == 2u {
-        write_slot(k, -v * leaf.eta, none, 0.0, 0.0, leaf.c, none); // damper (SPEC §3.7)
-        put_energy(k, 0.5 * leaf.c * dot(v, v));
+    if leaf.p.kind == 2u {
+        write_slot(k, -v * leaf.p.eta, none, 0.0, 0.0, leaf.p.c, none); // damper (SPEC §3.7)
+        put_energy(k, 0.5 * leaf.p.c * dot(v, v));
         return;
     }
-    if leaf.kind == 3u {
+    if leaf.p.kind == 3u {
         // Static obstacle: the collision GDS on |x − c|/R − 1 (SPEC §3.2).
-        let g = geometry(x - vec3<real>(leaf.cx, leaf.cy, leaf.cz), v, leaf.radius, 1.0);
-        let t = collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, leaf.taper_end, leaf.taper_width, g.z, g.zd);
+        let g = geometry(x - vec3<real>(leaf.e.cx, leaf.e.cy, leaf.e.cz), v, leaf.p.radius, 1.0);
+        let t = collision_terms(leaf.p.alpha, leaf.p.epsilon, leaf.p.eta, leaf.p.taper_end, leaf.p.taper_width, g.z, g.zd);
         let fm = force_and_metric(t, g.zd, g.zd);
-        let a = (fm.x - fm.y * g.curvature) / leaf.radius;
-        write_slot(k, g.n * a, none, fm.y / (leaf.radius * leaf.radius), 0.0, 0.0, g.n);
+        let a = (fm.x - fm.y * g.curvature) / leaf.p.radius;
+        write_slot(k, g.n * a, none, fm.y / (leaf.p.radius * leaf.p.radius), 0.0, 0.0, g.n);
         put_energy(k, 0.5 * t.g * g.zd * g.zd + t.phi);
         return;
     }
     let motion = goal_motion(leaf, b, u);
     let z = x - motion.g;
     let zd = v - motion.gd;
-    if leaf.kind == 1u {
+    if leaf.p.kind == 1u {
         // Goal RMPb (SPEC §3.6); the curvature term of z = x − g(t) is −g̈.
-        let f = -z * leaf.alpha - zd * leaf.eta + motion.gdd * leaf.c;
-        write_slot(k, f, none, 0.0, 0.0, leaf.c, none);
-        put_energy(k, 0.5 * leaf.c * dot(zd, zd) + 0.5 * leaf.alpha * dot(z, z));
+        let f = -z * leaf.p.alpha - zd * leaf.p.eta + motion.gdd * leaf.p.c;
+        write_slot(k, f, none, 0.0, 0.0, leaf.p.c, none);
+        put_energy(k, 0.5 * leaf.p.c * dot(zd, zd) + 0.5 * leaf.p.alpha * dot(z, z));
         return;
     }
     // Goal RMPa (SPEC §3.5).
-    let s2 = leaf.sigma * leaf.sigma;
+    let s2 = leaf.p.sigma * leaf.p.sigma;
     let r = length(z);
     let gamma = real_exp(-r * r / (2.0 * s2));
-    let w = gamma * leaf.w_u + (1.0 - gamma) * leaf.w_l;
-    let grad_w = z * (-(leaf.w_u - leaf.w_l) * gamma / s2);
+    let w = gamma * leaf.p.w_u + (1.0 - gamma) * leaf.p.w_l;
+    let grad_w = z * (-(leaf.p.w_u - leaf.p.w_l) * gamma / s2);
     let xi = zd * dot(grad_w, zd) - grad_w * (0.5 * dot(zd, zd));
-    let grad_phi = z * (leaf.beta * w * soft_normalizer(leaf.alpha, r));
-    let f = -grad_phi - zd * (leaf.eta * w) - xi + motion.gdd * w;
+    let grad_phi = z * (leaf.p.beta * w * soft_normalizer(leaf.p.alpha, r));
+    let f = -grad_phi - zd * (leaf.p.eta * w) - xi + motion.gdd * w;
     write_slot(k, f, none, 0.0, 0.0, w, none);
     if recording() {
         energies[k] = 0.5 * w * dot(zd, zd) + goal_potential(leaf, r);

@@ -152,7 +152,7 @@ fn rk4_finish(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
 }
 
 fn cycle_point(u: UnaryLeaf, b: u32, index: u32) -> vec3<real> {
-    let p = u.cycle_start + cycle_current[b * params.unaries + index];
+    let p = u.p.cycle_start + cycle_current[b * params.unaries + index];
     var g = vec3<real>(cycle_points[3u * p], cycle_points[3u * p + 1u], cycle_points[3u * p + 2u]);
     if params.dim == 2u {
         g.z = 0.0;
@@ -169,8 +169,8 @@ fn goals_arrived(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_work
     }
     let b = k / params.unaries;
     let u = unary_leaf(k % params.unaries);
-    let x = read_vec(0u, 0u, b * params.robots + u.robot);
-    arrived[k] = select(0u, 1u, u.goal == 2u && length(x - cycle_point(u, b, k % params.unaries)) <= u.tolerance);
+    let x = read_vec(0u, 0u, b * params.robots + u.e.robot);
+    arrived[k] = select(0u, 1u, u.p.goal == 2u && length(x - cycle_point(u, b, k % params.unaries)) <= u.p.tolerance);
 }
 
 // All goals of a group move to their next point once every one of them has arrived.
@@ -183,17 +183,17 @@ fn goals_advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_work
     let b = k / params.unaries;
     let me = k % params.unaries;
     let u = unary_leaf(me);
-    if u.goal != 2u || arrived[k] == 0u {
+    if u.p.goal != 2u || arrived[k] == 0u {
         return;
     }
-    if u.group != 0xffffffffu {
+    if u.p.group != 0xffffffffu {
         for (var other = 0u; other < params.unaries; other++) {
             let o = unary_leaf(other);
-            if o.goal == 2u && o.group == u.group && arrived[b * params.unaries + other] == 0u {
+            if o.p.goal == 2u && o.p.group == u.p.group && arrived[b * params.unaries + other] == 0u {
                 return;
             }
         }
     }
-    cycle_current[k] = (cycle_current[k] + 1u) % u.cycle_len;
+    cycle_current[k] = (cycle_current[k] + 1u) % u.p.cycle_len;
     advances[k] = advances[k] + 1u;
 }

@@ -82,7 +82,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     }
     for (var u = t; u < params.unaries; u += WORKGROUP) {
         let leaf = unary_leaf(u);
-        if leaf.kind == 3u && length(position(b, leaf.robot) - vec3<real>(leaf.cx, leaf.cy, leaf.cz)) < leaf.radius {
+        if leaf.p.kind == 3u && length(position(b, leaf.e.robot) - vec3<real>(leaf.e.cx, leaf.e.cy, leaf.e.cz)) < leaf.p.radius {
             collided[b * leaves + params.pairs + u] = 1u;
         }
     }

@@ -592,6 +592,20 @@ impl Buffers {
     }
 }
 
+impl Stage {
+    /// The compute pipeline of entry point `entry`.
+    fn pipeline(&self, device: &wgpu::Device, entry: &str) -> wgpu::ComputePipeline {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&self.pipeline_layout),
+            module: &self.module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    }
+}
+
 /// One stage's shader module (in the scalar `T`) and layouts, with its bind group.
 fn stage<T: GpuReal>(device: &wgpu::Device, index: usize, bindings: &[(&wgpu::Buffer, Access)]) -> Stage {
     module_with(device, STAGES[index].0, shader_source::<T>(index), bindings)
@@ -813,14 +827,7 @@ impl<T: GpuReal> GpuBatch<T> {
             .collect();
         let kernel = |index: usize, entry: &str, threads, repeat| {
             let stage = stages[index].as_ref().expect("the kernel's stage is built");
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&stage.pipeline_layout),
-                module: &stage.module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let pipeline = stage.pipeline(device, entry);
             Kernel { pipeline, bind_group: stage.group.clone(), stage: Some(index), threads, repeat }
         };
         let kernels = KERNEL_PASSES

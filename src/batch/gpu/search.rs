@@ -171,17 +171,7 @@ impl GpuSearch {
         ];
         let kernels = entries
             .iter()
-            .map(|&(entry, dispatch)| {
-                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(entry),
-                    layout: Some(&stage.pipeline_layout),
-                    module: &stage.module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                });
-                (pipeline, stage.group.clone(), dispatch)
-            })
+            .map(|&(entry, dispatch)| (stage.pipeline(device, entry), stage.group.clone(), dispatch))
             .collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu { message: format!("building the neighbour search: {e}") });
