@@ -1133,7 +1133,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     /// An error where a copy's lists have run out of room; otherwise, where the last search
-    /// filled more than [`ROOM_FILLED`] of it, the room grows to what [`search::capacity`]
+    /// filled more than `ROOM_FILLED` of it, the room grows to what `search::capacity`
     /// would give those pairs at the start (as far as a binding holds).
     fn lists_fit(&mut self) -> Result<()> {
         let Some(search) = &self.buffers.search else { return Ok(()) };

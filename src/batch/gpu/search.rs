@@ -1,7 +1,8 @@
 //! The neighbour search on the GPU (`shaders/neighbours.wgsl`; CPU twin: `crate::neighbours`):
-//! buffers and pipelines for `B` copies of `N` robots, lists of fixed capacity per robot. The
-//! batched pipeline runs its kernels before each evaluation and observation, on its own
-//! positions; [`GpuSearch::run`] runs one search on given positions (to test it on its own).
+//! buffers and pipelines for `B` copies of `N` robots, each copy's lists compacted into one
+//! room, which the pipeline grows as the pairs grow (`room`). The batched pipeline runs its
+//! kernels on its own positions before each evaluation and observation where the robots have
+//! moved; [`GpuSearch::run`] runs one search on given positions (to test it on its own).
 
 use bytemuck::{Pod, Zeroable};
 use nalgebra::DVector;
