@@ -170,7 +170,7 @@ fn the_gpu_records_the_pairs_that_collide_as_the_cpu_does() {
 /// 80 robots on a circle of radius 3 m (640 list entries at the start, so room for
 /// 2 · 640 + 8 · 80 = 1,920) pulled into its centre by goals of stiffness `alpha` through a weak
 /// collision leaf: crowded within the cutoff, they have up to 80 · 79 = 6,320.
-fn crowding(alpha: f64) -> BatchLayout {
+fn crowding(alpha: f64) -> (swarm_rmp::Team, BatchLayout) {
     let (d, n) = (2, 80);
     let mut team = swarm_rmp::Team::new(d, n).unwrap();
     let weak = Collision { taper: Some(Taper::new(1.0, 0.25, 0.01)), ..Collision::new(1e-12, 1e-8, 0.0) };
@@ -185,13 +185,13 @@ fn crowding(alpha: f64) -> BatchLayout {
     }
     let layout = BatchLayout::new(&team, &[(q.clone(), q.map(|_| 0.0))]).unwrap();
     assert_eq!(layout.neighbours.unwrap().lists(&q, d).indices.len(), 640);
-    layout
+    (team, layout)
 }
 
 #[test]
 fn lists_beyond_the_gpu_room_are_an_error_naming_the_robot() {
     // A fast crowd, checked only at the end: the room cannot grow in time.
-    let layout = crowding(4.0);
+    let (_, layout) = crowding(4.0);
     let mut backend = batch::gpu::open(&gpu(), layout.clone(), batch::Precision::F32).unwrap();
     let config = common::rk4_config(2, 300, 300);
     backend.configure(&RunParams::for_run(&layout, Framework::Decentralized, &config)).unwrap();
@@ -208,28 +208,47 @@ fn lists_beyond_the_gpu_room_are_an_error_naming_the_robot() {
 
 #[test]
 fn the_gpu_lists_room_grows_as_a_crowd_gathers() {
-    // A slower crowd, checked every 10 steps as runs are: the room grows from 1,920 entries to
-    // hold all 6,320 pairs, every robot ends with the 79 others as neighbours, as on the CPU.
-    let layout = crowding(0.5);
-    let config = common::rk4_config(2, 600, 600);
-    let run = RunParams::for_run(&layout, Framework::Decentralized, &config);
-    let mut reports = Vec::new();
-    for mut backend in [
-        batch::cpu::open::<f64>(layout.clone()).unwrap(),
-        batch::gpu::open(&gpu(), layout.clone(), batch::Precision::F32).unwrap(),
-    ] {
-        backend.configure(&run).unwrap();
-        let before = backend.memory_bytes();
-        for _ in 0..60 {
-            backend.step(10).unwrap();
-            batch::check(backend.as_mut(), Framework::Decentralized).unwrap();
+    // A slower crowd, checked every 10 steps as runs are. The forest for 6 s: the room grows
+    // from 1,920 entries to hold all 6,320 pairs, and every robot ends with the 79 others as
+    // neighbours, as on the CPU. The centralized solve for 3 s (lavapipe runs its workgroup per
+    // copy on one core): the room grows at least once. In both, at the end the GPU's
+    // accelerations, read through the grown lists, are the reference's at the GPU's own state
+    // within float32's 1e-3 (or the centralized solve's own error bound). The states themselves
+    // part once the crowd packs (float32 and float64 runs of the CPU part as much: the packed
+    // crowd is chaotic).
+    let (team, layout) = crowding(0.5);
+    for (framework, chunks) in [(Framework::Decentralized, 60), (Framework::Centralized, 30)] {
+        let config = common::rk4_config(2, 10 * chunks, 10 * chunks);
+        let run = RunParams::for_run(&layout, framework, &config);
+        let mut most = Vec::new();
+        for mut backend in [
+            batch::cpu::open::<f64>(layout.clone()).unwrap(),
+            batch::gpu::open(&gpu(), layout.clone(), batch::Precision::F32).unwrap(),
+        ] {
+            backend.configure(&run).unwrap();
+            let before = backend.memory_bytes();
+            for _ in 0..chunks {
+                backend.step(10).unwrap();
+                batch::check(backend.as_mut(), framework).unwrap();
+            }
+            let grown = backend.memory_bytes() - before;
+            most.push(backend.report().unwrap().swap_remove(0).neighbours.unwrap().0);
+            if backend.backend() == swarm_rmp::sim::Backend::Gpu {
+                let least = if chunks == 60 { 4 * (6320 - 1920) } else { 1 };
+                assert!(grown >= least, "{framework}: the GPU's lists grew by only {grown} bytes");
+                let (x, v) = backend.states().unwrap();
+                let t = 0.1 * chunks as f64;
+                let (a, quality) = batch::solve(backend.as_mut(), framework, t).unwrap();
+                let (q, qd) = (DVector::from_vec(x), DVector::from_vec(v));
+                let exact = team.resolve(framework, &q, &qd, t).unwrap();
+                let e = worst(&a, &exact, 2);
+                assert!(e < 1e-3f64.max(quality.error_bound), "{framework}: GPU off by {e} at the crowded end");
+            }
         }
-        let grown = backend.memory_bytes() - before;
-        reports.push((backend.report().unwrap().swap_remove(0).neighbours.unwrap().0, grown));
+        if framework == Framework::Decentralized {
+            assert_eq!(most, [79, 79], "the crowd did not gather (CPU, GPU)");
+        }
     }
-    assert_eq!(reports[0].0, 79, "the CPU's crowd did not gather");
-    assert_eq!(reports[1].0, 79, "the GPU's crowd did not gather");
-    assert!(reports[1].1 >= 4 * (6320 - 1920), "the GPU's lists grew by only {} bytes", reports[1].1);
 }
 
 /// Copy `b`'s state after `steps` RK4 steps of `dt` 0.01 on a CPU pipeline of `layout`.
