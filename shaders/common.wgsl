@@ -51,6 +51,11 @@ fn soa(params: Params, k: u32, b: u32, r: u32) -> u32 {
     return (k * params.batch + b) * params.robots + r;
 }
 
+// Workgroups of WORKGROUP robots one copy takes where no workgroup spans two copies.
+fn robot_workgroups(params: Params) -> u32 {
+    return (params.robots + WORKGROUP - 1u) / WORKGROUP;
+}
+
 // The thread's index in a dispatch laid out as rows of `groups.x` workgroups (so that more
 // than 65,535 workgroups fit).
 fn flat_index(id: vec3<u32>, groups: vec3<u32>) -> u32 {
@@ -133,6 +138,19 @@ struct UnaryParams {
 struct UnaryLeaf {
     e: UnaryEntry,
     p: UnaryParams,
+}
+
+// m + μ n nᵀ + λ I, each block stored as xx, xy, xz, yy, yz, zz: a slot's metric pulled back
+// into its robot (SPEC §3.1).
+fn plus_pullback(m: array<real, 6>, mu: real, n: vec3<real>, lambda: real) -> array<real, 6> {
+    return array<real, 6>(
+        m[0] + mu * n.x * n.x + lambda,
+        m[1] + mu * n.x * n.y,
+        m[2] + mu * n.x * n.z,
+        m[3] + mu * n.y * n.y + lambda,
+        m[4] + mu * n.y * n.z,
+        m[5] + mu * n.z * n.z + lambda,
+    );
 }
 
 // Solves the d×d block m a = f (m as xx, xy, xz, yy, yz, zz) by Cholesky; w is 1 when m is

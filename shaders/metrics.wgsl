@@ -89,7 +89,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     var most = 0u;
     var total = 0u;
     if params.neighbours == 1u {
-        let per_copy = (params.robots + WORKGROUP - 1u) / WORKGROUP;
+        let per_copy = robot_workgroups(params);
         for (var w = t; w < per_copy; w += WORKGROUP) {
             low = min(low, closest[b * per_copy + w]);
             most = max(most, counted[2u * (b * per_copy + w)]);

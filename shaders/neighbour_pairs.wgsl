@@ -44,12 +44,7 @@ fn sum(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) gr
     for (var e = 0u; e < neighbour_count(b, i); e++) {
         let t = neighbour_term(b, i, e, forest);
         f = f + t.f;
-        m[0] = m[0] + t.mu * t.n.x * t.n.x;
-        m[1] = m[1] + t.mu * t.n.x * t.n.y;
-        m[2] = m[2] + t.mu * t.n.x * t.n.z;
-        m[3] = m[3] + t.mu * t.n.y * t.n.y;
-        m[4] = m[4] + t.mu * t.n.y * t.n.z;
-        m[5] = m[5] + t.mu * t.n.z * t.n.z;
+        m = plus_pullback(m, t.mu, t.n, 0.0);
         energy = energy + t.energy;
     }
     for (var c = 0u; c < 3u; c++) {
@@ -85,7 +80,7 @@ var<workgroup> total: array<u32, 64>;
 
 @compute @workgroup_size(64)
 fn observe_robots(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
-    let per_copy = (params.robots + WORKGROUP - 1u) / WORKGROUP;
+    let per_copy = robot_workgroups(params);
     let w = wg.y * groups.x + wg.x;
     let b = w / per_copy;
     if b >= params.batch {

@@ -35,12 +35,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         let mu = slots[o + 6u + end];
         let lambda = slots[o + 8u];
         let n = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
-        m[0] = m[0] + mu * n.x * n.x + lambda;
-        m[1] = m[1] + mu * n.x * n.y;
-        m[2] = m[2] + mu * n.x * n.z;
-        m[3] = m[3] + mu * n.y * n.y + lambda;
-        m[4] = m[4] + mu * n.y * n.z;
-        m[5] = m[5] + mu * n.z * n.z + lambda;
+        m = plus_pullback(m, mu, n, lambda);
     }
     let o = k * ROBOT_RMP;
     for (var c = 0u; c < 3u; c++) {

@@ -681,8 +681,6 @@ pub struct GpuBatch<T> {
     refinement: Refinement,
     /// Rounds one `rounds` dispatch runs ([`rounds_per_dispatch`], as `Params` has it).
     rounds_per_dispatch: usize,
-    /// The room of each copy's neighbour lists, in entries (0 without a neighbour collision).
-    capacity: usize,
     scalar: std::marker::PhantomData<T>,
 }
 
@@ -865,7 +863,6 @@ impl<T: GpuReal> GpuBatch<T> {
         Ok(Self {
             gpu: gpu.clone(),
             rounds_per_dispatch: rounds_per_dispatch(&layout, capacity) as usize,
-            capacity,
             layout,
             run,
             buffers,
@@ -920,6 +917,11 @@ impl<T: GpuReal> GpuBatch<T> {
         self.searched = searched;
     }
 
+    /// The room of each copy's neighbour lists, in entries (0 without a neighbour collision).
+    fn capacity(&self) -> usize {
+        self.buffers.search.as_ref().map_or(0, |s| s.capacity)
+    }
+
     /// Gives each copy's neighbour lists room for `capacity` entries, and binds the new lists
     /// wherever the old were; the next pass that needs them searches afresh.
     fn grow_lists(&mut self, capacity: usize) {
@@ -940,7 +942,6 @@ impl<T: GpuReal> GpuBatch<T> {
                 kernel.bind_group = stage.group.clone();
             }
         }
-        self.capacity = capacity;
         self.rounds_per_dispatch = rounds_per_dispatch(&self.layout, capacity) as usize;
         let params = Params::<T>::new(&self.layout, &self.run, capacity);
         self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&params));
@@ -1036,7 +1037,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         self.gpu.queue.write_buffer(
             &self.buffers.params,
             0,
-            bytemuck::bytes_of(&Params::<T>::new(&self.layout, run, self.capacity)),
+            bytemuck::bytes_of(&Params::<T>::new(&self.layout, run, self.capacity())),
         );
         // The worst solve is tracked from here.
         let fresh = vec![CgScalars::<T>::default(); self.layout.batch];
@@ -1137,11 +1138,10 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     /// would give those pairs at the start (as far as a binding holds).
     fn lists_fit(&mut self) -> Result<()> {
         let Some(search) = &self.buffers.search else { return Ok(()) };
-        search.check(&self.gpu)?;
-        let most = search.most_pairs(&self.gpu)?;
+        let most = search.check(&self.gpu)?;
         let limit = self.gpu.limits.max_storage_buffer_binding_size as usize;
         let room = search::room(most, &self.layout, limit);
-        if most as f64 > ROOM_FILLED * self.capacity as f64 && room > self.capacity {
+        if most as f64 > ROOM_FILLED * self.capacity() as f64 && room > self.capacity() {
             self.grow_lists(room);
         }
         Ok(())

@@ -212,12 +212,6 @@ impl GpuSearch {
         self.kernels.iter_mut().for_each(|k| k.1 = group.clone());
     }
 
-    /// The most pairs (counted from both ends) a copy had at the last search.
-    pub(super) fn most_pairs(&self, gpu: &Gpu) -> Result<usize> {
-        let totals: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.totals, 3 * self.batch)?;
-        Ok(totals.chunks_exact(3).map(|t| t[0] as usize).max().unwrap_or(0))
-    }
-
     /// Searches at `positions` (`[d][B][N]`, the pipeline's state layout) and returns each
     /// copy's lists; a robot with more neighbours than the capacity is an error naming it and
     /// its count.
@@ -252,11 +246,12 @@ impl GpuSearch {
     }
 
     /// An error naming the first batch copy whose lists have not fitted their room in some
-    /// search so far, the robot whose list did not, and the copy's pairs.
-    pub(super) fn check(&self, gpu: &Gpu) -> Result<()> {
+    /// search so far, the robot whose list did not, and the copy's pairs; otherwise the most
+    /// pairs (counted from both ends) a copy had at the last search.
+    pub(super) fn check(&self, gpu: &Gpu) -> Result<usize> {
         let totals: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.totals, 3 * self.batch)?;
         match totals.chunks_exact(3).position(|t| t[1] > 0) {
-            None => Ok(()),
+            None => Ok(totals.chunks_exact(3).map(|t| t[0] as usize).max().unwrap_or(0)),
             Some(b) => Err(Error::Gpu {
                 message: format!(
                     "the neighbour lists of batch copy {b} ran out of room at robot {}: the copy has {} pairs within the cutoff (counted from both ends), more than the GPU lists' room for {} ({} per robot): use --backend cpu",
@@ -308,7 +303,8 @@ pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
         .map(|q| nc.lists(&DVector::from_column_slice(q), layout.dim).indices.len())
         .max()
         .unwrap_or(0);
-    if room(most, layout, limit) <= most {
+    let room = room(most, layout, limit);
+    if room <= most {
         return Err(Error::Gpu {
             message: format!(
                 "the GPU's neighbour lists of {} copies of {} robots with {most} pairs at the start need more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or --backend cpu",
@@ -316,7 +312,7 @@ pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
             ),
         });
     }
-    Ok(room(most, layout, limit))
+    Ok(room)
 }
 
 /// The room for copies of `layout` with at most `pairs` pairs: twice them plus [`SLACK`] per
