@@ -19,7 +19,7 @@
 @group(0) @binding(6) var<storage, read_write> accelerations: array<real>; // the iterate x
 @group(0) @binding(7) var<storage, read_write> vectors: array<real>;       // r, z, p, q, rhs: [5][d][B][N]
 @group(0) @binding(8) var<storage, read_write> scalars: array<CgScalars>;
-@group(0) @binding(9) var<storage, read_write> singular: array<u32>;
+@group(0) @binding(9) var<storage, read_write> singular: array<atomic<u32>>; // a bit per robot
 @group(0) @binding(10) var<storage, read_write> coefficients: array<vec2<real>>; // [B][LANCZOS_ROUNDS]
 @group(0) @binding(11) var<storage, read> grouping: array<u32>; // group starts [G + 1], factor offsets [G + 1]
 @group(0) @binding(12) var<storage, read_write> factors: array<real>; // [B][table]
@@ -417,7 +417,7 @@ fn pcg_begin(b: u32, t: u32) -> CgScalars {
         let f = vector(RHS, b, i);
         let z = solve_block(own_block(k), f, params.dim);
         if z.w == 0.0 {
-            singular[k] = 1u; // the robot's own block is not positive definite
+            atomicOr(&singular[k / 32u], 1u << (k % 32u)); // the robot's own block is not positive definite
         }
         set_iterate(b, i, vec3<real>(0.0));
         set_vector(R, b, i, f);

@@ -11,7 +11,7 @@
 @group(0) @binding(4) var<storage, read> accelerations: array<real>;
 @group(0) @binding(5) var<storage, read_write> start: array<real>;  // x0 then v0, [2][d][B][N]
 @group(0) @binding(6) var<storage, read_write> sums: array<real>;   // Σ w k for x then v
-@group(0) @binding(7) var<storage, read_write> limited: array<u32>;
+@group(0) @binding(7) var<storage, read_write> limited: array<atomic<u32>>; // a bit per robot
 @group(0) @binding(8) var<storage, read> unaries: array<UnaryEntry>;
 @group(0) @binding(9) var<storage, read> cycle_points: array<real>;
 @group(0) @binding(10) var<storage, read_write> cycle_current: array<u32>;
@@ -63,7 +63,7 @@ fn write_vec(which: u32, base: u32, k: u32, v: vec3<real>) {
 fn clip(v: vec3<real>, limit: real, k: u32) -> vec3<real> {
     let norm = length(v);
     if limit > 0.0 && norm > limit {
-        limited[k] = 1u;
+        atomicOr(&limited[k / 32u], 1u << (k % 32u));
         return v * (limit / norm);
     }
     return v;

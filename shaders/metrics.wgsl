@@ -26,7 +26,7 @@ struct RunMetrics {
 @group(0) @binding(4) var<storage, read> positions: array<real>;
 @group(0) @binding(5) var<storage, read> accelerations: array<real>;
 @group(0) @binding(6) var<storage, read_write> run: array<RunMetrics>;
-@group(0) @binding(7) var<storage, read_write> collided: array<u32>; // [B][P + U], sticky
+@group(0) @binding(7) var<storage, read_write> collided: array<atomic<u32>>; // a bit per leaf [B][P + U], sticky
 @group(0) @binding(8) var<storage, read_write> previous: array<real>; // a at the last step start
 @group(0) @binding(9) var<storage, read_write> jerk: array<real>;     // per robot
 @group(0) @binding(10) var<storage, read> energies: array<real>;      // [B (P + U)]
@@ -54,6 +54,11 @@ fn position(b: u32, r: u32) -> vec3<real> {
     return v;
 }
 
+// Raises leaf slot k's collision flag.
+fn raise(k: u32) {
+    atomicOr(&collided[k / 32u], 1u << (k % 32u));
+}
+
 var<workgroup> lowest: array<real, 64>;
 var<workgroup> highest: array<real, 64>;
 var<workgroup> mosts: array<u32, 64>;
@@ -73,7 +78,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
         let rho = length(position(b, leaf.i) - position(b, leaf.j));
         low = min(low, rho);
         if leaf.kind == 0u && rho < leaf.scale {
-            collided[b * leaves + p] = 1u;
+            raise(b * leaves + p);
         } else if leaf.kind == 1u {
             high = max(high, abs(rho - leaf.offset) / leaf.offset);
         } else if leaf.kind == 2u {
@@ -83,7 +88,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     for (var u = t; u < params.unaries; u += WORKGROUP) {
         let leaf = unary_leaf(u);
         if leaf.p.kind == 3u && length(position(b, leaf.e.robot) - vec3<real>(leaf.e.cx, leaf.e.cy, leaf.e.cz)) < leaf.p.radius {
-            collided[b * leaves + params.pairs + u] = 1u;
+            raise(b * leaves + params.pairs + u);
         }
     }
     var most = 0u;

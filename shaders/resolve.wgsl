@@ -7,7 +7,7 @@
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> rmps: array<real>;
 @group(0) @binding(2) var<storage, read_write> accelerations: array<real>;
-@group(0) @binding(3) var<storage, read_write> singular: array<u32>;
+@group(0) @binding(3) var<storage, read_write> singular: array<atomic<u32>>; // a bit per robot
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -22,6 +22,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         accelerations[soa(params, c, k / params.robots, k % params.robots)] = solved[c];
     }
     if solved.w == 0.0 {
-        singular[k] = 1u; // sticky over a run: the host reports the robot afterwards
+        atomicOr(&singular[k / 32u], 1u << (k % 32u)); // sticky: the host reports the robot afterwards
     }
 }

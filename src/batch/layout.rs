@@ -337,6 +337,11 @@ impl BatchLayout {
         DVector::from_column_slice(&flat[b * len..(b + 1) * len])
     }
 
+    /// Whether some unary leaf has a cycling goal (without one, no goal ever advances).
+    pub fn has_cycles(&self) -> bool {
+        self.unaries.iter().any(|u| matches!(u.goal, GoalPath::Cycle { .. }))
+    }
+
     /// Leaf slots per copy, `P + U`.
     pub fn slots_per_copy(&self) -> usize {
         self.pairs.len() + self.unaries.len()

@@ -372,7 +372,8 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
     ]
 };
 
-/// The device buffers of a layout, each created once.
+/// The device buffers of a layout, each created once. Sticky flags (`singular`, `limited`,
+/// `collided`) are bit sets, a bit per robot or leaf, raised with `atomicOr`.
 struct Buffers {
     params: wgpu::Buffer,
     clock: wgpu::Buffer,
@@ -441,7 +442,10 @@ impl Buffers {
     ) -> Result<Self> {
         let device = &gpu.device;
         let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
-        let (goal_count, state) = (layout.batch * layout.unaries.len(), robot_count * layout.dim);
+        // Goals that cycle have a point, an arrival flag and a count of advances; other goals
+        // none (a word stands in for each buffer).
+        let goal_count = if layout.has_cycles() { layout.batch * layout.unaries.len() } else { 1 };
+        let state = robot_count * layout.dim;
         // The centralized solve's state-sized vectors (none for a forest-only pipeline).
         let solved = if centralized { state } else { 0 };
         // The neighbour collision's leaf, stored once after the listed pairs.
@@ -476,7 +480,11 @@ impl Buffers {
             unaries: storage_buffer(device, "unary leaves", &unaries),
             unary_params: storage_buffer(device, "unary parameters", &unary_params),
             cycle_points: storage_buffer(device, "cycle points", &cycle_points),
-            cycle_current: storage_buffer(device, "cycle current", &layout.cycle_current),
+            cycle_current: storage_buffer(
+                device,
+                "cycle current",
+                &layout.cycle_current[..goal_count.min(layout.cycle_current.len())],
+            ),
             offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
             entries: storage_buffer(device, "CSR entries", &layout.entries),
             positions,
@@ -484,14 +492,14 @@ impl Buffers {
             slots: storage_buffer(device, "leaf slots", &zeros(slot_count * SLOT)),
             rmps: storage_buffer(device, "robot RMPs", &zeros(robot_count * ROBOT_RMP)),
             accelerations: storage_buffer(device, "accelerations", &zeros(state)),
-            singular: storage_buffer(device, "singular flags", &vec![0u32; robot_count]),
+            singular: storage_buffer(device, "singular flags", &vec![0u32; robot_count.div_ceil(32)]),
             start: storage_buffer(device, "RK4 start", &zeros(2 * state)),
             sums: storage_buffer(device, "RK4 sums", &zeros(2 * state)),
-            limited: storage_buffer(device, "limit flags", &vec![0u32; robot_count]),
+            limited: storage_buffer(device, "limit flags", &vec![0u32; robot_count.div_ceil(32)]),
             arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
             advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
             run: storage_buffer(device, "run metrics", &vec![RunMetrics::<T>::default(); layout.batch]),
-            collided: storage_buffer(device, "collided flags", &vec![0u32; slot_count]),
+            collided: storage_buffer(device, "collided flags", &vec![0u32; slot_count.div_ceil(32)]),
             previous: storage_buffer(device, "previous accelerations", &zeros(state)),
             jerk: storage_buffer(device, "jerk", &zeros(robot_count)),
             vectors: storage_buffer(device, "CG vectors", &zeros(5 * solved)),
@@ -676,7 +684,8 @@ pub struct GpuBatch<T> {
     searched: bool,
     /// Whether it can run the centralized framework (see [`GpuBatch::forest`]).
     centralized: bool,
-    /// Threads of each kind: slots, robots, goals, copies, copies × groups.
+    /// Threads of each kind: slots, robots, cycling goals' unary leaves (all, or none without
+    /// cycles), copies, copies × groups. A kernel with no threads is not dispatched.
     counts: [usize; 5],
     refinement: Refinement,
     /// Rounds one `rounds` dispatch runs ([`rounds_per_dispatch`], as `Params` has it).
@@ -713,8 +722,9 @@ fn collided_partners(partners: &[u32], b: usize, n: usize) -> Result<Vec<(u32, u
     Ok(pairs)
 }
 
-fn to_bools(flags: Vec<u32>) -> Vec<bool> {
-    flags.into_iter().map(|f| f != 0).collect()
+/// The first `count` flags of a bit set (bit `k % 32` of word `k / 32` is flag `k`).
+fn to_bools(words: Vec<u32>, count: usize) -> Vec<bool> {
+    (0..count).map(|k| words[k / 32] >> (k % 32) & 1 == 1).collect()
 }
 
 /// Opens the pipeline for `layout` in `precision` on `gpu`; float64 on an adapter without it
@@ -859,7 +869,8 @@ impl<T: GpuReal> GpuBatch<T> {
             return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
         }
         let groups = layout.batch * (layout.groups.len() - 1);
-        let counts = [slot_count, robot_count, layout.batch * layout.unaries.len(), layout.batch, groups];
+        let goals = if layout.has_cycles() { layout.batch * layout.unaries.len() } else { 0 };
+        let counts = [slot_count, robot_count, goals, layout.batch, groups];
         Ok(Self {
             gpu: gpu.clone(),
             rounds_per_dispatch: rounds_per_dispatch(&layout, capacity) as usize,
@@ -899,6 +910,7 @@ impl<T: GpuReal> GpuBatch<T> {
                     let groups = match kernel.threads {
                         Threads::Slots => self.counts[0].div_ceil(64),
                         Threads::Robots => self.counts[1].div_ceil(64),
+                        Threads::Goals if self.counts[2] == 0 => continue,
                         Threads::Goals => self.counts[2].div_ceil(64),
                         Threads::Copies => self.counts[3],
                         Threads::Groups => self.counts[4].div_ceil(64),
@@ -1077,7 +1089,8 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn singular(&mut self) -> Result<Vec<bool>> {
-        Ok(to_bools(self.read(&self.buffers.singular, self.counts[1])?))
+        let robots = self.counts[1];
+        Ok(to_bools(self.read(&self.buffers.singular, robots.div_ceil(32))?, robots))
     }
 
     fn cg(&mut self) -> Result<Vec<CgReport>> {
@@ -1096,13 +1109,20 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
 
     fn report(&mut self) -> Result<Vec<CopyReport>> {
         let run: Vec<RunMetrics<T>> = self.read(&self.buffers.run, self.counts[3])?;
-        let collided = to_bools(self.read(&self.buffers.collided, self.counts[0])?);
+        let flags =
+            |buffer, count: usize| -> Result<Vec<bool>> { Ok(to_bools(self.read(buffer, count.div_ceil(32))?, count)) };
+        let collided = flags(&self.buffers.collided, self.counts[0])?;
         let jerk: Vec<T> = self.read(&self.buffers.jerk, self.counts[1])?;
-        let limited = to_bools(self.read(&self.buffers.limited, self.counts[1])?);
-        let advances: Vec<u32> = self.read(&self.buffers.advances, self.counts[2])?;
-        let cycles: Vec<u32> = self.read(&self.buffers.cycle_current, self.counts[2])?;
-        let monitors: Vec<Monitor<T>> = self.read(&self.buffers.monitors, self.counts[3])?;
+        let limited = flags(&self.buffers.limited, self.counts[1])?;
         let (n, u, per_copy) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
+        let goals = |buffer| -> Result<Vec<u32>> {
+            match self.counts[2] {
+                0 => Ok(vec![0; self.counts[3] * u]),
+                count => self.read(buffer, count),
+            }
+        };
+        let (advances, cycles) = (goals(&self.buffers.advances)?, goals(&self.buffers.cycle_current)?);
+        let monitors: Vec<Monitor<T>> = self.read(&self.buffers.monitors, self.counts[3])?;
         let neighbours = self.buffers.search.is_some();
         let partners: Vec<u32> =
             if neighbours { self.read(&self.buffers.partners, self.counts[1] * (PARTNERS + 1))? } else { Vec::new() };
