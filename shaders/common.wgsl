@@ -39,6 +39,11 @@ fn clock_time(params: Params, clock: Clock) -> real {
     return params.time + (real(clock.step) + real(clock.fraction)) * params.dt;
 }
 
+// Whether an evaluation records the leaves' energies: the monitor on, at a step's start.
+fn recording(params: Params, clock: Clock) -> bool {
+    return params.monitor == 1u && clock.fraction == 0.0;
+}
+
 const SLOT: u32 = 12u;       // f_a (3), f_b (3), mu_a, mu_b, lambda, n (3)
 const ROBOT_RMP: u32 = 9u;   // f (3), M xx xy xz yy yz zz
 const ENTRY_UNARY: u32 = 0x80000000u;

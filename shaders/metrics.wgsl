@@ -29,7 +29,7 @@ struct RunMetrics {
 @group(0) @binding(7) var<storage, read_write> collided: array<atomic<u32>>; // a bit per leaf [B][P + U], sticky
 @group(0) @binding(8) var<storage, read_write> previous: array<real>; // a at the last step start
 @group(0) @binding(9) var<storage, read_write> jerk: array<real>;     // per robot
-@group(0) @binding(10) var<storage, read> energies: array<real>;      // [B (P + U)]
+@group(0) @binding(10) var<storage, read> energies: array<real>;      // [B P], then [B][N]
 @group(0) @binding(11) var<storage, read_write> monitors: array<Monitor>;
 @group(0) @binding(12) var<storage, read> closest: array<real>; // neighbour_pairs.wgsl's, [B][W]
 @group(0) @binding(13) var<storage, read> counted: array<u32>;  // [B][W][2]: most, total
@@ -163,20 +163,14 @@ fn monitor(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     if b >= params.batch {
         return;
     }
-    // Each thread adds a fixed stride of the copy's pair, then unary, then neighbour energies
-    // in order.
+    // Each thread adds a fixed stride of the copy's pair energies, then of its robots' (their
+    // unary leaves' and neighbour pairs', reduce.wgsl), in order.
     var sum: real = 0.0;
     for (var p = t; p < params.pairs; p += WORKGROUP) {
         sum += energies[b * params.pairs + p];
     }
-    for (var u = t; u < params.unaries; u += WORKGROUP) {
-        sum += energies[params.batch * params.pairs + b * params.unaries + u];
-    }
-    if params.neighbours == 1u {
-        // The neighbour pairs' energy, per robot, after every leaf's (neighbour_pairs.wgsl).
-        for (var r = t; r < params.robots; r += WORKGROUP) {
-            sum += energies[params.batch * (params.pairs + params.unaries) + b * params.robots + r];
-        }
+    for (var r = t; r < params.robots; r += WORKGROUP) {
+        sum += energies[params.batch * params.pairs + b * params.robots + r];
     }
     energy_sums[t] = sum;
     workgroupBarrier();

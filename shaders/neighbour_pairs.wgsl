@@ -1,62 +1,28 @@
-// The collision avoidance on every pair within a cutoff (SPEC §3.2.1), after the neighbour
-// search (neighbours.wgsl) has listed each robot's neighbours in ascending order:
-// `sum` (one thread per robot, after the reduction) adds the robot's pairs to its RMP in its
-// list's order and, at a monitored step's start, their energy; `observe_robots` (a workgroup
-// per 64 robots of one copy) takes each robot's pairs within the cutoff, keeps the partners
-// that came inside the safety distance, and reduces the closest approach and the pairs per
-// robot over the workgroup in a fixed tree order, for `observe` (metrics.wgsl) to fold.
-// The centralized solve takes the couplings μ n nᵀ from neighbour_term.wgsl itself.
-// CPU twin: src/batch/cpu/neighbours.rs.
+// The collision avoidance on every pair within a cutoff (SPEC §3.2.1), observed after the
+// neighbour search (neighbours.wgsl) has listed each robot's neighbours in ascending order:
+// `observe_robots` (a workgroup per 64 robots of one copy) takes each robot's pairs within the
+// cutoff, keeps the partners that came inside the safety distance, and reduces the closest
+// approach and the pairs per robot over the workgroup in a fixed tree order, for `observe`
+// (metrics.wgsl) to fold. Each robot sums its pairs into its RMP in the reduction
+// (reduce.wgsl), and the centralized solve takes their couplings μ n nᵀ, both from
+// neighbour_term.wgsl. CPU twin: src/batch/cpu/neighbours.rs.
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> clock: Clock;
-@group(0) @binding(2) var<storage, read> pairs: array<PairLeaf>;
-@group(0) @binding(3) var<storage, read> positions: array<real>;
-@group(0) @binding(4) var<storage, read> velocities: array<real>;
-@group(0) @binding(5) var<storage, read> lists: array<u32>;  // [B][capacity]
-@group(0) @binding(6) var<storage, read> found: array<u32>;  // [B][N]
-@group(0) @binding(7) var<storage, read> list_starts: array<u32>;  // [B][N]
-@group(0) @binding(8) var<storage, read_write> rmps: array<real>;
-@group(0) @binding(9) var<storage, read_write> energies: array<real>; // [B (P + U)], then [B][N]
-@group(0) @binding(10) var<storage, read_write> closest: array<real>; // [B][workgroups per copy]
-@group(0) @binding(11) var<storage, read_write> counted: array<u32>; // [B][workgroups per copy][2]
-@group(0) @binding(12) var<storage, read_write> partners: array<u32>; // [B][N][PARTNERS + 1]
+@group(0) @binding(1) var<storage, read> pairs: array<PairLeaf>;
+@group(0) @binding(2) var<storage, read> positions: array<real>;
+@group(0) @binding(3) var<storage, read> velocities: array<real>;
+@group(0) @binding(4) var<storage, read> lists: array<u32>;  // [B][capacity]
+@group(0) @binding(5) var<storage, read> found: array<u32>;  // [B][N]
+@group(0) @binding(6) var<storage, read> list_starts: array<u32>;  // [B][N]
+@group(0) @binding(7) var<storage, read_write> closest: array<real>; // [B][workgroups per copy]
+@group(0) @binding(8) var<storage, read_write> counted: array<u32>; // [B][workgroups per copy][2]
+@group(0) @binding(9) var<storage, read_write> partners: array<u32>; // [B][N][PARTNERS + 1]
 
 // Partners inside the safety distance a robot keeps (with a higher index); the word after them
 // is 1 once a robot had more.
 const PARTNERS: u32 = 4u;
 const NO_PARTNER: u32 = 0xffffffffu;
 const NO_DISTANCE: real = 3.0e38;
-
-@compute @workgroup_size(64)
-fn sum(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let k = flat_index(id, groups);
-    if k >= params.batch * params.robots {
-        return;
-    }
-    let b = k / params.robots;
-    let i = k % params.robots;
-    let o = k * ROBOT_RMP;
-    var f = vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]);
-    var m = array<real, 6>(rmps[o + 3u], rmps[o + 4u], rmps[o + 5u], rmps[o + 6u], rmps[o + 7u], rmps[o + 8u]);
-    var energy: real = 0.0;
-    let forest = params.framework == 1u;
-    for (var e = 0u; e < neighbour_count(b, i); e++) {
-        let t = neighbour_term(b, i, e, forest);
-        f = f + t.f;
-        m = plus_pullback(m, t.mu, t.n, 0.0);
-        energy = energy + t.energy;
-    }
-    for (var c = 0u; c < 3u; c++) {
-        rmps[o + c] = f[c];
-    }
-    for (var c = 0u; c < 6u; c++) {
-        rmps[o + 3u + c] = m[c];
-    }
-    if params.monitor == 1u && clock.fraction == 0.0 {
-        energies[params.batch * (params.pairs + params.unaries) + k] = energy;
-    }
-}
 
 // Adds j to robot k's partners inside the safety distance, once.
 fn keep_partner(k: u32, j: u32) {

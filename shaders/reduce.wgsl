@@ -1,12 +1,28 @@
-// Stage 2: each robot of each copy sums the slots of its leaves over its CSR range, in the
-// fixed order of the range (no atomics: repeated runs are bit-identical).
-// CPU twin: src/batch/reduce.rs.
+// Stage 2: each robot of each copy gathers its RMP in a fixed order, with no atomics
+// (repeated runs are bit-identical): over its CSR range, the slots of its pair leaves and its
+// own unary leaves, evaluated here (unary_term.wgsl); then, with a neighbour collision, its
+// neighbour pairs in its list's order (neighbour_term.wgsl). At a monitored step's start it
+// writes the energy of its unary leaves and its share of its neighbour pairs'.
+// CPU twin: src/batch/cpu/reduce.rs.
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> offsets: array<u32>;
 @group(0) @binding(2) var<storage, read> entries: array<u32>;
 @group(0) @binding(3) var<storage, read> slots: array<real>;
 @group(0) @binding(4) var<storage, read_write> rmps: array<real>;
+@group(0) @binding(5) var<storage, read> clock: Clock;
+@group(0) @binding(6) var<storage, read> pairs: array<PairLeaf>;
+@group(0) @binding(7) var<storage, read> unaries: array<UnaryEntry>;
+@group(0) @binding(8) var<storage, read> unary_params: array<UnaryParams>;
+@group(0) @binding(9) var<storage, read> cycle_points: array<real>;
+@group(0) @binding(10) var<storage, read> cycle_current: array<u32>;
+@group(0) @binding(11) var<storage, read> knots: array<real>;              // goal RMPa: I, I', I''
+@group(0) @binding(12) var<storage, read> positions: array<real>;
+@group(0) @binding(13) var<storage, read> velocities: array<real>;
+@group(0) @binding(14) var<storage, read> lists: array<u32>;  // [B][capacity]
+@group(0) @binding(15) var<storage, read> found: array<u32>;  // [B][N]
+@group(0) @binding(16) var<storage, read> list_starts: array<u32>;  // [B][N]
+@group(0) @binding(17) var<storage, read_write> energies: array<real>; // [B P], then [B][N]
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -16,26 +32,35 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     let b = k / params.robots;
     let i = k % params.robots;
+    let x = neighbour_load(true, b, i);
+    let v = neighbour_load(false, b, i);
     var f = vec3<real>(0.0);
     // M as xx, xy, xz, yy, yz, zz.
     var m = array<real, 6>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    var energy: real = 0.0;
     for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
         let entry = entries[e];
-        var slot: u32;
-        var end: u32;
         if (entry & ENTRY_UNARY) != 0u {
-            slot = params.batch * params.pairs + b * params.unaries + (entry & ~ENTRY_UNARY);
-            end = 0u;
-        } else {
-            slot = b * params.pairs + entry / 2u;
-            end = entry % 2u;
+            let t = unary_term(b, entry & ~ENTRY_UNARY, x, v);
+            f = f + t.f;
+            m = plus_pullback(m, t.mu, t.n, t.lambda);
+            energy = energy + t.energy;
+            continue;
         }
-        let o = slot * SLOT;
+        let end = entry % 2u;
+        let o = (b * params.pairs + entry / 2u) * SLOT;
         f = f + vec3<real>(slots[o + 3u * end], slots[o + 3u * end + 1u], slots[o + 3u * end + 2u]);
-        let mu = slots[o + 6u + end];
-        let lambda = slots[o + 8u];
         let n = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
-        m = plus_pullback(m, mu, n, lambda);
+        m = plus_pullback(m, slots[o + 6u + end], n, slots[o + 8u]);
+    }
+    if params.neighbours == 1u {
+        let forest = params.framework == 1u;
+        for (var e = 0u; e < neighbour_count(b, i); e++) {
+            let t = neighbour_term(b, i, e, forest);
+            f = f + t.f;
+            m = plus_pullback(m, t.mu, t.n, 0.0);
+            energy = energy + t.energy;
+        }
     }
     let o = k * ROBOT_RMP;
     for (var c = 0u; c < 3u; c++) {
@@ -43,5 +68,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     for (var c = 0u; c < 6u; c++) {
         rmps[o + 3u + c] = m[c];
+    }
+    if recording(params, clock) {
+        energies[params.batch * params.pairs + k] = energy;
     }
 }

@@ -130,7 +130,7 @@ pub trait BatchBackend {
     fn report(&mut self) -> Result<Vec<CopyReport>>;
     /// The clock.
     fn clock(&mut self) -> Result<Clock>;
-    /// The leaf slots `[B (P + U)][SLOT]` (pair slots first).
+    /// The pair leaves' slots `[B P][SLOT]` (unary leaves are evaluated in the reduction).
     fn slots(&mut self) -> Result<Vec<f64>>;
     /// Replaces the leaf slots (to run later stages on given input).
     fn set_slots(&mut self, slots: &[f64]) -> Result<()>;

@@ -148,15 +148,6 @@ fn point3(v: &DVector<f64>) -> [f64; 3] {
     [0, 1, 2].map(|k| v.get(k).copied().unwrap_or(0.0))
 }
 
-/// Where a slot's end sits: `(slot, end)` for a CSR entry of copy `b`.
-pub fn entry_slot(entry: u32, b: usize, batch: usize, pairs: usize, unaries: usize) -> (usize, usize) {
-    if entry & ENTRY_UNARY != 0 {
-        (batch * pairs + b * unaries + (entry & !ENTRY_UNARY) as usize, 0)
-    } else {
-        (b * pairs + entry as usize / 2, entry as usize % 2)
-    }
-}
-
 impl BatchLayout {
     /// Lays out `team` with one copy per `(q, q̇)` in `states`.
     pub fn new(team: &Team, states: &[(DVector<f64>, DVector<f64>)]) -> Result<Self> {
@@ -342,8 +333,9 @@ impl BatchLayout {
         self.unaries.iter().any(|u| matches!(u.goal, GoalPath::Cycle { .. }))
     }
 
-    /// Leaf slots per copy, `P + U`.
-    pub fn slots_per_copy(&self) -> usize {
+    /// Leaves per copy, `P + U` (pair leaves have slots; unary leaves are evaluated in the
+    /// reduction).
+    pub fn leaves_per_copy(&self) -> usize {
         self.pairs.len() + self.unaries.len()
     }
 

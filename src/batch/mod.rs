@@ -36,15 +36,17 @@ pub(crate) const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
 pub const STAGES: [(&str, &str); 9] = [
+    ("evaluate", concat!(include_str!("../../shaders/pair.wgsl"), include_str!("../../shaders/evaluate.wgsl"))),
     (
-        "evaluate",
+        "reduce",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
             include_str!("../../shaders/unary.wgsl"),
-            include_str!("../../shaders/evaluate.wgsl")
+            include_str!("../../shaders/unary_term.wgsl"),
+            include_str!("../../shaders/neighbour_term.wgsl"),
+            include_str!("../../shaders/reduce.wgsl")
         ),
     ),
-    ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
     ("integrate", concat!(include_str!("../../shaders/unary.wgsl"), include_str!("../../shaders/integrate.wgsl"))),
     (

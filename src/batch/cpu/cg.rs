@@ -12,7 +12,7 @@ use super::precondition::{factor_groups, precondition_groups};
 use super::resolve::solve_block;
 use super::{par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
 use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
-use crate::batch::layout::{entry_slot, BatchLayout, ENTRY_UNARY};
+use crate::batch::layout::{BatchLayout, ENTRY_UNARY};
 use crate::neighbours::NeighbourLists;
 use crate::real::Real;
 
@@ -120,8 +120,7 @@ pub(super) fn coupling<'a, T: Real, const D: usize>(
     }
     let leaf = &layout.pairs[entry as usize / 2];
     let other = if entry % 2 == 0 { leaf.j } else { leaf.i } as usize;
-    let (slot, _) = entry_slot(entry, b, layout.batch, layout.pairs.len(), layout.unaries.len());
-    Some((other, &slots[slot]))
+    Some((other, &slots[b * layout.pairs.len() + entry as usize / 2]))
 }
 
 /// The robot with the largest acceleration (the first of equals): where an ill-conditioned

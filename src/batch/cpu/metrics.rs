@@ -14,7 +14,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     pub(super) fn observe(&mut self) {
         let closest = self.observe_neighbours();
         let layout = &self.layout;
-        let (n, p_count, per_copy) = (layout.robots, layout.pairs.len(), layout.slots_per_copy());
+        let (n, p_count, per_copy) = (layout.robots, layout.pairs.len(), layout.leaves_per_copy());
         for b in 0..layout.batch {
             let x = &self.x[b * n..(b + 1) * n];
             let flags = &mut self.collided[b * per_copy..(b + 1) * per_copy];
@@ -68,13 +68,13 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// `V` of every copy from its leaves' energies (the first evaluation of a step), added chunk
     /// by chunk in order, and the largest rise so far.
     pub(super) fn monitor(&mut self) {
-        let (pc, uc) = (chunks(self.layout.pairs.len()), chunks(self.layout.unaries.len()));
+        let pc = chunks(self.layout.pairs.len());
         let n = self.layout.robots;
         for (b, m) in self.monitors.iter_mut().enumerate() {
             let pairs = self.pair_energy[b * pc..(b + 1) * pc].iter();
             let neighbours = self.neighbourhood.as_ref().map_or(&[][..], |nb| &nb.energy[b * n..(b + 1) * n]);
-            let v =
-                pairs.chain(&self.unary_energy[b * uc..(b + 1) * uc]).chain(neighbours).fold(T::zero(), |s, e| s + *e);
+            let robots = &self.robot_energy[b * n..(b + 1) * n];
+            let v = pairs.chain(robots).chain(neighbours).fold(T::zero(), |s, e| s + *e);
             match m.last {
                 None => m.initial = Some(v),
                 Some(last) => m.max_increase = Some(m.max_increase.unwrap_or(T::zero()).max(v - last).max(T::zero())),

@@ -16,12 +16,13 @@ mod neighbours;
 mod precondition;
 mod reduce;
 mod resolve;
+mod unary;
 
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 
 use super::backend::{BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT};
-use super::layout::{BatchLayout, GoalPath, UnaryKind};
+use super::layout::{BatchLayout, GoalPath};
 use super::params::{Clock, RunParams};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
@@ -122,10 +123,11 @@ pub struct CpuBatch<T: Real, const D: usize> {
     v: Vec<SVector<T, D>>,
     a: Vec<SVector<T, D>>,
     slots: Vec<Slot<T, D>>,
-    /// The leaf energies (kinetic plus potential) at the last step's start, the monitor on,
-    /// summed per chunk of each copy's pair slots `[B][chunks]`, and of its unary slots.
+    /// The leaf energies (kinetic plus potential) at the last step's start, the monitor on:
+    /// summed per chunk of each copy's pair slots `[B][chunks]`, and per robot over its unary
+    /// leaves `[B][N]`.
     pair_energy: Vec<T>,
-    unary_energy: Vec<T>,
+    robot_energy: Vec<T>,
     rmps: Vec<RobotRmp<T, D>>,
     singular: Vec<bool>,
     start: Vec<[SVector<T, D>; 2]>,
@@ -196,9 +198,9 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             x: vectors(&layout.positions),
             v: vectors(&layout.velocities),
             a: vec![SVector::zeros(); b * n],
-            slots: vec![Slot::default(); b * layout.slots_per_copy()],
+            slots: vec![Slot::default(); b * layout.pairs.len()],
             pair_energy: vec![T::zero(); b * evaluate::chunks(layout.pairs.len())],
-            unary_energy: vec![T::zero(); b * evaluate::chunks(u)],
+            robot_energy: vec![T::zero(); b * n],
             rmps: vec![RobotRmp { f: SVector::zeros(), m: SMatrix::zeros() }; b * n],
             singular: vec![false; b * n],
             start: vec![[SVector::zeros(); 2]; b * n],
@@ -209,7 +211,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             advances: vec![0; b * u],
             clock: Clock::default(),
             metrics: vec![no_metrics(); b],
-            collided: vec![false; b * layout.slots_per_copy()],
+            collided: vec![false; b * layout.leaves_per_copy()],
             previous: vec![SVector::zeros(); b * n],
             jerk: vec![T::zero(); b * n],
             monitors: vec![Monitor::default(); b],
@@ -241,6 +243,11 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             Pass::ObserveJerk => self.observe_jerk(),
             Pass::Monitor => self.monitor(),
         }
+    }
+
+    /// Whether this evaluation records the leaves' energies: the monitor on, at a step's start.
+    fn recording(&self) -> bool {
+        self.run.monitor && self.clock.fraction == 0.0
     }
 
     fn flat(&self, vectors: &[SVector<T, D>]) -> Vec<f64> {
@@ -319,7 +326,7 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
     }
 
     fn report(&mut self) -> Result<Vec<CopyReport>> {
-        let (n, u, slots) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
+        let (n, u, leaves) = (self.layout.robots, self.layout.unaries.len(), self.layout.leaves_per_copy());
         Ok((0..self.layout.batch)
             .map(|b| {
                 let m = &self.metrics[b];
@@ -329,7 +336,7 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
                 CopyReport {
                     min_distance: (watched && m.observations > 0 && m.min_distance.to_f64().is_finite())
                         .then(|| m.min_distance.to_f64()),
-                    collided: self.collided[b * slots..(b + 1) * slots].to_vec(),
+                    collided: self.collided[b * leaves..(b + 1) * leaves].to_vec(),
                     neighbour_collisions: watch.map_or(Vec::new(), |w| w.collided.iter().copied().collect()),
                     neighbours: watch.map(|w| (w.most, w.total as f64 / (m.observations.max(1) as usize * n) as f64)),
                     edge_max: m.edge_max.to_f64(),
@@ -398,7 +405,7 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         let states = bytes(&self.x) + bytes(&self.v) + bytes(&self.a) + bytes(&self.start) + bytes(&self.sums);
         let stages = bytes(&self.slots)
             + bytes(&self.pair_energy)
-            + bytes(&self.unary_energy)
+            + bytes(&self.robot_energy)
             + bytes(&self.rmps)
             + bytes(&self.previous)
             + bytes(&self.jerk);
@@ -441,13 +448,4 @@ pub(crate) fn par_sum<T: Real, F: Fn(usize) -> T + Sync>(partial: &mut [T], len:
         *p = (c * CHUNK..((c + 1) * CHUNK).min(len)).fold(T::zero(), |s, k| s + f(k));
     });
     partial[..chunks].iter().fold(T::zero(), |s, p| s + *p)
-}
-
-/// The bump-integral knots of a goal RMPa leaf (the one leaf whose potential needs them);
-/// none for the others.
-pub(crate) fn goal_knots<'a, T: Real>(kind: &UnaryKind, knots: &'a [T]) -> &'a [T] {
-    match kind {
-        UnaryKind::GoalA { knots: start, knot_count, .. } => &knots[*start as usize..(*start + *knot_count) as usize],
-        _ => &[],
-    }
 }

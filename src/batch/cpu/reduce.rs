@@ -1,31 +1,56 @@
 //! Stage 2 on the CPU (twin of `shaders/reduce.wgsl`): robot `i` of copy `b` sums
-//! `Jᵀ(f − M J̇ẋ)` and `JᵀMJ` over its CSR range, in the range's fixed order.
+//! `Jᵀ(f − M J̇ẋ)` and `JᵀMJ` over its CSR range, in the range's fixed order: its pair leaves'
+//! slots and its own unary leaves, evaluated here; then its neighbour pairs.
 
 use nalgebra::{SMatrix, SVector};
+use rayon::prelude::*;
 
-use super::{par_each, CpuBatch, RobotRmp};
-use crate::batch::layout::entry_slot;
+use super::unary::UnaryInputs;
+use super::{CpuBatch, RobotRmp, CHUNK};
+use crate::batch::layout::ENTRY_UNARY;
 use crate::real::Real;
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
-    /// Every robot's RMP from its slots, then from its neighbour pairs.
+    /// Every robot's RMP from its slots and unary leaves (with their energy, when recorded),
+    /// then from its neighbour pairs.
     pub(super) fn reduce(&mut self) {
+        let energy = self.recording();
         let layout = &self.layout;
-        let (n, batch, p, u) = (layout.robots, layout.batch, layout.pairs.len(), layout.unaries.len());
+        let (n, p) = (layout.robots, layout.pairs.len());
+        let unaries = UnaryInputs {
+            layout,
+            x: &self.x,
+            v: &self.v,
+            knots: &self.knots,
+            cycle_current: &self.cycle_current,
+            time: T::of(self.clock.time(&self.run)),
+        };
         let slots = &self.slots;
-        par_each(&mut self.rmps, |k, rmp| {
-            let (b, i) = (k / n, k % n);
-            let (mut f, mut m) = (SVector::<T, D>::zeros(), SMatrix::<T, D, D>::zeros());
-            for &entry in &layout.entries[layout.offsets[i] as usize..layout.offsets[i + 1] as usize] {
-                let (slot, end) = entry_slot(entry, b, batch, p, u);
-                let s = &slots[slot];
-                f += s.f[end];
-                m += s.n * s.n.transpose() * s.mu[end];
-                for c in 0..D {
-                    m[(c, c)] += s.lambda;
+        let robots = self.rmps.par_chunks_mut(CHUNK).zip(self.robot_energy.par_chunks_mut(CHUNK));
+        robots.enumerate().for_each(|(c, (rmps, energies))| {
+            for (o, (rmp, robot_energy)) in rmps.iter_mut().zip(energies).enumerate() {
+                let k = c * CHUNK + o;
+                let (b, i) = (k / n, k % n);
+                let (mut f, mut m, mut e) = (SVector::<T, D>::zeros(), SMatrix::<T, D, D>::zeros(), T::zero());
+                for &entry in &layout.entries[layout.offsets[i] as usize..layout.offsets[i + 1] as usize] {
+                    let (s, end) = if entry & ENTRY_UNARY != 0 {
+                        let (s, energy) = unaries.term(b, (entry & !ENTRY_UNARY) as usize, energy);
+                        e += energy;
+                        (s, 0)
+                    } else {
+                        (slots[b * p + entry as usize / 2], entry as usize % 2)
+                    };
+                    f += s.f[end];
+                    m += s.n * s.n.transpose() * s.mu[end];
+                    for c in 0..D {
+                        m[(c, c)] += s.lambda;
+                    }
+                }
+                *rmp = RobotRmp { f, m };
+                if energy {
+                    *robot_energy = e;
                 }
             }
-            *rmp = RobotRmp { f, m };
         });
         self.reduce_neighbours();
     }

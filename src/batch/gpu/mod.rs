@@ -210,13 +210,12 @@ type StageKernel = (&'static str, Threads);
 
 /// The kernels of a neighbour collision around `pass`'s own: whether it needs the lists of
 /// the current positions (the search runs first where the robots have moved since the last),
-/// and the kernels of its stage ([`NEIGHBOUR_PAIRS`]) that run before and after `pass`'s.
-fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel], &'static [StageKernel]) {
+/// and the kernels of its stage ([`NEIGHBOUR_PAIRS`]) that run before `pass`'s.
+fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel]) {
     match pass {
-        Pass::Evaluate => (true, &[], &[]),
-        Pass::Reduce => (false, &[], &[("sum", Threads::Robots)]),
-        Pass::Observe => (true, &[("observe_robots", Threads::RobotsByCopy)], &[]),
-        _ => (false, &[], &[]),
+        Pass::Reduce => (true, &[]),
+        Pass::Observe => (true, &[("observe_robots", Threads::RobotsByCopy)]),
+        _ => (false, &[]),
     }
 }
 
@@ -305,18 +304,32 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
         &[
             ("params", Uniform),
             ("pairs", Read),
-            ("unaries", Read),
-            ("cycle_points", Read),
-            ("cycle_current", Read),
             ("positions", Read),
             ("velocities", Read),
             ("slots", Write),
             ("clock", Read),
-            ("knots", Read),
             ("energies", Write),
-            ("unary_params", Read),
         ],
-        &[("params", Uniform), ("offsets", Read), ("entries", Read), ("slots", Read), ("rmps", Write)],
+        &[
+            ("params", Uniform),
+            ("offsets", Read),
+            ("entries", Read),
+            ("slots", Read),
+            ("rmps", Write),
+            ("clock", Read),
+            ("pairs", Read),
+            ("unaries", Read),
+            ("unary_params", Read),
+            ("cycle_points", Read),
+            ("cycle_current", Read),
+            ("knots", Read),
+            ("positions", Read),
+            ("velocities", Read),
+            ("lists", Read),
+            ("found", Read),
+            ("list_starts", Read),
+            ("energies", Write),
+        ],
         &[("params", Uniform), ("rmps", Read), ("accelerations", Write), ("singular", Write)],
         &[
             ("params", Uniform),
@@ -356,15 +369,12 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
         cg_bindings!(("refined", Write), ("refinement", Write)),
         &[
             ("params", Uniform),
-            ("clock", Read),
             ("pairs", Read),
             ("positions", Read),
             ("velocities", Read),
             ("lists", Read),
             ("found", Read),
             ("list_starts", Read),
-            ("rmps", Write),
-            ("energies", Write),
             ("closest", Write),
             ("counted", Write),
             ("partners", Write),
@@ -441,7 +451,8 @@ impl Buffers {
         centralized: bool,
     ) -> Result<Self> {
         let device = &gpu.device;
-        let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
+        let (slot_count, robot_count) = (layout.batch * layout.pairs.len(), layout.batch * layout.robots);
+        let leaf_count = layout.batch * layout.leaves_per_copy();
         // Goals that cycle have a point, an arrival flag and a count of advances; other goals
         // none (a word stands in for each buffer).
         let goal_count = if layout.has_cycles() { layout.batch * layout.unaries.len() } else { 1 };
@@ -499,7 +510,7 @@ impl Buffers {
             arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
             advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
             run: storage_buffer(device, "run metrics", &vec![RunMetrics::<T>::default(); layout.batch]),
-            collided: storage_buffer(device, "collided flags", &vec![0u32; slot_count.div_ceil(32)]),
+            collided: storage_buffer(device, "collided flags", &vec![0u32; leaf_count.div_ceil(32)]),
             previous: storage_buffer(device, "previous accelerations", &zeros(state)),
             jerk: storage_buffer(device, "jerk", &zeros(robot_count)),
             vectors: storage_buffer(device, "CG vectors", &zeros(5 * solved)),
@@ -519,7 +530,7 @@ impl Buffers {
                 &zeros(layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize),
             ),
             knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
-            energies: storage_buffer(device, "leaf energies", &zeros(slot_count + neighbour_robots)),
+            energies: storage_buffer(device, "leaf energies", &zeros(slot_count + robot_count)),
             monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
             lists: search.as_ref().map_or_else(word, |s| s.lists.clone()),
             found: search.as_ref().map_or_else(word, |s| s.found.clone()),
@@ -798,7 +809,7 @@ impl<T: GpuReal> GpuBatch<T> {
         }
         let width = std::mem::size_of::<T>();
         let device = &gpu.device;
-        let (slot_count, robot_count) = (layout.batch * layout.slots_per_copy(), layout.batch * layout.robots);
+        let (slot_count, robot_count) = (layout.batch * layout.pairs.len(), layout.batch * layout.robots);
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
             ("leaf slots", slot_count * SLOT * width),
@@ -848,11 +859,10 @@ impl<T: GpuReal> GpuBatch<T> {
                 if buffers.search.is_none() {
                     return own.collect();
                 }
-                let (_, before, after) = neighbour_kernels_of(pass);
-                let extra = |list: &[StageKernel]| -> Vec<Kernel> {
-                    list.iter().map(|&(entry, threads)| kernel(NEIGHBOUR_PAIRS, entry, threads, Repeat::Once)).collect()
-                };
-                extra(before).into_iter().chain(own).chain(extra(after)).collect()
+                let before = neighbour_kernels_of(pass).1;
+                let before =
+                    before.iter().map(|&(entry, threads)| kernel(NEIGHBOUR_PAIRS, entry, threads, Repeat::Once));
+                before.chain(own).collect()
             })
             .collect();
         let search_kernels = buffers.search.iter().flat_map(|s| &s.kernels);
@@ -905,23 +915,27 @@ impl<T: GpuReal> GpuBatch<T> {
                 let kernels = self.search_kernels.iter().filter(|_| search).chain(self.program(p));
                 searched = (searched || search) && !p.moves_robots();
                 for kernel in kernels {
-                    pass.set_pipeline(&kernel.pipeline);
-                    pass.set_bind_group(0, &kernel.bind_group, &[]);
                     let groups = match kernel.threads {
                         Threads::Slots => self.counts[0].div_ceil(64),
                         Threads::Robots => self.counts[1].div_ceil(64),
-                        Threads::Goals if self.counts[2] == 0 => continue,
                         Threads::Goals => self.counts[2].div_ceil(64),
                         Threads::Copies => self.counts[3],
                         Threads::Groups => self.counts[4].div_ceil(64),
                         Threads::RobotsByCopy => self.layout.batch * self.layout.robots.div_ceil(64),
-                        Threads::Grid([x, y, z]) => {
-                            pass.dispatch_workgroups(x, y, z);
-                            continue;
-                        }
+                        Threads::Grid(_) => 1,
                     };
-                    let (x, y) = grid(groups, max);
-                    pass.dispatch_workgroups(x as u32, y as u32, 1);
+                    if groups == 0 {
+                        continue;
+                    }
+                    pass.set_pipeline(&kernel.pipeline);
+                    pass.set_bind_group(0, &kernel.bind_group, &[]);
+                    match kernel.threads {
+                        Threads::Grid([x, y, z]) => pass.dispatch_workgroups(x, y, z),
+                        _ => {
+                            let (x, y) = grid(groups, max);
+                            pass.dispatch_workgroups(x as u32, y as u32, 1);
+                        }
+                    }
                 }
             }
         }
@@ -1111,10 +1125,11 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         let run: Vec<RunMetrics<T>> = self.read(&self.buffers.run, self.counts[3])?;
         let flags =
             |buffer, count: usize| -> Result<Vec<bool>> { Ok(to_bools(self.read(buffer, count.div_ceil(32))?, count)) };
-        let collided = flags(&self.buffers.collided, self.counts[0])?;
+        let per_copy = self.layout.leaves_per_copy();
+        let collided = flags(&self.buffers.collided, self.counts[3] * per_copy)?;
         let jerk: Vec<T> = self.read(&self.buffers.jerk, self.counts[1])?;
         let limited = flags(&self.buffers.limited, self.counts[1])?;
-        let (n, u, per_copy) = (self.layout.robots, self.layout.unaries.len(), self.layout.slots_per_copy());
+        let (n, u) = (self.layout.robots, self.layout.unaries.len());
         let goals = |buffer| -> Result<Vec<u32>> {
             match self.counts[2] {
                 0 => Ok(vec![0; self.counts[3] * u]),
