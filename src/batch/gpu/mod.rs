@@ -220,7 +220,7 @@ fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel]) {
 }
 
 /// The share of its room a copy's neighbour lists may fill before the room grows.
-const ROOM_FILLED: f64 = 0.75;
+const ROOM_FILLED: f64 = 0.85;
 
 /// The centralized solve's stage.
 const CG: usize = 4;

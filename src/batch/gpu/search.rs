@@ -285,12 +285,12 @@ fn in_scalar<T: GpuReal>(p: SearchParams<f64>) -> SearchParams<T> {
     }
 }
 
-/// List entries per robot of room beyond twice a copy's pairs.
-const SLACK: usize = 8;
+/// List entries per robot of room beyond a quarter more than a copy's pairs.
+const SLACK: usize = 2;
 
-/// The room of each copy's lists for the neighbour collision of `layout`, in entries: twice the
-/// most pairs (counted from both ends) a copy has at the start, plus [`SLACK`] per robot, as
-/// far as one binding of `limit` bytes holds every copy's. The room is shared by the copy's
+/// The room of each copy's lists for the neighbour collision of `layout`, in entries: a quarter
+/// more than the most pairs (counted from both ends) a copy has at the start, plus [`SLACK`]
+/// per robot, as far as one binding of `limit` bytes holds every copy's. The room is shared by the copy's
 /// robots, so a crowd that packs some robots closer keeps within it as long as the swarm's mean
 /// density does; the pipeline grows it as the pairs grow ([`room`]). An error where not even
 /// the start's lists fit.
@@ -315,8 +315,8 @@ pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
     Ok(room)
 }
 
-/// The room for copies of `layout` with at most `pairs` pairs: twice them plus [`SLACK`] per
-/// robot, as far as one binding of `limit` bytes holds every copy's.
+/// The room for copies of `layout` with at most `pairs` pairs: a quarter more plus [`SLACK`]
+/// per robot, as far as one binding of `limit` bytes holds every copy's.
 pub(super) fn room(pairs: usize, layout: &BatchLayout, limit: usize) -> usize {
-    (2 * pairs + SLACK * layout.robots).min(limit / (4 * layout.batch).max(1))
+    (pairs + pairs / 4 + SLACK * layout.robots).min(limit / (4 * layout.batch).max(1))
 }
