@@ -43,8 +43,8 @@ fn batched(c: &mut Criterion, backend: Backend) {
         let swarm = peer_swarm(robots, 20, 7).unwrap();
         let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())]).unwrap();
         for framework in [Framework::Decentralized, Framework::Centralized] {
-            let mut pipeline =
-                batch::open(backend, layout.clone(), framework, None).expect("the GPU benchmark needs an adapter");
+            let mut pipeline = batch::open(backend, layout.clone(), framework, CONFIG.integrator, None)
+                .expect("the GPU benchmark needs an adapter");
             pipeline.configure(&RunParams::for_run(&layout, framework, &CONFIG)).unwrap();
             group.bench_function(BenchmarkId::new(framework.to_string(), robots), |b| {
                 b.iter(|| {

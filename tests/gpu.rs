@@ -336,26 +336,40 @@ fn coincident_robots_and_collided_pairs_stay_finite_on_the_gpu() {
 }
 
 #[test]
-fn a_forest_pipeline_leaves_the_centralized_solve_out_and_steps_the_same() {
-    // The forest-only pipeline has no centralized vectors (five f32 and two 8-byte wide
-    // scalars per coordinate: 36 bytes), refuses a centralized run, and steps the forest bit
-    // for bit as the full pipeline does.
+fn a_pipeline_for_one_framework_and_integrator_leaves_the_rest_out_and_steps_the_same() {
+    // The forest's RK4 pipeline has no centralized vectors (five f32 and two 8-byte wide
+    // scalars per coordinate: 36 bytes) and refuses a centralized run; the forest's Euler
+    // pipeline has no RK4 start and sums either (four f32 per coordinate: 16 bytes more) and
+    // refuses an RK4 run. Each steps the runs it can bit for bit as the full pipeline does.
     let gpu = gpu();
     let (team, states) = batch_of(&mut Rng::new(25), 2, 29, 2);
     let layout = BatchLayout::new(&team, &states).unwrap();
-    let (mut full, mut forest) =
-        (GpuBatch::<f32>::new(&gpu, layout.clone()).unwrap(), GpuBatch::<f32>::forest(&gpu, layout.clone()).unwrap());
+    let only = |integrator| GpuBatch::<f32>::only(&gpu, layout.clone(), Framework::Decentralized, integrator).unwrap();
+    let (mut full, mut forest, mut euler) =
+        (GpuBatch::<f32>::new(&gpu, layout.clone()).unwrap(), only(Integrator::Rk4), only(Integrator::Euler));
     let coordinates = layout.batch * layout.robots * layout.dim;
     // (Less the one placeholder element each buffer keeps: wgpu binds no empty buffer.)
     let saved = full.memory_bytes() - forest.memory_bytes();
     assert!(saved + 12 >= 36 * coordinates, "{saved} bytes saved for {coordinates} coordinates");
+    let saved = forest.memory_bytes() - euler.memory_bytes();
+    assert!(saved + 8 >= 16 * coordinates, "Euler: {saved} bytes saved for {coordinates} coordinates");
     let centralized = step_params(&layout, Integrator::Rk4, Framework::Centralized);
     let refused = forest.configure(&as_device(&gpu, centralized)).unwrap_err().to_string();
     assert!(refused.contains("opened for the RMP-forest only"), "{refused}");
-    let run = as_device(&gpu, step_params(&layout, Integrator::Rk4, Framework::Decentralized));
-    for backend in [&mut full as &mut dyn BatchBackend, &mut forest] {
-        backend.configure(&run).unwrap();
-        backend.step(5).unwrap();
+    for integrator in [Integrator::Rk4, Integrator::Euler] {
+        let run = as_device(&gpu, step_params(&layout, integrator, Framework::Decentralized));
+        let (mut full, mut lean) = (GpuBatch::<f32>::new(&gpu, layout.clone()).unwrap(), only(integrator));
+        for backend in [&mut full as &mut dyn BatchBackend, &mut lean] {
+            backend.configure(&run).unwrap();
+            backend.step(5).unwrap();
+        }
+        assert!(
+            full.states().unwrap() == lean.states().unwrap(),
+            "{integrator:?}: the lean pipeline steps differently"
+        );
     }
-    assert!(full.states().unwrap() == forest.states().unwrap(), "the forest-only pipeline steps differently");
+    let rk4 = step_params(&layout, Integrator::Rk4, Framework::Decentralized);
+    let refused = euler.configure(&as_device(&gpu, rk4)).unwrap_err().to_string();
+    assert!(refused.contains("opened for semi-implicit Euler only"), "{refused}");
+    full.configure(&as_device(&gpu, rk4)).unwrap();
 }

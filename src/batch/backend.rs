@@ -9,7 +9,7 @@ use super::params::{Clock, RunParams};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::real::Precision;
-use crate::sim::{Backend, MetricSpec, Metrics, Run, Sample, SimConfig};
+use crate::sim::{Backend, Integrator, MetricSpec, Metrics, Run, Sample, SimConfig};
 use crate::team::{Framework, Team};
 
 /// Floats per slot in the flat form every backend exports: `f_a (3), f_b (3), μ_a, μ_b, λ,
@@ -144,18 +144,19 @@ pub trait BatchBackend {
     fn precision(&self) -> Precision;
 }
 
-/// Opens `backend` (`cpu` or `gpu`) on `layout` in `precision`, for runs of `framework` (the
-/// GPU's forest leaves the centralized solve's buffers out).
+/// Opens `backend` (`cpu` or `gpu`) on `layout` in `precision`, for runs of `framework` with
+/// `integrator` (the GPU's pipeline leaves out what they do not use: the forest's the
+/// centralized solve, Euler's RK4's stages).
 /// Without a precision the CPU computes in float64 and the GPU as
 /// [`Precision::default_for`] says; float64 on a GPU without it is an error.
 ///
 /// ```
 /// use swarm_rmp::batch::{self, BatchLayout};
-/// use swarm_rmp::{sim::Backend, Framework, Scenario};
+/// use swarm_rmp::{sim::{Backend, Integrator}, Framework, Scenario};
 ///
 /// let s = Scenario::builtin("goal-swap-rmpa")?;
 /// let layout = BatchLayout::new(s.team().unwrap(), &[(s.positions.clone(), s.velocities.clone())])?;
-/// let mut cpu = batch::open(Backend::Cpu, layout, Framework::Centralized, None)?;
+/// let mut cpu = batch::open(Backend::Cpu, layout, Framework::Centralized, Integrator::Rk4, None)?;
 /// let a = batch::accelerations(cpu.as_mut(), Framework::Centralized, 0.0)?;
 /// let exact = s.initial_acceleration(Framework::Centralized)?;
 /// assert!(a.iter().zip(exact.iter()).all(|(x, y)| (x - y).abs() < 1e-12));
@@ -165,6 +166,7 @@ pub fn open(
     backend: Backend,
     layout: BatchLayout,
     framework: Framework,
+    integrator: Integrator,
     precision: Option<Precision>,
 ) -> Result<Box<dyn BatchBackend>> {
     match (backend, precision) {
@@ -173,7 +175,7 @@ pub fn open(
         (Backend::Gpu, _) => {
             let gpu = crate::gpu::Gpu::new()?;
             let precision = precision.unwrap_or_else(|| Precision::default_for(framework, gpu.f64));
-            super::gpu::open_for(&gpu, layout, precision, framework)
+            super::gpu::open_for(&gpu, layout, precision, framework, integrator)
         }
         (Backend::Reference, _) => Err(Error::Invalid {
             what: "backend".into(),
@@ -309,7 +311,9 @@ pub fn solve_on(
     qd: &DVector<f64>,
     t: f64,
 ) -> Result<(DVector<f64>, SolveQuality)> {
-    let mut batch = open(backend, BatchLayout::new(team, &[(q.clone(), qd.clone())])?, framework, precision)?;
+    // One evaluation: no step, so the leanest pipeline (Euler's).
+    let layout = BatchLayout::new(team, &[(q.clone(), qd.clone())])?;
+    let mut batch = open(backend, layout, framework, Integrator::Euler, precision)?;
     let (a, quality) = solve(batch.as_mut(), framework, t)?;
     Ok((DVector::from_vec(a), quality))
 }

@@ -80,7 +80,7 @@ fn batched_step(
     budget: f64,
 ) -> Result<Timed> {
     let robots = layout.robots;
-    let mut batch = batch::open(backend, layout, framework, precision)?;
+    let mut batch = batch::open(backend, layout, framework, config.integrator, precision)?;
     let device = batch.describe();
     let run = RunParams::for_run(batch.layout(), framework, config);
     let mut solves = SolveQuality::default();

@@ -454,7 +454,7 @@ impl Scenario {
             batched => {
                 let team = self.batched_team()?;
                 let layout = crate::batch::BatchLayout::new(&team, &[(q0, qd0)])?;
-                let mut backend = crate::batch::open(batched, layout, framework, options.precision)?;
+                let mut backend = crate::batch::open(batched, layout, framework, config.integrator, options.precision)?;
                 crate::batch::simulate(backend.as_mut(), &team, framework, &config, &self.metric_spec(), on_step)
             }
         }?;

@@ -18,7 +18,7 @@ use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::gpu::{read_back, storage_buffer, uniform_buffer, Gpu};
 use crate::real::Precision;
-use crate::sim::Backend;
+use crate::sim::{Backend, Integrator};
 
 use super::{shader_source, LANCZOS_ROUNDS, STAGES};
 
@@ -448,7 +448,7 @@ impl Buffers {
         layout: &BatchLayout,
         run: &RunParams,
         capacity: usize,
-        centralized: bool,
+        scope: Scope,
     ) -> Result<Self> {
         let device = &gpu.device;
         let (slot_count, robot_count) = (layout.batch * layout.pairs.len(), layout.batch * layout.robots);
@@ -458,7 +458,9 @@ impl Buffers {
         let goal_count = if layout.has_cycles() { layout.batch * layout.unaries.len() } else { 1 };
         let state = robot_count * layout.dim;
         // The centralized solve's state-sized vectors (none for a forest-only pipeline).
-        let solved = if centralized { state } else { 0 };
+        let solved = if scope.centralized { state } else { 0 };
+        // RK4's start and sums (none for an Euler-only pipeline).
+        let staged = if scope.rk4 { state } else { 0 };
         // The neighbour collision's leaf, stored once after the listed pairs.
         let neighbour_leaf = layout.neighbour_pair(0, 0);
         let pairs: Vec<PairLeaf<T>> = layout.pairs.iter().chain(&neighbour_leaf).map(PairLeaf::from).collect();
@@ -504,8 +506,8 @@ impl Buffers {
             rmps: storage_buffer(device, "robot RMPs", &zeros(robot_count * ROBOT_RMP)),
             accelerations: storage_buffer(device, "accelerations", &zeros(state)),
             singular: storage_buffer(device, "singular flags", &vec![0u32; robot_count.div_ceil(32)]),
-            start: storage_buffer(device, "RK4 start", &zeros(2 * state)),
-            sums: storage_buffer(device, "RK4 sums", &zeros(2 * state)),
+            start: storage_buffer(device, "RK4 start", &zeros(2 * staged)),
+            sums: storage_buffer(device, "RK4 sums", &zeros(2 * staged)),
             limited: storage_buffer(device, "limit flags", &vec![0u32; robot_count.div_ceil(32)]),
             arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
             advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
@@ -693,8 +695,8 @@ pub struct GpuBatch<T> {
     search_kernels: Vec<Kernel>,
     /// Whether the neighbour lists are those of the robots' current positions.
     searched: bool,
-    /// Whether it can run the centralized framework (see [`GpuBatch::forest`]).
-    centralized: bool,
+    /// What it can run (see [`GpuBatch::only`]).
+    scope: Scope,
     /// Threads of each kind: slots, robots, cycling goals' unary leaves (all, or none without
     /// cycles), copies, copies × groups. A kernel with no threads is not dispatched.
     counts: [usize; 5],
@@ -747,19 +749,31 @@ pub fn open(gpu: &Gpu, layout: BatchLayout, precision: Precision) -> Result<Box<
     })
 }
 
-/// [`open`] for runs of `framework` only: the forest's pipeline leaves the centralized solve
-/// out ([`GpuBatch::forest`]).
+/// [`open`] for runs of `framework` with `integrator` only ([`GpuBatch::only`]).
 pub fn open_for(
     gpu: &Gpu,
     layout: BatchLayout,
     precision: Precision,
     framework: crate::Framework,
+    integrator: Integrator,
 ) -> Result<Box<dyn BatchBackend>> {
-    Ok(match (framework, precision) {
-        (crate::Framework::Centralized, _) => open(gpu, layout, precision)?,
-        (crate::Framework::Decentralized, Precision::F32) => Box::new(GpuBatch::<f32>::forest(gpu, layout)?),
-        (crate::Framework::Decentralized, Precision::F64) => Box::new(GpuBatch::<f64>::forest(gpu, layout)?),
+    Ok(match precision {
+        Precision::F32 => Box::new(GpuBatch::<f32>::only(gpu, layout, framework, integrator)?),
+        Precision::F64 => Box::new(GpuBatch::<f64>::only(gpu, layout, framework, integrator)?),
     })
+}
+
+/// What a pipeline can run; it leaves out the buffers and kernels of the rest.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Scope {
+    /// The centralized solve (five state-sized vectors, the refinement's two, its kernels).
+    centralized: bool,
+    /// RK4 (the step's start and the stages' sums: four state-sized vectors).
+    rk4: bool,
+}
+
+impl Scope {
+    const ALL: Scope = Scope { centralized: true, rk4: true };
 }
 
 impl<T: GpuReal> GpuBatch<T> {
@@ -767,28 +781,39 @@ impl<T: GpuReal> GpuBatch<T> {
     /// adapter's largest storage binding is an error that names it; so is `T = f64` on an
     /// adapter without float64.
     pub fn new(gpu: &Gpu, layout: BatchLayout) -> Result<Self> {
-        let refinement = match T::PRECISION {
+        Self::with_refinement(gpu, layout, Self::refinement_on(gpu)?)
+    }
+
+    /// The refinement of a centralized solve in `T` on `gpu`: float64 where it has float64,
+    /// else double-single where it works, else none.
+    fn refinement_on(gpu: &Gpu) -> Result<Refinement> {
+        Ok(match T::PRECISION {
             Precision::F64 => Refinement::None,
             Precision::F32 if gpu.f64 => Refinement::Float64,
             Precision::F32 if double_single_works(gpu)? => Refinement::DoubleSingle,
             Precision::F32 => Refinement::None,
-        };
-        Self::with_refinement(gpu, layout, refinement)
+        })
     }
 
     /// [`GpuBatch::new`] with the centralized solve refined as `refinement` says (float32
     /// pipelines only; float64 refinement only where the adapter has float64).
     pub fn with_refinement(gpu: &Gpu, layout: BatchLayout, refinement: Refinement) -> Result<Self> {
-        Self::build(gpu, layout, refinement, true)
+        Self::build(gpu, layout, refinement, Scope::ALL)
     }
 
-    /// A pipeline for the RMP-forest only: without the centralized solve's buffers (five
-    /// state-sized vectors and the refinement's two) and kernels. It refuses a centralized run.
-    pub fn forest(gpu: &Gpu, layout: BatchLayout) -> Result<Self> {
-        Self::build(gpu, layout, Refinement::None, false)
+    /// A pipeline for runs of `framework` with `integrator` only. The RMP-forest's leaves out
+    /// the centralized solve's buffers (five state-sized vectors and the refinement's two) and
+    /// kernels; semi-implicit Euler's leaves out RK4's start and sums (four state-sized
+    /// vectors). It refuses other runs.
+    pub fn only(gpu: &Gpu, layout: BatchLayout, framework: crate::Framework, integrator: Integrator) -> Result<Self> {
+        let scope =
+            Scope { centralized: framework == crate::Framework::Centralized, rk4: integrator == Integrator::Rk4 };
+        let refinement = if scope.centralized { Self::refinement_on(gpu)? } else { Refinement::None };
+        Self::build(gpu, layout, refinement, scope)
     }
 
-    fn build(gpu: &Gpu, layout: BatchLayout, refinement: Refinement, centralized: bool) -> Result<Self> {
+    fn build(gpu: &Gpu, layout: BatchLayout, refinement: Refinement, scope: Scope) -> Result<Self> {
+        let centralized = scope.centralized;
         let unsupported = match refinement {
             Refinement::None => false,
             Refinement::Float64 => T::PRECISION == Precision::F64 || !gpu.f64,
@@ -814,7 +839,7 @@ impl<T: GpuReal> GpuBatch<T> {
         for (name, bytes) in [
             ("leaf slots", slot_count * SLOT * width),
             ("robot RMPs", robot_count * ROBOT_RMP * width),
-            ("RK4 start states", 2 * robot_count * layout.dim * width),
+            ("RK4 start states", 2 * robot_count * layout.dim * width * scope.rk4 as usize),
             ("CG vectors", 5 * robot_count * layout.dim * width * centralized as usize),
             ("preconditioner factors", layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * width),
         ] {
@@ -825,9 +850,9 @@ impl<T: GpuReal> GpuBatch<T> {
             }
         }
         let capacity = search::capacity(&layout, limit)?;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
-        let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity, centralized)?;
+        let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity, scope)?;
         if let Some((name, bytes)) = buffers.oversized(limit as u64) {
             return Err(Error::Gpu {
                 message: format!("the `{name}` buffer needs {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or swarm, or --backend cpu"),
@@ -875,7 +900,7 @@ impl<T: GpuReal> GpuBatch<T> {
                 repeat: Repeat::Once,
             })
             .collect();
-        if let Some(e) = pollster::block_on(scope.pop()) {
+        if let Some(e) = pollster::block_on(errors.pop()) {
             return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
         }
         let groups = layout.batch * (layout.groups.len() - 1);
@@ -891,7 +916,7 @@ impl<T: GpuReal> GpuBatch<T> {
             kernels,
             search_kernels,
             searched: false,
-            centralized,
+            scope,
             counts,
             refinement,
             scalar: std::marker::PhantomData,
@@ -1039,7 +1064,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     fn describe(&self) -> String {
         let scalar = match (T::PRECISION, self.refinement) {
             (Precision::F64, _) => "float64",
-            (Precision::F32, _) if !self.centralized => "float32",
+            (Precision::F32, _) if !self.scope.centralized => "float32",
             (Precision::F32, Refinement::Float64) => "float32, float64 refinement",
             (Precision::F32, Refinement::DoubleSingle) => "float32, double-single refinement",
             (Precision::F32, Refinement::None) => "float32, no refinement",
@@ -1056,8 +1081,11 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn configure(&mut self, run: &RunParams) -> Result<()> {
-        if run.framework == crate::Framework::Centralized && !self.centralized {
+        if run.framework == crate::Framework::Centralized && !self.scope.centralized {
             return Err(Error::Gpu { message: "this GPU pipeline was opened for the RMP-forest only".into() });
+        }
+        if run.integrator == Integrator::Rk4 && !self.scope.rk4 {
+            return Err(Error::Gpu { message: "this GPU pipeline was opened for semi-implicit Euler only".into() });
         }
         self.run = *run;
         self.gpu.queue.write_buffer(
