@@ -76,11 +76,6 @@ fn set_iterate(b: u32, i: u32, v: vec3<real>) {
     }
 }
 
-fn own_block(k: u32) -> array<real, 6> {
-    let o = k * ROBOT_RMP;
-    return array<real, 6>(rmps[o + 3u], rmps[o + 4u], rmps[o + 5u], rmps[o + 6u], rmps[o + 7u], rmps[o + 8u]);
-}
-
 fn block_times(m: array<real, 6>, v: vec3<real>) -> vec3<real> {
     return vec3<real>(m[0] * v.x + m[1] * v.y + m[2] * v.z, m[1] * v.x + m[3] * v.y + m[4] * v.z, m[2] * v.x + m[4] * v.y + m[5] * v.z);
 }
@@ -217,7 +212,7 @@ fn neighbour_coupling(b: u32, i: u32, e: u32) -> Coupling {
 // Robot i's row of M p for copy b: its own block plus the pair couplings −μ n nᵀ p_other, the
 // listed pairs' and then the neighbours'.
 fn metric_times_p(b: u32, i: u32) -> vec3<real> {
-    var q = block_times(own_block(b * params.robots + i), vector(P, b, i));
+    var q = block_times(robot_metric(b * params.robots + i), vector(P, b, i));
     for (var e = offsets[i]; e < offsets[i + 1u]; e++) {
         let c = coupling(b, entries[e]);
         if c.other != NO_ROBOT {
@@ -268,8 +263,7 @@ fn workgroup_sum(t: u32, value: vec2<real>) -> vec2<real> {
 
 // Robot i's force f in copy b, from the reduction.
 fn force(b: u32, i: u32) -> vec3<real> {
-    let o = (b * params.robots + i) * ROBOT_RMP;
-    return vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]);
+    return robot_force(b * params.robots + i);
 }
 
 // The preconditioner's groups (SPEC §4.1; twin: src/batch/cpu/precondition.rs): runs of
@@ -313,7 +307,7 @@ fn factor(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
     }
     for (var a = start; a < end; a++) {
         let row = (a - start) * d;
-        let m = own_block(b * params.robots + a);
+        let m = robot_metric(b * params.robots + a);
         for (var u = 0u; u < d; u++) {
             for (var v = 0u; v < d; v++) {
                 factors[o + (row + u) * n + row + v] = packed(m, u, v);
@@ -415,7 +409,7 @@ fn pcg_begin(b: u32, t: u32) -> CgScalars {
     for (var i = t; i < n; i += WORKGROUP) {
         let k = b * n + i;
         let f = vector(RHS, b, i);
-        let z = solve_block(own_block(k), f, params.dim);
+        let z = solve_block(robot_metric(k), f, params.dim);
         if z.w == 0.0 {
             atomicOr(&singular[k / 32u], 1u << (k % 32u)); // the robot's own block is not positive definite
         }
@@ -468,7 +462,7 @@ fn pcg_round(b: u32, t: u32, state: CgScalars, record: bool) -> CgScalars {
         let k = b * n + i;
         set_iterate(b, i, iterate(b, i) + vector(P, b, i) * s.alpha);
         let r = vector(R, b, i) - vector(Q, b, i) * s.alpha;
-        let z = solve_block(own_block(k), r, params.dim).xyz;
+        let z = solve_block(robot_metric(k), r, params.dim).xyz;
         set_vector(R, b, i, r);
         set_vector(Z, b, i, z);
         local = local + vec2<real>(dot(r, z), dot(r, r));

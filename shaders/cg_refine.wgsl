@@ -75,7 +75,7 @@ fn wide_norm2(a: Wide3) -> wide {
 
 // Robot i's row of f − M x in the wide scalar (the twin of metric_times_p, widened).
 fn residual_of(b: u32, i: u32) -> Wide3 {
-    let m = own_block(b * params.robots + i);
+    let m = robot_metric(b * params.robots + i);
     let x = wide_vector(X, b, i);
     let f = force(b, i);
     var r = Wide3(

@@ -45,11 +45,16 @@ fn recording(params: Params, clock: Clock) -> bool {
 }
 
 const SLOT: u32 = 12u;       // f_a (3), f_b (3), mu_a, mu_b, lambda, n (3)
-const ROBOT_RMP: u32 = 9u;   // f (3), M xx xy xz yy yz zz
 const ENTRY_UNARY: u32 = 0x80000000u;
 const RHO_MIN: real = 1e-9;
 const COLLISION_Z_MIN: real = 0.01;
 const WORKGROUP: u32 = 64u;
+
+// Floats of a robot RMP on the device: f, then M's upper triangle row by row (2-D: f.x, f.y,
+// xx, xy, yy; 3-D: f, then xx, xy, xz, yy, yz, zz). Twin: `rmp_entries` in src/batch/gpu/mod.rs.
+fn rmp_stride(params: Params) -> u32 {
+    return select(9u, 5u, params.dim == 2u);
+}
 
 // Component k of robot r in copy b of a [d][B][N] structure-of-arrays buffer.
 fn soa(params: Params, k: u32, b: u32, r: u32) -> u32 {

@@ -62,12 +62,21 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
             energy = energy + t.energy;
         }
     }
-    let o = k * ROBOT_RMP;
-    for (var c = 0u; c < 3u; c++) {
-        rmps[o + c] = f[c];
-    }
-    for (var c = 0u; c < 6u; c++) {
-        rmps[o + 3u + c] = m[c];
+    // Packed as `rmp_stride` says (common.wgsl).
+    let o = k * rmp_stride(params);
+    if params.dim == 2u {
+        rmps[o] = f.x;
+        rmps[o + 1u] = f.y;
+        rmps[o + 2u] = m[0];
+        rmps[o + 3u] = m[1];
+        rmps[o + 4u] = m[3];
+    } else {
+        for (var c = 0u; c < 3u; c++) {
+            rmps[o + c] = f[c];
+        }
+        for (var c = 0u; c < 6u; c++) {
+            rmps[o + 3u + c] = m[c];
+        }
     }
     if recording(params, clock) {
         energies[params.batch * params.pairs + k] = energy;

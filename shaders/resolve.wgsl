@@ -15,9 +15,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if k >= params.batch * params.robots {
         return;
     }
-    let o = k * ROBOT_RMP;
-    let m = array<real, 6>(rmps[o + 3u], rmps[o + 4u], rmps[o + 5u], rmps[o + 6u], rmps[o + 7u], rmps[o + 8u]);
-    let solved = solve_block(m, vec3<real>(rmps[o], rmps[o + 1u], rmps[o + 2u]), params.dim);
+    let solved = solve_block(robot_metric(k), robot_force(k), params.dim);
     for (var c = 0u; c < params.dim; c++) {
         accelerations[soa(params, c, k / params.robots, k % params.robots)] = solved[c];
     }

@@ -47,13 +47,14 @@ pub const STAGES: [(&str, &str); 9] = [
             include_str!("../../shaders/reduce.wgsl")
         ),
     ),
-    ("resolve", include_str!("../../shaders/resolve.wgsl")),
+    ("resolve", concat!(include_str!("../../shaders/rmp.wgsl"), include_str!("../../shaders/resolve.wgsl"))),
     ("integrate", concat!(include_str!("../../shaders/unary.wgsl"), include_str!("../../shaders/integrate.wgsl"))),
     (
         "cg",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
+            include_str!("../../shaders/rmp.wgsl"),
             include_str!("../../shaders/cg.wgsl"),
             include_str!("../../shaders/cg_solve.wgsl")
         ),
@@ -65,6 +66,7 @@ pub const STAGES: [(&str, &str); 9] = [
             include_str!("../../shaders/wide_f64.wgsl"),
             include_str!("../../shaders/pair.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
+            include_str!("../../shaders/rmp.wgsl"),
             include_str!("../../shaders/cg.wgsl"),
             include_str!("../../shaders/cg_refine.wgsl")
         ),
@@ -75,6 +77,7 @@ pub const STAGES: [(&str, &str); 9] = [
             include_str!("../../shaders/wide_ds.wgsl"),
             include_str!("../../shaders/pair.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
+            include_str!("../../shaders/rmp.wgsl"),
             include_str!("../../shaders/cg.wgsl"),
             include_str!("../../shaders/cg_refine.wgsl")
         ),

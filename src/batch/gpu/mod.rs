@@ -434,6 +434,16 @@ struct Buffers {
     partners: wgpu::Buffer,
 }
 
+/// Which entries of a robot RMP's flat form ([`ROBOT_RMP`]: `f (3)`, then `M` as `xx, xy, xz,
+/// yy, yz, zz`) the device keeps, in order, in `dim` dimensions: 2-D drops the third axis
+/// (twin: `rmp_stride` in `shaders/common.wgsl`).
+fn rmp_entries(dim: usize) -> &'static [usize] {
+    match dim {
+        2 => &[0, 1, 3, 4, 6],
+        _ => &[0, 1, 2, 3, 4, 5, 6, 7, 8],
+    }
+}
+
 /// Partners inside the safety distance a robot's record holds (twin: `PARTNERS` in
 /// `shaders/neighbour_pairs.wgsl`).
 const PARTNERS: usize = 4;
@@ -503,7 +513,7 @@ impl Buffers {
             positions,
             velocities: storage_buffer(device, "velocities", &reals(&layout.to_soa(&layout.velocities))),
             slots: storage_buffer(device, "leaf slots", &zeros(slot_count * SLOT)),
-            rmps: storage_buffer(device, "robot RMPs", &zeros(robot_count * ROBOT_RMP)),
+            rmps: storage_buffer(device, "robot RMPs", &zeros(robot_count * rmp_entries(layout.dim).len())),
             accelerations: storage_buffer(device, "accelerations", &zeros(state)),
             singular: storage_buffer(device, "singular flags", &vec![0u32; robot_count.div_ceil(32)]),
             start: storage_buffer(device, "RK4 start", &zeros(2 * staged)),
@@ -838,7 +848,7 @@ impl<T: GpuReal> GpuBatch<T> {
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
             ("leaf slots", slot_count * SLOT * width),
-            ("robot RMPs", robot_count * ROBOT_RMP * width),
+            ("robot RMPs", robot_count * rmp_entries(layout.dim).len() * width),
             ("RK4 start states", 2 * robot_count * layout.dim * width * scope.rk4 as usize),
             ("CG vectors", 5 * robot_count * layout.dim * width * centralized as usize),
             ("preconditioner factors", layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * width),
@@ -1224,11 +1234,20 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn rmps(&mut self) -> Result<Vec<f64>> {
-        self.read_f64(&self.buffers.rmps, self.counts[1] * ROBOT_RMP)
+        let entries = rmp_entries(self.layout.dim);
+        let packed = self.read_f64(&self.buffers.rmps, self.counts[1] * entries.len())?;
+        let mut flat = vec![0.0; self.counts[1] * ROBOT_RMP];
+        for (robot, packed) in flat.chunks_exact_mut(ROBOT_RMP).zip(packed.chunks_exact(entries.len())) {
+            entries.iter().zip(packed).for_each(|(&e, &v)| robot[e] = v);
+        }
+        Ok(flat)
     }
 
     fn set_rmps(&mut self, rmps: &[f64]) -> Result<()> {
-        self.write_reals(&self.buffers.rmps, rmps);
+        let entries = rmp_entries(self.layout.dim);
+        let packed: Vec<f64> =
+            rmps.chunks_exact(ROBOT_RMP).flat_map(|robot| entries.iter().map(|&e| robot[e])).collect();
+        self.write_reals(&self.buffers.rmps, &packed);
         Ok(())
     }
 
