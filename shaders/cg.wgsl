@@ -26,8 +26,7 @@
 @group(0) @binding(13) var<storage, read> positions: array<real>;  // for the neighbour couplings
 @group(0) @binding(14) var<storage, read> velocities: array<real>;
 @group(0) @binding(15) var<storage, read> lists: array<u32>;       // the neighbour search's
-@group(0) @binding(16) var<storage, read> found: array<u32>;
-@group(0) @binding(17) var<storage, read> list_starts: array<u32>;
+@group(0) @binding(16) var<storage, read> list_starts: array<u32>;
 
 const R: u32 = 0u;
 const Z: u32 = 1u;

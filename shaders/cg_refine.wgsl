@@ -7,8 +7,8 @@
 // `correction_begin`, `rounds` (cg.wgsl) as often as it takes and `correction_end`, then
 // `refine_end`. CPU twin: src/batch/cpu/cg.rs.
 
-@group(0) @binding(18) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
-@group(0) @binding(19) var<storage, read_write> refinement: array<Refinement>; // [B]
+@group(0) @binding(17) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
+@group(0) @binding(18) var<storage, read_write> refinement: array<Refinement>; // [B]
 
 // Where a copy's refinement is between dispatches.
 struct Refinement {

@@ -12,11 +12,10 @@
 @group(0) @binding(2) var<storage, read> positions: array<real>;
 @group(0) @binding(3) var<storage, read> velocities: array<real>;
 @group(0) @binding(4) var<storage, read> lists: array<u32>;  // [B][capacity]
-@group(0) @binding(5) var<storage, read> found: array<u32>;  // [B][N]
-@group(0) @binding(6) var<storage, read> list_starts: array<u32>;  // [B][N]
-@group(0) @binding(7) var<storage, read_write> closest: array<real>; // [B][workgroups per copy]
-@group(0) @binding(8) var<storage, read_write> counted: array<u32>; // [B][workgroups per copy][2]
-@group(0) @binding(9) var<storage, read_write> partners: array<u32>; // [B][N][PARTNERS + 1]
+@group(0) @binding(5) var<storage, read> list_starts: array<u32>;  // [B][N + 1]
+@group(0) @binding(6) var<storage, read_write> closest: array<real>; // [B][workgroups per copy]
+@group(0) @binding(7) var<storage, read_write> counted: array<u32>; // [B][workgroups per copy][2]
+@group(0) @binding(8) var<storage, read_write> partners: array<u32>; // [B][N][PARTNERS + 1]
 
 // Partners inside the safety distance a robot keeps (with a higher index); the word after them
 // is 1 once a robot had more.

@@ -1,7 +1,7 @@
 // One pair of the neighbour collision (SPEC §3.2.1) as one of its robots sees it, for the
 // stages that bind `params`, `pairs` (the neighbour collision's leaf after the listed pairs),
-// `positions`, `velocities`, and the search's `lists` ([B][capacity]), `found` and
-// `list_starts` ([B][N]).
+// `positions`, `velocities`, and the search's `lists` ([B][capacity]) and `list_starts`
+// ([B][N + 1]: robot i's list spans [list_starts[i], list_starts[i + 1]) of its copy's).
 // The pair's geometry is the lower-numbered robot's, mirrored for the other (n → −n, ṙ → −ṙ),
 // so both ends of a pair see the same bits. Components are read without a loop (llvmpipe caps an invocation's
 // loop trips, which a centralized solve spends on its rounds).
@@ -36,13 +36,13 @@ fn neighbour_load(buffer_is_position: bool, b: u32, r: u32) -> vec3<real> {
 // Robot i's neighbours in copy b: its list's entries, none where its copy's lists ran out of
 // room (the search's overflow, an error).
 fn neighbour_count(b: u32, i: u32) -> u32 {
-    let k = b * params.robots + i;
-    return select(0u, found[k], list_starts[k] + found[k] <= params.capacity);
+    let k = b * (params.robots + 1u) + i;
+    return select(0u, list_starts[k + 1u] - list_starts[k], list_starts[k + 1u] <= params.capacity);
 }
 
 // Where entry e of robot i's list is in copy b's lists.
 fn neighbour_entry(b: u32, i: u32, e: u32) -> u32 {
-    return b * params.capacity + list_starts[b * params.robots + i] + e;
+    return b * params.capacity + list_starts[b * (params.robots + 1u) + i] + e;
 }
 
 fn neighbour_term(b: u32, i: u32, e: u32, forest: bool) -> NeighbourTerm {

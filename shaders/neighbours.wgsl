@@ -1,12 +1,14 @@
 // The neighbour search on the GPU (SPEC §3.2.1; CPU twin: src/neighbours.rs): each copy's
 // robots hashed by cell into a table of `table` buckets (the power of two from N to 2N),
-// counted with integer atomics, the counts scanned into bucket starts, the robots scattered
-// into their buckets; each robot's neighbours gathered from the 3^d buckets around its cell
-// and counted, the counts scanned into list starts (the same scan), and the gather run again to
-// write each robot's list, sorted by index, into its copy's room for `capacity` entries. Lists
-// that do not fit are recorded in `totals`, which the host turns into an error naming the
-// robot (and from whose pairs it grows the room between runs of steps). The scatter's order within a bucket depends on the scheduler; the sorted lists do
-// not. After the scalar's prelude and common.wgsl.
+// counted with integer atomics, the counts scanned in place into bucket starts, the robots
+// scattered into their buckets; each robot's neighbours gathered from the 3^d buckets around
+// its cell and counted, the counts scanned in place into list starts (the same scan), and the
+// gather run again to write each robot's list, sorted by index, into its copy's room for
+// `capacity` entries. Lists that do not fit are recorded in `totals`, which the host turns
+// into an error naming the robot (and from whose pairs it grows the room between runs of
+// steps). The scatter's order within a bucket depends on the scheduler; the sorted lists do
+// not. Nothing is stored per robot but its place in `sorted` and its list's start. After the
+// scalar's prelude and common.wgsl.
 
 struct SearchParams {
     robots: u32,
@@ -23,15 +25,17 @@ struct SearchParams {
 
 @group(0) @binding(0) var<uniform> params: SearchParams;
 @group(0) @binding(1) var<storage, read> positions: array<real>; // [d][B][N]
-@group(0) @binding(2) var<storage, read_write> bucket: array<u32>; // [B][N]
-@group(0) @binding(3) var<storage, read_write> counts: array<atomic<u32>>; // [B][table]
-@group(0) @binding(4) var<storage, read_write> starts: array<u32>; // [B][table]
-@group(0) @binding(5) var<storage, read_write> block_sums: array<u32>; // [B][blocks], then [B][robot_blocks]
-@group(0) @binding(6) var<storage, read_write> sorted: array<u32>; // [B][N]
-@group(0) @binding(7) var<storage, read_write> lists: array<u32>; // [B][capacity]
-@group(0) @binding(8) var<storage, read_write> found: array<u32>; // [B][N] neighbours of each robot
-@group(0) @binding(9) var<storage, read_write> list_starts: array<u32>; // [B][N] within the copy's lists
-@group(0) @binding(10) var<storage, read_write> totals: array<u32>; // [B][3]: pairs; the first overflow's pairs, robot
+// `counts` holds each bucket's robots, then (scanned in place) where the bucket starts in
+// `sorted`, then (after the scatter's claims) where it ends: bucket s of a copy spans
+// [end of s − 1, end of s). `list_starts` holds each robot's neighbours, then (scanned in
+// place) where its list starts in its copy's, with the copy's pairs after its last robot's:
+// robot i's list spans [list_starts[i], list_starts[i + 1]).
+@group(0) @binding(2) var<storage, read_write> counts: array<atomic<u32>>; // [B][table]
+@group(0) @binding(3) var<storage, read_write> block_sums: array<u32>; // [B][blocks], then [B][robot_blocks]
+@group(0) @binding(4) var<storage, read_write> sorted: array<u32>; // [B][N]
+@group(0) @binding(5) var<storage, read_write> lists: array<u32>; // [B][capacity]
+@group(0) @binding(6) var<storage, read_write> list_starts: array<u32>; // [B][N + 1]
+@group(0) @binding(7) var<storage, read_write> totals: array<u32>; // [B][3]: pairs; the first overflow's pairs, robot
 
 const SCAN_THREADS: u32 = 256u;
 const SCAN_BLOCK: u32 = 1024u; // four entries per thread
@@ -62,6 +66,11 @@ fn hash(c: vec3<i32>) -> u32 {
     return h & (params.table - 1u);
 }
 
+// Robot i's bucket in copy b (computed where needed rather than stored).
+fn bucket_of(b: u32, i: u32) -> u32 {
+    return hash(cell_of(position(b, i)));
+}
+
 // Empties the buckets' counts before a search.
 @compute @workgroup_size(64)
 fn clear(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -79,14 +88,12 @@ fn keys(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         return;
     }
     let b = k / params.robots;
-    let key = hash(cell_of(position(b, k % params.robots)));
-    bucket[k] = key;
-    atomicAdd(&counts[b * params.table + key], 1u);
+    atomicAdd(&counts[b * params.table + bucket_of(b, k % params.robots)], 1u);
 }
 
 // A copy's entries in a scan of `what`, its scan blocks, and where its block totals are.
 fn scan_len(what: u32) -> u32 {
-    return select(params.robots, params.table, what == BUCKETS);
+    return select(params.robots + 1u, params.table, what == BUCKETS);
 }
 
 fn scan_blocks_of(what: u32) -> u32 {
@@ -97,26 +104,20 @@ fn block_base(what: u32, b: u32) -> u32 {
     return select(params.batch * params.blocks + b * params.robot_blocks, b * params.blocks, what == BUCKETS);
 }
 
+// Entry k of a scan, which it scans in place.
 fn scan_value(what: u32, k: u32) -> u32 {
     if what == BUCKETS {
         return atomicLoad(&counts[k]);
     }
-    return found[k];
+    return list_starts[k];
 }
 
 fn set_start(what: u32, k: u32, start: u32) {
     if what == BUCKETS {
-        starts[k] = start;
+        atomicStore(&counts[k], start);
     } else {
         list_starts[k] = start;
     }
-}
-
-fn start_of(what: u32, k: u32) -> u32 {
-    if what == BUCKETS {
-        return starts[k];
-    }
-    return list_starts[k];
 }
 
 var<workgroup> scan: array<u32, 256>;
@@ -165,17 +166,13 @@ fn scan_totals_of(what: u32, b: u32) {
     }
 }
 
-// Adds entry k's block offset to its start; a bucket's scatter cursor is set to it.
+// Adds entry k's block offset to its start (a bucket's start is its scatter's cursor).
 fn scan_apply_of(what: u32, k: u32) {
     let len = scan_len(what);
     if k >= params.batch * len {
         return;
     }
-    let start = start_of(what, k) + block_sums[block_base(what, k / len) + (k % len) / SCAN_BLOCK];
-    set_start(what, k, start);
-    if what == BUCKETS {
-        atomicStore(&counts[k], start);
-    }
+    set_start(what, k, scan_value(what, k) + block_sums[block_base(what, k / len) + (k % len) / SCAN_BLOCK]);
 }
 
 @compute @workgroup_size(256)
@@ -216,7 +213,7 @@ fn scatter(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
         return;
     }
     let b = k / params.robots;
-    let slot = atomicAdd(&counts[b * params.table + bucket[k]], 1u);
+    let slot = atomicAdd(&counts[b * params.table + bucket_of(b, k % params.robots)], 1u);
     sorted[b * params.robots + slot] = k % params.robots;
 }
 
@@ -252,14 +249,24 @@ fn visit(k: u32, fill: bool) -> u32 {
             }
         }
     }
-    let start = list_starts[k];
-    let writes = fill && start + found[k] <= params.capacity;
+    // Robot i's list spans [list_starts[k + b], list_starts[k + b + 1]) once scanned.
+    var start = 0u;
+    var writes = false;
+    if fill {
+        start = list_starts[k + b];
+        writes = list_starts[k + b + 1u] <= params.capacity;
+    }
     let list = b * params.capacity + start;
     var n = 0u;
     for (var e = 0u; e < count; e++) {
         let slot = b * params.table + near[e];
-        let end = atomicLoad(&counts[slot]); // after the scatter: this bucket's end
-        for (var s = starts[slot]; s < end; s++) {
+        // After the scatter, each bucket's end; the one before it ends where it starts.
+        let end = atomicLoad(&counts[slot]);
+        var begin = 0u;
+        if near[e] > 0u {
+            begin = atomicLoad(&counts[slot - 1u]);
+        }
+        for (var s = begin; s < end; s++) {
             let j = sorted[b * params.robots + s];
             let r = x - position(b, j);
             if j != i && dot(r, r) < params.radius2 {
@@ -283,7 +290,13 @@ fn visit(k: u32, fill: bool) -> u32 {
 fn count_neighbours(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let k = flat_index(id, groups);
     if k < params.batch * params.robots {
-        found[k] = visit(k, false);
+        // Robot i of copy b at b (N + 1) + i; after the copy's last robot, 0 (scanned into
+        // the copy's pairs).
+        let b = k / params.robots;
+        list_starts[k + b] = visit(k, false);
+        if k % params.robots == params.robots - 1u {
+            list_starts[k + b + 1u] = 0u;
+        }
     }
 }
 
@@ -297,7 +310,7 @@ fn fill_lists(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
     }
     visit(k, true);
     let b = k / params.robots;
-    let total = list_starts[k] + found[k];
+    let total = list_starts[k + b + 1u];
     if k % params.robots == params.robots - 1u {
         totals[3u * b] = total;
     }
@@ -307,7 +320,7 @@ fn fill_lists(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
         var high = params.robots - 1u;
         while low < high {
             let mid = (low + high + 1u) / 2u;
-            if list_starts[b * params.robots + mid] <= params.capacity {
+            if list_starts[b * (params.robots + 1u) + mid] <= params.capacity {
                 low = mid;
             } else {
                 high = mid - 1u;

@@ -20,9 +20,8 @@
 @group(0) @binding(12) var<storage, read> positions: array<real>;
 @group(0) @binding(13) var<storage, read> velocities: array<real>;
 @group(0) @binding(14) var<storage, read> lists: array<u32>;  // [B][capacity]
-@group(0) @binding(15) var<storage, read> found: array<u32>;  // [B][N]
-@group(0) @binding(16) var<storage, read> list_starts: array<u32>;  // [B][N]
-@group(0) @binding(17) var<storage, read_write> energies: array<real>; // [B P], then [B][N]
+@group(0) @binding(15) var<storage, read> list_starts: array<u32>;  // [B][N + 1]
+@group(0) @binding(16) var<storage, read_write> energies: array<real>; // [B P], then [B][N]
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {

@@ -289,7 +289,6 @@ macro_rules! cg_bindings {
             ("positions", Read),
             ("velocities", Read),
             ("lists", Read),
-            ("found", Read),
             ("list_starts", Read),
             $($extra),*
         ]
@@ -326,7 +325,6 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("positions", Read),
             ("velocities", Read),
             ("lists", Read),
-            ("found", Read),
             ("list_starts", Read),
             ("energies", Write),
         ],
@@ -373,7 +371,6 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("positions", Read),
             ("velocities", Read),
             ("lists", Read),
-            ("found", Read),
             ("list_starts", Read),
             ("closest", Write),
             ("counted", Write),
@@ -421,9 +418,8 @@ struct Buffers {
     monitors: wgpu::Buffer,
     /// The neighbour search, with a neighbour collision.
     search: Option<GpuSearch>,
-    /// The search's lists, counts and list starts (a word each without one).
+    /// The search's lists and list starts (a word each without one).
     lists: wgpu::Buffer,
-    found: wgpu::Buffer,
     list_starts: wgpu::Buffer,
     /// Per copy and workgroup of 64 robots: the closest neighbour pair, and the most and total
     /// pairs within the cutoff, at the last observation.
@@ -545,7 +541,6 @@ impl Buffers {
             energies: storage_buffer(device, "leaf energies", &zeros(slot_count + robot_count)),
             monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
             lists: search.as_ref().map_or_else(word, |s| s.lists.clone()),
-            found: search.as_ref().map_or_else(word, |s| s.found.clone()),
             list_starts: search.as_ref().map_or_else(word, |s| s.list_starts.clone()),
             search,
             closest: storage_buffer(device, "closest neighbours", &zeros(workgroups)),
@@ -592,7 +587,6 @@ impl Buffers {
             "energies" => &self.energies,
             "monitors" => &self.monitors,
             "lists" => &self.lists,
-            "found" => &self.found,
             "list_starts" => &self.list_starts,
             "closest" => &self.closest,
             "counted" => &self.counted,
@@ -615,7 +609,7 @@ impl Buffers {
     /// Bytes of every buffer, each counted once (the search's lists and counts among its own).
     fn bytes(&self) -> usize {
         let mut names: Vec<&str> = STAGE_BINDINGS.iter().flat_map(|s| s.iter().map(|(n, _)| *n)).collect();
-        names.retain(|n| self.search.is_none() || !matches!(*n, "lists" | "found" | "list_starts"));
+        names.retain(|n| self.search.is_none() || !matches!(*n, "lists" | "list_starts"));
         names.sort_unstable();
         names.dedup();
         let search = self.search.as_ref().map_or(0, |s| s.bytes());

@@ -50,9 +50,7 @@ pub struct GpuSearch {
     positions: wgpu::Buffer,
     /// Each copy's lists, `[B][capacity]`: robot `i`'s neighbours, ascending, from its start.
     pub(super) lists: wgpu::Buffer,
-    /// How many neighbours each robot has, `[B][N]`.
-    pub(super) found: wgpu::Buffer,
-    /// Where each robot's list starts in its copy's, `[B][N]`.
+    /// Where each robot's list starts in its copy's, then the copy's pairs, `[B][N + 1]`.
     pub(super) list_starts: wgpu::Buffer,
     /// Per copy: its pairs at the last search, then, the first time its lists did not fit,
     /// its pairs and the robot whose list did not (`[B][3]`).
@@ -93,7 +91,7 @@ impl GpuSearch {
         capacity: usize,
     ) -> Result<Self> {
         let table = robots.next_power_of_two().max(SCAN_BLOCK);
-        let (blocks, robot_blocks) = (table / SCAN_BLOCK, robots.div_ceil(SCAN_BLOCK));
+        let (blocks, robot_blocks) = (table / SCAN_BLOCK, (robots + 1).div_ceil(SCAN_BLOCK));
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
             ("neighbour lists", batch * capacity * 4),
@@ -125,27 +123,21 @@ impl GpuSearch {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let zeros = |n: usize| vec![0u32; n.max(1)];
         let uniform = uniform_buffer(device, "search params", &in_scalar::<T>(params));
-        let bucket = storage_buffer(device, "search bucket", &zeros(batch * robots));
-        let counts = storage_buffer(device, "search counts", &zeros(batch * table));
-        let starts = storage_buffer(device, "search starts", &zeros(batch * table));
+        let counts = storage_buffer(device, "search buckets", &zeros(batch * table));
         let block_sums = storage_buffer(device, "search block sums", &zeros(batch * (blocks + robot_blocks)));
         let sorted = storage_buffer(device, "search sorted", &zeros(batch * robots));
         let lists = storage_buffer(device, "neighbour lists", &zeros(batch * capacity));
-        let found = storage_buffer(device, "neighbours found", &zeros(batch * robots));
-        let list_starts = storage_buffer(device, "neighbour list starts", &zeros(batch * robots));
+        let list_starts = storage_buffer(device, "neighbour list starts", &zeros(batch * (robots + 1)));
         let totals = storage_buffer(device, "neighbour totals", &zeros(3 * batch));
         let source =
             format!("{}\n{}\n{}", T::PRELUDE, crate::batch::COMMON, include_str!("../../../shaders/neighbours.wgsl"));
         let bound = vec![
             uniform.clone(),
             positions.clone(),
-            bucket,
             counts,
-            starts,
             block_sums,
             sorted,
             lists.clone(),
-            found.clone(),
             list_starts.clone(),
             totals.clone(),
         ];
@@ -167,7 +159,7 @@ impl GpuSearch {
             ("count_neighbours", groups(batch * robots)),
             ("scan_list_blocks", [robot_blocks as u32, batch as u32, 1]),
             ("scan_list_totals", [batch as u32, 1, 1]),
-            ("scan_list_apply", groups(batch * robots)),
+            ("scan_list_apply", groups(batch * (robots + 1))),
             ("fill_lists", groups(batch * robots)),
         ];
         let kernels = entries
@@ -185,7 +177,6 @@ impl GpuSearch {
             uniform,
             positions,
             lists,
-            found,
             list_starts,
             totals,
             bound,
@@ -229,18 +220,14 @@ impl GpuSearch {
         gpu.queue.submit([encoder.finish()]);
         self.check(gpu)?;
         let (n, room) = (self.robots, self.capacity);
-        let found: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.found, self.batch * n)?;
-        let starts: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.list_starts, self.batch * n)?;
+        let starts: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.list_starts, self.batch * (n + 1))?;
         let lists: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.lists, self.batch * room)?;
-        Ok((0..self.batch)
-            .map(|b| {
-                let mut out = NeighbourLists { offsets: vec![0], indices: Vec::new() };
-                for r in b * n..(b + 1) * n {
-                    let start = b * room + starts[r] as usize;
-                    out.indices.extend_from_slice(&lists[start..start + found[r] as usize]);
-                    out.offsets.push(out.indices.len() as u32);
-                }
-                out
+        Ok(starts
+            .chunks_exact(n + 1)
+            .zip(lists.chunks_exact(room.max(1)))
+            .map(|(starts, lists)| NeighbourLists {
+                offsets: starts.to_vec(),
+                indices: lists[..starts[n] as usize].to_vec(),
             })
             .collect())
     }
@@ -266,7 +253,7 @@ impl GpuSearch {
 }
 
 /// The binding of the lists among the search's buffers.
-const LISTS: usize = 7;
+const LISTS: usize = 5;
 
 /// The search's constants in scalar `T`.
 fn in_scalar<T: GpuReal>(p: SearchParams<f64>) -> SearchParams<T> {
