@@ -113,9 +113,6 @@ struct PairLeaf {
 struct UnaryEntry {
     robot: u32,
     params: u32,
-    cx: real,
-    cy: real,
-    cz: real,
 }
 
 // The parameters unary leaves share, stored once per distinct set (twin: UnaryParams).
@@ -148,6 +145,7 @@ struct UnaryParams {
 struct UnaryLeaf {
     e: UnaryEntry,
     p: UnaryParams,
+    center: vec3<real>, // target, circle centre or obstacle centre (z 0 in 2-D)
 }
 
 // m + μ n nᵀ + λ I, each block stored as xx, xy, xz, yy, yz, zz: a slot's metric pulled back

@@ -18,6 +18,7 @@
 @group(0) @binding(11) var<storage, read_write> arrived: array<u32>;
 @group(0) @binding(12) var<storage, read_write> advances: array<u32>; // per cycling goal
 @group(0) @binding(13) var<storage, read> unary_params: array<UnaryParams>;
+@group(0) @binding(14) var<storage, read> unary_centers: array<real>; // [U][d]
 
 fn robot_of(id: vec3<u32>, groups: vec3<u32>) -> u32 {
     return flat_index(id, groups);

@@ -2,7 +2,8 @@
 // `observe` (one workgroup per copy) takes the closest approach over pair leaves, flags every
 // collision and obstacle leaf whose pair came inside its safety distance, the worst relative
 // edge error and, with a neighbour collision, folds observe_robots' workgroups
-// (neighbour_pairs.wgsl) into the closest approach and the pairs per robot; `jerk` (one thread per robot) adds |a_k − a_{k−1}|² / dt of the
+// (neighbour_pairs.wgsl) into the closest approach and the pairs per robot; `observe_jerk`
+// (a workgroup per 64 robots of one copy) adds their |a_k − a_{k−1}|² / dt of the
 // accelerations at the start of each step; `monitor` (one workgroup per copy) adds the leaves'
 // energies of the step's first evaluation into the Lyapunov function V (SPEC §6) and keeps its
 // largest rise. Reductions are in a fixed tree order.
@@ -28,12 +29,13 @@ struct RunMetrics {
 @group(0) @binding(6) var<storage, read_write> run: array<RunMetrics>;
 @group(0) @binding(7) var<storage, read_write> collided: array<atomic<u32>>; // a bit per leaf [B][P + U], sticky
 @group(0) @binding(8) var<storage, read_write> previous: array<real>; // a at the last step start
-@group(0) @binding(9) var<storage, read_write> jerk: array<real>;     // per robot
+@group(0) @binding(9) var<storage, read_write> jerk: array<real>;     // [B][workgroups per copy]
 @group(0) @binding(10) var<storage, read> energies: array<real>;      // [B P], then [B][N]
 @group(0) @binding(11) var<storage, read_write> monitors: array<Monitor>;
 @group(0) @binding(12) var<storage, read> closest: array<real>; // neighbour_pairs.wgsl's, [B][W]
 @group(0) @binding(13) var<storage, read> counted: array<u32>;  // [B][W][2]: most, total
 @group(0) @binding(14) var<storage, read> unary_params: array<UnaryParams>;
+@group(0) @binding(15) var<storage, read> unary_centers: array<real>; // [U][d]
 
 // A copy's Lyapunov monitor (twin: Monitor in src/batch/gpu/tables.rs).
 struct Monitor {
@@ -87,7 +89,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     }
     for (var u = t; u < params.unaries; u += WORKGROUP) {
         let leaf = unary_leaf(u);
-        if leaf.p.kind == 3u && length(position(b, leaf.e.robot) - vec3<real>(leaf.e.cx, leaf.e.cy, leaf.e.cz)) < leaf.p.radius {
+        if leaf.p.kind == 3u && length(position(b, leaf.e.robot) - leaf.center) < leaf.p.radius {
             raise(b * leaves + params.pairs + u);
         }
     }
@@ -135,23 +137,37 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     }
 }
 
+var<workgroup> changes: array<real, 64>;
+
+// A workgroup per 64 robots of one copy: their changes summed in a fixed tree order.
 @compute @workgroup_size(64)
-fn observe_jerk(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let k = flat_index(id, groups);
-    if k >= params.batch * params.robots {
+fn observe_jerk(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let per_copy = robot_workgroups(params);
+    let w = wg.y * groups.x + wg.x;
+    let b = w / per_copy;
+    if b >= params.batch {
         return;
     }
-    let b = k / params.robots;
-    let r = k % params.robots;
+    let r = (w % per_copy) * WORKGROUP + t;
     var change: real = 0.0;
-    for (var c = 0u; c < params.dim; c++) {
-        let i = soa(params, c, b, r);
-        let a = accelerations[i];
-        change = change + (a - previous[i]) * (a - previous[i]);
-        previous[i] = a;
+    if r < params.robots {
+        for (var c = 0u; c < params.dim; c++) {
+            let i = soa(params, c, b, r);
+            let a = accelerations[i];
+            change = change + (a - previous[i]) * (a - previous[i]);
+            previous[i] = a;
+        }
     }
-    if clock.step > 0u {
-        jerk[k] = jerk[k] + change / params.dt;
+    changes[t] = change;
+    workgroupBarrier();
+    for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
+        if t < stride {
+            changes[t] += changes[t + stride];
+        }
+        workgroupBarrier();
+    }
+    if t == 0u && clock.step > 0u {
+        jerk[w] = jerk[w] + changes[0] / params.dt;
     }
 }
 

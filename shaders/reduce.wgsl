@@ -22,6 +22,7 @@
 @group(0) @binding(14) var<storage, read> lists: array<u32>;  // [B][capacity]
 @group(0) @binding(15) var<storage, read> list_starts: array<u32>;  // [B][N + 1]
 @group(0) @binding(16) var<storage, read_write> energies: array<real>; // [B P], then [B][N]
+@group(0) @binding(17) var<storage, read> unary_centers: array<real>; // [U][d]
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {

@@ -21,7 +21,7 @@ struct GoalMotion {
 
 fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
     var m: GoalMotion;
-    m.g = vec3<real>(leaf.e.cx, leaf.e.cy, leaf.e.cz);
+    m.g = leaf.center;
     m.gd = vec3<real>(0.0);
     m.gdd = vec3<real>(0.0);
     if leaf.p.goal == 1u {
@@ -101,7 +101,7 @@ fn unary_term(b: u32, u: u32, x: vec3<real>, v: vec3<real>) -> UnaryTerm {
     }
     if leaf.p.kind == 3u {
         // Static obstacle: the collision GDS on |x − c|/R − 1 (SPEC §3.2).
-        let g = geometry(x - vec3<real>(leaf.e.cx, leaf.e.cy, leaf.e.cz), v, leaf.p.radius, 1.0);
+        let g = geometry(x - leaf.center, v, leaf.p.radius, 1.0);
         let t = collision_terms(leaf.p.alpha, leaf.p.epsilon, leaf.p.eta, leaf.p.taper_end, leaf.p.taper_width, g.z, g.zd);
         let fm = force_and_metric(t, g.zd, g.zd);
         out.f = g.n * ((fm.x - fm.y * g.curvature) / leaf.p.radius);

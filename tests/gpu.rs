@@ -97,7 +97,7 @@ fn sizes_match<T: GpuReal>() {
     let (evaluate, metrics) = (parse_in::<T>(0), parse_in::<T>(5));
     let t = T::PRECISION;
     assert_eq!(size_in(&evaluate, "PairLeaf"), std::mem::size_of::<PairLeaf<T>>(), "{t}");
-    assert_eq!(size_in(&evaluate, "UnaryEntry"), std::mem::size_of::<UnaryEntry<T>>(), "{t}");
+    assert_eq!(size_in(&evaluate, "UnaryEntry"), std::mem::size_of::<UnaryEntry>(), "{t}");
     assert_eq!(size_in(&evaluate, "UnaryParams"), std::mem::size_of::<UnaryParams<T>>(), "{t}");
     assert_eq!(size_in(&evaluate, "Params"), std::mem::size_of::<Params<T>>(), "{t}");
     assert_eq!(size_in(&evaluate, "Clock"), std::mem::size_of::<Clock>(), "{t}");

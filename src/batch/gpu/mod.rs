@@ -200,7 +200,7 @@ fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, T
             (4, "end", Threads::Copies, Repeat::Once),
         ],
         Observe => once(5, "observe", Threads::Copies),
-        ObserveJerk => once(5, "observe_jerk", Threads::Robots),
+        ObserveJerk => once(5, "observe_jerk", Threads::RobotsByCopy),
         Monitor => once(5, "monitor", Threads::Copies),
     }
 }
@@ -327,6 +327,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("lists", Read),
             ("list_starts", Read),
             ("energies", Write),
+            ("unary_centers", Read),
         ],
         &[("params", Uniform), ("rmps", Read), ("accelerations", Write), ("singular", Write)],
         &[
@@ -344,6 +345,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("arrived", Write),
             ("advances", Write),
             ("unary_params", Read),
+            ("unary_centers", Read),
         ],
         cg_bindings!(),
         &[
@@ -362,6 +364,7 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
             ("closest", Read),
             ("counted", Read),
             ("unary_params", Read),
+            ("unary_centers", Read),
         ],
         cg_bindings!(("refined", Write), ("refinement", Write)),
         cg_bindings!(("refined", Write), ("refinement", Write)),
@@ -387,6 +390,7 @@ struct Buffers {
     pairs: wgpu::Buffer,
     unaries: wgpu::Buffer,
     unary_params: wgpu::Buffer,
+    unary_centers: wgpu::Buffer,
     cycle_points: wgpu::Buffer,
     cycle_current: wgpu::Buffer,
     offsets: wgpu::Buffer,
@@ -489,7 +493,7 @@ impl Buffers {
         let word = || storage_buffer(device, "no neighbours", &[0u32]);
         let mut partners = vec![NO_PARTNER; neighbour_robots * (PARTNERS + 1)];
         partners.iter_mut().skip(PARTNERS).step_by(PARTNERS + 1).for_each(|more| *more = 0);
-        let (unaries, unary_params) = unary_tables::<T>(&layout.unaries);
+        let (unaries, unary_params, unary_centers) = unary_tables::<T>(&layout.unaries, layout.dim);
         let cycle_points: Vec<T> = layout.cycle_points.iter().flat_map(|p| p.map(T::of)).collect();
         let zeros = |n: usize| vec![T::zero(); n];
         Ok(Self {
@@ -498,6 +502,7 @@ impl Buffers {
             pairs: storage_buffer(device, "pair leaves", &pairs),
             unaries: storage_buffer(device, "unary leaves", &unaries),
             unary_params: storage_buffer(device, "unary parameters", &unary_params),
+            unary_centers: storage_buffer(device, "unary centres", &unary_centers),
             cycle_points: storage_buffer(device, "cycle points", &cycle_points),
             cycle_current: storage_buffer(
                 device,
@@ -520,7 +525,7 @@ impl Buffers {
             run: storage_buffer(device, "run metrics", &vec![RunMetrics::<T>::default(); layout.batch]),
             collided: storage_buffer(device, "collided flags", &vec![0u32; leaf_count.div_ceil(32)]),
             previous: storage_buffer(device, "previous accelerations", &zeros(state)),
-            jerk: storage_buffer(device, "jerk", &zeros(robot_count)),
+            jerk: storage_buffer(device, "jerk", &zeros(workgroups)),
             vectors: storage_buffer(device, "CG vectors", &zeros(5 * solved)),
             // Either wide scalar (f64, or a pair of f32) takes 8 bytes.
             refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * solved]),
@@ -557,6 +562,7 @@ impl Buffers {
             "pairs" => &self.pairs,
             "unaries" => &self.unaries,
             "unary_params" => &self.unary_params,
+            "unary_centers" => &self.unary_centers,
             "cycle_points" => &self.cycle_points,
             "cycle_current" => &self.cycle_current,
             "offsets" => &self.offsets,
@@ -1157,9 +1163,11 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         let run: Vec<RunMetrics<T>> = self.read(&self.buffers.run, self.counts[3])?;
         let flags =
             |buffer, count: usize| -> Result<Vec<bool>> { Ok(to_bools(self.read(buffer, count.div_ceil(32))?, count)) };
-        let per_copy = self.layout.leaves_per_copy();
-        let collided = flags(&self.buffers.collided, self.counts[3] * per_copy)?;
-        let jerk: Vec<T> = self.read(&self.buffers.jerk, self.counts[1])?;
+        let leaves = self.layout.leaves_per_copy();
+        let collided = flags(&self.buffers.collided, self.counts[3] * leaves)?;
+        // The jerk per copy and workgroup of 64 robots.
+        let groups = self.layout.robots.div_ceil(64);
+        let jerk: Vec<T> = self.read(&self.buffers.jerk, self.counts[3] * groups)?;
         let limited = flags(&self.buffers.limited, self.counts[1])?;
         let (n, u) = (self.layout.robots, self.layout.unaries.len());
         let goals = |buffer| -> Result<Vec<u32>> {
@@ -1181,7 +1189,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
                 let total = m.neighbours_total[0] as f64 + m.neighbours_total[1] as f64 * 2f64.powi(32);
                 Ok(CopyReport {
                     min_distance: (watched && m.observations > 0 && closest < 3.0e38).then_some(closest),
-                    collided: collided[b * per_copy..(b + 1) * per_copy].to_vec(),
+                    collided: collided[b * leaves..(b + 1) * leaves].to_vec(),
                     neighbour_collisions: collided_partners(&partners, b, n)?,
                     neighbours: neighbours
                         .then(|| (m.neighbours_most, total / (m.observations.max(1) as usize * n) as f64)),
@@ -1189,7 +1197,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
                     edge_sum: m.edge_sum.to_f64(),
                     edge_final: m.edge_final.to_f64(),
                     observations: m.observations,
-                    jerk: jerk[b * n..(b + 1) * n].iter().map(|&j| j.to_f64()).sum(),
+                    jerk: jerk[b * groups..(b + 1) * groups].iter().map(|&j| j.to_f64()).sum(),
                     limited: limited[b * n..(b + 1) * n].iter().any(|&l| l),
                     advances: advances[b * u..(b + 1) * u].to_vec(),
                     cycles: cycles[b * u..(b + 1) * u].to_vec(),

@@ -79,17 +79,16 @@ pub struct PairLeaf<T> {
     pub taper_width: T,
 }
 
-/// One unary leaf's own part (WGSL twin: `UnaryEntry` in `shaders/common.wgsl`): its robot,
-/// its parameters in the table of distinct ones, and its centre.
+/// One unary leaf's own part (WGSL twin: `UnaryEntry` in `shaders/common.wgsl`): its robot and
+/// its parameters in the table of distinct ones. Its centre (target, circle centre or obstacle
+/// centre) is in a table of its own, `d` scalars per leaf ([`unary_tables`]).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UnaryEntry<T> {
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct UnaryEntry {
     /// The robot.
     pub robot: u32,
     /// Its [`UnaryParams`] in the parameter table.
     pub params: u32,
-    /// Target, circle centre or obstacle centre.
-    pub center: [T; 3],
 }
 
 /// The parameters of unary leaves, stored once for every leaf that has them (WGSL twin:
@@ -289,7 +288,6 @@ macro_rules! plain {
 
 plain! {
     PairLeaf: 9, 4;
-    UnaryEntry: 3, 2;
     UnaryParams: 14, 8;
     Params: 8, 14;
     Monitor: 3, 2;
@@ -388,9 +386,9 @@ impl<T: GpuReal> From<&Pair> for PairLeaf<T> {
     }
 }
 
-/// The unary leaves of a layout as the shaders take them: one entry per leaf, and the
-/// distinct parameter sets in order of first use.
-pub fn unary_tables<T: GpuReal>(unaries: &[Unary]) -> (Vec<UnaryEntry<T>>, Vec<UnaryParams<T>>) {
+/// The unary leaves of a layout in `dim` dimensions as the shaders take them: one entry per
+/// leaf, the distinct parameter sets in order of first use, and each leaf's centre (`[U][d]`).
+pub fn unary_tables<T: GpuReal>(unaries: &[Unary], dim: usize) -> (Vec<UnaryEntry>, Vec<UnaryParams<T>>, Vec<T>) {
     let mut table: Vec<UnaryParams<T>> = Vec::new();
     let mut index: std::collections::HashMap<Vec<u8>, u32> = std::collections::HashMap::new();
     let entries = unaries
@@ -402,10 +400,11 @@ pub fn unary_tables<T: GpuReal>(unaries: &[Unary]) -> (Vec<UnaryEntry<T>>, Vec<U
                 table.push(params);
                 table.len() as u32 - 1
             });
-            UnaryEntry { robot: u.robot, params, center: u.center.map(T::of) }
+            UnaryEntry { robot: u.robot, params }
         })
         .collect();
-    (entries, table)
+    let centers = unaries.iter().flat_map(|u| u.center[..dim].iter().map(|&c| T::of(c))).collect();
+    (entries, table, centers)
 }
 
 impl<T: GpuReal> From<&Unary> for UnaryParams<T> {
