@@ -7,8 +7,9 @@ mod common;
 
 use common::{swarm_at_rest, swarm_team, Rng};
 use nalgebra::DVector;
-use swarm_rmp::batch::{self, BatchLayout, Pass, RunParams};
+use swarm_rmp::batch::{self, BatchBackend, BatchLayout, Pass, RunParams};
 use swarm_rmp::leaves::{Collision, GoalB, Taper};
+use swarm_rmp::sim::Integrator;
 use swarm_rmp::Framework;
 
 /// Worst per-robot `|a − a_ref| / (1 + |a_ref|)`.
@@ -289,5 +290,25 @@ fn runs_of_500_steps_agree_with_all_pairs_and_repeat_bit_for_bit() {
         let alone = run(&single, framework, 200);
         let n2 = q.len();
         assert!(alone.0[..] == one.0[n2..] && alone.1[..] == one.1[n2..], "{framework}: batch copies interfere");
+    }
+}
+
+#[test]
+fn the_gpu_holds_at_most_256_bytes_per_robot_for_the_forest_and_1_kib_centralized_at_16_neighbours() {
+    // The memory budgets, checked as a count of the pipelines' buffers (deterministic,
+    // not a timing): random-goals at 10,000 robots packed closer (positions scaled by 0.845
+    // about the origin, from about 11.4 to 16 pairs within the cutoff per robot), in float32,
+    // 2-D, semi-implicit Euler: the forest's pipeline within 256 bytes per robot, the
+    // centralized solve's (with its refinement) within 1 KiB. Every buffer is counted once.
+    let robots = 10_000;
+    let s = swarm_rmp::Scenario::find_sized("random-goals", Some(robots), None).unwrap();
+    let packed = &s.positions * 0.845;
+    let layout = BatchLayout::new(s.team().unwrap(), &[(packed.clone(), s.velocities.clone())]).unwrap();
+    let mean = layout.neighbours.unwrap().lists(&packed, 2).indices.len() as f64 / robots as f64;
+    assert!((15.5..16.5).contains(&mean), "{mean} pairs per robot");
+    for (framework, budget) in [(Framework::Decentralized, 256.0), (Framework::Centralized, 1024.0)] {
+        let pipeline = batch::gpu::GpuBatch::<f32>::only(&gpu(), layout.clone(), framework, Integrator::Euler);
+        let bytes = pipeline.unwrap().memory_bytes() as f64 / robots as f64;
+        assert!(bytes <= budget, "{framework}: {bytes} bytes per robot at {mean} pairs per robot");
     }
 }
