@@ -469,6 +469,11 @@ impl Buffers {
         let state = robot_count * layout.dim;
         // The centralized solve's state-sized vectors (none for a forest-only pipeline).
         let solved = if scope.centralized { state } else { 0 };
+        // The centralized solve's preconditioner (none for a forest-only pipeline).
+        let grouping =
+            if scope.centralized { [&layout.groups[..], &layout.factor_offsets].concat() } else { Vec::new() };
+        let factor_count =
+            layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * scope.centralized as usize;
         // RK4's start and sums (none for an Euler-only pipeline).
         let staged = if scope.rk4 { state } else { 0 };
         // The neighbour collision's leaf, stored once after the listed pairs.
@@ -531,17 +536,13 @@ impl Buffers {
             refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * solved]),
             refinement: storage_buffer(device, "refinement state", &vec![0u8; REFINEMENT_BYTES * layout.batch]),
             scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
-            coefficients: storage_buffer(device, "Lanczos coefficients", &zeros(2 * LANCZOS_ROUNDS * layout.batch)),
-            grouping: storage_buffer(
+            coefficients: storage_buffer(
                 device,
-                "preconditioner groups",
-                &[&layout.groups[..], &layout.factor_offsets].concat(),
+                "Lanczos coefficients",
+                &zeros(2 * LANCZOS_ROUNDS * layout.batch * scope.centralized as usize),
             ),
-            factors: storage_buffer(
-                device,
-                "preconditioner factors",
-                &zeros(layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize),
-            ),
+            grouping: storage_buffer(device, "preconditioner groups", &grouping),
+            factors: storage_buffer(device, "preconditioner factors", &zeros(factor_count)),
             knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
             energies: storage_buffer(device, "leaf energies", &zeros(slot_count + robot_count)),
             monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
@@ -776,7 +777,8 @@ pub fn open_for(
 /// What a pipeline can run; it leaves out the buffers and kernels of the rest.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Scope {
-    /// The centralized solve (five state-sized vectors, the refinement's two, its kernels).
+    /// The centralized solve (five state-sized vectors, the refinement's two, the preconditioner's
+    /// groups and factors, the Lanczos coefficients, its kernels).
     centralized: bool,
     /// RK4 (the step's start and the stages' sums: four state-sized vectors).
     rk4: bool,
@@ -812,9 +814,9 @@ impl<T: GpuReal> GpuBatch<T> {
     }
 
     /// A pipeline for runs of `framework` with `integrator` only. The RMP-forest's leaves out
-    /// the centralized solve's buffers (five state-sized vectors and the refinement's two) and
-    /// kernels; semi-implicit Euler's leaves out RK4's start and sums (four state-sized
-    /// vectors). It refuses other runs.
+    /// the centralized solve's buffers (five state-sized vectors, the refinement's two, the
+    /// preconditioner's tables) and kernels; semi-implicit Euler's leaves out RK4's start and
+    /// sums (four state-sized vectors). It refuses other runs.
     pub fn only(gpu: &Gpu, layout: BatchLayout, framework: crate::Framework, integrator: Integrator) -> Result<Self> {
         let scope =
             Scope { centralized: framework == crate::Framework::Centralized, rk4: integrator == Integrator::Rk4 };
@@ -851,7 +853,10 @@ impl<T: GpuReal> GpuBatch<T> {
             ("robot RMPs", robot_count * rmp_entries(layout.dim).len() * width),
             ("RK4 start states", 2 * robot_count * layout.dim * width * scope.rk4 as usize),
             ("CG vectors", 5 * robot_count * layout.dim * width * centralized as usize),
-            ("preconditioner factors", layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * width),
+            (
+                "preconditioner factors",
+                layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * width * centralized as usize,
+            ),
         ] {
             if bytes > limit {
                 return Err(Error::Gpu {
