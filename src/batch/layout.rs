@@ -1,7 +1,8 @@
 //! The batched swarm layout, shared by every batched backend: `B` independent copies of a team
 //! of `N` robots, the pair and unary leaf tables shared by all copies (with the reference's own
-//! `f64` leaves), the cycling goals' points, and each robot's CSR range of the slots its leaves
-//! write (the fixed order of the per-robot reduction). Backends keep their own state buffers;
+//! `f64` leaves), the cycling goals' points, and each robot's CSR range of its leaves: the
+//! pair slots it reads and the unary leaves it evaluates (the fixed order of the per-robot
+//! reduction). Backends keep their own state buffers;
 //! the layout holds the initial states.
 
 use nalgebra::DVector;
@@ -11,7 +12,7 @@ use crate::goal::Goal;
 use crate::leaves::{Collision, Damper, DistanceA, DistanceB, GoalA, GoalB};
 use crate::team::{NeighbourCollision, Subtask, Team};
 
-/// A flag in a CSR entry: the entry is a unary slot, not a pair slot's end.
+/// A flag in a CSR entry: the entry is a unary leaf, not a pair slot's end.
 pub const ENTRY_UNARY: u32 = 1 << 31;
 
 /// `Unary::group` of a cycle that advances alone.
@@ -43,7 +44,7 @@ pub struct Pair {
     pub kind: PairKind,
 }
 
-/// The leaf of a unary slot.
+/// The leaf of a unary subtask.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum UnaryKind {
     /// Goal attractor RMPa (SPEC §3.5), with its bump-integral knots (SPEC §6) at
@@ -127,7 +128,7 @@ pub struct BatchLayout {
     pub bump_knots: Vec<f64>,
     /// Robot `i`'s entries are `entries[offsets[i]..offsets[i + 1]]`.
     pub offsets: Vec<u32>,
-    /// `2p + end` for a pair slot's end, `ENTRY_UNARY | u` for a unary slot.
+    /// `2p + end` for a pair slot's end, `ENTRY_UNARY | u` for unary leaf `u`.
     pub entries: Vec<u32>,
     /// Initial positions, `[B][N d]` (each copy a flat team vector).
     pub positions: Vec<f64>,
@@ -339,7 +340,7 @@ impl BatchLayout {
         self.pairs.len() + self.unaries.len()
     }
 
-    /// The most slots one robot's row of the root system sums (its widest CSR range).
+    /// The most leaves one robot's row of the root system sums (its widest CSR range).
     pub fn widest_row(&self) -> usize {
         self.offsets.windows(2).map(|w| (w[1] - w[0]) as usize).max().unwrap_or(0)
     }
@@ -353,7 +354,7 @@ impl BatchLayout {
 }
 
 /// Each robot's entries in the fixed order of the reduction: its pair-slot ends by pair index,
-/// then its unary slots by index.
+/// then its unary leaves by index.
 fn csr(robots: usize, pairs: &[Pair], unaries: &[Unary]) -> (Vec<u32>, Vec<u32>) {
     let mut counts = vec![0u32; robots + 1];
     for leaf in pairs {

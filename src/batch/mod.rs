@@ -3,9 +3,10 @@
 //! ([`cpu`], `f64` and multi-threaded: `--backend cpu`; in `f32` the GPU's twin) and the GPU
 //! ([`gpu`], a WGSL kernel per stage in `shaders/`).
 //!
-//! 1. evaluate: every pair and unary leaf, pulled back into its robots' slots;
-//! 2. reduce: each robot gathers its slots over its CSR range, in a fixed order, then its
-//!    pairs of a neighbour collision over its neighbour list (SPEC §3.2.1);
+//! 1. evaluate: every pair leaf, pulled back into its slot;
+//! 2. reduce: each robot gathers its RMP over its CSR range, in a fixed order (the slots of
+//!    its pair leaves, and its unary leaves, evaluated there), then its pairs of a neighbour
+//!    collision over its neighbour list (SPEC §3.2.1);
 //! 3. resolve: one `d×d` solve per robot (the RMP-forest, SPEC §5), or conjugate gradients on
 //!    the centralized root system (SPEC §4);
 //! 4. integrate: semi-implicit Euler or RK4 with the limits, and the cycling goals; the run's
