@@ -1,5 +1,5 @@
 // The neighbour search on the GPU (SPEC §3.2.1; CPU twin: src/neighbours.rs): each copy's
-// robots hashed by cell into a table of `table` buckets (the power of two from N to 2N),
+// robots hashed by cell into a table of `table` buckets (N rounded up to whole scan blocks),
 // counted with integer atomics, the counts scanned in place into bucket starts, the robots
 // scattered into their buckets; each robot's neighbours gathered from the 3^d buckets around
 // its cell and counted, the counts scanned in place into list starts (the same scan), and the
@@ -63,7 +63,7 @@ fn cell_of(p: vec3<real>) -> vec3<i32> {
 fn hash(c: vec3<i32>) -> u32 {
     var h = (bitcast<u32>(c.x) * 0x9E3779B1u) ^ (bitcast<u32>(c.y) * 0x85EBCA77u) ^ (bitcast<u32>(c.z) * 0xC2B2AE3Du);
     h = h ^ (h >> 15u);
-    return h & (params.table - 1u);
+    return h % params.table;
 }
 
 // Robot i's bucket in copy b (computed where needed rather than stored).

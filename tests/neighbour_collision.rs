@@ -298,17 +298,24 @@ fn the_gpu_holds_at_most_256_bytes_per_robot_for_the_forest_and_1_kib_centralize
     // The memory budgets, checked as a count of the pipelines' buffers (deterministic,
     // not a timing): random-goals at 10,000 robots packed closer (positions scaled by 0.845
     // about the origin, from about 11.4 to 16 pairs within the cutoff per robot), in float32,
-    // 2-D, semi-implicit Euler: the forest's pipeline within 256 bytes per robot, the
-    // centralized solve's (with its refinement) within 1 KiB. Every buffer is counted once.
+    // 2-D: the forest's pipeline within 256 bytes per robot with either integrator (RK4 adds
+    // 32), the centralized solve's (with its refinement, and RK4) within 1 KiB. Every buffer is
+    // counted once.
     let robots = 10_000;
     let s = swarm_rmp::Scenario::find_sized("random-goals", Some(robots), None).unwrap();
     let packed = &s.positions * 0.845;
     let layout = BatchLayout::new(s.team().unwrap(), &[(packed.clone(), s.velocities.clone())]).unwrap();
     let mean = layout.neighbours.unwrap().lists(&packed, 2).indices.len() as f64 / robots as f64;
     assert!((15.5..16.5).contains(&mean), "{mean} pairs per robot");
-    for (framework, budget) in [(Framework::Decentralized, 256.0), (Framework::Centralized, 1024.0)] {
-        let pipeline = batch::gpu::GpuBatch::<f32>::only(&gpu(), layout.clone(), framework, Integrator::Euler);
+    let pipelines = [
+        (Framework::Decentralized, Integrator::Euler, 256.0),
+        (Framework::Decentralized, Integrator::Rk4, 256.0),
+        (Framework::Centralized, Integrator::Rk4, 1024.0),
+    ];
+    for (framework, integrator, budget) in pipelines {
+        let pipeline = batch::gpu::GpuBatch::<f32>::only(&gpu(), layout.clone(), framework, integrator);
         let bytes = pipeline.unwrap().memory_bytes() as f64 / robots as f64;
-        assert!(bytes <= budget, "{framework}: {bytes} bytes per robot at {mean} pairs per robot");
+        eprintln!("{framework}, {integrator:?}: {bytes} bytes per robot at {mean} pairs per robot");
+        assert!(bytes <= budget, "{framework}, {integrator:?}: {bytes} bytes per robot at {mean} pairs per robot");
     }
 }

@@ -90,7 +90,8 @@ impl GpuSearch {
         cutoff: f64,
         capacity: usize,
     ) -> Result<Self> {
-        let table = robots.next_power_of_two().max(SCAN_BLOCK);
+        // About one bucket per robot: N rounded up to whole scan blocks.
+        let table = robots.max(1).next_multiple_of(SCAN_BLOCK);
         let (blocks, robot_blocks) = (table / SCAN_BLOCK, (robots + 1).div_ceil(SCAN_BLOCK));
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
