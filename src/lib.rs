@@ -12,6 +12,7 @@
 //! - a [`neighbours`] search for collision avoidance with a cutoff (SPEC §3.2.1);
 //! - [`scenario`] files (TOML) and the paper's built-in scenarios (SPEC §7);
 //! - [`sim`]ulation with metrics and the Lyapunov monitor (SPEC §6), and [`plot`]s;
+//! - a counter-based [`random`] generator, the same bits in Rust and WGSL;
 //! - the [`batch`]ed pipeline behind one interface ([`batch::BatchBackend`]): a fast
 //!   multi-threaded `f64` CPU backend and a WGSL GPU backend, both tested against the exact
 //!   reference above ([`sim::Backend`] names the three).
@@ -31,6 +32,7 @@ pub mod gpu;
 pub mod leaves;
 pub mod neighbours;
 pub mod plot;
+pub mod random;
 mod real;
 mod rmp;
 pub mod scenario;
