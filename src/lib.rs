@@ -12,7 +12,8 @@
 //! - a [`neighbours`] search for collision avoidance with a cutoff (SPEC §3.2.1);
 //! - [`scenario`] files (TOML) and the paper's built-in scenarios (SPEC §7);
 //! - [`sim`]ulation with metrics and the Lyapunov monitor (SPEC §6), and [`plot`]s;
-//! - a counter-based [`random`] generator, the same bits in Rust and WGSL;
+//! - a counter-based [`random`] generator, the same bits in Rust and WGSL, and the
+//!   [`stats`] of randomized runs (Wilson intervals, quantiles);
 //! - the [`batch`]ed pipeline behind one interface ([`batch::BatchBackend`]): a fast
 //!   multi-threaded `f64` CPU backend and a WGSL GPU backend, both tested against the exact
 //!   reference above ([`sim::Backend`] names the three).
@@ -37,6 +38,7 @@ mod real;
 mod rmp;
 pub mod scenario;
 pub mod sim;
+pub mod stats;
 pub mod taskmap;
 mod team;
 mod tree;

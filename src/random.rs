@@ -14,7 +14,8 @@
 //! ```
 
 /// The generator in WGSL (`shaders/philox.wgsl`): `philox4x32_10(counter: vec4<u32>, key:
-/// vec2<u32>) -> vec4<u32>` and `unit_open(word: u32) -> f32`, for shaders to include.
+/// vec2<u32>) -> vec4<u32>`, `unit_open(word: u32) -> f32` and `normal_pair(w0: u32, w1: u32)
+/// -> vec2<f32>`, for shaders to include.
 pub const PHILOX_WGSL: &str = include_str!("../shaders/philox.wgsl");
 
 /// Philox's multipliers.
@@ -44,6 +45,17 @@ pub fn philox4x32_10(counter: [u32; 4], key: [u32; 2]) -> [u32; 4] {
         c = [hi1 ^ c[1] ^ k[0], lo1, hi0 ^ c[3] ^ k[1], lo0];
     }
     c
+}
+
+/// Two independent standard normal draws from two random words: the Box–Muller transform of
+/// their uniforms ([`unit_open`]), `√(−2 ln u₀) (cos θ, sin θ)` with `θ = 2π (u₁ − ½)` in
+/// (−π, π), where GPUs' sine and cosine are accurate. In f64 here; the WGSL twin computes the
+/// same in f32.
+pub fn normal_pair(w0: u32, w1: u32) -> [f64; 2] {
+    let (u0, u1) = (unit_open(w0) as f64, unit_open(w1) as f64);
+    let r = (-2.0 * u0.ln()).sqrt();
+    let theta = std::f64::consts::TAU * (u1 - 0.5);
+    [r * theta.cos(), r * theta.sin()]
 }
 
 /// A uniform in the open interval (0, 1) from a random word: its top 24 bits and a half, times

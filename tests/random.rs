@@ -3,7 +3,7 @@
 //! uniforms, bit for bit, from both over a run of counters.
 
 use swarm_rmp::gpu::Gpu;
-use swarm_rmp::random::{philox4x32_10, unit_open, PHILOX_WGSL};
+use swarm_rmp::random::{normal_pair, philox4x32_10, unit_open, PHILOX_WGSL};
 
 /// Random123's `kat_vectors`, the three `philox4x32 10` lines: counter, key, answer.
 const KNOWN: [([u32; 4], [u32; 2], [u32; 4]); 3] = [
@@ -72,4 +72,47 @@ fn the_gpu_draws_the_cpus_words_and_uniforms_bit_for_bit() {
     // The extremes of the map to (0, 1).
     assert_eq!(unit_open(0), 0.5 / 16_777_216.0);
     assert_eq!(unit_open(u32::MAX), 1.0 - 0.5 / 16_777_216.0);
+}
+
+#[test]
+fn normal_draws_agree_between_cpu_and_gpu_and_have_unit_variance() {
+    // The GPU computes Box–Muller in f32 and the CPU in f64 from the same uniforms: within
+    // 1e-4 (r ≤ 5.9 and θ in (−π, π) carry f32's 6e-8 relative rounding; lavapipe's log, sin
+    // and cos are within a few ulp, far inside WGSL's own 2⁻¹¹ bound for sin and cos).
+    let cases: Vec<([u32; 4], [u32; 2])> = (0..4096u32).map(|i| ([i, 3, 0, 0], [11, 0])).collect();
+    let source = format!(
+        "{PHILOX_WGSL}
+        @group(0) @binding(0) var<storage, read_write> v: array<u32>; // 6 words in, 2 floats out
+        @compute @workgroup_size(1) fn main() {{
+            for (var o = 0u; o < arrayLength(&v); o += 6u) {{
+                let w = philox4x32_10(vec4<u32>(v[o], v[o + 1u], v[o + 2u], v[o + 3u]), vec2<u32>(v[o + 4u], v[o + 5u]));
+                let z = normal_pair(w.x, w.y);
+                v[o] = bitcast<u32>(z.x);
+                v[o + 1u] = bitcast<u32>(z.y);
+            }}
+        }}"
+    );
+    let input: Vec<u32> = cases.iter().flat_map(|(c, k)| [c[0], c[1], c[2], c[3], k[0], k[1]]).collect();
+    let output = gpu().run_once(&source, &input).unwrap();
+    for (got, (counter, key)) in output.chunks_exact(6).zip(&cases) {
+        let w = philox4x32_10(*counter, *key);
+        let want = normal_pair(w[0], w[1]);
+        for (g, c) in got[..2].iter().zip(want) {
+            assert!((f32::from_bits(*g) as f64 - c).abs() < 1e-4, "counter {counter:?}: {} vs {c}", f32::from_bits(*g));
+        }
+    }
+    // 2·10⁵ draws from fixed counters: mean within 0.015 of 0 and variance within 0.025 of 1
+    // (about five standard errors, 1/√n and √(2/n)), and a fourth moment near 3.
+    let draws: Vec<f64> = (0..100_000u32)
+        .flat_map(|i| {
+            let w = philox4x32_10([i, 0, 0, 0], [2026, 12]);
+            normal_pair(w[0], w[1])
+        })
+        .collect();
+    let n = draws.len() as f64;
+    let mean = draws.iter().sum::<f64>() / n;
+    let var = draws.iter().map(|z| (z - mean).powi(2)).sum::<f64>() / n;
+    let fourth = draws.iter().map(|z| (z - mean).powi(4)).sum::<f64>() / n;
+    assert!(mean.abs() < 0.015 && (var - 1.0).abs() < 0.025, "mean {mean}, variance {var}");
+    assert!((fourth - 3.0).abs() < 0.15, "fourth moment {fourth}");
 }

@@ -171,10 +171,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// leaves), keeping the couplings for a centralized solve and, at a monitored step's
     /// start, the pairs' energies.
     pub(super) fn reduce_neighbours(&mut self) {
+        let monitored = self.recording();
         let Some(nb) = self.neighbourhood.as_mut() else { return };
         let n = self.layout.robots;
         let forest = self.run.framework == crate::Framework::Decentralized;
-        let monitored = self.run.monitor && self.clock.fraction == 0.0;
         for b in 0..self.layout.batch {
             let (x, v) = (&self.x[b * n..(b + 1) * n], &self.v[b * n..(b + 1) * n]);
             nb.refresh(b, x);
