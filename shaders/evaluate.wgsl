@@ -18,18 +18,6 @@ fn put_energy(k: u32, e: real) {
     }
 }
 
-fn load(buffer_is_position: bool, b: u32, r: u32) -> vec3<real> {
-    var v = vec3<real>(0.0);
-    for (var k = 0u; k < params.dim; k++) {
-        if buffer_is_position {
-            v[k] = positions[soa(params, k, b, r)];
-        } else {
-            v[k] = velocities[soa(params, k, b, r)];
-        }
-    }
-    return v;
-}
-
 fn write_slot(k: u32, fa: vec3<real>, fb: vec3<real>, mu_a: real, mu_b: real, lambda: real, n: vec3<real>) {
     let o = k * SLOT;
     for (var c = 0u; c < 3u; c++) {
@@ -44,10 +32,10 @@ fn write_slot(k: u32, fa: vec3<real>, fb: vec3<real>, mu_a: real, mu_b: real, la
 
 fn evaluate_pair(b: u32, p: u32) {
     let leaf = pairs[p];
-    let xi = load(true, b, leaf.i);
-    let xj = load(true, b, leaf.j);
-    let vi = load(false, b, leaf.i);
-    let vj = load(false, b, leaf.j);
+    let xi = robot_state(true, b, leaf.i);
+    let xj = robot_state(true, b, leaf.j);
+    let vi = robot_state(false, b, leaf.i);
+    let vj = robot_state(false, b, leaf.j);
     let k = b * params.pairs + p;
     if leaf.kind == 2u {
         // Distance RMPb on (x_i, x_j): M = c I on both robots, no coupling (SPEC §3.4); the

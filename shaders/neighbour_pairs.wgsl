@@ -56,11 +56,11 @@ fn observe_robots(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocatio
     var within = 0u;
     if i < params.robots {
         let k = b * params.robots + i;
-        let x = neighbour_load(true, b, i);
+        let x = robot_state(true, b, i);
         let safety = pairs[params.pairs].scale;
         for (var e = 0u; e < neighbour_count(b, i); e++) {
             let j = lists[neighbour_entry(b, i, e)];
-            let rho = length(x - neighbour_load(true, b, j));
+            let rho = length(x - robot_state(true, b, j));
             if rho < params.cutoff {
                 within++;
                 if j > i {

@@ -3,8 +3,7 @@
 // `positions`, `velocities`, and the search's `lists` ([B][capacity]) and `list_starts`
 // ([B][N + 1]: robot i's list spans [list_starts[i], list_starts[i + 1]) of its copy's).
 // The pair's geometry is the lower-numbered robot's, mirrored for the other (n → −n, ṙ → −ṙ),
-// so both ends of a pair see the same bits. Components are read without a loop (llvmpipe caps an invocation's
-// loop trips, which a centralized solve spends on its rounds).
+// so both ends of a pair see the same bits. The robots' states are read by robot_state.wgsl.
 // CPU twin: `contribution` in src/batch/cpu/neighbours.rs.
 
 // Robot i's side of the pair with its list entry j: the force on i, the metric weight μ along
@@ -16,21 +15,6 @@ struct NeighbourTerm {
     mu: real,
     n: vec3<real>,
     energy: real,
-}
-
-fn neighbour_component(buffer_is_position: bool, b: u32, r: u32, c: u32) -> real {
-    if buffer_is_position {
-        return positions[soa(params, c, b, r)];
-    }
-    return velocities[soa(params, c, b, r)];
-}
-
-fn neighbour_load(buffer_is_position: bool, b: u32, r: u32) -> vec3<real> {
-    var v = vec3<real>(neighbour_component(buffer_is_position, b, r, 0u), neighbour_component(buffer_is_position, b, r, 1u), 0.0);
-    if params.dim == 3u {
-        v.z = neighbour_component(buffer_is_position, b, r, 2u);
-    }
-    return v;
 }
 
 // Robot i's neighbours in copy b: its list's entries, none where its copy's lists ran out of
@@ -51,10 +35,10 @@ fn neighbour_term(b: u32, i: u32, e: u32, forest: bool) -> NeighbourTerm {
     let low = i < j;
     let a = min(i, j);
     let c = max(i, j);
-    let va = neighbour_load(false, b, a);
-    let vc = neighbour_load(false, b, c);
+    let va = robot_state(false, b, a);
+    let vc = robot_state(false, b, c);
     let s = leaf.scale;
-    let g = geometry(neighbour_load(true, b, a) - neighbour_load(true, b, c), va - vc, s, leaf.offset);
+    let g = geometry(robot_state(true, b, a) - robot_state(true, b, c), va - vc, s, leaf.offset);
     let sign = select(real(-1.0), real(1.0), low);
     var out: NeighbourTerm;
     out.j = j;

@@ -32,8 +32,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     let b = k / params.robots;
     let i = k % params.robots;
-    let x = neighbour_load(true, b, i);
-    let v = neighbour_load(false, b, i);
+    let x = robot_state(true, b, i);
+    let v = robot_state(false, b, i);
     var f = vec3<real>(0.0);
     // M as xx, xy, xz, yy, yz, zz.
     var m = array<real, 6>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);

@@ -37,13 +37,21 @@ pub(crate) const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The stages' shaders in order, without the shared definitions.
 pub const STAGES: [(&str, &str); 9] = [
-    ("evaluate", concat!(include_str!("../../shaders/pair.wgsl"), include_str!("../../shaders/evaluate.wgsl"))),
+    (
+        "evaluate",
+        concat!(
+            include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/robot_state.wgsl"),
+            include_str!("../../shaders/evaluate.wgsl")
+        ),
+    ),
     (
         "reduce",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
             include_str!("../../shaders/unary.wgsl"),
             include_str!("../../shaders/unary_term.wgsl"),
+            include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/reduce.wgsl")
         ),
@@ -54,6 +62,7 @@ pub const STAGES: [(&str, &str); 9] = [
         "cg",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/rmp.wgsl"),
             include_str!("../../shaders/cg.wgsl"),
@@ -66,6 +75,7 @@ pub const STAGES: [(&str, &str); 9] = [
         concat!(
             include_str!("../../shaders/wide_f64.wgsl"),
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/rmp.wgsl"),
             include_str!("../../shaders/cg.wgsl"),
@@ -77,6 +87,7 @@ pub const STAGES: [(&str, &str); 9] = [
         concat!(
             include_str!("../../shaders/wide_ds.wgsl"),
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/rmp.wgsl"),
             include_str!("../../shaders/cg.wgsl"),
@@ -87,6 +98,7 @@ pub const STAGES: [(&str, &str); 9] = [
         "neighbour_pairs",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/neighbour_pairs.wgsl")
         ),
