@@ -465,7 +465,7 @@ impl Buffers {
         let leaf_count = layout.batch * layout.leaves_per_copy();
         // Goals that cycle have a point, an arrival flag and a count of advances; other goals
         // none (a word stands in for each buffer).
-        let goal_count = if layout.has_cycles() { layout.batch * layout.unaries.len() } else { 1 };
+        let goal_count = cycling_goals(layout).max(1);
         let state = robot_count * layout.dim;
         // The centralized solve's state-sized vectors (none for a forest-only pipeline).
         let solved = if scope.centralized { state } else { 0 };
@@ -480,7 +480,7 @@ impl Buffers {
         let neighbour_leaf = layout.neighbour_pair(0, 0);
         let pairs: Vec<PairLeaf<T>> = layout.pairs.iter().chain(&neighbour_leaf).map(PairLeaf::from).collect();
         let neighbour_robots = if neighbour_leaf.is_some() { robot_count } else { 0 };
-        let workgroups = layout.batch * layout.robots.div_ceil(64);
+        let workgroups = layout.batch * robot_workgroups(layout);
         let reals = |flat: &[f64]| flat.iter().map(|&v| T::of(v)).collect::<Vec<T>>();
         let positions = storage_buffer(device, "positions", &reals(&layout.to_soa(&layout.positions)));
         let search = match layout.neighbours {
@@ -746,9 +746,20 @@ fn collided_partners(partners: &[u32], b: usize, n: usize) -> Result<Vec<(u32, u
     Ok(pairs)
 }
 
-/// The first `count` flags of a bit set (bit `k % 32` of word `k / 32` is flag `k`).
-fn to_bools(words: Vec<u32>, count: usize) -> Vec<bool> {
-    (0..count).map(|k| words[k / 32] >> (k % 32) & 1 == 1).collect()
+/// Workgroups of 64 robots one copy of `layout` takes where no workgroup spans two copies
+/// (twin: `robot_workgroups` in `shaders/common.wgsl`).
+fn robot_workgroups(layout: &BatchLayout) -> usize {
+    layout.robots.div_ceil(64)
+}
+
+/// The unary leaves of all copies of `layout` whose goals cycle, as the goal kernels count
+/// them: every unary leaf where some goal cycles, none otherwise.
+fn cycling_goals(layout: &BatchLayout) -> usize {
+    if layout.has_cycles() {
+        layout.batch * layout.unaries.len()
+    } else {
+        0
+    }
 }
 
 /// Opens the pipeline for `layout` in `precision` on `gpu`; float64 on an adapter without it
@@ -919,8 +930,7 @@ impl<T: GpuReal> GpuBatch<T> {
             return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
         }
         let groups = layout.batch * (layout.groups.len() - 1);
-        let goals = if layout.has_cycles() { layout.batch * layout.unaries.len() } else { 0 };
-        let counts = [slot_count, robot_count, goals, layout.batch, groups];
+        let counts = [slot_count, robot_count, cycling_goals(&layout), layout.batch, groups];
         Ok(Self {
             gpu: gpu.clone(),
             rounds_per_dispatch: rounds_per_dispatch(&layout, capacity) as usize,
@@ -961,7 +971,7 @@ impl<T: GpuReal> GpuBatch<T> {
                         Threads::Goals => self.counts[2].div_ceil(64),
                         Threads::Copies => self.counts[3],
                         Threads::Groups => self.counts[4].div_ceil(64),
-                        Threads::RobotsByCopy => self.layout.batch * self.layout.robots.div_ceil(64),
+                        Threads::RobotsByCopy => self.layout.batch * robot_workgroups(&self.layout),
                         Threads::Grid(_) => 1,
                     };
                     if groups == 0 {
@@ -1061,6 +1071,12 @@ impl<T: GpuReal> GpuBatch<T> {
         read_back(&self.gpu.device, &self.gpu.queue, buffer, len)
     }
 
+    /// The first `count` flags of a bit set (bit `k % 32` of word `k / 32` is flag `k`).
+    fn read_flags(&self, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<bool>> {
+        let words: Vec<u32> = self.read(buffer, count.div_ceil(32))?;
+        Ok((0..count).map(|k| words[k / 32] >> (k % 32) & 1 == 1).collect())
+    }
+
     fn read_f64(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<f64>> {
         Ok(self.read::<T>(buffer, len)?.into_iter().map(T::to_f64).collect())
     }
@@ -1146,8 +1162,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn singular(&mut self) -> Result<Vec<bool>> {
-        let robots = self.counts[1];
-        Ok(to_bools(self.read(&self.buffers.singular, robots.div_ceil(32))?, robots))
+        self.read_flags(&self.buffers.singular, self.counts[1])
     }
 
     fn cg(&mut self) -> Result<Vec<CgReport>> {
@@ -1166,14 +1181,12 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
 
     fn report(&mut self) -> Result<Vec<CopyReport>> {
         let run: Vec<RunMetrics<T>> = self.read(&self.buffers.run, self.counts[3])?;
-        let flags =
-            |buffer, count: usize| -> Result<Vec<bool>> { Ok(to_bools(self.read(buffer, count.div_ceil(32))?, count)) };
         let leaves = self.layout.leaves_per_copy();
-        let collided = flags(&self.buffers.collided, self.counts[3] * leaves)?;
+        let collided = self.read_flags(&self.buffers.collided, self.counts[3] * leaves)?;
         // The jerk per copy and workgroup of 64 robots.
-        let groups = self.layout.robots.div_ceil(64);
+        let groups = robot_workgroups(&self.layout);
         let jerk: Vec<T> = self.read(&self.buffers.jerk, self.counts[3] * groups)?;
-        let limited = flags(&self.buffers.limited, self.counts[1])?;
+        let limited = self.read_flags(&self.buffers.limited, self.counts[1])?;
         let (n, u) = (self.layout.robots, self.layout.unaries.len());
         let goals = |buffer| -> Result<Vec<u32>> {
             match self.counts[2] {
