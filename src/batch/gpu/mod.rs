@@ -422,9 +422,9 @@ struct Buffers {
     monitors: wgpu::Buffer,
     /// The neighbour search, with a neighbour collision.
     search: Option<GpuSearch>,
-    /// The search's lists and list starts (a word each without one).
-    lists: wgpu::Buffer,
-    list_starts: wgpu::Buffer,
+    /// A word bound as the lists and list starts without a search (`named` gives the search's
+    /// own with one).
+    no_lists: wgpu::Buffer,
     /// Per copy and workgroup of 64 robots: the closest neighbour pair, and the most and total
     /// pairs within the cutoff, at the last observation.
     closest: wgpu::Buffer,
@@ -495,7 +495,6 @@ impl Buffers {
                 capacity,
             )?),
         };
-        let word = || storage_buffer(device, "no neighbours", &[0u32]);
         let mut partners = vec![NO_PARTNER; neighbour_robots * (PARTNERS + 1)];
         partners.iter_mut().skip(PARTNERS).step_by(PARTNERS + 1).for_each(|more| *more = 0);
         let (unaries, unary_params, unary_centers) = unary_tables::<T>(&layout.unaries, layout.dim);
@@ -546,8 +545,7 @@ impl Buffers {
             knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
             energies: storage_buffer(device, "leaf energies", &zeros(slot_count + robot_count)),
             monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
-            lists: search.as_ref().map_or_else(word, |s| s.lists.clone()),
-            list_starts: search.as_ref().map_or_else(word, |s| s.list_starts.clone()),
+            no_lists: storage_buffer(device, "no neighbours", &[0u32]),
             search,
             closest: storage_buffer(device, "closest neighbours", &zeros(workgroups)),
             counted: storage_buffer(device, "neighbours counted", &vec![0u32; 2 * workgroups]),
@@ -593,8 +591,8 @@ impl Buffers {
             "knots" => &self.knots,
             "energies" => &self.energies,
             "monitors" => &self.monitors,
-            "lists" => &self.lists,
-            "list_starts" => &self.list_starts,
+            "lists" => self.search.as_ref().map_or(&self.no_lists, |s| s.lists()),
+            "list_starts" => self.search.as_ref().map_or(&self.no_lists, |s| s.list_starts()),
             "closest" => &self.closest,
             "counted" => &self.counted,
             "partners" => &self.partners,
@@ -1003,7 +1001,6 @@ impl<T: GpuReal> GpuBatch<T> {
     fn grow_lists(&mut self, capacity: usize) {
         let search = self.buffers.search.as_mut().expect("a neighbour search");
         search.grow::<T>(&self.gpu, capacity);
-        self.buffers.lists = search.lists.clone();
         let group = search.kernels[0].1.clone();
         self.search_kernels.iter_mut().for_each(|k| k.bind_group = group.clone());
         for (index, stage) in self.stages.iter_mut().enumerate() {

@@ -48,14 +48,11 @@ pub struct GpuSearch {
     params: SearchParams<f64>,
     uniform: wgpu::Buffer,
     positions: wgpu::Buffer,
-    /// Each copy's lists, `[B][capacity]`: robot `i`'s neighbours, ascending, from its start.
-    pub(super) lists: wgpu::Buffer,
-    /// Where each robot's list starts in its copy's, then the copy's pairs, `[B][N + 1]`.
-    pub(super) list_starts: wgpu::Buffer,
     /// Per copy: its pairs at the last search, then, the first time its lists did not fit,
     /// its pairs and the robot whose list did not (`[B][3]`).
     totals: wgpu::Buffer,
-    /// Its buffers in `@binding` order, and their layout.
+    /// Its buffers in `@binding` order (the lists and list starts among them: [`GpuSearch::lists`],
+    /// [`GpuSearch::list_starts`]), and their layout.
     bound: Vec<wgpu::Buffer>,
     bind_layout: wgpu::BindGroupLayout,
     /// Its kernels in order with their workgroup grids.
@@ -132,16 +129,8 @@ impl GpuSearch {
         let totals = storage_buffer(device, "neighbour totals", &zeros(3 * batch));
         let source =
             format!("{}\n{}\n{}", T::PRELUDE, crate::batch::COMMON, include_str!("../../../shaders/neighbours.wgsl"));
-        let bound = vec![
-            uniform.clone(),
-            positions.clone(),
-            counts,
-            block_sums,
-            sorted,
-            lists.clone(),
-            list_starts.clone(),
-            totals.clone(),
-        ];
+        let bound =
+            vec![uniform.clone(), positions.clone(), counts, block_sums, sorted, lists, list_starts, totals.clone()];
         let access = |k: usize| [Access::Uniform, Access::Read].get(k).copied().unwrap_or(Access::Write);
         let bindings: Vec<(&wgpu::Buffer, Access)> = bound.iter().enumerate().map(|(k, b)| (b, access(k))).collect();
         let stage = super::module_with(device, "neighbours", source, &bindings);
@@ -177,13 +166,21 @@ impl GpuSearch {
             params,
             uniform,
             positions,
-            lists,
-            list_starts,
             totals,
             bound,
             bind_layout: stage.bind_layout,
             kernels,
         })
+    }
+
+    /// Each copy's lists, `[B][capacity]`: robot `i`'s neighbours, ascending, from its start.
+    pub(super) fn lists(&self) -> &wgpu::Buffer {
+        &self.bound[LISTS]
+    }
+
+    /// Where each robot's list starts in its copy's, then the copy's pairs, `[B][N + 1]`.
+    pub(super) fn list_starts(&self) -> &wgpu::Buffer {
+        &self.bound[LISTS + 1]
     }
 
     /// Bytes of its buffers other than the constants and positions.
@@ -197,8 +194,7 @@ impl GpuSearch {
         self.capacity = capacity;
         self.params.capacity = capacity as u32;
         gpu.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&in_scalar::<T>(self.params)));
-        self.lists = storage_buffer(&gpu.device, "neighbour lists", &vec![0u32; self.batch * capacity]);
-        self.bound[LISTS] = self.lists.clone();
+        self.bound[LISTS] = storage_buffer(&gpu.device, "neighbour lists", &vec![0u32; self.batch * capacity]);
         let buffers: Vec<&wgpu::Buffer> = self.bound.iter().collect();
         let group = super::bind_group(&gpu.device, "neighbours", &self.bind_layout, &buffers);
         self.kernels.iter_mut().for_each(|k| k.1 = group.clone());
@@ -221,8 +217,8 @@ impl GpuSearch {
         gpu.queue.submit([encoder.finish()]);
         self.check(gpu)?;
         let (n, room) = (self.robots, self.capacity);
-        let starts: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.list_starts, self.batch * (n + 1))?;
-        let lists: Vec<u32> = read_back(&gpu.device, &gpu.queue, &self.lists, self.batch * room)?;
+        let starts: Vec<u32> = read_back(&gpu.device, &gpu.queue, self.list_starts(), self.batch * (n + 1))?;
+        let lists: Vec<u32> = read_back(&gpu.device, &gpu.queue, self.lists(), self.batch * room)?;
         Ok(starts
             .chunks_exact(n + 1)
             .zip(lists.chunks_exact(room.max(1)))
@@ -253,7 +249,7 @@ impl GpuSearch {
     }
 }
 
-/// The binding of the lists among the search's buffers.
+/// The binding of the lists among the search's buffers (the list starts follow them).
 const LISTS: usize = 5;
 
 /// The search's constants in scalar `T`.
