@@ -203,8 +203,8 @@ fn coupling(b: u32, entry: u32) -> Coupling {
 
 // Robot i's e-th neighbour of the neighbour collision and their coupling, recomputed from the
 // state (neighbour_term.wgsl) rather than stored.
-fn neighbour_coupling(b: u32, i: u32, e: u32) -> Coupling {
-    let t = neighbour_term(b, i, e, false);
+fn neighbour_coupling(leaf: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>, j: u32) -> Coupling {
+    let t = neighbour_term(leaf, b, i, xi, vi, j, false);
     return Coupling(t.j, t.mu, t.n);
 }
 
@@ -219,8 +219,13 @@ fn metric_times_p(b: u32, i: u32) -> vec3<real> {
         }
     }
     if params.neighbours == 1u {
-        for (var e = 0u; e < neighbour_count(b, i); e++) {
-            let c = neighbour_coupling(b, i, e);
+        let leaf = pairs[params.pairs];
+        let xi = robot_state(true, b, i);
+        let vi = robot_state(false, b, i);
+        let list = neighbour_list(b, i);
+        let count = neighbour_count(b, i);
+        for (var e = 0u; e < count; e++) {
+            let c = neighbour_coupling(leaf, b, i, xi, vi, lists[list + e]);
             q = q - c.n * (c.mu * dot(c.n, vector(P, b, c.other)));
         }
     }

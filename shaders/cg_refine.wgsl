@@ -90,8 +90,13 @@ fn residual_of(b: u32, i: u32) -> Wide3 {
         }
     }
     if params.neighbours == 1u {
-        for (var e = 0u; e < neighbour_count(b, i); e++) {
-            r = plus_coupling(r, neighbour_coupling(b, i, e), b);
+        let leaf = pairs[params.pairs];
+        let xi = robot_state(true, b, i);
+        let vi = robot_state(false, b, i);
+        let list = neighbour_list(b, i);
+        let count = neighbour_count(b, i);
+        for (var e = 0u; e < count; e++) {
+            r = plus_coupling(r, neighbour_coupling(leaf, b, i, xi, vi, lists[list + e]), b);
         }
     }
     return r;

@@ -58,8 +58,10 @@ fn observe_robots(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocatio
         let k = b * params.robots + i;
         let x = robot_state(true, b, i);
         let safety = pairs[params.pairs].scale;
-        for (var e = 0u; e < neighbour_count(b, i); e++) {
-            let j = lists[neighbour_entry(b, i, e)];
+        let list = neighbour_list(b, i);
+        let count = neighbour_count(b, i);
+        for (var e = 0u; e < count; e++) {
+            let j = lists[list + e];
             let rho = length(x - robot_state(true, b, j));
             if rho < params.cutoff {
                 within++;

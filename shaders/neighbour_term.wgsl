@@ -3,7 +3,9 @@
 // `positions`, `velocities`, and the search's `lists` ([B][capacity]) and `list_starts`
 // ([B][N + 1]: robot i's list spans [list_starts[i], list_starts[i + 1]) of its copy's).
 // The pair's geometry is the lower-numbered robot's, mirrored for the other (n → −n, ṙ → −ṙ),
-// so both ends of a pair see the same bits. The robots' states are read by robot_state.wgsl.
+// so both ends of a pair see the same bits. The caller loads the leaf, robot i's state and
+// its list's start once for all its neighbours (llvmpipe does not hoist them out of the loop);
+// the neighbour's state is read by robot_state.wgsl.
 // CPU twin: `contribution` in src/batch/cpu/neighbours.rs.
 
 // Robot i's side of the pair with its list entry j: the force on i, the metric weight μ along
@@ -24,21 +26,20 @@ fn neighbour_count(b: u32, i: u32) -> u32 {
     return select(0u, list_starts[k + 1u] - list_starts[k], list_starts[k + 1u] <= params.capacity);
 }
 
-// Where entry e of robot i's list is in copy b's lists.
-fn neighbour_entry(b: u32, i: u32, e: u32) -> u32 {
-    return b * params.capacity + list_starts[b * (params.robots + 1u) + i] + e;
+// Where robot i's list starts in copy b's lists (entry e is e after it).
+fn neighbour_list(b: u32, i: u32) -> u32 {
+    return b * params.capacity + list_starts[b * (params.robots + 1u) + i];
 }
 
-fn neighbour_term(b: u32, i: u32, e: u32, forest: bool) -> NeighbourTerm {
-    let leaf = pairs[params.pairs];
-    let j = lists[neighbour_entry(b, i, e)];
+// Robot i's term of its pair with neighbour j, i at xi with velocity vi.
+fn neighbour_term(leaf: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>, j: u32, forest: bool) -> NeighbourTerm {
     let low = i < j;
-    let a = min(i, j);
-    let c = max(i, j);
-    let va = robot_state(false, b, a);
-    let vc = robot_state(false, b, c);
+    let xj = robot_state(true, b, j);
+    let vj = robot_state(false, b, j);
+    let va = select(vj, vi, low);
+    let vc = select(vi, vj, low);
     let s = leaf.scale;
-    let g = geometry(robot_state(true, b, a) - robot_state(true, b, c), va - vc, s, leaf.offset);
+    let g = geometry(select(xj, xi, low) - select(xi, xj, low), va - vc, s, leaf.offset);
     let sign = select(real(-1.0), real(1.0), low);
     var out: NeighbourTerm;
     out.j = j;

@@ -45,9 +45,11 @@ const BUCKETS: u32 = 0u;
 const ROBOTS: u32 = 1u;
 
 fn position(b: u32, i: u32) -> vec3<real> {
-    var p = vec3<real>(0.0);
-    for (var c = 0u; c < params.dim; c++) {
-        p[c] = positions[(c * params.batch + b) * params.robots + i];
+    let stride = params.batch * params.robots;
+    let at = b * params.robots + i;
+    var p = vec3<real>(positions[at], positions[stride + at], 0.0);
+    if params.dim == 3u {
+        p.z = positions[2u * stride + at];
     }
     return p;
 }
@@ -60,10 +62,22 @@ fn cell_of(p: vec3<real>) -> vec3<i32> {
     return vec3<i32>(c);
 }
 
+// The high word of the 64-bit product a b: a hash h in [0, 2^32) mapped to [0, table) as
+// ⌊h table / 2^32⌋, without the integer division that llvmpipe does lane by lane.
+fn high_product(a: u32, b: u32) -> u32 {
+    let a1 = a >> 16u;
+    let a0 = a & 0xFFFFu;
+    let b1 = b >> 16u;
+    let b0 = b & 0xFFFFu;
+    let low = ((a0 * b0) >> 16u) + a1 * b0;
+    let middle = (low & 0xFFFFu) + a0 * b1;
+    return a1 * b1 + (low >> 16u) + (middle >> 16u);
+}
+
 fn hash(c: vec3<i32>) -> u32 {
     var h = (bitcast<u32>(c.x) * 0x9E3779B1u) ^ (bitcast<u32>(c.y) * 0x85EBCA77u) ^ (bitcast<u32>(c.z) * 0xC2B2AE3Du);
     h = h ^ (h >> 15u);
-    return h % params.table;
+    return high_product(h, params.table);
 }
 
 // Robot i's bucket in copy b (computed where needed rather than stored).
@@ -217,6 +231,11 @@ fn scatter(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     sorted[b * params.robots + slot] = k % params.robots;
 }
 
+// The offset of the cell-th of the 3^d cells around a cell (x fastest, then y, then z).
+fn around(cell: i32) -> vec3<i32> {
+    return vec3<i32>(cell % 3 - 1, (cell / 3) % 3 - 1, select(0, cell / 9 - 1, params.dim == 3u));
+}
+
 // Robot k's neighbours: every robot of the buckets around its cell (each bucket once) within
 // the radius. Counted (`fill` false), or written to its list sorted by index, where the
 // copy's lists have room for it.
@@ -225,30 +244,7 @@ fn visit(k: u32, fill: bool) -> u32 {
     let i = k % params.robots;
     let x = position(b, i);
     let home = cell_of(x);
-    var near: array<u32, 27>;
-    var count = 0u;
-    let reach = vec3<i32>(1, 1, select(0, 1, params.dim == 3u));
-    for (var dz = -reach.z; dz <= reach.z; dz++) {
-        for (var dy = -1; dy <= 1; dy++) {
-            for (var dx = -1; dx <= 1; dx++) {
-                let key = hash(home + vec3<i32>(dx, dy, dz));
-                // Insert in order, skipping a bucket already listed.
-                var at = count;
-                var seen = false;
-                for (var e = 0u; e < count; e++) {
-                    seen = seen || near[e] == key;
-                }
-                if !seen {
-                    while at > 0u && near[at - 1u] > key {
-                        near[at] = near[at - 1u];
-                        at--;
-                    }
-                    near[at] = key;
-                    count++;
-                }
-            }
-        }
-    }
+    let cells = select(9, 27, params.dim == 3u);
     // Robot i's list spans [list_starts[k + b], list_starts[k + b + 1]) once scanned.
     var start = 0u;
     var writes = false;
@@ -258,12 +254,21 @@ fn visit(k: u32, fill: bool) -> u32 {
     }
     let list = b * params.capacity + start;
     var n = 0u;
-    for (var e = 0u; e < count; e++) {
-        let slot = b * params.table + near[e];
+    for (var cell = 0; cell < cells; cell++) {
+        let key = hash(home + around(cell));
+        // Each bucket once: skipped where an earlier cell hashes to it.
+        var seen = false;
+        for (var earlier = 0; earlier < cell; earlier++) {
+            seen = seen || hash(home + around(earlier)) == key;
+        }
+        if seen {
+            continue;
+        }
+        let slot = b * params.table + key;
         // After the scatter, each bucket's end; the one before it ends where it starts.
         let end = atomicLoad(&counts[slot]);
         var begin = 0u;
-        if near[e] > 0u {
+        if key > 0u {
             begin = atomicLoad(&counts[slot - 1u]);
         }
         for (var s = begin; s < end; s++) {
