@@ -8,7 +8,7 @@
 // into an error naming the robot (and from whose pairs it grows the room between runs of
 // steps). The scatter's order within a bucket depends on the scheduler; the sorted lists do
 // not. Nothing is stored per robot but its place in `sorted` and its list's start. After the
-// scalar's prelude and common.wgsl.
+// scalar's prelude, common.wgsl and mulhilo.wgsl.
 
 struct SearchParams {
     robots: u32,
@@ -62,22 +62,12 @@ fn cell_of(p: vec3<real>) -> vec3<i32> {
     return vec3<i32>(c);
 }
 
-// The high word of the 64-bit product a b: a hash h in [0, 2^32) mapped to [0, table) as
-// ⌊h table / 2^32⌋, without the integer division that llvmpipe does lane by lane.
-fn high_product(a: u32, b: u32) -> u32 {
-    let a1 = a >> 16u;
-    let a0 = a & 0xFFFFu;
-    let b1 = b >> 16u;
-    let b0 = b & 0xFFFFu;
-    let low = ((a0 * b0) >> 16u) + a1 * b0;
-    let middle = (low & 0xFFFFu) + a0 * b1;
-    return a1 * b1 + (low >> 16u) + (middle >> 16u);
-}
-
+// A cell's bucket: its hash h in [0, 2^32) mapped to [0, table) as ⌊h table / 2^32⌋, the high
+// word of their product (mulhilo.wgsl), without the integer division llvmpipe does lane by lane.
 fn hash(c: vec3<i32>) -> u32 {
     var h = (bitcast<u32>(c.x) * 0x9E3779B1u) ^ (bitcast<u32>(c.y) * 0x85EBCA77u) ^ (bitcast<u32>(c.z) * 0xC2B2AE3Du);
     h = h ^ (h >> 15u);
-    return high_product(h, params.table);
+    return mulhilo(h, params.table).x;
 }
 
 // Robot i's bucket in copy b (computed where needed rather than stored).

@@ -1,25 +1,12 @@
 // A counter-based random generator: Philox4x32-10 (Salmon et al., SC 2011) of a 128-bit
 // counter under a 64-bit key, four uniform 32-bit words, the uniform in (0, 1) the host
 // derives from a word (the same bits), and normal draws from two words (the same to f32's
-// rounding). CPU twin: src/random.rs.
+// rounding). Its 64-bit products are mulhilo.wgsl's. CPU twin: src/random.rs.
 
 const PHILOX_M0: u32 = 0xD2511F53u;
 const PHILOX_M1: u32 = 0xCD9E8D57u;
 const PHILOX_W0: u32 = 0x9E3779B9u;
 const PHILOX_W1: u32 = 0xBB67AE85u;
-
-// The high and low words of the 64-bit product a b, from 16-bit halves (WGSL has no 64-bit
-// integers).
-fn mulhilo(a: u32, b: u32) -> vec2<u32> {
-    let a_lo = a & 0xffffu;
-    let a_hi = a >> 16u;
-    let b_lo = b & 0xffffu;
-    let b_hi = b >> 16u;
-    let lh = a_lo * b_hi;
-    let hl = a_hi * b_lo;
-    let middle = ((a_lo * b_lo) >> 16u) + (lh & 0xffffu) + (hl & 0xffffu);
-    return vec2<u32>(a_hi * b_hi + (lh >> 16u) + (hl >> 16u) + (middle >> 16u), a * b);
-}
 
 fn philox4x32_10(counter: vec4<u32>, key: vec2<u32>) -> vec4<u32> {
     var c = counter;

@@ -13,10 +13,11 @@
 //! assert!(u > 0.0 && u < 1.0);
 //! ```
 
-/// The generator in WGSL (`shaders/philox.wgsl`): `philox4x32_10(counter: vec4<u32>, key:
+/// The generator in WGSL (`shaders/philox.wgsl` after `shaders/mulhilo.wgsl`, the 64-bit
+/// products it is built on): `philox4x32_10(counter: vec4<u32>, key:
 /// vec2<u32>) -> vec4<u32>`, `unit_open(word: u32) -> f32` and `normal_pair(w0: u32, w1: u32)
 /// -> vec2<f32>`, for shaders to include.
-pub const PHILOX_WGSL: &str = include_str!("../shaders/philox.wgsl");
+pub const PHILOX_WGSL: &str = concat!(include_str!("../shaders/mulhilo.wgsl"), include_str!("../shaders/philox.wgsl"));
 
 /// Philox's multipliers.
 const M0: u32 = 0xD251_1F53;

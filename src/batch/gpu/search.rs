@@ -127,8 +127,13 @@ impl GpuSearch {
         let lists = storage_buffer(device, "neighbour lists", &zeros(batch * capacity));
         let list_starts = storage_buffer(device, "neighbour list starts", &zeros(batch * (robots + 1)));
         let totals = storage_buffer(device, "neighbour totals", &zeros(3 * batch));
-        let source =
-            format!("{}\n{}\n{}", T::PRELUDE, crate::batch::COMMON, include_str!("../../../shaders/neighbours.wgsl"));
+        let source = format!(
+            "{}\n{}\n{}\n{}",
+            T::PRELUDE,
+            crate::batch::COMMON,
+            include_str!("../../../shaders/mulhilo.wgsl"),
+            include_str!("../../../shaders/neighbours.wgsl")
+        );
         let bound =
             vec![uniform.clone(), positions.clone(), counts, block_sums, sorted, lists, list_starts, totals.clone()];
         let access = |k: usize| [Access::Uniform, Access::Read].get(k).copied().unwrap_or(Access::Write);
