@@ -195,7 +195,7 @@ fn coupling(b: u32, entry: u32) -> Coupling {
         return Coupling(NO_ROBOT, 0.0, vec3<real>(0.0));
     }
     let p = entry / 2u;
-    let leaf = pairs[p];
+    let leaf = pair_leaf(b, p);
     let o = (b * params.pairs + p) * SLOT;
     let n = vec3<real>(slots[o + 9u], slots[o + 10u], slots[o + 11u]);
     return Coupling(select(leaf.i, leaf.j, entry % 2u == 0u), slots[o + 6u], n);
@@ -219,7 +219,7 @@ fn metric_times_p(b: u32, i: u32) -> vec3<real> {
         }
     }
     if params.neighbours == 1u {
-        let leaf = pairs[params.pairs];
+        let leaf = pair_leaf(b, params.pairs);
         let xi = robot_state(true, b, i);
         let vi = robot_state(false, b, i);
         let list = neighbour_list(b, i);

@@ -90,7 +90,7 @@ fn residual_of(b: u32, i: u32) -> Wide3 {
         }
     }
     if params.neighbours == 1u {
-        let leaf = pairs[params.pairs];
+        let leaf = pair_leaf(b, params.pairs);
         let xi = robot_state(true, b, i);
         let vi = robot_state(false, b, i);
         let list = neighbour_list(b, i);

@@ -12,6 +12,7 @@ struct Params {
     one: real,       // 1, unknown to the compiler (cg_refine.wgsl's runtime_one)
     epsilon: real,   // the rounding of the evaluated root system (the error bound's ε)
     cutoff: real,    // the neighbour collision's cutoff r_c (SPEC §3.2.1), metres
+    sensing: real,   // σ of the sensing noise (sensed.wgsl), metres; 0 for none
     robots: u32,
     batch: u32,
     dim: u32,
@@ -26,6 +27,15 @@ struct Params {
     groups: u32, // centralized: the preconditioner's groups of robots (cg.wgsl)
     neighbours: u32, // 1: a neighbour collision, its leaf at pairs[pairs] (neighbour_pairs.wgsl)
     capacity: u32,   // the room of each copy's neighbour lists, in entries
+    leaf_copies: u32, // leaf tables: 1, shared by every copy, or B, one per copy
+    seed_lo: u32,     // the sensing noise's seed
+    seed_hi: u32,
+    first_rollout: u32, // the rollout of copy 0
+}
+
+// The leaf table of copy b (pair_leaf.wgsl, unary.wgsl).
+fn leaf_copy(params: Params, b: u32) -> u32 {
+    return select(0u, b, params.leaf_copies > 1u);
 }
 
 // Where the device is in its run: steps taken and the RK4 stage's fraction of a step (0, ½

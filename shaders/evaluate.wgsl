@@ -31,9 +31,9 @@ fn write_slot(k: u32, fa: vec3<real>, fb: vec3<real>, mu_a: real, mu_b: real, la
 }
 
 fn evaluate_pair(b: u32, p: u32) {
-    let leaf = pairs[p];
-    let xi = robot_state(true, b, leaf.i);
-    let xj = robot_state(true, b, leaf.j);
+    let leaf = pair_leaf(b, p);
+    let xi = sensed_position(b, leaf.i);
+    let xj = sensed_position(b, leaf.j);
     let vi = robot_state(false, b, leaf.i);
     let vj = robot_state(false, b, leaf.j);
     let k = b * params.pairs + p;

@@ -169,7 +169,7 @@ fn goals_arrived(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_work
         return;
     }
     let b = k / params.unaries;
-    let u = unary_leaf(k % params.unaries);
+    let u = unary_leaf(b, k % params.unaries);
     let x = read_vec(0u, 0u, b * params.robots + u.e.robot);
     arrived[k] = select(0u, 1u, u.p.goal == 2u && length(x - cycle_point(u, b, k % params.unaries)) <= u.p.tolerance);
 }
@@ -183,13 +183,13 @@ fn goals_advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_work
     }
     let b = k / params.unaries;
     let me = k % params.unaries;
-    let u = unary_leaf(me);
+    let u = unary_leaf(b, me);
     if u.p.goal != 2u || arrived[k] == 0u {
         return;
     }
     if u.p.group != 0xffffffffu {
         for (var other = 0u; other < params.unaries; other++) {
-            let o = unary_leaf(other);
+            let o = unary_leaf(b, other);
             if o.p.goal == 2u && o.p.group == u.p.group && arrived[b * params.unaries + other] == 0u {
                 return;
             }

@@ -76,7 +76,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     var low = NO_DISTANCE;
     var high: real = -1.0;
     for (var p = t; p < params.pairs; p += WORKGROUP) {
-        let leaf = pairs[p];
+        let leaf = pair_leaf(b, p);
         let rho = length(position(b, leaf.i) - position(b, leaf.j));
         low = min(low, rho);
         if leaf.kind == 0u && rho < leaf.scale {
@@ -88,7 +88,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
         }
     }
     for (var u = t; u < params.unaries; u += WORKGROUP) {
-        let leaf = unary_leaf(u);
+        let leaf = unary_leaf(b, u);
         if leaf.p.kind == 3u && length(position(b, leaf.e.robot) - leaf.center) < leaf.p.radius {
             raise(b * leaves + params.pairs + u);
         }

@@ -57,7 +57,7 @@ fn observe_robots(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocatio
     if i < params.robots {
         let k = b * params.robots + i;
         let x = robot_state(true, b, i);
-        let safety = pairs[params.pairs].scale;
+        let safety = pair_leaf(b, params.pairs).scale;
         let list = neighbour_list(b, i);
         let count = neighbour_count(b, i);
         for (var e = 0u; e < count; e++) {

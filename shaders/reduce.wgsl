@@ -32,7 +32,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     let b = k / params.robots;
     let i = k % params.robots;
-    let x = robot_state(true, b, i);
+    let x = sensed_position(b, i);
     let v = robot_state(false, b, i);
     var f = vec3<real>(0.0);
     // M as xx, xy, xz, yy, yz, zz.
@@ -55,7 +55,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     if params.neighbours == 1u {
         let forest = params.framework == 1u;
-        let leaf = pairs[params.pairs];
+        let leaf = pair_leaf(b, params.pairs);
         let list = neighbour_list(b, i);
         let count = neighbour_count(b, i);
         for (var e = 0u; e < count; e++) {

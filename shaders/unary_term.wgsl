@@ -88,7 +88,7 @@ fn goal_potential(leaf: UnaryLeaf, r: real) -> real {
 
 // Unary leaf u of copy b at its robot's position x and velocity v.
 fn unary_term(b: u32, u: u32, x: vec3<real>, v: vec3<real>) -> UnaryTerm {
-    let leaf = unary_leaf(u);
+    let leaf = unary_leaf(b, u);
     let energy = recording(params, clock);
     var out: UnaryTerm;
     out.n = vec3<real>(0.0);

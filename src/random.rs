@@ -59,6 +59,14 @@ pub fn normal_pair(w0: u32, w1: u32) -> [f64; 2] {
     [r * theta.cos(), r * theta.sin()]
 }
 
+/// Four independent standard normal draws from the four words of counter `counter` under
+/// `key`: [`normal_pair`] of the first two, then of the last two.
+pub fn normals(counter: [u32; 4], key: [u32; 2]) -> [f64; 4] {
+    let w = philox4x32_10(counter, key);
+    let ([a, b], [c, d]) = (normal_pair(w[0], w[1]), normal_pair(w[2], w[3]));
+    [a, b, c, d]
+}
+
 /// A uniform in the open interval (0, 1) from a random word: its top 24 bits and a half, times
 /// 2⁻²⁴. Exact in `f32` (so the same bits on every backend) and never 0 or 1, so a logarithm
 /// of it is finite.

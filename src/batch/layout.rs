@@ -143,6 +143,56 @@ pub struct BatchLayout {
     /// Collision avoidance on every pair within a cutoff, its pairs found by each backend's
     /// neighbour search (SPEC §3.2.1); its leaf is stored once, not per pair.
     pub neighbours: Option<NeighbourCollision>,
+    /// Each copy's own leaves, where copies of one team differ in their parameters (a Monte
+    /// Carlo's jittered goals and varied leaves, [`BatchLayout::of_copies`]); empty where every
+    /// copy has `pairs`, `unaries` and `neighbours`.
+    pub copy_leaves: Vec<CopyLeaves>,
+    /// Noise on the positions the leaves see, where the copies are a Monte Carlo's rollouts
+    /// (the integrator moves the true state).
+    pub sensing: Option<Sensing>,
+}
+
+/// Sensing noise of a Monte Carlo's rollouts: in every evaluation of step `k`, the leaves of
+/// copy `b` see robot `i` at its position plus `σ z`, `z` the standard normal draws of
+/// [`Sensing::noise`] for rollout `first_rollout + b` (the same on every backend).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensing {
+    /// `σ`, metres.
+    pub sigma: f64,
+    /// The Monte Carlo's seed.
+    pub seed: u64,
+    /// The rollout of copy 0.
+    pub first_rollout: u32,
+}
+
+/// The counter-based generator's stream of sensing noise (`crate::random`; twin in
+/// `shaders/sensed.wgsl`).
+pub const STREAM_SENSING: u32 = 4;
+
+impl Sensing {
+    /// The key of the generator for the seed: its low and high words.
+    pub fn key(&self) -> [u32; 2] {
+        [self.seed as u32, (self.seed >> 32) as u32]
+    }
+
+    /// The four standard normal draws of robot `robot` at step `step` in copy `b` (its first
+    /// `d` are its noise, in units of `σ`).
+    pub fn noise(&self, b: usize, robot: usize, step: u32) -> [f64; 4] {
+        let counter = [robot as u32, step, self.first_rollout + b as u32, STREAM_SENSING];
+        crate::random::normals(counter, self.key())
+    }
+}
+
+/// One copy's leaves where copies differ: the same subtasks on the same robots as the layout's
+/// own, with their own parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CopyLeaves {
+    /// The pair leaves, as [`BatchLayout::pairs`].
+    pub pairs: Vec<Pair>,
+    /// The unary leaves, as [`BatchLayout::unaries`].
+    pub unaries: Vec<Unary>,
+    /// The neighbour collision, as [`BatchLayout::neighbours`].
+    pub neighbours: Option<NeighbourCollision>,
 }
 
 fn point3(v: &DVector<f64>) -> [f64; 3] {
@@ -169,6 +219,8 @@ impl BatchLayout {
             groups: Vec::new(),
             factor_offsets: Vec::new(),
             neighbours: team.neighbour_collision().copied(),
+            copy_leaves: Vec::new(),
+            sensing: None,
         };
         let mut groups = Vec::new();
         let mut knot_tables: Vec<((u64, u64), u32, u32)> = Vec::new();
@@ -180,6 +232,105 @@ impl BatchLayout {
         layout.factor_offsets = super::groups::factor_offsets(&layout.groups, layout.dim);
         layout.set_states(team, states)?;
         Ok(layout)
+    }
+
+    /// Lays out one copy per team, `teams[b]` at `states[b]`: copies of one team whose leaves
+    /// differ only in their parameters (targets, gains, distances), each evaluated with its
+    /// own. Teams that differ in their subtasks or robots are an error naming the copy.
+    pub fn of_copies(teams: &[Team], states: &[(DVector<f64>, DVector<f64>)]) -> Result<Self> {
+        if teams.len() != states.len() || teams.is_empty() {
+            return Err(Error::Dimension { what: "teams of a batch".into(), expected: states.len(), got: teams.len() });
+        }
+        let mut layout = Self::new(&teams[0], states)?;
+        let mut copies = Vec::with_capacity(teams.len());
+        for (b, team) in teams.iter().enumerate() {
+            let mut own = Self::new(team, &states[b..b + 1])?;
+            if !layout.same_structure(&own) {
+                return Err(Error::Invalid {
+                    what: format!("batch copy {b}"),
+                    message: "its team differs from copy 0's in its robots or subtasks (copies may differ in parameters only)".into(),
+                });
+            }
+            layout.share_knots(&mut own);
+            copies.push(CopyLeaves { pairs: own.pairs, unaries: own.unaries, neighbours: own.neighbours });
+        }
+        let shared =
+            CopyLeaves { pairs: layout.pairs.clone(), unaries: layout.unaries.clone(), neighbours: layout.neighbours };
+        if copies.iter().any(|c| *c != shared) {
+            layout.copy_leaves = copies;
+        }
+        Ok(layout)
+    }
+
+    /// Whether `other` has the same robots and subtasks (pair ends, unary robots, kinds and
+    /// goal paths, cycles) as `self`, whatever their parameters.
+    fn same_structure(&self, other: &Self) -> bool {
+        use std::mem::discriminant;
+        let pairs = self.pairs.len() == other.pairs.len()
+            && self
+                .pairs
+                .iter()
+                .zip(&other.pairs)
+                .all(|(a, b)| (a.i, a.j) == (b.i, b.j) && discriminant(&a.kind) == discriminant(&b.kind));
+        let unaries = self.unaries.len() == other.unaries.len()
+            && self.unaries.iter().zip(&other.unaries).all(|(a, b)| {
+                let cycles = match (a.goal, b.goal) {
+                    (GoalPath::Cycle { .. }, _) | (_, GoalPath::Cycle { .. }) => a.goal == b.goal,
+                    _ => discriminant(&a.goal) == discriminant(&b.goal),
+                };
+                a.robot == b.robot && discriminant(&a.kind) == discriminant(&b.kind) && cycles
+            });
+        (self.dim, self.robots) == (other.dim, other.robots)
+            && pairs
+            && unaries
+            && self.cycle_points == other.cycle_points
+            && self.neighbours.is_some() == other.neighbours.is_some()
+    }
+
+    /// Points `other`'s goal RMPa leaves at knot tables of `self`: copy 0's where their `(σ, α)`
+    /// are the same, else their own, appended.
+    fn share_knots(&mut self, other: &mut Self) {
+        for u in &mut other.unaries {
+            if let UnaryKind::GoalA { leaf, knots, knot_count } = &mut u.kind {
+                let table = &other.bump_knots[*knots as usize..(*knots + *knot_count) as usize];
+                let known = self.unaries.iter().find_map(|mine| match mine.kind {
+                    UnaryKind::GoalA { leaf: l, knots: k, knot_count: c }
+                        if (l.sigma, l.alpha) == (leaf.sigma, leaf.alpha) && c == *knot_count =>
+                    {
+                        Some(k)
+                    }
+                    _ => None,
+                });
+                *knots = known.unwrap_or_else(|| {
+                    self.bump_knots.extend_from_slice(table);
+                    (self.bump_knots.len() - table.len()) as u32
+                });
+            }
+        }
+    }
+
+    /// Whether copies have leaves of their own ([`BatchLayout::copy_leaves`]).
+    pub fn leaf_copies(&self) -> usize {
+        if self.copy_leaves.is_empty() {
+            1
+        } else {
+            self.batch
+        }
+    }
+
+    /// Copy `b`'s pair leaves.
+    pub fn pairs_of(&self, b: usize) -> &[Pair] {
+        self.copy_leaves.get(b).map_or(&self.pairs, |c| &c.pairs)
+    }
+
+    /// Copy `b`'s unary leaves.
+    pub fn unaries_of(&self, b: usize) -> &[Unary] {
+        self.copy_leaves.get(b).map_or(&self.unaries, |c| &c.unaries)
+    }
+
+    /// Copy `b`'s neighbour collision.
+    pub fn neighbours_of(&self, b: usize) -> Option<NeighbourCollision> {
+        self.copy_leaves.get(b).map_or(self.neighbours, |c| c.neighbours)
     }
 
     fn push(&mut self, subtask: &Subtask, groups: &mut Vec<String>, knots: &mut Vec<((u64, u64), u32, u32)>) {
@@ -253,13 +404,12 @@ impl BatchLayout {
 
     /// The pair leaf of the neighbour collision between robots `i` and `j`.
     pub fn neighbour_pair(&self, i: u32, j: u32) -> Option<Pair> {
-        self.neighbours.map(|nc| Pair {
-            i,
-            j,
-            scale: nc.safety_distance,
-            offset: 1.0,
-            kind: PairKind::Collision(nc.leaf),
-        })
+        neighbour_pair(self.neighbours, i, j)
+    }
+
+    /// Copy `b`'s pair leaf of the neighbour collision between robots `i` and `j`.
+    pub fn neighbour_pair_of(&self, b: usize, i: u32, j: u32) -> Option<Pair> {
+        neighbour_pair(self.neighbours_of(b), i, j)
     }
 
     /// The same layout with the neighbour collision listed as a pair leaf on every pair `i < j`
@@ -270,11 +420,14 @@ impl BatchLayout {
             return self;
         }
         let n = self.robots as u32;
-        let all: Vec<Pair> = (0..n)
-            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-            .filter_map(|(i, j)| self.neighbour_pair(i, j))
-            .collect();
-        self.pairs.extend(all);
+        let all = |nc| {
+            (0..n).flat_map(move |i| (i + 1..n).map(move |j| (i, j))).filter_map(move |(i, j)| neighbour_pair(nc, i, j))
+        };
+        self.pairs.extend(all(self.neighbours));
+        for copy in &mut self.copy_leaves {
+            copy.pairs.extend(all(copy.neighbours));
+            copy.neighbours = None;
+        }
         self.neighbours = None;
         (self.offsets, self.entries) = csr(self.robots, &self.pairs, &self.unaries);
         self.groups = super::groups::formation_groups(self.robots, &self.pairs);
@@ -351,6 +504,11 @@ impl BatchLayout {
     pub fn evaluation_epsilon(&self, epsilon: f64) -> f64 {
         epsilon * (self.widest_row().max(1) as f64).sqrt()
     }
+}
+
+/// The pair leaf of neighbour collision `nc` between robots `i` and `j`.
+fn neighbour_pair(nc: Option<NeighbourCollision>, i: u32, j: u32) -> Option<Pair> {
+    nc.map(|nc| Pair { i, j, scale: nc.safety_distance, offset: 1.0, kind: PairKind::Collision(nc.leaf) })
 }
 
 /// Each robot's entries in the fixed order of the reduction: its pair-slot ends by pair index,

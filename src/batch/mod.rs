@@ -41,7 +41,11 @@ pub const STAGES: [(&str, &str); 9] = [
         "evaluate",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/pair_leaf.wgsl"),
             include_str!("../../shaders/robot_state.wgsl"),
+            include_str!("../../shaders/mulhilo.wgsl"),
+            include_str!("../../shaders/philox.wgsl"),
+            include_str!("../../shaders/sensed.wgsl"),
             include_str!("../../shaders/evaluate.wgsl")
         ),
     ),
@@ -49,9 +53,13 @@ pub const STAGES: [(&str, &str); 9] = [
         "reduce",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/pair_leaf.wgsl"),
             include_str!("../../shaders/unary.wgsl"),
             include_str!("../../shaders/unary_term.wgsl"),
             include_str!("../../shaders/robot_state.wgsl"),
+            include_str!("../../shaders/mulhilo.wgsl"),
+            include_str!("../../shaders/philox.wgsl"),
+            include_str!("../../shaders/sensed.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/reduce.wgsl")
         ),
@@ -62,6 +70,7 @@ pub const STAGES: [(&str, &str); 9] = [
         "cg",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/pair_leaf.wgsl"),
             include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/rmp.wgsl"),
@@ -69,12 +78,20 @@ pub const STAGES: [(&str, &str); 9] = [
             include_str!("../../shaders/cg_solve.wgsl")
         ),
     ),
-    ("metrics", concat!(include_str!("../../shaders/unary.wgsl"), include_str!("../../shaders/metrics.wgsl"))),
+    (
+        "metrics",
+        concat!(
+            include_str!("../../shaders/pair_leaf.wgsl"),
+            include_str!("../../shaders/unary.wgsl"),
+            include_str!("../../shaders/metrics.wgsl")
+        ),
+    ),
     (
         "cg_refine",
         concat!(
             include_str!("../../shaders/wide_f64.wgsl"),
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/pair_leaf.wgsl"),
             include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/rmp.wgsl"),
@@ -87,6 +104,7 @@ pub const STAGES: [(&str, &str); 9] = [
         concat!(
             include_str!("../../shaders/wide_ds.wgsl"),
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/pair_leaf.wgsl"),
             include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/rmp.wgsl"),
@@ -98,6 +116,7 @@ pub const STAGES: [(&str, &str); 9] = [
         "neighbour_pairs",
         concat!(
             include_str!("../../shaders/pair.wgsl"),
+            include_str!("../../shaders/pair_leaf.wgsl"),
             include_str!("../../shaders/robot_state.wgsl"),
             include_str!("../../shaders/neighbour_term.wgsl"),
             include_str!("../../shaders/neighbour_pairs.wgsl")

@@ -8,7 +8,7 @@ use nalgebra::SVector;
 use rayon::prelude::*;
 
 use super::{CpuBatch, Slot, CHUNK};
-use crate::batch::layout::{Pair, PairKind};
+use crate::batch::layout::{BatchLayout, Pair, PairKind};
 use crate::leaves::ScalarTerms;
 use crate::real::Real;
 use crate::taskmap::PairGeometry;
@@ -21,18 +21,47 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// [`CHUNK`]; with the energies asked for, each chunk's sum is kept in its place, so that the
     /// monitor adds a copy's chunks in a fixed order.
     pub(super) fn evaluate(&mut self) {
+        self.sense();
         let energy = self.recording();
         let forest = self.run.framework == Framework::Decentralized;
+        let (x, v) = (seen(&self.layout, &self.x, &self.sensed), &self.v);
         let layout = &self.layout;
         let (n, p_count) = (layout.robots, layout.pairs.len());
-        let (x, v) = (&self.x, &self.v);
         let copies = self.slots.par_chunks_mut(p_count.max(1)).zip(self.pair_energy.par_chunks_mut(chunks(p_count)));
         copies.enumerate().for_each(|(b, (slots, energies))| {
             evaluate_chunks(slots, energies, energy, |p| {
-                let leaf = &layout.pairs[p];
+                let leaf = &layout.pairs_of(b)[p];
                 let (i, j) = (b * n + leaf.i as usize, b * n + leaf.j as usize);
                 pair_slot(leaf, [x[i], x[j]], [v[i], v[j]], forest, energy)
             })
+        });
+    }
+}
+
+/// The positions the leaves see: with sensing noise (`BatchLayout::sensing`), this
+/// evaluation's noisy ones (`sensed`), else the true ones.
+pub(super) fn seen<'a, T: Real, const D: usize>(
+    layout: &BatchLayout,
+    x: &'a [V<T, D>],
+    sensed: &'a [V<T, D>],
+) -> &'a [V<T, D>] {
+    if layout.sensing.is_some() {
+        sensed
+    } else {
+        x
+    }
+}
+
+impl<T: Real, const D: usize> CpuBatch<T, D> {
+    /// The positions of this evaluation with its step's sensing noise, where the layout has it.
+    fn sense(&mut self) {
+        let Some(sensing) = self.layout.sensing else { return };
+        let (n, step, sigma) = (self.layout.robots, self.clock.step, T::of(sensing.sigma));
+        self.sensed.resize(self.x.len(), V::zeros());
+        let robots = self.sensed.par_iter_mut().zip(self.x.par_iter()).enumerate().with_min_len(CHUNK);
+        robots.for_each(|(k, (seen, x))| {
+            let z = sensing.noise(k / n, k % n, step);
+            *seen = x + V::from_fn(|c, _| sigma * T::of(z[c]));
         });
     }
 }

@@ -11,7 +11,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let (n, u_count) = (self.layout.robots, self.layout.unaries.len());
         for b in 0..self.layout.batch {
             for &u in &self.cycle_goals {
-                let leaf = &self.layout.unaries[u];
+                let leaf = &self.layout.unaries_of(b)[u];
                 if let GoalPath::Cycle { start, tolerance, .. } = leaf.goal {
                     let point = &self.layout.cycle_points[(start + self.cycle_current[b * u_count + u]) as usize];
                     let x = &self.x[b * n + leaf.robot as usize];

@@ -20,7 +20,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let flags = &mut self.collided[b * per_copy..(b + 1) * per_copy];
             let (pair_flags, unary_flags) = flags.split_at_mut(p_count);
             let (low, high) = layout
-                .pairs
+                .pairs_of(b)
                 .par_iter()
                 .zip(pair_flags.par_iter_mut())
                 .with_min_len(CHUNK)
@@ -37,7 +37,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     (rho, edge)
                 })
                 .reduce(|| (T::of(f64::INFINITY), -T::one()), |a, c| (a.0.min(c.0), a.1.max(c.1)));
-            for (leaf, collided) in layout.unaries.iter().zip(unary_flags) {
+            for (leaf, collided) in layout.unaries_of(b).iter().zip(unary_flags) {
                 if let UnaryKind::Obstacle(_) = leaf.kind {
                     let center = nalgebra::SVector::<T, D>::from_fn(|c, _| T::of(leaf.center[c]));
                     *collided |= (x[leaf.robot as usize] - center).norm() < T::of(leaf.radius);

@@ -120,6 +120,8 @@ pub struct CpuBatch<T: Real, const D: usize> {
     cycle_goals: Vec<usize>,
     groups: Vec<Vec<usize>>,
     x: Vec<SVector<T, D>>,
+    /// The positions the leaves see in this evaluation, with sensing noise (else empty).
+    sensed: Vec<SVector<T, D>>,
     v: Vec<SVector<T, D>>,
     a: Vec<SVector<T, D>>,
     slots: Vec<Slot<T, D>>,
@@ -196,6 +198,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             cycle_goals,
             groups,
             x: vectors(&layout.positions),
+            sensed: Vec::new(),
             v: vectors(&layout.velocities),
             a: vec![SVector::zeros(); b * n],
             slots: vec![Slot::default(); b * layout.pairs.len()],

@@ -179,7 +179,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let (x, v) = (&self.x[b * n..(b + 1) * n], &self.v[b * n..(b + 1) * n]);
             nb.refresh(b, x);
             let lists = &nb.lists[b];
-            let sweep = Sweep { pair: &nb.pair, lists, x, v, forest };
+            let pair = self.layout.neighbour_pair_of(b, 0, 0).expect("the layout has a neighbour collision");
+            let sweep = Sweep { pair: &pair, lists, x, v, forest };
             let rmps = &mut self.rmps[b * n..(b + 1) * n];
             let energy = &mut nb.energy[b * n..(b + 1) * n];
             if forest {

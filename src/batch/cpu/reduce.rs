@@ -19,7 +19,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let (n, p) = (layout.robots, layout.pairs.len());
         let unaries = UnaryInputs {
             layout,
-            x: &self.x,
+            x: super::evaluate::seen(layout, &self.x, &self.sensed),
             v: &self.v,
             knots: &self.knots,
             cycle_current: &self.cycle_current,

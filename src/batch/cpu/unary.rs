@@ -31,7 +31,7 @@ impl<T: Real, const D: usize> UnaryInputs<'_, T, D> {
     /// Unary leaf `u` of copy `b` at its robot's state: its pullback (on the slot's first end)
     /// and, when `energy`, its energy.
     pub fn term(&self, b: usize, u: usize, energy: bool) -> (Slot<T, D>, T) {
-        let leaf = &self.layout.unaries[u];
+        let leaf = &self.layout.unaries_of(b)[u];
         let r = b * self.layout.robots + leaf.robot as usize;
         let current = self.cycle_current[b * self.layout.unaries.len() + u];
         let goal = goal_motion(leaf, &self.layout.cycle_points, current, self.time);

@@ -476,10 +476,14 @@ impl Buffers {
             layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * scope.centralized as usize;
         // RK4's start and sums (none for an Euler-only pipeline).
         let staged = if scope.rk4 { state } else { 0 };
-        // The neighbour collision's leaf, stored once after the listed pairs.
-        let neighbour_leaf = layout.neighbour_pair(0, 0);
-        let pairs: Vec<PairLeaf<T>> = layout.pairs.iter().chain(&neighbour_leaf).map(PairLeaf::from).collect();
-        let neighbour_robots = if neighbour_leaf.is_some() { robot_count } else { 0 };
+        // Each leaf table's pairs, then its neighbour collision's leaf, stored once.
+        let copies = 0..layout.leaf_copies();
+        let pairs: Vec<PairLeaf<T>> = copies
+            .clone()
+            .flat_map(|b| layout.pairs_of(b).iter().copied().chain(layout.neighbour_pair_of(b, 0, 0)))
+            .map(|p| PairLeaf::from(&p))
+            .collect();
+        let neighbour_robots = if layout.neighbours.is_some() { robot_count } else { 0 };
         let workgroups = layout.batch * robot_workgroups(layout);
         let reals = |flat: &[f64]| flat.iter().map(|&v| T::of(v)).collect::<Vec<T>>();
         let positions = storage_buffer(device, "positions", &reals(&layout.to_soa(&layout.positions)));
@@ -497,7 +501,8 @@ impl Buffers {
         };
         let mut partners = vec![NO_PARTNER; neighbour_robots * (PARTNERS + 1)];
         partners.iter_mut().skip(PARTNERS).step_by(PARTNERS + 1).for_each(|more| *more = 0);
-        let (unaries, unary_params, unary_centers) = unary_tables::<T>(&layout.unaries, layout.dim);
+        let all_unaries: Vec<_> = copies.flat_map(|b| layout.unaries_of(b).iter().copied()).collect();
+        let (unaries, unary_params, unary_centers) = unary_tables::<T>(&all_unaries, layout.dim);
         let cycle_points: Vec<T> = layout.cycle_points.iter().flat_map(|p| p.map(T::of)).collect();
         let zeros = |n: usize| vec![T::zero(); n];
         Ok(Self {

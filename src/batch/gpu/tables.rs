@@ -165,6 +165,8 @@ pub struct Params<T> {
     pub epsilon: T,
     /// The neighbour collision's cutoff `r_c` in metres (0 without one).
     pub cutoff: T,
+    /// The sensing noise's `σ` (`BatchLayout::sensing`), metres; 0 for none.
+    pub sensing: T,
     /// `N`.
     pub robots: u32,
     /// `B`.
@@ -194,6 +196,12 @@ pub struct Params<T> {
     pub neighbours: u32,
     /// The room of each copy's neighbour lists, in entries.
     pub capacity: u32,
+    /// Leaf tables: 1 shared by every copy, or `B`, one per copy (`BatchLayout::copy_leaves`).
+    pub leaf_copies: u32,
+    /// The sensing noise's seed, low and high words.
+    pub seed: [u32; 2],
+    /// The rollout of copy 0 (the sensing noise's counter).
+    pub first_rollout: u32,
 }
 
 /// A copy's Lyapunov monitor on the device (WGSL twin: `Monitor` in `shaders/metrics.wgsl`).
@@ -289,7 +297,7 @@ macro_rules! plain {
 plain! {
     PairLeaf: 9, 4;
     UnaryParams: 14, 8;
-    Params: 8, 14;
+    Params: 9, 18;
     Monitor: 3, 2;
     RunMetrics: 4, 4;
     CgScalars: 10, 6;
@@ -328,6 +336,10 @@ impl<T: GpuReal> Params<T> {
             cutoff: T::of(layout.neighbours.map_or(0.0, |nc| nc.cutoff())),
             neighbours: layout.neighbours.is_some() as u32,
             capacity: capacity as u32,
+            leaf_copies: layout.leaf_copies() as u32,
+            sensing: T::of(layout.sensing.map_or(0.0, |s| s.sigma)),
+            seed: layout.sensing.map_or([0, 0], |s| s.key()),
+            first_rollout: layout.sensing.map_or(0, |s| s.first_rollout),
         }
     }
 }
