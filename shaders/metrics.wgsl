@@ -6,7 +6,9 @@
 // (a workgroup per 64 robots of one copy) adds their |a_k − a_{k−1}|² / dt of the
 // accelerations at the start of each step; `monitor` (one workgroup per copy) adds the leaves'
 // energies of the step's first evaluation into the Lyapunov function V (SPEC §6) and keeps its
-// largest rise. Reductions are in a fixed tree order.
+// largest rise. `observe` also keeps the steps of the first observation with a collision and
+// of the first at which every fixed or circling goal's robot was within GOAL_REACHED of it.
+// Reductions are in a fixed tree order.
 // CPU twin: src/batch/cpu/metrics.rs.
 
 struct RunMetrics {
@@ -18,7 +20,13 @@ struct RunMetrics {
     neighbours_most: u32,     // the most pairs within the cutoff one robot had
     neighbours_total_lo: u32, // pairs within the cutoff, summed over robots and observations,
     neighbours_total_hi: u32, // as a 64-bit count
+    first_collision: u32,     // the step of the first observation with a pair inside its safety distance
+    goals_reached: u32,       // the step of the first at which every goal's robot was at its goal
 }
+
+const NO_STEP: u32 = 0xffffffffu;
+// A robot is at its goal within this distance (twin: GOAL_REACHED in src/sim/metrics.rs).
+const GOAL_REACHED: real = 0.05;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> clock: Clock;
@@ -65,6 +73,8 @@ var<workgroup> lowest: array<real, 64>;
 var<workgroup> highest: array<real, 64>;
 var<workgroup> mosts: array<u32, 64>;
 var<workgroup> totals: array<u32, 64>;
+var<workgroup> inside: array<u32, 64>;
+var<workgroup> farthest: array<real, 64>;
 
 @compute @workgroup_size(64)
 fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -75,12 +85,16 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     let leaves = params.pairs + params.unaries;
     var low = NO_DISTANCE;
     var high: real = -1.0;
+    var hits = 0u;
+    // The farthest goal robot from its goal (negative: no such goal).
+    var far: real = -1.0;
     for (var p = t; p < params.pairs; p += WORKGROUP) {
         let leaf = pair_leaf(b, p);
         let rho = length(position(b, leaf.i) - position(b, leaf.j));
         low = min(low, rho);
         if leaf.kind == 0u && rho < leaf.scale {
             raise(b * leaves + p);
+            hits++;
         } else if leaf.kind == 1u {
             high = max(high, abs(rho - leaf.offset) / leaf.offset);
         } else if leaf.kind == 2u {
@@ -89,16 +103,23 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     }
     for (var u = t; u < params.unaries; u += WORKGROUP) {
         let leaf = unary_leaf(b, u);
-        if leaf.p.kind == 3u && length(position(b, leaf.e.robot) - leaf.center) < leaf.p.radius {
+        let x = position(b, leaf.e.robot);
+        if leaf.p.kind == 3u && length(x - leaf.center) < leaf.p.radius {
             raise(b * leaves + params.pairs + u);
+            hits++;
+        }
+        if leaf.p.kind <= 1u && leaf.p.goal <= 1u {
+            far = max(far, length(x - goal_point(leaf, clock_time(params, clock))));
         }
     }
     var most = 0u;
     var total = 0u;
     if params.neighbours == 1u {
         let per_copy = robot_workgroups(params);
+        let safety = pair_leaf(b, params.pairs).scale;
         for (var w = t; w < per_copy; w += WORKGROUP) {
             low = min(low, closest[b * per_copy + w]);
+            hits += select(0u, 1u, closest[b * per_copy + w] < safety);
             most = max(most, counted[2u * (b * per_copy + w)]);
             total += counted[2u * (b * per_copy + w) + 1u];
         }
@@ -107,6 +128,8 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     highest[t] = high;
     mosts[t] = most;
     totals[t] = total;
+    inside[t] = hits;
+    farthest[t] = far;
     workgroupBarrier();
     for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
         if t < stride {
@@ -114,6 +137,8 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
             highest[t] = max(highest[t], highest[t + stride]);
             mosts[t] = max(mosts[t], mosts[t + stride]);
             totals[t] += totals[t + stride];
+            inside[t] += inside[t + stride];
+            farthest[t] = max(farthest[t], farthest[t + stride]);
         }
         workgroupBarrier();
     }
@@ -123,6 +148,14 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
             m.min_distance = NO_DISTANCE;
             m.edge_max = -1.0;
             m.edge_sum = 0.0;
+            m.first_collision = NO_STEP;
+            m.goals_reached = NO_STEP;
+        }
+        if inside[0] > 0u && m.first_collision == NO_STEP {
+            m.first_collision = clock.step;
+        }
+        if farthest[0] >= 0.0 && farthest[0] <= GOAL_REACHED && m.goals_reached == NO_STEP {
+            m.goals_reached = clock.step;
         }
         m.min_distance = min(m.min_distance, lowest[0]);
         m.edge_max = max(m.edge_max, highest[0]);

@@ -2,6 +2,16 @@
 // parameters from `unary_params` and its centre from `unary_centers` ([L][U][d]), for the
 // stages that bind them.
 
+// Where a fixed or circling goal is at time t (a cycling goal's point is its cycle's).
+fn goal_point(leaf: UnaryLeaf, t: real) -> vec3<real> {
+    var g = leaf.center;
+    if leaf.p.goal == 1u {
+        let sc = real_sincos(leaf.p.omega * t + leaf.p.phase);
+        g = g + vec3<real>(sc.y, sc.x, 0.0) * leaf.p.radius;
+    }
+    return g;
+}
+
 fn unary_leaf(b: u32, u: u32) -> UnaryLeaf {
     let k = leaf_copy(params, b) * params.unaries + u;
     let e = unaries[k];

@@ -21,7 +21,7 @@ struct GoalMotion {
 
 fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
     var m: GoalMotion;
-    m.g = leaf.center;
+    m.g = goal_point(leaf, clock_time(params, clock));
     m.gd = vec3<real>(0.0);
     m.gdd = vec3<real>(0.0);
     if leaf.p.goal == 1u {
@@ -29,7 +29,6 @@ fn goal_motion(leaf: UnaryLeaf, b: u32, u: u32) -> GoalMotion {
         let sc = real_sincos(angle);
         let dir = vec3<real>(sc.y, sc.x, 0.0);
         let side = vec3<real>(-sc.x, sc.y, 0.0);
-        m.g = m.g + dir * leaf.p.radius;
         m.gd = side * (leaf.p.radius * leaf.p.omega);
         m.gdd = -dir * (leaf.p.radius * leaf.p.omega * leaf.p.omega);
     } else if leaf.p.goal == 2u {

@@ -31,6 +31,7 @@ mod error;
 mod goal;
 pub mod gpu;
 pub mod leaves;
+pub mod montecarlo;
 pub mod neighbours;
 pub mod plot;
 pub mod random;

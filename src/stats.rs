@@ -27,7 +27,11 @@ pub fn wilson(successes: u64, trials: u64, z: f64) -> [f64; 2] {
     let scale = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / scale;
     let half = z / scale * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    // At 0 (or all) successes the lower (upper) end is 0 (1) exactly, which rounding would
+    // miss by an ulp.
+    let lo = if successes == 0 { 0.0 } else { (centre - half).max(0.0) };
+    let hi = if successes >= trials { 1.0 } else { (centre + half).min(1.0) };
+    [lo, hi]
 }
 
 /// The `p`-quantile of `values` by linear interpolation between order statistics (Hyndman

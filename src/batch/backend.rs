@@ -97,6 +97,12 @@ pub struct CopyReport {
     pub lyapunov_initial: Option<f64>,
     /// The largest rise of `V` between two monitored states, floored at 0.
     pub lyapunov_max_increase: Option<f64>,
+    /// The step of the first observed state with a pair (or a robot and an obstacle) inside
+    /// its safety distance.
+    pub first_collision: Option<u32>,
+    /// The step of the first observed state at which every fixed or circling goal's robot was
+    /// within [`crate::sim::GOAL_REACHED`] of its goal (none without such goals).
+    pub goals_reached: Option<u32>,
 }
 
 /// A batched backend: the stages of `src/batch` on `B` copies of a laid-out team. Every
@@ -184,17 +190,6 @@ pub fn open(
     }
 }
 
-/// A robot whose own metric was singular in some evaluation, as an error naming it.
-fn singular(backend: &mut dyn BatchBackend) -> Result<()> {
-    let robots = backend.layout().robots;
-    if let Some(k) = backend.singular()?.iter().position(|&s| s) {
-        return Err(Error::SingularMetric {
-            node: format!("robot {} (on the {} backend)", k % robots, backend.backend()),
-        });
-    }
-    Ok(())
-}
-
 /// The worst of a backend's centralized solves over its copies: the most rounds, the largest
 /// condition estimate and the largest error bound (SPEC §4.2).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -227,50 +222,64 @@ impl SolveQuality {
 /// singular later in the same readback interval); a singular metric names the robot. Returns
 /// the worst solve's quality (zero for the forest).
 pub fn check(backend: &mut dyn BatchBackend, framework: Framework) -> Result<SolveQuality> {
-    backend.lists_fit()?;
-    if framework == Framework::Decentralized {
-        singular(backend)?;
-        return Ok(SolveQuality::default());
-    }
-    let mut worst = SolveQuality::default();
     let batch = backend.layout().batch;
-    for (b, s) in backend.cg()?.iter().enumerate() {
-        let quality = SolveQuality {
-            rounds: s.iterations,
-            condition: s.condition,
-            error_bound: s.error_bound,
-            residual: s.residual,
-        };
-        worst = worst.max(quality);
-        if s.error_bound <= ERROR_BOUND_MAX {
-            continue;
-        }
-        let copy = if batch > 1 { format!("copy {b}: ") } else { String::new() };
-        let detail = if s.converged {
-            format!(
-                "{copy}the condition estimate {:.2e} and relative residual {:.2e} allow a relative error up to {:.2e} in the accelerations (at most {ERROR_BOUND_MAX} is accepted)",
-                s.condition, s.residual, s.error_bound
-            )
-        } else {
-            format!(
-                "{copy}conjugate gradients stopped at relative residual {:.2e} after {} rounds (condition estimate {:.2e})",
-                s.residual, s.iterations, s.condition
-            )
-        };
-        let hint = match (backend.backend(), backend.precision()) {
-            (Backend::Gpu, Precision::F32) => "the GPU's f32 solve cannot resolve this team's coupled metric: use --precision f64 where the adapter has it, --backend cpu (float64) or --framework decentralized".to_string(),
-            _ => "use --backend reference (a direct float64 solve) or --framework decentralized".to_string(),
-        };
-        return Err(Error::IllConditioned {
-            backend: backend.backend().to_string(),
-            when: String::new(),
-            detail,
-            robot: s.robot,
-            hint,
-        });
+    let (failures, worst) = failures(backend, framework)?;
+    match failures.into_iter().enumerate().find_map(|(b, e)| e.map(|e| (b, e))) {
+        Some((b, e)) if batch > 1 => Err(e.during(&format!("batch copy {b}"))),
+        Some((_, e)) => Err(e),
+        None => Ok(worst),
     }
-    singular(backend)?;
-    Ok(worst)
+}
+
+/// Each copy's failure so far as [`check`] words it (`None` where it has none), and the worst
+/// solve's quality; an error where the backend's neighbour lists ran out of room.
+pub fn failures(backend: &mut dyn BatchBackend, framework: Framework) -> Result<(Vec<Option<Error>>, SolveQuality)> {
+    backend.lists_fit()?;
+    let (batch, robots) = (backend.layout().batch, backend.layout().robots);
+    let mut failures: Vec<Option<Error>> = (0..batch).map(|_| None).collect();
+    let mut worst = SolveQuality::default();
+    if framework == Framework::Centralized {
+        for (b, s) in backend.cg()?.iter().enumerate() {
+            let quality = SolveQuality {
+                rounds: s.iterations,
+                condition: s.condition,
+                error_bound: s.error_bound,
+                residual: s.residual,
+            };
+            worst = worst.max(quality);
+            if s.error_bound > ERROR_BOUND_MAX {
+                failures[b] = Some(ill_conditioned(backend.backend(), backend.precision(), s));
+            }
+        }
+    }
+    let singular = backend.singular()?;
+    for (b, failure) in failures.iter_mut().enumerate() {
+        if let (None, Some(r)) = (&failure, singular[b * robots..(b + 1) * robots].iter().position(|&s| s)) {
+            *failure =
+                Some(Error::SingularMetric { node: format!("robot {r} (on the {} backend)", backend.backend()) });
+        }
+    }
+    Ok((failures, worst))
+}
+
+/// The error of a centralized solve whose answer is not trusted.
+fn ill_conditioned(backend: Backend, precision: Precision, s: &CgReport) -> Error {
+    let detail = if s.converged {
+        format!(
+            "the condition estimate {:.2e} and relative residual {:.2e} allow a relative error up to {:.2e} in the accelerations (at most {ERROR_BOUND_MAX} is accepted)",
+            s.condition, s.residual, s.error_bound
+        )
+    } else {
+        format!(
+            "conjugate gradients stopped at relative residual {:.2e} after {} rounds (condition estimate {:.2e})",
+            s.residual, s.iterations, s.condition
+        )
+    };
+    let hint = match (backend, precision) {
+        (Backend::Gpu, Precision::F32) => "the GPU's f32 solve cannot resolve this team's coupled metric: use --precision f64 where the adapter has it, --backend cpu (float64) or --framework decentralized".to_string(),
+        _ => "use --backend reference (a direct float64 solve) or --framework decentralized".to_string(),
+    };
+    Error::IllConditioned { backend: backend.to_string(), when: String::new(), detail, robot: s.robot, hint }
 }
 
 /// The accelerations of every copy of `layout` at its states and time `t`, resolved on
@@ -332,7 +341,7 @@ pub fn simulate(
     let run = RunParams::for_run(backend.layout(), framework, config);
     backend.configure(&run)?;
     backend.run_passes(&[Pass::Observe])?;
-    let mut metrics = Metrics::new(spec.clone(), config.dt);
+    let mut quality = SolveQuality::default();
     let layout = backend.layout();
     let mut samples =
         vec![Sample { t: 0.0, q: layout.copy_of(&layout.positions, 0), qd: layout.copy_of(&layout.velocities, 0) }];
@@ -354,11 +363,7 @@ pub fn simulate(
                 ),
             }
         };
-        let quality = check(backend, framework).map_err(|e| e.during(&when()))?;
-        metrics.cg_iterations_max = metrics.cg_iterations_max.max(quality.rounds);
-        metrics.cg_condition_max = metrics.cg_condition_max.max(quality.condition);
-        metrics.cg_error_bound_max = metrics.cg_error_bound_max.max(quality.error_bound);
-        metrics.cg_residual_max = metrics.cg_residual_max.max(quality.residual);
+        quality = quality.max(check(backend, framework).map_err(|e| e.during(&when()))?);
         done = next;
         let (x, v) = backend.states()?;
         let (q, qd) = (backend.layout().copy_of(&x, 0), backend.layout().copy_of(&v, 0));
@@ -379,14 +384,33 @@ pub fn simulate(
         backend.run_passes(&last)?;
     }
     let report = backend.report()?.swap_remove(0);
-    metrics.steps = config.steps;
     let q = &samples.last().expect("the first sample is kept").q;
-    // The goals as the backend left them: cycles where they had advanced to.
+    let mut metrics = copy_metrics(backend.layout(), team, spec, config, &report, q);
+    metrics.cg_iterations_max = quality.rounds;
+    metrics.cg_condition_max = quality.condition;
+    metrics.cg_error_bound_max = quality.error_bound;
+    metrics.cg_residual_max = quality.residual;
+    Ok(Run { samples, track, metrics, device: Some(backend.describe()) })
+}
+
+/// A copy's metrics over a run of `config.steps` steps: what the backend accumulated for it
+/// (`report`), and the goal errors at its final positions `q` (a copy of `team`, its cycles
+/// where the backend left them).
+pub fn copy_metrics(
+    layout: &BatchLayout,
+    team: &Team,
+    spec: &MetricSpec,
+    config: &SimConfig,
+    report: &CopyReport,
+    q: &DVector<f64>,
+) -> Metrics {
+    let mut metrics = Metrics::new(spec.clone(), config.dt);
+    metrics.steps = config.steps;
     let mut finished = team.clone();
     finished.set_unary_cycle_points(&report.cycles);
     metrics.finish(&finished.goal_errors(q, config.steps as f64 * config.dt));
-    record(&mut metrics, backend.layout(), spec, &report);
-    Ok(Run { samples, track, metrics, device: Some(backend.describe()) })
+    record(&mut metrics, layout, spec, report);
+    metrics
 }
 
 /// Fills `metrics` from what the backend accumulated.

@@ -1,6 +1,7 @@
 //! Command-line parsing and the commands.
 
 mod bench;
+mod montecarlo;
 mod output;
 mod report;
 
@@ -135,6 +136,66 @@ enum Command {
         #[arg(long, value_enum)]
         precision: Option<PrecisionArg>,
     },
+    /// Run a scenario's randomized rollouts (its [montecarlo] table) in batches and write
+    /// rollouts.csv, summary.json and histograms.svg.
+    Montecarlo {
+        /// Built-in name or path to a scenario file.
+        scenario: String,
+        /// Rollouts of the whole study (all shards).
+        #[arg(long)]
+        rollouts: u32,
+        /// The study's seed: rollout r of seed S is the same run whatever the batch, shard,
+        /// threads or backend.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Where to run.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendArg,
+        /// Rollouts stepped together [default: all of them, within 2^18 robots on the GPU and
+        /// 2^15 on the CPU].
+        #[arg(long)]
+        batch: Option<usize>,
+        /// Output directory [default: out/NAME-montecarlo].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only shard K of N: rollouts [K·R/N, (K+1)·R/N), to merge with the others'.
+        #[arg(long, value_parser = montecarlo::parse_shard)]
+        shard: Option<(u32, u32)>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Robots of a sized built-in (circle-swap, random-goals) [default: its own].
+        #[arg(long)]
+        robots: Option<usize>,
+        /// Seed of a sized built-in's random layout (random-goals) [default: 1].
+        #[arg(long)]
+        layout_seed: Option<u64>,
+        /// Duration in seconds instead of the scenario's.
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// Time step in seconds instead of the scenario's.
+        #[arg(long, allow_negative_numbers = true)]
+        dt: Option<f64>,
+        /// Integrator instead of the scenario's.
+        #[arg(long, value_enum)]
+        integrator: Option<IntegratorArg>,
+        /// Framework instead of the scenario's.
+        #[arg(long, value_enum)]
+        framework: Option<FrameworkArg>,
+        /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
+        /// runs where the adapter has it, f32 otherwise].
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
+    },
+    /// Merge the results of a study's shards (`montecarlo --shard K/N`) into one.
+    Merge {
+        /// The shards' output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write the merged results.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// List the GPU adapters wgpu sees (`WGPU_BACKEND` narrows the backends).
     Devices,
     /// Time one full step of synthetic swarms on each backend; one JSON object per line.
@@ -252,6 +313,46 @@ pub fn main() -> Result<()> {
             for (name, description, _) in SIZED {
                 writeln!(stdout, "{name:32} {description}").map_err(io_error)?;
             }
+        }
+        Command::Montecarlo {
+            scenario,
+            rollouts,
+            seed,
+            backend,
+            batch,
+            out,
+            shard,
+            quiet,
+            robots,
+            layout_seed,
+            duration,
+            dt,
+            integrator,
+            framework,
+            precision,
+        } => {
+            let request = montecarlo::Request {
+                scenario: Scenario::find_sized(&scenario, robots, layout_seed)?,
+                seed,
+                rollouts,
+                shard: shard.unwrap_or((0, 1)),
+                options: RunOptions {
+                    framework: framework.map(Into::into),
+                    integrator: integrator.map(Into::into),
+                    dt,
+                    duration,
+                    backend: backend.into(),
+                    precision: precision.map(Into::into),
+                    ..Default::default()
+                },
+                batch,
+                out,
+                quiet,
+            };
+            writeln!(stdout, "{}", montecarlo::run(request)?).map_err(io_error)?;
+        }
+        Command::Merge { dirs, out } => {
+            writeln!(stdout, "{}", montecarlo::merge(&dirs, &out)?).map_err(io_error)?;
         }
         Command::Devices => {
             let adapters = swarm_rmp::gpu::adapters()?;

@@ -32,21 +32,15 @@ pub struct GoalA {
 }
 
 impl GoalA {
-    /// `w(r)` at distance `r` from the goal.
-    fn weight<T: Real>(&self, r: T) -> T {
+    /// `γ = e^{−r²/2σ²}` at distance `r` from the goal.
+    fn gamma<T: Real>(&self, r: T) -> T {
         let sigma = T::of(self.sigma);
-        let gamma = (-r * r / (T::of(2.0) * sigma * sigma)).exp();
-        gamma * T::of(self.w_u) + (T::one() - gamma) * T::of(self.w_l)
+        (-r * r / (T::of(2.0) * sigma * sigma)).exp()
     }
 
-    /// `∇w(z) = −(w_u − w_l) γ z / σ²`.
-    fn weight_gradient<T: Real, D: Dim>(&self, z: &OVector<T, D>) -> OVector<T, D>
-    where
-        DefaultAllocator: Allocator<D>,
-    {
-        let s2 = T::of(self.sigma * self.sigma);
-        let gamma = (-z.norm_squared() / (T::of(2.0) * s2)).exp();
-        z * (-T::of(self.w_u - self.w_l) * gamma / s2)
+    /// `w(r) = γ w_u + (1 − γ) w_l` from `γ`.
+    fn weight<T: Real>(&self, gamma: T) -> T {
+        gamma * T::of(self.w_u) + (T::one() - gamma) * T::of(self.w_l)
     }
 
     /// `tanh(α r)/r`, continued by its limit `α` at `r = 0` (no division by zero).
@@ -66,7 +60,7 @@ impl GoalA {
         DefaultAllocator: Allocator<D>,
     {
         let r = z.norm();
-        z * (T::of(self.beta) * self.weight(r) * self.soft_normalizer(r))
+        z * (T::of(self.beta) * self.weight(self.gamma(r)) * self.soft_normalizer(r))
     }
 
     /// `(f, w)` with `M = w I` (SPEC §3.5) in any scalar and dimension:
@@ -75,10 +69,14 @@ impl GoalA {
     where
         DefaultAllocator: Allocator<D>,
     {
-        let w = self.weight(z.norm());
-        let grad_w = self.weight_gradient(z);
+        let r = z.norm();
+        let gamma = self.gamma(r);
+        let w = self.weight(gamma);
+        // ∇w(z) = −(w_u − w_l) γ z / σ².
+        let grad_w = z * (-T::of(self.w_u - self.w_l) * gamma / T::of(self.sigma * self.sigma));
         let xi = zd * grad_w.dot(zd) - &grad_w * (T::of(0.5) * zd.norm_squared());
-        (-self.potential_gradient_in(z) - zd * (T::of(self.eta) * w) - xi, w)
+        let grad_phi = z * (T::of(self.beta) * w * self.soft_normalizer(r));
+        (-grad_phi - zd * (T::of(self.eta) * w) - xi, w)
     }
 
     /// The spacing of the bump integral's knots, `min(σ, 1/α)/8`: an eighth of the scale of
@@ -183,10 +181,10 @@ impl Leaf for GoalA {
         Rmp { f, m: DMatrix::from_diagonal_element(self.dim, self.dim, w) }
     }
     fn metric(&self, z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
-        DMatrix::from_diagonal_element(self.dim, self.dim, self.weight(z.norm()))
+        DMatrix::from_diagonal_element(self.dim, self.dim, self.weight(self.gamma(z.norm())))
     }
     fn damping(&self, z: &DVector<f64>, _zd: &DVector<f64>) -> DMatrix<f64> {
-        DMatrix::from_diagonal_element(self.dim, self.dim, self.eta * self.weight(z.norm()))
+        DMatrix::from_diagonal_element(self.dim, self.dim, self.eta * self.weight(self.gamma(z.norm())))
     }
     /// `Φ(z) = ∫₀^{|z|} β w(s) tanh(α s) ds`, the radial potential whose gradient is `∇Φ`, by
     /// the split of SPEC §6 ([`GoalA::potential_in`]), with the knots of its `(σ, α)` built once.

@@ -7,6 +7,7 @@
 mod axes;
 mod canvas;
 mod decimate;
+mod histogram;
 mod scaling;
 mod teams;
 
@@ -19,6 +20,7 @@ use axes::Panel;
 use canvas::{Anchor, Canvas, Colour, Paint};
 
 pub use decimate::decimate;
+pub use histogram::{histograms_svg, Histogram};
 pub use scaling::{scaling_svg, slope, Series};
 
 /// Instants at which formations and positions are drawn: start, three between, end.

@@ -347,9 +347,9 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             ));
         }
     };
-    Ok(Scenario {
+    let mut scenario = Scenario {
         name: name.to_string(),
-        description: file.description,
+        description: file.description.clone(),
         framework,
         dim,
         dt: file.dt.0,
@@ -359,5 +359,8 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
         positions: q,
         velocities: qd,
         controller,
-    })
+        montecarlo: None,
+    };
+    scenario.montecarlo = super::montecarlo::check(ctx, &file, &scenario)?;
+    Ok(scenario)
 }

@@ -3,10 +3,12 @@
 
 mod build;
 mod builtin;
+mod montecarlo;
 mod schema;
 mod sized;
 
 pub use builtin::BUILTINS;
+pub use montecarlo::{MonteCarlo, Vary};
 pub use sized::SIZED;
 
 use std::path::Path;
@@ -98,6 +100,8 @@ pub struct Scenario {
     pub velocities: DVector<f64>,
     /// The leaves or the baseline controller.
     pub controller: Controller,
+    /// The file's `[montecarlo]` table: how rollouts of a Monte Carlo study differ.
+    pub montecarlo: Option<MonteCarlo>,
 }
 
 /// Overrides of a scenario's settings for one run (the CLI's flags).
@@ -283,7 +287,7 @@ impl Scenario {
 
     /// The team the batched backends run: the scenario's own, or for the potential-based
     /// baseline the RMPb team that reproduces it exactly (SPEC §3.8, §8.1: linear `E`, `c = α = 1`).
-    fn batched_team(&self) -> Result<Team> {
+    pub(crate) fn batched_team(&self) -> Result<Team> {
         match &self.controller {
             Controller::Rmp(team) => Ok(team.clone()),
             Controller::Potential(p) => p.as_rmpb_team(),

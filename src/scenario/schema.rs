@@ -137,6 +137,7 @@ pub struct File {
     pub damper: Vec<Spanned<DamperSpec>>,
     #[serde(default)]
     pub potential_controller: Vec<Spanned<PotentialSpec>>,
+    pub montecarlo: Option<Spanned<MonteCarloSpec>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -232,4 +233,38 @@ pub struct PotentialSpec {
     pub edges: Spanned<Vec<[usize; 2]>>,
     pub lengths: Option<Spanned<Vec<Positive>>>,
     pub eta: NonNegative,
+}
+
+/// The randomization of a Monte Carlo study (`swarm-rmp montecarlo`): Gaussian perturbations
+/// and uniformly varied leaf parameters, drawn per rollout.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarloSpec {
+    pub position_sigma: Option<NonNegative>,
+    pub velocity_sigma: Option<NonNegative>,
+    pub goal_sigma: Option<NonNegative>,
+    pub sensing_sigma: Option<Spanned<NonNegative>>,
+    #[serde(default)]
+    pub vary: Vec<Spanned<VarySpec>>,
+}
+
+/// The tables whose scalar parameters a Monte Carlo study may vary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VaryTable {
+    Collision,
+    Distance,
+    Goal,
+    Damper,
+    Obstacle,
+}
+
+/// One leaf parameter drawn uniformly from `range` per rollout.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VarySpec {
+    pub table: VaryTable,
+    pub index: Option<Spanned<usize>>,
+    pub key: Spanned<String>,
+    pub range: Spanned<[Real; 2]>,
 }

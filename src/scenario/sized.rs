@@ -170,6 +170,7 @@ impl Swarm {
             positions: DVector::from_iterator(2 * n, self.starts.iter().flatten().copied()),
             velocities: DVector::zeros(2 * n),
             controller: Controller::Rmp(team),
+            montecarlo: None,
         })
     }
 

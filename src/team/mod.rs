@@ -195,6 +195,17 @@ impl Team {
             .collect()
     }
 
+    /// Moves the `k`-th fixed goal target (in subtask order) by `offset(k)`.
+    pub fn shift_fixed_goals(&mut self, mut offset: impl FnMut(usize) -> DVector<f64>) {
+        let goals = self.subtasks.iter_mut().filter_map(|s| match s {
+            Subtask::GoalA { goal: Goal::Fixed(p), .. } | Subtask::GoalB { goal: Goal::Fixed(p), .. } => Some(p),
+            _ => None,
+        });
+        for (k, p) in goals.enumerate() {
+            *p += offset(k);
+        }
+    }
+
     /// The current point of every one-robot subtask's cycle (0 where it has none), in subtask
     /// order: the unary leaves of the batched layout.
     pub fn unary_cycle_points(&self) -> Vec<u32> {

@@ -53,16 +53,23 @@ pub(super) fn seen<'a, T: Real, const D: usize>(
 }
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
-    /// The positions of this evaluation with its step's sensing noise, where the layout has it.
+    /// The positions of this evaluation with its step's sensing noise, where the layout has it
+    /// (the noise drawn at the step's first evaluation, and kept for its others).
     fn sense(&mut self) {
         let Some(sensing) = self.layout.sensing else { return };
         let (n, step, sigma) = (self.layout.robots, self.clock.step, T::of(sensing.sigma));
+        if self.noise.1 != Some(step) {
+            self.noise.0.resize(self.x.len(), V::zeros());
+            let robots = self.noise.0.par_iter_mut().enumerate().with_min_len(CHUNK);
+            robots.for_each(|(k, noise)| {
+                let z = sensing.noise(k / n, k % n, step);
+                *noise = V::from_fn(|c, _| sigma * T::of(z[c]));
+            });
+            self.noise.1 = Some(step);
+        }
         self.sensed.resize(self.x.len(), V::zeros());
-        let robots = self.sensed.par_iter_mut().zip(self.x.par_iter()).enumerate().with_min_len(CHUNK);
-        robots.for_each(|(k, (seen, x))| {
-            let z = sensing.noise(k / n, k % n, step);
-            *seen = x + V::from_fn(|c, _| sigma * T::of(z[c]));
-        });
+        let robots = self.sensed.par_iter_mut().zip(self.x.par_iter().zip(self.noise.0.par_iter()));
+        robots.with_min_len(CHUNK).for_each(|(seen, (x, noise))| *seen = x + noise);
     }
 }
 

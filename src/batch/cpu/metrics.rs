@@ -1,18 +1,23 @@
 //! The run's metrics on the CPU (twin of `shaders/metrics.wgsl`): closest approach over pair
-//! leaves, sticky collision flags, relative edge errors, the jerk of the accelerations at each
+//! leaves, sticky collision flags (and the first step with a collision), relative edge errors,
+//! the first step at which every goal was reached, the jerk of the accelerations at each
 //! step's start, and the Lyapunov monitor of SPEC §6 from the leaves' energies.
 
 use rayon::prelude::*;
 
 use super::evaluate::chunks;
+use super::unary::{goal_motion, point};
 use super::{CpuBatch, CHUNK};
-use crate::batch::layout::{PairKind, UnaryKind};
+use crate::batch::layout::{GoalPath, PairKind, UnaryKind};
 use crate::real::Real;
+use crate::sim::GOAL_REACHED;
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// One observation of every copy's state.
     pub(super) fn observe(&mut self) {
         let closest = self.observe_neighbours();
+        let safety = T::of(self.layout.neighbours.map_or(0.0, |nc| nc.safety_distance));
+        let time = T::of(self.clock.time(&self.run));
         let layout = &self.layout;
         let (n, p_count, per_copy) = (layout.robots, layout.pairs.len(), layout.leaves_per_copy());
         for b in 0..layout.batch {
@@ -37,13 +42,38 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     (rho, edge)
                 })
                 .reduce(|| (T::of(f64::INFINITY), -T::one()), |a, c| (a.0.min(c.0), a.1.max(c.1)));
+            let mut hit = pair_flags.iter().zip(layout.pairs_of(b)).any(|(&f, leaf)| {
+                f && matches!(leaf.kind, PairKind::Collision(_))
+                    && (x[leaf.i as usize] - x[leaf.j as usize]).norm() < T::of(leaf.scale)
+            });
+            // The farthest goal robot from its fixed or circling goal (negative: no such goal).
+            let mut far = -T::one();
             for (leaf, collided) in layout.unaries_of(b).iter().zip(unary_flags) {
-                if let UnaryKind::Obstacle(_) = leaf.kind {
-                    let center = nalgebra::SVector::<T, D>::from_fn(|c, _| T::of(leaf.center[c]));
-                    *collided |= (x[leaf.robot as usize] - center).norm() < T::of(leaf.radius);
+                let at = x[leaf.robot as usize];
+                match leaf.kind {
+                    UnaryKind::Obstacle(_) => {
+                        let inside = (at - point::<T, D>(&leaf.center)).norm() < T::of(leaf.radius);
+                        *collided |= inside;
+                        hit |= inside;
+                    }
+                    UnaryKind::GoalA { .. } | UnaryKind::GoalB(_) if !matches!(leaf.goal, GoalPath::Cycle { .. }) => {
+                        let [goal, _, _] = goal_motion::<T, D>(leaf, &layout.cycle_points, 0, time);
+                        far = far.max((at - goal).norm());
+                    }
+                    _ => {}
                 }
             }
+            if let Some(&near) = closest.get(b) {
+                hit |= near < safety;
+            }
             let m = &mut self.metrics[b];
+            let step = self.clock.step;
+            if hit && m.first_collision.is_none() {
+                m.first_collision = Some(step);
+            }
+            if far >= T::zero() && far <= T::of(GOAL_REACHED) && m.goals_reached.is_none() {
+                m.goals_reached = Some(step);
+            }
             m.min_distance = m.min_distance.min(low).min(closest.get(b).copied().unwrap_or(low));
             m.edge_max = m.edge_max.max(high);
             m.edge_sum += high.max(T::zero());

@@ -70,6 +70,8 @@ struct CopyMetrics<T> {
     edge_sum: T,
     edge_final: T,
     observations: u32,
+    first_collision: Option<u32>,
+    goals_reached: Option<u32>,
 }
 
 /// A copy's Lyapunov monitor.
@@ -120,8 +122,10 @@ pub struct CpuBatch<T: Real, const D: usize> {
     cycle_goals: Vec<usize>,
     groups: Vec<Vec<usize>>,
     x: Vec<SVector<T, D>>,
-    /// The positions the leaves see in this evaluation, with sensing noise (else empty).
+    /// The positions the leaves see in this evaluation, with sensing noise (else empty), and
+    /// the noise of the step it was drawn for.
     sensed: Vec<SVector<T, D>>,
+    noise: (Vec<SVector<T, D>>, Option<u32>),
     v: Vec<SVector<T, D>>,
     a: Vec<SVector<T, D>>,
     slots: Vec<Slot<T, D>>,
@@ -168,6 +172,8 @@ fn no_metrics<T: Real>() -> CopyMetrics<T> {
         edge_sum: T::zero(),
         edge_final: -T::one(),
         observations: 0,
+        first_collision: None,
+        goals_reached: None,
     }
 }
 
@@ -199,6 +205,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             groups,
             x: vectors(&layout.positions),
             sensed: Vec::new(),
+            noise: (Vec::new(), None),
             v: vectors(&layout.velocities),
             a: vec![SVector::zeros(); b * n],
             slots: vec![Slot::default(); b * layout.pairs.len()],
@@ -352,6 +359,8 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
                     cycles: self.cycle_current[b * u..(b + 1) * u].to_vec(),
                     lyapunov_initial: monitor.initial.map(Real::to_f64),
                     lyapunov_max_increase: monitor.max_increase.map(Real::to_f64),
+                    first_collision: m.first_collision,
+                    goals_reached: m.goals_reached,
                 }
             })
             .collect())

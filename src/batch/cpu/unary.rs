@@ -13,7 +13,7 @@ use super::evaluate::along_n;
 
 type V<T, const D: usize> = SVector<T, D>;
 
-fn point<T: Real, const D: usize>(p: &[f64; 3]) -> V<T, D> {
+pub(crate) fn point<T: Real, const D: usize>(p: &[f64; 3]) -> V<T, D> {
     SVector::from_fn(|k, _| T::of(p[k]))
 }
 

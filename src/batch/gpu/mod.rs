@@ -1223,6 +1223,8 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
                     cycles: cycles[b * u..(b + 1) * u].to_vec(),
                     lyapunov_initial: (monitors[b].count > 0).then_some(monitors[b].initial.to_f64()),
                     lyapunov_max_increase: (monitors[b].count > 1).then_some(monitors[b].max_increase.to_f64()),
+                    first_collision: (m.observations > 0 && m.first_collision != u32::MAX).then_some(m.first_collision),
+                    goals_reached: (m.observations > 0 && m.goals_reached != u32::MAX).then_some(m.goals_reached),
                 })
             })
             .collect()

@@ -239,6 +239,12 @@ pub struct RunMetrics<T> {
     /// Pairs within the cutoff summed over robots and observations, as the low and high
     /// words of a 64-bit count.
     pub neighbours_total: [u32; 2],
+    /// The step of the first observation with a pair inside its safety distance (`u32::MAX`:
+    /// none yet).
+    pub first_collision: u32,
+    /// The step of the first observation at which every fixed or circling goal's robot was at
+    /// its goal (`u32::MAX`: none yet).
+    pub goals_reached: u32,
 }
 
 /// Where a copy's conjugate gradients ended (WGSL twin: `CgScalars` in `shaders/common.wgsl`).
@@ -299,7 +305,7 @@ plain! {
     UnaryParams: 14, 8;
     Params: 9, 18;
     Monitor: 3, 2;
-    RunMetrics: 4, 4;
+    RunMetrics: 4, 6;
     CgScalars: 10, 6;
 }
 

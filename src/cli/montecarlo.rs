@@ -1,0 +1,107 @@
+//! The `montecarlo` and `merge` commands: a study's rollouts with a progress bar, stopped
+//! cleanly by Ctrl-C (the finished batches are written, marked incomplete), and shards merged.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use swarm_rmp::montecarlo::{Results, Study};
+use swarm_rmp::scenario::RunOptions;
+use swarm_rmp::{Error, Result, Scenario};
+
+use super::output;
+
+/// `K/N` of `--shard`.
+pub fn parse_shard(text: &str) -> std::result::Result<(u32, u32), String> {
+    let (k, n) = text.split_once('/').ok_or_else(|| format!("expected K/N (as 0/4), got `{text}`"))?;
+    let (k, n): (u32, u32) = (
+        k.trim().parse().map_err(|_| format!("K of K/N is not a number: `{k}`"))?,
+        n.trim().parse().map_err(|_| format!("N of K/N is not a number: `{n}`"))?,
+    );
+    if n == 0 || k >= n {
+        return Err(format!("K/N needs 0 <= K < N, got {k}/{n}"));
+    }
+    Ok((k, n))
+}
+
+/// A study to run from the command line.
+pub struct Request {
+    pub scenario: Scenario,
+    pub seed: u64,
+    pub rollouts: u32,
+    pub shard: (u32, u32),
+    pub options: RunOptions,
+    pub batch: Option<usize>,
+    pub out: Option<PathBuf>,
+    pub quiet: bool,
+}
+
+/// Runs `request`, writes its results and returns its summary as JSON.
+pub fn run(request: Request) -> Result<String> {
+    let scenario = &request.scenario;
+    if scenario.montecarlo.is_none() {
+        eprintln!(
+            "warning: `{}` has no [montecarlo] table, so every rollout is the same run (`swarm-rmp show goal-swap-decentralized` has an example)",
+            scenario.name
+        );
+    }
+    if request.rollouts == 0 {
+        return Err(Error::Invalid { what: "--rollouts".into(), message: "must be at least 1".into() });
+    }
+    let study = Study {
+        scenario,
+        seed: request.seed,
+        rollouts: request.rollouts,
+        shard: request.shard,
+        options: request.options,
+        batch: request.batch,
+    };
+    let dir = request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-montecarlo", scenario.name)));
+    output::check_writable(&dir)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // A second handler cannot be set (tests run commands in one process): then Ctrl-C ends
+    // the process as it would without one.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let shard = study.range();
+    let bar =
+        if request.quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(shard.len() as u64) };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} rollouts {per_sec} {elapsed}<{eta}")
+            .expect("valid template"),
+    );
+    bar.set_message(scenario.name.clone());
+    let results = study.run(|done| bar.set_position(done as u64), &stop);
+    bar.finish_and_clear();
+    let results = results?;
+    if !results.summary.complete {
+        eprintln!(
+            "interrupted: writing the {} of {} rollouts that finished (\"complete\": false)",
+            results.rows.len(),
+            shard.len()
+        );
+    }
+    write(&dir, &results)
+}
+
+/// Merges the results in `dirs` into `out`; returns the merged summary as JSON.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String> {
+    let parts = dirs.iter().map(|d| Ok((d.display().to_string(), Results::read(d)?))).collect::<Result<Vec<_>>>()?;
+    let merged = Results::merge(parts)?;
+    let s = &merged.summary;
+    if !s.complete {
+        eprintln!(
+            "warning: the merged results hold {} of the study's {} rollouts (ranges {:?}), or a shard was interrupted: \"complete\": false",
+            s.statistics.rollouts, s.identity.study_rollouts, s.rollout_ranges
+        );
+    }
+    output::check_writable(out)?;
+    write(out, &merged)
+}
+
+fn write(dir: &Path, results: &Results) -> Result<String> {
+    let files = results.files()?;
+    output::write_all(dir, &files)?;
+    eprintln!("wrote {}/{{rollouts.csv,summary.json,histograms.svg}}", dir.display());
+    Ok(serde_json::to_string(&results.summary).expect("a summary serializes"))
+}

@@ -1,0 +1,249 @@
+//! Batched Monte Carlo rollouts (`swarm_rmp::montecarlo`): a rollout is a function of the
+//! scenario, the seed and its index, whatever the batch, the shard or the run; the statistics
+//! are those of the rows; the CPU and the GPU agree within the equivalence tests' tolerance;
+//! failures are counted and the batch goes on; a bad `[montecarlo]` table is named.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use swarm_rmp::montecarlo::{Results, Study};
+use swarm_rmp::scenario::RunOptions;
+use swarm_rmp::sim::Backend;
+use swarm_rmp::stats::{wilson, Z95};
+use swarm_rmp::Scenario;
+
+/// The paper's three-robot goal swap with every kind of randomization (`[montecarlo]` of the
+/// built-in: initial state, goals, sensing noise and a varied collision damping), over
+/// `duration` seconds.
+fn goal_swap() -> Scenario {
+    Scenario::builtin("goal-swap-decentralized").unwrap()
+}
+
+fn study(scenario: &Scenario, rollouts: u32, backend: Backend, duration: f64, batch: Option<usize>) -> Study<'_> {
+    Study {
+        scenario,
+        seed: 7,
+        rollouts,
+        shard: (0, 1),
+        options: RunOptions { backend, duration: Some(duration), ..Default::default() },
+        batch,
+    }
+}
+
+fn run(study: &Study) -> Results {
+    study.run(|_| (), &AtomicBool::new(false)).unwrap()
+}
+
+fn csv(results: &Results) -> String {
+    String::from_utf8(results.files().unwrap()[0].1.clone()).unwrap()
+}
+
+#[test]
+fn a_rollout_is_the_same_whatever_the_batch_and_when_repeated() {
+    let s = goal_swap();
+    let whole = run(&study(&s, 12, Backend::Cpu, 3.0, None));
+    assert_eq!(whole.rows.len(), 12);
+    assert!(whole.summary.complete && whole.summary.batch == 12);
+    // Rollouts differ from each other (the draws are not all the same).
+    assert_ne!(whole.rows[0].min_pair_distance, whole.rows[1].min_pair_distance);
+    assert_ne!(whole.rows[0].parameters, whole.rows[1].parameters);
+    let again = run(&study(&s, 12, Backend::Cpu, 3.0, None));
+    assert_eq!(csv(&whole), csv(&again), "repeated");
+    for batch in [1, 5, 7] {
+        let chunked = run(&study(&s, 12, Backend::Cpu, 3.0, Some(batch)));
+        assert_eq!(csv(&whole), csv(&chunked), "batch {batch}");
+        assert_eq!(whole.summary.statistics, chunked.summary.statistics, "batch {batch}");
+    }
+}
+
+#[test]
+fn shards_merged_are_the_unsharded_run() {
+    let s = goal_swap();
+    let whole = run(&study(&s, 10, Backend::Cpu, 2.0, None));
+    let shards: Vec<(String, Results)> = [(0, 3), (2, 3), (1, 3)]
+        .iter()
+        .map(|&shard| {
+            let part = Study { shard, batch: Some(2), ..study(&s, 10, Backend::Cpu, 2.0, None) };
+            assert_eq!(part.range().len(), [3, 3, 4][shard.0 as usize]);
+            (format!("shard {shard:?}"), run(&part))
+        })
+        .collect();
+    let merged = Results::merge(shards.clone()).unwrap();
+    assert_eq!(csv(&merged), csv(&whole));
+    assert_eq!(merged.summary.statistics, whole.summary.statistics);
+    assert!(merged.summary.complete);
+    assert_eq!(merged.summary.rollout_ranges, vec![[0, 10]]);
+    // A shard merged twice is refused, and one missing leaves the merge incomplete.
+    let twice = Results::merge(vec![shards[0].clone(), shards[0].clone()]).unwrap_err().to_string();
+    assert!(twice.contains("more than one"), "{twice}");
+    let partial = Results::merge(shards[..2].to_vec()).unwrap();
+    assert!(!partial.summary.complete && partial.summary.rollout_ranges == vec![[0, 3], [6, 10]]);
+    // Results read back from their files are the same.
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes) in merged.files().unwrap() {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
+    assert_eq!(Results::read(dir.path()).unwrap(), merged);
+}
+
+#[test]
+fn rollout_zero_without_noise_is_the_plain_run() {
+    // The table of the built-in with every sigma 0 and no vary.
+    let text = Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+    let plain = text.split("[montecarlo]").next().unwrap().to_string() + "[montecarlo]\nposition_sigma = 0.0\n";
+    let s = Scenario::parse(&plain, "quiet.toml", "quiet").unwrap();
+    let options = RunOptions { backend: Backend::Cpu, duration: Some(4.0), ..Default::default() };
+    let single = s.run(&options, |_| ()).unwrap().metrics;
+    let rows = run(&study(&s, 3, Backend::Cpu, 4.0, None)).rows;
+    for row in &rows {
+        // The same bits as the run: one copy of the batched pipeline is the run's only copy.
+        assert_eq!(row.min_pair_distance, single.min_pair_distance);
+        assert_eq!(row.final_goal_error, single.final_goal_error);
+        assert_eq!(row.goals_reached, single.goals_reached);
+        assert_eq!(row.time_to_goals, single.time_to_goals);
+        assert_eq!(row.collisions, single.collisions);
+        assert_eq!(row.lyapunov_max_increase, single.lyapunov_max_increase);
+        assert_eq!(row.failure, None);
+    }
+    assert!(single.time_to_goals.is_none() || single.goals_reached == Some(1.0));
+}
+
+#[test]
+fn the_gpu_agrees_with_the_cpu_rollout_by_rollout() {
+    let s = goal_swap();
+    let cpu = run(&study(&s, 6, Backend::Cpu, 2.0, None));
+    let gpu = run(&study(&s, 6, Backend::Gpu, 2.0, Some(4)));
+    assert!(gpu.summary.device.contains("Vulkan") || !gpu.summary.device.is_empty());
+    for (c, g) in cpu.rows.iter().zip(&gpu.rows) {
+        assert_eq!((c.index, &c.parameters), (g.index, &g.parameters), "the same draws");
+        // Float32 over 200 RK4 steps: the equivalence tests' 1e-3 on positions (metres).
+        let close = |a: Option<f64>, b: Option<f64>| (a.unwrap() - b.unwrap()).abs() < 1e-3;
+        assert!(close(c.min_pair_distance, g.min_pair_distance), "{c:?}\n{g:?}");
+        assert!(close(c.final_goal_error, g.final_goal_error), "{c:?}\n{g:?}");
+        assert_eq!((c.collisions, &c.failure), (g.collisions, &g.failure));
+    }
+    // Repeated on the GPU, and in other batches: the same bits.
+    let again = run(&study(&s, 6, Backend::Gpu, 2.0, Some(6)));
+    assert_eq!(csv(&gpu), csv(&again));
+}
+
+/// Two robots at rest `gap` apart under collision avoidance with a 0.2 m safety distance
+/// (and a damper); `extra` is appended (a `[montecarlo]` table).
+fn pair(gap: f64, extra: &str) -> Scenario {
+    let text = format!(
+        "framework = \"decentralized\"\ndim = 2\ndt = 0.01\nduration = 3.0\nintegrator = \"euler\"\n\
+         [[robot]]\nposition = [0.0, 0.0]\n[[robot]]\nposition = [{gap}, 0.0]\n\
+         [[collision]]\npairs = \"all\"\nsafety_distance = 0.2\nalpha = 1e-5\nepsilon = 1e-5\neta = 0.2\n\
+         [[damper]]\nrobots = \"all\"\nmetric = 1.0\neta = 1.0\n{extra}"
+    );
+    Scenario::parse(&text, "pair.toml", "pair").unwrap()
+}
+
+#[test]
+fn a_swarm_that_always_collides_has_probability_one_and_one_that_never_does_zero() {
+    let noise = "[montecarlo]\nposition_sigma = 0.01\n";
+    // 0.1 m apart: inside the safety distance from the start.
+    let always = run(&study(&pair(0.1, noise), 20, Backend::Cpu, 1.0, None));
+    assert!(always.rows.iter().all(|r| r.collided() && r.first_collision_time == Some(0.0)));
+    let s = &always.summary.statistics;
+    assert_eq!((s.collision_probability, s.collision_ci95), (1.0, wilson(20, 20, Z95)));
+    // Newcombe's interval for 20 of 20: [0.8389, 1].
+    assert!(s.collision_ci95[1] == 1.0 && (s.collision_ci95[0] - 0.8389).abs() < 1e-4, "{:?}", s.collision_ci95);
+    assert_eq!(s.success_probability, 0.0);
+    // 3 m apart at rest: never near.
+    let never = run(&study(&pair(3.0, noise), 20, Backend::Cpu, 1.0, None));
+    let s = &never.summary.statistics;
+    assert_eq!((s.collision_probability, s.collision_ci95), (0.0, wilson(0, 20, Z95)));
+    assert!(s.collision_ci95[0] == 0.0 && (s.collision_ci95[1] - 0.1611).abs() < 1e-4, "{:?}", s.collision_ci95);
+    assert!(never.rows.iter().all(|r| r.first_collision_time.is_none() && r.collisions == Some(0)));
+    // No goals: success is no collision and no failure.
+    assert_eq!(s.success_probability, 1.0);
+}
+
+#[test]
+fn failed_rollouts_are_counted_and_the_batch_goes_on() {
+    // Velocities of 10^5 m/s leave the divergence bound (1000 × the scenario's extent) within
+    // the first readback.
+    let wild = pair(3.0, "[montecarlo]\nvelocity_sigma = 1e5\n");
+    let results = run(&study(&wild, 4, Backend::Cpu, 3.0, Some(3)));
+    assert_eq!(results.rows.len(), 4);
+    for row in &results.rows {
+        let failure = row.failure.as_deref().unwrap();
+        assert!(failure.contains("diverged") && failure.contains("step 100"), "{failure}");
+        assert!(!row.succeeded() && row.min_pair_distance.is_none());
+    }
+    assert_eq!(results.summary.statistics.failures, 4);
+    assert_eq!(results.summary.statistics.success_probability, 0.0);
+    assert!(results.summary.complete);
+}
+
+#[test]
+fn a_stopped_study_keeps_its_finished_batches() {
+    let s = goal_swap();
+    let stop = AtomicBool::new(false);
+    let results = study(&s, 9, Backend::Cpu, 1.0, Some(3))
+        .run(
+            |done| {
+                if done >= 3.0 {
+                    stop.store(true, Ordering::Relaxed)
+                }
+            },
+            &stop,
+        )
+        .unwrap();
+    assert!(!results.summary.complete);
+    assert_eq!(results.rows.iter().map(|r| r.index).collect::<Vec<_>>(), [0, 1, 2]);
+    assert_eq!(results.summary.rollout_ranges, vec![[0, 3]]);
+}
+
+#[test]
+fn bad_montecarlo_tables_are_named() {
+    let base = Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+    let base = base.split("\n# Monte Carlo").next().unwrap().to_string();
+    // The message of `table` after the scenario, and the line of `marker`'s last occurrence.
+    let error = |table: &str, marker: &str| {
+        let text = format!("{base}\n{table}");
+        let line = text[..text.rfind(marker).unwrap()].matches('\n').count() + 1;
+        (Scenario::parse(&text, "mc.toml", "mc").unwrap_err().to_string(), line)
+    };
+    let cases: [(&str, &str, &[&str]); 8] = [
+        ("[montecarlo]\nposition_sigma = 0.1\ncolour = 1\n", "colour", &["colour"]),
+        ("[montecarlo]\ngoal_sigma = -0.1\n", "goal_sigma", &["not less than 0"]),
+        (
+            "[montecarlo]\n[[montecarlo.vary]]\ntable = \"goal\"\nkey = \"gain\"\nrange = [1.0, 2.0]\n",
+            "key",
+            &["`key`", "gain", "w_u"],
+        ),
+        (
+            "[montecarlo]\n[[montecarlo.vary]]\ntable = \"goal\"\nindex = 3\nkey = \"eta\"\nrange = [1.0, 2.0]\n",
+            "index",
+            &["`index`", "3 [[goal]]", "out of range"],
+        ),
+        (
+            "[montecarlo]\n[[montecarlo.vary]]\ntable = \"collision\"\nkey = \"eta\"\nrange = [0.3, 0.1]\n",
+            "range",
+            &["`range`", "lo < hi"],
+        ),
+        (
+            "[montecarlo]\n[[montecarlo.vary]]\ntable = \"collision\"\nkey = \"eta\"\nrange = [0.3, 0.3]\n",
+            "range",
+            &["`range`"],
+        ),
+        (
+            "[montecarlo]\n[[montecarlo.vary]]\ntable = \"goal\"\nkey = \"metric\"\nrange = [1.0, 2.0]\n",
+            "range",
+            &["goal[0].metric", "goal kind"],
+        ),
+        (
+            "[montecarlo]\n[[montecarlo.vary]]\ntable = \"wheel\"\nkey = \"eta\"\nrange = [1.0, 2.0]\n",
+            "wheel",
+            &["wheel"],
+        ),
+    ];
+    for (table, marker, words) in cases {
+        let (message, line) = error(table, marker);
+        assert!(message.starts_with("mc.toml: ") && message.contains(&format!("line {line}")), "{message}");
+        for w in words {
+            assert!(message.contains(w), "expected `{w}` in: {message}");
+        }
+    }
+}
