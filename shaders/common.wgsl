@@ -76,6 +76,15 @@ fn robot_workgroups(params: Params) -> u32 {
     return (params.robots + WORKGROUP - 1u) / WORKGROUP;
 }
 
+// The threads a copy's metrics take in a workgroup (metrics.wgsl): its leaves or its robots,
+// whichever are more, rounded up to a power of two, at most a workgroup; a workgroup holds
+// WORKGROUP / lanes copies, so that small teams do not leave most threads idle. Twin:
+// `copy_lanes` in src/batch/gpu/mod.rs.
+fn copy_lanes(params: Params) -> u32 {
+    let work = clamp(max(params.pairs + params.unaries, params.robots), 1u, WORKGROUP);
+    return select(1u << (32u - countLeadingZeros(work - 1u)), 1u, work == 1u);
+}
+
 // The thread's index in a dispatch laid out as rows of `groups.x` workgroups (so that more
 // than 65,535 workgroups fit).
 fn flat_index(id: vec3<u32>, groups: vec3<u32>) -> u32 {

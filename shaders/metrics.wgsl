@@ -1,10 +1,10 @@
 // Stage 4's metrics, accumulated on the device step after step (SPEC §6 and the run summary):
-// `observe` (one workgroup per copy) takes the closest approach over pair leaves, flags every
+// `observe` (a segment of copy_lanes threads per copy) takes the closest approach over pair leaves, flags every
 // collision and obstacle leaf whose pair came inside its safety distance, the worst relative
 // edge error and, with a neighbour collision, folds observe_robots' workgroups
 // (neighbour_pairs.wgsl) into the closest approach and the pairs per robot; `observe_jerk`
-// (a workgroup per 64 robots of one copy) adds their |a_k − a_{k−1}|² / dt of the
-// accelerations at the start of each step; `monitor` (one workgroup per copy) adds the leaves'
+// (a segment per copy, or per 64 robots of one) adds their |a_k − a_{k−1}|² / dt of the
+// accelerations at the start of each step; `monitor` (a segment per copy) adds the leaves'
 // energies of the step's first evaluation into the Lyapunov function V (SPEC §6) and keeps its
 // largest rise. `observe` also keeps the steps of the first observation with a collision and
 // of the first at which every fixed or circling goal's robot was within GOAL_REACHED of it.
@@ -78,17 +78,18 @@ var<workgroup> farthest: array<real, 64>;
 
 @compute @workgroup_size(64)
 fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
-    let b = wg.y * groups.x + wg.x;
-    if b >= params.batch {
-        return;
-    }
+    let lanes = copy_lanes(params);
+    let lane = t % lanes;
+    let b = (wg.y * groups.x + wg.x) * (WORKGROUP / lanes) + t / lanes;
+    // Threads past the last copy take part in the reductions with nothing to add.
+    let copies = select(0u, 1u, b < params.batch);
     let leaves = params.pairs + params.unaries;
     var low = NO_DISTANCE;
     var high: real = -1.0;
     var hits = 0u;
     // The farthest goal robot from its goal (negative: no such goal).
     var far: real = -1.0;
-    for (var p = t; p < params.pairs; p += WORKGROUP) {
+    for (var p = lane; p < params.pairs * copies; p += lanes) {
         let leaf = pair_leaf(b, p);
         let rho = length(position(b, leaf.i) - position(b, leaf.j));
         low = min(low, rho);
@@ -101,7 +102,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
             high = max(high, abs(rho - leaf.length) / leaf.length);
         }
     }
-    for (var u = t; u < params.unaries; u += WORKGROUP) {
+    for (var u = lane; u < params.unaries * copies; u += lanes) {
         let leaf = unary_leaf(b, u);
         let x = position(b, leaf.e.robot);
         if leaf.p.kind == 3u && length(x - leaf.center) < leaf.p.radius {
@@ -114,10 +115,10 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     }
     var most = 0u;
     var total = 0u;
-    if params.neighbours == 1u {
+    if params.neighbours == 1u && copies == 1u {
         let per_copy = robot_workgroups(params);
         let safety = pair_leaf(b, params.pairs).scale;
-        for (var w = t; w < per_copy; w += WORKGROUP) {
+        for (var w = lane; w < per_copy; w += lanes) {
             low = min(low, closest[b * per_copy + w]);
             hits += select(0u, 1u, closest[b * per_copy + w] < safety);
             most = max(most, counted[2u * (b * per_copy + w)]);
@@ -131,8 +132,8 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     inside[t] = hits;
     farthest[t] = far;
     workgroupBarrier();
-    for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
-        if t < stride {
+    for (var stride = lanes / 2u; stride > 0u; stride = stride / 2u) {
+        if lane < stride {
             lowest[t] = min(lowest[t], lowest[t + stride]);
             highest[t] = max(highest[t], highest[t + stride]);
             mosts[t] = max(mosts[t], mosts[t + stride]);
@@ -142,7 +143,7 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
         }
         workgroupBarrier();
     }
-    if t == 0u {
+    if lane == 0u && copies == 1u {
         var m = run[b];
         if m.observations == 0u {
             m.min_distance = NO_DISTANCE;
@@ -151,19 +152,19 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
             m.first_collision = NO_STEP;
             m.goals_reached = NO_STEP;
         }
-        if inside[0] > 0u && m.first_collision == NO_STEP {
+        if inside[t] > 0u && m.first_collision == NO_STEP {
             m.first_collision = clock.step;
         }
-        if farthest[0] >= 0.0 && farthest[0] <= GOAL_REACHED && m.goals_reached == NO_STEP {
+        if farthest[t] >= 0.0 && farthest[t] <= GOAL_REACHED && m.goals_reached == NO_STEP {
             m.goals_reached = clock.step;
         }
-        m.min_distance = min(m.min_distance, lowest[0]);
-        m.edge_max = max(m.edge_max, highest[0]);
-        m.edge_sum = m.edge_sum + max(highest[0], 0.0);
-        m.edge_final = highest[0];
+        m.min_distance = min(m.min_distance, lowest[t]);
+        m.edge_max = max(m.edge_max, highest[t]);
+        m.edge_sum = m.edge_sum + max(highest[t], 0.0);
+        m.edge_final = highest[t];
         m.observations = m.observations + 1u;
-        m.neighbours_most = max(m.neighbours_most, mosts[0]);
-        let lo = m.neighbours_total_lo + totals[0];
+        m.neighbours_most = max(m.neighbours_most, mosts[t]);
+        let lo = m.neighbours_total_lo + totals[t];
         m.neighbours_total_hi += select(0u, 1u, lo < m.neighbours_total_lo);
         m.neighbours_total_lo = lo;
         run[b] = m;
@@ -172,18 +173,19 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
 
 var<workgroup> changes: array<real, 64>;
 
-// A workgroup per 64 robots of one copy: their changes summed in a fixed tree order.
+// Segments of `copy_lanes` threads, each a copy's robots or 64 of them: their changes summed in
+// a fixed tree order.
 @compute @workgroup_size(64)
 fn observe_jerk(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let lanes = copy_lanes(params);
+    let lane = t % lanes;
     let per_copy = robot_workgroups(params);
-    let w = wg.y * groups.x + wg.x;
-    let b = w / per_copy;
-    if b >= params.batch {
-        return;
-    }
-    let r = (w % per_copy) * WORKGROUP + t;
+    // The segment's copy and its block of robots.
+    let segment = (wg.y * groups.x + wg.x) * (WORKGROUP / lanes) + t / lanes;
+    let b = segment / per_copy;
+    let r = (segment % per_copy) * lanes + lane;
     var change: real = 0.0;
-    if r < params.robots {
+    if b < params.batch && r < params.robots {
         for (var c = 0u; c < params.dim; c++) {
             let i = soa(params, c, b, r);
             let a = accelerations[i];
@@ -193,14 +195,14 @@ fn observe_jerk(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_
     }
     changes[t] = change;
     workgroupBarrier();
-    for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
-        if t < stride {
+    for (var stride = lanes / 2u; stride > 0u; stride = stride / 2u) {
+        if lane < stride {
             changes[t] += changes[t + stride];
         }
         workgroupBarrier();
     }
-    if t == 0u && clock.step > 0u {
-        jerk[w] = jerk[w] + changes[0] / params.dt;
+    if lane == 0u && b < params.batch && clock.step > 0u {
+        jerk[segment] = jerk[segment] + changes[t] / params.dt;
     }
 }
 
@@ -208,29 +210,29 @@ var<workgroup> energy_sums: array<real, 64>;
 
 @compute @workgroup_size(64)
 fn monitor(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
-    let b = wg.y * groups.x + wg.x;
-    if b >= params.batch {
-        return;
-    }
+    let lanes = copy_lanes(params);
+    let lane = t % lanes;
+    let b = (wg.y * groups.x + wg.x) * (WORKGROUP / lanes) + t / lanes;
+    let copies = select(0u, 1u, b < params.batch);
     // Each thread adds a fixed stride of the copy's pair energies, then of its robots' (their
     // unary leaves' and neighbour pairs', reduce.wgsl), in order.
     var sum: real = 0.0;
-    for (var p = t; p < params.pairs; p += WORKGROUP) {
+    for (var p = lane; p < params.pairs * copies; p += lanes) {
         sum += energies[b * params.pairs + p];
     }
-    for (var r = t; r < params.robots; r += WORKGROUP) {
+    for (var r = lane; r < params.robots * copies; r += lanes) {
         sum += energies[params.batch * params.pairs + b * params.robots + r];
     }
     energy_sums[t] = sum;
     workgroupBarrier();
-    for (var half = WORKGROUP / 2u; half > 0u; half /= 2u) {
-        if t < half {
+    for (var half = lanes / 2u; half > 0u; half /= 2u) {
+        if lane < half {
             energy_sums[t] += energy_sums[t + half];
         }
         workgroupBarrier();
     }
-    if t == 0u {
-        let v = energy_sums[0];
+    if lane == 0u && copies == 1u {
+        let v = energy_sums[t];
         var m = monitors[b];
         if m.count == 0u {
             m.initial = v;

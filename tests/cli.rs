@@ -549,3 +549,61 @@ fn sized_builtins_run_at_any_size_and_report_goals_and_neighbours() {
     assert!(t > 1.0 && t < 20.0, "{summary}");
     assert!(summary["cutoff"].is_null());
 }
+
+#[test]
+fn montecarlo_writes_its_results_and_its_shards_merge_into_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = |name: &str| dir.path().join(name).display().to_string();
+    let study = |out: &str, extra: &[&str]| {
+        let rollouts = if extra.contains(&"--rollouts") { &[][..] } else { &["--rollouts", "6"][..] };
+        let mut args = vec!["montecarlo", "goal-swap-decentralized", "--seed", "3"];
+        args.extend(rollouts);
+        args.extend(["--duration", "1", "--quiet", "--out", out]);
+        args.extend(extra);
+        swarm_rmp(&args)
+    };
+    let whole = study(&at("whole"), &[]);
+    assert!(whole.status.success(), "{}", stderr(&whole));
+    let summary: serde_json::Value = serde_json::from_str(stdout(&whole).trim()).unwrap();
+    for key in [
+        "scenario",
+        "backend",
+        "rollouts",
+        "seed",
+        "batch",
+        "collision_probability",
+        "collision_ci95",
+        "success_probability",
+        "success_ci95",
+        "min_pair_distance_quantiles",
+        "final_goal_error_quantiles",
+        "time_to_goals_mean",
+        "time_to_goals_ci95",
+        "rollouts_per_second",
+        "robot_steps_per_second",
+        "wall_seconds",
+        "complete",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks `{key}`: {summary}");
+    }
+    assert_eq!((summary["rollouts"].as_u64(), summary["complete"].as_bool()), (Some(6), Some(true)));
+    let csv = std::fs::read_to_string(dir.path().join("whole/rollouts.csv")).unwrap();
+    assert!(csv.starts_with("index,collision[0].eta,min_pair_distance,") && csv.lines().count() == 7, "{csv}");
+    assert!(std::fs::read_to_string(dir.path().join("whole/histograms.svg")).unwrap().contains("closest approach"));
+    for k in 0..2 {
+        let shard = study(&at(&format!("shard{k}")), &["--shard", &format!("{k}/2"), "--batch", "2"]);
+        assert!(shard.status.success(), "{}", stderr(&shard));
+    }
+    let merged = swarm_rmp(&["merge", &at("shard1"), &at("shard0"), "--out", &at("merged")]);
+    assert!(merged.status.success(), "{}", stderr(&merged));
+    assert_eq!(std::fs::read_to_string(dir.path().join("merged/rollouts.csv")).unwrap(), csv);
+    // Bad requests are named.
+    for (extra, words) in [
+        (&["--shard", "2/2"][..], "0 <= K < N"),
+        (&["--backend", "reference"][..], "batched"),
+        (&["--rollouts", "0"][..], "--rollouts"),
+    ] {
+        let o = study(&at("bad"), extra);
+        assert!(!o.status.success() && stderr(&o).contains(words), "{extra:?}: {}", stderr(&o));
+    }
+}

@@ -34,6 +34,10 @@ enum Threads {
     Groups,
     /// One workgroup per 64 robots of one copy (none spans two).
     RobotsByCopy,
+    /// A segment of [`copy_lanes`] threads per copy, as many in a workgroup as fit.
+    CopySegments,
+    /// A segment of [`copy_lanes`] threads per copy, or per 64 robots of one.
+    RobotSegments,
     /// The neighbour search's own grid.
     Grid([u32; 3]),
 }
@@ -199,9 +203,9 @@ fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, T
             (4, "rounds", Threads::Copies, Repeat::Rounds),
             (4, "end", Threads::Copies, Repeat::Once),
         ],
-        Observe => once(5, "observe", Threads::Copies),
-        ObserveJerk => once(5, "observe_jerk", Threads::RobotsByCopy),
-        Monitor => once(5, "monitor", Threads::Copies),
+        Observe => once(5, "observe", Threads::CopySegments),
+        ObserveJerk => once(5, "observe_jerk", Threads::RobotSegments),
+        Monitor => once(5, "monitor", Threads::CopySegments),
     }
 }
 
@@ -755,6 +759,12 @@ fn robot_workgroups(layout: &BatchLayout) -> usize {
     layout.robots.div_ceil(64)
 }
 
+/// The threads a copy's metrics take in a workgroup: its leaves or its robots, whichever are
+/// more, rounded up to a power of two, at most 64 (twin: `copy_lanes` in shaders/common.wgsl).
+fn copy_lanes(layout: &BatchLayout) -> usize {
+    layout.leaves_per_copy().max(layout.robots).clamp(1, 64).next_power_of_two()
+}
+
 /// The unary leaves of all copies of `layout` whose goals cycle, as the goal kernels count
 /// them: every unary leaf where some goal cycles, none otherwise.
 fn cycling_goals(layout: &BatchLayout) -> usize {
@@ -975,6 +985,10 @@ impl<T: GpuReal> GpuBatch<T> {
                         Threads::Copies => self.counts[3],
                         Threads::Groups => self.counts[4].div_ceil(64),
                         Threads::RobotsByCopy => self.layout.batch * robot_workgroups(&self.layout),
+                        Threads::CopySegments => self.layout.batch.div_ceil(64 / copy_lanes(&self.layout)),
+                        Threads::RobotSegments => {
+                            (self.layout.batch * robot_workgroups(&self.layout)).div_ceil(64 / copy_lanes(&self.layout))
+                        }
                         Threads::Grid(_) => 1,
                     };
                     if groups == 0 {
