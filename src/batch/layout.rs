@@ -361,9 +361,9 @@ impl BatchLayout {
                 let (start, count) = match knots.iter().find(|(k, _, _)| *k == key) {
                     Some(&(_, start, count)) => (start, count),
                     None => {
-                        let table = leaf.bump_knots::<f64>();
+                        let table = crate::leaves::bump_knots_cached(leaf);
                         let entry = (self.bump_knots.len() as u32, table.len() as u32);
-                        self.bump_knots.extend(table);
+                        self.bump_knots.extend(table.iter());
                         knots.push((key, entry.0, entry.1));
                         entry
                     }

@@ -200,7 +200,7 @@ impl Leaf for GoalA {
 type KnotCache = Mutex<HashMap<(u64, u64), Arc<Vec<f64>>>>;
 
 /// The knots of `goal`'s `(σ, α)`, built on first use and shared afterwards.
-fn bump_knots_cached(goal: &GoalA) -> Arc<Vec<f64>> {
+pub(crate) fn bump_knots_cached(goal: &GoalA) -> Arc<Vec<f64>> {
     static CACHE: OnceLock<KnotCache> = OnceLock::new();
     let key = (goal.sigma.to_bits(), goal.alpha.to_bits());
     let mut cache = CACHE.get_or_init(Default::default).lock().unwrap_or_else(|poisoned| poisoned.into_inner());

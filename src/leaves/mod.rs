@@ -14,6 +14,7 @@ pub use collision::{Collision, Taper, COLLISION_Z_MIN};
 pub use damper::Damper;
 pub use distance::{DistanceA, DistanceB, Energy};
 pub use goal_attractor::{GoalA, GoalB};
+pub(crate) use goal_attractor::bump_knots_cached;
 
 use nalgebra::{DMatrix, DVector};
 
