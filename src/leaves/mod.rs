@@ -13,8 +13,8 @@ mod goal_attractor;
 pub use collision::{Collision, Taper, COLLISION_Z_MIN};
 pub use damper::Damper;
 pub use distance::{DistanceA, DistanceB, Energy};
-pub use goal_attractor::{GoalA, GoalB};
 pub(crate) use goal_attractor::bump_knots_cached;
+pub use goal_attractor::{GoalA, GoalB};
 
 use nalgebra::{DMatrix, DVector};
 

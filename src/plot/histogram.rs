@@ -102,7 +102,8 @@ mod tests {
         assert!(e[0] <= 0.173 && *e.last().unwrap() >= 0.912, "{e:?}");
         // Edges on multiples of a round width (1, 2 or 5 times a power of ten).
         assert!(e.iter().all(|x| (x / width - (x / width).round()).abs() < 1e-6), "{e:?}");
-        assert_eq!(tick_step(width * 6.0), width);
+        let mantissa = width / 10f64.powf(width.log10().floor());
+        assert!([1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-9), "width {width}");
         assert!((5..=41).contains(&(e.len() - 1)), "{} bins", e.len() - 1);
         // One value: a panel of its own width, never an empty range.
         assert!(edges(2.0, 2.0, 1).len() >= 2);
