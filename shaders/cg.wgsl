@@ -203,8 +203,8 @@ fn coupling(b: u32, entry: u32) -> Coupling {
 
 // Robot i's e-th neighbour of the neighbour collision and their coupling, recomputed from the
 // state (neighbour_term.wgsl) rather than stored.
-fn neighbour_coupling(leaf: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>, j: u32) -> Coupling {
-    let t = neighbour_term(leaf, b, i, xi, vi, j, false);
+fn neighbour_coupling(near: Neighbourhood, b: u32, i: u32, e: u32) -> Coupling {
+    let t = neighbour_term_at(near, b, i, e, false);
     return Coupling(t.j, t.mu, t.n);
 }
 
@@ -219,13 +219,9 @@ fn metric_times_p(b: u32, i: u32) -> vec3<real> {
         }
     }
     if params.neighbours == 1u {
-        let leaf = pair_leaf(b, params.pairs);
-        let xi = robot_state(true, b, i);
-        let vi = robot_state(false, b, i);
-        let list = neighbour_list(b, i);
-        let count = neighbour_count(b, i);
-        for (var e = 0u; e < count; e++) {
-            let c = neighbour_coupling(leaf, b, i, xi, vi, lists[list + e]);
+        let near = neighbourhood(b, i, robot_state(true, b, i), robot_state(false, b, i));
+        for (var e = 0u; e < near.count; e++) {
+            let c = neighbour_coupling(near, b, i, e);
             q = q - c.n * (c.mu * dot(c.n, vector(P, b, c.other)));
         }
     }

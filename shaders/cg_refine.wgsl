@@ -90,13 +90,9 @@ fn residual_of(b: u32, i: u32) -> Wide3 {
         }
     }
     if params.neighbours == 1u {
-        let leaf = pair_leaf(b, params.pairs);
-        let xi = robot_state(true, b, i);
-        let vi = robot_state(false, b, i);
-        let list = neighbour_list(b, i);
-        let count = neighbour_count(b, i);
-        for (var e = 0u; e < count; e++) {
-            r = plus_coupling(r, neighbour_coupling(leaf, b, i, xi, vi, lists[list + e]), b);
+        let near = neighbourhood(b, i, robot_state(true, b, i), robot_state(false, b, i));
+        for (var e = 0u; e < near.count; e++) {
+            r = plus_coupling(r, neighbour_coupling(near, b, i, e), b);
         }
     }
     return r;

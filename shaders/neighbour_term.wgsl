@@ -31,6 +31,25 @@ fn neighbour_list(b: u32, i: u32) -> u32 {
     return b * params.capacity + list_starts[b * (params.robots + 1u) + i];
 }
 
+// What robot i's loop over its neighbour pairs in copy b needs, loaded once: the collision
+// leaf, i's state, and its list's start and length.
+struct Neighbourhood {
+    leaf: PairLeaf,
+    x: vec3<real>,
+    v: vec3<real>,
+    list: u32,
+    count: u32,
+}
+
+fn neighbourhood(b: u32, i: u32, x: vec3<real>, v: vec3<real>) -> Neighbourhood {
+    return Neighbourhood(pair_leaf(b, params.pairs), x, v, neighbour_list(b, i), neighbour_count(b, i));
+}
+
+// Robot i's term of the e-th pair of its neighbourhood.
+fn neighbour_term_at(n: Neighbourhood, b: u32, i: u32, e: u32, forest: bool) -> NeighbourTerm {
+    return neighbour_term(n.leaf, b, i, n.x, n.v, lists[n.list + e], forest);
+}
+
 // Robot i's term of its pair with neighbour j, i at xi with velocity vi.
 fn neighbour_term(leaf: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>, j: u32, forest: bool) -> NeighbourTerm {
     let low = i < j;

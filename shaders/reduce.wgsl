@@ -55,11 +55,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     if params.neighbours == 1u {
         let forest = params.framework == 1u;
-        let leaf = pair_leaf(b, params.pairs);
-        let list = neighbour_list(b, i);
-        let count = neighbour_count(b, i);
-        for (var e = 0u; e < count; e++) {
-            let t = neighbour_term(leaf, b, i, x, v, lists[list + e], forest);
+        let near = neighbourhood(b, i, x, v);
+        for (var e = 0u; e < near.count; e++) {
+            let t = neighbour_term_at(near, b, i, e, forest);
             f = f + t.f;
             m = plus_pullback(m, t.mu, t.n, 0.0);
             energy = energy + t.energy;

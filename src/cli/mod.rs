@@ -105,18 +105,8 @@ enum Command {
         /// Output directory [default: out/NAME].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Duration in seconds instead of the scenario's.
-        #[arg(long, allow_negative_numbers = true)]
-        duration: Option<f64>,
-        /// Time step in seconds instead of the scenario's.
-        #[arg(long, allow_negative_numbers = true)]
-        dt: Option<f64>,
-        /// Integrator instead of the scenario's.
-        #[arg(long, value_enum)]
-        integrator: Option<IntegratorArg>,
-        /// Framework instead of the scenario's.
-        #[arg(long, value_enum)]
-        framework: Option<FrameworkArg>,
+        #[command(flatten)]
+        settings: SettingsArgs,
         /// Write every K-th state to trajectory.csv (the last state is always written).
         #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         every: usize,
@@ -131,10 +121,6 @@ enum Command {
         /// [default: 1000 × the scenario's extent].
         #[arg(long, allow_negative_numbers = true)]
         divergence_bound: Option<f64>,
-        /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
-        /// runs where the adapter has it, f32 otherwise].
-        #[arg(long, value_enum)]
-        precision: Option<PrecisionArg>,
     },
     /// Run a scenario's randomized rollouts (its [montecarlo] table) in batches and write
     /// rollouts.csv, summary.json and histograms.svg.
@@ -170,22 +156,8 @@ enum Command {
         /// Seed of a sized built-in's random layout (random-goals) [default: 1].
         #[arg(long)]
         layout_seed: Option<u64>,
-        /// Duration in seconds instead of the scenario's.
-        #[arg(long, allow_negative_numbers = true)]
-        duration: Option<f64>,
-        /// Time step in seconds instead of the scenario's.
-        #[arg(long, allow_negative_numbers = true)]
-        dt: Option<f64>,
-        /// Integrator instead of the scenario's.
-        #[arg(long, value_enum)]
-        integrator: Option<IntegratorArg>,
-        /// Framework instead of the scenario's.
-        #[arg(long, value_enum)]
-        framework: Option<FrameworkArg>,
-        /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
-        /// runs where the adapter has it, f32 otherwise].
-        #[arg(long, value_enum)]
-        precision: Option<PrecisionArg>,
+        #[command(flatten)]
+        settings: SettingsArgs,
     },
     /// Merge the results of a study's shards (`montecarlo --shard K/N`) into one.
     Merge {
@@ -251,6 +223,42 @@ enum Command {
         #[arg(long, value_enum)]
         precision: Option<PrecisionArg>,
     },
+}
+
+/// How a run steps, where it differs from the scenario's file.
+#[derive(clap::Args, Clone, Copy)]
+struct SettingsArgs {
+    /// Duration in seconds instead of the scenario's.
+    #[arg(long, allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// Time step in seconds instead of the scenario's.
+    #[arg(long, allow_negative_numbers = true)]
+    dt: Option<f64>,
+    /// Integrator instead of the scenario's.
+    #[arg(long, value_enum)]
+    integrator: Option<IntegratorArg>,
+    /// Framework instead of the scenario's.
+    #[arg(long, value_enum)]
+    framework: Option<FrameworkArg>,
+    /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
+    /// runs where the adapter has it, f32 otherwise].
+    #[arg(long, value_enum)]
+    precision: Option<PrecisionArg>,
+}
+
+impl SettingsArgs {
+    /// The run options these settings give on `backend`.
+    fn options(self, backend: Backend) -> RunOptions {
+        RunOptions {
+            framework: self.framework.map(Into::into),
+            integrator: self.integrator.map(Into::into),
+            dt: self.dt,
+            duration: self.duration,
+            backend,
+            precision: self.precision.map(Into::into),
+            ..Default::default()
+        }
+    }
 }
 
 /// The size of a sized built-in (`circle-swap`, `random-goals`).
@@ -325,26 +333,14 @@ pub fn main() -> Result<()> {
             quiet,
             robots,
             layout_seed,
-            duration,
-            dt,
-            integrator,
-            framework,
-            precision,
+            settings,
         } => {
             let request = montecarlo::Request {
                 scenario: Scenario::find_sized(&scenario, robots, layout_seed)?,
                 seed,
                 rollouts,
                 shard: shard.unwrap_or((0, 1)),
-                options: RunOptions {
-                    framework: framework.map(Into::into),
-                    integrator: integrator.map(Into::into),
-                    dt,
-                    duration,
-                    backend: backend.into(),
-                    precision: precision.map(Into::into),
-                    ..Default::default()
-                },
+                options: settings.options(backend.into()),
                 batch,
                 out,
                 quiet,
@@ -426,32 +422,11 @@ pub fn main() -> Result<()> {
                 );
             }
         }
-        Command::Run {
-            scenario,
-            size,
-            out,
-            duration,
-            dt,
-            integrator,
-            framework,
-            every,
-            plot_every,
-            backend,
-            divergence_bound,
-            precision,
-        } => {
+        Command::Run { scenario, size, out, settings, every, plot_every, backend, divergence_bound } => {
             let scenario = Scenario::find_sized(&scenario, size.robots, size.seed)?;
-            let options = RunOptions {
-                framework: framework.map(Into::into),
-                integrator: integrator.map(Into::into),
-                dt,
-                duration,
-                every: Some(every),
-                plot_every,
-                backend: backend.into(),
-                divergence_bound,
-                precision: precision.map(Into::into),
-            };
+            let (duration, dt) = (settings.duration, settings.dt);
+            let options =
+                RunOptions { every: Some(every), plot_every, divergence_bound, ..settings.options(backend.into()) };
             let config = scenario.sim_config(&options)?;
             // The flags this run was given, as summary.json records them.
             let overrides = serde_json::json!({
