@@ -602,6 +602,7 @@ fn montecarlo_writes_its_results_and_its_shards_merge_into_the_same() {
         (&["--shard", "2/2"][..], "0 <= K < N"),
         (&["--backend", "reference"][..], "batched"),
         (&["--rollouts", "0"][..], "--rollouts"),
+        (&["--layout-seed", "2"][..], "--layout-seed applies to: circle-swap, random-goals"),
     ] {
         let o = study(&at("bad"), extra);
         assert!(!o.status.success() && stderr(&o).contains(words), "{extra:?}: {}", stderr(&o));

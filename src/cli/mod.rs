@@ -336,7 +336,14 @@ pub fn main() -> Result<()> {
             settings,
         } => {
             let request = montecarlo::Request {
-                scenario: Scenario::find_sized(&scenario, robots, layout_seed)?,
+                scenario: Scenario::find_sized(&scenario, robots, layout_seed).map_err(|e| match e {
+                    // Here the layout's seed is --layout-seed (--seed is the study's).
+                    Error::Invalid { what, message } if what == "--seed" => Error::Invalid {
+                        what: "--layout-seed".into(),
+                        message: message.replace("--seed", "--layout-seed"),
+                    },
+                    other => other,
+                })?,
                 seed,
                 rollouts,
                 shard: shard.unwrap_or((0, 1)),

@@ -1,6 +1,8 @@
 //! A Monte Carlo study's histograms, side by side: one panel per metric over the rollouts,
 //! with round bin edges, counts on the left axis and an optional marked value (the safety
-//! distance on the closest approach).
+//! distance on the closest approach). A long tail (the values beyond a panel's 95th percentile,
+//! where they would squeeze the rest into a bar or two) is left off the axis and counted in
+//! the panel's corner.
 
 use super::axes::{tick_label, tick_step, ticks};
 use super::canvas::{Anchor, Canvas, Colour, Paint};
@@ -35,6 +37,23 @@ fn edges(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..=count).map(|k| (first + k as f64) * width).collect()
 }
 
+/// The values a panel's axis spans, and how many it leaves off and the largest of them: with
+/// at least 100 values whose largest is more than three times as far from the smallest as the
+/// 95th percentile, those beyond the 95th percentile.
+fn tail(values: &[f64]) -> (Vec<f64>, Option<(usize, f64)>) {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let (Some(&first), Some(&last)) = (sorted.first(), sorted.last()) else { return (sorted, None) };
+    let p95 = sorted[(sorted.len() - 1) * 95 / 100];
+    if sorted.len() < 100 || last - first <= 3.0 * (p95 - first) {
+        return (sorted, None);
+    }
+    let keep = sorted.partition_point(|&v| v <= p95);
+    let beyond = sorted.len() - keep;
+    sorted.truncate(keep);
+    (sorted, Some((beyond, last)))
+}
+
 /// The figure as SVG, `title` above its panels.
 pub fn histograms_svg(title: &str, panels: &[Histogram]) -> String {
     let width = LEFT + panels.len() as f64 * (PANEL + GAP);
@@ -54,11 +73,16 @@ pub fn histograms_svg(title: &str, panels: &[Histogram]) -> String {
             continue;
         }
         let mark = h.mark.as_ref().map(|m| m.0);
-        let (lo, hi) = h.values.iter().chain(&mark).fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-        let edges = edges(lo, hi, h.values.len());
+        let (shown, beyond) = tail(&h.values);
+        if let Some((count, largest)) = beyond {
+            let note = format!("{count} beyond, up to {largest:.3}");
+            canvas.text((left + PANEL - 6.0, TOP + 16.0), 12.0, Anchor::End, 0.0, &note);
+        }
+        let (lo, hi) = shown.iter().chain(&mark).fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        let edges = edges(lo, hi, shown.len());
         let (x0, x1, width) = (edges[0], *edges.last().expect("two edges"), edges[1] - edges[0]);
         let mut counts = vec![0usize; edges.len() - 1];
-        for &v in &h.values {
+        for &v in &shown {
             let bin = (((v - x0) / width).floor().max(0.0) as usize).min(counts.len() - 1);
             counts[bin] += 1;
         }
@@ -119,5 +143,11 @@ mod tests {
             ],
         );
         assert!(svg.contains("closest approach (m)") && svg.contains("d_S") && svg.contains("none"), "{svg}");
+        // A long tail: the values beyond the 95th percentile (0.95) are counted, not drawn.
+        let mut values: Vec<f64> = (0..200).map(|k| k as f64 / 200.0).collect();
+        values.extend([50.0, 60.0]);
+        let (shown, beyond) = tail(&values);
+        assert_eq!((shown.len(), beyond), (191, Some((11, 60.0))));
+        assert_eq!(tail(&values[..200]).1, None);
     }
 }
