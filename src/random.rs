@@ -59,6 +59,11 @@ pub fn normal_pair(w0: u32, w1: u32) -> [f64; 2] {
     [r * theta.cos(), r * theta.sin()]
 }
 
+/// The generator's key for a 64-bit seed: its low and high words.
+pub fn key(seed: u64) -> [u32; 2] {
+    [seed as u32, (seed >> 32) as u32]
+}
+
 /// Four independent standard normal draws from the four words of counter `counter` under
 /// `key`: [`normal_pair`] of the first two, then of the last two.
 pub fn normals(counter: [u32; 4], key: [u32; 2]) -> [f64; 4] {

@@ -170,16 +170,11 @@ pub struct Sensing {
 pub const STREAM_SENSING: u32 = 4;
 
 impl Sensing {
-    /// The key of the generator for the seed: its low and high words.
-    pub fn key(&self) -> [u32; 2] {
-        [self.seed as u32, (self.seed >> 32) as u32]
-    }
-
     /// The four standard normal draws of robot `robot` at step `step` in copy `b` (its first
     /// `d` are its noise, in units of `σ`).
     pub fn noise(&self, b: usize, robot: usize, step: u32) -> [f64; 4] {
         let counter = [robot as u32, step, self.first_rollout + b as u32, STREAM_SENSING];
-        crate::random::normals(counter, self.key())
+        crate::random::normals(counter, crate::random::key(self.seed))
     }
 }
 

@@ -13,7 +13,7 @@ use nalgebra::DVector;
 
 use crate::batch::STREAM_SENSING;
 use crate::error::Result;
-use crate::random::{normals, philox4x32_10, unit_open};
+use crate::random::{key, normals, philox4x32_10, unit_open};
 use crate::scenario::{Controller, MonteCarlo, Scenario};
 
 const STREAM_POSITION: u32 = 0;
@@ -21,11 +21,6 @@ const STREAM_VELOCITY: u32 = 1;
 const STREAM_GOAL: u32 = 2;
 const STREAM_VARY: u32 = 3;
 const _: () = assert!(STREAM_SENSING > STREAM_VARY);
-
-/// The generator's key for `seed`: its low and high words.
-pub fn key(seed: u64) -> [u32; 2] {
-    [seed as u32, (seed >> 32) as u32]
-}
 
 /// `σ` times the standard normal draws of `item` in `stream` of rollout `r`, `dim` of them.
 fn gaussian(seed: u64, r: u32, stream: u32, item: usize, dim: usize, sigma: f64) -> DVector<f64> {

@@ -162,22 +162,26 @@ impl Study<'_> {
             }
             let next = (done + PIECE).min(config.steps);
             backend.step(next - done)?;
-            let when = format!(
-                "in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read every {PIECE} steps)",
-                done + 1,
-                done as f64 * config.dt,
-                next as f64 * config.dt
-            );
+            let when = || {
+                format!(
+                    "in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read every {PIECE} steps)",
+                    done + 1,
+                    done as f64 * config.dt,
+                    next as f64 * config.dt
+                )
+            };
             let (flags, _) = batch::failures(backend.as_mut(), framework)?;
             let (x, v) = backend.states()?;
+            let layout = backend.layout();
             for (b, (failure, flag)) in failures.iter_mut().zip(flags).enumerate() {
                 if failure.is_some() {
                     continue;
                 }
-                let (q, qd) = (backend.layout().copy_of(&x, b), backend.layout().copy_of(&v, b));
                 *failure = match flag {
-                    Some(e) => Some(e.during(&when).to_string()),
-                    None => check_divergence(config, &q, &qd, next).err().map(|e| e.to_string()),
+                    Some(e) => Some(e.during(&when()).to_string()),
+                    None => check_divergence(config, &layout.copy_of(&x, b), &layout.copy_of(&v, b), next)
+                        .err()
+                        .map(|e| e.to_string()),
                 };
             }
             done = next;

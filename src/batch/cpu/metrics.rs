@@ -24,28 +24,27 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let x = &self.x[b * n..(b + 1) * n];
             let flags = &mut self.collided[b * per_copy..(b + 1) * per_copy];
             let (pair_flags, unary_flags) = flags.split_at_mut(p_count);
-            let (low, high) = layout
+            // Per pair: its distance, its relative edge error and whether it is inside its
+            // safety distance now.
+            let (low, high, mut hit) = layout
                 .pairs_of(b)
                 .par_iter()
                 .zip(pair_flags.par_iter_mut())
                 .with_min_len(CHUNK)
                 .map(|(leaf, collided)| {
                     let rho = (x[leaf.i as usize] - x[leaf.j as usize]).norm();
-                    let edge = match &leaf.kind {
+                    let (edge, inside) = match &leaf.kind {
                         PairKind::Collision(_) => {
-                            *collided |= rho < T::of(leaf.scale);
-                            -T::one()
+                            let inside = rho < T::of(leaf.scale);
+                            *collided |= inside;
+                            (-T::one(), inside)
                         }
-                        PairKind::DistanceA(_) => (rho - T::of(leaf.offset)).abs() / T::of(leaf.offset),
-                        PairKind::DistanceB(l) => (rho - T::of(l.length)).abs() / T::of(l.length),
+                        PairKind::DistanceA(_) => ((rho - T::of(leaf.offset)).abs() / T::of(leaf.offset), false),
+                        PairKind::DistanceB(l) => ((rho - T::of(l.length)).abs() / T::of(l.length), false),
                     };
-                    (rho, edge)
+                    (rho, edge, inside)
                 })
-                .reduce(|| (T::of(f64::INFINITY), -T::one()), |a, c| (a.0.min(c.0), a.1.max(c.1)));
-            let mut hit = pair_flags.iter().zip(layout.pairs_of(b)).any(|(&f, leaf)| {
-                f && matches!(leaf.kind, PairKind::Collision(_))
-                    && (x[leaf.i as usize] - x[leaf.j as usize]).norm() < T::of(leaf.scale)
-            });
+                .reduce(|| (T::of(f64::INFINITY), -T::one(), false), |a, c| (a.0.min(c.0), a.1.max(c.1), a.2 || c.2));
             // The farthest goal robot from its fixed or circling goal (negative: no such goal).
             let mut far = -T::one();
             for (leaf, collided) in layout.unaries_of(b).iter().zip(unary_flags) {

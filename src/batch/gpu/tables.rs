@@ -344,7 +344,7 @@ impl<T: GpuReal> Params<T> {
             capacity: capacity as u32,
             leaf_copies: layout.leaf_copies() as u32,
             sensing: T::of(layout.sensing.map_or(0.0, |s| s.sigma)),
-            seed: layout.sensing.map_or([0, 0], |s| s.key()),
+            seed: layout.sensing.map_or([0, 0], |s| crate::random::key(s.seed)),
             first_rollout: layout.sensing.map_or(0, |s| s.first_rollout),
         }
     }
