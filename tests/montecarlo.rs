@@ -53,6 +53,11 @@ fn a_rollout_is_the_same_whatever_the_batch_and_when_repeated() {
         assert_eq!(csv(&whole), csv(&chunked), "batch {batch}");
         assert_eq!(whole.summary.statistics, chunked.summary.statistics, "batch {batch}");
     }
+    // A batch of more copies than one CPU task steps (85 of this team: `copies_per_task`) is
+    // stepped in parts on several threads: the same rows.
+    let parts = run(&study(&s, 90, Backend::Cpu, 1.0, None));
+    let single = run(&study(&s, 90, Backend::Cpu, 1.0, Some(1)));
+    assert_eq!(csv(&parts), csv(&single), "in parts");
 }
 
 #[test]

@@ -108,7 +108,7 @@ pub struct CopyReport {
 /// A batched backend: the stages of `src/batch` on `B` copies of a laid-out team. Every
 /// backend runs the same [`Pass`] schedule, exports its stage buffers in one flat form (so a
 /// test body compares any two), and reports flags that [`check`] turns into errors.
-pub trait BatchBackend {
+pub trait BatchBackend: Send {
     /// Which backend, as reports name it.
     fn backend(&self) -> Backend;
     /// A line naming the backend and its device or scalar.

@@ -170,11 +170,15 @@ pub struct Sensing {
 pub const STREAM_SENSING: u32 = 4;
 
 impl Sensing {
-    /// The four standard normal draws of robot `robot` at step `step` in copy `b` (its first
-    /// `d` are its noise, in units of `σ`).
-    pub fn noise(&self, b: usize, robot: usize, step: u32) -> [f64; 4] {
+    /// The noise of robot `robot` at step `step` in copy `b`, in units of `σ`: the first `dim`
+    /// of its counter's four standard normal draws (`random::normals`; the last two are drawn
+    /// only for `dim > 2`, and are 0 otherwise).
+    pub fn noise(&self, b: usize, robot: usize, step: u32, dim: usize) -> [f64; 4] {
+        use crate::random::{key, normal_pair, philox4x32_10};
         let counter = [robot as u32, step, self.first_rollout + b as u32, STREAM_SENSING];
-        crate::random::normals(counter, crate::random::key(self.seed))
+        let w = philox4x32_10(counter, key(self.seed));
+        let ([x, y], [z, t]) = (normal_pair(w[0], w[1]), if dim > 2 { normal_pair(w[2], w[3]) } else { [0.0; 2] });
+        [x, y, z, t]
     }
 }
 

@@ -43,15 +43,9 @@ impl GoalA {
         gamma * T::of(self.w_u) + (T::one() - gamma) * T::of(self.w_l)
     }
 
-    /// `tanh(α r)/r`, continued by its limit `α` at `r = 0` (no division by zero).
+    /// `tanh(α r)/r`, finite at `r = 0` (its limit there is `α`): [`tanh_over`].
     fn soft_normalizer<T: Real>(&self, r: T) -> T {
-        let alpha = T::of(self.alpha);
-        let ar = alpha * r;
-        if ar < T::of(1e-6) {
-            alpha * (T::one() - ar * ar / T::of(3.0))
-        } else {
-            ar.tanh() / r
-        }
+        tanh_over(T::of(self.alpha), r)
     }
 
     /// `∇Φ = β w tanh(α|z|) z/|z|` in any scalar and dimension.
@@ -137,6 +131,28 @@ impl GoalA {
             quintic_hermite(t, h, [p[0], p[1], p[2]], [q[0], q[1], q[2]])
         };
         outer + beta * T::of(self.w_u - self.w_l) * bump
+    }
+}
+
+/// `tanh(α r)/r` to within a few ulps, without libm's `tanh` (whose `expm1` was a sixth of a
+/// Monte Carlo rollout's time), and without dividing by `r` near 0.
+///
+/// For `x = α r ≤ 0.625`: `α P(x²)/Q(x²)`, the convergent of Lambert's continued fraction
+/// `tanh x = x/(1 + x²/(3 + x²/(5 + …)))` truncated at `x²/15`, multiplied out to one quotient
+/// of integer polynomials; its relative error on `[0, 0.625]` is below `5·10⁻¹⁶`. Beyond,
+/// `(1 − e)/(1 + e)/r` with `e = e^{−2x}`, whose subtraction loses nothing there
+/// (`tanh x > 0.55`).
+pub fn tanh_over<T: Real>(alpha: T, r: T) -> T {
+    let x = alpha * r;
+    if x <= T::of(0.625) {
+        let y = x * x;
+        let c = |v: f64| T::of(v);
+        let p = c(2027025.0) + y * (c(270270.0) + y * (c(6930.0) + y * c(36.0)));
+        let q = c(2027025.0) + y * (c(945945.0) + y * (c(51975.0) + y * (c(630.0) + y)));
+        alpha * p / q
+    } else {
+        let e = (-(x + x)).exp();
+        (T::one() - e) / (T::one() + e) / r
     }
 }
 
@@ -253,5 +269,26 @@ impl Leaf for GoalB {
     }
     fn potential_gradient(&self, z: &DVector<f64>) -> DVector<f64> {
         self.alpha * z
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tanh_over;
+
+    /// Against libm's `tanh(α r)/r` (itself within an ulp or so) on both branches and across
+    /// their join: the two agree to 4 ulps of the result (the quotient's own rounding is about
+    /// 2 ulps, libm's 1), and the limit `α` at `r = 0` is exact.
+    #[test]
+    fn tanh_over_matches_libm_on_both_branches() {
+        for alpha in [0.5f64, 1.0, 3.0] {
+            assert_eq!(tanh_over(alpha, 0.0), alpha);
+            for k in 1..=4000 {
+                let r = k as f64 * 1e-3 / alpha;
+                let (got, want) = (tanh_over(alpha, r), (alpha * r).tanh() / r);
+                assert!((got - want).abs() <= 4.0 * f64::EPSILON * want, "α = {alpha}, r = {r}: {got} vs {want}");
+            }
+        }
+        assert!((tanh_over(1.0f64, 1e-9) - 1.0).abs() <= f64::EPSILON);
     }
 }

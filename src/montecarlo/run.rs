@@ -8,16 +8,17 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use nalgebra::DVector;
+use rayon::prelude::*;
 
 use super::draw;
 use super::results::Results;
 use super::row::Row;
 use super::summary::{Identity, Summary};
-use crate::batch::{self, BatchLayout, Pass, RunParams, Sensing};
+use crate::batch::{self, BatchLayout, CopyReport, Pass, RunParams, Sensing};
 use crate::error::{Error, Result};
 use crate::scenario::{MonteCarlo, RunOptions, Scenario};
 use crate::sim::{check_divergence, Backend, SimConfig};
-use crate::team::Framework;
+use crate::team::{Framework, Team};
 
 /// Steps between readbacks of the states and flags (a failed rollout is found within this
 /// many steps; the same whatever the batch, so its message is too).
@@ -131,6 +132,9 @@ impl Study<'_> {
     }
 
     /// One batch of rollouts: their rows and the backend's description, or `None` if stopped.
+    /// On the CPU the batch is stepped in parts of [`batch::cpu::copies_per_task`] copies, one
+    /// thread to a part, each part with no hand-off between its passes; a rollout's results do
+    /// not depend on its part or batch.
     fn run_batch(
         &self,
         montecarlo: &MonteCarlo,
@@ -140,20 +144,32 @@ impl Study<'_> {
         mut progress: impl FnMut(f64),
         stop: &AtomicBool,
     ) -> Result<Option<(Vec<Row>, String)>> {
-        let drawn: Vec<(Scenario, Vec<f64>)> =
-            rollouts.clone().map(|r| draw::rollout(self.scenario, montecarlo, self.seed, r)).collect::<Result<_>>()?;
-        let teams = drawn.iter().map(|(s, _)| s.batched_team()).collect::<Result<Vec<_>>>()?;
+        let drawn: Vec<(Scenario, Vec<f64>)> = rollouts
+            .clone()
+            .into_par_iter()
+            .map(|r| draw::rollout(self.scenario, montecarlo, self.seed, r))
+            .collect::<Result<_>>()?;
+        let teams = drawn.par_iter().map(|(s, _)| s.batched_team()).collect::<Result<Vec<_>>>()?;
         let states: Vec<_> = drawn.iter().map(|(s, _)| (s.positions.clone(), s.velocities.clone())).collect();
-        let mut layout = BatchLayout::of_copies(&teams, &states)?;
-        if montecarlo.sensing_sigma > 0.0 {
-            layout.sensing =
-                Some(Sensing { sigma: montecarlo.sensing_sigma, seed: self.seed, first_rollout: rollouts.start });
+        let size = match self.options.backend {
+            Backend::Cpu => batch::cpu::copies_per_task(&BatchLayout::of_copies(&teams[..1], &states[..1])?),
+            _ => drawn.len(),
+        };
+        let mut parts = Vec::new();
+        for first in (0..drawn.len()).step_by(size) {
+            let copies = first..(first + size).min(drawn.len());
+            let mut layout = BatchLayout::of_copies(&teams[copies.clone()], &states[copies.clone()])?;
+            if montecarlo.sensing_sigma > 0.0 {
+                let first_rollout = rollouts.start + first as u32;
+                layout.sensing = Some(Sensing { sigma: montecarlo.sensing_sigma, seed: self.seed, first_rollout });
+            }
+            let run = RunParams::for_run(&layout, framework, config);
+            let mut backend =
+                batch::open(self.options.backend, layout, framework, config.integrator, self.options.precision)?;
+            backend.configure(&run)?;
+            backend.run_passes(&[Pass::Observe])?;
+            parts.push((copies.start, run.monitor, backend));
         }
-        let run = RunParams::for_run(&layout, framework, config);
-        let mut backend =
-            batch::open(self.options.backend, layout, framework, config.integrator, self.options.precision)?;
-        backend.configure(&run)?;
-        backend.run_passes(&[Pass::Observe])?;
         let mut failures: Vec<Option<String>> = vec![None; drawn.len()];
         let mut done = 0;
         while done < config.steps {
@@ -161,7 +177,7 @@ impl Study<'_> {
                 return Ok(None);
             }
             let next = (done + PIECE).min(config.steps);
-            backend.step(next - done)?;
+            parts.par_iter_mut().try_for_each(|(_, _, backend)| backend.step(next - done))?;
             let when = || {
                 format!(
                     "in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read every {PIECE} steps)",
@@ -170,72 +186,94 @@ impl Study<'_> {
                     next as f64 * config.dt
                 )
             };
-            let (flags, _) = batch::failures(backend.as_mut(), framework)?;
-            let (x, v) = backend.states()?;
-            let layout = backend.layout();
-            for (b, (failure, flag)) in failures.iter_mut().zip(flags).enumerate() {
-                if failure.is_some() {
-                    continue;
+            for (first, _, backend) in parts.iter_mut() {
+                let (flags, _) = batch::failures(backend.as_mut(), framework)?;
+                let (x, v) = backend.states()?;
+                let layout = backend.layout();
+                for (b, (failure, flag)) in failures[*first..].iter_mut().zip(flags).enumerate() {
+                    if failure.is_some() {
+                        continue;
+                    }
+                    *failure = match flag {
+                        Some(e) => Some(e.during(&when()).to_string()),
+                        None => check_divergence(config, &layout.copy_of(&x, b), &layout.copy_of(&v, b), next)
+                            .err()
+                            .map(|e| e.to_string()),
+                    };
                 }
-                *failure = match flag {
-                    Some(e) => Some(e.during(&when()).to_string()),
-                    None => check_divergence(config, &layout.copy_of(&x, b), &layout.copy_of(&v, b), next)
-                        .err()
-                        .map(|e| e.to_string()),
-                };
             }
             done = next;
             progress(done as f64 / config.steps as f64);
         }
-        if run.monitor {
-            // The Lyapunov function at the final state: one more evaluation and monitor pass.
-            let mut last = Pass::evaluation(framework).to_vec();
-            last.push(Pass::Monitor);
-            backend.run_passes(&last)?;
-        }
-        let reports = backend.report()?;
-        let (x, _) = backend.states()?;
-        let layout = backend.layout();
-        let cycles = layout.has_cycles();
-        let rows = drawn
-            .iter()
-            .zip(teams.iter().zip(&reports))
-            .zip(failures)
-            .enumerate()
-            .map(|(b, (((scenario, parameters), (team, report)), failure))| {
-                let at = |step: Option<u32>| step.map(|k| k as f64 * config.dt);
-                let index = rollouts.start + b as u32;
-                let first_collision_time = at(report.first_collision);
+        let mut rows = Vec::with_capacity(drawn.len());
+        for (first, monitor, backend) in parts.iter_mut() {
+            if *monitor {
+                // The Lyapunov function at the final state: one more evaluation and monitor pass.
+                let mut last = Pass::evaluation(framework).to_vec();
+                last.push(Pass::Monitor);
+                backend.run_passes(&last)?;
+            }
+            let reports = backend.report()?;
+            let (x, _) = backend.states()?;
+            let layout = backend.layout();
+            for (b, report) in reports.iter().enumerate() {
+                let k = *first + b;
                 let q: DVector<f64> = layout.copy_of(&x, b);
-                let m = batch::copy_metrics(layout, team, &scenario.metric_spec(), config, report, &q);
-                if failure.is_some() {
-                    // The flags are sticky, and were raised before the failure.
-                    let collisions = m.collisions;
-                    return Row {
-                        parameters: parameters.clone(),
-                        first_collision_time,
-                        collisions,
-                        failure,
-                        ..Row::empty(index)
-                    };
-                }
-                Row {
-                    index,
-                    parameters: parameters.clone(),
-                    min_pair_distance: m.min_pair_distance,
-                    first_collision_time,
-                    collisions: m.collisions,
-                    max_edge_error: m.max_edge_error,
-                    final_edge_error: m.final_edge_error,
-                    final_goal_error: m.final_goal_error,
-                    goals_reached: m.goals_reached,
-                    time_to_goals: if cycles { None } else { at(report.goals_reached) },
-                    lyapunov_max_increase: m.lyapunov_max_increase,
-                    failure: None,
-                }
-            })
-            .collect();
-        Ok(Some((rows, backend.describe())))
+                rows.push(self.row(
+                    rollouts.start + k as u32,
+                    &drawn[k],
+                    &teams[k],
+                    layout,
+                    report,
+                    &q,
+                    config,
+                    &failures[k],
+                ));
+            }
+        }
+        Ok(Some((rows, parts[0].2.describe())))
+    }
+
+    /// Rollout `index`'s row, from its copy's report and final state `q` in `layout`.
+    #[allow(clippy::too_many_arguments)]
+    fn row(
+        &self,
+        index: u32,
+        (scenario, parameters): &(Scenario, Vec<f64>),
+        team: &Team,
+        layout: &BatchLayout,
+        report: &CopyReport,
+        q: &DVector<f64>,
+        config: &SimConfig,
+        failure: &Option<String>,
+    ) -> Row {
+        let at = |step: Option<u32>| step.map(|k| k as f64 * config.dt);
+        let first_collision_time = at(report.first_collision);
+        let m = batch::copy_metrics(layout, team, &scenario.metric_spec(), config, report, q);
+        if failure.is_some() {
+            // The flags are sticky, and were raised before the failure.
+            return Row {
+                parameters: parameters.clone(),
+                first_collision_time,
+                collisions: m.collisions,
+                failure: failure.clone(),
+                ..Row::empty(index)
+            };
+        }
+        Row {
+            index,
+            parameters: parameters.clone(),
+            min_pair_distance: m.min_pair_distance,
+            first_collision_time,
+            collisions: m.collisions,
+            max_edge_error: m.max_edge_error,
+            final_edge_error: m.final_edge_error,
+            final_goal_error: m.final_goal_error,
+            goals_reached: m.goals_reached,
+            time_to_goals: if layout.has_cycles() { None } else { at(report.goals_reached) },
+            lyapunov_max_increase: m.lyapunov_max_increase,
+            failure: None,
+        }
     }
 }
 

@@ -62,7 +62,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             self.noise.0.resize(self.x.len(), V::zeros());
             let robots = self.noise.0.par_iter_mut().enumerate().with_min_len(CHUNK);
             robots.for_each(|(k, noise)| {
-                let z = sensing.noise(k / n, k % n, step);
+                let z = sensing.noise(k / n, k % n, step, D);
                 *noise = V::from_fn(|c, _| sigma * T::of(z[c]));
             });
             self.noise.1 = Some(step);
@@ -108,7 +108,7 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
     energy: bool,
 ) -> (Slot<T, D>, T) {
     let half = T::of(0.5);
-    let terms: &dyn Fn(T, T) -> ScalarTerms<T> = match &leaf.kind {
+    match &leaf.kind {
         PairKind::DistanceB(rmpb) => {
             // The product-space leaf: M = c I on both robots, no coupling, the same in both
             // frameworks (each copy sees its own velocity through the selection).
@@ -117,11 +117,23 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
             let (c, eta) = (T::of(rmpb.c), T::of(rmpb.eta));
             let kinetic = half * c * (v[0].norm_squared() + v[1].norm_squared());
             let slot = Slot { f: [-grad - v[0] * eta, grad - v[1] * eta], mu: [T::zero(); 2], lambda: c, n: g.n };
-            return (slot, if energy { kinetic + rmpb.potential_in(g.rho) } else { T::zero() });
+            (slot, if energy { kinetic + rmpb.potential_in(g.rho) } else { T::zero() })
         }
-        PairKind::Collision(c) => &|z, zd| c.terms_in(z, zd),
-        PairKind::DistanceA(a) => &|z, _| a.terms_in(z),
-    };
+        PairKind::Collision(c) => one_dimensional(leaf, &|z, zd| c.terms_in(z, zd), x, v, forest, energy),
+        PairKind::DistanceA(a) => one_dimensional(leaf, &|z, _| a.terms_in(z), x, v, forest, energy),
+    }
+}
+
+/// The slot of a pair leaf that is a 1-D GDS on its distance map, with its `terms` at `(z, ż)`
+/// (generic, so that each kind's formulas are inlined).
+fn one_dimensional<T: Real, const D: usize>(
+    leaf: &Pair,
+    terms: &impl Fn(T, T) -> ScalarTerms<T>,
+    x: [V<T, D>; 2],
+    v: [V<T, D>; 2],
+    forest: bool,
+    energy: bool,
+) -> (Slot<T, D>, T) {
     let s = T::of(leaf.scale);
     let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], s, T::of(leaf.offset));
     if !forest {
@@ -139,8 +151,8 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
 /// One robot's copy of a 1-D pair leaf in the RMP-forest (SPEC §5), seen from its side of the
 /// pair (`view`, with the pair's true rate `zd_true`): its force `n (f − M J̇^i v_i)/s`, its
 /// metric weight `M/s²` along `n`, its kinetic share `½ G ż^i²`, and `Φ`.
-pub(crate) fn forest_copy<T: Real, const D: usize>(
-    terms: &dyn Fn(T, T) -> ScalarTerms<T>,
+pub(crate) fn forest_copy<T: Real, const D: usize, F: Fn(T, T) -> ScalarTerms<T> + ?Sized>(
+    terms: &F,
     view: &PairGeometry<T, nalgebra::Const<D>>,
     zd_true: T,
     vi: &V<T, D>,

@@ -33,6 +33,12 @@ use crate::sim::Backend;
 /// that chunked sums do not depend on the thread count.
 pub(crate) const CHUNK: usize = 256;
 
+/// The most copies of `layout`'s team whose every pass is one chunk of [`CHUNK`]: one thread
+/// steps them with no hand-off between passes (at least one copy).
+pub fn copies_per_task(layout: &BatchLayout) -> usize {
+    (CHUNK / layout.robots.max(layout.pairs.len()).max(1)).max(1)
+}
+
 /// One leaf's pullback (flat form: [`SLOT`]): the force on each end, the metric weights along
 /// `n` for each end, and the isotropic part `λ`.
 #[derive(Debug, Clone, Copy, PartialEq)]
