@@ -33,6 +33,7 @@ pub mod gpu;
 pub mod leaves;
 pub mod montecarlo;
 pub mod neighbours;
+pub mod outputs;
 pub mod plot;
 pub mod random;
 mod real;

@@ -123,6 +123,8 @@ pub trait BatchBackend: Send {
     fn step(&mut self, steps: usize) -> Result<()>;
     /// Positions and velocities, `[B][N d]`.
     fn states(&mut self) -> Result<(Vec<f64>, Vec<f64>)>;
+    /// Replaces the positions and velocities, `[B][N d]` each (to evaluate at a given state).
+    fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()>;
     /// The last evaluation's accelerations, `[B][N d]`.
     fn accelerations(&mut self) -> Result<Vec<f64>>;
     /// Robots `[B][N]` whose metric was singular in some evaluation (sticky).
@@ -336,7 +338,7 @@ pub fn simulate(
     framework: Framework,
     config: &SimConfig,
     spec: &MetricSpec,
-    mut on_step: impl FnMut(usize),
+    mut on_step: impl crate::sim::OnStep,
 ) -> Result<Run> {
     let run = RunParams::for_run(backend.layout(), framework, config);
     backend.configure(&run)?;
@@ -375,7 +377,7 @@ pub fn simulate(
         if config.keeps_sample(done) {
             samples.push(sample);
         }
-        on_step(done);
+        on_step.completed(done)?;
     }
     if run.monitor {
         // The Lyapunov function at the final state: one more evaluation and monitor pass.

@@ -251,7 +251,10 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
             rayon::current_num_threads()
         );
         let series: Vec<Series> = series.into_iter().map(|(name, points)| Series { name, points }).collect();
-        super::output::write_file(path, swarm_rmp::plot::scaling_svg(&title, &series, (1e3, 1e5)).as_bytes())?;
+        swarm_rmp::outputs::files::write_file(
+            path,
+            swarm_rmp::plot::scaling_svg(&title, &series, (1e3, 1e5)).as_bytes(),
+        )?;
     }
     Ok(())
 }

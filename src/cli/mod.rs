@@ -2,8 +2,6 @@
 
 mod bench;
 mod montecarlo;
-mod output;
-mod report;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -11,6 +9,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use swarm_rmp::batch::Precision;
+use swarm_rmp::outputs::{files, text, RunOutputs};
 use swarm_rmp::scenario::{RunOptions, BUILTINS, SIZED};
 use swarm_rmp::sim::{Backend, Integrator};
 use swarm_rmp::{Error, Framework, Result, Scenario};
@@ -421,7 +420,7 @@ pub fn main() -> Result<()> {
             let framework =
                 scenario.run_framework(&RunOptions { framework: framework.map(Into::into), ..Default::default() })?;
             let (a, quality) = scenario.initial_solve_on(framework, backend.into(), precision.map(Into::into))?;
-            write!(stdout, "{}", report::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
+            write!(stdout, "{}", text::acceleration_csv(&a, scenario.dim)).map_err(io_error)?;
             if let (Some(q), Framework::Centralized) = (quality, framework) {
                 eprintln!(
                     "centralized solve: {} rounds, relative residual {:.3e}, condition estimate {:.3e}, error bound {:.3e} (SPEC §4.2)",
@@ -431,26 +430,12 @@ pub fn main() -> Result<()> {
         }
         Command::Run { scenario, size, out, settings, every, plot_every, backend, divergence_bound } => {
             let scenario = Scenario::find_sized(&scenario, size.robots, size.seed)?;
-            let (duration, dt) = (settings.duration, settings.dt);
             let options =
                 RunOptions { every: Some(every), plot_every, divergence_bound, ..settings.options(backend.into()) };
             let config = scenario.sim_config(&options)?;
-            // The flags this run was given, as summary.json records them.
-            let overrides = serde_json::json!({
-                "duration": duration,
-                "dt": dt,
-                "integrator": options.integrator.map(|i| i.to_string()),
-                "framework": options.framework.map(|f| f.to_string()),
-                "every": every,
-                "plot_every": plot_every,
-                "divergence_bound": divergence_bound,
-                "precision": options.precision.map(|p| p.to_string()),
-                "robots": size.robots,
-                "seed": size.seed,
-            });
-            let framework = scenario.run_framework(&options)?;
+            let overrides = swarm_rmp::outputs::overrides(&options, size.robots, size.seed);
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-            output::check_writable(&dir)?;
+            files::check_writable(&dir)?;
             let bar = indicatif::ProgressBar::new(config.steps as u64).with_message(scenario.name.clone());
             bar.set_style(
                 indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} steps {elapsed}<{eta}")
@@ -463,36 +448,12 @@ pub fn main() -> Result<()> {
                 }
             })?;
             bar.finish_and_clear();
-            let wall = started.elapsed().as_secs_f64();
-            let plot = swarm_rmp::plot::svg(&scenario, &scenario.framework_name(framework), &run.track);
-            let png = swarm_rmp::plot::png(&plot).map_err(|message| Error::Invalid { what: "plot".into(), message })?;
-            let mut warnings = scenario.warnings(&run);
-            if png.without_text {
-                warnings.push("no system font was found: plot.png has no text (plot.svg has it)".into());
-            }
-            for w in &warnings {
+            let outputs = RunOutputs::new(&scenario, &options, overrides, &run, started.elapsed().as_secs_f64())?;
+            for w in &outputs.warnings {
                 eprintln!("warning: {w}");
             }
-            let framework_name = scenario.framework_name(framework);
-            let summary = report::summary_json(&report::Summary {
-                scenario: &scenario,
-                framework: &framework_name,
-                backend: options.backend,
-                config: &config,
-                run: &run,
-                overrides,
-                warnings: &warnings,
-                wall_seconds: wall,
-            });
-            output::write_all(
-                &dir,
-                &[
-                    ("trajectory.csv", report::trajectory_csv(&run.samples, scenario.dim).into_bytes()),
-                    ("summary.json", summary.clone().into_bytes()),
-                    ("plot.svg", plot.into_bytes()),
-                    ("plot.png", png.bytes),
-                ],
-            )?;
+            files::write_all(&dir, &outputs.files)?;
+            let summary = outputs.summary;
             writeln!(stdout, "{summary}").map_err(io_error)?;
             eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png}}", dir.display());
         }

@@ -9,7 +9,7 @@ use swarm_rmp::montecarlo::{Results, Study};
 use swarm_rmp::scenario::RunOptions;
 use swarm_rmp::{Error, Result, Scenario};
 
-use super::output;
+use swarm_rmp::outputs::files as output;
 
 /// `K/N` of `--shard`.
 pub fn parse_shard(text: &str) -> std::result::Result<(u32, u32), String> {

@@ -69,13 +69,20 @@ impl Results {
             move |source| Error::Io { path, source }
         };
         let (csv_path, json_path) = (dir.join("rollouts.csv"), dir.join("summary.json"));
-        let text = std::fs::read_to_string(&json_path).map_err(io(&json_path))?;
-        let summary: Summary = serde_json::from_str(&text).map_err(|e| Error::Invalid {
+        let summary = std::fs::read_to_string(&json_path).map_err(io(&json_path))?;
+        let rows = std::fs::read(&csv_path).map_err(io(&csv_path))?;
+        Self::parse(&rows, &summary, dir)
+    }
+
+    /// The results whose `rollouts.csv` and `summary.json` are `rows` and `summary` (as
+    /// [`Results::files`] gives them), errors naming them as files of `dir`.
+    pub fn parse(rows: &[u8], summary: &str, dir: &Path) -> Result<Self> {
+        let (csv_path, json_path) = (dir.join("rollouts.csv"), dir.join("summary.json"));
+        let summary: Summary = serde_json::from_str(summary).map_err(|e| Error::Invalid {
             what: json_path.display().to_string(),
             message: format!("not a Monte Carlo summary: {e}"),
         })?;
-        let file = std::fs::File::open(&csv_path).map_err(io(&csv_path))?;
-        let (names, rows) = row::read(std::io::BufReader::new(file), &csv_path.display().to_string())?;
+        let (names, rows) = row::read(rows, &csv_path.display().to_string())?;
         if names != summary.identity.parameters {
             return Err(Error::Invalid {
                 what: csv_path.display().to_string(),

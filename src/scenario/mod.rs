@@ -128,7 +128,7 @@ pub struct RunOptions {
 }
 
 /// The reference computes in float64 only: asking it for another precision is an error.
-fn reference_precision(precision: Option<Precision>) -> Result<()> {
+pub(crate) fn reference_precision(precision: Option<Precision>) -> Result<()> {
     match precision {
         None | Some(Precision::F64) => Ok(()),
         Some(p) => Err(Error::Invalid {
@@ -240,7 +240,7 @@ impl Scenario {
     }
 
     /// The policy to simulate.
-    pub fn policy(&self, framework: Framework) -> Box<dyn Policy> {
+    pub fn policy(&self, framework: Framework) -> Box<dyn Policy + Send> {
         match &self.controller {
             Controller::Rmp(team) => Box::new(TeamPolicy { team: team.clone(), framework }),
             Controller::Potential(p) => Box::new(p.clone()),
@@ -445,8 +445,9 @@ impl Scenario {
         steps.div_ceil(states).max(1)
     }
 
-    /// Simulates the scenario; `on_step` is told each completed step.
-    pub fn run(&self, options: &RunOptions, on_step: impl FnMut(usize)) -> Result<Run> {
+    /// Simulates the scenario; `on_step` is told each completed step (and may stop the run:
+    /// [`crate::sim::OnStep`]).
+    pub fn run(&self, options: &RunOptions, on_step: impl crate::sim::OnStep) -> Result<Run> {
         let config = self.sim_config(options)?;
         let framework = self.run_framework(options)?;
         let (q0, qd0) = (self.positions.clone(), self.velocities.clone());

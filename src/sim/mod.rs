@@ -1,10 +1,12 @@
 //! Simulation of a team under a policy (SPEC §6): integrators, optional limits, the Lyapunov
 //! monitor and the per-run metrics.
 
+mod control_loop;
 mod integrator;
 mod metrics;
 mod policy;
 
+pub use control_loop::LoopPolicy;
 pub use integrator::{Integrator, Limits};
 pub use metrics::{MetricSpec, Metrics, GOAL_REACHED};
 pub use policy::{Policy, TeamPolicy};
@@ -136,7 +138,30 @@ pub fn advance(
     Ok((step.q, step.qd))
 }
 
-/// Simulates `policy` from `(q0, q̇0)`; `on_step` is told each completed step (for progress).
+/// What a simulation tells after each completed step (for progress), and how it may be
+/// stopped: any `FnMut(usize)` closure, or a [`Stoppable`] one whose error ends the run.
+pub trait OnStep {
+    /// Step `step` is done; an error stops the run and is returned.
+    fn completed(&mut self, step: usize) -> Result<()>;
+}
+
+impl<F: FnMut(usize)> OnStep for F {
+    fn completed(&mut self, step: usize) -> Result<()> {
+        self(step);
+        Ok(())
+    }
+}
+
+/// A step callback that may stop the run (an interrupt, a deadline) by returning an error.
+pub struct Stoppable<F>(pub F);
+
+impl<F: FnMut(usize) -> Result<()>> OnStep for Stoppable<F> {
+    fn completed(&mut self, step: usize) -> Result<()> {
+        (self.0)(step)
+    }
+}
+
+/// Simulates `policy` from `(q0, q̇0)`; `on_step` is told each completed step ([`OnStep`]).
 /// Any error (singular metric, a diverging state) aborts the run and is returned whole.
 pub fn simulate(
     policy: &mut dyn Policy,
@@ -144,7 +169,7 @@ pub fn simulate(
     spec: &MetricSpec,
     q0: DVector<f64>,
     qd0: DVector<f64>,
-    mut on_step: impl FnMut(usize),
+    mut on_step: impl OnStep,
 ) -> Result<Run> {
     let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
     let mut metrics = Metrics::new(spec.clone(), config.dt);
@@ -168,7 +193,7 @@ pub fn simulate(
         if config.keeps_track(k) {
             track.push(sample());
         }
-        on_step(k);
+        on_step.completed(k)?;
     }
     metrics.finish(&policy.goal_errors(&q, t));
     Ok(Run { samples, track, metrics, device: None })

@@ -311,6 +311,15 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         Ok((self.flat(&self.x), self.flat(&self.v)))
     }
 
+    fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()> {
+        let copy = |to: &mut [SVector<T, D>], from: &[f64]| {
+            to.iter_mut().zip(from.chunks_exact(D)).for_each(|(t, f)| *t = SVector::from_fn(|k, _| T::of(f[k])))
+        };
+        copy(&mut self.x, x);
+        copy(&mut self.v, v);
+        Ok(())
+    }
+
     fn accelerations(&mut self) -> Result<Vec<f64>> {
         Ok(self.flat(&self.a))
     }

@@ -1172,6 +1172,12 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         Ok((self.layout.from_soa(&x), self.layout.from_soa(&v)))
     }
 
+    fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()> {
+        self.write_reals(&self.buffers.positions, &self.layout.to_soa(x));
+        self.write_reals(&self.buffers.velocities, &self.layout.to_soa(v));
+        Ok(())
+    }
+
     fn accelerations(&mut self) -> Result<Vec<f64>> {
         let a = self.read_f64(&self.buffers.accelerations, self.counts[1] * self.layout.dim)?;
         Ok(self.layout.from_soa(&a))

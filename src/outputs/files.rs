@@ -4,7 +4,7 @@
 use std::fs;
 use std::path::Path;
 
-use swarm_rmp::{Error, Result};
+use crate::{Error, Result};
 
 /// Checks, before a run, that `dir` can be created and written, so that a run does not fail
 /// only at its end: creates it and writes and removes a probe file.

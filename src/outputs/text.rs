@@ -2,9 +2,9 @@
 
 use std::fmt::Write;
 
+use crate::sim::{Backend, Run, Sample, SimConfig};
+use crate::Scenario;
 use nalgebra::DVector;
-use swarm_rmp::sim::{Backend, Run, Sample, SimConfig};
-use swarm_rmp::Scenario;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 

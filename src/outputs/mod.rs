@@ -1,0 +1,76 @@
+//! A run's outputs, the same whoever asks for them (the `run` command, the Python package):
+//! its summary, trajectory and plots as text and bytes ([`RunOutputs`]), written whole or not
+//! at all ([`files`]).
+
+pub mod files;
+pub mod text;
+
+use crate::scenario::RunOptions;
+use crate::sim::Run;
+use crate::{Error, Result, Scenario};
+
+/// The files of a finished run and the warnings that go with it.
+#[derive(Debug, Clone)]
+pub struct RunOutputs {
+    /// `summary.json`.
+    pub summary: String,
+    /// `trajectory.csv`, `summary.json`, `plot.svg` and `plot.png`, by name.
+    pub files: Vec<(&'static str, Vec<u8>)>,
+    /// What a user would otherwise miss about the run (also in the summary).
+    pub warnings: Vec<String>,
+}
+
+/// The flags a run was given, as `summary.json` records them under `"overrides"`: `robots`
+/// and `seed` are a sized built-in's (`None` for others).
+pub fn overrides(options: &RunOptions, robots: Option<usize>, seed: Option<u64>) -> serde_json::Value {
+    serde_json::json!({
+        "duration": options.duration,
+        "dt": options.dt,
+        "integrator": options.integrator.map(|i| i.to_string()),
+        "framework": options.framework.map(|f| f.to_string()),
+        "every": options.every.unwrap_or(1),
+        "plot_every": options.plot_every,
+        "divergence_bound": options.divergence_bound,
+        "precision": options.precision.map(|p| p.to_string()),
+        "robots": robots,
+        "seed": seed,
+    })
+}
+
+impl RunOutputs {
+    /// The outputs of `run`, a run of `scenario` with `options` that took `wall_seconds`;
+    /// `overrides` as [`overrides`] gives them.
+    pub fn new(
+        scenario: &Scenario,
+        options: &RunOptions,
+        overrides: serde_json::Value,
+        run: &Run,
+        wall_seconds: f64,
+    ) -> Result<Self> {
+        let config = scenario.sim_config(options)?;
+        let framework = scenario.framework_name(scenario.run_framework(options)?);
+        let plot = crate::plot::svg(scenario, &framework, &run.track);
+        let png = crate::plot::png(&plot).map_err(|message| Error::Invalid { what: "plot".into(), message })?;
+        let mut warnings = scenario.warnings(run);
+        if png.without_text {
+            warnings.push("no system font was found: plot.png has no text (plot.svg has it)".into());
+        }
+        let summary = text::summary_json(&text::Summary {
+            scenario,
+            framework: &framework,
+            backend: options.backend,
+            config: &config,
+            run,
+            overrides,
+            warnings: &warnings,
+            wall_seconds,
+        });
+        let files = vec![
+            ("trajectory.csv", text::trajectory_csv(&run.samples, scenario.dim).into_bytes()),
+            ("summary.json", summary.clone().into_bytes()),
+            ("plot.svg", plot.into_bytes()),
+            ("plot.png", png.bytes),
+        ];
+        Ok(Self { summary, files, warnings })
+    }
+}
