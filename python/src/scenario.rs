@@ -1,0 +1,297 @@
+//! `Scenario` (a scenario file, built-in or not, with its TOML text) and `RunResult` (a run's
+//! trajectory as arrays, its summary and its files).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyAny;
+use swarm_rmp::montecarlo::Study;
+use swarm_rmp::outputs::{files, overrides, RunOutputs};
+use swarm_rmp::scenario::RunOptions;
+use swarm_rmp::sim::{LoopPolicy, Stoppable};
+use swarm_rmp::{Error, Scenario};
+
+use crate::arrays::{self, StateArg};
+use crate::errors::{invalid, to_py, without_gil};
+use crate::policy::PyPolicy;
+use crate::study::MonteCarloResult;
+
+/// A scenario: robots, subtasks and settings, from a file, a built-in or TOML text.
+#[pyclass(module = "swarm_rmp._native", name = "Scenario", frozen)]
+pub struct PyScenario {
+    pub(crate) inner: Scenario,
+    text: String,
+    /// A sized built-in's `robots` and `seed`, as a run's summary records them.
+    size: (Option<usize>, Option<u64>),
+}
+
+/// `json.loads(text)`.
+pub fn json(py: Python<'_>, text: &str) -> PyResult<PyObject> {
+    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
+}
+
+impl PyScenario {
+    fn options(&self) -> RunOptions {
+        RunOptions::default()
+    }
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Reads and validates the scenario file at `path`.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let text = std::fs::read_to_string(&path).map_err(|source| to_py(Error::Io { path: path.clone(), source }))?;
+        Ok(Self { inner: Scenario::load(&path).map_err(to_py)?, text, size: (None, None) })
+    }
+
+    /// The built-in scenario `name` (see `builtins()`); the sized ones take `robots` and
+    /// `seed`.
+    #[staticmethod]
+    #[pyo3(signature = (name, robots = None, seed = None))]
+    fn builtin(name: &str, robots: Option<usize>, seed: Option<u64>) -> PyResult<Self> {
+        let text = Scenario::builtin_text(name, robots, seed).map_err(to_py)?;
+        Ok(Self { inner: Scenario::find_sized(name, robots, seed).map_err(to_py)?, text, size: (robots, seed) })
+    }
+
+    /// The scenario whose file is `text`, named `name` in reports.
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "scenario"))]
+    fn from_toml(text: String, name: &str) -> PyResult<Self> {
+        let inner = Scenario::parse(&text, "TOML text", name).map_err(to_py)?;
+        Ok(Self { inner, text, size: (None, None) })
+    }
+
+    /// Its name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// Its number of robots.
+    #[getter]
+    fn robots(&self) -> usize {
+        self.inner.robots()
+    }
+
+    /// The dimension of the robots' space (2 or 3).
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.dim
+    }
+
+    /// Its framework: "centralized", "decentralized" or "potential" (the baseline).
+    #[getter]
+    fn framework(&self) -> PyResult<String> {
+        let framework = self.inner.run_framework(&self.options()).map_err(to_py)?;
+        Ok(self.inner.framework_name(framework))
+    }
+
+    /// Its time step, seconds.
+    #[getter]
+    fn dt(&self) -> PyResult<f64> {
+        Ok(self.inner.sim_config(&self.options()).map_err(to_py)?.dt)
+    }
+
+    /// Its duration, seconds.
+    #[getter]
+    fn duration(&self) -> PyResult<f64> {
+        let config = self.inner.sim_config(&self.options()).map_err(to_py)?;
+        Ok(config.dt * config.steps as f64)
+    }
+
+    /// Its initial positions, `(N, d)`.
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (n, d) = (self.inner.robots(), self.inner.dim);
+        PyArray1::from_slice(py, self.inner.positions.as_slice()).reshape([n, d])
+    }
+
+    /// Its initial velocities, `(N, d)`.
+    #[getter]
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (n, d) = (self.inner.robots(), self.inner.dim);
+        PyArray1::from_slice(py, self.inner.velocities.as_slice()).reshape([n, d])
+    }
+
+    /// Its file's text (TOML): what `Scenario.from_toml` reads back.
+    fn to_toml(&self) -> &str {
+        &self.text
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scenario({:?}, robots={}, dim={})", self.inner.name, self.inner.robots(), self.inner.dim)
+    }
+
+    /// The resolved accelerations `(N, d)` at positions `x` and velocities `v` `(N, d)` and
+    /// time `t`, on `backend` ("reference", "cpu" or "gpu"), in the scenario's framework or
+    /// `framework`: the digits of `swarm-rmp accel` at the initial state.
+    #[pyo3(signature = (x, v, t = 0.0, backend = "cpu", framework = None, precision = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn accel<'py>(
+        &self,
+        py: Python<'py>,
+        x: StateArg<'py>,
+        v: StateArg<'py>,
+        t: f64,
+        backend: &str,
+        framework: Option<&str>,
+        precision: Option<&str>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.policy(backend, framework, precision)?.accel(py, x, v, t)
+    }
+
+    /// A policy opened once on `backend`, for a control loop of one's own: `policy.accel(x,
+    /// v, t)` at every step reuses its buffers.
+    #[pyo3(signature = (backend = "cpu", framework = None, precision = None))]
+    fn policy(&self, backend: &str, framework: Option<&str>, precision: Option<&str>) -> PyResult<PyPolicy> {
+        let options = RunOptions { framework: arrays::framework(framework)?, ..self.options() };
+        let framework = self.inner.run_framework(&options).map_err(to_py)?;
+        let inner = LoopPolicy::new(&self.inner, framework, arrays::backend(backend)?, arrays::precision(precision)?)
+            .map_err(to_py)?;
+        Ok(PyPolicy::new(inner, self.inner.robots(), self.inner.dim))
+    }
+
+    /// Simulates the scenario (its own settings, or those given) on `backend`, keeping every
+    /// `every`-th state: a `RunResult` with the trajectory and the summary `swarm-rmp run`
+    /// writes.
+    #[pyo3(signature = (duration = None, dt = None, integrator = None, framework = None, backend = "cpu", every = 1, precision = None, plot_every = None, divergence_bound = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &self,
+        py: Python<'_>,
+        duration: Option<f64>,
+        dt: Option<f64>,
+        integrator: Option<&str>,
+        framework: Option<&str>,
+        backend: &str,
+        every: usize,
+        precision: Option<&str>,
+        plot_every: Option<usize>,
+        divergence_bound: Option<f64>,
+    ) -> PyResult<RunResult> {
+        if every == 0 {
+            return Err(invalid("every", "must be at least 1".into()));
+        }
+        let options = RunOptions {
+            framework: arrays::framework(framework)?,
+            integrator: arrays::integrator(integrator)?,
+            dt,
+            duration,
+            every: Some(every),
+            plot_every,
+            backend: arrays::backend(backend)?,
+            divergence_bound,
+            precision: arrays::precision(precision)?,
+        };
+        let scenario = &self.inner;
+        let overrides = overrides(&options, self.size.0, self.size.1);
+        let outputs = without_gil(py, |interrupted| {
+            let started = Instant::now();
+            let stop = |k: usize| match k.is_multiple_of(100) && interrupted() {
+                true => Err(Error::Invalid { what: "run".into(), message: "interrupted".into() }),
+                false => Ok(()),
+            };
+            let run = scenario.run(&options, Stoppable(stop))?;
+            let outputs = RunOutputs::new(scenario, &options, overrides, &run, started.elapsed().as_secs_f64())?;
+            Ok((run, outputs))
+        })?;
+        RunResult::new(py, scenario, outputs)
+    }
+
+    /// Runs rollouts of the scenario's `[montecarlo]` table: `rollouts` in all with `seed`,
+    /// `batch` at a time (default: as many as suit the backend), only shard `(K, N)` of them
+    /// if given. A `MonteCarloResult`: the rows of `rollouts.csv` and `summary.json`.
+    #[pyo3(signature = (rollouts, seed, backend = "cpu", batch = None, shard = None, duration = None, dt = None, integrator = None, framework = None, precision = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn montecarlo(
+        &self,
+        py: Python<'_>,
+        rollouts: u32,
+        seed: u64,
+        backend: &str,
+        batch: Option<usize>,
+        shard: Option<(u32, u32)>,
+        duration: Option<f64>,
+        dt: Option<f64>,
+        integrator: Option<&str>,
+        framework: Option<&str>,
+        precision: Option<&str>,
+    ) -> PyResult<MonteCarloResult> {
+        if rollouts == 0 {
+            return Err(invalid("rollouts", "must be at least 1".into()));
+        }
+        let options = RunOptions {
+            framework: arrays::framework(framework)?,
+            integrator: arrays::integrator(integrator)?,
+            dt,
+            duration,
+            backend: arrays::backend(backend)?,
+            precision: arrays::precision(precision)?,
+            ..Default::default()
+        };
+        let study = Study { scenario: &self.inner, seed, rollouts, shard: shard.unwrap_or((0, 1)), options, batch };
+        let results = without_gil(py, |interrupted| {
+            let stop = std::sync::atomic::AtomicBool::new(false);
+            study.run(|_| stop.store(interrupted(), std::sync::atomic::Ordering::Relaxed), &stop)
+        })?;
+        Ok(MonteCarloResult::new(results))
+    }
+}
+
+/// A finished run: times `t` `(T,)`, positions `x` and velocities `v` `(T, N, d)` of the kept
+/// states, `summary` (the dict of `summary.json`), `warnings`, and `save(dir)`.
+#[pyclass(module = "swarm_rmp._native", frozen)]
+pub struct RunResult {
+    /// Times of the kept states, seconds.
+    #[pyo3(get)]
+    t: Py<PyAny>,
+    /// Positions of the kept states, `(T, N, d)`.
+    #[pyo3(get)]
+    x: Py<PyAny>,
+    /// Velocities of the kept states, `(T, N, d)`.
+    #[pyo3(get)]
+    v: Py<PyAny>,
+    /// `summary.json` as a dict.
+    #[pyo3(get)]
+    summary: Py<PyAny>,
+    /// What a user would otherwise miss about the run.
+    #[pyo3(get)]
+    warnings: Vec<String>,
+    files: Vec<(&'static str, Vec<u8>)>,
+}
+
+impl RunResult {
+    fn new(py: Python<'_>, scenario: &Scenario, (run, outputs): (swarm_rmp::sim::Run, RunOutputs)) -> PyResult<Self> {
+        let (n, d, kept) = (scenario.robots(), scenario.dim, run.samples.len());
+        let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
+        let stack = |state: &dyn Fn(&swarm_rmp::sim::Sample) -> &[f64]| -> PyResult<Py<PyAny>> {
+            let flat: Vec<f64> = run.samples.iter().flat_map(|s| state(s).iter().copied()).collect();
+            Ok(PyArray1::from_vec(py, flat).reshape([kept, n, d])?.into_any().unbind())
+        };
+        Ok(Self {
+            t: PyArray1::from_vec(py, t).into_any().unbind(),
+            x: stack(&|s| s.q.as_slice())?,
+            v: stack(&|s| s.qd.as_slice())?,
+            summary: json(py, &outputs.summary)?,
+            warnings: outputs.warnings,
+            files: outputs.files,
+        })
+    }
+}
+
+#[pymethods]
+impl RunResult {
+    /// Writes the files `swarm-rmp run` writes (`trajectory.csv`, `summary.json`, `plot.svg`,
+    /// `plot.png`) into `dir`, whole or not at all.
+    fn save(&self, dir: PathBuf) -> PyResult<()> {
+        files::write_all(&dir, &self.files).map_err(to_py)
+    }
+
+    /// The files, by name, as bytes.
+    fn files(&self) -> Vec<(&'static str, std::borrow::Cow<'_, [u8]>)> {
+        self.files.iter().map(|(name, bytes)| (*name, std::borrow::Cow::Borrowed(bytes.as_slice()))).collect()
+    }
+}

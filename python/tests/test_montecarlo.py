@@ -1,0 +1,73 @@
+"""Monte Carlo studies from Python against `swarm-rmp montecarlo`: the same rows and
+statistics; shards merged equal one run; results survive pickling (as Dask moves them)."""
+
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+import swarm_rmp
+from swarm_rmp import Scenario
+
+
+def study(**kwargs):
+    return Scenario.builtin("goal-swap-decentralized").montecarlo(12, 3, duration=1.0, **kwargs)
+
+
+def test_rows_and_summary_are_the_cli_s(cli, tmp_path):
+    code, _, err = cli("montecarlo", "goal-swap-decentralized", "--rollouts", 12, "--seed", 3,
+                       "--duration", 1.0, "--quiet", "--out", tmp_path)
+    assert code == 0, err
+    result = study()
+    assert result.csv == (tmp_path / "rollouts.csv").read_text()
+    expected, got = json.loads((tmp_path / "summary.json").read_text()), result.summary
+    for summary in (expected, got):
+        for timing in ("wall_seconds", "rollouts_per_second", "robot_steps_per_second"):
+            summary.pop(timing)
+    assert got == expected
+
+
+def test_columns_hold_the_rows():
+    result = study()
+    columns = result.rollouts
+    assert list(columns)[:3] == ["index", "collision[0].eta", "min_pair_distance"]
+    assert columns["index"].dtype == np.int64 and list(columns["index"]) == list(range(12))
+    assert columns["min_pair_distance"].dtype == np.float64 and len(result) == 12
+    # An empty cell (no collision) is NaN; the CSV's first data row has the same numbers.
+    assert np.isnan(columns["first_collision_time"]).all()
+    first = result.csv.splitlines()[1].split(",")
+    assert float(first[2]) == columns["min_pair_distance"][0]
+    assert columns["failure"] == [None] * 12
+
+
+def test_shards_merge_into_the_unsharded_result():
+    whole = study()
+    parts = [study(shard=(k, 3), batch=2) for k in range(3)]
+    merged = swarm_rmp.merge(parts)
+    assert merged.csv == whole.csv
+    assert merged.summary["collision_ci95"] == whole.summary["collision_ci95"]
+    with pytest.raises(ValueError, match="rollout 0 is in more than one"):
+        swarm_rmp.merge([parts[0], parts[0]])
+
+
+def test_results_pickle_as_their_files(tmp_path):
+    result = study()
+    again = pickle.loads(pickle.dumps(result))
+    assert again.csv == result.csv and again.summary == result.summary
+    result.save(tmp_path)
+    assert {p.name for p in tmp_path.iterdir()} == {"rollouts.csv", "summary.json", "histograms.svg"}
+
+
+def test_to_pandas():
+    pandas = pytest.importorskip("pandas")
+    frame = study().to_pandas()
+    assert isinstance(frame, pandas.DataFrame) and len(frame) == 12
+
+
+def test_bad_requests_are_named():
+    s = Scenario.builtin("goal-swap-decentralized")
+    with pytest.raises(ValueError, match="invalid rollouts"):
+        s.montecarlo(0, 1)
+    with pytest.raises(ValueError, match="--shard"):
+        s.montecarlo(10, 1, shard=(3, 2))

@@ -1,0 +1,47 @@
+"""Runs from Python against `swarm-rmp run`: the same summary (wall time aside), the same
+files, the trajectory as arrays."""
+
+import json
+
+import numpy as np
+import pytest
+
+from swarm_rmp import Scenario, SimulationError
+
+
+@pytest.mark.parametrize("backend", ["reference", "cpu"])
+def test_run_summary_and_files_are_the_cli_s(cli, tmp_path, backend):
+    code, _, err = cli("run", "goal-swap-decentralized", "--duration", "1.5", "--every", "10",
+                       "--backend", backend, "--out", tmp_path / "cli")
+    assert code == 0, err
+    s = Scenario.builtin("goal-swap-decentralized")
+    run = s.run(duration=1.5, every=10, backend=backend)
+    expected = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    for summary in (expected, run.summary):
+        summary.pop("wall_seconds")
+    assert run.summary == expected
+    run.save(tmp_path / "py")
+    for name in ("trajectory.csv", "plot.svg"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert (tmp_path / "py" / "plot.png").exists()
+    # The kept states as arrays: every 10th of 150 steps and the first.
+    assert run.t.shape == (16,) and run.x.shape == (16, 3, 2) and run.v.shape == (16, 3, 2)
+    np.testing.assert_array_equal(run.x[0], s.positions)
+    assert run.t[-1] == pytest.approx(1.5)
+
+
+def test_a_diverging_run_raises_with_the_cli_s_message(cli):
+    code, _, err = cli("run", "goal-swap-rmpa", "--dt", "5", "--duration", "500", "--out", "/tmp/swarm-rmp-diverge")
+    assert code != 0
+    with pytest.raises(SimulationError) as e:
+        Scenario.builtin("goal-swap-rmpa").run(dt=5.0, duration=500.0)
+    assert f"error: {e.value}" == err.strip().splitlines()[-1]
+    assert isinstance(e.value, RuntimeError)
+
+
+def test_settings_are_checked_by_name():
+    s = Scenario.builtin("goal-swap-rmpa")
+    with pytest.raises(ValueError, match="invalid integrator"):
+        s.run(integrator="leapfrog")
+    with pytest.raises(ValueError, match="invalid every"):
+        s.run(every=0)

@@ -1,0 +1,94 @@
+"""Scenarios and accelerations from Python against the `swarm-rmp` command: the same digits,
+the same errors; arrays of any layout accepted, wrong ones refused by name."""
+
+import numpy as np
+import pytest
+
+import swarm_rmp
+from swarm_rmp import InputError, Scenario, SwarmRmpError
+
+# The sized built-ins at a size that keeps the reference quick.
+SIZES = {"circle-swap": 12, "random-goals": 12}
+
+
+def scenario(name):
+    return Scenario.builtin(name, robots=SIZES.get(name))
+
+
+def size_args(name):
+    return ["--robots", SIZES[name]] if name in SIZES else []
+
+
+@pytest.mark.parametrize("name", swarm_rmp.builtins())
+@pytest.mark.parametrize("framework", ["centralized", "decentralized"])
+@pytest.mark.parametrize("backend", ["reference", "cpu"])
+def test_accel_has_the_digits_of_the_cli(cli, name, framework, backend):
+    code, out, err = cli("accel", name, *size_args(name), "--framework", framework, "--backend", backend)
+    s = scenario(name)
+    if code != 0:
+        # The CLI refused (a framework the scenario does not have): Python refuses alike.
+        with pytest.raises(SwarmRmpError) as refused:
+            s.accel(s.positions, s.velocities, backend=backend, framework=framework)
+        assert f"error: {refused.value}" == err.strip().splitlines()[-1]
+        return
+    a = s.accel(s.positions, s.velocities, backend=backend, framework=framework)
+    assert a.shape == (s.robots, s.dim) and a.dtype == np.float64
+    rows = [line.split(",") for line in out.strip().splitlines()[1:]]
+    # The CLI prints 17 significant digits, which read back to the very same double.
+    assert a.tolist() == [[float(c) for c in row[1:]] for row in rows]
+
+
+def test_properties_and_toml_round_trip():
+    s = Scenario.builtin("goal-swap-decentralized")
+    assert (s.name, s.robots, s.dim, s.framework, s.dt, s.duration) == (
+        "goal-swap-decentralized", 3, 2, "decentralized", 0.01, 20.0)
+    again = Scenario.from_toml(s.to_toml(), name=s.name)
+    assert np.array_equal(again.accel(again.positions, again.velocities), s.accel(s.positions, s.velocities))
+    sized = Scenario.builtin("circle-swap", robots=8)
+    assert sized.robots == 8 and Scenario.from_toml(sized.to_toml()).robots == 8
+
+
+def test_load_reads_a_file(tmp_path):
+    path = tmp_path / "swap.toml"
+    path.write_text(Scenario.builtin("goal-swap-rmpa").to_toml())
+    s = Scenario.load(path)
+    assert s.name == "swap" and s.robots == 3
+    with pytest.raises(swarm_rmp.FileError, match="nowhere.toml"):
+        Scenario.load(tmp_path / "nowhere.toml")
+
+
+def test_any_array_layout_gives_the_same_accelerations():
+    s = Scenario.builtin("formation-rmpa")
+    x, v = s.positions, s.velocities + 0.1
+    expected = s.accel(x, v)
+    wide = np.zeros((s.robots, 2 * s.dim))
+    wide[:, ::2] = x  # a non-contiguous view
+    for x_like in (np.asfortranarray(x), wide[:, ::2], x.tolist(), x.astype(">f8")):
+        assert np.array_equal(s.accel(x_like, v), expected)
+    # Integers are converted once to float64.
+    assert np.array_equal(s.accel(np.zeros((s.robots, s.dim), dtype=np.int64), v),
+                          s.accel(np.zeros((s.robots, s.dim)), v))
+
+
+def test_bad_states_are_refused_naming_the_argument():
+    s = Scenario.builtin("goal-swap-decentralized")
+    x, v = s.positions, s.velocities
+    with pytest.raises(InputError, match=r"invalid x: expected an array of shape \(3, 2\).*got shape \(3, 3\)"):
+        s.accel(np.zeros((3, 3)), v)
+    with pytest.raises(InputError, match=r"invalid v: .*got shape \(4, 2\)"):
+        s.accel(x, np.zeros((4, 2)))
+    bad = x.copy()
+    bad[2, 1] = np.nan
+    with pytest.raises(InputError, match="invalid x: robot 2, coordinate 1 is NaN"):
+        s.accel(bad, v)
+    with pytest.raises(ValueError, match='invalid backend: expected one of "reference", "cpu", "gpu", got "cuda"'):
+        s.accel(x, v, backend="cuda")
+
+
+def test_bad_scenarios_name_the_key_and_line():
+    text = Scenario.builtin("goal-swap-decentralized").to_toml().replace("eta = 0.2", "eta = -0.2", 1)
+    with pytest.raises(InputError) as e:
+        Scenario.from_toml(text)
+    assert "eta" in str(e.value) and "line" in str(e.value)
+    with pytest.raises(ValueError, match="no built-in scenario `nope`"):
+        Scenario.builtin("nope")
