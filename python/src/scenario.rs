@@ -38,6 +38,26 @@ impl PyScenario {
     }
 }
 
+/// The settings `run` and `montecarlo` share, as run options (the scenario's own where `None`).
+fn settings(
+    duration: Option<f64>,
+    dt: Option<f64>,
+    integrator: Option<&str>,
+    framework: Option<&str>,
+    backend: &str,
+    precision: Option<&str>,
+) -> PyResult<RunOptions> {
+    Ok(RunOptions {
+        framework: arrays::framework(framework)?,
+        integrator: arrays::integrator(integrator)?,
+        dt,
+        duration,
+        backend: arrays::backend(backend)?,
+        precision: arrays::precision(precision)?,
+        ..Default::default()
+    })
+}
+
 #[pymethods]
 impl PyScenario {
     /// Reads and validates the scenario file at `path`.
@@ -176,15 +196,10 @@ impl PyScenario {
             return Err(invalid("every", "must be at least 1".into()));
         }
         let options = RunOptions {
-            framework: arrays::framework(framework)?,
-            integrator: arrays::integrator(integrator)?,
-            dt,
-            duration,
             every: Some(every),
             plot_every,
-            backend: arrays::backend(backend)?,
             divergence_bound,
-            precision: arrays::precision(precision)?,
+            ..settings(duration, dt, integrator, framework, backend, precision)?
         };
         let scenario = &self.inner;
         let overrides = overrides(&options, self.size.0, self.size.1);
@@ -223,15 +238,7 @@ impl PyScenario {
         if rollouts == 0 {
             return Err(invalid("rollouts", "must be at least 1".into()));
         }
-        let options = RunOptions {
-            framework: arrays::framework(framework)?,
-            integrator: arrays::integrator(integrator)?,
-            dt,
-            duration,
-            backend: arrays::backend(backend)?,
-            precision: arrays::precision(precision)?,
-            ..Default::default()
-        };
+        let options = settings(duration, dt, integrator, framework, backend, precision)?;
         let study = Study { scenario: &self.inner, seed, rollouts, shard: shard.unwrap_or((0, 1)), options, batch };
         let results = without_gil(py, |interrupted| {
             let stop = std::sync::atomic::AtomicBool::new(false);
