@@ -405,15 +405,20 @@ fn a_run_that_does_not_move_says_so() {
 }
 
 /// One rule for ill-conditioned centralized solves on every backend (SPEC §4.2): cyclic
-/// pursuit run centralized holds the triangle's rotation only by far-apart collision leaves;
-/// the reference finds the metric singular at step 1,542, and the CPU pipeline's and the
-/// GPU's refined solves cannot be trusted from step 1,541. Each says when, and nothing is
-/// written.
+/// pursuit run centralized holds the triangle's rotation only by far-apart collision leaves,
+/// and its root metric becomes nearly singular at t ≈ 15.4 s. The CPU pipeline's and the GPU's
+/// refined solves cannot be trusted from step 1,541; the reference's direct solve either
+/// rejects the metric as singular or, where the last pivot is just above its threshold, takes
+/// an answer so large that the integration diverges a step later (which of the two depends on
+/// the last bits of the leaves). Each fails within a few steps of 1,541, says when, and writes
+/// nothing.
 #[test]
 fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
-    for (backend, expected) in
-        [("reference", "singular metric"), ("cpu", "ill-conditioned"), ("gpu", "ill-conditioned")]
-    {
+    for (backend, expected) in [
+        ("reference", &["singular metric", "diverged"][..]),
+        ("cpu", &["ill-conditioned"][..]),
+        ("gpu", &["ill-conditioned"][..]),
+    ] {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
         let o = swarm_rmp(&[
@@ -430,7 +435,14 @@ fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
         ]);
         let e = stderr(&o);
         assert!(!o.status.success(), "{backend}: {e}");
-        assert!(e.contains(expected) && e.contains("in step") && e.contains("(t = "), "{backend}: {e}");
+        assert!(expected.iter().any(|x| e.contains(x)) && e.contains("(t = "), "{backend}: {e}");
+        let step: u32 = e
+            .split("step ")
+            .nth(1)
+            .and_then(|rest| rest.split(|c: char| !c.is_ascii_digit()).next())
+            .and_then(|digits| digits.parse().ok())
+            .unwrap_or_else(|| panic!("{backend}: no step in {e}"));
+        assert!((1_536..=1_546).contains(&step), "{backend}: step {step}: {e}");
         if backend != "reference" {
             assert!(e.contains("robot ") && e.contains("--backend"), "{backend}: {e}");
         }

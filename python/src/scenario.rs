@@ -205,7 +205,7 @@ impl PyScenario {
         let overrides = overrides(&options, self.size.0, self.size.1);
         let outputs = without_gil(py, |interrupted| {
             let started = Instant::now();
-            let stop = |k: usize| match k.is_multiple_of(100) && interrupted() {
+            let stop = |k: usize| match k % 100 == 0 && interrupted() {
                 true => Err(Error::Invalid { what: "run".into(), message: "interrupted".into() }),
                 false => Ok(()),
             };
