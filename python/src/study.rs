@@ -29,11 +29,6 @@ impl MonteCarloResult {
     pub fn new(inner: Results) -> Self {
         Self { inner }
     }
-
-    fn file(&self, name: &str) -> PyResult<Vec<u8>> {
-        let files = self.inner.files().map_err(to_py)?;
-        Ok(files.into_iter().find(|(n, _)| *n == name).expect("results have this file").1)
-    }
 }
 
 #[pymethods]
@@ -41,13 +36,13 @@ impl MonteCarloResult {
     /// `summary.json` as a dict.
     #[getter]
     fn summary(&self, py: Python<'_>) -> PyResult<PyObject> {
-        json(py, &String::from_utf8(self.file("summary.json")?).expect("JSON is UTF-8"))
+        json(py, &self.inner.summary_json())
     }
 
     /// `rollouts.csv` as text.
     #[getter]
     fn csv(&self) -> PyResult<String> {
-        Ok(String::from_utf8(self.file("rollouts.csv")?).expect("CSV is UTF-8"))
+        Ok(String::from_utf8(self.inner.csv().map_err(to_py)?).expect("CSV is UTF-8"))
     }
 
     /// The rows as columns named as in `rollouts.csv`: `index` (int64), each varied
@@ -116,8 +111,8 @@ impl MonteCarloResult {
     /// Pickles as its two files.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
         let rebuild = py.import("swarm_rmp._native")?.getattr("results_from_files")?;
-        let (rows, summary) = (self.file("rollouts.csv")?, self.file("summary.json")?);
-        Ok((rebuild, (PyBytes::new(py, &rows), PyBytes::new(py, &summary))))
+        let (rows, summary) = (self.inner.csv().map_err(to_py)?, self.inner.summary_json());
+        Ok((rebuild, (PyBytes::new(py, &rows), PyBytes::new(py, summary.as_bytes()))))
     }
 }
 

@@ -22,15 +22,25 @@ pub struct Results {
 impl Results {
     /// The files of a results directory: `rollouts.csv`, `summary.json`, `histograms.svg`.
     pub fn files(&self) -> Result<Vec<(&'static str, Vec<u8>)>> {
-        let mut csv = Vec::new();
-        row::write(&mut csv, &row::header(&self.summary.identity.parameters), &self.rows)?;
-        let mut json = serde_json::to_string_pretty(&self.summary).expect("a summary serializes");
-        json.push('\n');
         Ok(vec![
-            ("rollouts.csv", csv),
-            ("summary.json", json.into_bytes()),
+            ("rollouts.csv", self.csv()?),
+            ("summary.json", self.summary_json().into_bytes()),
             ("histograms.svg", self.histograms().into_bytes()),
         ])
+    }
+
+    /// `rollouts.csv`: its header and one row per rollout.
+    pub fn csv(&self) -> Result<Vec<u8>> {
+        let mut csv = Vec::new();
+        row::write(&mut csv, &row::header(&self.summary.identity.parameters), &self.rows)?;
+        Ok(csv)
+    }
+
+    /// `summary.json`.
+    pub fn summary_json(&self) -> String {
+        let mut json = serde_json::to_string_pretty(&self.summary).expect("a summary serializes");
+        json.push('\n');
+        json
     }
 
     /// The histograms of the closest approach (the safety distance marked), the final goal
