@@ -1,6 +1,7 @@
 //! `Policy`: a scenario's policy opened once on a backend, for a control loop written in
 //! Python (a Robotarium script): `accel(x, v, t)` at every step, with its state buffers and
-//! the backend's reused, so that a call allocates only its output.
+//! the backend's reused: a call allocates its output array (and, on a batched backend, the
+//! backend's readback of the accelerations).
 
 use std::sync::Mutex;
 
@@ -23,7 +24,7 @@ pub struct PyPolicy {
     state: Mutex<State>,
 }
 
-/// A policy and the buffers of its calls.
+/// A policy and the buffers of its calls (`a`: the accelerations of `euler`'s steps).
 struct State {
     policy: LoopPolicy,
     x: Vec<f64>,
@@ -62,11 +63,10 @@ impl PyPolicy {
         let mut guard = self.state.lock().expect("no panic holds it");
         let state = &mut *guard;
         self.read(state, &x, &v)?;
-        let State { policy, x, v, a } = state;
-        policy.accel(x, v, t, a).map_err(to_py)?;
         let out = PyArray2::<f64>::zeros(py, [self.robots, self.dim], false);
         // A new C-ordered array: contiguous, and not shared yet.
-        unsafe { out.as_slice_mut() }.expect("a new array is contiguous").copy_from_slice(a);
+        let a = unsafe { out.as_slice_mut() }.expect("a new array is contiguous");
+        state.policy.accel(&state.x, &state.v, t, a).map_err(to_py)?;
         Ok(out)
     }
 

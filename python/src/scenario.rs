@@ -32,12 +32,6 @@ pub fn json(py: Python<'_>, text: &str) -> PyResult<PyObject> {
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }
 
-impl PyScenario {
-    fn options(&self) -> RunOptions {
-        RunOptions::default()
-    }
-}
-
 /// The settings `run` and `montecarlo` share, as run options (the scenario's own where `None`).
 fn settings(
     duration: Option<f64>,
@@ -105,20 +99,20 @@ impl PyScenario {
     /// Its framework: "centralized", "decentralized" or "potential" (the baseline).
     #[getter]
     fn framework(&self) -> PyResult<String> {
-        let framework = self.inner.run_framework(&self.options()).map_err(to_py)?;
+        let framework = self.inner.run_framework(&RunOptions::default()).map_err(to_py)?;
         Ok(self.inner.framework_name(framework))
     }
 
     /// Its time step, seconds.
     #[getter]
     fn dt(&self) -> PyResult<f64> {
-        Ok(self.inner.sim_config(&self.options()).map_err(to_py)?.dt)
+        Ok(self.inner.sim_config(&RunOptions::default()).map_err(to_py)?.dt)
     }
 
     /// Its duration, seconds.
     #[getter]
     fn duration(&self) -> PyResult<f64> {
-        let config = self.inner.sim_config(&self.options()).map_err(to_py)?;
+        let config = self.inner.sim_config(&RunOptions::default()).map_err(to_py)?;
         Ok(config.dt * config.steps as f64)
     }
 
@@ -167,7 +161,7 @@ impl PyScenario {
     /// v, t)` at every step reuses its buffers.
     #[pyo3(signature = (backend = "cpu", framework = None, precision = None))]
     fn policy(&self, backend: &str, framework: Option<&str>, precision: Option<&str>) -> PyResult<PyPolicy> {
-        let options = RunOptions { framework: arrays::framework(framework)?, ..self.options() };
+        let options = RunOptions { framework: arrays::framework(framework)?, ..Default::default() };
         let framework = self.inner.run_framework(&options).map_err(to_py)?;
         let inner = LoopPolicy::new(&self.inner, framework, arrays::backend(backend)?, arrays::precision(precision)?)
             .map_err(to_py)?;

@@ -17,6 +17,7 @@ Needs ``pip install "./python[dask]"``.
 """
 
 from . import Scenario, merge
+from .errors import InputError
 
 
 def run_shard(text, name, rollouts, seed, shard, shards, backend, batch, options):
@@ -37,7 +38,7 @@ def montecarlo(scenario, rollouts, seed, client, shards=None, backend="cpu", bat
     if shards is None:
         shards = max(1, 2 * len(client.scheduler_info().get("workers", {})))
     if shards < 1 or shards > rollouts:
-        raise ValueError(f"shards: expected 1 to {rollouts} (the rollouts), got {shards}")
+        raise InputError(f"shards: expected 1 to {rollouts} (the rollouts), got {shards}")
     text, name = scenario.to_toml(), scenario.name
     futures = [
         client.submit(

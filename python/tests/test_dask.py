@@ -45,3 +45,10 @@ def test_a_failed_shard_is_retried_and_merged_once(tmp_path, monkeypatch):
             result = swarm_rmp.dask.montecarlo(Scenario.builtin(SCENARIO), 16, 5, client, shards=4, duration=1.0)
     assert marker.exists()
     assert result.csv == single().csv
+
+
+@pytest.mark.parametrize("shards", [0, 17])
+def test_shards_out_of_range_are_refused_by_name(shards):
+    # Checked before the client is asked anything.
+    with pytest.raises(swarm_rmp.InputError, match=rf"shards: expected 1 to 16 \(the rollouts\), got {shards}"):
+        swarm_rmp.dask.montecarlo(Scenario.builtin(SCENARIO), 16, 5, client=None, shards=shards)
