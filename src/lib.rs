@@ -44,6 +44,7 @@ pub mod stats;
 pub mod taskmap;
 mod team;
 mod tree;
+pub mod viewer;
 pub mod workload;
 
 pub use error::{Error, Result};

@@ -156,7 +156,7 @@ fn accel_prints_the_resolved_accelerations_to_full_precision() {
 }
 
 fn assert_nothing_written(out: &Path) {
-    for name in ["trajectory.csv", "summary.json", "plot.svg", "plot.png"] {
+    for name in ["trajectory.csv", "summary.json", "plot.svg", "plot.png", "viewer.html"] {
         assert!(!out.join(name).exists(), "{name} was written by a failed run");
     }
 }
@@ -619,4 +619,61 @@ fn montecarlo_writes_its_results_and_its_shards_merge_into_the_same() {
         let o = study(&at("bad"), extra);
         assert!(!o.status.success() && stderr(&o).contains(words), "{extra:?}: {}", stderr(&o));
     }
+}
+
+/// The viewer's data object in a page.
+fn viewer_data(page: &str) -> serde_json::Value {
+    let body = &page[page.find(r#"<script id="data" type="application/json">"#).expect("the data")..];
+    let body = &body[body.find('>').unwrap() + 1..body.find("</script>").unwrap()];
+    serde_json::from_str(&body.replace("<\\/", "</")).unwrap()
+}
+
+#[test]
+fn view_writes_the_viewer_of_every_builtins_run_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let sized: Vec<&str> = SIZED.iter().map(|s| s.0).collect();
+    for name in BUILTINS.iter().map(|b| b.0).chain(sized) {
+        let out = dir.path().join(name);
+        let out_arg = out.to_str().unwrap();
+        let mut run = vec!["run", name, "--duration", "0.5", "--out", out_arg];
+        if SIZED.iter().any(|s| s.0 == name) {
+            run.extend(["--robots", "12"]);
+        }
+        let o = swarm_rmp(&run);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains("viewer.html"), "{name}: {}", stderr(&o));
+        let written = std::fs::read_to_string(out.join("viewer.html")).unwrap();
+        std::fs::remove_file(out.join("viewer.html")).unwrap();
+        let o = swarm_rmp(&["view", out_arg]);
+        assert!(o.status.success(), "view {name}: {}", stderr(&o));
+        let viewed = std::fs::read_to_string(out.join("viewer.html")).unwrap();
+        let (a, b) = (viewer_data(&written), viewer_data(&viewed));
+        for key in ["title", "dim", "robots", "teams", "goals", "safety_distance", "figures"] {
+            assert_eq!(a[key], b[key], "{name}: `{key}` differs between the run's viewer and view's");
+        }
+        let last = |d: &serde_json::Value| d["times"].as_array().unwrap().last().unwrap().as_f64().unwrap();
+        assert!((last(&a) - 0.5).abs() < 1e-9 && (last(&b) - 0.5).abs() < 1e-9, "{name}: the viewers end early");
+    }
+}
+
+#[test]
+fn view_of_a_scenario_file_needs_the_file_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("mine.toml");
+    std::fs::write(&file, BUILTINS.iter().find(|b| b.0 == "goal-swap-rmpa").unwrap().1).unwrap();
+    let out = dir.path().join("out");
+    let o = swarm_rmp(&["run", file.to_str().unwrap(), "--duration", "0.2", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = swarm_rmp(&["view", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("`mine`, which is no built-in") && stderr(&o).contains("--scenario"), "{}", stderr(&o));
+    let o = swarm_rmp(&["view", out.to_str().unwrap(), "--scenario", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A trajectory cut short is named with its line.
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let cut: Vec<&str> = csv.lines().collect();
+    std::fs::write(out.join("trajectory.csv"), cut[..cut.len() - 1].join("\n")).unwrap();
+    let o = swarm_rmp(&["view", out.to_str().unwrap(), "--scenario", file.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("trajectory.csv") && stderr(&o).contains("the last state stops at robot 1 of 3"), "{}", stderr(&o));
 }

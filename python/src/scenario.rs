@@ -286,7 +286,7 @@ impl RunResult {
 #[pymethods]
 impl RunResult {
     /// Writes the files `swarm-rmp run` writes (`trajectory.csv`, `summary.json`, `plot.svg`,
-    /// `plot.png`) into `dir`, whole or not at all.
+    /// `plot.png`, `viewer.html`) into `dir`, whole or not at all.
     fn save(&self, dir: PathBuf) -> PyResult<()> {
         files::write_all(&dir, &self.files).map_err(to_py)
     }

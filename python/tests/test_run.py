@@ -21,7 +21,7 @@ def test_run_summary_and_files_are_the_cli_s(cli, tmp_path, backend):
         summary.pop("wall_seconds")
     assert run.summary == expected
     run.save(tmp_path / "py")
-    for name in ("trajectory.csv", "plot.svg"):
+    for name in ("trajectory.csv", "plot.svg", "viewer.html"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     assert (tmp_path / "py" / "plot.png").exists()
     # The kept states as arrays: every 10th of 150 steps and the first.

@@ -95,7 +95,7 @@ enum Command {
         #[command(flatten)]
         size: SizeArgs,
     },
-    /// Simulate a scenario and write trajectory.csv, summary.json, plot.svg and plot.png.
+    /// Simulate a scenario and write trajectory.csv, summary.json, plot.svg, plot.png and viewer.html.
     Run {
         /// Built-in name or path to a scenario file.
         scenario: String,
@@ -169,6 +169,17 @@ enum Command {
     },
     /// List the GPU adapters wgpu sees (`WGPU_BACKEND` narrows the backends).
     Devices,
+    /// Write the viewer (viewer.html) of a run directory from its trajectory.csv and summary.json.
+    View {
+        /// The run's directory (as `run` wrote it).
+        dir: PathBuf,
+        /// The scenario file the run used [default: the built-in the summary names].
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Open the viewer in the default browser.
+        #[arg(long)]
+        open: bool,
+    },
     /// Time one full step of synthetic swarms on each backend; one JSON object per line.
     Bench {
         /// Team sizes, comma-separated.
@@ -312,6 +323,20 @@ pub fn main() -> Result<()> {
     }
     let mut stdout = std::io::stdout().lock();
     match cli.command {
+        Command::View { dir, scenario, open } => {
+            let html = swarm_rmp::viewer::html_for_run_dir(&dir, scenario.as_deref()).map_err(|e| match e {
+                Error::Invalid { what, message } if what == "run directory" => {
+                    Error::Invalid { what, message: format!("{message} (give it with --scenario FILE)") }
+                }
+                e => e,
+            })?;
+            let path = dir.join("viewer.html");
+            files::write_file(&path, html.as_bytes())?;
+            eprintln!("wrote {}", path.display());
+            if open {
+                open_in_browser(&path);
+            }
+        }
         Command::List => {
             for (name, _) in BUILTINS {
                 let description = Scenario::builtin(name)?.description.unwrap_or_default();
@@ -455,8 +480,25 @@ pub fn main() -> Result<()> {
             files::write_all(&dir, &outputs.files)?;
             let summary = outputs.summary;
             writeln!(stdout, "{summary}").map_err(io_error)?;
-            eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png}}", dir.display());
+            eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png,viewer.html}}", dir.display());
         }
     }
     Ok(())
+}
+
+/// Opens `path` in the default browser, or says why it could not.
+fn open_in_browser(path: &std::path::Path) {
+    let opener = if cfg!(target_os = "macos") {
+        ("open", vec![])
+    } else if cfg!(windows) {
+        ("cmd", vec!["/C", "start", ""])
+    } else {
+        ("xdg-open", vec![])
+    };
+    let status = std::process::Command::new(opener.0).args(&opener.1).arg(path).status();
+    match status {
+        Ok(s) if s.success() => {}
+        Ok(s) => eprintln!("warning: {} {} exited with {s}; open the file yourself", opener.0, path.display()),
+        Err(e) => eprintln!("warning: could not run {} ({e}); open {} yourself", opener.0, path.display()),
+    }
 }

@@ -14,7 +14,7 @@ use crate::{Error, Result, Scenario};
 pub struct RunOutputs {
     /// `summary.json`.
     pub summary: String,
-    /// `trajectory.csv`, `summary.json`, `plot.svg` and `plot.png`, by name.
+    /// `trajectory.csv`, `summary.json`, `plot.svg`, `plot.png` and `viewer.html`, by name.
     pub files: Vec<(&'static str, Vec<u8>)>,
     /// What a user would otherwise miss about the run (also in the summary).
     pub warnings: Vec<String>,
@@ -65,11 +65,15 @@ impl RunOutputs {
             warnings: &warnings,
             wall_seconds,
         });
+        let summary_value: serde_json::Value = serde_json::from_str(&summary).expect("the summary is JSON");
+        let title = format!("{} ({framework})", scenario.name);
+        let viewer = crate::viewer::html(scenario, &title, &run.track, &summary_value);
         let files = vec![
             ("trajectory.csv", text::trajectory_csv(&run.samples, scenario.dim).into_bytes()),
             ("summary.json", summary.clone().into_bytes()),
             ("plot.svg", plot.into_bytes()),
             ("plot.png", png.bytes),
+            ("viewer.html", viewer.into_bytes()),
         ];
         Ok(Self { summary, files, warnings })
     }

@@ -8,6 +8,7 @@ mod axes;
 mod canvas;
 mod decimate;
 mod histogram;
+mod parts;
 mod scaling;
 mod teams;
 
@@ -21,6 +22,7 @@ use canvas::{Anchor, Canvas, Colour, Paint};
 
 pub use decimate::decimate;
 pub use histogram::{histograms_svg, Histogram};
+pub(crate) use parts::{parts, Parts};
 pub use scaling::{scaling_svg, slope, Series};
 
 /// Instants at which formations and positions are drawn: start, three between, end.
@@ -105,22 +107,14 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 
 fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
     let dim = scenario.dim;
-    let spec = scenario.metric_spec();
-    let edges: Vec<(usize, usize)> = spec.edges.iter().map(|&(i, j, _)| (i, j)).collect();
-    let teams = teams::teams(scenario.robots(), edges.iter().copied());
-    let mut team_of = vec![0; scenario.robots()];
-    for (k, t) in teams.iter().enumerate() {
-        for &r in &t.robots {
-            team_of[r] = k;
-        }
-    }
+    let Parts { teams, team_of, edges, goals, obstacles, safety_distance } = parts(scenario);
     let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
     let drawn = |r: &usize| r % stride == 0;
     let edges: Vec<(usize, usize)> = edges.into_iter().filter(|(i, j)| drawn(i) && drawn(j)).collect();
     let mut goal_points = Vec::new();
     let mut circles: Vec<Vec<DVector<f64>>> = Vec::new();
     let mut seen_circles: Vec<(DVector<f64>, f64)> = Vec::new();
-    for (robot, goal) in scenario.goals().into_iter().filter(|(r, _)| drawn(r)) {
+    for (robot, goal) in goals.into_iter().filter(|(r, _)| drawn(r)) {
         match goal {
             Goal::Fixed(p) => goal_points.push((robot, p)),
             Goal::Cycle { points, .. } => goal_points.extend(points.into_iter().map(|p| (robot, p))),
@@ -150,19 +144,7 @@ fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
             (0..track.len()).min_by(|&a, &b| (track[a].t - t).abs().total_cmp(&(track[b].t - t).abs())).unwrap_or(0)
         })
         .collect();
-    Scene {
-        dim,
-        track,
-        teams,
-        team_of,
-        edges,
-        goal_points,
-        circles,
-        obstacles: spec.obstacles.iter().map(|(_, c, r)| (c.clone(), *r)).collect(),
-        safety_distance: scenario.safety_distance(),
-        snapshots,
-        stride,
-    }
+    Scene { dim, track, teams, team_of, edges, goal_points, circles, obstacles, safety_distance, snapshots, stride }
 }
 
 /// Every point a panel of axes `(a, b)` must show.

@@ -1,0 +1,166 @@
+//! The viewer: one self-contained HTML page (script, styles and data inline, no network) that
+//! plays a run back: robots in their teams' colours, trails, goals (moving with time),
+//! obstacles, formation edges, safety discs, every pair inside its safety distance flagged
+//! with a list of the moments to jump to, a robot's index, team, speed and distance to its goal
+//! on hover, and the summary's key figures. 3-D runs show the x–y, x–z and y–z projections side
+//! by side. The states are [`Frames`]: a bounded number of instants and robots, quantized.
+//!
+//! The page reads its URL fragment: `#t=2.5` opens paused at 2.5 s, `trails=0` hides the
+//! trails, and `probe=1` writes the drawn robots' pixel positions into the page (for tests).
+
+mod frames;
+mod run_dir;
+
+use base64::Engine;
+use serde_json::{json, Value};
+
+pub use frames::{Frames, DRAWN_MAX, POSITIONS_MAX};
+pub use run_dir::{html_for_run_dir, read_trajectory};
+
+use crate::goal::Goal;
+use crate::neighbours::{NeighbourLists, NeighbourSearch};
+use crate::plot::{parts, Parts};
+use crate::sim::Sample;
+use crate::Scenario;
+
+const TEMPLATE: &str = include_str!("viewer.html");
+/// The most collision events the page lists (the count is given beyond it).
+const EVENTS_MAX: usize = 1000;
+/// The summary's figures the side panel shows, in order.
+const FIGURES: [&str; 14] = [
+    "scenario",
+    "framework",
+    "backend",
+    "robots",
+    "duration",
+    "goals_reached",
+    "time_to_goals",
+    "final_goal_error",
+    "min_pair_distance",
+    "safety_distance",
+    "collisions",
+    "max_edge_error",
+    "jerk_integral",
+    "lyapunov_max_increase",
+];
+
+/// The viewer of `scenario`'s run whose states are `samples` (in time order), with its
+/// `summary` (the run's `summary.json`), titled `title`.
+pub fn html(scenario: &Scenario, title: &str, samples: &[Sample], summary: &Value) -> String {
+    let parts = parts(scenario);
+    let (dim, robots) = (scenario.dim, scenario.robots());
+    let mut extra: Vec<Vec<f64>> = Vec::new();
+    for (_, goal) in &parts.goals {
+        match goal {
+            Goal::Fixed(p) => extra.push(p.as_slice().to_vec()),
+            Goal::Cycle { points, .. } => extra.extend(points.iter().map(|p| p.as_slice().to_vec())),
+            Goal::Circle { center, radius, .. } => {
+                for sign in [-1.0, 1.0] {
+                    let mut p = center.as_slice().to_vec();
+                    p[0] += sign * radius;
+                    p[1] += sign * radius;
+                    extra.push(p);
+                }
+            }
+        }
+    }
+    for (c, r) in &parts.obstacles {
+        extra.push(c.iter().map(|x| x - r).collect());
+        extra.push(c.iter().map(|x| x + r).collect());
+    }
+    let frames = Frames::new(samples, dim, robots, &extra);
+    let data = data(&frames, &parts, title, samples, summary);
+    let text = serde_json::to_string(&data).expect("a JSON value serializes").replace("</", "<\\/");
+    TEMPLATE.replace("{{TITLE}}", &escape(title)).replace("{{DATA}}", &text)
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// The page's data: the frames, the scene's parts for the drawn robots, events and figures.
+fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary: &Value) -> Value {
+    let stride = frames.stride;
+    let drawn = |r: usize| r % stride == 0;
+    let goals: Vec<Value> = parts
+        .goals
+        .iter()
+        .filter(|(r, _)| drawn(*r))
+        .map(|(r, goal)| match goal {
+            Goal::Fixed(p) => json!({"k": r / stride, "points": [p.as_slice()]}),
+            Goal::Cycle { points, .. } => {
+                json!({"k": r / stride, "points": points.iter().map(|p| p.as_slice()).collect::<Vec<_>>()})
+            }
+            Goal::Circle { center, radius, omega, phase } => {
+                json!({"k": r / stride, "center": center.as_slice(), "radius": radius, "omega": omega, "phase": phase})
+            }
+        })
+        .collect();
+    let figures: Vec<Value> =
+        FIGURES.iter().filter_map(|k| summary.get(*k).filter(|v| !v.is_null()).map(|v| json!([k, v]))).collect();
+    let (events, events_total) = events(frames, samples, parts.safety_distance);
+    json!({
+        "title": title,
+        "dim": frames.dim,
+        "robots": frames.robots,
+        "stride": stride,
+        "times": frames.times,
+        "min": frames.min,
+        "span": frames.span,
+        "levels": base64::engine::general_purpose::STANDARD.encode(frames.bytes()),
+        "teams": parts.teams.iter().map(|t| json!({"label": t.label(), "colour": t.colour.to_string()})).collect::<Vec<_>>(),
+        "team_of": (0..frames.robots).step_by(stride).map(|r| parts.team_of[r]).collect::<Vec<_>>(),
+        "edges": parts.edges.iter().filter(|(i, j)| drawn(*i) && drawn(*j)).map(|(i, j)| [i / stride, j / stride]).collect::<Vec<_>>(),
+        "goals": goals,
+        "obstacles": parts.obstacles.iter().map(|(c, r)| json!({"center": c.as_slice(), "radius": r})).collect::<Vec<_>>(),
+        "safety_distance": parts.safety_distance,
+        "events": events,
+        "events_total": events_total,
+        "figures": figures,
+        "warnings": summary.get("warnings").cloned().unwrap_or(Value::Array(Vec::new())),
+    })
+}
+
+/// The pairs of drawn robots inside the safety distance at the frames, each at the first frame
+/// of each time it came inside (at most [`EVENTS_MAX`] of them), and how many there were.
+fn events(frames: &Frames, samples: &[Sample], safety: Option<f64>) -> (Vec<Value>, usize) {
+    let Some(safety) = safety else { return (Vec::new(), 0) };
+    let (dim, stride) = (frames.dim, frames.stride);
+    let mut search = NeighbourSearch::new(safety);
+    let mut lists = NeighbourLists::default();
+    let mut inside: std::collections::BTreeSet<(usize, usize)> = Default::default();
+    let (mut list, mut total) = (Vec::new(), 0);
+    let by_time = |t: f64| samples.partition_point(|s| s.t < t).min(samples.len() - 1);
+    for &t in &frames.times {
+        let q = &samples[by_time(t)].q;
+        let now: std::collections::BTreeSet<(usize, usize)> = if dim == 2 {
+            pairs_within::<2>(q, frames.robots, stride, safety, &mut search, &mut lists)
+        } else {
+            pairs_within::<3>(q, frames.robots, stride, safety, &mut search, &mut lists)
+        };
+        for &(i, j) in now.difference(&inside) {
+            total += 1;
+            if list.len() < EVENTS_MAX {
+                let d = (q.rows(i * dim, dim) - q.rows(j * dim, dim)).norm();
+                list.push(json!({"t": t, "i": i, "j": j, "distance": d}));
+            }
+        }
+        inside = now;
+    }
+    (list, total)
+}
+
+/// Pairs `(i, j)`, `i < j`, of drawn robots closer than `safety` at positions `q`.
+fn pairs_within<const D: usize>(
+    q: &nalgebra::DVector<f64>,
+    robots: usize,
+    stride: usize,
+    safety: f64,
+    search: &mut NeighbourSearch,
+    lists: &mut NeighbourLists,
+) -> std::collections::BTreeSet<(usize, usize)> {
+    let x: Vec<nalgebra::SVector<f64, D>> =
+        (0..robots).step_by(stride).map(|r| nalgebra::SVector::from_fn(|a, _| q[r * D + a])).collect();
+    search.search(&x, lists);
+    lists.pairs().filter(|&[i, j]| (x[i] - x[j]).norm() < safety).map(|[i, j]| (i * stride, j * stride)).collect()
+}
