@@ -1,0 +1,235 @@
+//! ORCA beside the RMP policy on the same robots and goals: the yardstick for crowds.
+//!
+//! Runs a 2-D scenario's policy (its file's leaves, on the CPU backend) and ORCA (van den Berg
+//! et al., through the `dodgy_2d` crate, an independent implementation of RVO2's algorithm) from
+//! the same starts to the same fixed goals for the same time, and prints one table: robots
+//! home (within `GOAL_REACHED` of their goals at the end), the time at which all were home,
+//! the closest approach of any two robots, the mean path length over the straight-line
+//! distance, and `∫ Σ|jerk|² dt`.
+//!
+//! ORCA's agents follow RVO2's `Circle` example scaled to the scenario: radius `d_S/2`, top
+//! speed 1 m/s, the 16 nearest neighbours within 1.5 m, a time horizon of 2 s (`--horizon`),
+//! the preferred velocity towards the goal (its full length within 1 m of it) with RVO2's
+//! perturbation of up to 1e-4 m/s (drawn from the robot and the step, so runs repeat), and
+//! positions advanced by `x += v dt` at the scenario's `dt`.
+//!
+//! ```text
+//! cargo run --release --example orca -- circle-swap --robots 250 --duration 60
+//! cargo run --release --example orca -- random-goals --robots 1000 --duration 60
+//! ```
+
+use std::borrow::Cow;
+
+use dodgy_2d::{Agent, AvoidanceOptions, Vec2};
+use nalgebra::{DVector, SVector};
+use swarm_rmp::neighbours::{NeighbourLists, NeighbourSearch};
+use swarm_rmp::scenario::RunOptions;
+use swarm_rmp::sim::GOAL_REACHED;
+use swarm_rmp::{Goal, Scenario};
+
+/// ORCA's settings (RVO2's `Circle` example, scaled).
+struct Orca {
+    radius: f64,
+    max_speed: f64,
+    neighbours: usize,
+    range: f64,
+    horizon: f64,
+}
+
+/// What one controller did on the crossing.
+struct Outcome {
+    home: usize,
+    time_all_home: Option<f64>,
+    closest: f64,
+    path_ratio: f64,
+    jerk: f64,
+}
+
+/// Path lengths and homecomings accumulated over a run's states.
+struct Tally {
+    starts: Vec<[f64; 2]>,
+    goals: Vec<[f64; 2]>,
+    last: Vec<[f64; 2]>,
+    path: Vec<f64>,
+    time_all_home: Option<f64>,
+}
+
+impl Tally {
+    fn new(starts: Vec<[f64; 2]>, goals: Vec<[f64; 2]>) -> Self {
+        let n = starts.len();
+        Self { last: starts.clone(), starts, goals, path: vec![0.0; n], time_all_home: None }
+    }
+
+    fn observe(&mut self, t: f64, x: &[[f64; 2]]) {
+        for (k, p) in x.iter().enumerate() {
+            self.path[k] += distance(*p, self.last[k]);
+            self.last[k] = *p;
+        }
+        if self.time_all_home.is_none() && self.home() == x.len() {
+            self.time_all_home = Some(t);
+        }
+    }
+
+    fn home(&self) -> usize {
+        self.last.iter().zip(&self.goals).filter(|(p, g)| distance(**p, **g) <= GOAL_REACHED).count()
+    }
+
+    fn path_ratio(&self) -> f64 {
+        let ratios = self.path.iter().enumerate().map(|(k, l)| l / distance(self.starts[k], self.goals[k]).max(1e-9));
+        ratios.sum::<f64>() / self.path.len() as f64
+    }
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+fn points(q: &DVector<f64>) -> Vec<[f64; 2]> {
+    q.as_slice().chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+}
+
+/// A uniform draw in [0, 1) from the robot, the step and the coordinate (SplitMix64).
+fn draw(robot: usize, step: usize, k: u64) -> f64 {
+    let mut z = (robot as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (step as u64).rotate_left(32) ^ k;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// ORCA from `starts` to `goals` for `steps` steps of `dt`.
+fn run_orca(orca: &Orca, starts: &[[f64; 2]], goals: &[[f64; 2]], dt: f64, steps: usize) -> Outcome {
+    let n = starts.len();
+    let mut x = starts.to_vec();
+    let mut v = vec![[0.0; 2]; n];
+    let mut a_last: Option<Vec<[f64; 2]>> = None;
+    let (mut jerk, mut closest) = (0.0, f64::INFINITY);
+    let mut tally = Tally::new(starts.to_vec(), goals.to_vec());
+    let mut search = NeighbourSearch::new(orca.range);
+    let mut lists = NeighbourLists::default();
+    let options =
+        AvoidanceOptions { obstacle_margin: 0.0, time_horizon: orca.horizon as f32, obstacle_time_horizon: 1.0 };
+    let v2 = |p: [f64; 2]| Vec2::new(p[0] as f32, p[1] as f32);
+    for step in 0..steps {
+        let positions: Vec<SVector<f64, 2>> = x.iter().map(|p| SVector::from(*p)).collect();
+        search.search(&positions, &mut lists);
+        let agents: Vec<Agent> = (0..n)
+            .map(|k| Agent {
+                position: v2(x[k]),
+                velocity: v2(v[k]),
+                radius: orca.radius as f32,
+                avoidance_responsibility: 1.0,
+            })
+            .collect();
+        let next: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let mut near: Vec<(f64, usize)> =
+                    lists.of(k).iter().map(|&j| (distance(x[k], x[j as usize]), j as usize)).collect();
+                near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                near.truncate(orca.neighbours);
+                let others: Vec<Cow<Agent>> = near.iter().map(|&(_, j)| Cow::Borrowed(&agents[j])).collect();
+                let to_goal = [goals[k][0] - x[k][0], goals[k][1] - x[k][1]];
+                let length = to_goal[0].hypot(to_goal[1]);
+                let scale = if length > 1.0 { 1.0 / length } else { 1.0 };
+                let (angle, size) = (std::f64::consts::TAU * draw(k, step, 1), 1e-4 * draw(k, step, 2));
+                let preferred = [to_goal[0] * scale + size * angle.cos(), to_goal[1] * scale + size * angle.sin()];
+                let chosen = agents[k].compute_avoiding_velocity(
+                    &others,
+                    &[],
+                    v2(preferred),
+                    orca.max_speed as f32,
+                    dt as f32,
+                    &options,
+                );
+                [chosen.x as f64, chosen.y as f64]
+            })
+            .collect();
+        let a: Vec<[f64; 2]> = (0..n).map(|k| [(next[k][0] - v[k][0]) / dt, (next[k][1] - v[k][1]) / dt]).collect();
+        if let Some(last) = &a_last {
+            jerk += (0..n)
+                .map(|k| ((a[k][0] - last[k][0]) / dt).powi(2) + ((a[k][1] - last[k][1]) / dt).powi(2))
+                .sum::<f64>()
+                * dt;
+        }
+        a_last = Some(a);
+        v = next;
+        for k in 0..n {
+            x[k] = [x[k][0] + v[k][0] * dt, x[k][1] + v[k][1] * dt];
+        }
+        for (i, j) in lists.pairs().map(|[i, j]| (i, j)) {
+            closest = closest.min(distance(x[i], x[j]));
+        }
+        tally.observe((step + 1) as f64 * dt, &x);
+    }
+    Outcome { home: tally.home(), time_all_home: tally.time_all_home, closest, path_ratio: tally.path_ratio(), jerk }
+}
+
+/// The scenario's own policy on the CPU backend.
+fn run_rmp(scenario: &Scenario, duration: f64, goals: &[[f64; 2]]) -> swarm_rmp::Result<Outcome> {
+    let options = RunOptions { duration: Some(duration), every: Some(1), ..Default::default() };
+    let run = scenario.run(&options, |_| ())?;
+    let mut tally = Tally::new(points(&scenario.positions), goals.to_vec());
+    for sample in &run.samples[1..] {
+        tally.observe(sample.t, &points(&sample.q));
+    }
+    Ok(Outcome {
+        home: tally.home(),
+        time_all_home: tally.time_all_home,
+        closest: run.metrics.min_pair_distance.unwrap_or(f64::INFINITY),
+        path_ratio: tally.path_ratio(),
+        jerk: run.metrics.jerk_integral,
+    })
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).cloned();
+    let name = args.first().cloned().unwrap_or_else(|| "circle-swap".into());
+    let robots = value("--robots").map(|s| s.parse()).transpose()?;
+    let seed = value("--seed").map(|s| s.parse()).transpose()?;
+    let scenario = Scenario::find_sized(&name, robots, seed)?;
+    if scenario.dim != 2 {
+        return Err(format!("{name} is {}-D; this comparison runs 2-D ORCA", scenario.dim).into());
+    }
+    let duration = value("--duration").map(|s| s.parse()).transpose()?.unwrap_or(scenario.duration);
+    let horizon = value("--horizon").map(|s| s.parse()).transpose()?.unwrap_or(2.0);
+    let mut goals = vec![[f64::NAN; 2]; scenario.robots()];
+    for (robot, goal) in scenario.goals() {
+        let Goal::Fixed(g) = goal else {
+            return Err(format!("robot {robot}'s goal moves; ORCA here needs fixed goals").into());
+        };
+        goals[robot] = [g[0], g[1]];
+    }
+    if let Some(robot) = goals.iter().position(|g| g[0].is_nan()) {
+        return Err(format!("robot {robot} has no goal").into());
+    }
+    let safety = scenario.safety_distance().ok_or("the scenario has no collision avoidance")?;
+    let orca = Orca { radius: safety / 2.0, max_speed: 1.0, neighbours: 16, range: 1.5, horizon };
+    let steps = (duration / scenario.dt).round() as usize;
+
+    let rmp = run_rmp(&scenario, duration, &goals)?;
+    let peer = run_orca(&orca, &points(&scenario.positions), &goals, scenario.dt, steps);
+    println!(
+        "{} robots, {duration} s at dt {}; d_S {safety} m; ORCA: radius {} m, {} m/s, {} neighbours within {} m, horizon {} s",
+        scenario.robots(),
+        scenario.dt,
+        orca.radius,
+        orca.max_speed,
+        orca.neighbours,
+        orca.range,
+        orca.horizon
+    );
+    println!("| controller | robots home | all home at | closest approach | path / straight line | ∫Σ|jerk|² dt |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    for (label, o) in [(format!("RMP ({name})"), &rmp), ("ORCA (dodgy_2d)".into(), &peer)] {
+        let at = o.time_all_home.map_or_else(|| "never".into(), |t| format!("{t:.2} s"));
+        println!(
+            "| {label} | {} / {} | {at} | {:.4} m | {:.3} | {:.3e} |",
+            o.home,
+            scenario.robots(),
+            o.closest,
+            o.path_ratio,
+            o.jerk
+        );
+    }
+    Ok(())
+}
