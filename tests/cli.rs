@@ -675,5 +675,9 @@ fn view_of_a_scenario_file_needs_the_file_and_says_so() {
     std::fs::write(out.join("trajectory.csv"), cut[..cut.len() - 1].join("\n")).unwrap();
     let o = swarm_rmp(&["view", out.to_str().unwrap(), "--scenario", file.to_str().unwrap()]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("trajectory.csv") && stderr(&o).contains("the last state stops at robot 1 of 3"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("trajectory.csv") && stderr(&o).contains("the last state stops at robot 1 of 3"),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -291,6 +291,15 @@ impl RunResult {
         files::write_all(&dir, &self.files).map_err(to_py)
     }
 
+    /// The run's viewer (`viewer.html`), inline in a Jupyter notebook: an `<iframe>` whose
+    /// `srcdoc` is the page.
+    fn _repr_html_(&self) -> String {
+        let page = self.files.iter().find(|(name, _)| *name == "viewer.html").map(|(_, bytes)| bytes.as_slice());
+        let page = String::from_utf8_lossy(page.unwrap_or_default());
+        let escaped = page.replace('&', "&amp;").replace('"', "&quot;");
+        format!(r#"<iframe srcdoc="{escaped}" style="width: 100%; height: 640px; border: 0"></iframe>"#)
+    }
+
     /// The files, by name, as bytes.
     fn files(&self) -> Vec<(&'static str, std::borrow::Cow<'_, [u8]>)> {
         self.files.iter().map(|(name, bytes)| (*name, std::borrow::Cow::Borrowed(bytes.as_slice()))).collect()

@@ -24,6 +24,9 @@ def test_run_summary_and_files_are_the_cli_s(cli, tmp_path, backend):
     for name in ("trajectory.csv", "plot.svg", "viewer.html"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     assert (tmp_path / "py" / "plot.png").exists()
+    # Jupyter shows the viewer inline.
+    inline = run._repr_html_()
+    assert inline.startswith("<iframe srcdoc=") and "swarm-rmp viewer" in inline and "</iframe>" in inline
     # The kept states as arrays: every 10th of 150 steps and the first.
     assert run.t.shape == (16,) and run.x.shape == (16, 3, 2) and run.v.shape == (16, 3, 2)
     np.testing.assert_array_equal(run.x[0], s.positions)
