@@ -153,3 +153,27 @@ fn a_large_swarm_is_drawn_one_robot_in_k_and_renders() {
     assert_eq!(paths, 1667);
     assert!(plot::png(&svg).is_ok());
 }
+
+#[test]
+fn a_swarm_of_lone_robots_is_coloured_by_start_angle_not_by_a_repeating_palette() {
+    // 5,000 robots, one in 3 drawn: ten palette colours would repeat (drawing every 3rd robot
+    // of a 10-colour cycle showed a few of them) and a per-robot legend would list robots not
+    // drawn. Instead the drawn paths take many hues, the legend says how, and names no robot.
+    let scenario = Scenario::find_sized("random-goals", Some(5000), None).unwrap();
+    let options = RunOptions { duration: Some(0.05), ..RunOptions::default() };
+    let run = scenario.run(&options, |_| {}).unwrap();
+    let svg = plot::svg(&scenario, "decentralized", &run.track);
+    let strokes: std::collections::BTreeSet<&str> = svg
+        .lines()
+        .filter(|l| l.starts_with("<polyline") && l.contains("stroke-width=\"1.6\""))
+        .flat_map(|l| attributes(l, "polyline", "stroke"))
+        .collect();
+    assert!(strokes.len() >= 20, "the drawn robots take only {} colours: {strokes:?}", strokes.len());
+    let legend = texts(&svg);
+    assert!(legend.contains(&"5000 robots in no formation, coloured"), "{legend:?}");
+    assert!(!legend.iter().any(|t| t.starts_with("robot ")), "the legend names robots: {legend:?}");
+    // A team of five, in one formation, keeps its team colour (the paper's figures).
+    let (pentagon, svg) = figure("formation-rmpa");
+    assert_eq!(pentagon.robots(), 5);
+    assert!(texts(&svg).iter().any(|t| t.starts_with("formation: robots 0")));
+}

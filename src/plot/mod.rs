@@ -29,8 +29,6 @@ pub use scaling::{scaling_svg, slope, Series};
 const SNAPSHOTS: usize = 5;
 /// How far a thinned path may stray from the full one, in pixels.
 const PATH_TOLERANCE: f64 = 0.25;
-/// Teams named in the legend; more are summed up in one line.
-const LEGEND_TEAMS: usize = 12;
 /// The most robots a figure draws: of a larger swarm, one robot in every `k`, where `k` keeps
 /// them within this (a figure of every robot of a swarm of 10⁵ would be a blot, and too large
 /// for an SVG renderer).
@@ -51,6 +49,8 @@ struct Scene<'a> {
     track: &'a [Sample],
     teams: Vec<teams::Team>,
     team_of: Vec<usize>,
+    colours: Vec<Colour>,
+    ramp: bool,
     edges: Vec<(usize, usize)>,
     goal_points: Vec<(usize, DVector<f64>)>,
     circles: Vec<Vec<DVector<f64>>>,
@@ -107,7 +107,7 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 
 fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
     let dim = scenario.dim;
-    let Parts { teams, team_of, edges, goals, obstacles, safety_distance } = parts(scenario);
+    let Parts { colours, ramp, teams, team_of, edges, goals, obstacles, safety_distance } = parts(scenario);
     let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
     let drawn = |r: &usize| r % stride == 0;
     let edges: Vec<(usize, usize)> = edges.into_iter().filter(|(i, j)| drawn(i) && drawn(j)).collect();
@@ -144,7 +144,21 @@ fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
             (0..track.len()).min_by(|&a, &b| (track[a].t - t).abs().total_cmp(&(track[b].t - t).abs())).unwrap_or(0)
         })
         .collect();
-    Scene { dim, track, teams, team_of, edges, goal_points, circles, obstacles, safety_distance, snapshots, stride }
+    Scene {
+        dim,
+        track,
+        teams,
+        team_of,
+        colours,
+        ramp,
+        edges,
+        goal_points,
+        circles,
+        obstacles,
+        safety_distance,
+        snapshots,
+        stride,
+    }
 }
 
 /// Every point a panel of axes `(a, b)` must show.
@@ -177,7 +191,7 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
         let points: Vec<(f64, f64)> = circle.iter().map(on_page).collect();
         canvas.polyline(&points, Paint::line(GREY, 1.2).dashed());
     }
-    let colour = |r: usize| scene.teams[scene.team_of[r]].colour;
+    let colour = |r: usize| scene.colours[r];
     for (k, &s) in scene.snapshots.iter().enumerate() {
         let shade = 0.25 + 0.75 * k as f64 / (SNAPSHOTS - 1) as f64;
         for &(i, j) in &scene.edges {
@@ -199,12 +213,13 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
             canvas.circle(at(end, r), ds / 2.0 * panel.scale(), Paint::filled(colour(r)).opacity(0.18));
         }
     }
+    // Goals under the starts and ends, which a goal often coincides with (a swap's antipode).
+    for (r, p) in &scene.goal_points {
+        canvas.polygon(&star(on_page(p), 7.5), Paint::filled(colour(*r)).outlined(INK, 0.8));
+    }
     for r in scene.drawn() {
         canvas.circle(at(0, r), 4.5, Paint::filled(Colour(255, 255, 255)).outlined(colour(r), 1.7));
         canvas.circle(at(end, r), 3.6, Paint::filled(colour(r)).outlined(Colour(255, 255, 255), 0.8));
-    }
-    for (r, p) in &scene.goal_points {
-        canvas.polygon(&star(on_page(p), 7.5), Paint::filled(colour(*r)).outlined(INK, 0.8));
     }
     canvas.end_group();
 }
@@ -223,6 +238,7 @@ fn star(centre: (f64, f64), size: f64) -> Vec<(f64, f64)> {
 /// One legend line: its swatch and its text.
 enum Swatch {
     Team(Colour),
+    Ramp,
     Start,
     End,
     Goal,
@@ -234,10 +250,16 @@ enum Swatch {
 }
 
 fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
-    let mut lines: Vec<(Swatch, String)> =
-        scene.teams.iter().take(LEGEND_TEAMS).map(|t| (Swatch::Team(t.colour), t.label())).collect();
-    if scene.teams.len() > LEGEND_TEAMS {
-        lines.push((Swatch::None, format!("\u{2026} and {} more", scene.teams.len() - LEGEND_TEAMS)));
+    let mut lines: Vec<(Swatch, String)> = Vec::new();
+    if scene.ramp {
+        lines.push((Swatch::Ramp, format!("{} robots in no formation, coloured", scene.robots())));
+        lines.push((Swatch::None, "by the angle of their start about".into()));
+        lines.push((Swatch::None, "the swarm's centre".into()));
+    } else {
+        lines.extend(scene.teams.iter().take(parts::NAMED_TEAMS).map(|t| (Swatch::Team(t.colour), t.label())));
+    }
+    if !scene.ramp && scene.teams.len() > parts::NAMED_TEAMS {
+        lines.push((Swatch::None, format!("\u{2026} and {} more", scene.teams.len() - parts::NAMED_TEAMS)));
     }
     if scene.stride > 1 {
         let shown = scene.robots().div_ceil(scene.stride);
@@ -272,6 +294,12 @@ fn draw_legend(canvas: &mut Canvas, lines: &[(Swatch, String)], left: f64, top: 
         let centre = (left + 12.0, y - 4.0);
         match swatch {
             Swatch::Team(c) => canvas.polyline(&[(left, y - 4.0), (left + 24.0, y - 4.0)], Paint::line(*c, 3.0)),
+            Swatch::Ramp => {
+                for (k, c) in parts::ramp_colours().iter().step_by(parts::RAMP_HUES / 6).enumerate() {
+                    let x = left + 4.0 * k as f64;
+                    canvas.polyline(&[(x, y - 4.0), (x + 4.0, y - 4.0)], Paint::line(*c, 3.0));
+                }
+            }
             Swatch::Start => canvas.circle(centre, 4.5, Paint::filled(Colour(255, 255, 255)).outlined(INK, 1.7)),
             Swatch::End => canvas.circle(centre, 3.6, Paint::filled(INK)),
             Swatch::Goal => canvas.polygon(&star(centre, 7.5), Paint::filled(GREY).outlined(INK, 0.8)),

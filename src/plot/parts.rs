@@ -1,15 +1,30 @@
-//! What a picture shows of a scenario apart from its states: its teams (with their colours),
+//! What a picture shows of a scenario apart from its states: its teams, each robot's colour,
 //! formation edges, goals, obstacles and safety distance. The figures and the viewer draw the
 //! same parts.
+//!
+//! A robot has its team's colour, except in a swarm of more than [`NAMED_TEAMS`] robots in no
+//! formation, where a legend line per robot would say nothing and ten colours would repeat:
+//! there each robot is coloured along a ramp of [`RAMP_HUES`] hues by the angle of its start
+//! about the starts' centroid, so that where each robot came from stays readable.
 
 use nalgebra::DVector;
 
+use super::canvas::Colour;
 use super::teams::{teams, Team};
 use crate::goal::Goal;
 use crate::scenario::Scenario;
 
+/// Teams a legend names one by one.
+pub(crate) const NAMED_TEAMS: usize = 12;
+/// Hues of the start-angle ramp.
+pub(crate) const RAMP_HUES: usize = 24;
+
 /// The parts of a scenario's pictures.
 pub(crate) struct Parts {
+    /// Each robot's colour.
+    pub colours: Vec<Colour>,
+    /// Whether the colours follow the start-angle ramp (not the teams).
+    pub ramp: bool,
     /// The teams: the connected components of the formation edges, each with its colour.
     pub teams: Vec<Team>,
     /// Each robot's team, an index into `teams`.
@@ -35,12 +50,73 @@ pub(crate) fn parts(scenario: &Scenario) -> Parts {
             team_of[r] = k;
         }
     }
+    let ramp = teams.len() > NAMED_TEAMS && teams.iter().all(|t| t.robots.len() == 1);
+    let colours = if ramp {
+        start_angle_colours(&scenario.positions, scenario.dim)
+    } else {
+        team_of.iter().map(|&t| teams[t].colour).collect()
+    };
     Parts {
+        colours,
+        ramp,
         teams,
         team_of,
         edges,
         goals: scenario.goals(),
         obstacles: spec.obstacles.iter().map(|(_, c, r)| (c.clone(), *r)).collect(),
         safety_distance: scenario.safety_distance(),
+    }
+}
+
+/// The hues of the ramp, from red round the wheel (HSL at 70 % saturation, 45 % lightness).
+pub(crate) fn ramp_colours() -> Vec<Colour> {
+    (0..RAMP_HUES)
+        .map(|k| {
+            let hue = 360.0 * k as f64 / RAMP_HUES as f64;
+            let (saturation, lightness) = (0.7, 0.45);
+            let a = saturation * f64::min(lightness, 1.0 - lightness);
+            let channel = |n: f64| {
+                let j = (n + hue / 30.0) % 12.0;
+                let c = lightness - a * (j - 3.0).min(9.0 - j).clamp(-1.0, 1.0);
+                (255.0 * c).round() as u8
+            };
+            Colour(channel(0.0), channel(8.0), channel(4.0))
+        })
+        .collect()
+}
+
+/// Each robot's ramp colour from the angle of its start (flat `positions` in `R^dim`) about
+/// the starts' centroid, in the first two coordinates.
+fn start_angle_colours(positions: &DVector<f64>, dim: usize) -> Vec<Colour> {
+    let robots = positions.len() / dim;
+    let centre = |a: usize| (0..robots).map(|r| positions[r * dim + a]).sum::<f64>() / robots.max(1) as f64;
+    let (cx, cy) = (centre(0), centre(1));
+    let hues = ramp_colours();
+    (0..robots)
+        .map(|r| {
+            let angle = (positions[r * dim + 1] - cy).atan2(positions[r * dim] - cx);
+            let turn = (angle + std::f64::consts::PI) / std::f64::consts::TAU;
+            hues[((turn * RAMP_HUES as f64) as usize).min(RAMP_HUES - 1)]
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ramp_goes_round_the_colour_wheel() {
+        let hues = ramp_colours();
+        // HSL(0°, 70 %, 45 %) and HSL(120°, 70 %, 45 %), worked by hand: a = 0.315, so the
+        // channels are 0.45 ± 0.315 → 195 and 34.
+        assert_eq!(hues[0], Colour(195, 34, 34));
+        assert_eq!(hues[8], Colour(34, 195, 34));
+        assert_eq!(hues[16], Colour(34, 34, 195));
+        // Robots at the four compass points of their centroid get four different hues.
+        let positions = DVector::from_vec(vec![1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, -1.0]);
+        let colours = start_angle_colours(&positions, 2);
+        // Angles 0, π/2, π, −π/2 are turns 1/2, 3/4, 1 (the last hue), 1/4.
+        assert_eq!(colours, [hues[12], hues[18], hues[23], hues[6]]);
     }
 }

@@ -1,5 +1,6 @@
 //! The viewer: one self-contained HTML page (script, styles and data inline, no network) that
-//! plays a run back: robots in their teams' colours, trails, goals (moving with time),
+//! plays a run back: robots in the plot's colours (their teams', or a swarm's start-angle
+//! ramp), trails, goals (moving with time),
 //! obstacles, formation edges, safety discs, every pair inside its safety distance flagged
 //! with a list of the moments to jump to, a robot's index, team, speed and distance to its goal
 //! on hover, and the summary's key figures. 3-D runs show the x–y, x–z and y–z projections side
@@ -99,6 +100,18 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
     let figures: Vec<Value> =
         FIGURES.iter().filter_map(|k| summary.get(*k).filter(|v| !v.is_null()).map(|v| json!([k, v]))).collect();
     let (events, events_total) = events(frames, samples, parts.safety_distance);
+    // Each drawn robot's colour as an index into the palette of the colours used.
+    let mut palette: Vec<String> = Vec::new();
+    let colour_of: Vec<usize> = (0..frames.robots)
+        .step_by(stride)
+        .map(|r| {
+            let colour = parts.colours[r].to_string();
+            palette.iter().position(|c| *c == colour).unwrap_or_else(|| {
+                palette.push(colour);
+                palette.len() - 1
+            })
+        })
+        .collect();
     json!({
         "title": title,
         "dim": frames.dim,
@@ -110,6 +123,9 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
         "levels": base64::engine::general_purpose::STANDARD.encode(frames.bytes()),
         "teams": parts.teams.iter().map(|t| json!({"label": t.label(), "colour": t.colour.to_string()})).collect::<Vec<_>>(),
         "team_of": (0..frames.robots).step_by(stride).map(|r| parts.team_of[r]).collect::<Vec<_>>(),
+        "palette": palette,
+        "colour_of": colour_of,
+        "ramp": parts.ramp,
         "edges": parts.edges.iter().filter(|(i, j)| drawn(*i) && drawn(*j)).map(|(i, j)| [i / stride, j / stride]).collect::<Vec<_>>(),
         "goals": goals,
         "obstacles": parts.obstacles.iter().map(|(c, r)| json!({"center": c.as_slice(), "radius": r})).collect::<Vec<_>>(),
