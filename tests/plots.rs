@@ -177,3 +177,29 @@ fn a_swarm_of_lone_robots_is_coloured_by_start_angle_not_by_a_repeating_palette(
     assert_eq!(pentagon.robots(), 5);
     assert!(texts(&svg).iter().any(|t| t.starts_with("formation: robots 0")));
 }
+
+#[test]
+fn a_swarms_figure_shows_robots_home_closest_approach_and_mean_speed_against_time() {
+    let scenario = Scenario::find_sized("random-goals", Some(64), None).unwrap();
+    assert!(scenario.robots() > plot::SWARM);
+    let options = RunOptions { duration: Some(30.0), ..RunOptions::default() };
+    let run = scenario.run(&options, |_| {}).unwrap();
+    let traces = plot::swarm_traces(&scenario, &run.track);
+    let names: Vec<&str> = traces.iter().map(|t| t.name.as_str()).collect();
+    assert_eq!(names, ["robots home (%)", "closest approach (m)", "mean speed (m/s)"]);
+    // Against the run's own metrics: the share home at the end, the closest approach (the
+    // track keeps fewer states than the metrics watch, so it is never closer), and the start at rest.
+    let last = traces[0].points.last().unwrap();
+    assert!((last.1 - 100.0 * run.metrics.goals_reached.unwrap()).abs() < 1e-9, "{last:?}");
+    let closest = traces[1].points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let watched = run.metrics.min_pair_distance.unwrap();
+    assert!(closest >= watched - 1e-12 && closest < watched + 0.05, "{closest} against {watched}");
+    assert_eq!(traces[2].points[0], (0.0, 0.0));
+    let svg = plot::svg(&scenario, "decentralized", &run.track);
+    for name in names {
+        assert!(texts(&svg).contains(&format!("{name} against t (s)").as_str()), "{name}");
+    }
+    // A team of a few robots has no such row.
+    let (_, small) = figure("goal-swap-rmpa");
+    assert!(!texts(&small).iter().any(|t| t.contains("against t")));
+}

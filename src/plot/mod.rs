@@ -2,7 +2,8 @@
 //! component of the formation edges) in its own colour with a legend, trajectories thinned by
 //! their geometry to a quarter of a pixel, formations and positions at five instants fading
 //! from light to dark, start, end and goal markers, safety discs at the end, obstacles; 3-D
-//! runs as three labelled projections. As SVG, and as PNG rendered from it.
+//! runs as three labelled projections; for a swarm, its outcome against time beneath (robots
+//! home, closest approach, mean speed). As SVG, and as PNG rendered from it.
 
 mod axes;
 mod canvas;
@@ -10,6 +11,7 @@ mod decimate;
 mod histogram;
 mod parts;
 mod scaling;
+mod series;
 mod teams;
 
 use nalgebra::DVector;
@@ -24,6 +26,7 @@ pub use decimate::decimate;
 pub use histogram::{histograms_svg, Histogram};
 pub(crate) use parts::{parts, Parts};
 pub use scaling::{scaling_svg, slope, Series};
+pub use series::{swarm_traces, Trace, SWARM};
 
 /// Instants at which formations and positions are drawn: start, three between, end.
 const SNAPSHOTS: usize = 5;
@@ -87,7 +90,12 @@ pub fn svg(scenario: &Scenario, framework: &str, track: &[Sample]) -> String {
     let legend_left = LEFT + projections.len() as f64 * (size + GAP) - GAP + 34.0;
     let legend = legend_lines(&scene);
     let height = (TOP + size + BOTTOM).max(TOP + legend.len() as f64 * LINE + 30.0);
-    let mut canvas = Canvas::new(legend_left + LEGEND_WIDTH, height);
+    let swarm = scenario.robots() > series::SWARM;
+    let mut canvas = Canvas::new(legend_left + LEGEND_WIDTH, height + if swarm { series::ROW } else { 0.0 });
+    if swarm {
+        let row = series::swarm_traces(scenario, track);
+        series::draw_row(&mut canvas, &row, LEFT, height, legend_left + LEGEND_WIDTH - LEFT - 40.0);
+    }
     let title = format!("{} ({framework})", scenario.name);
     canvas.text((LEFT, 28.0), 17.0, Anchor::Start, 0.0, &title);
     for (k, &(a, b)) in projections.iter().enumerate() {
