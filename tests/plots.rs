@@ -203,3 +203,35 @@ fn a_swarms_figure_shows_robots_home_closest_approach_and_mean_speed_against_tim
     let (_, small) = figure("goal-swap-rmpa");
     assert!(!texts(&small).iter().any(|t| t.contains("against t")));
 }
+
+#[test]
+fn the_animation_has_its_frames_in_the_runs_colours_and_stays_small() {
+    let (scenario, _) = figure("two-teams");
+    let options = RunOptions::default();
+    let run = scenario.run(&options, |_| {}).unwrap();
+    let bytes = plot::gif(&scenario, "centralized", &run.track).unwrap();
+    assert!(bytes.len() < 5_000_000, "the GIF is {} bytes", bytes.len());
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options.read_info(bytes.as_slice()).unwrap();
+    let mut frames = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        frames.push((frame.width, frame.height, frame.buffer.to_vec()));
+    }
+    assert_eq!(frames.len(), 80);
+    // The last frame shows both teams' colours (the plot's: Tableau blue and orange), each over
+    // at least a few dozen pixels after the reduction to 256 colours.
+    let (width, height, pixels) = frames.last().unwrap();
+    assert_eq!(pixels.len(), *width as usize * *height as usize * 4);
+    if let Some(path) = std::env::var_os("SWARM_RMP_GIF_FRAME") {
+        let file = std::fs::File::create(path).unwrap();
+        let mut encoder = png::Encoder::new(file, *width as u32, *height as u32);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.write_header().unwrap().write_image_data(pixels).unwrap();
+    }
+    for colour in [[0x4e, 0x79, 0xa7], [0xf2, 0x8e, 0x2b]] {
+        let near =
+            pixels.chunks_exact(4).filter(|p| (0..3).all(|c| (p[c] as i32 - colour[c] as i32).abs() < 24)).count();
+        assert!(near > 40, "{near} pixels near {colour:?}");
+    }
+}

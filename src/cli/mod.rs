@@ -120,6 +120,9 @@ enum Command {
         /// [default: 1000 × the scenario's extent].
         #[arg(long, allow_negative_numbers = true)]
         divergence_bound: Option<f64>,
+        /// Also write an animated GIF of the run (for slides and READMEs) to FILE.
+        #[arg(long, value_name = "FILE")]
+        gif: Option<PathBuf>,
     },
     /// Run a scenario's randomized rollouts (its [montecarlo] table) in batches and write
     /// rollouts.csv, summary.json and histograms.svg.
@@ -453,7 +456,7 @@ pub fn main() -> Result<()> {
                 );
             }
         }
-        Command::Run { scenario, size, out, settings, every, plot_every, backend, divergence_bound } => {
+        Command::Run { scenario, size, out, settings, every, plot_every, backend, divergence_bound, gif } => {
             let scenario = Scenario::find_sized(&scenario, size.robots, size.seed)?;
             let options =
                 RunOptions { every: Some(every), plot_every, divergence_bound, ..settings.options(backend.into()) };
@@ -481,6 +484,13 @@ pub fn main() -> Result<()> {
             let summary = outputs.summary;
             writeln!(stdout, "{summary}").map_err(io_error)?;
             eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png,viewer.html}}", dir.display());
+            if let Some(path) = gif {
+                let framework = scenario.framework_name(scenario.run_framework(&options)?);
+                let bytes = swarm_rmp::plot::gif(&scenario, &framework, &run.track)
+                    .map_err(|message| Error::Invalid { what: "animation".into(), message })?;
+                files::write_file(&path, &bytes)?;
+                eprintln!("wrote {}", path.display());
+            }
         }
     }
     Ok(())

@@ -5,6 +5,7 @@
 //! runs as three labelled projections; for a swarm, its outcome against time beneath (robots
 //! home, closest approach, mean speed). As SVG, and as PNG rendered from it.
 
+mod animation;
 mod axes;
 mod canvas;
 mod decimate;
@@ -22,6 +23,7 @@ use crate::sim::Sample;
 use axes::Panel;
 use canvas::{Anchor, Canvas, Colour, Paint};
 
+pub use animation::gif;
 pub use decimate::decimate;
 pub use histogram::{histograms_svg, Histogram};
 pub(crate) use parts::{parts, Parts};
@@ -43,11 +45,11 @@ const BOTTOM: f64 = 58.0;
 const GAP: f64 = 86.0;
 const LEGEND_WIDTH: f64 = 300.0;
 const LINE: f64 = 20.0;
-const INK: Colour = Colour(0x33, 0x33, 0x33);
+pub(super) const INK: Colour = Colour(0x33, 0x33, 0x33);
 const GREY: Colour = Colour(0x88, 0x88, 0x88);
 
 /// What a figure shows of a scenario, in its own coordinates (the first `dim` of each point).
-struct Scene<'a> {
+pub(super) struct Scene<'a> {
     dim: usize,
     track: &'a [Sample],
     teams: Vec<teams::Team>,
@@ -113,7 +115,7 @@ pub fn svg(scenario: &Scenario, framework: &str, track: &[Sample]) -> String {
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
+pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
     let dim = scenario.dim;
     let Parts { colours, ramp, teams, team_of, edges, goals, obstacles, safety_distance } = parts(scenario);
     let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
@@ -170,7 +172,7 @@ fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
 }
 
 /// Every point a panel of axes `(a, b)` must show.
-fn extent<'a>(scene: &'a Scene, a: usize, b: usize) -> impl Iterator<Item = (f64, f64)> + 'a {
+pub(super) fn extent<'a>(scene: &'a Scene, a: usize, b: usize) -> impl Iterator<Item = (f64, f64)> + 'a {
     let along = move |p: &DVector<f64>| (p[a], p[b]);
     let reach = scene.safety_distance.unwrap_or(0.0) / 2.0;
     let samples = 0..scene.track.len();
@@ -233,7 +235,7 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
 }
 
 /// The five-pointed star marking a goal, `size` pixels from centre to tip.
-fn star(centre: (f64, f64), size: f64) -> Vec<(f64, f64)> {
+pub(super) fn star(centre: (f64, f64), size: f64) -> Vec<(f64, f64)> {
     (0..10)
         .map(|k| {
             let angle = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 5.0;
