@@ -1,4 +1,4 @@
-//! The sized built-ins (`circle-swap`, `random-goals`): the file `show` writes is the scenario
+//! The sized built-ins (`circle-swap`, `random-goals`, `sphere-swap`): the file `show` writes is the scenario
 //! `run` runs, their layouts keep their promises, and a size for a fixed built-in is an error.
 
 use swarm_rmp::{Scenario, Subtask};
@@ -128,4 +128,39 @@ fn large_swarms_run_on_the_gpu_as_on_the_cpu() {
         let (low, cpu_low) = (number(&gpu, "min_pair_distance"), number(&cpu, "min_pair_distance"));
         assert!((low - cpu_low).abs() < 1e-3 && low > 0.18, "{name}: closest {low} vs {cpu_low}");
     }
+}
+
+#[test]
+fn sphere_swap_puts_robots_on_a_sphere_and_goals_at_the_antipodes_in_3d() {
+    for n in [3, 100, 500] {
+        let s = Scenario::find_sized("sphere-swap", Some(n), None).unwrap();
+        assert_eq!((s.dim, s.robots()), (3, n));
+        let p: Vec<&[f64]> = s.positions.as_slice().chunks_exact(3).collect();
+        let radius = |q: &[f64]| (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt();
+        let r0 = radius(p[0]);
+        // The lattice's area per robot is a hexagonal lattice's of 0.3 m: 4π r² = 0.0779 n.
+        let expected = (n as f64 * 0.75f64.sqrt() * 0.09 / (4.0 * std::f64::consts::PI)).sqrt().max(0.3);
+        assert!((r0 - expected).abs() < 1e-12, "n {n}: radius {r0}, expected {expected}");
+        let mut closest = f64::INFINITY;
+        for (k, a) in p.iter().enumerate() {
+            assert!((radius(a) - r0).abs() < 1e-12, "n {n}: robot {k} is off the sphere");
+            for b in &p[k + 1..] {
+                closest = closest.min(((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt());
+            }
+        }
+        // Every pair starts well outside d_S = 0.18 (the lattice's closest pair is 0.24 m).
+        assert!(closest > 0.24, "n {n}: closest start pair {closest}");
+        for (k, (_, g)) in s.goals().iter().enumerate() {
+            let g = g.position(0.0);
+            assert!((0..3).all(|a| (g[a] + p[k][a]).abs() < 1e-12), "n {n}: robot {k}'s goal is not its antipode");
+        }
+        // The file `show` writes is this scenario.
+        let text = Scenario::builtin_text("sphere-swap", Some(n), None).unwrap();
+        let parsed = Scenario::parse(&text, "shown.toml", "sphere-swap").unwrap();
+        assert_eq!(parsed.positions, s.positions);
+        assert_eq!(parsed.dim, 3);
+        assert_eq!(parsed.team().unwrap().neighbour_collision(), s.team().unwrap().neighbour_collision());
+    }
+    let e = Scenario::find_sized("sphere-swap", None, Some(2)).unwrap_err().to_string();
+    assert!(e.contains("--seed") && e.contains("sphere-swap"), "{e}");
 }

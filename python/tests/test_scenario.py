@@ -8,7 +8,7 @@ import swarm_rmp
 from swarm_rmp import InputError, Scenario, SwarmRmpError
 
 # The sized built-ins at a size that keeps the reference quick.
-SIZES = {"circle-swap": 12, "random-goals": 12}
+SIZES = {"circle-swap": 12, "random-goals": 12, "sphere-swap": 12}
 
 
 def scenario(name):

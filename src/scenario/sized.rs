@@ -7,8 +7,12 @@
 //! - `random-goals`: `N` robots at one per 0.25 m² (the density of the synthetic grid, about a
 //!   dozen neighbours within 1 m) in a square of side `√N / 2` m, random starts and random
 //!   goals, no two starts and no two goals closer than 2 `d_S`.
+//! - `sphere-swap`: RVO2-3D's `Sphere` benchmark at the same spacing: `N` robots on a sphere
+//!   (a Fibonacci lattice, one robot per 0.078 m², the area of a hexagonal lattice of 0.3 m;
+//!   the closest two start 0.24 m apart; radius at least 0.3 m), each going to its antipode
+//!   through the centre; in 3-D.
 //!
-//! Both avoid collisions with the goal-swap experiments' leaf (`d_S` 0.18, `α` 1e-5, `ε` 1e-5,
+//! All avoid collisions with the goal-swap experiments' leaf (`d_S` 0.18, `α` 1e-5, `ε` 1e-5,
 //! `η` 0.2) on every pair within a **cutoff of 1 m** (taper 0.25 m, SPEC §3.2.1): 5.6 safety
 //! distances, beyond which the barrier `w = z⁻⁴` is below 0.003 (against its 12 at 1.5 `d_S`).
 //! The cutoff still changes the policy (SPEC §3.2.1), and every summary reports it. Goal RMPa is
@@ -39,6 +43,11 @@ pub const SIZED: &[(&str, &str, usize)] = &[
         "N robots at one per 0.25 m² go from random starts to random goals (--robots N --seed S, default 1000, seed 1)",
         1000,
     ),
+    (
+        "sphere-swap",
+        "RVO2-3D's Sphere benchmark: N robots about 0.3 m apart on a sphere swap to their antipodes, in 3-D (--robots N, default 500)",
+        500,
+    ),
 ];
 
 const SAFETY: f64 = 0.18;
@@ -48,17 +57,19 @@ const TAPER: f64 = 0.25;
 const SPACING: f64 = 0.3;
 /// Area per robot of `random-goals`.
 const AREA_PER_ROBOT: f64 = 0.25;
+/// Area per robot of `sphere-swap`: a hexagonal lattice of side [`SPACING`], `√3/2 · 0.3²`.
+const SPHERE_AREA_PER_ROBOT: f64 = 0.077_942_286_340_599_48;
 
 fn collision() -> Collision {
     Collision { taper: Some(Taper::new(CUTOFF, TAPER, SAFETY)), ..Collision::new(1e-5, 1e-5, 0.2) }
 }
 
-fn goal_leaf() -> GoalA {
-    GoalA { dim: 2, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 }
+fn goal_leaf(dim: usize) -> GoalA {
+    GoalA { dim, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 }
 }
 
-fn damper() -> Damper {
-    Damper { dim: 2, c: 0.01, eta: 0.01 }
+fn damper(dim: usize) -> Damper {
+    Damper { dim, c: 0.01, eta: 0.01 }
 }
 
 /// SplitMix64: the layouts' generator (a seed gives the same swarm everywhere).
@@ -74,13 +85,19 @@ impl SplitMix {
     }
 }
 
-/// A generated swarm: starts and goals, and how long to run it.
+/// A generated swarm in `R^dim`: starts and goals (their first `dim` coordinates), and how long
+/// to run it.
 struct Swarm {
     name: &'static str,
     description: String,
+    dim: usize,
     duration: f64,
-    starts: Vec<[f64; 2]>,
-    goals: Vec<[f64; 2]>,
+    starts: Vec<[f64; 3]>,
+    goals: Vec<[f64; 3]>,
+}
+
+fn flat(points: Vec<[f64; 2]>) -> Vec<[f64; 3]> {
+    points.into_iter().map(|p| [p[0], p[1], 0.0]).collect()
 }
 
 /// `n` points in a square of side `side`, no two closer than `gap`: random sequential addition
@@ -113,13 +130,14 @@ fn circle_swap(robots: usize) -> Swarm {
     let radius = SPACING * robots as f64 / std::f64::consts::TAU;
     let at = |k: usize, half_turn: f64| {
         let angle = std::f64::consts::TAU * k as f64 / robots as f64 + half_turn;
-        [radius * angle.cos(), radius * angle.sin()]
+        [radius * angle.cos(), radius * angle.sin(), 0.0]
     };
     Swarm {
         name: "circle-swap",
         description: format!(
             "RVO2's Circle benchmark: {robots} robots 0.3 m apart on a circle of radius {radius:.3} m swap to their antipodes; collision within a 1 m cutoff"
         ),
+        dim: 2,
         // Across the circle at about 1 m/s, and time to untangle in the middle.
         duration: (4.0 * radius).max(20.0).ceil(),
         starts: (0..robots).map(|k| at(k, 0.0)).collect(),
@@ -135,7 +153,9 @@ fn random_goals(robots: usize, seed: u64) -> Swarm {
     // nearby memory); each keeps its random goal.
     starts.sort_by(|a, b| (a[1].floor(), a[0]).partial_cmp(&(b[1].floor(), b[0])).expect("finite"));
     let goals = spread(&mut random, robots, side, 2.0 * SAFETY);
+    let (starts, goals) = (flat(starts), flat(goals));
     Swarm {
+        dim: 2,
         name: "random-goals",
         description: format!(
             "{robots} robots at one per 0.25 m² in a {side:.3} m square go from random starts to random goals (seed {seed}); collision within a 1 m cutoff"
@@ -146,29 +166,60 @@ fn random_goals(robots: usize, seed: u64) -> Swarm {
     }
 }
 
+/// `robots` points of the Fibonacci lattice on the sphere of radius `radius`: point `k` at
+/// height `1 − (2k + 1)/N` of the unit sphere and longitude `k` golden angles.
+fn fibonacci_sphere(robots: usize, radius: f64) -> Vec<[f64; 3]> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..robots)
+        .map(|k| {
+            let z = 1.0 - (2 * k + 1) as f64 / robots as f64;
+            let ring = (1.0 - z * z).sqrt();
+            let angle = golden * k as f64;
+            [radius * ring * angle.cos(), radius * ring * angle.sin(), radius * z]
+        })
+        .collect()
+}
+
+fn sphere_swap(robots: usize) -> Swarm {
+    // At least 0.3 m, so that a handful of robots still start apart.
+    let radius = (robots as f64 * SPHERE_AREA_PER_ROBOT / (4.0 * std::f64::consts::PI)).sqrt().max(SPACING);
+    let starts = fibonacci_sphere(robots, radius);
+    let goals = starts.iter().map(|p| [-p[0], -p[1], -p[2]]).collect();
+    Swarm {
+        name: "sphere-swap",
+        description: format!(
+            "RVO2-3D's Sphere benchmark: {robots} robots about 0.3 m apart on a sphere of radius {radius:.3} m swap to their antipodes; collision within a 1 m cutoff"
+        ),
+        dim: 3,
+        duration: (4.0 * radius).max(20.0).ceil(),
+        starts,
+        goals,
+    }
+}
+
 impl Swarm {
     fn scenario(&self) -> Result<Scenario> {
-        let n = self.starts.len();
-        let mut team = Team::new(2, n)?;
+        let (n, dim) = (self.starts.len(), self.dim);
+        let mut team = Team::new(dim, n)?;
         team.set_neighbour_collision(NeighbourCollision::new(SAFETY, collision())?)?;
         for (robot, goal) in self.goals.iter().enumerate() {
-            let goal = Goal::Fixed(DVector::from_row_slice(goal));
-            team.push(Subtask::GoalA { robot, goal, leaf: goal_leaf() })?;
+            let goal = Goal::Fixed(DVector::from_row_slice(&goal[..dim]));
+            team.push(Subtask::GoalA { robot, goal, leaf: goal_leaf(dim) })?;
         }
         for robot in 0..n {
-            team.push(Subtask::Damper { robot, leaf: damper() })?;
+            team.push(Subtask::Damper { robot, leaf: damper(dim) })?;
         }
         Ok(Scenario {
             name: self.name.to_string(),
             description: Some(self.description.clone()),
             framework: Framework::Decentralized,
-            dim: 2,
+            dim,
             dt: 0.01,
             duration: self.duration,
             integrator: Integrator::Rk4,
             limits: Limits::default(),
-            positions: DVector::from_iterator(2 * n, self.starts.iter().flatten().copied()),
-            velocities: DVector::zeros(2 * n),
+            positions: DVector::from_iterator(dim * n, self.starts.iter().flat_map(|p| p[..dim].to_vec())),
+            velocities: DVector::zeros(dim * n),
             controller: Controller::Rmp(team),
             montecarlo: None,
         })
@@ -176,15 +227,16 @@ impl Swarm {
 
     /// The scenario file this swarm equals (numbers written to round-trip).
     fn toml(&self) -> String {
-        let (c, g, d) = (collision(), goal_leaf(), damper());
+        let (c, g, d) = (collision(), goal_leaf(self.dim), damper(self.dim));
         let mut t = String::new();
         let _ = write!(
             t,
-            "description = {:?}\nframework = \"decentralized\"\ndim = 2\ndt = 0.01\nduration = {:?}\nintegrator = \"rk4\"\n",
-            self.description, self.duration
+            "description = {:?}\nframework = \"decentralized\"\ndim = {}\ndt = 0.01\nduration = {:?}\nintegrator = \"rk4\"\n",
+            self.description, self.dim, self.duration
         );
+        let point = |p: &[f64; 3]| p[..self.dim].iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(", ");
         for p in &self.starts {
-            let _ = write!(t, "\n[[robot]]\nposition = [{:?}, {:?}]\n", p[0], p[1]);
+            let _ = write!(t, "\n[[robot]]\nposition = [{}]\n", point(p));
         }
         let _ = write!(
             t,
@@ -194,8 +246,8 @@ impl Swarm {
         for (robot, p) in self.goals.iter().enumerate() {
             let _ = write!(
                 t,
-                "\n[[goal]]\nkind = \"a\"\nrobot = {robot}\ntarget = [{:?}, {:?}]\nw_u = {:?}\nw_l = {:?}\nsigma = {:?}\nbeta = {:?}\nalpha = {:?}\neta = {:?}\n",
-                p[0], p[1], g.w_u, g.w_l, g.sigma, g.beta, g.alpha, g.eta
+                "\n[[goal]]\nkind = \"a\"\nrobot = {robot}\ntarget = [{}]\nw_u = {:?}\nw_l = {:?}\nsigma = {:?}\nbeta = {:?}\nalpha = {:?}\neta = {:?}\n",
+                point(p), g.w_u, g.w_l, g.sigma, g.beta, g.alpha, g.eta
             );
         }
         let _ = write!(t, "\n[[damper]]\nrobots = \"all\"\nmetric = {:?}\neta = {:?}\n", d.c, d.eta);
@@ -215,14 +267,18 @@ fn swarm(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Option<
         });
     }
     Ok(Some(match name {
-        "circle-swap" => {
+        "circle-swap" | "sphere-swap" => {
             if seed.is_some() {
                 return Err(Error::Invalid {
                     what: "--seed".into(),
-                    message: "circle-swap has no randomness: it takes --robots only".into(),
+                    message: format!("{name} has no randomness: it takes --robots only"),
                 });
             }
-            circle_swap(robots)
+            if name == "circle-swap" {
+                circle_swap(robots)
+            } else {
+                sphere_swap(robots)
+            }
         }
         _ => random_goals(robots, seed.unwrap_or(1)),
     }))
