@@ -78,7 +78,11 @@ fn every_builtin_matches_the_reference_over_500_steps(
     // search), over 200 steps: a crowd jammed by its goals
     // is chaotic (the centralized CPU's rounding grows from 1e-15 to 1e-13 over 200 steps of
     // circle-swap, and to 5e-7 over 500), so longer runs would compare two butterflies.
-    let sized = SIZED.iter().map(|s| (s.0, Scenario::find_sized(s.0, Some(30), None).unwrap(), 200.0));
+    // sphere-swap's 30 robots start on a sphere of radius 0.43 m and pile up in its centre in
+    // 3-D within a second, where f32 rounding grows to 0.5 m by step 200: it is compared over
+    // its first 60 steps, before the pile-up.
+    let steps_of = |name: &str| if name == "sphere-swap" { 60.0 } else { 200.0 };
+    let sized = SIZED.iter().map(|s| (s.0, Scenario::find_sized(s.0, Some(30), None).unwrap(), steps_of(s.0)));
     let paper = BUILTINS.iter().map(|b| (b.0, Scenario::builtin(b.0).unwrap(), 500.0));
     for (name, s, steps) in paper.chain(sized) {
         let name = &name;
