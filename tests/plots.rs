@@ -230,8 +230,7 @@ fn the_animation_has_its_frames_in_the_runs_colours_and_stays_small() {
         encoder.write_header().unwrap().write_image_data(pixels).unwrap();
     }
     for colour in [[0x4e, 0x79, 0xa7], [0xf2, 0x8e, 0x2b]] {
-        let near =
-            pixels.chunks_exact(4).filter(|p| (0..3).all(|c| (p[c] as i32 - colour[c] as i32).abs() < 24)).count();
+        let near = pixels.chunks_exact(4).filter(|p| (0..3).all(|c| (p[c] as i32 - colour[c]).abs() < 24)).count();
         assert!(near > 40, "{near} pixels near {colour:?}");
     }
 }

@@ -55,7 +55,7 @@ impl RunOutputs {
         if png.without_text {
             warnings.push("no system font was found: plot.png has no text (plot.svg has it)".into());
         }
-        let summary = text::summary_json(&text::Summary {
+        let summary_value = text::summary_value(&text::Summary {
             scenario,
             framework: &framework,
             backend: options.backend,
@@ -65,7 +65,7 @@ impl RunOutputs {
             warnings: &warnings,
             wall_seconds,
         });
-        let summary_value: serde_json::Value = serde_json::from_str(&summary).expect("the summary is JSON");
+        let summary = serde_json::to_string_pretty(&summary_value).expect("a JSON value serializes");
         let title = format!("{} ({framework})", scenario.name);
         let viewer = crate::viewer::html(scenario, &title, &run.track, &summary_value);
         let files = vec![

@@ -66,8 +66,8 @@ pub struct Summary<'a> {
     pub wall_seconds: f64,
 }
 
-/// The run's summary as pretty JSON.
-pub fn summary_json(summary: &Summary) -> String {
+/// The run's summary as a JSON value (`summary.json` is it, pretty-printed).
+pub fn summary_value(summary: &Summary) -> serde_json::Value {
     let Summary { scenario, framework, backend, config, run, overrides, warnings, wall_seconds } = summary;
     let (backend, wall_seconds) = (*backend, *wall_seconds);
     let m = &run.metrics;
@@ -110,5 +110,5 @@ pub fn summary_json(summary: &Summary) -> String {
         "warnings": warnings,
         "wall_seconds": wall_seconds,
     });
-    serde_json::to_string_pretty(&summary).expect("a JSON value serializes")
+    summary
 }

@@ -53,7 +53,7 @@ pub(super) struct Scene<'a> {
     dim: usize,
     track: &'a [Sample],
     teams: Vec<teams::Team>,
-    team_of: Vec<usize>,
+    /// Each robot's colour.
     colours: Vec<Colour>,
     ramp: bool,
     edges: Vec<(usize, usize)>,
@@ -74,7 +74,7 @@ impl Scene<'_> {
     }
 
     fn robots(&self) -> usize {
-        self.team_of.len()
+        self.colours.len()
     }
 
     /// The robots drawn, in order.
@@ -117,7 +117,7 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 
 pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
     let dim = scenario.dim;
-    let Parts { colours, ramp, teams, team_of, edges, goals, obstacles, safety_distance } = parts(scenario);
+    let Parts { colours, ramp, teams, edges, goals, obstacles, safety_distance, .. } = parts(scenario);
     let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
     let drawn = |r: &usize| r % stride == 0;
     let edges: Vec<(usize, usize)> = edges.into_iter().filter(|(i, j)| drawn(i) && drawn(j)).collect();
@@ -158,7 +158,6 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         dim,
         track,
         teams,
-        team_of,
         colours,
         ramp,
         edges,
@@ -267,9 +266,9 @@ fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
         lines.push((Swatch::None, "the swarm's centre".into()));
     } else {
         lines.extend(scene.teams.iter().take(parts::NAMED_TEAMS).map(|t| (Swatch::Team(t.colour), t.label())));
-    }
-    if !scene.ramp && scene.teams.len() > parts::NAMED_TEAMS {
-        lines.push((Swatch::None, format!("\u{2026} and {} more", scene.teams.len() - parts::NAMED_TEAMS)));
+        if scene.teams.len() > parts::NAMED_TEAMS {
+            lines.push((Swatch::None, format!("\u{2026} and {} more", scene.teams.len() - parts::NAMED_TEAMS)));
+        }
     }
     if scene.stride > 1 {
         let shown = scene.robots().div_ceil(scene.stride);

@@ -6,6 +6,7 @@ use nalgebra::SVector;
 
 use super::axes::{tick_label, tick_step, ticks};
 use super::canvas::{Anchor, Canvas, Colour, Paint};
+use super::INK;
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
 use crate::scenario::Scenario;
 use crate::sim::{Sample, GOAL_REACHED};
@@ -19,7 +20,6 @@ const HEIGHT: f64 = 150.0;
 const REACH: f64 = 2.0;
 const LINE: Colour = Colour(0x4e, 0x79, 0xa7);
 const MARK: Colour = Colour(0xd6, 0x27, 0x28);
-const INK: Colour = Colour(0x33, 0x33, 0x33);
 
 /// One panel's trace.
 pub struct Trace {

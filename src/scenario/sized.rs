@@ -266,20 +266,15 @@ fn swarm(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Option<
             message: format!("{name} needs at least 2 robots, got {robots}"),
         });
     }
+    if seed.is_some() && name != "random-goals" {
+        return Err(Error::Invalid {
+            what: "--seed".into(),
+            message: format!("{name} has no randomness: it takes --robots only"),
+        });
+    }
     Ok(Some(match name {
-        "circle-swap" | "sphere-swap" => {
-            if seed.is_some() {
-                return Err(Error::Invalid {
-                    what: "--seed".into(),
-                    message: format!("{name} has no randomness: it takes --robots only"),
-                });
-            }
-            if name == "circle-swap" {
-                circle_swap(robots)
-            } else {
-                sphere_swap(robots)
-            }
-        }
+        "circle-swap" => circle_swap(robots),
+        "sphere-swap" => sphere_swap(robots),
         _ => random_goals(robots, seed.unwrap_or(1)),
     }))
 }

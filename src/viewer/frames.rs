@@ -23,6 +23,8 @@ pub struct Frames {
     pub stride: usize,
     /// The frames' times, s.
     pub times: Vec<f64>,
+    /// Each frame's index in the samples it was made from.
+    pub samples: Vec<usize>,
     /// The lower corner of the extent, per axis.
     pub min: Vec<f64>,
     /// The extent's side per axis (at least 1e-9 m).
@@ -70,7 +72,16 @@ impl Frames {
                 }
             }
         }
-        Self { dim, robots, stride, times: kept.iter().map(|&k| samples[k].t).collect(), min, span, levels }
+        Self {
+            dim,
+            robots,
+            stride,
+            times: kept.iter().map(|&k| samples[k].t).collect(),
+            samples: kept,
+            min,
+            span,
+            levels,
+        }
     }
 
     /// Robots drawn.

@@ -146,9 +146,8 @@ fn events(frames: &Frames, samples: &[Sample], safety: Option<f64>) -> (Vec<Valu
     let mut lists = NeighbourLists::default();
     let mut inside: std::collections::BTreeSet<(usize, usize)> = Default::default();
     let (mut list, mut total) = (Vec::new(), 0);
-    let by_time = |t: f64| samples.partition_point(|s| s.t < t).min(samples.len() - 1);
-    for &t in &frames.times {
-        let q = &samples[by_time(t)].q;
+    for (&t, &k) in frames.times.iter().zip(&frames.samples) {
+        let q = &samples[k].q;
         let now: std::collections::BTreeSet<(usize, usize)> = if dim == 2 {
             pairs_within::<2>(q, frames.robots, stride, safety, &mut search, &mut lists)
         } else {
