@@ -606,6 +606,28 @@ fn montecarlo_writes_its_results_and_its_shards_merge_into_the_same() {
         let shard = study(&at(&format!("shard{k}")), &["--shard", &format!("{k}/2"), "--batch", "2"]);
         assert!(shard.status.success(), "{}", stderr(&shard));
     }
+    // The worst rollouts kept, each with its viewer, linked from study.html; one replayed alone.
+    let kept = study(&at("kept"), &["--keep", "2"]);
+    assert!(kept.status.success(), "{}", stderr(&kept));
+    assert_eq!(std::fs::read_to_string(dir.path().join("kept/rollouts.csv")).unwrap(), csv);
+    let page = std::fs::read_to_string(dir.path().join("kept/study.html")).unwrap();
+    let links: Vec<&str> = page.split("href=\"").skip(1).filter_map(|s| s.split('"').next()).collect();
+    assert_eq!(links.iter().filter(|l| l.ends_with("/viewer.html")).count(), 2, "{page}");
+    for link in &links {
+        assert!(dir.path().join("kept").join(link).is_file(), "study.html links a missing {link}");
+    }
+    assert!(page.contains("<svg") && page.contains("closest approach"), "the histograms are inline");
+    let worst = links[0].trim_end_matches("/viewer.html").trim_start_matches("rollout-");
+    let replay = study(&at("replay"), &["--replay", worst]);
+    assert!(replay.status.success(), "{}", stderr(&replay));
+    let replayed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("replay/summary.json")).unwrap()).unwrap();
+    let kept_run: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join(format!("kept/rollout-{worst}/summary.json"))).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(replayed["min_pair_distance"], kept_run["min_pair_distance"]);
+    assert!(dir.path().join("replay/viewer.html").is_file());
     let merged = swarm_rmp(&["merge", &at("shard1"), &at("shard0"), "--out", &at("merged")]);
     assert!(merged.status.success(), "{}", stderr(&merged));
     assert_eq!(std::fs::read_to_string(dir.path().join("merged/rollouts.csv")).unwrap(), csv);
@@ -614,6 +636,8 @@ fn montecarlo_writes_its_results_and_its_shards_merge_into_the_same() {
         (&["--shard", "2/2"][..], "0 <= K < N"),
         (&["--backend", "reference"][..], "batched"),
         (&["--rollouts", "0"][..], "--rollouts"),
+        (&["--replay", "6"][..], "6 is not one of the study's 6 rollouts"),
+        (&["--replay", "1", "--keep", "2"][..], "cannot be used with"),
         (&["--layout-seed", "2"][..], "--layout-seed applies to: circle-swap, random-goals"),
     ] {
         let o = study(&at("bad"), extra);

@@ -61,6 +61,39 @@ fn a_rollout_is_the_same_whatever_the_batch_and_when_repeated() {
 }
 
 #[test]
+fn a_replayed_rollout_is_the_batch_rollout_bit_for_bit_on_both_backends() {
+    // Every randomization is on (the sensing noise too, drawn by the rollout's index), and the
+    // batches of 5 put rollouts 7 and 11 at other places of later batches than their own alone.
+    let s = goal_swap();
+    for backend in [Backend::Cpu, Backend::Gpu] {
+        let st = study(&s, 12, backend, 3.0, Some(5));
+        let results = run(&st);
+        for r in [0, 7, 11] {
+            let (drawn, replay) = st.replay(r).unwrap();
+            let (row, m) = (&results.rows[r as usize], &replay.metrics);
+            let bits = |v: Option<f64>| v.map(f64::to_bits);
+            let pairs = [
+                ("closest approach", m.min_pair_distance, row.min_pair_distance),
+                ("final goal error", m.final_goal_error, row.final_goal_error),
+                ("goals reached", m.goals_reached, row.goals_reached),
+                ("time to goals", m.time_to_goals, row.time_to_goals),
+                ("Lyapunov increase", m.lyapunov_max_increase, row.lyapunov_max_increase),
+            ];
+            for (name, replayed, batched) in pairs {
+                assert_eq!(bits(replayed), bits(batched), "{backend} rollout {r}: {name} {replayed:?} vs {batched:?}");
+            }
+            assert_eq!(m.collisions, row.collisions);
+            // The replay starts from the rollout's drawn state, not the base scenario's.
+            assert_eq!(replay.samples[0].q, drawn.positions);
+            assert_ne!(drawn.positions, s.positions);
+            assert!(replay.samples.len() > 100, "every state is kept");
+        }
+        let outside = st.replay(12).unwrap_err().to_string();
+        assert!(outside.contains("12 is not one of the study's 12 rollouts"), "{outside}");
+    }
+}
+
+#[test]
 fn shards_merged_are_the_unsharded_run() {
     let s = goal_swap();
     let whole = run(&study(&s, 10, Backend::Cpu, 2.0, None));

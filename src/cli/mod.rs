@@ -158,6 +158,15 @@ enum Command {
         /// Seed of a sized built-in's random layout (random-goals) [default: 1].
         #[arg(long)]
         layout_seed: Option<u64>,
+        /// Keep the K worst rollouts (failures, then the closest approaches, then the largest
+        /// goal errors), each rerun into its own directory with its viewer, linked from
+        /// study.html.
+        #[arg(long, value_name = "K", default_value_t = 0)]
+        keep: usize,
+        /// Rerun only rollout R of the study, the same bit for bit, into a run directory
+        /// [default: out/NAME-rollout-R].
+        #[arg(long, value_name = "R", conflicts_with_all = ["shard", "keep"])]
+        replay: Option<u32>,
         #[command(flatten)]
         settings: SettingsArgs,
     },
@@ -360,6 +369,8 @@ pub fn main() -> Result<()> {
             quiet,
             robots,
             layout_seed,
+            keep,
+            replay,
             settings,
         } => {
             let request = montecarlo::Request {
@@ -378,6 +389,9 @@ pub fn main() -> Result<()> {
                 batch,
                 out,
                 quiet,
+                keep,
+                replay,
+                sizes: (robots, layout_seed),
             };
             writeln!(stdout, "{}", montecarlo::run(request)?).map_err(io_error)?;
         }

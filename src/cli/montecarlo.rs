@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use swarm_rmp::montecarlo::{Results, Study};
+use swarm_rmp::montecarlo::page::{study_html, Kept};
+use swarm_rmp::montecarlo::{worst, Results, Study};
+use swarm_rmp::outputs::{self, files as output, RunOutputs};
 use swarm_rmp::scenario::RunOptions;
 use swarm_rmp::{Error, Result, Scenario};
-
-use swarm_rmp::outputs::files as output;
 
 /// `K/N` of `--shard`.
 pub fn parse_shard(text: &str) -> std::result::Result<(u32, u32), String> {
@@ -34,6 +34,12 @@ pub struct Request {
     pub batch: Option<usize>,
     pub out: Option<PathBuf>,
     pub quiet: bool,
+    /// Keep the trajectories of this many of the worst rollouts ([`worst`]).
+    pub keep: usize,
+    /// Rerun only this rollout, writing its run directory.
+    pub replay: Option<u32>,
+    /// The sized built-in's robots and layout seed, as a run's summary records them.
+    pub sizes: (Option<usize>, Option<u64>),
 }
 
 /// Runs `request`, writes its results and returns its summary as JSON.
@@ -56,6 +62,15 @@ pub fn run(request: Request) -> Result<String> {
         options: request.options,
         batch: request.batch,
     };
+    if let Some(r) = request.replay {
+        let dir =
+            request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-rollout-{r}", scenario.name)));
+        output::check_writable(&dir)?;
+        let outputs = replay(&study, r, request.sizes)?;
+        output::write_all(&dir, &outputs.files)?;
+        eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png,viewer.html}}", dir.display());
+        return Ok(outputs.summary);
+    }
     let dir = request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-montecarlo", scenario.name)));
     output::check_writable(&dir)?;
     let stop = Arc::new(AtomicBool::new(false));
@@ -81,7 +96,31 @@ pub fn run(request: Request) -> Result<String> {
             shard.len()
         );
     }
-    write(&dir, &results)
+    let mut kept = Vec::new();
+    for row in worst(&results.rows, request.keep) {
+        let name = format!("rollout-{}", row.index);
+        let place = match &row.failure {
+            Some(_) => Err("it failed in the study".to_string()),
+            None => match replay(&study, row.index, request.sizes) {
+                Ok(outputs) => output::write_all(&dir.join(&name), &outputs.files).map(|_| name),
+                Err(e) => Err(e),
+            }
+            .map_err(|e| e.to_string()),
+        };
+        if let Err(why) = &place {
+            eprintln!("warning: rollout {} was not kept: {why}", row.index);
+        }
+        kept.push(Kept { row: row.clone(), dir: place });
+    }
+    write(&dir, &results, &kept)
+}
+
+/// Rollout `r` of `study` rerun alone, as a run's outputs.
+fn replay(study: &Study, r: u32, (robots, seed): (Option<usize>, Option<u64>)) -> Result<RunOutputs> {
+    let started = std::time::Instant::now();
+    let (scenario, run) = study.replay(r)?;
+    let overrides = outputs::overrides(&study.options, robots, seed);
+    RunOutputs::new(&scenario, &study.options, overrides, &run, started.elapsed().as_secs_f64())
 }
 
 /// Merges the results in `dirs` into `out`; returns the merged summary as JSON.
@@ -96,12 +135,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String> {
         );
     }
     output::check_writable(out)?;
-    write(out, &merged)
+    write(out, &merged, &[])
 }
 
-fn write(dir: &Path, results: &Results) -> Result<String> {
-    let files = results.files()?;
+/// The study's files and its `study.html` with its `kept` rollouts.
+fn write(dir: &Path, results: &Results, kept: &[Kept]) -> Result<String> {
+    let mut files = results.files()?;
+    files.push(("study.html", study_html(results, kept).into_bytes()));
     output::write_all(dir, &files)?;
-    eprintln!("wrote {}/{{rollouts.csv,summary.json,histograms.svg}}", dir.display());
+    eprintln!("wrote {}/{{rollouts.csv,summary.json,histograms.svg,study.html}}", dir.display());
     Ok(serde_json::to_string(&results.summary).expect("a summary serializes"))
 }

@@ -6,11 +6,14 @@
 //! study's statistics ([`summary`]), and written out or merged from shards ([`results`]).
 
 pub mod draw;
+pub mod page;
+pub mod replay;
 pub mod results;
 pub mod row;
 pub mod run;
 pub mod summary;
 
+pub use replay::worst;
 pub use results::Results;
 pub use row::Row;
 pub use run::{Study, PIECE};

@@ -9,6 +9,7 @@ use super::row::{self, Row};
 use super::summary::{Identity, Summary};
 use crate::error::{Error, Result};
 use crate::plot::{histograms_svg, Histogram};
+use crate::sim::GOAL_REACHED;
 
 /// A study's rows and summary.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,7 +45,8 @@ impl Results {
     }
 
     /// The histograms of the closest approach (the safety distance marked), the final goal
-    /// error and the time to the goals, over the rollouts that did not fail.
+    /// error (the 0.05 m of "reached" marked) and the time to the goals, over the rollouts that
+    /// did not fail.
     pub fn histograms(&self) -> String {
         let kept = || self.rows.iter().filter(|r| r.failure.is_none());
         let panel = |name: &str, values: Vec<f64>, mark| Histogram { name: name.into(), values, mark };
@@ -66,7 +68,11 @@ impl Results {
                     kept().filter_map(|r| r.min_pair_distance).collect(),
                     s.identity.safety_distance.map(|d| (d, format!("safety distance {d} m"))),
                 ),
-                panel("final goal error (m)", kept().filter_map(|r| r.final_goal_error).collect(), None),
+                panel(
+                    "final goal error (m)",
+                    kept().filter_map(|r| r.final_goal_error).collect(),
+                    Some((GOAL_REACHED, format!("reached: {GOAL_REACHED} m"))),
+                ),
                 panel("time to goals (s)", kept().filter_map(|r| r.time_to_goals).collect(), None),
             ],
         )

@@ -279,7 +279,7 @@ impl Study<'_> {
 
 impl Row {
     /// A row with nothing but its index.
-    fn empty(index: u32) -> Row {
+    pub(crate) fn empty(index: u32) -> Row {
         Row {
             index,
             parameters: Vec::new(),

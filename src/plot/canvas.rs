@@ -151,6 +151,16 @@ impl Canvas {
     /// A line of text at `at` (its baseline), `size` pixels high, optionally rotated by
     /// `degrees` about `at`.
     pub fn text(&mut self, at: (f64, f64), size: f64, anchor: Anchor, degrees: f64, content: &str) {
+        self.text_with(at, size, anchor, degrees, content, "");
+    }
+
+    /// Horizontal text with a white halo, legible over bars and lines.
+    pub fn text_on_white(&mut self, at: (f64, f64), size: f64, anchor: Anchor, content: &str) {
+        let halo = " stroke=\"#ffffff\" stroke-width=\"3\" stroke-linejoin=\"round\" paint-order=\"stroke\"";
+        self.text_with(at, size, anchor, 0.0, content, halo);
+    }
+
+    fn text_with(&mut self, at: (f64, f64), size: f64, anchor: Anchor, degrees: f64, content: &str, extra: &str) {
         let anchor = match anchor {
             Anchor::Start => "start",
             Anchor::Middle => "middle",
@@ -161,7 +171,7 @@ impl Canvas {
             if degrees != 0.0 { format!(" transform=\"rotate({} {x} {y})\"", number(degrees)) } else { String::new() };
         writeln!(
             self.text,
-            "<text x=\"{x}\" y=\"{y}\" font-size=\"{}\" text-anchor=\"{anchor}\" fill=\"#222222\"{rotate}>{}</text>",
+            "<text x=\"{x}\" y=\"{y}\" font-size=\"{}\" text-anchor=\"{anchor}\" fill=\"#222222\"{rotate}{extra}>{}</text>",
             number(size),
             escape(content)
         )
@@ -199,7 +209,8 @@ fn point_list(points: &[(f64, f64)]) -> String {
     s
 }
 
-fn escape(text: &str) -> String {
+/// `text` as XML and HTML character data.
+pub(crate) fn escape(text: &str) -> String {
     text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 

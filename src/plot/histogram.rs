@@ -54,6 +54,19 @@ fn tail(values: &[f64]) -> (Vec<f64>, Option<(usize, f64)>) {
     (sorted, Some((beyond, last)))
 }
 
+/// The span of a panel's axis over its `shown` values (sorted), and whether `mark` is on it: a
+/// mark within half the values' span of them widens the axis to it; one farther off (a safety
+/// distance far below every closest approach) would squeeze the data into a corner, so the
+/// axis keeps to the data and the mark is named at its edge.
+fn axis_range(shown: &[f64], mark: Option<f64>) -> (f64, f64, bool) {
+    let (lo, hi) = (shown[0], shown[shown.len() - 1]);
+    let span = (hi - lo).max(lo.abs() * 0.1).max(f64::MIN_POSITIVE);
+    match mark {
+        Some(m) if m >= lo - 0.5 * span && m <= hi + 0.5 * span => (lo.min(m), hi.max(m), true),
+        _ => (lo, hi, false),
+    }
+}
+
 /// The figure as SVG, `title` above its panels.
 pub fn histograms_svg(title: &str, panels: &[Histogram]) -> String {
     let width = LEFT + panels.len() as f64 * (PANEL + GAP);
@@ -78,7 +91,7 @@ pub fn histograms_svg(title: &str, panels: &[Histogram]) -> String {
             let note = format!("{count} beyond, up to {largest:.3}");
             canvas.text((left + PANEL - 6.0, TOP + 16.0), 12.0, Anchor::End, 0.0, &note);
         }
-        let (lo, hi) = shown.iter().chain(&mark).fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        let (lo, hi, mark_on_axis) = axis_range(&shown, mark);
         let edges = edges(lo, hi, shown.len());
         let (x0, x1, width) = (edges[0], *edges.last().expect("two edges"), edges[1] - edges[0]);
         let mut counts = vec![0usize; edges.len() - 1];
@@ -106,11 +119,26 @@ pub fn histograms_svg(title: &str, panels: &[Histogram]) -> String {
             canvas.polyline(&[(px(x), TOP + HEIGHT), (px(x), TOP + HEIGHT + 5.0)], Paint::line(INK, 1.0));
             canvas.text((px(x), TOP + HEIGHT + 19.0), 12.0, Anchor::Middle, 0.0, &tick_label(x, x_step));
         }
-        if let Some((at, label)) = &h.mark {
-            canvas.polyline(&[(px(*at), TOP), (px(*at), TOP + HEIGHT)], Paint::line(MARK, 1.8).dashed());
-            canvas.text((px(*at) + 5.0, TOP + 16.0), 12.0, Anchor::Start, 0.0, label);
-        }
         canvas.polygon(&frame, Paint::line(INK, 1.0));
+        // The mark above the bars and the frame, its label on a white ground; off the axis,
+        // named at the edge it lies beyond.
+        match &h.mark {
+            Some((at, label)) if mark_on_axis => {
+                canvas.polyline(&[(px(*at), TOP), (px(*at), TOP + HEIGHT)], Paint::line(MARK, 2.0).dashed());
+                let (anchor, dx) =
+                    if px(*at) > left + PANEL * 0.6 { (Anchor::End, -5.0) } else { (Anchor::Start, 5.0) };
+                // Below the tail's note in the corner.
+                canvas.text_on_white((px(*at) + dx, TOP + 34.0), 12.0, anchor, label);
+            }
+            Some((at, label)) if *at < x0 => {
+                canvas.text_on_white((left + 6.0, TOP + 16.0), 12.0, Anchor::Start, &format!("\u{2190} {label}"));
+            }
+            Some((_, label)) => {
+                let note = format!("{label} \u{2192}");
+                canvas.text_on_white((left + PANEL - 6.0, TOP + 34.0), 12.0, Anchor::End, &note);
+            }
+            None => {}
+        }
     }
     canvas.finish()
 }
@@ -149,5 +177,20 @@ mod tests {
         let (shown, beyond) = tail(&values);
         assert_eq!((shown.len(), beyond), (191, Some((11, 60.0))));
         assert_eq!(tail(&values[..200]).1, None);
+    }
+
+    #[test]
+    fn a_far_mark_leaves_the_axis_to_the_data_and_is_named_at_its_edge() {
+        // Closest approaches 0.26–0.28 m against a safety distance of 0.18 m: the axis keeps to
+        // the data (the data would otherwise fill its right fifth).
+        assert_eq!(axis_range(&[0.26, 0.27, 0.28], Some(0.18)), (0.26, 0.28, false));
+        // A mark within half the data's span of them is on the axis.
+        assert_eq!(axis_range(&[0.20, 0.30], Some(0.16)), (0.16, 0.30, true));
+        assert_eq!(axis_range(&[0.01, 0.09], Some(0.05)), (0.01, 0.09, true));
+        let panel = |mark| Histogram { name: "closest approach (m)".into(), values: vec![0.26, 0.28], mark };
+        let svg = histograms_svg("t", &[panel(Some((0.18, "safety distance 0.18 m".into())))]);
+        assert!(svg.contains("\u{2190} safety distance 0.18 m") && !svg.contains(">0.18<"), "{svg}");
+        let near = histograms_svg("t", &[panel(Some((0.25, "d_S".into())))]);
+        assert!(near.contains("stroke-dasharray") && near.contains("paint-order=\"stroke\""), "{near}");
     }
 }

@@ -24,6 +24,7 @@ use axes::Panel;
 use canvas::{Anchor, Canvas, Colour, Paint};
 
 pub use animation::gif;
+pub(crate) use canvas::escape;
 pub use decimate::decimate;
 pub use histogram::{histograms_svg, Histogram};
 pub(crate) use parts::{parts, Parts};

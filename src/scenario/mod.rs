@@ -470,7 +470,7 @@ impl Scenario {
     /// The first time among the run's kept states (trajectory and plot track) at which every
     /// goal leaf's robot was within [`crate::sim::GOAL_REACHED`] of its goal; `None` if never,
     /// without goals, or where a goal cycles (it has no single place to reach).
-    fn time_to_goals(&self, run: &Run) -> Option<f64> {
+    pub(crate) fn time_to_goals(&self, run: &Run) -> Option<f64> {
         let team = self.team()?;
         let goals = self.goals();
         if goals.is_empty() || goals.iter().any(|(_, g)| matches!(g, Goal::Cycle { .. })) {

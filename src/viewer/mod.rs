@@ -72,11 +72,7 @@ pub fn html(scenario: &Scenario, title: &str, samples: &[Sample], summary: &Valu
     let frames = Frames::new(samples, dim, robots, &extra);
     let data = data(&frames, &parts, title, samples, summary);
     let text = serde_json::to_string(&data).expect("a JSON value serializes").replace("</", "<\\/");
-    TEMPLATE.replace("{{TITLE}}", &escape(title)).replace("{{DATA}}", &text)
-}
-
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    TEMPLATE.replace("{{TITLE}}", &crate::plot::escape(title)).replace("{{DATA}}", &text)
 }
 
 /// The page's data: the frames, the scene's parts for the drawn robots, events and figures.
