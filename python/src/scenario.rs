@@ -300,6 +300,20 @@ impl RunResult {
         format!(r#"<iframe srcdoc="{escaped}" style="width: 100%; height: 640px; border: 0"></iframe>"#)
     }
 
+    /// The run as a matplotlib `FuncAnimation` of at most `frames` frames, `interval` ms apart,
+    /// with trails of `trail` frames, on `ax` (`swarm_rmp/animation.py`; needs matplotlib).
+    #[pyo3(signature = (frames = 200, interval = 40.0, trail = 20, ax = None))]
+    fn animate<'py>(
+        slf: &Bound<'py, Self>,
+        frames: i64,
+        interval: f64,
+        trail: usize,
+        ax: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let module = slf.py().import("swarm_rmp.animation")?;
+        module.getattr("animate")?.call1((slf, frames, interval, trail, ax))
+    }
+
     /// The files, by name, as bytes.
     fn files(&self) -> Vec<(&'static str, std::borrow::Cow<'_, [u8]>)> {
         self.files.iter().map(|(name, bytes)| (*name, std::borrow::Cow::Borrowed(bytes.as_slice()))).collect()

@@ -48,3 +48,24 @@ def test_settings_are_checked_by_name():
         s.run(integrator="leapfrog")
     with pytest.raises(ValueError, match="invalid every"):
         s.run(every=0)
+
+
+def test_animate_plays_the_kept_states_in_the_plot_s_colours(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.animation import FuncAnimation
+    from PIL import Image
+
+    run = Scenario.builtin("goal-swap-decentralized").run(duration=2.0, every=10)
+    anim = run.animate(frames=8, trail=3)
+    assert isinstance(anim, FuncAnimation)
+    anim.save(tmp_path / "run.gif", writer="pillow", fps=10)
+    with Image.open(tmp_path / "run.gif") as gif:
+        assert gif.n_frames == 8
+    # After the last frame the dots sit at the last kept positions, one colour per robot.
+    dots = anim._fig.axes[0].collections[-1]
+    np.testing.assert_array_equal(np.asarray(dots.get_offsets()), run.x[-1])
+    assert len({tuple(c) for c in dots.get_facecolors()}) == 3
+    assert "t = 2.00 s" in anim._fig.axes[0].get_title()
+    with pytest.raises(ValueError, match="invalid frames"):
+        run.animate(frames=0)
