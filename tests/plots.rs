@@ -38,6 +38,10 @@ fn every_builtin_is_drawn_small_smooth_and_in_team_colours() {
         let (scenario, svg) = figure(name);
         // The size bound for any built-in.
         assert!(svg.len() < 300_000, "{name}: the SVG is {} bytes", svg.len());
+        if *name == "two-teams" {
+            // Formations at five instants (`t = 0, 20, 40, 60, 80 s`).
+            assert!(texts(&svg).iter().any(|t| t.starts_with("t = 0, ") && t.matches(", ").count() == 4), "{svg}");
+        }
         // Paths at sub-pixel precision: some coordinate has a fractional part.
         let paths = attributes(&svg, "polyline", "points");
         assert!(paths.iter().any(|p| p.split([' ', ',']).any(|c| c.contains('.'))), "{name}: whole pixels only");
@@ -152,6 +156,23 @@ fn a_large_swarm_is_drawn_one_robot_in_k_and_renders() {
     let paths = svg.lines().filter(|l| l.starts_with("<polyline") && l.contains("stroke-width=\"1.6\"")).count();
     assert_eq!(paths, 1667);
     assert!(plot::png(&svg).is_ok());
+}
+
+#[test]
+fn circle_swap_at_its_default_size_is_drawn_within_the_bound_without_snapshots() {
+    // 250 robots over the built-in's 48 s: its markers are grouped by colour, its goals one
+    // shape used 250 times, and a swarm has no positions at the instants between.
+    let scenario = Scenario::find_sized("circle-swap", None, None).unwrap();
+    let run = scenario.run(&RunOptions::default(), |_| {}).unwrap();
+    let svg = plot::svg(&scenario, "decentralized", &run.track);
+    assert!(svg.len() < 300_000, "circle-swap: the SVG is {} bytes", svg.len());
+    assert_eq!(svg.matches("<use href=\"#goal\"").count(), 250);
+    assert_eq!(svg.matches("<polygon id=\"goal\"").count(), 1);
+    assert!(!texts(&svg).iter().any(|t| t.starts_with("t = ")), "a swarm's legend lists no instants");
+    // Starts and ends: a circle per robot each, in groups of one paint.
+    assert!(svg.matches("<circle ").count() >= 500);
+    let painted = svg.lines().filter(|l| l.starts_with("<circle ") && l.contains("fill=")).count();
+    assert!(painted < 10, "{painted} circles carry a paint of their own (only the legend's should)");
 }
 
 #[test]

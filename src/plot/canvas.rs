@@ -57,6 +57,20 @@ impl Paint {
     }
 
     fn attributes(&self) -> String {
+        self.attributes_with(" opacity")
+    }
+
+    /// The attributes of a group of elements each painted so: the opacity as fill and stroke
+    /// opacities, which apply to each element (a group's `opacity` would flatten its overlaps).
+    fn group_attributes(&self) -> String {
+        let mut a = self.attributes_with(" fill-opacity");
+        if self.opacity < 1.0 && self.stroke.is_some() {
+            write!(a, " stroke-opacity=\"{}\"", number(self.opacity)).unwrap();
+        }
+        a
+    }
+
+    fn attributes_with(&self, opacity: &str) -> String {
         let mut a = format!(" fill=\"{}\"", self.fill.map_or("none".to_string(), |c| c.to_string()));
         if let Some((colour, width)) = self.stroke {
             write!(a, " stroke=\"{colour}\" stroke-width=\"{}\"", number(width)).unwrap();
@@ -66,7 +80,7 @@ impl Paint {
             a.push_str(" stroke-dasharray=\"5 4\"");
         }
         if self.opacity < 1.0 {
-            write!(a, " opacity=\"{}\"", number(self.opacity)).unwrap();
+            write!(a, "{opacity}=\"{}\"", number(self.opacity)).unwrap();
         }
         a
     }
@@ -84,6 +98,8 @@ pub enum Anchor {
 pub struct Canvas {
     text: String,
     clips: usize,
+    /// The ids of the shapes defined so far ([`Canvas::shapes`]).
+    defined: Vec<String>,
 }
 
 impl Canvas {
@@ -98,7 +114,7 @@ impl Canvas {
         )
         .unwrap();
         writeln!(text, "<rect width=\"{w}\" height=\"{h}\" fill=\"#ffffff\"/>").unwrap();
-        Canvas { text, clips: 0 }
+        Canvas { text, clips: 0, defined: Vec::new() }
     }
 
     /// Starts a group clipped to the rectangle `(x, y, width, height)`; close it with [`Canvas::end_group`].
@@ -146,6 +162,37 @@ impl Canvas {
             paint.attributes()
         )
         .unwrap();
+    }
+
+    /// Circles of `radius` pixels at `centres`, all painted alike: one group, the paint written
+    /// once (a swarm's thousands of markers).
+    pub fn circles(&mut self, centres: &[(f64, f64)], radius: f64, paint: Paint) {
+        if centres.is_empty() {
+            return;
+        }
+        writeln!(self.text, "<g{}>", paint.group_attributes()).unwrap();
+        let r = number(radius);
+        for c in centres {
+            writeln!(self.text, "<circle cx=\"{}\" cy=\"{}\" r=\"{r}\"/>", number(c.0), number(c.1)).unwrap();
+        }
+        self.text.push_str("</g>\n");
+    }
+
+    /// Copies of the closed polygon `shape` (points about the origin) at `centres`, all painted
+    /// alike: the shape defined once (its first use names it `id`), each copy a `<use>`.
+    pub fn shapes(&mut self, id: &str, shape: &[(f64, f64)], centres: &[(f64, f64)], paint: Paint) {
+        if centres.is_empty() || shape.len() < 3 {
+            return;
+        }
+        if !self.defined.iter().any(|d| d == id) {
+            writeln!(self.text, "<defs><polygon id=\"{id}\" points=\"{}\"/></defs>", point_list(shape)).unwrap();
+            self.defined.push(id.to_string());
+        }
+        writeln!(self.text, "<g{}>", paint.group_attributes()).unwrap();
+        for c in centres {
+            writeln!(self.text, "<use href=\"#{id}\" x=\"{}\" y=\"{}\"/>", number(c.0), number(c.1)).unwrap();
+        }
+        self.text.push_str("</g>\n");
     }
 
     /// A line of text at `at` (its baseline), `size` pixels high, optionally rotated by

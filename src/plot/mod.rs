@@ -149,8 +149,11 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         }
     }
     let last = track.last().map_or(0.0, |s| s.t);
-    let snapshots = (0..SNAPSHOTS)
-        .map(|k| last * k as f64 / (SNAPSHOTS - 1) as f64)
+    // A swarm's positions at instants between start and end would bury its paths: its figure
+    // has its starts and ends, and the time series below it tell the rest.
+    let instants = if scenario.robots() > series::SWARM { 0 } else { SNAPSHOTS };
+    let snapshots = (0..instants)
+        .map(|k| last * k as f64 / (instants - 1) as f64)
         .map(|t| {
             (0..track.len()).min_by(|&a, &b| (track[a].t - t).abs().total_cmp(&(track[b].t - t).abs())).unwrap_or(0)
         })
@@ -202,14 +205,26 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
         canvas.polyline(&points, Paint::line(GREY, 1.2).dashed());
     }
     let colour = |r: usize| scene.colours[r];
+    // Markers are drawn a colour at a time, each colour's markers in one group.
+    let by_colour = |points: &mut dyn Iterator<Item = (usize, (f64, f64))>| {
+        let mut groups: Vec<(Colour, Vec<(f64, f64)>)> = Vec::new();
+        for (r, p) in points {
+            match groups.iter_mut().find(|(c, _)| *c == colour(r)) {
+                Some((_, g)) => g.push(p),
+                None => groups.push((colour(r), vec![p])),
+            }
+        }
+        groups
+    };
+    let last = scene.snapshots.len().saturating_sub(1).max(1);
     for (k, &s) in scene.snapshots.iter().enumerate() {
-        let shade = 0.25 + 0.75 * k as f64 / (SNAPSHOTS - 1) as f64;
+        let shade = 0.25 + 0.75 * k as f64 / last as f64;
         for &(i, j) in &scene.edges {
             let ends = [at(s, i), at(s, j)];
             canvas.polyline(&ends, Paint::line(colour(i).darker(0.35), 1.4).opacity(shade));
         }
-        for r in scene.drawn() {
-            canvas.circle(at(s, r), 2.3, Paint::filled(colour(r).darker(0.35)).opacity(shade));
+        for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(s, r)))) {
+            canvas.circles(&points, 2.3, Paint::filled(c.darker(0.35)).opacity(shade));
         }
     }
     for r in scene.drawn() {
@@ -219,17 +234,19 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
     }
     let end = scene.track.len().saturating_sub(1);
     if let Some(ds) = scene.safety_distance {
-        for r in scene.drawn() {
-            canvas.circle(at(end, r), ds / 2.0 * panel.scale(), Paint::filled(colour(r)).opacity(0.18));
+        for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(end, r)))) {
+            canvas.circles(&points, ds / 2.0 * panel.scale(), Paint::filled(c).opacity(0.18));
         }
     }
     // Goals under the starts and ends, which a goal often coincides with (a swap's antipode).
-    for (r, p) in &scene.goal_points {
-        canvas.polygon(&star(on_page(p), 7.5), Paint::filled(colour(*r)).outlined(INK, 0.8));
+    for (c, points) in by_colour(&mut scene.goal_points.iter().map(|(r, p)| (*r, on_page(p)))) {
+        canvas.shapes("goal", &star((0.0, 0.0), 7.5), &points, Paint::filled(c).outlined(INK, 0.8));
     }
-    for r in scene.drawn() {
-        canvas.circle(at(0, r), 4.5, Paint::filled(Colour(255, 255, 255)).outlined(colour(r), 1.7));
-        canvas.circle(at(end, r), 3.6, Paint::filled(colour(r)).outlined(Colour(255, 255, 255), 0.8));
+    for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(0, r)))) {
+        canvas.circles(&points, 4.5, Paint::filled(Colour(255, 255, 255)).outlined(c, 1.7));
+    }
+    for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(end, r)))) {
+        canvas.circles(&points, 3.6, Paint::filled(c).outlined(Colour(255, 255, 255), 0.8));
     }
     canvas.end_group();
 }
@@ -286,8 +303,10 @@ fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
     }
     let times: Vec<String> = scene.snapshots.iter().map(|&s| canvas::number(scene.track[s].t)).collect();
     let what = if scene.edges.is_empty() { "positions" } else { "formations" };
-    lines.push((Swatch::Snapshot, format!("{what}, light to dark, at")));
-    lines.push((Swatch::None, format!("t = {} s", times.join(", "))));
+    if !times.is_empty() {
+        lines.push((Swatch::Snapshot, format!("{what}, light to dark, at")));
+        lines.push((Swatch::None, format!("t = {} s", times.join(", "))));
+    }
     if let Some(ds) = scene.safety_distance {
         lines.push((Swatch::Safety, format!("safety disc at the end, {} m across", canvas::number(ds))));
     }
