@@ -39,6 +39,10 @@ fn every_builtin_is_drawn_small_smooth_and_in_team_colours() {
         // The issue's size bound for any built-in.
         assert!(svg.len() < 300_000, "{name}: the SVG is {} bytes", svg.len());
         if *name == "two-teams" {
+            // The two leaders cycle through the same two points: each point has both colours'
+            // stars, the later one nested smaller on top (the orange hid the blue).
+            assert_eq!(svg.matches("<use href=\"#goal0\"").count(), 2, "{svg}");
+            assert_eq!(svg.matches("<use href=\"#goal1\"").count(), 2, "{svg}");
             // Formations at five instants (`t = 0, 20, 40, 60, 80 s`).
             assert!(texts(&svg).iter().any(|t| t.starts_with("t = 0, ") && t.matches(", ").count() == 4), "{svg}");
         }
@@ -166,8 +170,8 @@ fn circle_swap_at_its_default_size_is_drawn_within_the_bound_without_snapshots()
     let run = scenario.run(&RunOptions::default(), |_| {}).unwrap();
     let svg = plot::svg(&scenario, "decentralized", &run.track);
     assert!(svg.len() < 300_000, "circle-swap: the SVG is {} bytes", svg.len());
-    assert_eq!(svg.matches("<use href=\"#goal\"").count(), 250);
-    assert_eq!(svg.matches("<polygon id=\"goal\"").count(), 1);
+    assert_eq!(svg.matches("<use href=\"#goal0\"").count(), 250);
+    assert_eq!(svg.matches("<polygon id=\"goal").count(), 1, "no two goals coincide");
     assert!(!texts(&svg).iter().any(|t| t.starts_with("t = ")), "a swarm's legend lists no instants");
     // Starts and ends: a circle per robot each, in groups of one paint.
     assert!(svg.matches("<circle ").count() >= 500);

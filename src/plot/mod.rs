@@ -239,8 +239,20 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
         }
     }
     // Goals under the starts and ends, which a goal often coincides with (a swap's antipode).
-    for (c, points) in by_colour(&mut scene.goal_points.iter().map(|(r, p)| (*r, on_page(p)))) {
-        canvas.shapes("goal", &star((0.0, 0.0), 7.5), &points, Paint::filled(c).outlined(INK, 0.8));
+    // Goals of several robots at one place (two leaders cycling through the same points) are
+    // nested, each later one smaller and on top, so that every robot's colour shows.
+    let mut levels: Vec<Vec<(usize, (f64, f64))>> = Vec::new();
+    for (k, (r, p)) in scene.goal_points.iter().enumerate() {
+        let q = on_page(p);
+        let under = scene.goal_points[..k].iter().filter(|(_, o)| distance(on_page(o), q) < 3.0).count();
+        levels.resize(levels.len().max(under + 1), Vec::new());
+        levels[under].push((*r, q));
+    }
+    for (level, goals) in levels.into_iter().enumerate() {
+        let shape = star((0.0, 0.0), 7.5 * 0.6f64.powi(level as i32));
+        for (c, points) in by_colour(&mut goals.into_iter()) {
+            canvas.shapes(&format!("goal{level}"), &shape, &points, Paint::filled(c).outlined(INK, 0.8));
+        }
     }
     for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(0, r)))) {
         canvas.circles(&points, 4.5, Paint::filled(Colour(255, 255, 255)).outlined(c, 1.7));
@@ -249,6 +261,10 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
         canvas.circles(&points, 3.6, Paint::filled(c).outlined(Colour(255, 255, 255), 0.8));
     }
     canvas.end_group();
+}
+
+fn distance(a: (f64, f64), b: (f64, f64)) -> f64 {
+    (a.0 - b.0).hypot(a.1 - b.1)
 }
 
 /// The five-pointed star marking a goal, `size` pixels from centre to tip.
