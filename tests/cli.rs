@@ -377,6 +377,38 @@ fn bench_rejects_swarms_it_cannot_build_as_asked() {
 }
 
 #[test]
+fn a_run_says_its_outcome_and_names_a_jam_but_not_a_short_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        let out = dir.path().join("run");
+        let mut all = vec!["run"];
+        all.extend(args);
+        all.extend(["--every", "100", "--out", out.to_str().unwrap()]);
+        let o = swarm_rmp(&all);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        stderr(&o)
+    };
+    // RVO2's Circle at 60 robots jams with the paper's leaves: said plainly, and named.
+    let jam = run(&["circle-swap", "--robots", "60", "--duration", "40"]);
+    assert!(jam.contains("0 of 60 robots home (0.0 %), no collision, closest approach 0.2"), "{jam}");
+    assert!(jam.contains("40 s simulated") && jam.contains("(d_S 0.18 m)"), "{jam}");
+    assert!(jam.contains("warning: jammed: 60 of 60 robots with goals are not home at the end"), "{jam}");
+    // The goal swap gets home: its time said, no warning.
+    let home = run(&["goal-swap-decentralized"]);
+    assert!(home.contains("3 of 3 robots home (100.0 %), all by ") && !home.contains("warning"), "{home}");
+    // Cycling goals are counted by the points reached.
+    let cycles = run(&["two-teams"]);
+    assert!(cycles.contains("goal points reached by 2 cycling robots"), "{cycles}");
+    // A run stopped after 2 s is short, not over-damped or jammed.
+    let short = run(&["random-goals", "--duration", "2"]);
+    assert!(!short.contains("warning"), "{short}");
+    // A duration the step does not divide is suggested to the step's digits.
+    let o =
+        swarm_rmp(&["run", "goal-swap-decentralized", "--dt", "0.03", "--out", dir.path().join("x").to_str().unwrap()]);
+    assert!(stderr(&o).contains("use --duration 20.01 or"), "{}", stderr(&o));
+}
+
+#[test]
 fn a_run_that_does_not_move_says_so() {
     // two-teams on the RMP-forest freezes (its stiff, strongly damped edges damp each robot's
     // own velocity): the run warns on stderr and in summary.json; a run that moves does not.

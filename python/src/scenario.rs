@@ -261,6 +261,9 @@ pub struct RunResult {
     /// What a user would otherwise miss about the run.
     #[pyo3(get)]
     warnings: Vec<String>,
+    /// The outcome in one line, as `swarm-rmp run` says it.
+    #[pyo3(get)]
+    outcome: String,
     files: Vec<(&'static str, Vec<u8>)>,
 }
 
@@ -278,6 +281,7 @@ impl RunResult {
             v: stack(&|s| s.qd.as_slice())?,
             summary: json(py, &outputs.summary)?,
             warnings: outputs.warnings,
+            outcome: outputs.outcome,
             files: outputs.files,
         })
     }

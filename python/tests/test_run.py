@@ -20,6 +20,9 @@ def test_run_summary_and_files_are_the_cli_s(cli, tmp_path, backend):
     for summary in (expected, run.summary):
         summary.pop("wall_seconds")
     assert run.summary == expected
+    # The outcome line the command prints.
+    assert run.outcome in err.splitlines()
+    assert "of 3 robots home" in run.outcome and run.outcome.endswith(", 1.5 s simulated"), run.outcome
     run.save(tmp_path / "py")
     for name in ("trajectory.csv", "plot.svg", "viewer.html"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name

@@ -497,6 +497,7 @@ pub fn main() -> Result<()> {
             files::write_all(&dir, &outputs.files)?;
             let summary = outputs.summary;
             writeln!(stdout, "{summary}").map_err(io_error)?;
+            eprintln!("{}", outputs.outcome);
             eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png,viewer.html}}", dir.display());
             if let Some(path) = gif {
                 let framework = scenario.framework_name(scenario.run_framework(&options)?);

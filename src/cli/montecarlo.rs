@@ -68,6 +68,7 @@ pub fn run(request: Request) -> Result<String> {
         output::check_writable(&dir)?;
         let outputs = replay(&study, r, request.sizes)?;
         output::write_all(&dir, &outputs.files)?;
+        eprintln!("rollout {r}: {}", outputs.outcome);
         eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png,viewer.html}}", dir.display());
         return Ok(outputs.summary);
     }
@@ -143,6 +144,16 @@ fn write(dir: &Path, results: &Results, kept: &[Kept]) -> Result<String> {
     let mut files = results.files()?;
     files.push(("study.html", study_html(results, kept).into_bytes()));
     output::write_all(dir, &files)?;
+    let st = &results.summary.statistics;
+    eprintln!(
+        "{} rollouts: {:.1} % succeeded (95 % Wilson {:.1}\u{2013}{:.1} %), {:.1} % collided, {} failed",
+        st.rollouts,
+        100.0 * st.success_probability,
+        100.0 * st.success_ci95[0],
+        100.0 * st.success_ci95[1],
+        100.0 * st.collision_probability,
+        st.failures
+    );
     eprintln!("wrote {}/{{rollouts.csv,summary.json,histograms.svg,study.html}}", dir.display());
     Ok(serde_json::to_string(&results.summary).expect("a summary serializes"))
 }

@@ -18,6 +18,8 @@ pub struct RunOutputs {
     pub files: Vec<(&'static str, Vec<u8>)>,
     /// What a user would otherwise miss about the run (also in the summary).
     pub warnings: Vec<String>,
+    /// The outcome in one line ([`text::outcome`]).
+    pub outcome: String,
 }
 
 /// The flags a run was given, as `summary.json` records them under `"overrides"`: `robots`
@@ -75,6 +77,6 @@ impl RunOutputs {
             ("plot.png", png.bytes),
             ("viewer.html", viewer.into_bytes()),
         ];
-        Ok(Self { summary, files, warnings })
+        Ok(Self { summary, files, warnings, outcome: text::outcome(scenario, run, &config) })
     }
 }

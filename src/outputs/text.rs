@@ -112,3 +112,44 @@ pub fn summary_value(summary: &Summary) -> serde_json::Value {
     });
     summary
 }
+
+/// The run's outcome in one line, as a user reads it after the run: robots home (or goal
+/// points reached, for cycling goals), collisions, the closest approach against `d_S`, and
+/// the time simulated. For example `12 of 250 robots home (4.8 %), no collision, closest
+/// approach 0.258 m (d_S 0.18 m), 60 s simulated`.
+pub fn outcome(scenario: &Scenario, run: &Run, config: &SimConfig) -> String {
+    let m = &run.metrics;
+    let goals = scenario.goals();
+    let cycling = goals.iter().filter(|(_, g)| matches!(g, crate::goal::Goal::Cycle { .. })).count();
+    let mut parts = Vec::new();
+    if cycling > 0 {
+        parts.push(format!("{} goal points reached by {cycling} cycling robots", m.goal_advances));
+    }
+    let fixed = goals.len() - cycling;
+    if fixed > 0 {
+        let last = run.samples.last().expect("a run keeps its last state");
+        let errors = scenario.team().map_or_else(Vec::new, |t| t.goal_errors(&last.q, last.t));
+        let home = goals
+            .iter()
+            .zip(&errors)
+            .filter(|((_, g), &e)| !matches!(g, crate::goal::Goal::Cycle { .. }) && e <= crate::sim::GOAL_REACHED)
+            .count();
+        let mut home_text = format!("{home} of {fixed} robots home ({:.1} %)", 100.0 * home as f64 / fixed as f64);
+        if let Some(t) = m.time_to_goals {
+            home_text.push_str(&format!(", all by {t:.2} s"));
+        }
+        parts.push(home_text);
+    }
+    match m.collisions {
+        Some(0) => parts.push("no collision".into()),
+        Some(1) => parts.push("1 pair came inside its safety distance".into()),
+        Some(c) => parts.push(format!("{c} pairs came inside their safety distance")),
+        None => {}
+    }
+    if let Some(d) = m.min_pair_distance {
+        let against = scenario.safety_distance().map_or(String::new(), |s| format!(" (d_S {s} m)"));
+        parts.push(format!("closest approach {d:.3} m{against}"));
+    }
+    parts.push(format!("{} s simulated", crate::sim::time_to_step_digits(config.dt * m.steps as f64, config.dt)));
+    parts.join(", ")
+}

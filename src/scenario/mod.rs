@@ -310,18 +310,49 @@ impl Scenario {
             _ => return Vec::new(),
         };
         let d = self.dim;
+        let duration = last.t - first.t;
         let moved =
             (0..self.robots()).map(|r| (last.q.rows(r * d, d) - first.q.rows(r * d, d)).norm()).fold(0.0, f64::max);
-        let far =
-            self.goals().iter().map(|(r, g)| (first.q.rows(r * d, d) - g.position(first.t)).norm()).fold(0.0, f64::max);
-        if far >= 0.01 && moved < 0.01 * far {
-            vec![format!(
-                "the team barely moved: no robot went farther than {moved:.2e} m in {:.3} s, while a goal was {far:.3} m away; the leaves may over-damp the robots (in the RMP-forest, stiff and strongly damped edges damp each robot's own velocity)",
-                last.t - first.t
-            )]
-        } else {
-            Vec::new()
+        let speed = |r: usize| last.qd.rows(r * d, d).norm();
+        let fastest = (0..self.robots()).map(speed).fold(0.0, f64::max);
+        let goals = self.goals();
+        let far = goals.iter().map(|(r, g)| (first.q.rows(r * d, d) - g.position(first.t)).norm()).fold(0.0, f64::max);
+        // A team that is still speeding up at the end (its speed more than twice its mean
+        // speed over the run) was stopped early, not damped.
+        let accelerating = duration > 0.0 && fastest > 2.0 * moved / duration;
+        if far >= 0.01 && moved < 0.01 * far && !accelerating {
+            return vec![format!(
+                "the team barely moved: no robot went farther than {moved:.2e} m in {duration:.3} s, while a goal was {far:.3} m away; the leaves may over-damp the robots (in the RMP-forest, stiff and strongly damped edges damp each robot's own velocity)"
+            )];
         }
+        // A jam: robots with fixed goals not home at the end, slowing down, at a pace over the
+        // run's last quarter that would take them more than three runs to get there.
+        let fixed: Vec<(usize, DVector<f64>)> = goals
+            .iter()
+            .filter_map(|(r, g)| match g {
+                Goal::Fixed(p) => Some((*r, p.clone())),
+                _ => None,
+            })
+            .collect();
+        let error = |q: &DVector<f64>, r: usize, p: &DVector<f64>| (q.rows(r * d, d) - p).norm();
+        let away: Vec<&(usize, DVector<f64>)> =
+            fixed.iter().filter(|(r, p)| error(&last.q, *r, p) > crate::sim::GOAL_REACHED).collect();
+        let quarter = run.track.iter().rev().find(|s| s.t <= first.t + 0.75 * duration).unwrap_or(first);
+        let mean_error =
+            |q: &DVector<f64>| away.iter().map(|(r, p)| error(q, *r, p)).sum::<f64>() / away.len().max(1) as f64;
+        let (then, now) = (mean_error(&quarter.q), mean_error(&last.q));
+        let pace = (then - now) / (last.t - quarter.t).max(f64::MIN_POSITIVE);
+        let earlier = (mean_error(&first.q) - then) / (quarter.t - first.t).max(f64::MIN_POSITIVE);
+        let slowing = pace < earlier;
+        if !away.is_empty() && last.t > quarter.t && slowing && now > 3.0 * duration * pace {
+            return vec![format!(
+                "jammed: {} of {} robots with goals are not home at the end ({now:.2} m away on average), and over the run's last quarter they came {:.1e} m/s closer, too slowly to get there in three more such runs",
+                away.len(),
+                fixed.len(),
+                pace.max(0.0)
+            )];
+        }
+        Vec::new()
     }
 
     /// What the metrics of a run watch.
@@ -422,7 +453,7 @@ impl Scenario {
                 what: "duration".into(),
                 message: format!(
                     "{duration} s is not a whole number of steps of dt = {dt} s ({exact:.3} steps): use --duration {} or a dt that divides it",
-                    steps as f64 * dt
+                    crate::sim::time_to_step_digits(steps as f64 * dt, dt)
                 ),
             });
         }

@@ -79,6 +79,18 @@ impl SimConfig {
     }
 }
 
+/// Time `t` written to the digits of a step `dt` (`0.03 × 667` reads `20.01`, not
+/// `20.009999999999998`), without trailing zeros.
+pub fn time_to_step_digits(t: f64, dt: f64) -> String {
+    let digits = (-dt.log10().floor()).clamp(0.0, 9.0) as usize + 1;
+    let text = format!("{t:.digits$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
 /// Checks a state against `config`'s divergence bound after `step` steps: a non-finite
 /// position or velocity, or a robot beyond the bound, is [`crate::Error::Diverged`] naming the
 /// step, the time and the robot.
@@ -197,4 +209,15 @@ pub fn simulate(
     }
     metrics.finish(&policy.goal_errors(&q, t));
     Ok(Run { samples, track, metrics, device: None })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn times_are_written_to_the_digits_of_the_step() {
+        assert_eq!(super::time_to_step_digits(667.0 * 0.03, 0.03), "20.01");
+        assert_eq!(super::time_to_step_digits(60.0, 0.01), "60");
+        assert_eq!(super::time_to_step_digits(0.5, 0.25), "0.5");
+        assert_eq!(super::time_to_step_digits(12.0, 5.0), "12");
+    }
 }
