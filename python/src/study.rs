@@ -85,8 +85,8 @@ impl MonteCarloResult {
         pandas.call_method1("DataFrame", (self.rollouts(py)?,))
     }
 
-    /// Writes `rollouts.csv`, `summary.json` and `histograms.svg` into `dir`, whole or not at
-    /// all (what `swarm-rmp montecarlo --out DIR` writes).
+    /// Writes `rollouts.csv`, `summary.json`, `histograms.svg` and `study.html` into `dir`,
+    /// whole or not at all (what `swarm-rmp montecarlo --out DIR` writes).
     fn save(&self, dir: PathBuf) -> PyResult<()> {
         files::write_all(&dir, &self.inner.files().map_err(to_py)?).map_err(to_py)
     }

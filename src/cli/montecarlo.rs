@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use swarm_rmp::montecarlo::page::{study_html, Kept};
+use swarm_rmp::montecarlo::page::Kept;
 use swarm_rmp::montecarlo::{worst, Results, Study};
 use swarm_rmp::outputs::{self, files as output, RunOutputs};
 use swarm_rmp::scenario::RunOptions;
@@ -141,9 +141,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String> {
 
 /// The study's files and its `study.html` with its `kept` rollouts.
 fn write(dir: &Path, results: &Results, kept: &[Kept]) -> Result<String> {
-    let mut files = results.files()?;
-    files.push(("study.html", study_html(results, kept).into_bytes()));
-    output::write_all(dir, &files)?;
+    output::write_all(dir, &results.files_with(kept)?)?;
     let st = &results.summary.statistics;
     eprintln!(
         "{} rollouts: {:.1} % succeeded (95 % Wilson {:.1}\u{2013}{:.1} %), {:.1} % collided, {} failed",

@@ -21,13 +21,20 @@ pub struct Results {
 }
 
 impl Results {
-    /// The files of a results directory: `rollouts.csv`, `summary.json`, `histograms.svg`.
-    pub fn files(&self) -> Result<Vec<(&'static str, Vec<u8>)>> {
+    /// The files of a results directory: `rollouts.csv`, `summary.json`, `histograms.svg` and
+    /// `study.html` with the rollouts `kept` to be watched ([`super::page`]).
+    pub fn files_with(&self, kept: &[super::page::Kept]) -> Result<Vec<(&'static str, Vec<u8>)>> {
         Ok(vec![
             ("rollouts.csv", self.csv()?),
             ("summary.json", self.summary_json().into_bytes()),
             ("histograms.svg", self.histograms().into_bytes()),
+            ("study.html", super::page::study_html(self, kept).into_bytes()),
         ])
+    }
+
+    /// The files of a results directory with no rollout kept.
+    pub fn files(&self) -> Result<Vec<(&'static str, Vec<u8>)>> {
+        self.files_with(&[])
     }
 
     /// `rollouts.csv`: its header and one row per rollout.
