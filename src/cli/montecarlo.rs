@@ -102,11 +102,10 @@ pub fn run(request: Request) -> Result<String> {
         let name = format!("rollout-{}", row.index);
         let place = match &row.failure {
             Some(_) => Err("it failed in the study".to_string()),
-            None => match replay(&study, row.index, request.sizes) {
-                Ok(outputs) => output::write_all(&dir.join(&name), &outputs.files).map(|_| name),
-                Err(e) => Err(e),
-            }
-            .map_err(|e| e.to_string()),
+            None => replay(&study, row.index, request.sizes)
+                .and_then(|outputs| output::write_all(&dir.join(&name), &outputs.files))
+                .map(|_| name)
+                .map_err(|e| e.to_string()),
         };
         if let Err(why) = &place {
             eprintln!("warning: rollout {} was not kept: {why}", row.index);

@@ -7,8 +7,8 @@ use std::fmt::Write;
 use super::{Results, Row};
 use crate::plot::escape;
 
-/// A rollout kept to be watched: its row and its run directory, relative to the page (`None`
-/// where the replay failed, with why).
+/// A rollout kept to be watched: its row and its run directory relative to the page, or why
+/// it has none (it failed in the study, or its replay did).
 #[derive(Debug, Clone)]
 pub struct Kept {
     /// Its row in the study.

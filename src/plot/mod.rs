@@ -241,10 +241,10 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
     // Goals under the starts and ends, which a goal often coincides with (a swap's antipode).
     // Goals of several robots at one place (two leaders cycling through the same points) are
     // nested, each later one smaller and on top, so that every robot's colour shows.
+    let page: Vec<(f64, f64)> = scene.goal_points.iter().map(|(_, p)| on_page(p)).collect();
     let mut levels: Vec<Vec<(usize, (f64, f64))>> = Vec::new();
-    for (k, (r, p)) in scene.goal_points.iter().enumerate() {
-        let q = on_page(p);
-        let under = scene.goal_points[..k].iter().filter(|(_, o)| distance(on_page(o), q) < 3.0).count();
+    for (k, ((r, _), &q)) in scene.goal_points.iter().zip(&page).enumerate() {
+        let under = page[..k].iter().filter(|&&o| distance(o, q) < 3.0).count();
         levels.resize(levels.len().max(under + 1), Vec::new());
         levels[under].push((*r, q));
     }

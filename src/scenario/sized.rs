@@ -218,7 +218,7 @@ impl Swarm {
             duration: self.duration,
             integrator: Integrator::Rk4,
             limits: Limits::default(),
-            positions: DVector::from_iterator(dim * n, self.starts.iter().flat_map(|p| p[..dim].to_vec())),
+            positions: DVector::from_iterator(dim * n, self.starts.iter().flat_map(|p| p[..dim].iter().copied())),
             velocities: DVector::zeros(dim * n),
             controller: Controller::Rmp(team),
             montecarlo: None,
