@@ -6,10 +6,13 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A metric that must be inverted is not positive definite (SPEC §1: never a silent NaN).
-    #[error("singular metric at {node}: the resolved metric is not positive definite")]
+    #[error("singular metric at {node}: the resolved metric is not positive definite{}", .cause.as_deref().map(|c| format!("; {c}")).unwrap_or_default())]
     SingularMetric {
         /// The node, robot or solve whose metric is singular.
         node: String,
+        /// What most likely caused it, where the run could tell (robots that started near
+        /// their safety distance).
+        cause: Option<String>,
     },
     /// A centralized solve whose answer cannot be trusted: it stopped short of its tolerance,
     /// or its condition estimate and residual allow a relative error above
@@ -34,7 +37,7 @@ pub enum Error {
         what: String,
     },
     /// The integration left its bounds: a non-finite state or a robot far beyond the scenario.
-    #[error("the integration diverged at step {step} (t = {time} s): robot {robot}'s {what}; try a smaller --dt than {dt} s")]
+    #[error("the integration diverged at step {step} (t = {time} s): robot {robot}'s {what}; {}", .cause.as_deref().map_or_else(|| format!("try a smaller --dt than {dt} s"), str::to_string))]
     Diverged {
         /// The step after which it was found.
         step: usize,
@@ -46,6 +49,21 @@ pub enum Error {
         what: String,
         /// The time step.
         dt: f64,
+        /// What most likely caused it, where the run could tell (robots that started near
+        /// their safety distance); `None`: the time step is too large.
+        cause: Option<String>,
+    },
+    /// Two robots under collision avoidance start closer than their safety distance: a
+    /// collision before the first step, where the barrier only acts as if they were just
+    /// outside it ([`crate::leaves::COLLISION_Z_MIN`]).
+    #[error("robots {} and {} start {distance:.3} m apart, inside their safety distance {safety} m: they would collide before the first step; move them apart", .robots[0], .robots[1])]
+    StartsInside {
+        /// The pair, lower index first.
+        robots: [usize; 2],
+        /// Their distance at the start, m.
+        distance: f64,
+        /// Their safety distance `d_S`, m.
+        safety: f64,
     },
     /// Sizes that must agree do not.
     #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
@@ -110,7 +128,7 @@ impl Error {
     /// (or "in steps 11–20 (…)" where a backend checks its flags only when states come back).
     pub fn during(self, when: &str) -> Self {
         match self {
-            Error::SingularMetric { node } => Error::SingularMetric { node: format!("{node}, {when}") },
+            Error::SingularMetric { node, cause } => Error::SingularMetric { node: format!("{node}, {when}"), cause },
             Error::NonFinite { what } => Error::NonFinite { what: format!("{what}, {when}") },
             Error::Invalid { what, message } => Error::Invalid { what, message: format!("{message} ({when})") },
             Error::IllConditioned { backend, detail, robot, hint, .. } => {

@@ -53,7 +53,7 @@ impl Rmp {
     /// assert!(rank_one.resolve("root").is_err());
     /// ```
     pub fn resolve(&self, node: &str) -> Result<DVector<f64>> {
-        let singular = || Error::SingularMetric { node: node.to_string() };
+        let singular = || Error::SingularMetric { node: node.to_string(), cause: None };
         if !self.m.iter().chain(self.f.iter()).all(|v| v.is_finite()) {
             return Err(Error::NonFinite { what: format!("RMP at {node}") });
         }

@@ -155,10 +155,12 @@ fn accel_prints_the_resolved_accelerations_to_full_precision() {
     }
 }
 
+/// A failed run into `out`, which did not exist, leaves no files and no folder behind.
 fn assert_nothing_written(out: &Path) {
     for name in ["trajectory.csv", "summary.json", "plot.svg", "plot.png", "viewer.html"] {
         assert!(!out.join(name).exists(), "{name} was written by a failed run");
     }
+    assert!(!out.exists(), "a failed run left its folder {}", out.display());
 }
 
 #[test]
@@ -324,6 +326,93 @@ fn a_diverging_integration_is_an_error_on_every_backend_and_writes_nothing() {
     assert!(!o.status.success() && stderr(&o).contains("bound 1.000e0 m"), "{}", stderr(&o));
     let o = swarm_rmp(&["run", "goal-swap-rmpa", "--divergence-bound", "-1"]);
     assert!(!o.status.success() && stderr(&o).contains("divergence bound"), "{}", stderr(&o));
+}
+
+/// A decentralized team of `n` robots in a row `spacing` apart under collision avoidance
+/// (`d_S` 0.18 m), each going 3 m up.
+fn row_of_robots(n: usize, spacing: f64) -> String {
+    let mut s =
+        String::from("framework = \"decentralized\"\ndim = 2\ndt = 0.01\nduration = 2.0\nintegrator = \"rk4\"\n");
+    for i in 0..n {
+        s += &format!("\n[[robot]]\nposition = [{:?}, 0.0]\n", spacing * i as f64);
+    }
+    s += "\n[[collision]]\npairs = \"all\"\nsafety_distance = 0.18\nalpha = 1e-5\nepsilon = 1e-5\neta = 0.2\n";
+    for i in 0..n {
+        s += &format!(
+            "\n[[goal]]\nkind = \"a\"\nrobot = {i}\ntarget = [{:?}, 3.0]\nw_u = 10.0\nw_l = 0.01\nsigma = 0.1\nbeta = 1.0\nalpha = 1.0\neta = 1.0\n",
+            spacing * i as f64
+        );
+    }
+    s
+}
+
+#[test]
+fn robots_that_start_inside_or_near_their_safety_distance_are_named_on_every_backend() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = |name: &str, text: String| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    // 20 robots 0.2 m apart (1.11 d_S): the end robots' barrier push (4.2e4 m/s² at rest)
+    // blows the run up at any time step; the error names the start spacing, not the step.
+    let row = file("row.toml", row_of_robots(20, 0.2));
+    // Two robots 0.15 m apart: inside d_S, refused before anything runs.
+    let mut inside = row_of_robots(2, 0.3);
+    inside = inside.replacen("position = [0.3, 0.0]", "position = [0.15, 0.0]", 1);
+    let inside = file("inside.toml", inside);
+    // Two robots 0.21 m apart run, with a warning that names them.
+    let near = file("near.toml", row_of_robots(2, 0.21));
+    for backend in ["reference", "cpu", "gpu"] {
+        let out = dir.path().join(format!("out-{backend}"));
+        let run = |path: &str, dt: &str| {
+            swarm_rmp(&["run", path, "--backend", backend, "--dt", dt, "--out", out.to_str().unwrap()])
+        };
+        for dt in ["0.01", "0.001"] {
+            let o = run(&row, dt);
+            let e = stderr(&o);
+            // The GPU's float32 may find the metric singular before the state diverges.
+            let failed = e.contains("diverged at step") || e.contains("singular metric");
+            assert!(!o.status.success() && failed, "{backend} {dt}: {e}");
+            assert!(e.contains("start 0.200 m apart, 1.11 times their safety distance 0.18 m"), "{backend}: {e}");
+            assert!(e.contains("start them farther apart") && !e.contains("smaller --dt"), "{backend}: {e}");
+            assert_nothing_written(&out);
+        }
+        let o = run(&inside, "0.01");
+        let e = stderr(&o);
+        assert!(
+            !o.status.success()
+                && e.contains("robots 0 and 1 start 0.150 m apart, inside their safety distance 0.18 m"),
+            "{backend}: {e}"
+        );
+        assert_nothing_written(&out);
+        let o = run(&near, "0.01");
+        let e = stderr(&o);
+        assert!(o.status.success(), "{backend}: {e}");
+        assert!(
+            e.contains("warning: robots 0 and 1 start 0.210 m apart, 1.17 times their safety distance"),
+            "{backend}: {e}"
+        );
+    }
+}
+
+#[test]
+fn misspelled_keys_kinds_and_builtins_get_a_did_you_mean() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = stdout(&swarm_rmp(&["show", "goal-swap-decentralized"]));
+    for (from, to, expected) in [
+        ("safety_distance", "safety_distanse", "did you mean `safety_distance`?"),
+        ("kind = \"a\"", "kind = \"aa\"", "expected `a` or `b`; did you mean `a`?"),
+        ("framework = \"decentralized\"", "framework = \"decentralised\"", "did you mean `decentralized`?"),
+        ("[[goal]]", "[[goals]]", "did you mean `goal`?"),
+    ] {
+        let path = dir.path().join("typo.toml");
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        let o = swarm_rmp(&["run", path.to_str().unwrap(), "--out", dir.path().join("o").to_str().unwrap()]);
+        assert!(!o.status.success() && stderr(&o).contains(expected), "{to}: {}", stderr(&o));
+    }
+    let o = swarm_rmp(&["show", "cirlce-swap"]);
+    assert!(stderr(&o).contains("did you mean `circle-swap`?"), "{}", stderr(&o));
 }
 
 #[test]
@@ -671,6 +760,46 @@ fn montecarlo_writes_its_results_and_its_shards_merge_into_the_same() {
         (&["--replay", "6"][..], "6 is not one of the study's 6 rollouts"),
         (&["--replay", "1", "--keep", "2"][..], "cannot be used with"),
         (&["--layout-seed", "2"][..], "--layout-seed applies to: circle-swap, random-goals"),
+    ] {
+        let o = study(&at("bad"), extra);
+        assert!(!o.status.success() && stderr(&o).contains(words), "{extra:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn a_study_without_randomization_is_refused_and_its_sigmas_can_come_from_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = |name: &str| dir.path().join(name).display().to_string();
+    let study = |out: &str, extra: &[&str]| {
+        let mut args = vec!["montecarlo", "circle-swap", "--robots", "12", "--rollouts", "4", "--duration", "0.5"];
+        args.extend(["--quiet", "--out", out]);
+        args.extend(extra);
+        swarm_rmp(&args)
+    };
+    // circle-swap has no [montecarlo] table: every rollout would be the same run.
+    let o = study(&at("plain"), &[]);
+    let e = stderr(&o);
+    assert!(!o.status.success() && e.contains("`circle-swap` has no randomization"), "{e}");
+    assert!(e.contains("give --position-sigma, --velocity-sigma, --goal-sigma or --sensing-sigma"), "{e}");
+    assert!(e.contains("[montecarlo]\nposition_sigma = 0.01"), "the template: {e}");
+    assert!(!dir.path().join("plain").exists());
+    // A sigma from the command line: rollouts differ, and the summary says what ran.
+    let noisy = study(&at("noisy"), &["--position-sigma", "0.01", "--goal-sigma", "0.02"]);
+    assert!(noisy.status.success(), "{}", stderr(&noisy));
+    let summary: serde_json::Value = serde_json::from_str(stdout(&noisy).trim()).unwrap();
+    assert_eq!(summary["sigmas"], serde_json::json!({"position": 0.01, "velocity": 0.0, "goal": 0.02, "sensing": 0.0}));
+    let q = summary["min_pair_distance_quantiles"].as_array().unwrap().clone();
+    assert_ne!(q[0], q[2], "the rollouts differ: {summary}");
+    // Shards of studies with different noise are different studies.
+    let k0 = study(&at("k0"), &["--position-sigma", "0.01", "--shard", "0/2"]);
+    let k1 = study(&at("k1"), &["--position-sigma", "0.02", "--shard", "1/2"]);
+    assert!(k0.status.success() && k1.status.success(), "{}{}", stderr(&k0), stderr(&k1));
+    let merged = swarm_rmp(&["merge", &at("k0"), &at("k1"), "--out", &at("merged")]);
+    assert!(!merged.status.success(), "shards of different noise merged");
+    // Bad sigmas are named by their flag.
+    for (extra, words) in [
+        (&["--goal-sigma=-1"][..], "invalid --goal-sigma: must be a number of at least 0, got -1"),
+        (&["--sensing-sigma", "0.01"][..], "invalid --sensing-sigma: sensing noise with a collision on all pairs"),
     ] {
         let o = study(&at("bad"), extra);
         assert!(!o.status.success() && stderr(&o).contains(words), "{extra:?}: {}", stderr(&o));

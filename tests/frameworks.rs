@@ -221,7 +221,7 @@ fn a_robot_without_leaves_does_not_accelerate_in_either_framework() {
     // The general tree resolves its root as one RMP: a root metric with zero rows among
     // non-zero ones is singular there (the rule is per robot, for teams).
     match leaves(3).paper_tree().unwrap().resolve(&q, &qd, 0.0) {
-        Err(Error::SingularMetric { node }) => assert_eq!(node, "root"),
+        Err(Error::SingularMetric { node, .. }) => assert_eq!(node, "root"),
         other => panic!("tree: expected a singular metric, got {other:?}"),
     }
 }

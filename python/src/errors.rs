@@ -11,9 +11,11 @@ use swarm_rmp::Error;
 /// The `swarm_rmp.errors` class that `e` raises.
 fn class_of(e: &Error) -> &'static str {
     match e {
-        Error::Scenario { .. } | Error::Invalid { .. } | Error::Dimension { .. } | Error::RobotIndex { .. } => {
-            "InputError"
-        }
+        Error::Scenario { .. }
+        | Error::Invalid { .. }
+        | Error::Dimension { .. }
+        | Error::RobotIndex { .. }
+        | Error::StartsInside { .. } => "InputError",
         Error::SingularMetric { .. }
         | Error::IllConditioned { .. }
         | Error::NonFinite { .. }

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyAny;
 use swarm_rmp::montecarlo::Study;
 use swarm_rmp::outputs::{files, overrides, RunOutputs};
-use swarm_rmp::scenario::RunOptions;
+use swarm_rmp::scenario::{Noise, RunOptions};
 use swarm_rmp::sim::{LoopPolicy, Stoppable};
 use swarm_rmp::{Error, Scenario};
 
@@ -212,8 +212,10 @@ impl PyScenario {
 
     /// Runs rollouts of the scenario's `[montecarlo]` table: `rollouts` in all with `seed`,
     /// `batch` at a time (default: as many as suit the backend), only shard `(K, N)` of them
-    /// if given. A `MonteCarloResult`: the rows of `rollouts.csv` and `summary.json`.
-    #[pyo3(signature = (rollouts, seed, backend = "cpu", batch = None, shard = None, duration = None, dt = None, integrator = None, framework = None, precision = None))]
+    /// if given; `position_sigma`, `velocity_sigma`, `goal_sigma` and `sensing_sigma` set
+    /// the table's sigmas (a scenario without a table needs one of them). A
+    /// `MonteCarloResult`: the rows of `rollouts.csv` and `summary.json`.
+    #[pyo3(signature = (rollouts, seed, backend = "cpu", batch = None, shard = None, duration = None, dt = None, integrator = None, framework = None, precision = None, position_sigma = None, velocity_sigma = None, goal_sigma = None, sensing_sigma = None))]
     #[allow(clippy::too_many_arguments)]
     fn montecarlo(
         &self,
@@ -228,15 +230,22 @@ impl PyScenario {
         integrator: Option<&str>,
         framework: Option<&str>,
         precision: Option<&str>,
+        position_sigma: Option<f64>,
+        velocity_sigma: Option<f64>,
+        goal_sigma: Option<f64>,
+        sensing_sigma: Option<f64>,
     ) -> PyResult<MonteCarloResult> {
         if rollouts == 0 {
             return Err(invalid("rollouts", "must be at least 1".into()));
         }
         let options = settings(duration, dt, integrator, framework, backend, precision)?;
-        let study = Study { scenario: &self.inner, seed, rollouts, shard: shard.unwrap_or((0, 1)), options, batch };
+        let mut scenario = self.inner.clone();
+        let noise = Noise { position_sigma, velocity_sigma, goal_sigma, sensing_sigma };
+        scenario.set_noise(&noise).map_err(keywords).map_err(to_py)?;
+        let study = Study { scenario: &scenario, seed, rollouts, shard: shard.unwrap_or((0, 1)), options, batch };
         let results = without_gil(py, |interrupted| {
             let stop = std::sync::atomic::AtomicBool::new(false);
-            study.run(|_| stop.store(interrupted(), std::sync::atomic::Ordering::Relaxed), &stop)
+            study.run(|_| stop.store(interrupted(), std::sync::atomic::Ordering::Relaxed), &stop).map_err(keywords)
         })?;
         Ok(MonteCarloResult::new(results))
     }
@@ -321,5 +330,19 @@ impl RunResult {
     /// The files, by name, as bytes.
     fn files(&self) -> Vec<(&'static str, std::borrow::Cow<'_, [u8]>)> {
         self.files.iter().map(|(name, bytes)| (*name, std::borrow::Cow::Borrowed(bytes.as_slice()))).collect()
+    }
+}
+
+/// The library's words for a study's sigmas as this function's keyword arguments.
+fn keywords(e: Error) -> Error {
+    match e {
+        Error::Invalid { what, message } => Error::Invalid {
+            what: what.strip_suffix(" sigma").map_or(what.clone(), |kind| format!("{kind}_sigma")),
+            message: message.replace(
+                "give the study a position, velocity, goal or sensing sigma",
+                "pass position_sigma, velocity_sigma, goal_sigma or sensing_sigma",
+            ),
+        },
+        other => other,
     }
 }

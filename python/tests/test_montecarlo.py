@@ -71,3 +71,21 @@ def test_bad_requests_are_named():
         s.montecarlo(0, 1)
     with pytest.raises(ValueError, match="--shard"):
         s.montecarlo(10, 1, shard=(3, 2))
+
+
+def test_a_study_without_randomization_is_refused_and_sigmas_are_keywords():
+    s = Scenario.builtin("circle-swap", robots=12)
+    with pytest.raises(ValueError, match="has no randomization") as refused:
+        s.montecarlo(4, 1, duration=0.5)
+    assert "pass position_sigma, velocity_sigma, goal_sigma or sensing_sigma" in str(refused.value)
+    assert "[montecarlo]\nposition_sigma = 0.01" in str(refused.value)
+    noisy = s.montecarlo(4, 1, duration=0.5, position_sigma=0.01)
+    assert noisy.summary["sigmas"] == {"position": 0.01, "velocity": 0.0, "goal": 0.0, "sensing": 0.0}
+    assert len(set(noisy.rollouts["min_pair_distance"])) > 1
+    with pytest.raises(ValueError, match="invalid goal_sigma: must be a number of at least 0"):
+        s.montecarlo(4, 1, goal_sigma=-1.0)
+
+
+def test_a_misspelled_builtin_gets_a_did_you_mean():
+    with pytest.raises(ValueError, match="did you mean `circle-swap`"):
+        Scenario.builtin("cirle-swap")

@@ -257,8 +257,10 @@ pub fn failures(backend: &mut dyn BatchBackend, framework: Framework) -> Result<
     let singular = backend.singular()?;
     for (b, failure) in failures.iter_mut().enumerate() {
         if let (None, Some(r)) = (&failure, singular[b * robots..(b + 1) * robots].iter().position(|&s| s)) {
-            *failure =
-                Some(Error::SingularMetric { node: format!("robot {r} (on the {} backend)", backend.backend()) });
+            *failure = Some(Error::SingularMetric {
+                node: format!("robot {r} (on the {} backend)", backend.backend()),
+                cause: None,
+            });
         }
     }
     Ok((failures, worst))
@@ -365,11 +367,12 @@ pub fn simulate(
                 ),
             }
         };
-        quality = quality.max(check(backend, framework).map_err(|e| e.during(&when()))?);
+        let cause = || spec.divergence_cause(&samples[0].q);
+        quality = quality.max(check(backend, framework).map_err(|e| e.during(&when()).with_divergence_cause(cause))?);
         done = next;
         let (x, v) = backend.states()?;
         let (q, qd) = (backend.layout().copy_of(&x, 0), backend.layout().copy_of(&v, 0));
-        crate::sim::check_divergence(config, &q, &qd, done)?;
+        crate::sim::check_divergence(config, &q, &qd, done).map_err(|e| e.with_divergence_cause(cause))?;
         let sample = Sample { t: done as f64 * config.dt, q, qd };
         if config.keeps_track(done) {
             track.push(sample.clone());

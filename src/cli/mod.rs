@@ -168,6 +168,8 @@ enum Command {
         #[arg(long, value_name = "R", conflicts_with_all = ["shard", "keep"])]
         replay: Option<u32>,
         #[command(flatten)]
+        noise: NoiseArgs,
+        #[command(flatten)]
         settings: SettingsArgs,
     },
     /// Merge the results of a study's shards (`montecarlo --shard K/N`) into one.
@@ -283,6 +285,48 @@ impl SettingsArgs {
     }
 }
 
+/// A study's sigmas from the command line, over its file's `[montecarlo]` table.
+#[derive(clap::Args, Clone, Copy)]
+struct NoiseArgs {
+    /// σ of every initial position coordinate, m [default: the file's, else 0].
+    #[arg(long, value_name = "M")]
+    position_sigma: Option<f64>,
+    /// σ of every initial velocity coordinate, m/s [default: the file's, else 0].
+    #[arg(long, value_name = "M/S")]
+    velocity_sigma: Option<f64>,
+    /// σ of every fixed goal's coordinates, m [default: the file's, else 0].
+    #[arg(long, value_name = "M")]
+    goal_sigma: Option<f64>,
+    /// σ of the noise on every position the leaves see, drawn each step, m [default: the
+    /// file's, else 0].
+    #[arg(long, value_name = "M")]
+    sensing_sigma: Option<f64>,
+}
+
+impl NoiseArgs {
+    fn noise(&self) -> swarm_rmp::scenario::Noise {
+        let Self { position_sigma, velocity_sigma, goal_sigma, sensing_sigma } = *self;
+        swarm_rmp::scenario::Noise { position_sigma, velocity_sigma, goal_sigma, sensing_sigma }
+    }
+
+    /// The library's words for the sigmas as this command's flags.
+    fn flags(e: Error) -> Error {
+        match e {
+            Error::Invalid { what, message } => Error::Invalid {
+                what: match what.strip_suffix(" sigma") {
+                    Some(kind) => format!("--{kind}-sigma"),
+                    None => what,
+                },
+                message: message.replace(
+                    "give the study a position, velocity, goal or sensing sigma",
+                    "give --position-sigma, --velocity-sigma, --goal-sigma or --sensing-sigma",
+                ),
+            },
+            other => other,
+        }
+    }
+}
+
 /// The size of a sized built-in (`circle-swap`, `random-goals`).
 #[derive(clap::Args, Clone, Copy)]
 struct SizeArgs {
@@ -371,17 +415,19 @@ pub fn main() -> Result<()> {
             layout_seed,
             keep,
             replay,
+            noise,
             settings,
         } => {
+            let mut scenario = Scenario::find_sized(&scenario, robots, layout_seed).map_err(|e| match e {
+                // Here the layout's seed is --layout-seed (--seed is the study's).
+                Error::Invalid { what, message } if what == "--seed" => {
+                    Error::Invalid { what: "--layout-seed".into(), message: message.replace("--seed", "--layout-seed") }
+                }
+                other => other,
+            })?;
+            scenario.set_noise(&noise.noise()).map_err(NoiseArgs::flags)?;
             let request = montecarlo::Request {
-                scenario: Scenario::find_sized(&scenario, robots, layout_seed).map_err(|e| match e {
-                    // Here the layout's seed is --layout-seed (--seed is the study's).
-                    Error::Invalid { what, message } if what == "--seed" => Error::Invalid {
-                        what: "--layout-seed".into(),
-                        message: message.replace("--seed", "--layout-seed"),
-                    },
-                    other => other,
-                })?,
+                scenario,
                 seed,
                 rollouts,
                 shard: shard.unwrap_or((0, 1)),
@@ -393,7 +439,7 @@ pub fn main() -> Result<()> {
                 replay,
                 sizes: (robots, layout_seed),
             };
-            writeln!(stdout, "{}", montecarlo::run(request)?).map_err(io_error)?;
+            writeln!(stdout, "{}", montecarlo::run(request).map_err(NoiseArgs::flags)?).map_err(io_error)?;
         }
         Command::Merge { dirs, out } => {
             writeln!(stdout, "{}", montecarlo::merge(&dirs, &out)?).map_err(io_error)?;
@@ -477,24 +523,30 @@ pub fn main() -> Result<()> {
             let config = scenario.sim_config(&options)?;
             let overrides = swarm_rmp::outputs::overrides(&options, size.robots, size.seed);
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-            files::check_writable(&dir)?;
+            let made = files::check_writable(&dir)?;
             let bar = indicatif::ProgressBar::new(config.steps as u64).with_message(scenario.name.clone());
             bar.set_style(
                 indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} steps {elapsed}<{eta}")
                     .expect("valid template"),
             );
             let started = Instant::now();
-            let run = scenario.run(&options, |k| {
+            let run = made.unless_failed(scenario.run(&options, |k| {
                 if k % 100 == 0 {
                     bar.set_position(k as u64)
                 }
-            })?;
+            }))?;
             bar.finish_and_clear();
-            let outputs = RunOutputs::new(&scenario, &options, overrides, &run, started.elapsed().as_secs_f64())?;
+            let outputs = made.unless_failed(RunOutputs::new(
+                &scenario,
+                &options,
+                overrides,
+                &run,
+                started.elapsed().as_secs_f64(),
+            ))?;
             for w in &outputs.warnings {
                 eprintln!("warning: {w}");
             }
-            files::write_all(&dir, &outputs.files)?;
+            made.unless_failed(files::write_all(&dir, &outputs.files))?;
             let summary = outputs.summary;
             writeln!(stdout, "{summary}").map_err(io_error)?;
             eprintln!("{}", outputs.outcome);

@@ -45,12 +45,6 @@ pub struct Request {
 /// Runs `request`, writes its results and returns its summary as JSON.
 pub fn run(request: Request) -> Result<String> {
     let scenario = &request.scenario;
-    if scenario.montecarlo.is_none() {
-        eprintln!(
-            "warning: `{}` has no [montecarlo] table, so every rollout is the same run (`swarm-rmp show goal-swap-decentralized` has an example)",
-            scenario.name
-        );
-    }
     if request.rollouts == 0 {
         return Err(Error::Invalid { what: "--rollouts".into(), message: "must be at least 1".into() });
     }
@@ -65,15 +59,15 @@ pub fn run(request: Request) -> Result<String> {
     if let Some(r) = request.replay {
         let dir =
             request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-rollout-{r}", scenario.name)));
-        output::check_writable(&dir)?;
-        let outputs = replay(&study, r, request.sizes)?;
-        output::write_all(&dir, &outputs.files)?;
+        let made = output::check_writable(&dir)?;
+        let outputs = made.unless_failed(replay(&study, r, request.sizes))?;
+        made.unless_failed(output::write_all(&dir, &outputs.files))?;
         eprintln!("rollout {r}: {}", outputs.outcome);
         eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png,viewer.html}}", dir.display());
         return Ok(outputs.summary);
     }
     let dir = request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-montecarlo", scenario.name)));
-    output::check_writable(&dir)?;
+    let made = output::check_writable(&dir)?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     // A second handler cannot be set (tests run commands in one process): then Ctrl-C ends
@@ -89,7 +83,7 @@ pub fn run(request: Request) -> Result<String> {
     bar.set_message(scenario.name.clone());
     let results = study.run(|done| bar.set_position(done as u64), &stop);
     bar.finish_and_clear();
-    let results = results?;
+    let results = made.unless_failed(results)?;
     if !results.summary.complete {
         eprintln!(
             "interrupted: writing the {} of {} rollouts that finished (\"complete\": false)",
@@ -112,7 +106,7 @@ pub fn run(request: Request) -> Result<String> {
         }
         kept.push(Kept { row: row.clone(), dir: place });
     }
-    write(&dir, &results, &kept)
+    made.unless_failed(write(&dir, &results, &kept))
 }
 
 /// Rollout `r` of `study` rerun alone, as a run's outputs.
@@ -134,8 +128,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String> {
             s.statistics.rollouts, s.identity.study_rollouts, s.rollout_ranges
         );
     }
-    output::check_writable(out)?;
-    write(out, &merged, &[])
+    let made = output::check_writable(out)?;
+    made.unless_failed(write(out, &merged, &[]))
 }
 
 /// The study's files and its `study.html` with its `kept` rollouts.

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use super::draw;
 use super::results::Results;
 use super::row::Row;
-use super::summary::{Identity, Summary};
+use super::summary::{Identity, Sigmas, Summary};
 use crate::batch::{self, BatchLayout, CopyReport, Pass, RunParams, Sensing};
 use crate::error::{Error, Result};
 use crate::scenario::{MonteCarlo, RunOptions, Scenario};
@@ -71,6 +71,12 @@ impl Study<'_> {
             dt: config.dt,
             parameters: self.scenario.montecarlo.iter().flat_map(|m| m.vary.iter().map(|v| v.name())).collect(),
             safety_distance: self.scenario.safety_distance(),
+            sigmas: self.scenario.montecarlo.as_ref().map_or_else(Default::default, |m| Sigmas {
+                position: m.position_sigma,
+                velocity: m.velocity_sigma,
+                goal: m.goal_sigma,
+                sensing: m.sensing_sigma,
+            }),
         })
     }
 
@@ -103,6 +109,16 @@ impl Study<'_> {
             return Err(Error::Invalid {
                 what: "--shard".into(),
                 message: format!("K/N needs 0 <= K < N, got {}/{}", self.shard.0, self.shard.1),
+            });
+        }
+        if self.scenario.montecarlo.is_none() {
+            return Err(Error::Invalid {
+                what: "Monte Carlo study".into(),
+                message: format!(
+                    "`{}` has no randomization, so every rollout would be the same run: give the study a position, velocity, goal or sensing sigma, or add a table such as\n\n{}",
+                    self.scenario.name,
+                    crate::scenario::MONTECARLO_TEMPLATE
+                ),
             });
         }
         let identity = self.identity()?;

@@ -35,6 +35,23 @@ pub struct Identity {
     pub parameters: Vec<String>,
     /// The smallest safety distance of the collision leaves, m.
     pub safety_distance: Option<f64>,
+    /// The sigmas of the initial positions (m), initial velocities (m/s), goals (m) and sensed
+    /// positions (m): the file's, or the ones the study was given.
+    #[serde(default)]
+    pub sigmas: Sigmas,
+}
+
+/// A study's Gaussian sigmas ([`crate::scenario::MonteCarlo`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Sigmas {
+    /// Initial position coordinates, m.
+    pub position: f64,
+    /// Initial velocity coordinates, m/s.
+    pub velocity: f64,
+    /// Fixed goals' coordinates, m.
+    pub goal: f64,
+    /// Sensed positions, drawn each step, m.
+    pub sensing: f64,
 }
 
 /// The statistics of a set of rows.

@@ -2,21 +2,48 @@
 //! renamed into place only when every one has been written.
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::{Error, Result};
 
+/// An output directory checked writable before a run, which knows the directories the check
+/// created, so that a run that then fails leaves nothing behind ([`OutputDir::discard`]).
+#[must_use = "a failed run discards it"]
+pub struct OutputDir {
+    /// The directories the check created, deepest first.
+    created: Vec<PathBuf>,
+}
+
+impl OutputDir {
+    /// Removes the directories the check created, where they are still empty.
+    pub fn discard(&self) {
+        for dir in &self.created {
+            let _ = fs::remove_dir(dir);
+        }
+    }
+
+    /// `result`, after discarding the directories when it is an error.
+    pub fn unless_failed<T>(&self, result: Result<T>) -> Result<T> {
+        if result.is_err() {
+            self.discard();
+        }
+        result
+    }
+}
+
 /// Checks, before a run, that `dir` can be created and written, so that a run does not fail
 /// only at its end: creates it and writes and removes a probe file.
-pub fn check_writable(dir: &Path) -> Result<()> {
+pub fn check_writable(dir: &Path) -> Result<OutputDir> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| Error::Io { path, source }
     };
+    let created = dir.ancestors().take_while(|a| !a.as_os_str().is_empty() && !a.exists()).map(Path::to_path_buf);
+    let made = OutputDir { created: created.collect() };
     fs::create_dir_all(dir).map_err(io(dir))?;
     let probe = dir.join(".swarm-rmp-probe.partial");
-    fs::write(&probe, b"").map_err(io(&probe))?;
-    fs::remove_file(&probe).map_err(io(&probe))
+    let probed = fs::write(&probe, b"").map_err(io(&probe)).and_then(|()| fs::remove_file(&probe).map_err(io(&probe)));
+    made.unless_failed(probed).map(|()| made)
 }
 
 /// Writes `files` into `dir`, whole or not at all.

@@ -4,11 +4,12 @@
 mod build;
 mod builtin;
 mod montecarlo;
+mod names;
 mod schema;
 mod sized;
 
 pub use builtin::BUILTINS;
-pub use montecarlo::{MonteCarlo, Vary};
+pub use montecarlo::{MonteCarlo, Noise, Vary, TEMPLATE as MONTECARLO_TEMPLATE};
 pub use sized::SIZED;
 
 use std::path::Path;
@@ -21,35 +22,17 @@ use crate::goal::Goal;
 use crate::sim::{simulate, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
 use crate::team::{Framework, PotentialController, Subtask, Team};
 
-/// Levenshtein distance between two names (for "did you mean").
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut previous = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let substitution = previous + usize::from(ca != cb);
-            previous = row[j + 1];
-            row[j + 1] = substitution.min(row[j] + 1).min(previous + 1);
-        }
-    }
-    row[b.len()]
-}
-
 /// Every built-in's name: the paper's, then the sized ones.
 fn builtin_names() -> impl Iterator<Item = &'static str> {
     BUILTINS.iter().map(|b| b.0).chain(SIZED.iter().map(|s| s.0))
 }
 
 fn unknown_builtin(name: &str) -> Error {
-    Error::Invalid {
-        what: "scenario name".into(),
-        message: format!(
-            "no built-in scenario `{name}`; built-ins: {}",
-            builtin_names().collect::<Vec<_>>().join(", ")
-        ),
-    }
+    let message = match names::nearest(name, builtin_names()) {
+        Some(n) => format!("no built-in scenario `{name}`; did you mean `{n}`?"),
+        None => format!("no built-in scenario `{name}`; built-ins: {}", builtin_names().collect::<Vec<_>>().join(", ")),
+    };
+    Error::Invalid { what: "scenario name".into(), message }
 }
 
 /// A size or a seed is an error for `name`, which is not a sized built-in.
@@ -146,9 +129,13 @@ impl Scenario {
     /// assert!(err.to_string().contains("bad.toml"));
     /// ```
     pub fn parse(text: &str, source_name: &str, name: &str) -> Result<Self> {
-        let file: schema::File = toml::from_str(text).map_err(|e| Error::Scenario {
-            source_name: source_name.to_string(),
-            message: e.to_string().trim_end().to_string(),
+        let file: schema::File = toml::from_str(text).map_err(|e| {
+            let message = e.to_string().trim_end().to_string();
+            let message = match names::suggestion(&message) {
+                Some(hint) => format!("{message}; {hint}"),
+                None => message,
+            };
+            Error::Scenario { source_name: source_name.to_string(), message }
         })?;
         build::build(&build::Context { text, source_name }, name, file)
     }
@@ -187,8 +174,7 @@ impl Scenario {
                 source: std::io::Error::new(std::io::ErrorKind::NotFound, "scenario file not found"),
             });
         }
-        let near = builtin_names().min_by_key(|n| edit_distance(n, name_or_path));
-        match near.filter(|n| edit_distance(n, name_or_path) <= 3) {
+        match names::nearest(name_or_path, builtin_names()) {
             Some(n) => Err(Error::Invalid {
                 what: "scenario name".into(),
                 message: format!("no built-in scenario `{name_or_path}` and no such file; did you mean `{n}`?"),
@@ -301,14 +287,21 @@ impl Scenario {
         })
     }
 
-    /// Warnings about a finished run that a user would otherwise miss: a team that barely
-    /// moved although its goals are far (its robots' largest displacement under 1% of their
-    /// largest initial distance to a goal, at least 1 cm), which usually means over-damping.
+    /// Warnings about a finished run that a user would otherwise miss: robots that started
+    /// near their safety distance ([`crate::sim::NEAR`]); and a team that barely moved although
+    /// its goals are far (its robots' largest displacement under 1% of their largest initial
+    /// distance to a goal, at least 1 cm), which usually means over-damping, or else one that
+    /// jammed.
     pub fn warnings(&self, run: &Run) -> Vec<String> {
-        let (first, last) = match (run.samples.first(), run.samples.last()) {
-            (Some(f), Some(l)) => (f, l),
-            _ => return Vec::new(),
-        };
+        let Some(first) = run.samples.first() else { return Vec::new() };
+        let near = self.metric_spec().check_start(&first.q).ok().flatten();
+        let start = near.map(|p| crate::sim::near_words(&p));
+        start.into_iter().chain(self.motion_warning(run)).collect()
+    }
+
+    /// The warning about how the team moved, if any (see [`Scenario::warnings`]).
+    fn motion_warning(&self, run: &Run) -> Option<String> {
+        let (first, last) = (run.samples.first()?, run.samples.last()?);
         let d = self.dim;
         let duration = last.t - first.t;
         let moved =
@@ -321,9 +314,9 @@ impl Scenario {
         // speed over the run) was stopped early, not damped.
         let accelerating = duration > 0.0 && fastest > 2.0 * moved / duration;
         if far >= 0.01 && moved < 0.01 * far && !accelerating {
-            return vec![format!(
+            return Some(format!(
                 "the team barely moved: no robot went farther than {moved:.2e} m in {duration:.3} s, while a goal was {far:.3} m away; the leaves may over-damp the robots (in the RMP-forest, stiff and strongly damped edges damp each robot's own velocity)"
-            )];
+            ));
         }
         // A jam: robots with fixed goals not home at the end, slowing down, at a pace over the
         // run's last quarter that would take them more than three runs to get there.
@@ -344,15 +337,15 @@ impl Scenario {
         let pace = (then - now) / (last.t - quarter.t).max(f64::MIN_POSITIVE);
         let earlier = (mean_error(&first.q) - then) / (quarter.t - first.t).max(f64::MIN_POSITIVE);
         let slowing = pace < earlier;
-        if !away.is_empty() && last.t > quarter.t && slowing && now > 3.0 * duration * pace {
-            return vec![format!(
+        let jammed = !away.is_empty() && last.t > quarter.t && slowing && now > 3.0 * duration * pace;
+        jammed.then(|| {
+            format!(
                 "jammed: {} of {} robots with goals are not home at the end ({now:.2} m away on average), and over the run's last quarter they came {:.1e} m/s closer, too slowly to get there in three more such runs",
                 away.len(),
                 fixed.len(),
                 pace.max(0.0)
-            )];
-        }
-        Vec::new()
+            )
+        })
     }
 
     /// What the metrics of a run watch.
@@ -481,6 +474,7 @@ impl Scenario {
     pub fn run(&self, options: &RunOptions, on_step: impl crate::sim::OnStep) -> Result<Run> {
         let config = self.sim_config(options)?;
         let framework = self.run_framework(options)?;
+        self.metric_spec().check_start(&self.positions)?;
         let (q0, qd0) = (self.positions.clone(), self.velocities.clone());
         let mut run = match options.backend {
             Backend::Reference => {

@@ -79,6 +79,72 @@ fn entries(file: &File, table: VaryTable) -> usize {
     }
 }
 
+/// Sigmas given for a study in place of (or over) its file's `[montecarlo]` table; `None`
+/// keeps the table's value (0 without a table).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Noise {
+    /// [`MonteCarlo::position_sigma`], metres.
+    pub position_sigma: Option<f64>,
+    /// [`MonteCarlo::velocity_sigma`], m/s.
+    pub velocity_sigma: Option<f64>,
+    /// [`MonteCarlo::goal_sigma`], metres.
+    pub goal_sigma: Option<f64>,
+    /// [`MonteCarlo::sensing_sigma`], metres.
+    pub sensing_sigma: Option<f64>,
+}
+
+/// The `[montecarlo]` table a refusal of a study without randomization shows.
+pub const TEMPLATE: &str = "[montecarlo]
+position_sigma = 0.01  # m, every initial position coordinate
+velocity_sigma = 0.0   # m/s, every initial velocity coordinate
+goal_sigma = 0.0       # m, every fixed goal's coordinates
+sensing_sigma = 0.0    # m, every position the leaves see, drawn each step";
+
+impl Scenario {
+    /// Sets the study's sigmas that `noise` gives (creating the `[montecarlo]` table if the
+    /// file has none); each must be a finite number of at least 0, and sensing noise is refused
+    /// where the file's would be (a collision on all pairs within a cutoff).
+    pub fn set_noise(&mut self, noise: &Noise) -> Result<()> {
+        let Noise { position_sigma, velocity_sigma, goal_sigma, sensing_sigma } = *noise;
+        let given = [
+            ("position sigma", position_sigma),
+            ("velocity sigma", velocity_sigma),
+            ("goal sigma", goal_sigma),
+            ("sensing sigma", sensing_sigma),
+        ];
+        for (what, sigma) in given {
+            if let Some(s) = sigma.filter(|s| !(s.is_finite() && *s >= 0.0)) {
+                return Err(Error::Invalid {
+                    what: what.into(),
+                    message: format!("must be a number of at least 0, got {s}"),
+                });
+            }
+        }
+        let neighbours = self.team().and_then(|t| t.neighbour_collision()).is_some();
+        if neighbours && sensing_sigma.is_some_and(|s| s > 0.0) {
+            return Err(Error::Invalid {
+                what: "sensing sigma".into(),
+                message: "sensing noise with a collision on all pairs within a cutoff is not supported (its neighbour search runs on the true positions)".into(),
+            });
+        }
+        if given.iter().all(|(_, s)| s.is_none()) {
+            return Ok(());
+        }
+        let table = self.montecarlo.get_or_insert_with(MonteCarlo::default);
+        for (field, sigma) in [
+            (&mut table.position_sigma, position_sigma),
+            (&mut table.velocity_sigma, velocity_sigma),
+            (&mut table.goal_sigma, goal_sigma),
+            (&mut table.sensing_sigma, sensing_sigma),
+        ] {
+            if let Some(s) = sigma {
+                *field = s;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Checks the `[montecarlo]` table of `file` (whose scenario, without it, is `scenario`):
 /// every error names its key and line.
 pub(super) fn check(ctx: &Context, file: &File, scenario: &Scenario) -> Result<Option<MonteCarlo>> {

@@ -5,11 +5,13 @@ mod control_loop;
 mod integrator;
 mod metrics;
 mod policy;
+mod spacing;
 
 pub use control_loop::LoopPolicy;
 pub use integrator::{Integrator, Limits};
 pub use metrics::{MetricSpec, Metrics, GOAL_REACHED};
 pub use policy::{Policy, TeamPolicy};
+pub use spacing::{near_words, TightPair, NEAR};
 
 use nalgebra::DVector;
 
@@ -108,7 +110,14 @@ pub fn check_divergence(config: &SimConfig, q: &DVector<f64>, qd: &DVector<f64>,
                 _ => continue,
             }
         };
-        return Err(crate::Error::Diverged { step, time: step as f64 * config.dt, robot: r, what, dt: config.dt });
+        return Err(crate::Error::Diverged {
+            step,
+            time: step as f64 * config.dt,
+            robot: r,
+            what,
+            dt: config.dt,
+            cause: None,
+        });
     }
     Ok(())
 }
@@ -183,6 +192,7 @@ pub fn simulate(
     qd0: DVector<f64>,
     mut on_step: impl OnStep,
 ) -> Result<Run> {
+    let start = q0.clone();
     let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
     let mut metrics = Metrics::new(spec.clone(), config.dt);
     let mut samples = vec![Sample { t, q: q.clone(), qd: qd.clone() }];
@@ -191,10 +201,14 @@ pub fn simulate(
     metrics.observe_state(&q, lyapunov);
     for k in 1..=config.steps {
         let when = || format!("in step {k} (t = {} s)", (k - 1) as f64 * config.dt);
-        let step = config.integrator.step(policy, config, &q, &qd, t).map_err(|e| e.during(&when()))?;
+        let cause = || spec.divergence_cause(&start);
+        let step = config
+            .integrator
+            .step(policy, config, &q, &qd, t)
+            .map_err(|e| e.during(&when()).with_divergence_cause(cause))?;
         metrics.observe_step(&step.acceleration, step.limited);
         (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
-        check_divergence(config, &q, &qd, k)?;
+        check_divergence(config, &q, &qd, k).map_err(|e| e.with_divergence_cause(cause))?;
         metrics.goal_advances += policy.after_step(&q);
         lyapunov = policy.lyapunov(&q, &qd, t);
         metrics.observe_state(&q, lyapunov);

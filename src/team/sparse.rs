@@ -48,7 +48,10 @@ impl BlockSparse {
         }
         for (r, block) in self.diag.iter().enumerate() {
             if (coupled[r] || !zero(block)) && block.clone().cholesky().is_none() {
-                return Err(Error::SingularMetric { node: format!("robot {r} (its block of the root metric)") });
+                return Err(Error::SingularMetric {
+                    node: format!("robot {r} (its block of the root metric)"),
+                    cause: None,
+                });
             }
         }
         let order: Vec<usize> =
@@ -77,7 +80,7 @@ impl BlockSparse {
             put(b, a, &block.transpose());
         }
         let chol = CscCholesky::factor(&CscMatrix::from(&coo))
-            .map_err(|_| Error::SingularMetric { node: "root (the team's coupled metric)".into() })?;
+            .map_err(|_| Error::SingularMetric { node: "root (the team's coupled metric)".into(), cause: None })?;
         let mut rhs = DMatrix::zeros(d * n, 1);
         for &r in &order {
             for u in 0..d {
