@@ -99,6 +99,9 @@ fn run_writes_trajectory_summary_and_plot() {
     assert!(svg.starts_with("<svg") && svg.contains("goal-swap-rmpa"));
     let png = std::fs::read(out.join("plot.png")).unwrap();
     assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "plot.png is not a PNG");
+    // trajectory.npz is a zip of .npy arrays (python/tests/test_run.py reads it with numpy).
+    assert!(std::fs::read(out.join("trajectory.npz")).unwrap().starts_with(b"PK\x03\x04"));
+    assert_eq!(summary["every"], 10);
     // The printed summary is the written one.
     assert_eq!(serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()["steps"], 100);
 }
@@ -681,6 +684,17 @@ fn sized_builtins_run_at_any_size_and_report_goals_and_neighbours() {
     let t = summary["time_to_goals"].as_f64().unwrap();
     assert!(t > 1.0 && t < 20.0, "{summary}");
     assert!(summary["cutoff"].is_null());
+    // A swarm's trajectory is thinned to about 200,000 robot-states unless --every says
+    // otherwise: 2,000 robots over 200 steps keep every 2nd state, 101 of them.
+    let swarm = dir.path().join("swarm");
+    let o =
+        swarm_rmp(&["run", "random-goals", "--robots", "2000", "--duration", "2", "--out", swarm.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(swarm.join("summary.json")).unwrap()).unwrap();
+    assert_eq!((summary["every"].as_u64(), summary["overrides"]["every"].is_null()), (Some(2), true));
+    let rows = std::fs::read_to_string(swarm.join("trajectory.csv")).unwrap().lines().count() - 1;
+    assert_eq!(rows, 101 * 2000);
 }
 
 #[test]

@@ -169,9 +169,10 @@ impl PyScenario {
     }
 
     /// Simulates the scenario (its own settings, or those given) on `backend`, keeping every
-    /// `every`-th state: a `RunResult` with the trajectory and the summary `swarm-rmp run`
+    /// `every`-th state (default as `swarm-rmp run`'s: every state, or about 200,000
+    /// robot-states of a swarm): a `RunResult` with the trajectory and the summary `swarm-rmp run`
     /// writes.
-    #[pyo3(signature = (duration = None, dt = None, integrator = None, framework = None, backend = "cpu", every = 1, precision = None, plot_every = None, divergence_bound = None))]
+    #[pyo3(signature = (duration = None, dt = None, integrator = None, framework = None, backend = "cpu", every = None, precision = None, plot_every = None, divergence_bound = None))]
     #[allow(clippy::too_many_arguments)]
     fn run(
         &self,
@@ -181,16 +182,16 @@ impl PyScenario {
         integrator: Option<&str>,
         framework: Option<&str>,
         backend: &str,
-        every: usize,
+        every: Option<usize>,
         precision: Option<&str>,
         plot_every: Option<usize>,
         divergence_bound: Option<f64>,
     ) -> PyResult<RunResult> {
-        if every == 0 {
+        if every == Some(0) {
             return Err(invalid("every", "must be at least 1".into()));
         }
         let options = RunOptions {
-            every: Some(every),
+            every,
             plot_every,
             divergence_bound,
             ..settings(duration, dt, integrator, framework, backend, precision)?

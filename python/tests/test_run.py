@@ -24,8 +24,14 @@ def test_run_summary_and_files_are_the_cli_s(cli, tmp_path, backend):
     assert run.outcome in err.splitlines()
     assert "of 3 robots home" in run.outcome and run.outcome.endswith(", 1.5 s simulated"), run.outcome
     run.save(tmp_path / "py")
-    for name in ("trajectory.csv", "plot.svg", "viewer.html"):
+    for name in ("trajectory.csv", "trajectory.npz", "plot.svg", "viewer.html"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    # trajectory.npz holds the kept states as numpy reads them.
+    with np.load(tmp_path / "cli" / "trajectory.npz") as arrays:
+        assert sorted(arrays.files) == ["t", "v", "x"]
+        np.testing.assert_array_equal(arrays["t"], run.t)
+        np.testing.assert_array_equal(arrays["x"], run.x)
+        np.testing.assert_array_equal(arrays["v"], run.v)
     assert (tmp_path / "py" / "plot.png").exists()
     # Jupyter shows the viewer inline.
     inline = run._repr_html_()
@@ -72,3 +78,11 @@ def test_animate_plays_the_kept_states_in_the_plot_s_colours(tmp_path):
     assert "t = 2.00 s" in anim._fig.axes[0].get_title()
     with pytest.raises(ValueError, match="invalid frames"):
         run.animate(frames=0)
+
+
+def test_a_swarm_keeps_a_bounded_trajectory_unless_asked():
+    # 2,000 robots over 200 steps: 402,000 states at every step; by default about 200,000.
+    s = Scenario.builtin("random-goals", robots=2000)
+    run = s.run(duration=2.0)
+    assert run.summary["every"] == 2 and run.x.shape == (101, 2000, 2)
+    assert s.run(duration=0.1, every=1).x.shape == (11, 2000, 2)

@@ -106,9 +106,11 @@ enum Command {
         out: Option<PathBuf>,
         #[command(flatten)]
         settings: SettingsArgs,
-        /// Write every K-th state to trajectory.csv (the last state is always written).
-        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
-        every: usize,
+        /// Write every K-th state to trajectory.csv and trajectory.npz (the last state is
+        /// always written) [default: every state, or for a swarm every K-th, keeping about
+        /// 200,000 robot-states (about 20 MB of CSV in 2-D)].
+        #[arg(long, allow_negative_numbers = true)]
+        every: Option<usize>,
         /// Draw every K-th state in the plot [default: at most 4,000 states per robot];
         /// the plot's paths are thinned by their geometry, whatever --every is.
         #[arg(long, allow_negative_numbers = true)]
@@ -518,8 +520,7 @@ pub fn main() -> Result<()> {
         }
         Command::Run { scenario, size, out, settings, every, plot_every, backend, divergence_bound, gif } => {
             let scenario = Scenario::find_sized(&scenario, size.robots, size.seed)?;
-            let options =
-                RunOptions { every: Some(every), plot_every, divergence_bound, ..settings.options(backend.into()) };
+            let options = RunOptions { every, plot_every, divergence_bound, ..settings.options(backend.into()) };
             let config = scenario.sim_config(&options)?;
             let overrides = swarm_rmp::outputs::overrides(&options, size.robots, size.seed);
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
@@ -550,7 +551,10 @@ pub fn main() -> Result<()> {
             let summary = outputs.summary;
             writeln!(stdout, "{summary}").map_err(io_error)?;
             eprintln!("{}", outputs.outcome);
-            eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png,viewer.html}}", dir.display());
+            eprintln!(
+                "wrote {}/{{trajectory.csv,trajectory.npz,summary.json,plot.svg,plot.png,viewer.html}}",
+                dir.display()
+            );
             if let Some(path) = gif {
                 let framework = scenario.framework_name(scenario.run_framework(&options)?);
                 let bytes = swarm_rmp::plot::gif(&scenario, &framework, &run.track)

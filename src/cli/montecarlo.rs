@@ -63,7 +63,10 @@ pub fn run(request: Request) -> Result<String> {
         let outputs = made.unless_failed(replay(&study, r, request.sizes))?;
         made.unless_failed(output::write_all(&dir, &outputs.files))?;
         eprintln!("rollout {r}: {}", outputs.outcome);
-        eprintln!("wrote {}/{{trajectory.csv,summary.json,plot.svg,plot.png,viewer.html}}", dir.display());
+        eprintln!(
+            "wrote {}/{{trajectory.csv,trajectory.npz,summary.json,plot.svg,plot.png,viewer.html}}",
+            dir.display()
+        );
         return Ok(outputs.summary);
     }
     let dir = request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-montecarlo", scenario.name)));

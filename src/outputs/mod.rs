@@ -3,6 +3,7 @@
 //! at all ([`files`]).
 
 pub mod files;
+mod npz;
 pub mod text;
 
 use crate::scenario::RunOptions;
@@ -14,7 +15,8 @@ use crate::{Error, Result, Scenario};
 pub struct RunOutputs {
     /// `summary.json`.
     pub summary: String,
-    /// `trajectory.csv`, `summary.json`, `plot.svg`, `plot.png` and `viewer.html`, by name.
+    /// `trajectory.csv`, `trajectory.npz`, `summary.json`, `plot.svg`, `plot.png` and
+    /// `viewer.html`, by name.
     pub files: Vec<(&'static str, Vec<u8>)>,
     /// What a user would otherwise miss about the run (also in the summary).
     pub warnings: Vec<String>,
@@ -30,7 +32,7 @@ pub fn overrides(options: &RunOptions, robots: Option<usize>, seed: Option<u64>)
         "dt": options.dt,
         "integrator": options.integrator.map(|i| i.to_string()),
         "framework": options.framework.map(|f| f.to_string()),
-        "every": options.every.unwrap_or(1),
+        "every": options.every,
         "plot_every": options.plot_every,
         "divergence_bound": options.divergence_bound,
         "precision": options.precision.map(|p| p.to_string()),
@@ -68,10 +70,12 @@ impl RunOutputs {
             wall_seconds,
         });
         let summary = serde_json::to_string_pretty(&summary_value).expect("a JSON value serializes");
+        let io = |source| Error::Io { path: "trajectory.npz".into(), source };
         let title = format!("{} ({framework})", scenario.name);
         let viewer = crate::viewer::html(scenario, &title, &run.track, &summary_value);
         let files = vec![
             ("trajectory.csv", text::trajectory_csv(&run.samples, scenario.dim).into_bytes()),
+            ("trajectory.npz", npz::trajectory_npz(&run.samples, scenario.robots(), scenario.dim).map_err(io)?),
             ("summary.json", summary.clone().into_bytes()),
             ("plot.svg", plot.into_bytes()),
             ("plot.png", png.bytes),

@@ -80,6 +80,7 @@ pub fn summary_value(summary: &Summary) -> serde_json::Value {
         "device": run.device,
         "overrides": overrides,
         "divergence_bound": config.divergence_bound,
+        "every": config.every,
         "robots": scenario.robots(),
         "dim": scenario.dim,
         "steps": m.steps,

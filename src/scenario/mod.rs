@@ -22,6 +22,9 @@ use crate::goal::Goal;
 use crate::sim::{simulate, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
 use crate::team::{Framework, PotentialController, Subtask, Team};
 
+/// Robot-states a run keeps by default ([`Scenario::trajectory_every`]).
+pub const TRAJECTORY_STATES: usize = 200_000;
+
 /// Every built-in's name: the paper's, then the sized ones.
 fn builtin_names() -> impl Iterator<Item = &'static str> {
     BUILTINS.iter().map(|b| b.0).chain(SIZED.iter().map(|s| s.0))
@@ -419,8 +422,7 @@ impl Scenario {
                 });
             }
         }
-        let every = options.every.unwrap_or(1);
-        if every == 0 {
+        if options.every == Some(0) {
             return Err(Error::Invalid { what: "every".into(), message: "must be at least 1".into() });
         }
         if options.plot_every == Some(0) {
@@ -456,10 +458,18 @@ impl Scenario {
             steps,
             integrator: options.integrator.unwrap_or(self.integrator),
             limits: self.limits,
-            every,
+            every: options.every.unwrap_or_else(|| self.trajectory_every(steps)),
             plot_every: options.plot_every.unwrap_or_else(|| self.plot_every(steps)),
             divergence_bound: Some(divergence_bound),
         })
+    }
+
+    /// The default trajectory rate for a run of `steps` steps: every state, or for a swarm
+    /// every `k`-th, so that about [`TRAJECTORY_STATES`] robot-states are kept (about 20 MB of
+    /// `trajectory.csv` in 2-D), and at least the first and the last state.
+    pub fn trajectory_every(&self, steps: usize) -> usize {
+        let states = (TRAJECTORY_STATES / self.robots().max(1)).max(2);
+        steps.div_ceil(states).max(1)
     }
 
     /// The default plot rate for a run of `steps` steps: at most 4,000 states per robot and
