@@ -60,6 +60,18 @@ pub use tree::{NodeId, RmpTree, TreeState};
 #[doc = include_str!("../README.md")]
 struct ReadmeDoctests;
 
+/// The manual's examples (`docs/`), compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/library.md")]
+#[doc = include_str!("../docs/python.md")]
+#[doc = include_str!("../docs/tutorial.md")]
+#[doc = include_str!("../docs/command.md")]
+#[doc = include_str!("../docs/scenarios.md")]
+#[doc = include_str!("../docs/montecarlo.md")]
+#[doc = include_str!("../docs/large-swarms.md")]
+#[doc = include_str!("../docs/performance.md")]
+struct ManualDoctests;
+
 /// The names most programs need.
 pub mod prelude {
     pub use crate::leaves::Leaf;

@@ -314,7 +314,7 @@ fn a_swarm_of_ten_thousand_fits_in_ten_megabytes_and_is_drawn() {
     let run = scenario.run(&options, |_| {}).unwrap();
     let outputs = RunOutputs::new(&scenario, &options, Value::Null, &run, 0.0).unwrap();
     let html = &outputs.files.iter().find(|f| f.0 == "viewer.html").unwrap().1;
-    // The README's bound.
+    // The bound docs/command.md states.
     assert!(html.len() < 10_000_000, "the viewer of 10⁴ robots is {} bytes", html.len());
     let Some(program) = chromium() else { return };
     let page = dir.path().join("viewer.html");

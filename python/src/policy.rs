@@ -72,7 +72,7 @@ impl PyPolicy {
 
     /// `steps` steps of semi-implicit Euler (`v += a dt`, then `x += v dt`) from `(x, v)` at
     /// time `t`, inside Rust: the final `(x, v)`. The same loop as one written in Python around
-    /// `accel`, without Python in it (the README's overhead benchmark compares the two).
+    /// `accel`, without Python in it (docs/python.md's overhead benchmark compares the two).
     #[pyo3(signature = (x, v, dt, steps, t = 0.0))]
     fn euler<'py>(
         &self,

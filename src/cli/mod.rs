@@ -373,6 +373,10 @@ fn io_error(source: std::io::Error) -> Error {
 
 pub fn main() -> Result<()> {
     let cli = Cli::parse();
+    // `SWARM_RMP_PARSE_ONLY=1`: check a command line (a script's, the manual's) and stop.
+    if std::env::var_os("SWARM_RMP_PARSE_ONLY").is_some_and(|v| v == "1") {
+        return Ok(());
+    }
     if let Some(threads) = cli.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads.get())
