@@ -37,7 +37,7 @@ pub enum Error {
         what: String,
     },
     /// The integration left its bounds: a non-finite state or a robot far beyond the scenario.
-    #[error("the integration diverged at step {step} (t = {time} s): robot {robot}'s {what}; {}", .cause.as_deref().map_or_else(|| format!("try a smaller --dt than {dt} s"), str::to_string))]
+    #[error("the integration diverged at step {step} (t = {time} s): robot {robot}'s {what}; {}", .cause.as_deref().map_or_else(|| format!("try a smaller {} than {dt} s", crate::frontend::param("dt")), str::to_string))]
     Diverged {
         /// The step after which it was found.
         step: usize,

@@ -28,6 +28,7 @@
 
 pub mod batch;
 mod error;
+pub mod frontend;
 mod goal;
 pub mod gpu;
 pub mod leaves;

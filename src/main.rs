@@ -9,7 +9,7 @@ fn main() -> ExitCode {
     match cli::main() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", e.render(swarm_rmp::frontend::Frontend::Command));
             ExitCode::FAILURE
         }
     }

@@ -794,7 +794,7 @@ fn a_study_without_randomization_is_refused_and_its_sigmas_can_come_from_flags()
     let o = study(&at("plain"), &[]);
     let e = stderr(&o);
     assert!(!o.status.success() && e.contains("`circle-swap` has no randomization"), "{e}");
-    assert!(e.contains("give --position-sigma, --velocity-sigma, --goal-sigma or --sensing-sigma"), "{e}");
+    assert!(e.contains("give the study --position-sigma, --velocity-sigma, --goal-sigma or --sensing-sigma"), "{e}");
     assert!(e.contains("[montecarlo]\nposition_sigma = 0.01"), "the template: {e}");
     assert!(!dir.path().join("plain").exists());
     // A sigma from the command line: rollouts differ, and the summary says what ran.

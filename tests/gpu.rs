@@ -304,7 +304,7 @@ fn conjugate_gradients_report_their_rounds_and_whether_they_converged() {
     device.run_passes(&Pass::evaluation(Framework::Centralized)).unwrap();
     assert!(device.cg().unwrap().iter().all(|s| !s.converged && s.iterations == 1));
     let err = batch::check(&mut device, Framework::Centralized).unwrap_err().to_string();
-    assert!(err.contains("stopped at relative residual") && err.contains("--backend cpu"), "{err}");
+    assert!(err.contains("stopped at relative residual") && err.contains("⟨backend=cpu⟩"), "{err}");
 }
 
 #[test]

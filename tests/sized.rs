@@ -82,14 +82,16 @@ fn random_goals_keeps_its_density_and_spacing_and_follows_its_seed() {
 
 #[test]
 fn a_size_or_seed_where_none_applies_is_an_error_naming_it() {
+    // Named as parameters, which the command renders as flags (tests/cli.rs), Python as
+    // keyword arguments.
     let e = Scenario::find_sized("two-teams", Some(10), None).unwrap_err().to_string();
-    assert!(e.contains("--robots") && e.contains("two-teams") && e.contains("circle-swap"), "{e}");
+    assert!(e.contains("⟨robots⟩") && e.contains("two-teams") && e.contains("circle-swap"), "{e}");
     let e = Scenario::find_sized("circle-swap", None, Some(2)).unwrap_err().to_string();
-    assert!(e.contains("--seed") && e.contains("circle-swap"), "{e}");
+    assert!(e.contains("⟨seed⟩") && e.contains("circle-swap"), "{e}");
     let e = Scenario::find_sized("random-goals", Some(1), None).unwrap_err().to_string();
-    assert!(e.contains("--robots") && e.contains("at least 2"), "{e}");
+    assert!(e.contains("⟨robots⟩") && e.contains("at least 2"), "{e}");
     let e = Scenario::builtin_text("formation-rmpa", None, Some(1)).unwrap_err().to_string();
-    assert!(e.contains("--seed") && e.contains("formation-rmpa"), "{e}");
+    assert!(e.contains("⟨seed⟩") && e.contains("formation-rmpa"), "{e}");
 }
 
 /// `swarm-rmp run NAME --robots N --duration T --backend BACKEND`, keeping the first and last
@@ -162,5 +164,5 @@ fn sphere_swap_puts_robots_on_a_sphere_and_goals_at_the_antipodes_in_3d() {
         assert_eq!(parsed.team().unwrap().neighbour_collision(), s.team().unwrap().neighbour_collision());
     }
     let e = Scenario::find_sized("sphere-swap", None, Some(2)).unwrap_err().to_string();
-    assert!(e.contains("--seed") && e.contains("sphere-swap"), "{e}");
+    assert!(e.contains("⟨seed⟩") && e.contains("sphere-swap"), "{e}");
 }

@@ -10,20 +10,26 @@ use swarm_rmp::Framework;
 
 use crate::errors::invalid;
 
-/// A team state: an array-like of shape `(N, d)`, converted to float64.
-pub type StateArg<'py> = PyArrayLike2<'py, f64, AllowTypeChange>;
+/// A team state: an array-like of shape `(N, d)`, converted to float64 ([`read_state`]).
+pub type StateArg<'py> = Bound<'py, PyAny>;
 
-/// Copies `state` (argument `what`) robot by robot into `into`, after checking that its shape
-/// is `(robots, dim)`.
+/// Copies `state` (argument `what`) robot by robot into `into`, after checking that it is an
+/// array-like of numbers of shape `(robots, dim)`: any other shape (a flat array too) is an
+/// error naming the shape expected and the one given.
 pub fn read_state(state: &StateArg<'_>, what: &str, robots: usize, dim: usize, into: &mut [f64]) -> PyResult<()> {
-    let shape = state.shape();
+    let expected =
+        format!("expected an array of shape ({robots}, {dim}): one row per robot, one column per coordinate");
+    let Ok(array) = state.extract::<PyArrayLike2<'_, f64, AllowTypeChange>>() else {
+        // Not two-dimensional numbers: say what numpy makes of it.
+        let shape = state.py().import("numpy").and_then(|np| np.call_method1("shape", (state,)));
+        let got = shape.map_or_else(|_| "not an array of numbers".to_string(), |s| format!("got shape {s}"));
+        return Err(invalid(what, format!("{expected}; {got}")));
+    };
+    let shape = array.shape();
     if shape != [robots, dim] {
-        return Err(invalid(
-            what,
-            format!("expected an array of shape ({robots}, {dim}): one row per robot, one column per coordinate; got shape ({}, {})", shape[0], shape[1]),
-        ));
+        return Err(invalid(what, format!("{expected}; got shape ({}, {})", shape[0], shape[1])));
     }
-    into.iter_mut().zip(state.as_array().iter()).for_each(|(o, &v)| *o = v);
+    into.iter_mut().zip(array.as_array().iter()).for_each(|(o, &v)| *o = v);
     Ok(())
 }
 

@@ -30,7 +30,7 @@ pub fn to_py(e: Error) -> PyErr {
     Python::with_gil(|py| {
         let class = py.import("swarm_rmp.errors").and_then(|m| m.getattr(class_of(&e)));
         match class.and_then(|c| c.downcast_into::<PyType>().map_err(PyErr::from)) {
-            Ok(class) => PyErr::from_type(class, e.to_string()),
+            Ok(class) => PyErr::from_type(class, e.render(swarm_rmp::frontend::Frontend::Python)),
             Err(missing) => missing,
         }
     })

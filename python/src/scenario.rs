@@ -242,11 +242,11 @@ impl PyScenario {
         let options = settings(duration, dt, integrator, framework, backend, precision)?;
         let mut scenario = self.inner.clone();
         let noise = Noise { position_sigma, velocity_sigma, goal_sigma, sensing_sigma };
-        scenario.set_noise(&noise).map_err(keywords).map_err(to_py)?;
+        scenario.set_noise(&noise).map_err(to_py)?;
         let study = Study { scenario: &scenario, seed, rollouts, shard: shard.unwrap_or((0, 1)), options, batch };
         let results = without_gil(py, |interrupted| {
             let stop = std::sync::atomic::AtomicBool::new(false);
-            study.run(|_| stop.store(interrupted(), std::sync::atomic::Ordering::Relaxed), &stop).map_err(keywords)
+            study.run(|_| stop.store(interrupted(), std::sync::atomic::Ordering::Relaxed), &stop)
         })?;
         Ok(MonteCarloResult::new(results))
     }
@@ -331,19 +331,5 @@ impl RunResult {
     /// The files, by name, as bytes.
     fn files(&self) -> Vec<(&'static str, std::borrow::Cow<'_, [u8]>)> {
         self.files.iter().map(|(name, bytes)| (*name, std::borrow::Cow::Borrowed(bytes.as_slice()))).collect()
-    }
-}
-
-/// The library's words for a study's sigmas as this function's keyword arguments.
-fn keywords(e: Error) -> Error {
-    match e {
-        Error::Invalid { what, message } => Error::Invalid {
-            what: what.strip_suffix(" sigma").map_or(what.clone(), |kind| format!("{kind}_sigma")),
-            message: message.replace(
-                "give the study a position, velocity, goal or sensing sigma",
-                "pass position_sigma, velocity_sigma, goal_sigma or sensing_sigma",
-            ),
-        },
-        other => other,
     }
 }

@@ -69,7 +69,7 @@ def test_bad_requests_are_named():
     s = Scenario.builtin("goal-swap-decentralized")
     with pytest.raises(ValueError, match="invalid rollouts"):
         s.montecarlo(0, 1)
-    with pytest.raises(ValueError, match="--shard"):
+    with pytest.raises(ValueError, match="invalid shard: K/N needs"):
         s.montecarlo(10, 1, shard=(3, 2))
 
 
@@ -77,7 +77,7 @@ def test_a_study_without_randomization_is_refused_and_sigmas_are_keywords():
     s = Scenario.builtin("circle-swap", robots=12)
     with pytest.raises(ValueError, match="has no randomization") as refused:
         s.montecarlo(4, 1, duration=0.5)
-    assert "pass position_sigma, velocity_sigma, goal_sigma or sensing_sigma" in str(refused.value)
+    assert "give the study position_sigma, velocity_sigma, goal_sigma or sensing_sigma" in str(refused.value)
     assert "[montecarlo]\nposition_sigma = 0.01" in str(refused.value)
     noisy = s.montecarlo(4, 1, duration=0.5, position_sigma=0.01)
     assert noisy.summary["sigmas"] == {"position": 0.01, "velocity": 0.0, "goal": 0.0, "sensing": 0.0}

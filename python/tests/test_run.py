@@ -47,7 +47,9 @@ def test_a_diverging_run_raises_with_the_cli_s_message(cli):
     assert code != 0
     with pytest.raises(SimulationError) as e:
         Scenario.builtin("goal-swap-rmpa").run(dt=5.0, duration=500.0)
-    assert f"error: {e.value}" == err.strip().splitlines()[-1]
+    # The same message, its suggestion in Python's words: a keyword argument, not a flag.
+    assert "smaller dt than 5 s" in str(e.value) and "--" not in str(e.value)
+    assert f"error: {e.value}" == err.strip().splitlines()[-1].replace("--dt", "dt")
     assert isinstance(e.value, RuntimeError)
 
 
@@ -86,3 +88,13 @@ def test_a_swarm_keeps_a_bounded_trajectory_unless_asked():
     run = s.run(duration=2.0)
     assert run.summary["every"] == 2 and run.x.shape == (101, 2000, 2)
     assert s.run(duration=0.1, every=1).x.shape == (11, 2000, 2)
+
+
+def test_errors_speak_python():
+    s = Scenario.builtin("goal-swap-rmpa")
+    with pytest.raises(ValueError, match=r'use backend="cpu" or backend="gpu" for f32'):
+        s.run(backend="reference", precision="f32")
+    with pytest.raises(ValueError, match="invalid robots: `two-teams` is not a sized built-in; robots applies to"):
+        Scenario.builtin("two-teams", robots=5)
+    with pytest.raises(ValueError, match=r'use duration=20.01 or a dt'):
+        Scenario.builtin("goal-swap-decentralized").run(dt=0.03)

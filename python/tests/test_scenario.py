@@ -26,10 +26,13 @@ def test_accel_has_the_digits_of_the_cli(cli, name, framework, backend):
     code, out, err = cli("accel", name, *size_args(name), "--framework", framework, "--backend", backend)
     s = scenario(name)
     if code != 0:
-        # The CLI refused (a framework the scenario does not have): Python refuses alike.
+        # The CLI refused (a framework the scenario does not have): Python refuses alike, in
+        # its own words (a keyword argument where the CLI names its flag).
         with pytest.raises(SwarmRmpError) as refused:
             s.accel(s.positions, s.velocities, backend=backend, framework=framework)
-        assert f"error: {refused.value}" == err.strip().splitlines()[-1]
+        said = err.strip().splitlines()[-1]
+        assert f"--framework {framework}" in said
+        assert f"error: {refused.value}" == said.replace(f"--framework {framework}", f'framework="{framework}"')
         return
     a = s.accel(s.positions, s.velocities, backend=backend, framework=framework)
     assert a.shape == (s.robots, s.dim) and a.dtype == np.float64
@@ -92,3 +95,15 @@ def test_bad_scenarios_name_the_key_and_line():
     assert "eta" in str(e.value) and "line" in str(e.value)
     with pytest.raises(ValueError, match="no built-in scenario `nope`"):
         Scenario.builtin("nope")
+
+
+def test_a_flat_or_misshapen_state_is_named_with_the_shape_expected():
+    s = Scenario.builtin("goal-swap-decentralized")
+    expected = r"invalid x: expected an array of shape \(3, 2\): one row per robot, one column per coordinate; got shape "
+    with pytest.raises(ValueError, match=expected + r"\(6,\)"):
+        s.accel(s.positions.ravel(), s.velocities)
+    with pytest.raises(ValueError, match=expected + r"\(3, 2, 1\)"):
+        s.accel(s.positions[..., None], s.velocities)
+    policy = s.policy(backend="cpu")
+    with pytest.raises(ValueError, match=r"invalid v: expected an array of shape \(3, 2\)"):
+        policy.accel(s.positions, s.velocities.ravel(), 0.0)

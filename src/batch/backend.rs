@@ -280,8 +280,17 @@ fn ill_conditioned(backend: Backend, precision: Precision, s: &CgReport) -> Erro
         )
     };
     let hint = match (backend, precision) {
-        (Backend::Gpu, Precision::F32) => "the GPU's f32 solve cannot resolve this team's coupled metric: use --precision f64 where the adapter has it, --backend cpu (float64) or --framework decentralized".to_string(),
-        _ => "use --backend reference (a direct float64 solve) or --framework decentralized".to_string(),
+        (Backend::Gpu, Precision::F32) => format!(
+            "the GPU's f32 solve cannot resolve this team's coupled metric: use {} where the adapter has it, {} (float64) or {}",
+            crate::frontend::suggest("precision", "f64"),
+            crate::frontend::suggest("backend", "cpu"),
+            crate::frontend::suggest("framework", "decentralized")
+        ),
+        _ => format!(
+            "use {} (a direct float64 solve) or {}",
+            crate::frontend::suggest("backend", "reference"),
+            crate::frontend::suggest("framework", "decentralized")
+        ),
     };
     Error::IllConditioned { backend: backend.to_string(), when: String::new(), detail, robot: s.robot, hint }
 }

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use swarm_rmp::batch::Precision;
+use swarm_rmp::frontend::param;
 use swarm_rmp::outputs::{files, text, RunOutputs};
 use swarm_rmp::scenario::{RunOptions, BUILTINS, SIZED};
 use swarm_rmp::sim::{Backend, Integrator};
@@ -310,23 +311,6 @@ impl NoiseArgs {
         let Self { position_sigma, velocity_sigma, goal_sigma, sensing_sigma } = *self;
         swarm_rmp::scenario::Noise { position_sigma, velocity_sigma, goal_sigma, sensing_sigma }
     }
-
-    /// The library's words for the sigmas as this command's flags.
-    fn flags(e: Error) -> Error {
-        match e {
-            Error::Invalid { what, message } => Error::Invalid {
-                what: match what.strip_suffix(" sigma") {
-                    Some(kind) => format!("--{kind}-sigma"),
-                    None => what,
-                },
-                message: message.replace(
-                    "give the study a position, velocity, goal or sensing sigma",
-                    "give --position-sigma, --velocity-sigma, --goal-sigma or --sensing-sigma",
-                ),
-            },
-            other => other,
-        }
-    }
 }
 
 /// The size of a sized built-in (`circle-swap`, `random-goals`).
@@ -426,12 +410,13 @@ pub fn main() -> Result<()> {
         } => {
             let mut scenario = Scenario::find_sized(&scenario, robots, layout_seed).map_err(|e| match e {
                 // Here the layout's seed is --layout-seed (--seed is the study's).
-                Error::Invalid { what, message } if what == "--seed" => {
-                    Error::Invalid { what: "--layout-seed".into(), message: message.replace("--seed", "--layout-seed") }
-                }
+                Error::Invalid { what, message } if what == param("seed") => Error::Invalid {
+                    what: param("layout_seed"),
+                    message: message.replace(&param("seed"), &param("layout_seed")),
+                },
                 other => other,
             })?;
-            scenario.set_noise(&noise.noise()).map_err(NoiseArgs::flags)?;
+            scenario.set_noise(&noise.noise())?;
             let request = montecarlo::Request {
                 scenario,
                 seed,
@@ -445,7 +430,7 @@ pub fn main() -> Result<()> {
                 replay,
                 sizes: (robots, layout_seed),
             };
-            writeln!(stdout, "{}", montecarlo::run(request).map_err(NoiseArgs::flags)?).map_err(io_error)?;
+            writeln!(stdout, "{}", montecarlo::run(request)?).map_err(io_error)?;
         }
         Command::Merge { dirs, out } => {
             writeln!(stdout, "{}", montecarlo::merge(&dirs, &out)?).map_err(io_error)?;

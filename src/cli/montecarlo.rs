@@ -102,7 +102,7 @@ pub fn run(request: Request) -> Result<String> {
             None => replay(&study, row.index, request.sizes)
                 .and_then(|outputs| output::write_all(&dir.join(&name), &outputs.files))
                 .map(|_| name)
-                .map_err(|e| e.to_string()),
+                .map_err(|e| e.render(swarm_rmp::frontend::Frontend::Command)),
         };
         if let Err(why) = &place {
             eprintln!("warning: rollout {} was not kept: {why}", row.index);

@@ -24,7 +24,7 @@ impl Study<'_> {
         }
         if self.options.backend == Backend::Reference {
             return Err(Error::Invalid {
-                what: "--backend".into(),
+                what: crate::frontend::param("backend"),
                 message: "a rollout is replayed on the batched backend that ran it: use cpu or gpu".into(),
             });
         }

@@ -16,6 +16,7 @@ use super::row::Row;
 use super::summary::{Identity, Sigmas, Summary};
 use crate::batch::{self, BatchLayout, CopyReport, Pass, RunParams, Sensing};
 use crate::error::{Error, Result};
+use crate::frontend::{param, suggest, Frontend};
 use crate::scenario::{MonteCarlo, RunOptions, Scenario};
 use crate::sim::{check_divergence, Backend, SimConfig};
 use crate::team::{Framework, Team};
@@ -97,17 +98,21 @@ impl Study<'_> {
         let started = Instant::now();
         if self.options.backend == Backend::Reference {
             return Err(Error::Invalid {
-                what: "--backend".into(),
-                message: "Monte Carlo rollouts run batched: use --backend cpu or gpu".into(),
+                what: param("backend"),
+                message: format!(
+                    "Monte Carlo rollouts run batched: use {} or {}",
+                    suggest("backend", "cpu"),
+                    suggest("backend", "gpu")
+                ),
             });
         }
         let batch = self.batch.unwrap_or_else(|| self.default_batch());
         if batch == 0 {
-            return Err(Error::Invalid { what: "--batch".into(), message: "must be at least 1".into() });
+            return Err(Error::Invalid { what: param("batch"), message: "must be at least 1".into() });
         }
         if self.shard.1 == 0 || self.shard.0 >= self.shard.1 {
             return Err(Error::Invalid {
-                what: "--shard".into(),
+                what: param("shard"),
                 message: format!("K/N needs 0 <= K < N, got {}/{}", self.shard.0, self.shard.1),
             });
         }
@@ -115,8 +120,12 @@ impl Study<'_> {
             return Err(Error::Invalid {
                 what: "Monte Carlo study".into(),
                 message: format!(
-                    "`{}` has no randomization, so every rollout would be the same run: give the study a position, velocity, goal or sensing sigma, or add a table such as\n\n{}",
+                    "`{}` has no randomization, so every rollout would be the same run: give the study {}, {}, {} or {}, or add a table such as\n\n{}",
                     self.scenario.name,
+                    param("position_sigma"),
+                    param("velocity_sigma"),
+                    param("goal_sigma"),
+                    param("sensing_sigma"),
                     crate::scenario::MONTECARLO_TEMPLATE
                 ),
             });
@@ -211,10 +220,10 @@ impl Study<'_> {
                         continue;
                     }
                     *failure = match flag {
-                        Some(e) => Some(e.during(&when()).to_string()),
+                        Some(e) => Some(e.during(&when()).render(Frontend::Plain)),
                         None => check_divergence(config, &layout.copy_of(&x, b), &layout.copy_of(&v, b), next)
                             .err()
-                            .map(|e| e.to_string()),
+                            .map(|e| e.render(Frontend::Plain)),
                     };
                 }
             }

@@ -18,6 +18,7 @@ use nalgebra::DVector;
 
 use crate::batch::Precision;
 use crate::error::{Error, Result};
+use crate::frontend::{param, suggest};
 use crate::goal::Goal;
 use crate::sim::{simulate, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
 use crate::team::{Framework, PotentialController, Subtask, Team};
@@ -40,12 +41,13 @@ fn unknown_builtin(name: &str) -> Error {
 
 /// A size or a seed is an error for `name`, which is not a sized built-in.
 fn fixed_size(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<()> {
-    match [(robots.is_some(), "--robots"), (seed.is_some(), "--seed")].into_iter().find(|f| f.0) {
+    match [(robots.is_some(), "robots"), (seed.is_some(), "seed")].into_iter().find(|f| f.0) {
         None => Ok(()),
         Some((_, flag)) => Err(Error::Invalid {
-            what: flag.into(),
+            what: param(flag),
             message: format!(
-                "`{name}` is not a sized built-in; {flag} applies to: {}",
+                "`{name}` is not a sized built-in; {} applies to: {}",
+                param(flag),
                 SIZED.iter().map(|s| s.0).collect::<Vec<_>>().join(", ")
             ),
         }),
@@ -118,8 +120,12 @@ pub(crate) fn reference_precision(precision: Option<Precision>) -> Result<()> {
     match precision {
         None | Some(Precision::F64) => Ok(()),
         Some(p) => Err(Error::Invalid {
-            what: "--precision".into(),
-            message: format!("the reference computes in f64 only, not {p}: use --backend cpu or gpu for {p}"),
+            what: param("precision"),
+            message: format!(
+                "the reference computes in f64 only, not {p}: use {} or {} for {p}",
+                suggest("backend", "cpu"),
+                suggest("backend", "gpu")
+            ),
         }),
     }
 }
@@ -402,8 +408,9 @@ impl Scenario {
             (Controller::Potential(_), Some(f)) => Err(Error::Invalid {
                 what: "framework".into(),
                 message: format!(
-                    "`{}` runs the degree-normalized potential-based baseline, not RMPflow: --framework {f} does not apply to it",
-                    self.name
+                    "`{}` runs the degree-normalized potential-based baseline, not RMPflow: {} does not apply to it",
+                    self.name,
+                    suggest("framework", f)
                 ),
             }),
             (_, f) => Ok(f.unwrap_or(self.framework)),
@@ -447,8 +454,8 @@ impl Scenario {
             return Err(Error::Invalid {
                 what: "duration".into(),
                 message: format!(
-                    "{duration} s is not a whole number of steps of dt = {dt} s ({exact:.3} steps): use --duration {} or a dt that divides it",
-                    crate::sim::time_to_step_digits(steps as f64 * dt, dt)
+                    "{duration} s is not a whole number of steps of dt = {dt} s ({exact:.3} steps): use {} or a dt that divides it",
+                    suggest("duration", crate::sim::time_to_step_digits(steps as f64 * dt, dt))
                 ),
             });
         }

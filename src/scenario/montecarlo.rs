@@ -107,15 +107,15 @@ impl Scenario {
     pub fn set_noise(&mut self, noise: &Noise) -> Result<()> {
         let Noise { position_sigma, velocity_sigma, goal_sigma, sensing_sigma } = *noise;
         let given = [
-            ("position sigma", position_sigma),
-            ("velocity sigma", velocity_sigma),
-            ("goal sigma", goal_sigma),
-            ("sensing sigma", sensing_sigma),
+            ("position_sigma", position_sigma),
+            ("velocity_sigma", velocity_sigma),
+            ("goal_sigma", goal_sigma),
+            ("sensing_sigma", sensing_sigma),
         ];
         for (what, sigma) in given {
             if let Some(s) = sigma.filter(|s| !(s.is_finite() && *s >= 0.0)) {
                 return Err(Error::Invalid {
-                    what: what.into(),
+                    what: crate::frontend::param(what),
                     message: format!("must be a number of at least 0, got {s}"),
                 });
             }
@@ -123,7 +123,7 @@ impl Scenario {
         let neighbours = self.team().and_then(|t| t.neighbour_collision()).is_some();
         if neighbours && sensing_sigma.is_some_and(|s| s > 0.0) {
             return Err(Error::Invalid {
-                what: "sensing sigma".into(),
+                what: crate::frontend::param("sensing_sigma"),
                 message: "sensing noise with a collision on all pairs within a cutoff is not supported (its neighbour search runs on the true positions)".into(),
             });
         }

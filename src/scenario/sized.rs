@@ -262,14 +262,14 @@ fn swarm(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Option<
     let robots = robots.unwrap_or(default);
     if robots < 2 {
         return Err(Error::Invalid {
-            what: "--robots".into(),
+            what: crate::frontend::param("robots"),
             message: format!("{name} needs at least 2 robots, got {robots}"),
         });
     }
     if seed.is_some() && name != "random-goals" {
         return Err(Error::Invalid {
-            what: "--seed".into(),
-            message: format!("{name} has no randomness: it takes --robots only"),
+            what: crate::frontend::param("seed"),
+            message: format!("{name} has no randomness: it takes {} only", crate::frontend::param("robots")),
         });
     }
     Ok(Some(match name {

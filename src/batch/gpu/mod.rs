@@ -743,7 +743,8 @@ fn collided_partners(partners: &[u32], b: usize, n: usize) -> Result<Vec<(u32, u
         if record[PARTNERS] != 0 {
             return Err(Error::Gpu {
                 message: format!(
-                    "robot {i} of batch copy {b} came inside the safety distance of more than {PARTNERS} robots of higher index, more than the GPU backend records per robot: use --backend cpu to count its collisions"
+                    "robot {i} of batch copy {b} came inside the safety distance of more than {PARTNERS} robots of higher index, more than the GPU backend records per robot: use {} to count its collisions",
+                    crate::frontend::suggest("backend", "cpu")
                 ),
             });
         }
@@ -863,8 +864,10 @@ impl<T: GpuReal> GpuBatch<T> {
         if T::PRECISION == Precision::F64 && !gpu.f64 {
             return Err(Error::Gpu {
                 message: format!(
-                    "{} has no float64 in shaders (wgpu's SHADER_F64): use --precision f32, or --backend cpu for float64",
-                    gpu.info.name
+                    "{} has no float64 in shaders (wgpu's SHADER_F64): use {}, or {} for float64",
+                    gpu.info.name,
+                    crate::frontend::suggest("precision", "f32"),
+                    crate::frontend::suggest("backend", "cpu")
                 ),
             });
         }
@@ -894,7 +897,7 @@ impl<T: GpuReal> GpuBatch<T> {
         let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity, scope)?;
         if let Some((name, bytes)) = buffers.oversized(limit as u64) {
             return Err(Error::Gpu {
-                message: format!("the `{name}` buffer needs {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or swarm, or --backend cpu"),
+                message: format!("the `{name}` buffer needs {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or swarm, or {}", crate::frontend::suggest("backend", "cpu")),
             });
         }
         // Only the refinement in use is built (the float64 one would not compile elsewhere),

@@ -243,11 +243,12 @@ impl GpuSearch {
             None => Ok(totals.chunks_exact(3).map(|t| t[0] as usize).max().unwrap_or(0)),
             Some(b) => Err(Error::Gpu {
                 message: format!(
-                    "the neighbour lists of batch copy {b} ran out of room at robot {}: the copy has {} pairs within the cutoff (counted from both ends), more than the GPU lists' room for {} ({} per robot): use --backend cpu",
+                    "the neighbour lists of batch copy {b} ran out of room at robot {}: the copy has {} pairs within the cutoff (counted from both ends), more than the GPU lists' room for {} ({} per robot): use {}",
                     totals[3 * b + 2],
                     totals[3 * b + 1],
                     self.capacity,
-                    self.capacity / self.robots.max(1)
+                    self.capacity / self.robots.max(1),
+                    crate::frontend::suggest("backend", "cpu")
                 ),
             }),
         }
@@ -296,8 +297,10 @@ pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
     if room <= most {
         return Err(Error::Gpu {
             message: format!(
-                "the GPU's neighbour lists of {} copies of {} robots with {most} pairs at the start need more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or --backend cpu",
-                layout.batch, layout.robots
+                "the GPU's neighbour lists of {} copies of {} robots with {most} pairs at the start need more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or {}",
+                layout.batch,
+                layout.robots,
+                crate::frontend::suggest("backend", "cpu")
             ),
         });
     }
