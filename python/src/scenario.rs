@@ -214,9 +214,11 @@ impl PyScenario {
     /// Runs rollouts of the scenario's `[montecarlo]` table: `rollouts` in all with `seed`,
     /// `batch` at a time (default: as many as suit the backend), only shard `(K, N)` of them
     /// if given; `position_sigma`, `velocity_sigma`, `goal_sigma` and `sensing_sigma` set
-    /// the table's sigmas (a scenario without a table needs one of them). A
-    /// `MonteCarloResult`: the rows of `rollouts.csv` and `summary.json`.
-    #[pyo3(signature = (rollouts, seed, backend = "cpu", batch = None, shard = None, duration = None, dt = None, integrator = None, framework = None, precision = None, position_sigma = None, velocity_sigma = None, goal_sigma = None, sensing_sigma = None))]
+    /// the table's sigmas (a scenario without a table needs one of them); the `keep` worst
+    /// rollouts are rerun with their states (`MonteCarloResult.kept`, written by `save` as
+    /// `swarm-rmp montecarlo --keep` writes them). A `MonteCarloResult`: the rows of
+    /// `rollouts.csv` and `summary.json`.
+    #[pyo3(signature = (rollouts, seed, backend = "cpu", batch = None, shard = None, duration = None, dt = None, integrator = None, framework = None, precision = None, position_sigma = None, velocity_sigma = None, goal_sigma = None, sensing_sigma = None, keep = 0))]
     #[allow(clippy::too_many_arguments)]
     fn montecarlo(
         &self,
@@ -235,6 +237,7 @@ impl PyScenario {
         velocity_sigma: Option<f64>,
         goal_sigma: Option<f64>,
         sensing_sigma: Option<f64>,
+        keep: usize,
     ) -> PyResult<MonteCarloResult> {
         if rollouts == 0 {
             return Err(invalid("rollouts", "must be at least 1".into()));
@@ -244,11 +247,14 @@ impl PyScenario {
         let noise = Noise { position_sigma, velocity_sigma, goal_sigma, sensing_sigma };
         scenario.set_noise(&noise).map_err(to_py)?;
         let study = Study { scenario: &scenario, seed, rollouts, shard: shard.unwrap_or((0, 1)), options, batch };
-        let results = without_gil(py, |interrupted| {
+        let overrides = overrides(&study.options, self.size.0, self.size.1);
+        let (results, kept) = without_gil(py, |interrupted| {
             let stop = std::sync::atomic::AtomicBool::new(false);
-            study.run(|_| stop.store(interrupted(), std::sync::atomic::Ordering::Relaxed), &stop)
+            let results = study.run(|_| stop.store(interrupted(), std::sync::atomic::Ordering::Relaxed), &stop)?;
+            let kept = study.keep(&results, keep, &overrides);
+            Ok((results, kept))
         })?;
-        Ok(MonteCarloResult::new(results))
+        Ok(MonteCarloResult::with_kept(results, kept))
     }
 }
 
@@ -278,7 +284,11 @@ pub struct RunResult {
 }
 
 impl RunResult {
-    fn new(py: Python<'_>, scenario: &Scenario, (run, outputs): (swarm_rmp::sim::Run, RunOutputs)) -> PyResult<Self> {
+    pub(crate) fn new(
+        py: Python<'_>,
+        scenario: &Scenario,
+        (run, outputs): (swarm_rmp::sim::Run, RunOutputs),
+    ) -> PyResult<Self> {
         let (n, d, kept) = (scenario.robots(), scenario.dim, run.samples.len());
         let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
         let stack = |state: &dyn Fn(&swarm_rmp::sim::Sample) -> &[f64]| -> PyResult<Py<PyAny>> {

@@ -7,11 +7,10 @@ use std::path::{Path, PathBuf};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
-use swarm_rmp::montecarlo::{Results, Row};
-use swarm_rmp::outputs::files;
+use swarm_rmp::montecarlo::{keep, KeptRun, Results, Row};
 
 use crate::errors::to_py;
-use crate::scenario::json;
+use crate::scenario::{json, RunResult};
 
 /// A row's metric, if it has it.
 type Metric = dyn Fn(&Row) -> Option<f64>;
@@ -23,11 +22,17 @@ type Reduced<'py> = (Bound<'py, PyAny>, (Bound<'py, PyBytes>, Bound<'py, PyBytes
 #[pyclass(module = "swarm_rmp._native", frozen)]
 pub struct MonteCarloResult {
     inner: Results,
+    /// The worst rollouts rerun (`montecarlo(keep=K)`); not carried by pickling or merges.
+    kept: Vec<KeptRun>,
 }
 
 impl MonteCarloResult {
     pub fn new(inner: Results) -> Self {
-        Self { inner }
+        Self { inner, kept: Vec::new() }
+    }
+
+    pub fn with_kept(inner: Results, kept: Vec<KeptRun>) -> Self {
+        Self { inner, kept }
     }
 }
 
@@ -86,9 +91,28 @@ impl MonteCarloResult {
     }
 
     /// Writes `rollouts.csv`, `summary.json`, `histograms.svg` and `study.html` into `dir`,
-    /// whole or not at all (what `swarm-rmp montecarlo --out DIR` writes).
+    /// whole or not at all, and each kept rollout's run files into `dir/rollout-R/` (what
+    /// `swarm-rmp montecarlo --out DIR --keep K` writes).
     fn save(&self, dir: PathBuf) -> PyResult<()> {
-        files::write_all(&dir, &self.inner.files().map_err(to_py)?).map_err(to_py)
+        keep::write(&dir, &self.inner, &self.kept).map_err(to_py)
+    }
+
+    /// The kept rollouts, worst first (`montecarlo(keep=K)`): a dict from each rollout's index
+    /// to its rerun as a `RunResult` (its states, summary and viewer), or to the reason it has
+    /// none (a str: it failed in the study).
+    #[getter]
+    fn kept<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let kept = PyDict::new(py);
+        for k in &self.kept {
+            match &k.rerun {
+                Ok((scenario, run, outputs)) => {
+                    let result = RunResult::new(py, scenario, (run.clone(), outputs.clone()))?;
+                    kept.set_item(k.row.index, Py::new(py, result)?)?
+                }
+                Err(why) => kept.set_item(k.row.index, why)?,
+            }
+        }
+        Ok(kept)
     }
 
     /// The number of rows.

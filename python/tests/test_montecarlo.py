@@ -89,3 +89,24 @@ def test_a_study_without_randomization_is_refused_and_sigmas_are_keywords():
 def test_a_misspelled_builtin_gets_a_did_you_mean():
     with pytest.raises(ValueError, match="did you mean `circle-swap`"):
         Scenario.builtin("cirle-swap")
+
+
+def test_kept_rollouts_are_the_cli_s_and_saved_as_it_writes_them(cli, tmp_path):
+    code, _, err = cli("montecarlo", "goal-swap-decentralized", "--rollouts", 12, "--seed", 3,
+                       "--duration", 1.0, "--quiet", "--keep", 2, "--out", tmp_path / "cli")
+    assert code == 0, err
+    result = study(keep=2)
+    kept = result.kept
+    cli_kept = sorted(p.name for p in (tmp_path / "cli").iterdir() if p.name.startswith("rollout-"))
+    assert sorted(f"rollout-{r}" for r in kept) == cli_kept
+    worst = next(iter(kept))
+    run = kept[worst]
+    assert run.x.shape[1:] == (3, 2) and "of 3 robots home" in run.outcome
+    result.save(tmp_path / "py")
+    for name in cli_kept:
+        for file in ("trajectory.csv", "trajectory.npz", "viewer.html"):
+            assert (tmp_path / "py" / name / file).read_bytes() == (tmp_path / "cli" / name / file).read_bytes()
+    page = (tmp_path / "py" / "study.html").read_text()
+    assert f'href="rollout-{worst}/viewer.html"' in page
+    # Without keep=, nothing is kept.
+    assert study().kept == {}

@@ -5,9 +5,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use swarm_rmp::montecarlo::page::Kept;
-use swarm_rmp::montecarlo::{worst, Results, Study};
-use swarm_rmp::outputs::{self, files as output, RunOutputs};
+use swarm_rmp::montecarlo::{KeptRun, Results, Study};
+use swarm_rmp::outputs::{self, files as output};
 use swarm_rmp::scenario::RunOptions;
 use swarm_rmp::{Error, Result, Scenario};
 
@@ -60,7 +59,7 @@ pub fn run(request: Request) -> Result<String> {
         let dir =
             request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-rollout-{r}", scenario.name)));
         let made = output::check_writable(&dir)?;
-        let outputs = made.unless_failed(replay(&study, r, request.sizes))?;
+        let (_, _, outputs) = made.unless_failed(study.replay_outputs(r, overrides(&study, request.sizes)))?;
         made.unless_failed(output::write_all(&dir, &outputs.files))?;
         eprintln!("rollout {r}: {}", outputs.outcome);
         eprintln!(
@@ -94,30 +93,18 @@ pub fn run(request: Request) -> Result<String> {
             shard.len()
         );
     }
-    let mut kept = Vec::new();
-    for row in worst(&results.rows, request.keep) {
-        let name = format!("rollout-{}", row.index);
-        let place = match &row.failure {
-            Some(_) => Err("it failed in the study".to_string()),
-            None => replay(&study, row.index, request.sizes)
-                .and_then(|outputs| output::write_all(&dir.join(&name), &outputs.files))
-                .map(|_| name)
-                .map_err(|e| e.render(swarm_rmp::frontend::Frontend::Command)),
-        };
-        if let Err(why) = &place {
-            eprintln!("warning: rollout {} was not kept: {why}", row.index);
+    let kept = study.keep(&results, request.keep, &overrides(&study, request.sizes));
+    for k in &kept {
+        if let Err(why) = &k.rerun {
+            eprintln!("warning: rollout {} was not kept: {why}", k.row.index);
         }
-        kept.push(Kept { row: row.clone(), dir: place });
     }
     made.unless_failed(write(&dir, &results, &kept))
 }
 
-/// Rollout `r` of `study` rerun alone, as a run's outputs.
-fn replay(study: &Study, r: u32, (robots, seed): (Option<usize>, Option<u64>)) -> Result<RunOutputs> {
-    let started = std::time::Instant::now();
-    let (scenario, run) = study.replay(r)?;
-    let overrides = outputs::overrides(&study.options, robots, seed);
-    RunOutputs::new(&scenario, &study.options, overrides, &run, started.elapsed().as_secs_f64())
+/// What a kept or replayed rollout's summary records of the study's flags.
+fn overrides(study: &Study, (robots, seed): (Option<usize>, Option<u64>)) -> serde_json::Value {
+    outputs::overrides(&study.options, robots, seed)
 }
 
 /// Merges the results in `dirs` into `out`; returns the merged summary as JSON.
@@ -135,9 +122,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String> {
     made.unless_failed(write(out, &merged, &[]))
 }
 
-/// The study's files and its `study.html` with its `kept` rollouts.
-fn write(dir: &Path, results: &Results, kept: &[Kept]) -> Result<String> {
-    output::write_all(dir, &results.files_with(kept)?)?;
+/// The study's files and its `study.html` with its `kept` rollouts, each in its directory.
+fn write(dir: &Path, results: &Results, kept: &[KeptRun]) -> Result<String> {
+    swarm_rmp::montecarlo::keep::write(dir, results, kept)?;
     let st = &results.summary.statistics;
     eprintln!(
         "{} rollouts: {:.1} % succeeded (95 % Wilson {:.1}\u{2013}{:.1} %), {:.1} % collided, {} failed",

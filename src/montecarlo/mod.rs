@@ -6,6 +6,7 @@
 //! study's statistics ([`summary`]), and written out or merged from shards ([`results`]).
 
 pub mod draw;
+pub mod keep;
 pub mod page;
 pub mod replay;
 pub mod results;
@@ -13,6 +14,7 @@ pub mod row;
 pub mod run;
 pub mod summary;
 
+pub use keep::KeptRun;
 pub use replay::worst;
 pub use results::Results;
 pub use row::Row;

@@ -1,0 +1,67 @@
+//! The worst rollouts of a study kept to be watched: each rerun alone ([`Study::replay`]) into
+//! a run's outputs, and all of them written beside the study as `rollout-R/` run directories
+//! that `study.html` links — the same for the command (`--keep K`) and Python (`keep=K`).
+
+use std::path::Path;
+
+use super::page::Kept;
+use super::{worst, Results, Row, Study};
+use crate::frontend::Frontend;
+use crate::outputs::{files, RunOutputs};
+use crate::scenario::Scenario;
+use crate::sim::Run;
+
+/// A kept rollout: its row, and its rerun (the drawn scenario, the run and its outputs), or
+/// why it has none (it failed in the study, or its replay failed).
+pub struct KeptRun {
+    /// Its row in the study.
+    pub row: Row,
+    /// The rerun, or why there is none.
+    pub rerun: std::result::Result<(Scenario, Run, RunOutputs), String>,
+}
+
+impl KeptRun {
+    /// Its run directory's name beside the study: `rollout-R`.
+    pub fn dir(&self) -> String {
+        format!("rollout-{}", self.row.index)
+    }
+
+    /// What the study's page says of it.
+    pub fn kept(&self) -> Kept {
+        Kept { row: self.row.clone(), dir: self.rerun.as_ref().map(|_| self.dir()).map_err(Clone::clone) }
+    }
+}
+
+impl Study<'_> {
+    /// Rollout `r` rerun alone, with the outputs of a run (`overrides` as a run's summary
+    /// records them, [`crate::outputs::overrides`]).
+    pub fn replay_outputs(&self, r: u32, overrides: serde_json::Value) -> crate::Result<(Scenario, Run, RunOutputs)> {
+        let started = std::time::Instant::now();
+        let (scenario, run) = self.replay(r)?;
+        let outputs = RunOutputs::new(&scenario, &self.options, overrides, &run, started.elapsed().as_secs_f64())?;
+        Ok((scenario, run, outputs))
+    }
+
+    /// The `k` worst rollouts of `results` ([`worst`]), each rerun with its outputs; one that
+    /// failed in the study is listed without a rerun.
+    pub fn keep(&self, results: &Results, k: usize, overrides: &serde_json::Value) -> Vec<KeptRun> {
+        let rerun = |row: &Row| match &row.failure {
+            Some(_) => Err("it failed in the study".to_string()),
+            None => self.replay_outputs(row.index, overrides.clone()).map_err(|e| e.render(Frontend::Plain)),
+        };
+        worst(&results.rows, k).into_iter().map(|row| KeptRun { row: row.clone(), rerun: rerun(row) }).collect()
+    }
+}
+
+/// Writes `results` into `dir` with its `kept` rollouts: each kept rollout's run files into
+/// `dir/rollout-R/`, then the study's own files, its `study.html` linking them; each
+/// directory whole or not at all ([`files::write_all`]).
+pub fn write(dir: &Path, results: &Results, kept: &[KeptRun]) -> crate::Result<()> {
+    for k in kept {
+        if let Ok((_, _, outputs)) = &k.rerun {
+            files::write_all(&dir.join(k.dir()), &outputs.files)?;
+        }
+    }
+    let pages: Vec<Kept> = kept.iter().map(KeptRun::kept).collect();
+    files::write_all(dir, &results.files_with(&pages)?)
+}
