@@ -766,6 +766,15 @@ fn montecarlo_writes_its_results_and_its_shards_merge_into_the_same() {
     let merged = swarm_rmp(&["merge", &at("shard1"), &at("shard0"), "--out", &at("merged")]);
     assert!(merged.status.success(), "{}", stderr(&merged));
     assert_eq!(std::fs::read_to_string(dir.path().join("merged/rollouts.csv")).unwrap(), csv);
+    // Half the shards merge into half a study, which says so.
+    let half = swarm_rmp(&["merge", &at("shard0"), "--out", &at("half")]);
+    assert!(half.status.success(), "{}", stderr(&half));
+    assert!(
+        stderr(&half)
+            .contains("warning: the results hold 3 of the study's 6 rollouts (ranges [[0, 3]]): \"complete\": false"),
+        "{}",
+        stderr(&half)
+    );
     // Bad requests are named.
     for (extra, words) in [
         (&["--shard", "2/2"][..], "0 <= K < N"),

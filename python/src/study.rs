@@ -97,6 +97,17 @@ impl MonteCarloResult {
         keep::write(&dir, &self.inner, &self.kept).map_err(to_py)
     }
 
+    /// What one would otherwise miss: results that hold only part of the study (a shard, an
+    /// interruption), kept rollouts that could not be rerun.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        let not_kept = self
+            .kept
+            .iter()
+            .filter_map(|k| k.rerun.as_ref().err().map(|why| format!("rollout {} was not kept: {why}", k.row.index)));
+        self.inner.warnings().into_iter().chain(not_kept).collect()
+    }
+
     /// The kept rollouts, worst first (`montecarlo(keep=K)`): a dict from each rollout's index
     /// to its rerun as a `RunResult` (its states, summary and viewer), or to the reason it has
     /// none (a str: it failed in the study).

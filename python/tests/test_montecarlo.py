@@ -110,3 +110,9 @@ def test_kept_rollouts_are_the_cli_s_and_saved_as_it_writes_them(cli, tmp_path):
     assert f'href="rollout-{worst}/viewer.html"' in page
     # Without keep=, nothing is kept.
     assert study().kept == {}
+
+
+def test_a_shard_says_it_is_part_of_a_study():
+    assert study().warnings == []
+    part = study(shard=(0, 3))
+    assert part.warnings == ["the results hold 4 of the study's 12 rollouts (ranges [[0, 4]])"]

@@ -111,12 +111,8 @@ fn overrides(study: &Study, (robots, seed): (Option<usize>, Option<u64>)) -> ser
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<String> {
     let parts = dirs.iter().map(|d| Ok((d.display().to_string(), Results::read(d)?))).collect::<Result<Vec<_>>>()?;
     let merged = Results::merge(parts)?;
-    let s = &merged.summary;
-    if !s.complete {
-        eprintln!(
-            "warning: the merged results hold {} of the study's {} rollouts (ranges {:?}), or a shard was interrupted: \"complete\": false",
-            s.statistics.rollouts, s.identity.study_rollouts, s.rollout_ranges
-        );
+    for w in merged.warnings() {
+        eprintln!("warning: {w}");
     }
     let made = output::check_writable(out)?;
     made.unless_failed(write(out, &merged, &[]))

@@ -44,6 +44,21 @@ impl Results {
         Ok(csv)
     }
 
+    /// What a user would otherwise miss about the results: that they hold only part of the
+    /// study (a shard, an interrupted run, or shards that do not cover it).
+    pub fn warnings(&self) -> Vec<String> {
+        let s = &self.summary;
+        let part = s.statistics.rollouts < s.identity.study_rollouts as usize;
+        let partial = format!(
+            "the results hold {} of the study's {} rollouts (ranges {:?}){}",
+            s.statistics.rollouts,
+            s.identity.study_rollouts,
+            s.rollout_ranges,
+            if s.complete { "" } else { ": \"complete\": false" }
+        );
+        (part || !s.complete).then_some(partial).into_iter().collect()
+    }
+
     /// `summary.json`.
     pub fn summary_json(&self) -> String {
         let mut json = serde_json::to_string_pretty(&self.summary).expect("a summary serializes");
