@@ -128,8 +128,7 @@ pub fn outcome(scenario: &Scenario, run: &Run, config: &SimConfig) -> String {
     }
     let fixed = goals.len() - cycling;
     if fixed > 0 {
-        let last = run.samples.last().expect("a run keeps its last state");
-        let errors = scenario.team().map_or_else(Vec::new, |t| t.goal_errors(&last.q, last.t));
+        let errors = scenario.goal_errors(run.samples.last().expect("a run keeps its last state"));
         let home = goals
             .iter()
             .zip(&errors)

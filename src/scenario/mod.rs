@@ -318,7 +318,7 @@ impl Scenario {
         let speed = |r: usize| last.qd.rows(r * d, d).norm();
         let fastest = (0..self.robots()).map(speed).fold(0.0, f64::max);
         let goals = self.goals();
-        let far = goals.iter().map(|(r, g)| (first.q.rows(r * d, d) - g.position(first.t)).norm()).fold(0.0, f64::max);
+        let far = self.goal_errors(first).into_iter().fold(0.0, f64::max);
         // A team that is still speeding up at the end (its speed more than twice its mean
         // speed over the run) was stopped early, not damped.
         let accelerating = duration > 0.0 && fastest > 2.0 * moved / duration;
@@ -329,22 +329,14 @@ impl Scenario {
         }
         // A jam: robots with fixed goals not home at the end, slowing down, at a pace over the
         // run's last quarter that would take them more than three runs to get there.
-        let fixed: Vec<(usize, DVector<f64>)> = goals
-            .iter()
-            .filter_map(|(r, g)| match g {
-                Goal::Fixed(p) => Some((*r, p.clone())),
-                _ => None,
-            })
-            .collect();
-        let error = |q: &DVector<f64>, r: usize, p: &DVector<f64>| (q.rows(r * d, d) - p).norm();
-        let away: Vec<&(usize, DVector<f64>)> =
-            fixed.iter().filter(|(r, p)| error(&last.q, *r, p) > crate::sim::GOAL_REACHED).collect();
+        let fixed: Vec<usize> = (0..goals.len()).filter(|&k| matches!(goals[k].1, Goal::Fixed(_))).collect();
+        let at_end = self.goal_errors(last);
+        let away: Vec<usize> = fixed.iter().copied().filter(|&k| at_end[k] > crate::sim::GOAL_REACHED).collect();
         let quarter = run.track.iter().rev().find(|s| s.t <= first.t + 0.75 * duration).unwrap_or(first);
-        let mean_error =
-            |q: &DVector<f64>| away.iter().map(|(r, p)| error(q, *r, p)).sum::<f64>() / away.len().max(1) as f64;
-        let (then, now) = (mean_error(&quarter.q), mean_error(&last.q));
+        let mean_error = |errors: &[f64]| away.iter().map(|&k| errors[k]).sum::<f64>() / away.len().max(1) as f64;
+        let (then, now) = (mean_error(&self.goal_errors(quarter)), mean_error(&at_end));
         let pace = (then - now) / (last.t - quarter.t).max(f64::MIN_POSITIVE);
-        let earlier = (mean_error(&first.q) - then) / (quarter.t - first.t).max(f64::MIN_POSITIVE);
+        let earlier = (mean_error(&self.goal_errors(first)) - then) / (quarter.t - first.t).max(f64::MIN_POSITIVE);
         let slowing = pace < earlier;
         let jammed = !away.is_empty() && last.t > quarter.t && slowing && now > 3.0 * duration * pace;
         jammed.then(|| {
@@ -355,6 +347,12 @@ impl Scenario {
                 pace.max(0.0)
             )
         })
+    }
+
+    /// Each goal leaf's distance from its robot to its goal at `state`, in the order of
+    /// [`Scenario::goals`] (none without a team).
+    pub(crate) fn goal_errors(&self, state: &crate::sim::Sample) -> Vec<f64> {
+        self.team().map_or_else(Vec::new, |t| t.goal_errors(&state.q, state.t))
     }
 
     /// What the metrics of a run watch.
