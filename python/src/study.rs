@@ -101,11 +101,7 @@ impl MonteCarloResult {
     /// interruption), kept rollouts that could not be rerun.
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        let not_kept = self
-            .kept
-            .iter()
-            .filter_map(|k| k.rerun.as_ref().err().map(|why| format!("rollout {} was not kept: {why}", k.row.index)));
-        self.inner.warnings().into_iter().chain(not_kept).collect()
+        self.inner.warnings().into_iter().chain(self.kept.iter().filter_map(KeptRun::warning)).collect()
     }
 
     /// The kept rollouts, worst first (`montecarlo(keep=K)`): a dict from each rollout's index

@@ -94,10 +94,8 @@ pub fn run(request: Request) -> Result<String> {
         );
     }
     let kept = study.keep(&results, request.keep, &overrides(&study, request.sizes));
-    for k in &kept {
-        if let Err(why) = &k.rerun {
-            eprintln!("warning: rollout {} was not kept: {why}", k.row.index);
-        }
+    for warning in kept.iter().filter_map(KeptRun::warning) {
+        eprintln!("warning: {warning}");
     }
     made.unless_failed(write(&dir, &results, &kept))
 }

@@ -26,6 +26,11 @@ impl KeptRun {
         format!("rollout-{}", self.row.index)
     }
 
+    /// The warning a rollout that could not be kept gives: `rollout R was not kept: why`.
+    pub fn warning(&self) -> Option<String> {
+        self.rerun.as_ref().err().map(|why| format!("rollout {} was not kept: {why}", self.row.index))
+    }
+
     /// What the study's page says of it.
     pub fn kept(&self) -> Kept {
         Kept { row: self.row.clone(), dir: self.rerun.as_ref().map(|_| self.dir()).map_err(Clone::clone) }
