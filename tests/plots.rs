@@ -43,9 +43,25 @@ fn every_builtin_is_drawn_small_smooth_and_in_team_colours() {
             // stars, the later one nested smaller on top (the orange hid the blue).
             assert_eq!(svg.matches("<use href=\"#goal0\"").count(), 2, "{svg}");
             assert_eq!(svg.matches("<use href=\"#goal1\"").count(), 2, "{svg}");
+            // Its leaders, 0 and 5 (the robots with goals in teams that follow them), are
+            // named in the legend and ringed at their starts and ends: four rings and the
+            // legend's (the only circles of radius 8).
+            assert!(texts(&svg).contains(&"leaders (robots 0, 5), ringed"), "{svg}");
+            assert_eq!(svg.matches(" r=\"8\"").count(), 5, "{svg}");
             // Formations at five instants (`t = 0, 20, 40, 60, 80 s`).
             assert!(texts(&svg).iter().any(|t| t.starts_with("t = 0, ") && t.matches(", ").count() == 4), "{svg}");
         }
+        // Leaders only where a formation follows a robot with a goal: the paper's formation
+        // experiments (leader 0), two-teams (0 and 5) and cyclic-pursuit's triangle (robot
+        // 5); never a swap, where every robot has a goal.
+        let leaders = texts(&svg).iter().find(|t| t.starts_with("leader")).map(|t| t.to_string());
+        let expected = match *name {
+            "formation-rmpa" | "formation-rmpb" => Some("leader (robot 0), ringed"),
+            "two-teams" => Some("leaders (robots 0, 5), ringed"),
+            "cyclic-pursuit" => Some("leader (robot 5), ringed"),
+            _ => None,
+        };
+        assert_eq!(leaders.as_deref(), expected, "{name}");
         // Paths at sub-pixel precision: some coordinate has a fractional part.
         let paths = attributes(&svg, "polyline", "points");
         assert!(paths.iter().any(|p| p.split([' ', ',']).any(|c| c.contains('.'))), "{name}: whole pixels only");

@@ -321,7 +321,7 @@ fn a_swarm_of_ten_thousand_fits_in_ten_megabytes_and_is_drawn() {
     std::fs::write(&page, html).unwrap();
     let sample = run.track.last().unwrap();
     let (probe, info, pixels, errors) =
-        browse(&program, &page, &format!("t={}&probe=1&trails=0&goals=1", sample.t), (1200, 800));
+        browse(&program, &page, &format!("t={}&probe=1&trails=0&goals=1&frames=30", sample.t), (1200, 800));
     assert!(errors.is_empty(), "console errors: {errors:?}");
     let points = probe["points"][0].as_array().unwrap();
     assert_eq!(points.len(), 10_000);
@@ -333,9 +333,13 @@ fn a_swarm_of_ten_thousand_fits_in_ten_megabytes_and_is_drawn() {
         })
         .count();
     assert!(own > 9_000, "only {own} of 10⁴ robots show their colour at their centre");
+    // Measured and reported, not asserted (the machine is shared): headless Chromium's
+    // software canvas, each frame with its 1 s trail and rasterized.
+    let frame_ms = probe["frame_ms"].as_f64().unwrap();
     eprintln!(
-        "10⁴ robots: viewer {} bytes, first frame drawn {:.0} ms after the script started",
+        "10⁴ robots: viewer {} bytes, first frame drawn {:.0} ms after the script started, then {frame_ms:.1} ms a frame ({:.0} frames/s)",
         html.len(),
-        probe["first_frame_ms"].as_f64().unwrap()
+        probe["first_frame_ms"].as_f64().unwrap(),
+        1000.0 / frame_ms
     );
 }

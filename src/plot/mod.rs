@@ -46,6 +46,8 @@ const BOTTOM: f64 = 58.0;
 const GAP: f64 = 86.0;
 const LEGEND_WIDTH: f64 = 300.0;
 const LINE: f64 = 20.0;
+/// The radius of the ring round a leader's start and end, in pixels.
+const LEADER_RING: f64 = 8.0;
 pub(super) const INK: Colour = Colour(0x33, 0x33, 0x33);
 const GREY: Colour = Colour(0x88, 0x88, 0x88);
 
@@ -63,6 +65,8 @@ pub(super) struct Scene<'a> {
     obstacles: Vec<(DVector<f64>, f64)>,
     safety_distance: Option<f64>,
     snapshots: Vec<usize>,
+    /// The formations' leaders drawn ([`Parts::leaders`]).
+    leaders: Vec<usize>,
     /// The robots drawn: all, or one in every `stride`.
     stride: usize,
 }
@@ -118,10 +122,11 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 
 pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
     let dim = scenario.dim;
-    let Parts { colours, ramp, teams, edges, goals, obstacles, safety_distance, .. } = parts(scenario);
+    let Parts { colours, ramp, teams, edges, goals, obstacles, safety_distance, leaders, .. } = parts(scenario);
     let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
     let drawn = |r: &usize| r % stride == 0;
     let edges: Vec<(usize, usize)> = edges.into_iter().filter(|(i, j)| drawn(i) && drawn(j)).collect();
+    let leaders = leaders.into_iter().filter(drawn).collect();
     let mut goal_points = Vec::new();
     let mut circles: Vec<Vec<DVector<f64>>> = Vec::new();
     let mut seen_circles: Vec<(DVector<f64>, f64)> = Vec::new();
@@ -170,6 +175,7 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         obstacles,
         safety_distance,
         snapshots,
+        leaders,
         stride,
     }
 }
@@ -254,6 +260,11 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
             canvas.shapes(&format!("goal{level}"), &shape, &points, Paint::filled(c).outlined(INK, 0.8));
         }
     }
+    // A leader's start and end carry a ring in its colour, so that the robot the formation
+    // follows (and whose goal the star is) stands out from its team.
+    for (c, points) in by_colour(&mut scene.leaders.iter().flat_map(|&r| [(r, at(0, r)), (r, at(end, r))])) {
+        canvas.circles(&points, LEADER_RING, Paint::line(c, 1.6));
+    }
     for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(0, r)))) {
         canvas.circles(&points, 4.5, Paint::filled(Colour(255, 255, 255)).outlined(c, 1.7));
     }
@@ -285,6 +296,7 @@ enum Swatch {
     Start,
     End,
     Goal,
+    Leader,
     Circle,
     Snapshot,
     Safety,
@@ -313,6 +325,11 @@ fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
     lines.push((Swatch::End, "end".into()));
     if !scene.goal_points.is_empty() {
         lines.push((Swatch::Goal, "goal".into()));
+    }
+    if !scene.leaders.is_empty() {
+        let robots: Vec<String> = scene.leaders.iter().map(usize::to_string).collect();
+        let noun = if robots.len() == 1 { "leader (robot" } else { "leaders (robots" };
+        lines.push((Swatch::Leader, format!("{noun} {}), ringed", robots.join(", "))));
     }
     if !scene.circles.is_empty() {
         lines.push((Swatch::Circle, "goals' circle".into()));
@@ -348,6 +365,10 @@ fn draw_legend(canvas: &mut Canvas, lines: &[(Swatch, String)], left: f64, top: 
             Swatch::Start => canvas.circle(centre, 4.5, Paint::filled(Colour(255, 255, 255)).outlined(INK, 1.7)),
             Swatch::End => canvas.circle(centre, 3.6, Paint::filled(INK)),
             Swatch::Goal => canvas.polygon(&star(centre, 7.5), Paint::filled(GREY).outlined(INK, 0.8)),
+            Swatch::Leader => {
+                canvas.circle(centre, LEADER_RING, Paint::line(INK, 1.6));
+                canvas.circle(centre, 3.6, Paint::filled(INK));
+            }
             Swatch::Circle => {
                 canvas.polyline(&[(left, y - 4.0), (left + 24.0, y - 4.0)], Paint::line(GREY, 1.2).dashed())
             }

@@ -1,5 +1,5 @@
 //! What a picture shows of a scenario apart from its states: its teams, each robot's colour,
-//! formation edges, goals, obstacles and safety distance. The figures and the viewer draw the
+//! formation edges, leaders, goals, obstacles and safety distance. The figures and the viewer draw the
 //! same parts.
 //!
 //! A robot has its team's colour, except in a swarm of more than [`NAMED_TEAMS`] robots in no
@@ -37,6 +37,9 @@ pub(crate) struct Parts {
     pub obstacles: Vec<(DVector<f64>, f64)>,
     /// `d_S`, where the scenario avoids collisions.
     pub safety_distance: Option<f64>,
+    /// The formations' leaders: robots with a goal in a team of several robots where some
+    /// have none (the paper's leader 0 that the pentagon follows), ascending.
+    pub leaders: Vec<usize>,
 }
 
 /// The parts of `scenario`'s pictures.
@@ -56,15 +59,22 @@ pub(crate) fn parts(scenario: &Scenario) -> Parts {
     } else {
         team_of.iter().map(|&t| teams[t].colour).collect()
     };
+    let goals = scenario.goals();
+    let has_goal = |r: usize| goals.iter().any(|(g, _)| *g == r);
+    let leaders = (0..scenario.robots())
+        .filter(|&r| has_goal(r))
+        .filter(|&r| teams[team_of[r]].robots.iter().any(|&m| !has_goal(m)))
+        .collect();
     Parts {
         colours,
         ramp,
         teams,
         team_of,
         edges,
-        goals: scenario.goals(),
+        goals,
         obstacles: spec.obstacles.iter().map(|(_, c, r)| (c.clone(), *r)).collect(),
         safety_distance: scenario.safety_distance(),
+        leaders,
     }
 }
 

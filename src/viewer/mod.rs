@@ -122,6 +122,7 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
         "palette": palette,
         "colour_of": colour_of,
         "ramp": parts.ramp,
+        "leaders": parts.leaders.iter().filter(|r| drawn(**r)).map(|r| r / stride).collect::<Vec<_>>(),
         "edges": parts.edges.iter().filter(|(i, j)| drawn(*i) && drawn(*j)).map(|(i, j)| [i / stride, j / stride]).collect::<Vec<_>>(),
         "goals": goals,
         "obstacles": parts.obstacles.iter().map(|(c, r)| json!({"center": c.as_slice(), "radius": r})).collect::<Vec<_>>(),
