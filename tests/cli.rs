@@ -166,6 +166,21 @@ fn assert_nothing_written(out: &Path) {
     assert!(!out.exists(), "a failed run left its folder {}", out.display());
 }
 
+/// A run into `out` that failed after keeping states beyond its start: they are written, with
+/// the failure (containing `cause`) in the summary; one that failed at its first step wrote
+/// nothing. Either way `out` is then removed, so the next run starts from nothing.
+fn assert_kept_up_to_failure(out: &Path, cause: &str, may_be_first_step: bool) {
+    if may_be_first_step && !out.exists() {
+        return;
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let failure = summary["failure"].as_str().unwrap_or_else(|| panic!("no failure in {summary}"));
+    assert!(failure.contains(cause), "{failure}");
+    assert!(out.join("viewer.html").exists() && out.join("trajectory.csv").exists());
+    std::fs::remove_dir_all(out).unwrap();
+}
+
 #[test]
 fn bad_input_is_an_error_that_names_it_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
@@ -327,6 +342,17 @@ fn a_diverging_integration_is_an_error_on_every_backend_and_writes_nothing() {
     let out = dir.path().join("bound");
     let o = swarm_rmp(&["run", "goal-swap-rmpa", "--divergence-bound", "1.0001", "--out", out.to_str().unwrap()]);
     assert!(!o.status.success() && stderr(&o).contains("bound 1.000e0 m"), "{}", stderr(&o));
+    // That run fails at step 1766, after states were kept: they are written, to be watched,
+    // with the failure in the summary (in the library's words), and the error is the command's.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let failure = summary["failure"].as_str().unwrap();
+    assert!(failure.contains("diverged at step 1766") && failure.contains("smaller dt"), "{failure}");
+    assert_eq!(summary["steps"], 1765);
+    let rows = std::fs::read_to_string(out.join("trajectory.csv")).unwrap().lines().count();
+    assert_eq!(rows, 1 + 3 * 1766, "a header and states 0 to 1765 of three robots");
+    assert!(out.join("viewer.html").exists());
+    assert!(stderr(&o).contains("failed, states kept up to its failure"), "{}", stderr(&o));
     let o = swarm_rmp(&["run", "goal-swap-rmpa", "--divergence-bound", "-1"]);
     assert!(!o.status.success() && stderr(&o).contains("divergence bound"), "{}", stderr(&o));
 }
@@ -379,7 +405,7 @@ fn robots_that_start_inside_or_near_their_safety_distance_are_named_on_every_bac
             assert!(!o.status.success() && failed, "{backend} {dt}: {e}");
             assert!(e.contains("start 0.200 m apart, 1.11 times their safety distance 0.18 m"), "{backend}: {e}");
             assert!(e.contains("start them farther apart") && !e.contains("smaller --dt"), "{backend}: {e}");
-            assert_nothing_written(&out);
+            assert_kept_up_to_failure(&out, "start 0.200 m apart", true);
         }
         let o = run(&inside, "0.01");
         let e = stderr(&o);
@@ -535,7 +561,7 @@ fn a_run_that_does_not_move_says_so() {
 /// rejects the metric as singular or, where the last pivot is just above its threshold, takes
 /// an answer so large that the integration diverges a step later (which of the two depends on
 /// the last bits of the leaves). Each fails within a few steps of 1,541, says when, and writes
-/// nothing.
+/// the states it kept before the failure.
 #[test]
 fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
     for (backend, expected) in [
@@ -570,7 +596,8 @@ fn an_ill_conditioned_centralized_run_fails_on_every_backend_and_says_when() {
         if backend != "reference" {
             assert!(e.contains("robot ") && e.contains("--backend"), "{backend}: {e}");
         }
-        assert_nothing_written(&out);
+        // The states before the failure are kept, to be watched.
+        assert_kept_up_to_failure(&out, "(t = ", false);
     }
 }
 

@@ -215,6 +215,41 @@ fn failed_rollouts_are_counted_and_the_batch_goes_on() {
 }
 
 #[test]
+fn a_failed_rollout_is_kept_up_to_its_failure() {
+    // The study reads states back every 100 steps; a rollout rerun alone reads every step
+    // back, so its divergence is found at the first step beyond the bound (3,000 m at
+    // 10^5 m/s and dt 0.01 s: within a few steps) and the states before it are kept.
+    let wild = pair(3.0, "[montecarlo]\nvelocity_sigma = 1e5\n");
+    let study = study(&wild, 4, Backend::Cpu, 3.0, Some(3));
+    let results = run(&study);
+    let kept = study.keep(&results, 2, &serde_json::Value::Null);
+    assert_eq!(kept.len(), 2);
+    for k in &kept {
+        assert!(k.row.failure.is_some() && k.warning().is_none(), "{:?}", k.warning());
+        let (scenario, partial, outputs) = k.rerun.as_ref().unwrap();
+        let summary: serde_json::Value = serde_json::from_str(&outputs.summary).unwrap();
+        let failure = summary["failure"].as_str().unwrap();
+        assert!(failure.contains("diverged at step"), "{failure}");
+        let step: usize = failure.split("at step ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+        // Every state before the failing step, finite, and none after it.
+        assert_eq!(partial.samples.len(), step, "states 0 to {} kept", step - 1);
+        assert!(partial.samples.iter().all(|s| s.q.iter().chain(s.qd.iter()).all(|c| c.is_finite())));
+        assert_eq!(summary["steps"], step - 1);
+        assert_eq!(partial.samples.last().unwrap().t, (step - 1) as f64 * 0.01);
+        assert!(outputs.warnings[0].starts_with("the run failed: the integration diverged"), "{:?}", outputs.warnings);
+        assert!(outputs.outcome.starts_with("failed, states kept up to its failure"), "{}", outputs.outcome);
+        // Its files are a run directory's, the viewer included.
+        let names: Vec<&str> = outputs.files.iter().map(|f| f.0).collect();
+        assert!(names.contains(&"viewer.html") && names.contains(&"trajectory.csv"), "{names:?}");
+        assert_eq!(scenario.robots(), 2);
+        // Replayed alone it fails the same way (the error, beside the same outputs).
+        let ((_, again, _), error) = study.replay_to_failure(k.row.index, serde_json::Value::Null).unwrap();
+        assert!(error.is_some_and(|e| e.to_string().contains("diverged")));
+        assert_eq!(again.samples, partial.samples);
+    }
+}
+
+#[test]
 fn a_stopped_study_keeps_its_finished_batches() {
     let s = goal_swap();
     let stop = AtomicBool::new(false);

@@ -105,8 +105,9 @@ impl MonteCarloResult {
     }
 
     /// The kept rollouts, worst first (`montecarlo(keep=K)`): a dict from each rollout's index
-    /// to its rerun as a `RunResult` (its states, summary and viewer), or to the reason it has
-    /// none (a str: it failed in the study).
+    /// to its rerun as a `RunResult` (its states, summary and viewer; for a rollout that failed
+    /// in the study, up to its failure, with `summary["failure"]`), or to the reason it has
+    /// none (a str: its rerun could not begin).
     #[getter]
     fn kept<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let kept = PyDict::new(py);

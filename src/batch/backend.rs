@@ -349,16 +349,49 @@ pub fn simulate(
     framework: Framework,
     config: &SimConfig,
     spec: &MetricSpec,
-    mut on_step: impl crate::sim::OnStep,
+    on_step: impl crate::sim::OnStep,
 ) -> Result<Run> {
+    simulate_keeping(backend, team, framework, config, spec, on_step).map_err(|stopped| *stopped.error)
+}
+
+/// [`simulate`], which on an error keeps the states that came back before it
+/// ([`crate::sim::Stopped`]).
+pub fn simulate_keeping(
+    backend: &mut dyn BatchBackend,
+    team: &Team,
+    framework: Framework,
+    config: &SimConfig,
+    spec: &MetricSpec,
+    on_step: impl crate::sim::OnStep,
+) -> std::result::Result<Run, crate::sim::Stopped> {
     let run = RunParams::for_run(backend.layout(), framework, config);
     backend.configure(&run)?;
     backend.run_passes(&[Pass::Observe])?;
-    let mut quality = SolveQuality::default();
     let layout = backend.layout();
     let mut samples =
         vec![Sample { t: 0.0, q: layout.copy_of(&layout.positions, 0), qd: layout.copy_of(&layout.velocities, 0) }];
     let mut track = samples.clone();
+    match steps(backend, team, framework, config, spec, on_step, &run, &mut samples, &mut track) {
+        Ok((metrics, device)) => Ok(Run { samples, track, metrics, device: Some(device) }),
+        Err(error) => Err(crate::sim::Stopped { error: Box::new(error), samples, track }),
+    }
+}
+
+/// The steps of [`simulate_keeping`], the states kept pushed onto `samples` and `track`: the
+/// metrics and the backend's description.
+#[allow(clippy::too_many_arguments)]
+fn steps(
+    backend: &mut dyn BatchBackend,
+    team: &Team,
+    framework: Framework,
+    config: &SimConfig,
+    spec: &MetricSpec,
+    mut on_step: impl crate::sim::OnStep,
+    run: &RunParams,
+    samples: &mut Vec<Sample>,
+    track: &mut Vec<Sample>,
+) -> Result<(crate::sim::Metrics, String)> {
+    let mut quality = SolveQuality::default();
     let mut done = 0;
     while done < config.steps {
         let next = config.next_kept(done);
@@ -404,7 +437,7 @@ pub fn simulate(
     metrics.cg_condition_max = quality.condition;
     metrics.cg_error_bound_max = quality.error_bound;
     metrics.cg_residual_max = quality.residual;
-    Ok(Run { samples, track, metrics, device: Some(backend.describe()) })
+    Ok((metrics, backend.describe()))
 }
 
 /// A copy's metrics over a run of `config.steps` steps: what the backend accumulated for it

@@ -25,8 +25,8 @@ mod schedule;
 
 pub use crate::real::Precision;
 pub use backend::{
-    accelerations, accelerations_on, check, copy_metrics, failures, open, simulate, solve, solve_on, BatchBackend,
-    CgReport, CopyReport, SolveQuality, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
+    accelerations, accelerations_on, check, copy_metrics, failures, open, simulate, simulate_keeping, solve, solve_on,
+    BatchBackend, CgReport, CopyReport, SolveQuality, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;

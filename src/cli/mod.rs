@@ -520,19 +520,30 @@ pub fn main() -> Result<()> {
                     .expect("valid template"),
             );
             let started = Instant::now();
-            let run = made.unless_failed(scenario.run(&options, |k| {
+            let run = scenario.run_keeping(&options, |k| {
                 if k % 100 == 0 {
                     bar.set_position(k as u64)
                 }
-            }))?;
+            });
             bar.finish_and_clear();
-            let outputs = made.unless_failed(RunOutputs::new(
-                &scenario,
-                &options,
-                overrides,
-                &run,
-                started.elapsed().as_secs_f64(),
-            ))?;
+            let wall = started.elapsed().as_secs_f64();
+            // A run that fails after keeping states beyond its start writes them, with the
+            // failure, so that what led to it can be watched; the error is then the command's.
+            let (run, outputs, failure) = match run {
+                Ok(run) => {
+                    let outputs = made.unless_failed(RunOutputs::new(&scenario, &options, overrides, &run, wall))?;
+                    (run, outputs, None)
+                }
+                Err(stopped) => match scenario.partial_run(&stopped, config.dt).filter(|r| r.track.len() > 1) {
+                    None => return made.unless_failed(Err(*stopped.error)),
+                    Some(run) => {
+                        let failure = stopped.error.render(swarm_rmp::frontend::Frontend::Plain);
+                        let outputs = made
+                            .unless_failed(RunOutputs::stopped(&scenario, &options, overrides, &run, wall, &failure))?;
+                        (run, outputs, Some(*stopped.error))
+                    }
+                },
+            };
             for w in &outputs.warnings {
                 eprintln!("warning: {w}");
             }
@@ -550,6 +561,9 @@ pub fn main() -> Result<()> {
                     .map_err(|message| Error::Invalid { what: "animation".into(), message })?;
                 files::write_file(&path, &bytes)?;
                 eprintln!("wrote {}", path.display());
+            }
+            if let Some(error) = failure {
+                return Err(error);
             }
         }
     }

@@ -59,14 +59,19 @@ pub fn run(request: Request) -> Result<String> {
         let dir =
             request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-rollout-{r}", scenario.name)));
         let made = output::check_writable(&dir)?;
-        let (_, _, outputs) = made.unless_failed(study.replay_outputs(r, overrides(&study, request.sizes)))?;
+        // A rollout that fails is written up to its failure, then its error is the command's.
+        let ((_, _, outputs), failure) =
+            made.unless_failed(study.replay_to_failure(r, overrides(&study, request.sizes)))?;
         made.unless_failed(output::write_all(&dir, &outputs.files))?;
         eprintln!("rollout {r}: {}", outputs.outcome);
         eprintln!(
             "wrote {}/{{trajectory.csv,trajectory.npz,summary.json,plot.svg,plot.png,viewer.html}}",
             dir.display()
         );
-        return Ok(outputs.summary);
+        return match failure {
+            Some(error) => Err(error),
+            None => Ok(outputs.summary),
+        };
     }
     let dir = request.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-montecarlo", scenario.name)));
     let made = output::check_writable(&dir)?;

@@ -11,8 +11,8 @@ use crate::outputs::{files, RunOutputs};
 use crate::scenario::Scenario;
 use crate::sim::Run;
 
-/// A kept rollout: its row, and its rerun (the drawn scenario, the run and its outputs), or
-/// why it has none (it failed in the study, or its replay failed).
+/// A kept rollout: its row, and its rerun (the drawn scenario, the run and its outputs, up to
+/// its failure for one that failed), or why it has none (its replay could not begin).
 pub struct KeptRun {
     /// Its row in the study.
     pub row: Row,
@@ -47,12 +47,41 @@ impl Study<'_> {
         Ok((scenario, run, outputs))
     }
 
+    /// Rollout `r` rerun alone, kept up to its failure where it fails (it failed in the study
+    /// too): its outputs then are those of [`RunOutputs::stopped`], with the failure, and the
+    /// error is returned beside them. An error before the run began has no outputs.
+    pub fn replay_to_failure(
+        &self,
+        r: u32,
+        overrides: serde_json::Value,
+    ) -> crate::Result<((Scenario, Run, RunOutputs), Option<crate::Error>)> {
+        let started = std::time::Instant::now();
+        let (scenario, run) = self.replay_keeping(r)?;
+        let wall = || started.elapsed().as_secs_f64();
+        match run {
+            Ok(run) => {
+                let outputs = RunOutputs::new(&scenario, &self.options, overrides, &run, wall())?;
+                Ok(((scenario, run, outputs), None))
+            }
+            Err(stopped) => {
+                let config = scenario.sim_config(&self.options)?;
+                let Some(run) = scenario.partial_run(&stopped, config.dt) else { return Err(*stopped.error) };
+                let failure = stopped.error.render(Frontend::Plain);
+                let outputs = RunOutputs::stopped(&scenario, &self.options, overrides, &run, wall(), &failure)?;
+                Ok(((scenario, run, outputs), Some(*stopped.error)))
+            }
+        }
+    }
+
     /// The `k` worst rollouts of `results` ([`worst`]), each rerun with its outputs; one that
-    /// failed in the study is listed without a rerun.
+    /// failed in the study is rerun up to its failure ([`Study::replay_to_failure`]).
     pub fn keep(&self, results: &Results, k: usize, overrides: &serde_json::Value) -> Vec<KeptRun> {
-        let rerun = |row: &Row| match &row.failure {
-            Some(_) => Err("it failed in the study".to_string()),
-            None => self.replay_outputs(row.index, overrides.clone()).map_err(|e| e.render(Frontend::Plain)),
+        // A rollout that failed in the study is rerun up to its failure, so that what led to it
+        // can be watched.
+        let rerun = |row: &Row| {
+            self.replay_to_failure(row.index, overrides.clone())
+                .map(|(rerun, _)| rerun)
+                .map_err(|e| e.render(Frontend::Plain))
         };
         worst(&results.rows, k).into_iter().map(|row| KeptRun { row: row.clone(), rerun: rerun(row) }).collect()
     }

@@ -8,7 +8,7 @@ use super::{Results, Row};
 use crate::plot::escape;
 
 /// A rollout kept to be watched: its row and its run directory relative to the page, or why
-/// it has none (it failed in the study, or its replay did).
+/// it has none (its replay could not begin).
 #[derive(Debug, Clone)]
 pub struct Kept {
     /// Its row in the study.
@@ -87,11 +87,13 @@ fn kept_table(parameters: &[String], kept: &[Kept]) -> String {
         for p in &r.parameters {
             write!(html, "<td>{p:.4}</td>").unwrap();
         }
+        let links = |dir: &str| {
+            format!("<a href=\"{0}/viewer.html\">watch</a> · <a href=\"{0}/plot.svg\">plot</a>", escape(dir))
+        };
         let watch = match (&r.failure, &k.dir) {
-            (Some(why), _) => format!("failed: {}", escape(why)),
-            (None, Ok(dir)) => {
-                format!("<a href=\"{0}/viewer.html\">watch</a> · <a href=\"{0}/plot.svg\">plot</a>", escape(dir))
-            }
+            (Some(why), Ok(dir)) => format!("failed: {} — {} (up to the failure)", escape(why), links(dir)),
+            (Some(why), Err(_)) => format!("failed: {}", escape(why)),
+            (None, Ok(dir)) => links(dir),
             (None, Err(why)) => format!("not replayed: {}", escape(why)),
         };
         write!(

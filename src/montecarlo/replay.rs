@@ -10,12 +10,19 @@ use super::{draw, Row, Study};
 use crate::batch::{self, BatchLayout, Sensing};
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
-use crate::sim::{Backend, Run};
+use crate::sim::{Backend, Run, Stopped};
 
 impl Study<'_> {
     /// Rollout `r` of the study rerun alone on its backend, every state kept as a run keeps
     /// them: its drawn scenario and its run.
     pub fn replay(&self, r: u32) -> Result<(Scenario, Run)> {
+        let (scenario, run) = self.replay_keeping(r)?;
+        Ok((scenario, run.map_err(|stopped| *stopped.error)?))
+    }
+
+    /// [`Study::replay`], which keeps the states of a rollout that fails (it failed in the
+    /// study too): its drawn scenario, and its run or where it stopped.
+    pub fn replay_keeping(&self, r: u32) -> Result<(Scenario, std::result::Result<Run, Stopped>)> {
         if r >= self.rollouts {
             return Err(Error::Invalid {
                 what: "rollout".into(),
@@ -40,8 +47,11 @@ impl Study<'_> {
         }
         let mut backend =
             batch::open(self.options.backend, layout, framework, config.integrator, self.options.precision)?;
-        let mut run = batch::simulate(backend.as_mut(), &team, framework, &config, &scenario.metric_spec(), |_| {})?;
-        run.metrics.time_to_goals = scenario.time_to_goals(&run);
+        let run = batch::simulate_keeping(backend.as_mut(), &team, framework, &config, &scenario.metric_spec(), |_| {});
+        let run = run.map(|mut run| {
+            run.metrics.time_to_goals = scenario.time_to_goals(&run);
+            run
+        });
         Ok((scenario, run))
     }
 }

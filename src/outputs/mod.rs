@@ -51,15 +51,46 @@ impl RunOutputs {
         run: &Run,
         wall_seconds: f64,
     ) -> Result<Self> {
+        Self::with_failure(scenario, options, overrides, run, wall_seconds, None)
+    }
+
+    /// The outputs of a run that an error stopped: `run` is what it kept before it
+    /// ([`Scenario::partial_run`]), `failure` the error as words. Its summary records the
+    /// failure under `"failure"`, its warnings and outcome say it, and its viewer and plot show
+    /// the states that led to it.
+    pub fn stopped(
+        scenario: &Scenario,
+        options: &RunOptions,
+        overrides: serde_json::Value,
+        run: &Run,
+        wall_seconds: f64,
+        failure: &str,
+    ) -> Result<Self> {
+        Self::with_failure(scenario, options, overrides, run, wall_seconds, Some(failure))
+    }
+
+    fn with_failure(
+        scenario: &Scenario,
+        options: &RunOptions,
+        overrides: serde_json::Value,
+        run: &Run,
+        wall_seconds: f64,
+        failure: Option<&str>,
+    ) -> Result<Self> {
         let config = scenario.sim_config(options)?;
         let framework = scenario.framework_name(scenario.run_framework(options)?);
         let plot = crate::plot::svg(scenario, &framework, &run.track);
         let png = crate::plot::png(&plot).map_err(|message| Error::Invalid { what: "plot".into(), message })?;
         let mut warnings = scenario.warnings(run);
+        if let Some(failure) = failure {
+            let last = run.samples.iter().chain(&run.track).map(|s| s.t).fold(0.0, f64::max);
+            let at = crate::sim::time_to_step_digits(last, config.dt);
+            warnings.insert(0, format!("the run failed: {failure}; these files hold its states up to t = {at} s, the last kept before the failure, and its figures are over those states"));
+        }
         if png.without_text {
             warnings.push("no system font was found: plot.png has no text (plot.svg has it)".into());
         }
-        let summary_value = text::summary_value(&text::Summary {
+        let mut summary_value = text::summary_value(&text::Summary {
             scenario,
             framework: &framework,
             backend: options.backend,
@@ -69,6 +100,9 @@ impl RunOutputs {
             warnings: &warnings,
             wall_seconds,
         });
+        if let (Some(failure), Some(map)) = (failure, summary_value.as_object_mut()) {
+            map.insert("failure".into(), failure.into());
+        }
         let summary = serde_json::to_string_pretty(&summary_value).expect("a JSON value serializes");
         let io = |source| Error::Io { path: "trajectory.npz".into(), source };
         let title = format!("{} ({framework})", scenario.name);
@@ -81,6 +115,11 @@ impl RunOutputs {
             ("plot.png", png.bytes),
             ("viewer.html", viewer.into_bytes()),
         ];
-        Ok(Self { summary, files, warnings, outcome: text::outcome(scenario, run, &config) })
+        let outcome = text::outcome(scenario, run, &config);
+        let outcome = match failure {
+            Some(_) => format!("failed, states kept up to its failure: {outcome}"),
+            None => outcome,
+        };
+        Ok(Self { summary, files, warnings, outcome })
     }
 }

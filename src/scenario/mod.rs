@@ -20,7 +20,7 @@ use crate::batch::Precision;
 use crate::error::{Error, Result};
 use crate::frontend::{param, suggest};
 use crate::goal::Goal;
-use crate::sim::{simulate, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
+use crate::sim::{simulate_keeping, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
 use crate::team::{Framework, PotentialController, Subtask, Team};
 
 /// Robot-states a run keeps by default ([`Scenario::trajectory_every`]).
@@ -487,6 +487,16 @@ impl Scenario {
     /// Simulates the scenario; `on_step` is told each completed step (and may stop the run:
     /// [`crate::sim::OnStep`]).
     pub fn run(&self, options: &RunOptions, on_step: impl crate::sim::OnStep) -> Result<Run> {
+        self.run_keeping(options, on_step).map_err(|stopped| *stopped.error)
+    }
+
+    /// [`Scenario::run`], which on an error keeps the states kept before it
+    /// ([`crate::sim::Stopped`]; [`Scenario::partial_run`] makes them a run to watch).
+    pub fn run_keeping(
+        &self,
+        options: &RunOptions,
+        on_step: impl crate::sim::OnStep,
+    ) -> std::result::Result<Run, crate::sim::Stopped> {
         let config = self.sim_config(options)?;
         let framework = self.run_framework(options)?;
         self.metric_spec().check_start(&self.positions)?;
@@ -494,17 +504,33 @@ impl Scenario {
         let mut run = match options.backend {
             Backend::Reference => {
                 reference_precision(options.precision)?;
-                simulate(self.policy(framework).as_mut(), &config, &self.metric_spec(), q0, qd0, on_step)
+                simulate_keeping(self.policy(framework).as_mut(), &config, &self.metric_spec(), q0, qd0, on_step)
             }
             batched => {
                 let team = self.batched_team()?;
                 let layout = crate::batch::BatchLayout::new(&team, &[(q0, qd0)])?;
                 let mut backend = crate::batch::open(batched, layout, framework, config.integrator, options.precision)?;
-                crate::batch::simulate(backend.as_mut(), &team, framework, &config, &self.metric_spec(), on_step)
+                crate::batch::simulate_keeping(
+                    backend.as_mut(),
+                    &team,
+                    framework,
+                    &config,
+                    &self.metric_spec(),
+                    on_step,
+                )
             }
         }?;
         run.metrics.time_to_goals = self.time_to_goals(&run);
         Ok(run)
+    }
+
+    /// The run up to the error that stopped it ([`crate::sim::Stopped::partial`]): its kept
+    /// states, the metrics over them, the goal errors and the time to goals at its last kept
+    /// state; `None` where nothing was kept.
+    pub fn partial_run(&self, stopped: &crate::sim::Stopped, dt: f64) -> Option<Run> {
+        let mut run = stopped.partial(&self.metric_spec(), dt, |s| self.goal_errors(s))?;
+        run.metrics.time_to_goals = self.time_to_goals(&run);
+        Some(run)
     }
 
     /// The first time among the run's kept states (trajectory and plot track) at which every

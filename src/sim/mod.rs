@@ -182,6 +182,45 @@ impl<F: FnMut(usize) -> Result<()>> OnStep for Stoppable<F> {
     }
 }
 
+/// A run stopped by an error, with the states it had kept before it (its trajectory's and its
+/// plot track's): what led to the failure, to be watched ([`Stopped::partial`]).
+#[derive(Debug)]
+pub struct Stopped {
+    /// Why the run stopped (boxed: an error is large beside the run it stands for).
+    pub error: Box<crate::Error>,
+    /// The trajectory's states kept before the error (none where it stopped before it began).
+    pub samples: Vec<Sample>,
+    /// The plot track's states kept before the error.
+    pub track: Vec<Sample>,
+}
+
+impl From<crate::Error> for Stopped {
+    /// An error before the run began: nothing kept.
+    fn from(error: crate::Error) -> Self {
+        Stopped { error: Box::new(error), samples: Vec::new(), track: Vec::new() }
+    }
+}
+
+impl Stopped {
+    /// The run up to the error: the states it kept, with metrics over those states only (a run
+    /// that completes observes every step; this one's steps after its last kept state are
+    /// lost), `steps` up to its last kept state, and `goal_errors` at that state. `None` where
+    /// nothing was kept.
+    pub fn partial(&self, spec: &MetricSpec, dt: f64, goal_errors: impl Fn(&Sample) -> Vec<f64>) -> Option<Run> {
+        let mut states: Vec<&Sample> = self.samples.iter().chain(&self.track).collect();
+        states.sort_by(|a, b| a.t.total_cmp(&b.t));
+        states.dedup_by(|a, b| a.t == b.t);
+        let last = *states.last()?;
+        let mut metrics = Metrics::new(spec.clone(), dt);
+        for s in &states {
+            metrics.observe_state(&s.q, None);
+        }
+        metrics.steps = (last.t / dt).round() as usize;
+        metrics.finish(&goal_errors(last));
+        Some(Run { samples: self.samples.clone(), track: self.track.clone(), metrics, device: None })
+    }
+}
+
 /// Simulates `policy` from `(q0, q̇0)`; `on_step` is told each completed step ([`OnStep`]).
 /// Any error (singular metric, a diverging state) aborts the run and is returned whole.
 pub fn simulate(
@@ -190,13 +229,41 @@ pub fn simulate(
     spec: &MetricSpec,
     q0: DVector<f64>,
     qd0: DVector<f64>,
-    mut on_step: impl OnStep,
+    on_step: impl OnStep,
 ) -> Result<Run> {
+    simulate_keeping(policy, config, spec, q0, qd0, on_step).map_err(|stopped| *stopped.error)
+}
+
+/// [`simulate`], which on an error keeps the states kept before it ([`Stopped`]).
+pub fn simulate_keeping(
+    policy: &mut dyn Policy,
+    config: &SimConfig,
+    spec: &MetricSpec,
+    q0: DVector<f64>,
+    qd0: DVector<f64>,
+    on_step: impl OnStep,
+) -> std::result::Result<Run, Stopped> {
+    let mut samples = vec![Sample { t: 0.0, q: q0.clone(), qd: qd0.clone() }];
+    let mut track = samples.clone();
+    match steps(policy, config, spec, (q0, qd0), on_step, &mut samples, &mut track) {
+        Ok(metrics) => Ok(Run { samples, track, metrics, device: None }),
+        Err(error) => Err(Stopped { error: Box::new(error), samples, track }),
+    }
+}
+
+/// The steps of [`simulate_keeping`], the states kept pushed onto `samples` and `track`.
+fn steps(
+    policy: &mut dyn Policy,
+    config: &SimConfig,
+    spec: &MetricSpec,
+    (q0, qd0): (DVector<f64>, DVector<f64>),
+    mut on_step: impl OnStep,
+    samples: &mut Vec<Sample>,
+    track: &mut Vec<Sample>,
+) -> Result<Metrics> {
     let start = q0.clone();
     let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
     let mut metrics = Metrics::new(spec.clone(), config.dt);
-    let mut samples = vec![Sample { t, q: q.clone(), qd: qd.clone() }];
-    let mut track = samples.clone();
     let mut lyapunov = policy.lyapunov(&q, &qd, t);
     metrics.observe_state(&q, lyapunov);
     for k in 1..=config.steps {
@@ -222,7 +289,7 @@ pub fn simulate(
         on_step.completed(k)?;
     }
     metrics.finish(&policy.goal_errors(&q, t));
-    Ok(Run { samples, track, metrics, device: None })
+    Ok(metrics)
 }
 
 #[cfg(test)]
