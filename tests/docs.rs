@@ -132,3 +132,17 @@ fn the_readme_scenario_file_runs_and_its_robots_swap() {
         stderr(&o)
     );
 }
+
+#[test]
+fn the_readme_opens_with_animations_that_exist_and_stay_small() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let opening: String = readme.lines().take(16).collect::<Vec<_>>().join("\n");
+    for gif in ["docs/formation-rmpa.gif", "docs/circle-swap.gif"] {
+        assert!(opening.contains(&format!("]({gif})")), "the README does not open with {gif}");
+        let bytes = std::fs::read(root.join(gif)).unwrap();
+        assert!(bytes.starts_with(b"GIF89a"), "{gif} is not a GIF");
+        // Small enough to sit in the repository and load with the page.
+        assert!(bytes.len() < 1_000_000, "{gif} is {} bytes", bytes.len());
+    }
+}

@@ -251,22 +251,39 @@ fn the_animation_has_its_frames_in_the_runs_colours_and_stays_small() {
     let options = RunOptions::default();
     let run = scenario.run(&options, |_| {}).unwrap();
     let bytes = plot::gif(&scenario, "centralized", &run.track).unwrap();
-    assert!(bytes.len() < 5_000_000, "the GIF is {} bytes", bytes.len());
+    // Frames after the first hold only what changed (1.8 MB before, 0.5 MB since).
+    assert!(bytes.len() < 1_000_000, "the GIF is {} bytes", bytes.len());
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::RGBA);
     let mut decoder = options.read_info(bytes.as_slice()).unwrap();
-    let mut frames = Vec::new();
+    let (width, height) = (decoder.width(), decoder.height());
+    // Each frame composited over the one before, as a viewer shows it: its rectangle's
+    // opaque pixels replace those beneath, its transparent ones keep them.
+    let mut screen = vec![0u8; width as usize * height as usize * 4];
+    let mut frames = 0;
     while let Some(frame) = decoder.read_next_frame().unwrap() {
-        frames.push((frame.width, frame.height, frame.buffer.to_vec()));
+        assert_eq!(frame.dispose, gif::DisposalMethod::Keep);
+        for (k, p) in frame.buffer.chunks_exact(4).enumerate() {
+            let (x, y) =
+                (frame.left as usize + k % frame.width as usize, frame.top as usize + k / frame.width as usize);
+            if p[3] > 0 {
+                screen[(y * width as usize + x) * 4..][..4].copy_from_slice(p);
+            }
+        }
+        if frames == 0 {
+            assert_eq!((frame.width, frame.height), (width, height), "the first frame is whole");
+        }
+        frames += 1;
     }
-    assert_eq!(frames.len(), 80);
-    // The last frame shows both teams' colours (the plot's: Tableau blue and orange), each over
-    // at least a few dozen pixels after the reduction to 256 colours.
-    let (width, height, pixels) = frames.last().unwrap();
-    assert_eq!(pixels.len(), *width as usize * *height as usize * 4);
+    assert_eq!(frames, 80);
+    // Every pixel of the last picture is opaque (the first frame covered all) ...
+    assert!(screen.chunks_exact(4).all(|p| p[3] == 255));
+    // ... and it shows both teams' colours (the plot's: Tableau blue and orange), each over at
+    // least a few dozen pixels after the reduction to 256 colours.
+    let pixels = &screen;
     if let Some(path) = std::env::var_os("SWARM_RMP_GIF_FRAME") {
         let file = std::fs::File::create(path).unwrap();
-        let mut encoder = png::Encoder::new(file, *width as u32, *height as u32);
+        let mut encoder = png::Encoder::new(file, width as u32, height as u32);
         encoder.set_color(png::ColorType::Rgba);
         encoder.write_header().unwrap().write_image_data(pixels).unwrap();
     }

@@ -1,8 +1,9 @@
 //! An animated GIF of a run for slides and READMEs, drawn like the figure: the same scene,
 //! colours and panel, at [`FRAMES`] instants, each robot a dot with a short trail, the goals,
 //! obstacles and formation edges, and the time in the title. Of 3-D runs, the x–y projection.
-//! Frames are rendered by resvg and reduced to 256 colours each (NeuQuant), so the file stays
-//! within a few megabytes whatever the run.
+//! Frames are rendered by resvg and reduced to 256 colours each (NeuQuant); after the first,
+//! each frame holds only the rectangle that changed, its unchanged pixels transparent over the
+//! frame before, so the file stays small whatever the run.
 
 use super::canvas::{Anchor, Canvas, Colour, Paint};
 use super::{extent, scene, star, Panel, INK};
@@ -30,6 +31,7 @@ pub fn gif(scenario: &Scenario, framework: &str, track: &[Sample]) -> Result<Vec
         encoder.set_repeat(gif::Repeat::Infinite).map_err(|e| e.to_string())?;
         let mut options = resvg::usvg::Options::default();
         options.fontdb_mut().load_system_fonts();
+        let mut previous: Option<Vec<u8>> = None;
         for k in 0..count {
             let s = if count > 1 { k * (track.len() - 1) / (count - 1) } else { 0 };
             let svg = frame(&scene, &panel, framework, &scenario.name, s, (width, height));
@@ -37,10 +39,15 @@ pub fn gif(scenario: &Scenario, framework: &str, track: &[Sample]) -> Result<Vec
             let mut pixmap =
                 resvg::tiny_skia::Pixmap::new(width as u32, height as u32).ok_or("the frame has no size")?;
             resvg::render(&tree, resvg::tiny_skia::Transform::identity(), &mut pixmap.as_mut());
-            let mut rgba = pixmap.take();
-            let mut frame = gif::Frame::from_rgba_speed(width, height, &mut rgba, 10);
+            let rgba = pixmap.take();
+            let mut frame = match &previous {
+                None => gif::Frame::from_rgba_speed(width, height, &mut rgba.clone(), 10),
+                Some(before) => changes(before, &rgba, width),
+            };
             frame.delay = DELAY;
+            frame.dispose = gif::DisposalMethod::Keep;
             encoder.write_frame(&frame).map_err(|e| e.to_string())?;
+            previous = Some(rgba);
         }
     }
     Ok(bytes)
@@ -84,4 +91,33 @@ fn frame(scene: &super::Scene, panel: &Panel, framework: &str, name: &str, s: us
     }
     canvas.end_group();
     canvas.finish()
+}
+
+/// The GIF frame that turns the image `before` into `after` (RGBA, `width` pixels wide): the
+/// smallest rectangle holding every changed pixel, its unchanged pixels transparent (kept
+/// from the frame before), or one transparent pixel where nothing changed.
+fn changes(before: &[u8], after: &[u8], width: u16) -> gif::Frame<'static> {
+    let w = width as usize;
+    let changed = |k: usize| before[4 * k..4 * k + 4] != after[4 * k..4 * k + 4];
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+    for k in (0..after.len() / 4).filter(|&k| changed(k)) {
+        let (x, y) = (k % w, k / w);
+        (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+    }
+    if x0 == usize::MAX {
+        let mut frame = gif::Frame::from_rgba_speed(1, 1, &mut [0, 0, 0, 0], 10);
+        frame.transparent = Some(0);
+        return frame;
+    }
+    let (cw, ch) = (x1 - x0 + 1, y1 - y0 + 1);
+    let mut part = Vec::with_capacity(4 * cw * ch);
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let k = y * w + x;
+            part.extend_from_slice(if changed(k) { &after[4 * k..4 * k + 4] } else { &[0, 0, 0, 0] });
+        }
+    }
+    let mut frame = gif::Frame::from_rgba_speed(cw as u16, ch as u16, &mut part, 10);
+    (frame.left, frame.top) = (x0 as u16, y0 as u16);
+    frame
 }
