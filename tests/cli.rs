@@ -916,3 +916,19 @@ fn view_of_a_scenario_file_needs_the_file_and_says_so() {
         stderr(&o)
     );
 }
+
+#[test]
+fn run_writes_the_snapshots_figure_when_asked_and_refuses_a_bad_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("snap");
+    let o = swarm_rmp(&["run", "formation-rmpa", "--snapshots", "4", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(out.join("snapshots.svg")).unwrap();
+    assert_eq!(svg.matches(">t = ").count(), 4, "{svg}");
+    assert!(std::fs::read(out.join("snapshots.png")).unwrap().starts_with(b"\x89PNG"));
+    let bad = dir.path().join("bad");
+    let o = swarm_rmp(&["run", "formation-rmpa", "--snapshots", "1", "--out", bad.to_str().unwrap()]);
+    let e = stderr(&o);
+    assert!(!o.status.success() && e.contains("--snapshots") && e.contains("2 to 12"), "{e}");
+    assert_nothing_written(&bad);
+}

@@ -292,3 +292,26 @@ fn the_animation_has_its_frames_in_the_runs_colours_and_stays_small() {
         assert!(near > 40, "{near} pixels near {colour:?}");
     }
 }
+
+#[test]
+fn the_snapshots_figure_has_a_panel_per_instant_with_every_robot_and_the_formation() {
+    let scenario = Scenario::builtin("two-teams").unwrap();
+    let run = scenario.run(&RunOptions::default(), |_| {}).unwrap();
+    let svg = plot::snapshots_svg(&scenario, "centralized", &run.track, 5);
+    // Five panels titled at 0, 20, 40, 60 and 80 s (the track's states nearest them).
+    let titles: Vec<&str> = texts(&svg).into_iter().filter(|t| t.starts_with("t = ")).collect();
+    assert_eq!(titles, ["t = 0 s", "t = 20 s", "t = 40 s", "t = 60 s", "t = 80 s"]);
+    // In each panel every robot (9) as a dot (radius 3.4), every formation edge, the leaders
+    // ringed, and the teams named once beneath.
+    assert_eq!(svg.matches(" r=\"3.4\"").count(), 5 * 9, "dots");
+    let edges = scenario.metric_spec().edges.len();
+    assert_eq!(svg.matches("stroke-width=\"1.3\"").count(), 5 * edges, "edges");
+    assert_eq!(svg.matches(" r=\"8\"").count(), 5 * 2, "leader rings");
+    let legend: Vec<&str> = texts(&svg).into_iter().filter(|t| t.starts_with("formation: ")).collect();
+    assert_eq!(legend, ["formation: robots 0\u{2013}4", "formation: robots 5\u{2013}8"]);
+    assert!(svg.len() < 300_000, "{} bytes", svg.len());
+    assert!(plot::png(&svg).is_ok());
+    // Out of range: clamped to 2..=12 by the library (the command refuses them).
+    let two = plot::snapshots_svg(&scenario, "centralized", &run.track, 1);
+    assert_eq!(texts(&two).into_iter().filter(|t| t.starts_with("t = ")).count(), 2);
+}

@@ -126,6 +126,10 @@ enum Command {
         /// Also write an animated GIF of the run (for slides and READMEs) to FILE.
         #[arg(long, value_name = "FILE")]
         gif: Option<PathBuf>,
+        /// Also write the paper's figure style, one panel per instant (N of them, 2 to 12,
+        /// evenly spread over the run), as snapshots.svg and snapshots.png in the output folder.
+        #[arg(long, value_name = "N")]
+        snapshots: Option<usize>,
     },
     /// Run a scenario's randomized rollouts (its [montecarlo] table) in batches and write
     /// rollouts.csv, summary.json and histograms.svg.
@@ -507,12 +511,29 @@ pub fn main() -> Result<()> {
                 );
             }
         }
-        Command::Run { scenario, size, out, settings, every, plot_every, backend, divergence_bound, gif } => {
+        Command::Run {
+            scenario,
+            size,
+            out,
+            settings,
+            every,
+            plot_every,
+            backend,
+            divergence_bound,
+            gif,
+            snapshots,
+        } => {
             let scenario = Scenario::find_sized(&scenario, size.robots, size.seed)?;
             let options = RunOptions { every, plot_every, divergence_bound, ..settings.options(backend.into()) };
             let config = scenario.sim_config(&options)?;
             let overrides = swarm_rmp::outputs::overrides(&options, size.robots, size.seed);
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+            if let Some(n) = snapshots.filter(|n| !swarm_rmp::plot::PANELS.contains(n)) {
+                return Err(Error::Invalid {
+                    what: param("snapshots"),
+                    message: format!("{n} panels: a snapshots figure has 2 to 12"),
+                });
+            }
             let made = files::check_writable(&dir)?;
             let bar = indicatif::ProgressBar::new(config.steps as u64).with_message(scenario.name.clone());
             bar.set_style(
@@ -561,6 +582,14 @@ pub fn main() -> Result<()> {
                     .map_err(|message| Error::Invalid { what: "animation".into(), message })?;
                 files::write_file(&path, &bytes)?;
                 eprintln!("wrote {}", path.display());
+            }
+            if let Some(panels) = snapshots {
+                let framework = scenario.framework_name(scenario.run_framework(&options)?);
+                let svg = swarm_rmp::plot::snapshots_svg(&scenario, &framework, &run.track, panels);
+                let png = swarm_rmp::plot::png(&svg)
+                    .map_err(|message| Error::Invalid { what: "snapshots".into(), message })?;
+                files::write_all(&dir, &[("snapshots.svg", svg.into_bytes()), ("snapshots.png", png.bytes)])?;
+                eprintln!("wrote {}/{{snapshots.svg,snapshots.png}}", dir.display());
             }
             if let Some(error) = failure {
                 return Err(error);

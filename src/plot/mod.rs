@@ -13,6 +13,7 @@ mod histogram;
 mod parts;
 mod scaling;
 mod series;
+mod snapshots;
 mod teams;
 
 use nalgebra::DVector;
@@ -30,6 +31,7 @@ pub use histogram::{histograms_svg, Histogram};
 pub(crate) use parts::{parts, Parts};
 pub use scaling::{scaling_svg, slope, Series};
 pub use series::{swarm_traces, Trace, SWARM};
+pub use snapshots::{snapshots_svg, PANELS};
 
 /// Instants at which formations and positions are drawn: start, three between, end.
 const SNAPSHOTS: usize = 5;
