@@ -32,8 +32,11 @@ fn list_and_show_give_every_builtin() {
         assert!(shown.status.success());
         assert_eq!(stdout(&shown), *text, "show {name}");
     }
-    for (name, _, _) in SIZED {
-        assert!(stdout(&o).lines().any(|l| l.starts_with(name)), "{name} missing from list");
+    for (name, description, _) in SIZED {
+        // The library's description names no flag; the command renders its parameters as flags.
+        assert!(!description.contains("--"), "{description}");
+        let line = stdout(&o).lines().find(|l| l.starts_with(name)).map(str::to_owned);
+        assert!(line.as_deref().is_some_and(|l| l.contains("(--robots N")), "{name}: {line:?}");
         let shown = swarm_rmp(&["show", name, "--robots", "5"]);
         assert!(shown.status.success() && stdout(&shown).matches("[[robot]]").count() == 5, "show {name}");
     }

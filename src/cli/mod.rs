@@ -393,6 +393,7 @@ pub fn main() -> Result<()> {
                 writeln!(stdout, "{name:32} {description}").map_err(io_error)?;
             }
             for (name, description, _) in SIZED {
+                let description = swarm_rmp::frontend::render(description, swarm_rmp::frontend::Frontend::Command);
                 writeln!(stdout, "{name:32} {description}").map_err(io_error)?;
             }
         }

@@ -73,7 +73,7 @@ pub fn study_html(results: &Results, kept: &[Kept]) -> String {
 /// The table of kept rollouts, worst first.
 fn kept_table(parameters: &[String], kept: &[Kept]) -> String {
     if kept.is_empty() {
-        return "<p>No rollout was kept: a study that keeps its K worst (the command's <code>--keep K</code>) links their viewers here.</p>".into();
+        return "<p>No rollout was kept: a study that keeps its K worst (<code>--keep K</code> on the command line, <code>keep=K</code> in Python) links their viewers here.</p>".into();
     }
     let number = |v: Option<f64>| v.map_or("–".into(), |v| format!("{v:.4}"));
     let mut html = String::from("<h2>Rollouts kept, worst first</h2><table class=\"kept\"><tr><th>rollout</th>");

@@ -31,21 +31,22 @@ use crate::leaves::{Collision, Damper, GoalA, Taper};
 use crate::sim::{Integrator, Limits};
 use crate::team::{Framework, NeighbourCollision, Subtask, Team};
 
-/// `(name, description, default robots)` of every sized built-in.
+/// `(name, description, default robots)` of every sized built-in; the description names its
+/// parameters as library messages do ([`crate::frontend::param`]), for each front end to render.
 pub const SIZED: &[(&str, &str, usize)] = &[
     (
         "circle-swap",
-        "RVO2's Circle benchmark: N robots 0.3 m apart on a circle swap to their antipodes (--robots N, default 250)",
+        "RVO2's Circle benchmark: N robots 0.3 m apart on a circle swap to their antipodes (⟨robots⟩ N, default 250)",
         250,
     ),
     (
         "random-goals",
-        "N robots at one per 0.25 m² go from random starts to random goals (--robots N --seed S, default 1000, seed 1)",
+        "N robots at one per 0.25 m² go from random starts to random goals (⟨robots⟩ N ⟨seed⟩ S, default 1000, seed 1)",
         1000,
     ),
     (
         "sphere-swap",
-        "RVO2-3D's Sphere benchmark: N robots about 0.3 m apart on a sphere swap to their antipodes, in 3-D (--robots N, default 500)",
+        "RVO2-3D's Sphere benchmark: N robots about 0.3 m apart on a sphere swap to their antipodes, in 3-D (⟨robots⟩ N, default 500)",
         500,
     ),
 ];
