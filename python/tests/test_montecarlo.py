@@ -116,3 +116,18 @@ def test_a_shard_says_it_is_part_of_a_study():
     assert study().warnings == []
     part = study(shard=(0, 3))
     assert part.warnings == ["the results hold 4 of the study's 12 rollouts (ranges [[0, 4]])"]
+
+
+def test_a_failed_rollout_is_kept_up_to_its_failure(tmp_path):
+    # Velocities of 10^5 m/s: every rollout diverges within its first steps.
+    wild = Scenario.builtin("goal-swap-decentralized").montecarlo(4, 3, duration=1.0, velocity_sigma=1e5, keep=2)
+    assert wild.summary["failures"] == 4
+    assert len(wild.kept) == 2 and wild.warnings == []
+    for index, run in wild.kept.items():
+        assert "diverged at step" in run.summary["failure"]
+        assert run.outcome.startswith("failed, states kept up to its failure")
+        assert np.isfinite(run.x).all() and len(run.t) >= 1
+    wild.save(tmp_path)
+    worst = next(iter(wild.kept))
+    assert json.loads((tmp_path / f"rollout-{worst}" / "summary.json").read_text())["failure"]
+    assert f'href="rollout-{worst}/viewer.html"' in (tmp_path / "study.html").read_text()
