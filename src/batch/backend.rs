@@ -9,7 +9,7 @@ use super::params::{Clock, RunParams};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::real::Precision;
-use crate::sim::{Backend, Integrator, MetricSpec, Metrics, Run, Sample, SimConfig};
+use crate::sim::{Backend, MetricSpec, Metrics, Run, Sample, SimConfig};
 use crate::team::{Framework, Team};
 
 /// Floats per slot in the flat form every backend exports: `f_a (3), f_b (3), μ_a, μ_b, λ,
@@ -152,46 +152,6 @@ pub trait BatchBackend: Send {
     fn precision(&self) -> Precision;
 }
 
-/// Opens `backend` (`cpu` or `gpu`) on `layout` in `precision`, for runs of `framework` with
-/// `integrator` (the GPU's pipeline leaves out what they do not use: the forest's the
-/// centralized solve, Euler's RK4's stages).
-/// Without a precision the CPU computes in float64 and the GPU as
-/// [`Precision::default_for`] says; float64 on a GPU without it is an error.
-///
-/// ```
-/// use swarm_rmp::batch::{self, BatchLayout};
-/// use swarm_rmp::{sim::{Backend, Integrator}, Framework, Scenario};
-///
-/// let s = Scenario::builtin("goal-swap-rmpa")?;
-/// let layout = BatchLayout::new(s.team().unwrap(), &[(s.positions.clone(), s.velocities.clone())])?;
-/// let mut cpu = batch::open(Backend::Cpu, layout, Framework::Centralized, Integrator::Rk4, None)?;
-/// let a = batch::accelerations(cpu.as_mut(), Framework::Centralized, 0.0)?;
-/// let exact = s.initial_acceleration(Framework::Centralized)?;
-/// assert!(a.iter().zip(exact.iter()).all(|(x, y)| (x - y).abs() < 1e-12));
-/// # Ok::<(), swarm_rmp::Error>(())
-/// ```
-pub fn open(
-    backend: Backend,
-    layout: BatchLayout,
-    framework: Framework,
-    integrator: Integrator,
-    precision: Option<Precision>,
-) -> Result<Box<dyn BatchBackend>> {
-    match (backend, precision) {
-        (Backend::Cpu, None | Some(Precision::F64)) => super::cpu::open::<f64>(layout),
-        (Backend::Cpu, Some(Precision::F32)) => super::cpu::open::<f32>(layout),
-        (Backend::Gpu, _) => {
-            let gpu = crate::gpu::Gpu::new()?;
-            let precision = precision.unwrap_or_else(|| Precision::default_for(framework, gpu.f64));
-            super::gpu::open_for(&gpu, layout, precision, framework, integrator)
-        }
-        (Backend::Reference, _) => Err(Error::Invalid {
-            what: "backend".into(),
-            message: "the reference is the exact RMP-tree, not a batched backend".into(),
-        }),
-    }
-}
-
 /// The worst of a backend's centralized solves over its copies: the most rounds, the largest
 /// condition estimate and the largest error bound (SPEC §4.2).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -308,36 +268,6 @@ pub fn solve(backend: &mut dyn BatchBackend, framework: Framework, t: f64) -> Re
     backend.run_passes(&Pass::evaluation(framework))?;
     let quality = check(backend, framework)?;
     Ok((backend.accelerations()?, quality))
-}
-
-/// Opens `backend` on one copy of `team` at `(q, q̇)` and resolves it at time `t`.
-pub fn accelerations_on(
-    backend: Backend,
-    team: &Team,
-    framework: Framework,
-    q: &DVector<f64>,
-    qd: &DVector<f64>,
-    t: f64,
-) -> Result<DVector<f64>> {
-    solve_on(backend, None, team, framework, q, qd, t).map(|(a, _)| a)
-}
-
-/// [`accelerations_on`] in `precision` (see [`open`]), with the quality of the centralized
-/// solve.
-pub fn solve_on(
-    backend: Backend,
-    precision: Option<Precision>,
-    team: &Team,
-    framework: Framework,
-    q: &DVector<f64>,
-    qd: &DVector<f64>,
-    t: f64,
-) -> Result<(DVector<f64>, SolveQuality)> {
-    // One evaluation: no step, so the leanest pipeline (Euler's).
-    let layout = BatchLayout::new(team, &[(q.clone(), qd.clone())])?;
-    let mut batch = open(backend, layout, framework, Integrator::Euler, precision)?;
-    let (a, quality) = solve(batch.as_mut(), framework, t)?;
-    Ok((DVector::from_vec(a), quality))
 }
 
 /// Simulates copy 0 of the backend's layout with `framework` and `config`. The metrics are

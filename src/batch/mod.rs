@@ -20,16 +20,18 @@ pub mod gpu;
 mod groups;
 mod lanczos;
 mod layout;
+mod open;
 mod params;
 mod schedule;
 
 pub use crate::real::Precision;
 pub use backend::{
-    accelerations, accelerations_on, check, copy_metrics, failures, open, simulate, simulate_keeping, solve, solve_on,
-    BatchBackend, CgReport, CopyReport, SolveQuality, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
+    accelerations, check, copy_metrics, failures, simulate, simulate_keeping, solve, BatchBackend, CgReport,
+    CopyReport, SolveQuality, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;
+pub use open::{accelerations_on, open, solve_on};
 pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};
 pub use schedule::Pass;
 
