@@ -2,6 +2,7 @@
 //! monitor) of a synthetic swarm on each backend, measured in the same run, one JSON object per
 //! line.
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use swarm_rmp::batch::{self, BatchLayout, Precision, RunParams, SolveQuality};
@@ -10,7 +11,73 @@ use swarm_rmp::sim::{advance, Backend, Integrator, SimConfig, TeamPolicy};
 use swarm_rmp::workload::{grid_swarm, peer_swarm, Swarm};
 use swarm_rmp::{Error, Framework, Result};
 
-use super::WorkloadArg;
+use super::{BackendArg, FrameworkChoice, IntegratorArg, PrecisionArg, WorkloadArg};
+
+/// The `bench` command's arguments.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Team sizes, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "100,1000,10000")]
+    robots: Vec<usize>,
+    /// Which swarm: `swarm` (collision and distance leaves with grid neighbours, goal RMPa,
+    /// damper) or `peer` (collision with the 20 nearest grid neighbours, goal RMPa, damper).
+    #[arg(long, value_enum, default_value = "swarm")]
+    workload: WorkloadArg,
+    /// Time a sized built-in instead (random-goals or circle-swap, with the search of
+    /// SPEC §3.2.1), at each of --robots.
+    #[arg(long, conflicts_with_all = ["workload", "pairs_per_robot"])]
+    scenario: Option<String>,
+    /// `swarm`: pair leaves per robot (a collision and a distance leaf with each of half as
+    /// many neighbours); `peer`: neighbours per robot.
+    #[arg(long)]
+    pairs_per_robot: Option<usize>,
+    /// Which framework to time.
+    #[arg(long, value_enum, default_value = "both")]
+    framework: FrameworkChoice,
+    /// Which backends to time, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu,gpu")]
+    backend: Vec<BackendArg>,
+    /// The integrator of the timed step [default: rk4 for `swarm`, euler for `peer` and
+    /// --scenario].
+    #[arg(long, value_enum)]
+    integrator: Option<IntegratorArg>,
+    /// The batched backends' scalar [default: f64 on the CPU; on the GPU f64 for centralized
+    /// runs where the adapter has it, f32 otherwise].
+    #[arg(long, value_enum)]
+    precision: Option<PrecisionArg>,
+    /// Also draw step time against robots on log-log axes, with fitted slopes, into this
+    /// SVG file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+/// Times what `args` asks for, one JSON line each to `stdout`, with the defaults that depend
+/// on the workload (pairs per robot: 20 neighbours for `peer`, 16 leaves for `swarm`; the
+/// integrator: Euler for `peer` and a scenario, RK4 for `swarm`).
+pub fn command(args: BenchArgs, stdout: &mut impl std::io::Write) -> Result<()> {
+    let BenchArgs { robots, workload, scenario, pairs_per_robot, framework, backend, integrator, precision, plot } =
+        args;
+    let frameworks = match framework {
+        FrameworkChoice::Centralized => vec![Framework::Centralized],
+        FrameworkChoice::Decentralized => vec![Framework::Decentralized],
+        FrameworkChoice::Both => vec![Framework::Decentralized, Framework::Centralized],
+    };
+    let backends: Vec<Backend> = backend.into_iter().map(Into::into).collect();
+    let plan = Plan {
+        workload,
+        scenario: scenario.clone(),
+        pairs_per_robot: pairs_per_robot.unwrap_or(if workload == WorkloadArg::Peer { 20 } else { 16 }),
+        integrator: integrator.map_or(
+            if workload == WorkloadArg::Peer || scenario.is_some() { Integrator::Euler } else { Integrator::Rk4 },
+            Into::into,
+        ),
+        frameworks,
+        backends,
+        precision: precision.map(Into::into),
+        plot,
+    };
+    run(&robots, &plan, stdout)
+}
 
 /// What to time.
 pub struct Plan {

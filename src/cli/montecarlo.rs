@@ -5,10 +5,13 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+use swarm_rmp::frontend::param;
 use swarm_rmp::montecarlo::{KeptRun, Results, Study};
 use swarm_rmp::outputs::{self, files as output};
 use swarm_rmp::scenario::RunOptions;
 use swarm_rmp::{Error, Result, Scenario};
+
+use super::{io_error, BackendArg, NoiseArgs, SettingsArgs};
 
 /// `K/N` of `--shard`.
 pub fn parse_shard(text: &str) -> std::result::Result<(u32, u32), String> {
@@ -21,6 +24,99 @@ pub fn parse_shard(text: &str) -> std::result::Result<(u32, u32), String> {
         return Err(format!("K/N needs 0 <= K < N, got {k}/{n}"));
     }
     Ok((k, n))
+}
+
+/// The `montecarlo` command's arguments.
+#[derive(clap::Args)]
+pub struct MontecarloArgs {
+    /// Built-in name or path to a scenario file.
+    scenario: String,
+    /// Rollouts of the whole study (all shards).
+    #[arg(long)]
+    rollouts: u32,
+    /// The study's seed: rollout r of seed S is the same run whatever the batch, shard,
+    /// threads or backend.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Where to run.
+    #[arg(long, value_enum, default_value = "cpu")]
+    backend: BackendArg,
+    /// Rollouts stepped together [default: all of them, within 2^18 robots on the GPU and
+    /// 2^15 on the CPU].
+    #[arg(long)]
+    batch: Option<usize>,
+    /// Output directory [default: out/NAME-montecarlo].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run only shard K of N: rollouts [K·R/N, (K+1)·R/N), to merge with the others'.
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<(u32, u32)>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Robots of a sized built-in (circle-swap, random-goals) [default: its own].
+    #[arg(long)]
+    robots: Option<usize>,
+    /// Seed of a sized built-in's random layout (random-goals) [default: 1].
+    #[arg(long)]
+    layout_seed: Option<u64>,
+    /// Keep the K worst rollouts (failures, then the closest approaches, then the largest
+    /// goal errors), each rerun into its own directory with its viewer, linked from
+    /// study.html.
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    keep: usize,
+    /// Rerun only rollout R of the study, the same bit for bit, into a run directory
+    /// [default: out/NAME-rollout-R].
+    #[arg(long, value_name = "R", conflicts_with_all = ["shard", "keep"])]
+    replay: Option<u32>,
+    #[command(flatten)]
+    noise: NoiseArgs,
+    #[command(flatten)]
+    settings: SettingsArgs,
+}
+
+/// Runs the study (or the replay) `args` asks for, its summary to `stdout`.
+pub fn command(args: MontecarloArgs, stdout: &mut impl std::io::Write) -> Result<()> {
+    let MontecarloArgs {
+        scenario,
+        rollouts,
+        seed,
+        backend,
+        batch,
+        out,
+        shard,
+        quiet,
+        robots,
+        layout_seed,
+        keep,
+        replay,
+        noise,
+        settings,
+    } = args;
+    let mut scenario = Scenario::find_sized(&scenario, robots, layout_seed).map_err(|e| match e {
+        // Here the layout's seed is --layout-seed (--seed is the study's).
+        Error::Invalid { what, message } if what == param("seed") => Error::Invalid {
+            what: param("layout_seed"),
+            message: message.replace(&param("seed"), &param("layout_seed")),
+        },
+        other => other,
+    })?;
+    scenario.set_noise(&noise.noise())?;
+    let request = Request {
+        scenario,
+        seed,
+        rollouts,
+        shard: shard.unwrap_or((0, 1)),
+        options: settings.options(backend.into()),
+        batch,
+        out,
+        quiet,
+        keep,
+        replay,
+        sizes: (robots, layout_seed),
+    };
+    writeln!(stdout, "{}", run(request)?).map_err(io_error)?;
+    Ok(())
 }
 
 /// A study to run from the command line.
