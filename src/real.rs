@@ -30,19 +30,6 @@ pub enum Precision {
     F64,
 }
 
-impl Precision {
-    /// The precision a GPU run uses when none is asked for: float64 for centralized runs where
-    /// the adapter has it (their root system is ill-conditioned whenever robots close in),
-    /// float32 otherwise (the forest's per-robot blocks are well within its reach).
-    pub fn default_for(framework: crate::Framework, adapter_f64: bool) -> Self {
-        if framework == crate::Framework::Centralized && adapter_f64 {
-            Precision::F64
-        } else {
-            Precision::F32
-        }
-    }
-}
-
 impl std::fmt::Display for Precision {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {

@@ -227,7 +227,7 @@ impl BatchLayout {
             layout.push(subtask, &mut groups, &mut knot_tables);
         }
         (layout.offsets, layout.entries) = csr(layout.robots, &layout.pairs, &layout.unaries);
-        layout.groups = super::groups::formation_groups(layout.robots, &layout.pairs);
+        layout.groups = super::groups::formation_groups(layout.robots, formation_edges(&layout.pairs));
         layout.factor_offsets = super::groups::factor_offsets(&layout.groups, layout.dim);
         layout.set_states(team, states)?;
         Ok(layout)
@@ -429,7 +429,7 @@ impl BatchLayout {
         }
         self.neighbours = None;
         (self.offsets, self.entries) = csr(self.robots, &self.pairs, &self.unaries);
-        self.groups = super::groups::formation_groups(self.robots, &self.pairs);
+        self.groups = super::groups::formation_groups(self.robots, formation_edges(&self.pairs));
         self.factor_offsets = super::groups::factor_offsets(&self.groups, self.dim);
         self
     }
@@ -539,4 +539,12 @@ fn csr(robots: usize, pairs: &[Pair], unaries: &[Unary]) -> (Vec<u32>, Vec<u32>)
         put(leaf.robot, ENTRY_UNARY | u as u32);
     }
     (offsets, entries)
+}
+
+/// The robot pairs of the distance leaves among `pairs`: the formations' edges.
+fn formation_edges(pairs: &[Pair]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    pairs
+        .iter()
+        .filter(|p| matches!(p.kind, PairKind::DistanceA(_) | PairKind::DistanceB(_)))
+        .map(|p| (p.i as usize, p.j as usize))
 }

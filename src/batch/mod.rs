@@ -31,7 +31,7 @@ pub use backend::{
 };
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;
-pub use open::{accelerations_on, open, solve_on};
+pub use open::{accelerations_on, gpu_default, open, solve_on};
 pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};
 pub use schedule::Pass;
 

@@ -11,11 +11,22 @@ use crate::real::Precision;
 use crate::sim::{Backend, Integrator};
 use crate::team::{Framework, Team};
 
+/// The precision a GPU run uses when none is asked for: float64 for centralized runs where
+/// the adapter has it (their root system is ill-conditioned whenever robots close in),
+/// float32 otherwise (the forest's per-robot blocks are well within its reach).
+pub fn gpu_default(framework: Framework, adapter_f64: bool) -> Precision {
+    if framework == Framework::Centralized && adapter_f64 {
+        Precision::F64
+    } else {
+        Precision::F32
+    }
+}
+
 /// Opens `backend` (`cpu` or `gpu`) on `layout` in `precision`, for runs of `framework` with
 /// `integrator` (the GPU's pipeline leaves out what they do not use: the forest's the
 /// centralized solve, Euler's RK4's stages).
 /// Without a precision the CPU computes in float64 and the GPU as
-/// [`Precision::default_for`] says; float64 on a GPU without it is an error.
+/// [`gpu_default`] says; float64 on a GPU without it is an error.
 ///
 /// ```
 /// use swarm_rmp::batch::{self, BatchLayout};
@@ -41,7 +52,7 @@ pub fn open(
         (Backend::Cpu, Some(Precision::F32)) => super::cpu::open::<f32>(layout),
         (Backend::Gpu, _) => {
             let gpu = crate::gpu::Gpu::new()?;
-            let precision = precision.unwrap_or_else(|| Precision::default_for(framework, gpu.f64));
+            let precision = precision.unwrap_or_else(|| gpu_default(framework, gpu.f64));
             super::gpu::open_for(&gpu, layout, precision, framework, integrator)
         }
         (Backend::Reference, _) => Err(Error::Invalid {

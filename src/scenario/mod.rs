@@ -3,6 +3,7 @@
 
 mod build;
 mod builtin;
+mod context;
 mod montecarlo;
 mod names;
 mod schema;
@@ -146,7 +147,7 @@ impl Scenario {
             };
             Error::Scenario { source_name: source_name.to_string(), message }
         })?;
-        build::build(&build::Context { text, source_name }, name, file)
+        build::build(&context::Context { text, source_name }, name, file)
     }
 
     /// Reads and validates a scenario file.

@@ -5,7 +5,7 @@
 
 use toml::Spanned;
 
-use super::build::Context;
+use super::context::Context;
 use super::schema::{File, MonteCarloSpec, Selection, VaryTable};
 use super::Scenario;
 use crate::error::{Error, Result};
