@@ -6,6 +6,7 @@
 mod arrays;
 mod errors;
 mod policy;
+mod run_result;
 mod scenario;
 mod study;
 
@@ -22,7 +23,7 @@ fn builtins() -> Vec<&'static str> {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     swarm_rmp::gpu::quiet_mesa();
     m.add_class::<scenario::PyScenario>()?;
-    m.add_class::<scenario::RunResult>()?;
+    m.add_class::<run_result::RunResult>()?;
     m.add_class::<study::MonteCarloResult>()?;
     m.add_class::<policy::PyPolicy>()?;
     m.add_function(wrap_pyfunction!(builtins, m)?)?;

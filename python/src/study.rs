@@ -10,7 +10,7 @@ use pyo3::types::{PyBytes, PyDict};
 use swarm_rmp::montecarlo::{keep, KeptRun, Results, Row};
 
 use crate::errors::to_py;
-use crate::scenario::{json, RunResult};
+use crate::run_result::{json, RunResult};
 
 /// A row's metric, if it has it.
 type Metric = dyn Fn(&Row) -> Option<f64>;
