@@ -320,3 +320,24 @@ fn bad_montecarlo_tables_are_named() {
         }
     }
 }
+
+#[test]
+fn each_varied_parameter_is_drawn_against_the_outcome() {
+    // goal-swap-decentralized varies the collision leaf's eta: parameters.svg has its panel,
+    // a dot per rollout that did not fail, green or red as it succeeded, and study.html shows it.
+    let s = goal_swap();
+    let results = run(&study(&s, 40, Backend::Cpu, 3.0, None));
+    let files = results.files().unwrap();
+    let svg = String::from_utf8(files.iter().find(|f| f.0 == "parameters.svg").unwrap().1.clone()).unwrap();
+    assert!(svg.contains(">collision[0].eta<"), "{svg}");
+    let dots = svg.matches("<circle ").count();
+    assert_eq!(dots, results.rows.iter().filter(|r| r.min_pair_distance.is_some()).count());
+    let good = results.rows.iter().filter(|r| r.succeeded()).count();
+    assert!(svg.contains(&format!("40 rollouts: green succeeded, red not ({})", 40 - good)), "{svg}");
+    let page = String::from_utf8(files.iter().find(|f| f.0 == "study.html").unwrap().1.clone()).unwrap();
+    assert!(page.contains("varied parameters against the closest approach"));
+    // Nothing varied: no such figure.
+    let pair = pair(3.0, "[montecarlo]\nposition_sigma = 0.01\n");
+    let plain = run(&study(&pair, 4, Backend::Cpu, 0.5, None));
+    assert!(plain.files().unwrap().iter().all(|f| f.0 != "parameters.svg"));
+}

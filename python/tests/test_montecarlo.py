@@ -56,7 +56,9 @@ def test_results_pickle_as_their_files(tmp_path):
     again = pickle.loads(pickle.dumps(result))
     assert again.csv == result.csv and again.summary == result.summary
     result.save(tmp_path)
-    assert {p.name for p in tmp_path.iterdir()} == {"rollouts.csv", "summary.json", "histograms.svg", "study.html"}
+    # goal-swap-decentralized varies a parameter: its panel against the outcome too.
+    files = {"rollouts.csv", "summary.json", "histograms.svg", "parameters.svg", "study.html"}
+    assert {p.name for p in tmp_path.iterdir()} == files
 
 
 def test_to_pandas():

@@ -65,6 +65,9 @@ pub fn study_html(results: &Results, kept: &[Kept]) -> String {
     }
     html.push_str("</table>");
     html.push_str(&results.histograms());
+    if let Some(svg) = results.sensitivity() {
+        html.push_str(&svg);
+    }
     html.push_str(&kept_table(&id.parameters, kept));
     html.push_str("</body></html>\n");
     html

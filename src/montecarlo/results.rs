@@ -8,7 +8,7 @@ use std::path::Path;
 use super::row::{self, Row};
 use super::summary::{Identity, Summary};
 use crate::error::{Error, Result};
-use crate::plot::{histograms_svg, Histogram};
+use crate::plot::{histograms_svg, sensitivity_svg, Histogram, Scatter};
 use crate::sim::GOAL_REACHED;
 
 /// A study's rows and summary.
@@ -21,15 +21,19 @@ pub struct Results {
 }
 
 impl Results {
-    /// The files of a results directory: `rollouts.csv`, `summary.json`, `histograms.svg` and
-    /// `study.html` with the rollouts `kept` to be watched ([`super::page`]).
+    /// The files of a results directory: `rollouts.csv`, `summary.json`, `histograms.svg`,
+    /// `study.html` with the rollouts `kept` to be watched ([`super::page`]), and where
+    /// parameters are varied `parameters.svg` ([`Results::sensitivity`]).
     pub fn files_with(&self, kept: &[super::page::Kept]) -> Result<Vec<(&'static str, Vec<u8>)>> {
-        Ok(vec![
+        Ok([
             ("rollouts.csv", self.csv()?),
             ("summary.json", self.summary_json().into_bytes()),
             ("histograms.svg", self.histograms().into_bytes()),
             ("study.html", super::page::study_html(self, kept).into_bytes()),
-        ])
+        ]
+        .into_iter()
+        .chain(self.sensitivity().map(|svg| ("parameters.svg", svg.into_bytes())))
+        .collect())
     }
 
     /// The files of a results directory with no rollout kept.
@@ -64,6 +68,31 @@ impl Results {
         let mut json = serde_json::to_string_pretty(&self.summary).expect("a summary serializes");
         json.push('\n');
         json
+    }
+
+    /// Each varied parameter against the outcome ([`sensitivity_svg`]): the rollouts that did
+    /// not fail at (drawn value, closest approach), by success; `None` where nothing is varied.
+    pub fn sensitivity(&self) -> Option<String> {
+        let s = &self.summary;
+        if s.identity.parameters.is_empty() {
+            return None;
+        }
+        let panels: Vec<Scatter> = s
+            .identity
+            .parameters
+            .iter()
+            .enumerate()
+            .map(|(k, name)| Scatter {
+                name: name.clone(),
+                points: self
+                    .rows
+                    .iter()
+                    .filter_map(|r| Some((*r.parameters.get(k)?, r.min_pair_distance?, r.succeeded())))
+                    .collect(),
+            })
+            .collect();
+        let title = format!("{}: varied parameters against the closest approach", s.identity.scenario);
+        Some(sensitivity_svg(&title, &panels, s.identity.safety_distance))
     }
 
     /// The histograms of the closest approach (the safety distance marked), the final goal

@@ -12,6 +12,7 @@ mod decimate;
 mod histogram;
 mod parts;
 mod scaling;
+mod sensitivity;
 mod series;
 mod snapshots;
 mod teams;
@@ -30,6 +31,7 @@ pub use decimate::decimate;
 pub use histogram::{histograms_svg, Histogram};
 pub(crate) use parts::{parts, Parts};
 pub use scaling::{scaling_svg, slope, Series};
+pub use sensitivity::{sensitivity_svg, Scatter};
 pub use series::{swarm_traces, Trace, SWARM};
 pub use snapshots::{snapshots_svg, PANELS};
 
