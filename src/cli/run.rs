@@ -80,21 +80,8 @@ pub fn command(args: RunArgs, stdout: &mut impl Write) -> Result<()> {
     let wall = started.elapsed().as_secs_f64();
     // A run that fails after keeping states beyond its start writes them, with the
     // failure, so that what led to it can be watched; the error is then the command's.
-    let (run, outputs, failure) = match run {
-        Ok(run) => {
-            let outputs = made.unless_failed(RunOutputs::new(&scenario, &options, overrides, &run, wall))?;
-            (run, outputs, None)
-        }
-        Err(stopped) => match scenario.partial_run(&stopped, config.dt).filter(|r| r.track.len() > 1) {
-            None => return made.unless_failed(Err(*stopped.error)),
-            Some(run) => {
-                let failure = stopped.error.render(swarm_rmp::frontend::Frontend::Plain);
-                let outputs =
-                    made.unless_failed(RunOutputs::stopped(&scenario, &options, overrides, &run, wall, &failure))?;
-                (run, outputs, Some(*stopped.error))
-            }
-        },
-    };
+    let (run, outputs, failure) =
+        made.unless_failed(RunOutputs::ended(&scenario, &options, overrides, run, wall, 2))?;
     for w in &outputs.warnings {
         eprintln!("warning: {w}");
     }

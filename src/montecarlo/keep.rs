@@ -38,18 +38,11 @@ impl KeptRun {
 }
 
 impl Study<'_> {
-    /// Rollout `r` rerun alone, with the outputs of a run (`overrides` as a run's summary
-    /// records them, [`crate::outputs::overrides`]).
-    pub fn replay_outputs(&self, r: u32, overrides: serde_json::Value) -> crate::Result<(Scenario, Run, RunOutputs)> {
-        let started = std::time::Instant::now();
-        let (scenario, run) = self.replay(r)?;
-        let outputs = RunOutputs::new(&scenario, &self.options, overrides, &run, started.elapsed().as_secs_f64())?;
-        Ok((scenario, run, outputs))
-    }
-
-    /// Rollout `r` rerun alone, kept up to its failure where it fails (it failed in the study
-    /// too): its outputs then are those of [`RunOutputs::stopped`], with the failure, and the
-    /// error is returned beside them. An error before the run began has no outputs.
+    /// Rollout `r` rerun alone with the outputs of a run (`overrides` as a run's summary
+    /// records them, [`crate::outputs::overrides`]), kept up to its failure where it fails (it
+    /// failed in the study too): its outputs then are those of [`RunOutputs::stopped`], with
+    /// the failure, and the error is returned beside them. An error before the run began has
+    /// no outputs.
     pub fn replay_to_failure(
         &self,
         r: u32,
@@ -57,20 +50,9 @@ impl Study<'_> {
     ) -> crate::Result<((Scenario, Run, RunOutputs), Option<crate::Error>)> {
         let started = std::time::Instant::now();
         let (scenario, run) = self.replay_keeping(r)?;
-        let wall = || started.elapsed().as_secs_f64();
-        match run {
-            Ok(run) => {
-                let outputs = RunOutputs::new(&scenario, &self.options, overrides, &run, wall())?;
-                Ok(((scenario, run, outputs), None))
-            }
-            Err(stopped) => {
-                let config = scenario.sim_config(&self.options)?;
-                let Some(run) = scenario.partial_run(&stopped, config.dt) else { return Err(*stopped.error) };
-                let failure = stopped.error.render(Frontend::Plain);
-                let outputs = RunOutputs::stopped(&scenario, &self.options, overrides, &run, wall(), &failure)?;
-                Ok(((scenario, run, outputs), Some(*stopped.error)))
-            }
-        }
+        let wall = started.elapsed().as_secs_f64();
+        let (run, outputs, failure) = RunOutputs::ended(&scenario, &self.options, overrides, run, wall, 1)?;
+        Ok(((scenario, run, outputs), failure))
     }
 
     /// The `k` worst rollouts of `results` ([`worst`]), each rerun with its outputs; one that

@@ -69,6 +69,34 @@ impl RunOutputs {
         Self::with_failure(scenario, options, overrides, run, wall_seconds, Some(failure))
     }
 
+    /// The outputs of a run that `ended`: completed ([`RunOutputs::new`]), or stopped by an
+    /// error, then up to it ([`Scenario::partial_run`], [`RunOutputs::stopped`]) with the
+    /// error beside them — where its plot track kept at least `kept_at_least` states, else the
+    /// error alone. The run whose outputs they are comes back with them.
+    pub fn ended(
+        scenario: &Scenario,
+        options: &RunOptions,
+        overrides: serde_json::Value,
+        ended: std::result::Result<Run, crate::sim::Stopped>,
+        wall_seconds: f64,
+        kept_at_least: usize,
+    ) -> Result<(Run, Self, Option<Error>)> {
+        match ended {
+            Ok(run) => {
+                let outputs = Self::new(scenario, options, overrides, &run, wall_seconds)?;
+                Ok((run, outputs, None))
+            }
+            Err(stopped) => {
+                let dt = scenario.sim_config(options)?.dt;
+                let partial = scenario.partial_run(&stopped, dt).filter(|r| r.track.len() >= kept_at_least);
+                let Some(run) = partial else { return Err(*stopped.error) };
+                let failure = stopped.error.render(crate::frontend::Frontend::Plain);
+                let outputs = Self::stopped(scenario, options, overrides, &run, wall_seconds, &failure)?;
+                Ok((run, outputs, Some(*stopped.error)))
+            }
+        }
+    }
+
     fn with_failure(
         scenario: &Scenario,
         options: &RunOptions,
