@@ -25,7 +25,7 @@ const LEFT: f64 = 70.0;
 const TOP: f64 = 64.0;
 const GAP: f64 = 90.0;
 const INK: Colour = Colour(0x33, 0x33, 0x33);
-const MARK: Colour = Colour(0xc0, 0x39, 0x2b);
+pub(super) const MARK: Colour = Colour(0xc0, 0x39, 0x2b);
 
 /// Round bin edges over `[lo, hi]` (and the mark), about `√n` bins, between 5 and 40.
 fn edges(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -58,7 +58,7 @@ fn tail(values: &[f64]) -> (Vec<f64>, Option<(usize, f64)>) {
 /// mark within half the values' span of them widens the axis to it; one farther off (a safety
 /// distance far below every closest approach) would squeeze the data into a corner, so the
 /// axis keeps to the data and the mark is named at its edge.
-fn axis_range(shown: &[f64], mark: Option<f64>) -> (f64, f64, bool) {
+pub(super) fn axis_range(shown: &[f64], mark: Option<f64>) -> (f64, f64, bool) {
     let (lo, hi) = (shown[0], shown[shown.len() - 1]);
     let span = (hi - lo).max(lo.abs() * 0.1).max(f64::MIN_POSITIVE);
     match mark {

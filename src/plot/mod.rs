@@ -157,16 +157,9 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
             }
         }
     }
-    let last = track.last().map_or(0.0, |s| s.t);
     // A swarm's positions at instants between start and end would bury its paths: its figure
     // has its starts and ends, and the time series below it tell the rest.
-    let instants = if scenario.robots() > series::SWARM { 0 } else { SNAPSHOTS };
-    let snapshots = (0..instants)
-        .map(|k| last * k as f64 / (instants - 1) as f64)
-        .map(|t| {
-            (0..track.len()).min_by(|&a, &b| (track[a].t - t).abs().total_cmp(&(track[b].t - t).abs())).unwrap_or(0)
-        })
-        .collect();
+    let snapshots = instants(track, if scenario.robots() > series::SWARM { 0 } else { SNAPSHOTS });
     Scene {
         dim,
         track,
@@ -182,6 +175,17 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         leaders,
         stride,
     }
+}
+
+/// The samples of `track` nearest `count` instants evenly spread from 0 to its last time.
+pub(super) fn instants(track: &[Sample], count: usize) -> Vec<usize> {
+    let last = track.last().map_or(0.0, |s| s.t);
+    (0..count)
+        .map(|k| last * k as f64 / (count.max(2) - 1) as f64)
+        .map(|t| {
+            (0..track.len()).min_by(|&a, &b| (track[a].t - t).abs().total_cmp(&(track[b].t - t).abs())).unwrap_or(0)
+        })
+        .collect()
 }
 
 /// Every point a panel of axes `(a, b)` must show.
@@ -207,9 +211,7 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
     let at = |sample: usize, robot: usize| panel.pixel(scene.point(sample, robot, (a, b)));
     panel.draw_frame(canvas, &format!("{} (m)", AXES[a]), &format!("{} (m)", AXES[b]));
     canvas.begin_clip(panel.left, panel.top, panel.size, panel.size);
-    for (c, r) in &scene.obstacles {
-        canvas.circle(on_page(c), r * panel.scale(), Paint::filled(GREY).opacity(0.35).outlined(INK, 0.8));
-    }
+    draw_obstacles(canvas, scene, panel, (a, b));
     for circle in &scene.circles {
         let points: Vec<(f64, f64)> = circle.iter().map(on_page).collect();
         canvas.polyline(&points, Paint::line(GREY, 1.2).dashed());
@@ -276,6 +278,17 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
         canvas.circles(&points, 3.6, Paint::filled(c).outlined(Colour(255, 255, 255), 0.8));
     }
     canvas.end_group();
+}
+
+/// The scene's obstacles on `panel`'s axes `(a, b)`, grey discs outlined.
+pub(super) fn draw_obstacles(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize, usize)) {
+    for (c, r) in &scene.obstacles {
+        canvas.circle(
+            panel.pixel((c[a], c[b])),
+            r * panel.scale(),
+            Paint::filled(GREY).opacity(0.35).outlined(INK, 0.8),
+        );
+    }
 }
 
 fn distance(a: (f64, f64), b: (f64, f64)) -> f64 {

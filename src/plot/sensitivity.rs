@@ -5,6 +5,8 @@
 
 use super::axes::{tick_label, tick_step, ticks};
 use super::canvas::{Anchor, Canvas, Colour, Paint};
+use super::histogram::{axis_range, MARK};
+use super::INK;
 
 /// One panel: the parameter's name and, per rollout that has a closest approach, its value,
 /// its closest approach and whether it succeeded.
@@ -20,10 +22,8 @@ const PANEL: f64 = 300.0;
 const LEFT: f64 = 76.0;
 const TOP: f64 = 64.0;
 const GAP: f64 = 80.0;
-const INK: Colour = Colour(0x33, 0x33, 0x33);
 const GOOD: Colour = Colour(0x59, 0xa1, 0x4f);
 const BAD: Colour = Colour(0xe1, 0x57, 0x59);
-const MARK: Colour = Colour(0xc0, 0x39, 0x2b);
 
 /// Round axis limits over `values` (and `also`), never an empty range.
 fn limits(values: impl Iterator<Item = f64>, also: Option<f64>) -> (f64, f64, f64) {
@@ -52,10 +52,11 @@ pub fn sensitivity_svg(title: &str, panels: &[Scatter], safety_distance: Option<
             continue;
         }
         let (x0, x1, x_step) = limits(s.points.iter().map(|p| p.0), None);
-        // The safety distance widens the axis only when it is near the data (within half their
-        // span); far below them it would squeeze them into a band, and is named at the edge.
+        // The safety distance widens the axis only when it is near the data, as on the
+        // histograms ([`axis_range`]); far from them it would squeeze them into a band, and is
+        // named at the edge.
         let (lo, hi) = s.points.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-        let near = safety_distance.filter(|&d| d >= lo - 0.5 * (hi - lo).max(lo.abs() * 0.1));
+        let near = safety_distance.filter(|&d| axis_range(&[lo, hi], Some(d)).2);
         let (y0, y1, y_step) = limits(s.points.iter().map(|p| p.1), near);
         let px = |x: f64| left + (x - x0) / (x1 - x0) * PANEL;
         let py = |y: f64| TOP + PANEL - (y - y0) / (y1 - y0) * PANEL;
@@ -82,9 +83,13 @@ pub fn sensitivity_svg(title: &str, panels: &[Scatter], safety_distance: Option<
                     &format!("safety distance {ds} m"),
                 );
             }
-            (Some(ds), None) => {
+            (Some(ds), None) if ds < lo => {
                 let note = format!("\u{2193} safety distance {ds} m, below");
                 canvas.text_on_white((left + 6.0, TOP + PANEL - 8.0), 12.0, Anchor::Start, &note);
+            }
+            (Some(ds), None) => {
+                let note = format!("\u{2191} safety distance {ds} m, above");
+                canvas.text_on_white((left + 6.0, TOP + 16.0), 12.0, Anchor::Start, &note);
             }
             _ => {}
         }

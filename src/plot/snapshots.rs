@@ -4,7 +4,7 @@
 //! Of 3-D runs, the x–y projection.
 
 use super::canvas::{number, Anchor, Canvas, Colour, Paint};
-use super::{decimate, extent, scene, star, Panel, Scene, INK, PATH_TOLERANCE};
+use super::{decimate, extent, instants, scene, star, Panel, Scene, INK, PATH_TOLERANCE};
 use crate::scenario::Scenario;
 use crate::sim::Sample;
 
@@ -24,13 +24,7 @@ const GAP_Y: f64 = 72.0;
 pub fn snapshots_svg(scenario: &Scenario, framework: &str, track: &[Sample], panels: usize) -> String {
     let scene = scene(scenario, track);
     let panels = panels.clamp(*PANELS.start(), *PANELS.end());
-    let last = track.last().map_or(0.0, |s| s.t);
-    let instants: Vec<usize> = (0..panels)
-        .map(|k| last * k as f64 / (panels - 1) as f64)
-        .map(|t| {
-            (0..track.len()).min_by(|&a, &b| (track[a].t - t).abs().total_cmp(&(track[b].t - t).abs())).unwrap_or(0)
-        })
-        .collect();
+    let instants = instants(track, panels);
     let (columns, rows) = (panels.min(ROW), panels.div_ceil(ROW));
     let width = LEFT + columns as f64 * (SIZE + GAP_X);
     let legend_top = TOP + rows as f64 * (SIZE + GAP_Y) - 16.0;
@@ -70,14 +64,7 @@ fn draw_instant(canvas: &mut Canvas, scene: &Scene, panel: &Panel, s: usize) {
     let at = |sample: usize, robot: usize| panel.pixel(scene.point(sample, robot, (0, 1)));
     panel.draw_frame(canvas, "x (m)", "y (m)");
     canvas.begin_clip(panel.left, panel.top, panel.size, panel.size);
-    for (c, r) in &scene.obstacles {
-        let grey = Colour(0x88, 0x88, 0x88);
-        canvas.circle(
-            panel.pixel((c[0], c[1])),
-            r * panel.scale(),
-            Paint::filled(grey).opacity(0.35).outlined(INK, 0.8),
-        );
-    }
+    super::draw_obstacles(canvas, scene, panel, (0, 1));
     for r in scene.drawn() {
         let path: Vec<(f64, f64)> = (0..=s).map(|k| at(k, r)).collect();
         let kept: Vec<(f64, f64)> = decimate(&path, PATH_TOLERANCE).into_iter().map(|k| path[k]).collect();
