@@ -95,7 +95,7 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
         .collect();
     let figures: Vec<Value> =
         FIGURES.iter().filter_map(|k| summary.get(*k).filter(|v| !v.is_null()).map(|v| json!([k, v]))).collect();
-    let (events, events_total) = events(frames, samples, parts.safety_distance);
+    let (events, events_total, inside_frames) = events(frames, samples, parts.safety_distance);
     // Each drawn robot's colour as an index into the palette of the colours used.
     let mut palette: Vec<String> = Vec::new();
     let colour_of: Vec<usize> = (0..frames.robots)
@@ -129,21 +129,23 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
         "safety_distance": parts.safety_distance,
         "events": events,
         "events_total": events_total,
+        "inside_frames": inside_frames,
         "figures": figures,
         "warnings": summary.get("warnings").cloned().unwrap_or(Value::Array(Vec::new())),
     })
 }
 
 /// The pairs of drawn robots inside the safety distance at the frames, each at the first frame
-/// of each time it came inside (at most [`EVENTS_MAX`] of them), and how many there were.
-fn events(frames: &Frames, samples: &[Sample], safety: Option<f64>) -> (Vec<Value>, usize) {
-    let Some(safety) = safety else { return (Vec::new(), 0) };
+/// of each time it came inside (at most [`EVENTS_MAX`] of them), how many there were, and the
+/// frames at which any pair was inside (the page looks for pairs at those frames only).
+fn events(frames: &Frames, samples: &[Sample], safety: Option<f64>) -> (Vec<Value>, usize, Vec<usize>) {
+    let Some(safety) = safety else { return (Vec::new(), 0, Vec::new()) };
     let (dim, stride) = (frames.dim, frames.stride);
     let mut search = NeighbourSearch::new(safety);
     let mut lists = NeighbourLists::default();
     let mut inside: std::collections::BTreeSet<(usize, usize)> = Default::default();
-    let (mut list, mut total) = (Vec::new(), 0);
-    for (&t, &k) in frames.times.iter().zip(&frames.samples) {
+    let (mut list, mut total, mut busy) = (Vec::new(), 0, Vec::new());
+    for (f, (&t, &k)) in frames.times.iter().zip(&frames.samples).enumerate() {
         let q = &samples[k].q;
         let now: std::collections::BTreeSet<(usize, usize)> = if dim == 2 {
             pairs_within::<2>(q, frames.robots, stride, safety, &mut search, &mut lists)
@@ -157,9 +159,12 @@ fn events(frames: &Frames, samples: &[Sample], safety: Option<f64>) -> (Vec<Valu
                 list.push(json!({"t": t, "i": i, "j": j, "distance": d}));
             }
         }
+        if !now.is_empty() {
+            busy.push(f);
+        }
         inside = now;
     }
-    (list, total)
+    (list, total, busy)
 }
 
 /// Pairs `(i, j)`, `i < j`, of drawn robots closer than `safety` at positions `q`.
