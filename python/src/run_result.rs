@@ -39,6 +39,8 @@ pub struct RunResult {
     #[pyo3(get)]
     outcome: String,
     files: Vec<(&'static str, Vec<u8>)>,
+    /// What `repr` shows: its size and its outcome.
+    repr: String,
 }
 
 impl RunResult {
@@ -49,6 +51,13 @@ impl RunResult {
     ) -> PyResult<Self> {
         let (n, d, kept) = (scenario.robots(), scenario.dim, run.samples.len());
         let t: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
+        let span = |t: Option<&f64>| t.copied().unwrap_or(0.0);
+        let repr = format!(
+            "<RunResult: {n} robots in {d}-D, {kept} states from t = {} to {} s; {}>",
+            span(t.first()),
+            span(t.last()),
+            outputs.outcome
+        );
         let stack = |state: &dyn Fn(&swarm_rmp::sim::Sample) -> &[f64]| -> PyResult<Py<PyAny>> {
             let flat: Vec<f64> = run.samples.iter().flat_map(|s| state(s).iter().copied()).collect();
             Ok(PyArray1::from_vec(py, flat).reshape([kept, n, d])?.into_any().unbind())
@@ -61,12 +70,17 @@ impl RunResult {
             warnings: outputs.warnings,
             outcome: outputs.outcome,
             files: outputs.files,
+            repr,
         })
     }
 }
 
 #[pymethods]
 impl RunResult {
+    fn __repr__(&self) -> String {
+        self.repr.clone()
+    }
+
     /// Writes the files `swarm-rmp run` writes (`trajectory.csv`, `summary.json`, `plot.svg`,
     /// `plot.png`, `viewer.html`) into `dir`, whole or not at all.
     fn save(&self, dir: PathBuf) -> PyResult<()> {

@@ -193,17 +193,28 @@ impl PyScenario {
         };
         let scenario = &self.inner;
         let overrides = overrides(&options, self.size.0, self.size.1);
-        let outputs = without_gil(py, |interrupted| {
+        let (outputs, failure) = without_gil(py, |interrupted| {
             let started = Instant::now();
             let stop = |k: usize| match k % 100 == 0 && interrupted() {
                 true => Err(Error::Invalid { what: "run".into(), message: "interrupted".into() }),
                 false => Ok(()),
             };
-            let run = scenario.run(&options, Stoppable(stop))?;
-            let outputs = RunOutputs::new(scenario, &options, overrides, &run, started.elapsed().as_secs_f64())?;
-            Ok((run, outputs))
+            let ended = scenario.run_keeping(&options, Stoppable(stop));
+            let wall = started.elapsed().as_secs_f64();
+            let (run, outputs, failure) = RunOutputs::ended(scenario, &options, overrides, ended, wall, 2)?;
+            Ok(((run, outputs), failure))
         })?;
-        RunResult::new(py, scenario, outputs)
+        let result = RunResult::new(py, scenario, outputs)?;
+        // A run that failed after keeping states beyond its start raises with them, as the
+        // command writes them: the exception's `partial` is the run up to its failure.
+        match failure {
+            None => Ok(result),
+            Some(error) => {
+                let raised = to_py(error);
+                raised.value(py).setattr("partial", Py::new(py, result)?)?;
+                Err(raised)
+            }
+        }
     }
 
     /// Runs rollouts of the scenario's `[montecarlo]` table: `rollouts` in all with `seed`,

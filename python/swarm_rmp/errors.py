@@ -13,7 +13,15 @@ invalid scenario name
 
 
 class SwarmRmpError(Exception):
-    """Anything swarm_rmp refuses or fails at."""
+    """Anything swarm_rmp refuses or fails at.
+
+    ``partial``: where ``Scenario.run`` failed after keeping states beyond its start (a run
+    that diverged, a metric that became singular), the :class:`RunResult` of the run up to its
+    failure — its states, its summary with the error under ``"failure"``, its viewer — as
+    ``swarm-rmp run`` writes them; otherwise ``None``.
+    """
+
+    partial = None
 
 
 class InputError(SwarmRmpError, ValueError):

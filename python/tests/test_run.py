@@ -98,3 +98,18 @@ def test_errors_speak_python():
         Scenario.builtin("two-teams", robots=5)
     with pytest.raises(ValueError, match=r'use duration=20.01 or a dt'):
         Scenario.builtin("goal-swap-decentralized").run(dt=0.03)
+
+
+def test_a_run_that_fails_raises_with_its_states_up_to_the_failure(tmp_path):
+    # Run centralized, cyclic pursuit's root metric becomes nearly singular at t ≈ 15.4 s
+    # (tests/cli.rs): the CPU pipeline refuses its solve then.
+    with pytest.raises(SimulationError) as e:
+        Scenario.builtin("cyclic-pursuit").run(framework="centralized", duration=20.0)
+    partial = e.value.partial
+    assert "ill-conditioned" in str(e.value) and "ill-conditioned" in partial.summary["failure"]
+    assert partial.outcome.startswith("failed, states kept up to its failure")
+    assert repr(partial).startswith("<RunResult: 8 robots in 2-D, ") and "failed, states kept" in repr(partial)
+    assert 15.0 < partial.t[-1] < 15.5 and np.isfinite(partial.x).all()
+    partial.save(tmp_path)
+    assert json.loads((tmp_path / "summary.json").read_text())["failure"] == partial.summary["failure"]
+    assert (tmp_path / "viewer.html").exists()
