@@ -138,10 +138,10 @@ impl GpuSearch {
             vec![uniform.clone(), positions.clone(), counts, block_sums, sorted, lists, list_starts, totals.clone()];
         let access = |k: usize| [Access::Uniform, Access::Read].get(k).copied().unwrap_or(Access::Write);
         let bindings: Vec<(&wgpu::Buffer, Access)> = bound.iter().enumerate().map(|(k, b)| (b, access(k))).collect();
-        let stage = super::module_with(device, "neighbours", source, &bindings);
+        let stage = super::kernels::module_with(device, "neighbours", source, &bindings);
         let max = gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
         let groups = |threads: usize| {
-            let (x, y) = super::grid(threads.div_ceil(WORKGROUP), max);
+            let (x, y) = super::kernels::grid(threads.div_ceil(WORKGROUP), max);
             [x as u32, y as u32, 1]
         };
         let entries = [
@@ -201,7 +201,7 @@ impl GpuSearch {
         gpu.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&in_scalar::<T>(self.params)));
         self.bound[LISTS] = storage_buffer(&gpu.device, "neighbour lists", &vec![0u32; self.batch * capacity]);
         let buffers: Vec<&wgpu::Buffer> = self.bound.iter().collect();
-        let group = super::bind_group(&gpu.device, "neighbours", &self.bind_layout, &buffers);
+        let group = super::kernels::bind_group(&gpu.device, "neighbours", &self.bind_layout, &buffers);
         self.kernels.iter_mut().for_each(|k| k.1 = group.clone());
     }
 

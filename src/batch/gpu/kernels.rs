@@ -1,0 +1,283 @@
+//! The GPU pipeline's kernels: each pass's entry points (the `Pass` schedule the CPU pipeline
+//! shares) with their stage, threads and repetition, and the shader modules, layouts and bind
+//! groups they run with.
+
+use super::bindings::Access;
+use super::precision::GpuReal;
+use super::refinement::Refinement;
+use crate::batch::layout::BatchLayout;
+use crate::batch::schedule::Pass;
+use crate::batch::{shader_source, STAGES};
+
+/// How many threads a kernel runs.
+#[derive(Clone, Copy)]
+pub(super) enum Threads {
+    Slots,
+    Robots,
+    Goals,
+    /// One workgroup per batch copy.
+    Copies,
+    /// One thread per copy and preconditioner group.
+    Groups,
+    /// One workgroup per 64 robots of one copy (none spans two).
+    RobotsByCopy,
+    /// A segment of [`copy_lanes`] threads per copy, as many in a workgroup as fit.
+    CopySegments,
+    /// A segment of [`copy_lanes`] threads per copy, or per 64 robots of one.
+    RobotSegments,
+    /// The neighbour search's own grid.
+    Grid([u32; 3]),
+}
+
+/// How often a kernel runs in its pass.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Repeat {
+    Once,
+    /// Once per slice of a centralized solve's rounds (`rounds` in cg.wgsl).
+    Rounds,
+    /// Once per correction of a refined solve.
+    PerCorrection,
+    /// Once per slice of rounds of each correction.
+    RoundsPerCorrection,
+}
+
+/// One entry point with its bind group.
+pub(super) struct Kernel {
+    pub(super) pipeline: wgpu::ComputePipeline,
+    pub(super) bind_group: wgpu::BindGroup,
+    /// Its stage in [`STAGES`] (none for the neighbour search's).
+    pub(super) stage: Option<usize>,
+    pub(super) threads: Threads,
+    pub(super) repeat: Repeat,
+}
+
+/// A shader module with its pipeline layout, its bind group layout and the bind group of its
+/// buffers.
+pub(super) struct Stage {
+    pub(super) module: wgpu::ShaderModule,
+    pub(super) pipeline_layout: wgpu::PipelineLayout,
+    pub(super) bind_layout: wgpu::BindGroupLayout,
+    pub(super) group: wgpu::BindGroup,
+}
+
+/// The stage index, entry point, thread layout and repetition of each kernel of `pass`. A
+/// centralized solve spans `begin`, repeated `rounds` and `end`; refined, `refine_begin`, then
+/// per correction `correction_begin`, repeated `rounds` and `correction_end`, then
+/// `refine_end`.
+pub(super) fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, Threads, Repeat)> {
+    use Pass::*;
+    let once = |stage, entry, threads| vec![(stage, entry, threads, Repeat::Once)];
+    if let (CgSolve, Some(stage)) = (pass, refinement.stage()) {
+        return vec![
+            (stage, "factor", Threads::Groups, Repeat::Once),
+            (stage, "refine_begin", Threads::Copies, Repeat::Once),
+            (stage, "correction_begin", Threads::Copies, Repeat::PerCorrection),
+            (stage, "rounds", Threads::Copies, Repeat::RoundsPerCorrection),
+            (stage, "correction_end", Threads::Copies, Repeat::PerCorrection),
+            (stage, "refine_end", Threads::Copies, Repeat::Once),
+        ];
+    }
+    match pass {
+        Evaluate => once(0, "main", Threads::Slots),
+        Reduce => once(1, "main", Threads::Robots),
+        Resolve => once(2, "main", Threads::Robots),
+        Euler => once(3, "euler", Threads::Robots),
+        Rk4Begin => once(3, "rk4_begin", Threads::Robots),
+        Rk4K1 => once(3, "rk4_k1", Threads::Robots),
+        Rk4K2 => once(3, "rk4_k2", Threads::Robots),
+        Rk4K3 => once(3, "rk4_k3", Threads::Robots),
+        Rk4Finish => once(3, "rk4_finish", Threads::Robots),
+        GoalsArrived => once(3, "goals_arrived", Threads::Goals),
+        GoalsAdvance => once(3, "goals_advance", Threads::Goals),
+        CgSolve => vec![
+            (4, "factor", Threads::Groups, Repeat::Once),
+            (4, "begin", Threads::Copies, Repeat::Once),
+            (4, "rounds", Threads::Copies, Repeat::Rounds),
+            (4, "end", Threads::Copies, Repeat::Once),
+        ],
+        Observe => once(5, "observe", Threads::CopySegments),
+        ObserveJerk => once(5, "observe_jerk", Threads::RobotSegments),
+        Monitor => once(5, "monitor", Threads::CopySegments),
+    }
+}
+
+/// An entry point of a stage with its threads.
+pub(super) type StageKernel = (&'static str, Threads);
+
+/// The kernels of a neighbour collision around `pass`'s own: whether it needs the lists of
+/// the current positions (the search runs first where the robots have moved since the last),
+/// and the kernels of its stage ([`NEIGHBOUR_PAIRS`]) that run before `pass`'s.
+pub(super) fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel]) {
+    match pass {
+        Pass::Reduce => (true, &[]),
+        Pass::Observe => (true, &[("observe_robots", Threads::RobotsByCopy)]),
+        _ => (false, &[]),
+    }
+}
+
+/// The passes in the order of [`GpuBatch`]'s kernels.
+pub(super) const KERNEL_PASSES: [Pass; 15] = [
+    Pass::Evaluate,
+    Pass::Reduce,
+    Pass::Resolve,
+    Pass::Euler,
+    Pass::Rk4Begin,
+    Pass::Rk4K1,
+    Pass::Rk4K2,
+    Pass::Rk4K3,
+    Pass::Rk4Finish,
+    Pass::GoalsArrived,
+    Pass::GoalsAdvance,
+    Pass::CgSolve,
+    Pass::Observe,
+    Pass::ObserveJerk,
+    Pass::Monitor,
+];
+
+impl Stage {
+    /// The compute pipeline of entry point `entry`.
+    pub(super) fn pipeline(&self, device: &wgpu::Device, entry: &str) -> wgpu::ComputePipeline {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&self.pipeline_layout),
+            module: &self.module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    }
+}
+
+/// One stage's shader module (in the scalar `T`) and layouts, with its bind group.
+pub(super) fn stage<T: GpuReal>(device: &wgpu::Device, index: usize, bindings: &[(&wgpu::Buffer, Access)]) -> Stage {
+    module_with(device, STAGES[index].0, shader_source::<T>(index), bindings)
+}
+
+/// The bind group of `buffers` (in `@binding` order) for `layout`.
+pub(super) fn bind_group(
+    device: &wgpu::Device,
+    name: &str,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(b, buffer)| wgpu::BindGroupEntry { binding: b as u32, resource: buffer.as_entire_binding() })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(name), layout, entries: &entries })
+}
+
+/// The shader module `name` of WGSL `source`, with layouts and a bind group for `bindings` in
+/// `@binding` order (every entry point of the module may use any of them).
+pub(super) fn module_with(
+    device: &wgpu::Device,
+    name: &str,
+    source: String,
+    bindings: &[(&wgpu::Buffer, Access)],
+) -> Stage {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let ty = |access: Access| match access {
+        Access::Uniform => wgpu::BufferBindingType::Uniform,
+        Access::Read => wgpu::BufferBindingType::Storage { read_only: true },
+        Access::Write => wgpu::BufferBindingType::Storage { read_only: false },
+    };
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .enumerate()
+        .map(|(b, (_, access))| wgpu::BindGroupLayoutEntry {
+            binding: b as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer { ty: ty(*access), has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        })
+        .collect();
+    let bind_layout =
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
+    let buffers: Vec<&wgpu::Buffer> = bindings.iter().map(|(buffer, _)| *buffer).collect();
+    let group = bind_group(device, name, &bind_layout, &buffers);
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(name),
+        bind_group_layouts: &[Some(&bind_layout)],
+        immediate_size: 0,
+    });
+    Stage { module, pipeline_layout, bind_layout, group }
+}
+
+/// `groups` workgroups as a grid of at most `max` per row (at least one).
+pub(super) fn grid(groups: usize, max: usize) -> (usize, usize) {
+    let groups = groups.max(1);
+    if groups <= max {
+        (groups, 1)
+    } else {
+        (max, groups.div_ceil(max))
+    }
+}
+
+/// How many threads of each kind a pipeline's kernels run over.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Counts {
+    /// The pair slots of every copy.
+    pub(super) slots: usize,
+    /// The robots of every copy.
+    pub(super) robots: usize,
+    /// The unary leaves whose goals cycle ([`cycling_goals`]).
+    pub(super) goals: usize,
+    /// The batch copies.
+    pub(super) copies: usize,
+    /// The preconditioner groups of every copy.
+    pub(super) groups: usize,
+}
+
+impl Counts {
+    /// The counts of `layout`'s pipeline.
+    pub(super) fn of(layout: &BatchLayout) -> Self {
+        Self {
+            slots: layout.batch * layout.pairs.len(),
+            robots: layout.batch * layout.robots,
+            goals: cycling_goals(layout),
+            copies: layout.batch,
+            groups: layout.batch * (layout.groups.len() - 1),
+        }
+    }
+
+    /// The workgroups a kernel of `threads` dispatches (none: it is not dispatched).
+    pub(super) fn workgroups(&self, threads: Threads, layout: &BatchLayout) -> usize {
+        match threads {
+            Threads::Slots => self.slots.div_ceil(64),
+            Threads::Robots => self.robots.div_ceil(64),
+            Threads::Goals => self.goals.div_ceil(64),
+            Threads::Copies => self.copies,
+            Threads::Groups => self.groups.div_ceil(64),
+            Threads::RobotsByCopy => layout.batch * robot_workgroups(layout),
+            Threads::CopySegments => layout.batch.div_ceil(64 / copy_lanes(layout)),
+            Threads::RobotSegments => (layout.batch * robot_workgroups(layout)).div_ceil(64 / copy_lanes(layout)),
+            Threads::Grid(_) => 1,
+        }
+    }
+}
+
+/// Workgroups of 64 robots one copy of `layout` takes where no workgroup spans two copies
+/// (twin: `robot_workgroups` in `shaders/common.wgsl`).
+pub(super) fn robot_workgroups(layout: &BatchLayout) -> usize {
+    layout.robots.div_ceil(64)
+}
+
+/// The threads a copy's metrics take in a workgroup: its leaves or its robots, whichever are
+/// more, rounded up to a power of two, at most 64 (twin: `copy_lanes` in shaders/common.wgsl).
+pub(super) fn copy_lanes(layout: &BatchLayout) -> usize {
+    layout.leaves_per_copy().max(layout.robots).clamp(1, 64).next_power_of_two()
+}
+
+/// The unary leaves of all copies of `layout` whose goals cycle, as the goal kernels count
+/// them: every unary leaf where some goal cycles, none otherwise.
+pub(super) fn cycling_goals(layout: &BatchLayout) -> usize {
+    if layout.has_cycles() {
+        layout.batch * layout.unaries.len()
+    } else {
+        0
+    }
+}
