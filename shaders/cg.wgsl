@@ -7,6 +7,10 @@
 // reduce the dot products in a fixed tree order (bit-identical runs). A solve stops once
 // |r| ≤ params.cg_tolerance · |rhs|, or after params.cg_max_rounds rounds; the rounds are
 // counted. CPU twin: src/batch/cpu/cg.rs.
+#import pair_leaf
+#import robot_state
+#import neighbour_term
+#import rmp
 
 
 

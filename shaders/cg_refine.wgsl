@@ -6,6 +6,10 @@
 // correction no longer shrinks |r| fourfold. Dispatches: `refine_begin`, then per correction
 // `correction_begin`, `rounds` (cg.wgsl) as often as it takes and `correction_end`, then
 // `refine_end`. CPU twin: src/batch/cpu/cg.rs.
+#import cg
+#import neighbour_term
+#import rmp
+#import robot_state
 
 @group(0) @binding(17) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
 @group(0) @binding(18) var<storage, read_write> refinement: array<Refinement>; // [B]

@@ -1,6 +1,7 @@
 // Stage 3, centralized, solving once in the pipeline's scalar (float64 pipelines): M a = f per
 // copy. `begin` starts PCG, `rounds` (cg.wgsl) continues it over as many dispatches as it
 // takes, and `end` records the result. CPU twin: src/batch/cpu/cg.rs with one refinement.
+#import cg
 
 @compute @workgroup_size(64)
 fn begin(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {

@@ -3,6 +3,10 @@
 // with the monitor on, the leaf's energy (its share of the Lyapunov function, SPEC §6). Unary
 // leaves have no slots: each robot evaluates its own in the reduction (reduce.wgsl).
 // The pair mathematics is pair.wgsl's. CPU twin: src/batch/cpu/evaluate.rs.
+#import pair
+#import pair_leaf
+#import robot_state
+#import sensed
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pairs: array<PairLeaf>;

@@ -3,6 +3,7 @@
 // together: Euler = [evaluate, reduce, resolve, euler, goals_arrived, goals_advance];
 // RK4 = [rk4_begin, (evaluate, reduce, resolve, rk4_k1..k3 | rk4_finish) × 4, goals…].
 // CPU twin: src/batch/integrate.rs.
+#import unary
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> clock: Clock;

@@ -10,6 +10,8 @@
 // of the first at which every fixed or circling goal's robot was within GOAL_REACHED of it.
 // Reductions are in a fixed tree order.
 // CPU twin: src/batch/cpu/metrics.rs.
+#import pair_leaf
+#import unary
 
 struct RunMetrics {
     min_distance: real,

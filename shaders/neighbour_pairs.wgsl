@@ -6,6 +6,9 @@
 // (metrics.wgsl) to fold. Each robot sums its pairs into its RMP in the reduction
 // (reduce.wgsl), and the centralized solve takes their couplings μ n nᵀ, both from
 // neighbour_term.wgsl. CPU twin: src/batch/cpu/neighbours.rs.
+#import pair_leaf
+#import robot_state
+#import neighbour_term
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pairs: array<PairLeaf>;

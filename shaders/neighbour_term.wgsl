@@ -7,6 +7,9 @@
 // its list's start once for all its neighbours (llvmpipe does not hoist them out of the loop);
 // the neighbour's state is read by robot_state.wgsl.
 // CPU twin: `contribution` in src/batch/cpu/neighbours.rs.
+#import pair
+#import pair_leaf
+#import robot_state
 
 // Robot i's side of the pair with its list entry j: the force on i, the metric weight μ along
 // n (the unit vector from j to i), and i's share of the pair's energy (the kinetic share of

@@ -9,6 +9,7 @@
 // steps). The scatter's order within a bucket depends on the scheduler; the sorted lists do
 // not. Nothing is stored per robot but its place in `sorted` and its list's start. After the
 // scalar's prelude, common.wgsl and mulhilo.wgsl.
+#import mulhilo
 
 struct SearchParams {
     robots: u32,

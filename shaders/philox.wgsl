@@ -2,6 +2,7 @@
 // counter under a 64-bit key, four uniform 32-bit words, the uniform in (0, 1) the host
 // derives from a word (the same bits), and normal draws from two words (the same to f32's
 // rounding). Its 64-bit products are mulhilo.wgsl's. CPU twin: src/random.rs.
+#import mulhilo
 
 const PHILOX_M0: u32 = 0xD2511F53u;
 const PHILOX_M1: u32 = 0xCD9E8D57u;

@@ -4,6 +4,10 @@
 // neighbour pairs in its list's order (neighbour_term.wgsl). At a monitored step's start it
 // writes the energy of its unary leaves and its share of its neighbour pairs'.
 // CPU twin: src/batch/cpu/reduce.rs.
+#import unary_term
+#import robot_state
+#import sensed
+#import neighbour_term
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> offsets: array<u32>;

@@ -3,6 +3,7 @@
 // is not positive definite gives a = 0 and raises the robot's flag, which the
 // host reports as a singular metric naming the robot (the CPU path's rule).
 // CPU twin: src/batch/cpu/resolve.rs.
+#import rmp
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> rmps: array<real>;

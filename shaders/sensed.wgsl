@@ -3,6 +3,8 @@
 // under the seed (philox.wgsl), the same in every evaluation of a step; the true position
 // without sensing noise. For the stages that bind `params`, `clock`, `positions` and
 // `velocities`. CPU twin: `Sensing::noise` in src/batch/layout.rs.
+#import philox
+#import robot_state
 
 const STREAM_SENSING: u32 = 4u;
 

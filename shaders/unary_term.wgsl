@@ -3,6 +3,8 @@
 // leaf's energy, for the stages that bind `params`, `clock`, `unaries`, `unary_params`,
 // `cycle_points`, `cycle_current` and `knots`. The same in both frameworks.
 // CPU twin: src/batch/cpu/unary.rs.
+#import pair
+#import unary
 
 struct UnaryTerm {
     f: vec3<real>,

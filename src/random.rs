@@ -17,7 +17,9 @@
 /// products it is built on): `philox4x32_10(counter: vec4<u32>, key:
 /// vec2<u32>) -> vec4<u32>`, `unit_open(word: u32) -> f32` and `normal_pair(w0: u32, w1: u32)
 /// -> vec2<f32>`, for shaders to include.
-pub const PHILOX_WGSL: &str = concat!(include_str!("../shaders/mulhilo.wgsl"), include_str!("../shaders/philox.wgsl"));
+pub fn philox_wgsl() -> String {
+    crate::batch::shaders::assemble(&["philox"])
+}
 
 /// Philox's multipliers.
 const M0: u32 = 0xD251_1F53;

@@ -3,7 +3,7 @@
 //! uniforms, bit for bit, from both over a run of counters.
 
 use swarm_rmp::gpu::Gpu;
-use swarm_rmp::random::{normal_pair, philox4x32_10, unit_open, PHILOX_WGSL};
+use swarm_rmp::random::{normal_pair, philox4x32_10, philox_wgsl, unit_open};
 
 /// Random123's `kat_vectors`, the three `philox4x32 10` lines: counter, key, answer.
 const KNOWN: [([u32; 4], [u32; 2], [u32; 4]); 3] = [
@@ -23,8 +23,9 @@ fn gpu() -> Gpu {
 /// Runs Philox on the GPU for each `(counter, key)`: its four words, then the bits of their
 /// four uniforms.
 fn on_gpu(cases: &[([u32; 4], [u32; 2])]) -> Vec<[u32; 8]> {
+    let philox = philox_wgsl();
     let source = format!(
-        "{PHILOX_WGSL}
+        "{philox}
         @group(0) @binding(0) var<storage, read_write> v: array<u32>; // 8 per case
         @compute @workgroup_size(1) fn main() {{
             for (var o = 0u; o < arrayLength(&v); o += 8u) {{
@@ -80,8 +81,9 @@ fn normal_draws_agree_between_cpu_and_gpu_and_have_unit_variance() {
     // 1e-4 (r ≤ 5.9 and θ in (−π, π) carry f32's 6e-8 relative rounding; lavapipe's log, sin
     // and cos are within a few ulp, far inside WGSL's own 2⁻¹¹ bound for sin and cos).
     let cases: Vec<([u32; 4], [u32; 2])> = (0..4096u32).map(|i| ([i, 3, 0, 0], [11, 0])).collect();
+    let philox = philox_wgsl();
     let source = format!(
-        "{PHILOX_WGSL}
+        "{philox}
         @group(0) @binding(0) var<storage, read_write> v: array<u32>; // 6 words in, 2 floats out
         @compute @workgroup_size(1) fn main() {{
             for (var o = 0u; o < arrayLength(&v); o += 6u) {{

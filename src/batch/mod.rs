@@ -23,6 +23,7 @@ mod layout;
 mod open;
 mod params;
 mod schedule;
+pub mod shaders;
 
 pub use crate::real::Precision;
 pub use backend::{
@@ -35,99 +36,22 @@ pub use open::{accelerations_on, gpu_default, open, solve_on};
 pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};
 pub use schedule::Pass;
 
-pub(crate) const COMMON: &str = include_str!("../../shaders/common.wgsl");
-
-/// The stages' shaders in order, without the shared definitions.
-pub const STAGES: [(&str, &str); 9] = [
-    (
-        "evaluate",
-        concat!(
-            include_str!("../../shaders/pair.wgsl"),
-            include_str!("../../shaders/pair_leaf.wgsl"),
-            include_str!("../../shaders/robot_state.wgsl"),
-            include_str!("../../shaders/mulhilo.wgsl"),
-            include_str!("../../shaders/philox.wgsl"),
-            include_str!("../../shaders/sensed.wgsl"),
-            include_str!("../../shaders/evaluate.wgsl")
-        ),
-    ),
-    (
-        "reduce",
-        concat!(
-            include_str!("../../shaders/pair.wgsl"),
-            include_str!("../../shaders/pair_leaf.wgsl"),
-            include_str!("../../shaders/unary.wgsl"),
-            include_str!("../../shaders/unary_term.wgsl"),
-            include_str!("../../shaders/robot_state.wgsl"),
-            include_str!("../../shaders/mulhilo.wgsl"),
-            include_str!("../../shaders/philox.wgsl"),
-            include_str!("../../shaders/sensed.wgsl"),
-            include_str!("../../shaders/neighbour_term.wgsl"),
-            include_str!("../../shaders/reduce.wgsl")
-        ),
-    ),
-    ("resolve", concat!(include_str!("../../shaders/rmp.wgsl"), include_str!("../../shaders/resolve.wgsl"))),
-    ("integrate", concat!(include_str!("../../shaders/unary.wgsl"), include_str!("../../shaders/integrate.wgsl"))),
-    (
-        "cg",
-        concat!(
-            include_str!("../../shaders/pair.wgsl"),
-            include_str!("../../shaders/pair_leaf.wgsl"),
-            include_str!("../../shaders/robot_state.wgsl"),
-            include_str!("../../shaders/neighbour_term.wgsl"),
-            include_str!("../../shaders/rmp.wgsl"),
-            include_str!("../../shaders/cg.wgsl"),
-            include_str!("../../shaders/cg_solve.wgsl")
-        ),
-    ),
-    (
-        "metrics",
-        concat!(
-            include_str!("../../shaders/pair_leaf.wgsl"),
-            include_str!("../../shaders/unary.wgsl"),
-            include_str!("../../shaders/metrics.wgsl")
-        ),
-    ),
-    (
-        "cg_refine",
-        concat!(
-            include_str!("../../shaders/wide_f64.wgsl"),
-            include_str!("../../shaders/pair.wgsl"),
-            include_str!("../../shaders/pair_leaf.wgsl"),
-            include_str!("../../shaders/robot_state.wgsl"),
-            include_str!("../../shaders/neighbour_term.wgsl"),
-            include_str!("../../shaders/rmp.wgsl"),
-            include_str!("../../shaders/cg.wgsl"),
-            include_str!("../../shaders/cg_refine.wgsl")
-        ),
-    ),
-    (
-        "cg_refine_ds",
-        concat!(
-            include_str!("../../shaders/wide_ds.wgsl"),
-            include_str!("../../shaders/pair.wgsl"),
-            include_str!("../../shaders/pair_leaf.wgsl"),
-            include_str!("../../shaders/robot_state.wgsl"),
-            include_str!("../../shaders/neighbour_term.wgsl"),
-            include_str!("../../shaders/rmp.wgsl"),
-            include_str!("../../shaders/cg.wgsl"),
-            include_str!("../../shaders/cg_refine.wgsl")
-        ),
-    ),
-    (
-        "neighbour_pairs",
-        concat!(
-            include_str!("../../shaders/pair.wgsl"),
-            include_str!("../../shaders/pair_leaf.wgsl"),
-            include_str!("../../shaders/robot_state.wgsl"),
-            include_str!("../../shaders/neighbour_term.wgsl"),
-            include_str!("../../shaders/neighbour_pairs.wgsl")
-        ),
-    ),
+/// Each stage's name and its entry files (`shaders/`), which import what they use
+/// ([`shaders::assemble`]); a float32 refinement names its wide scalar beside its entry file.
+pub const STAGES: [(&str, &[&str]); 9] = [
+    ("evaluate", &["evaluate"]),
+    ("reduce", &["reduce"]),
+    ("resolve", &["resolve"]),
+    ("integrate", &["integrate"]),
+    ("cg", &["cg_solve"]),
+    ("metrics", &["metrics"]),
+    ("cg_refine", &["wide_f64", "cg_refine"]),
+    ("cg_refine_ds", &["wide_ds", "cg_refine"]),
+    ("neighbour_pairs", &["neighbour_pairs"]),
 ];
 
 /// The complete WGSL of stage `index` in the scalar `T`: its prelude, the shared
 /// definitions, then the stage.
 pub fn shader_source<T: gpu::GpuReal>(index: usize) -> String {
-    format!("{}\n{COMMON}\n{}", T::PRELUDE, STAGES[index].1)
+    format!("{}\n{}\n{}", T::PRELUDE, shaders::file("common"), shaders::assemble(STAGES[index].1))
 }

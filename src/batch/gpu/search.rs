@@ -4,6 +4,7 @@
 //! kernels on its own positions before each evaluation and observation where the robots have
 //! moved; [`GpuSearch::run`] runs one search on given positions (to test it on its own).
 
+use crate::batch::shaders;
 use bytemuck::{Pod, Zeroable};
 use nalgebra::DVector;
 
@@ -127,13 +128,7 @@ impl GpuSearch {
         let lists = storage_buffer(device, "neighbour lists", &zeros(batch * capacity));
         let list_starts = storage_buffer(device, "neighbour list starts", &zeros(batch * (robots + 1)));
         let totals = storage_buffer(device, "neighbour totals", &zeros(3 * batch));
-        let source = format!(
-            "{}\n{}\n{}\n{}",
-            T::PRELUDE,
-            crate::batch::COMMON,
-            include_str!("../../../shaders/mulhilo.wgsl"),
-            include_str!("../../../shaders/neighbours.wgsl")
-        );
+        let source = format!("{}\n{}\n{}", T::PRELUDE, shaders::file("common"), shaders::assemble(&["neighbours"]));
         let bound =
             vec![uniform.clone(), positions.clone(), counts, block_sums, sorted, lists, list_starts, totals.clone()];
         let access = |k: usize| [Access::Uniform, Access::Read].get(k).copied().unwrap_or(Access::Write);

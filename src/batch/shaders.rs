@@ -1,0 +1,85 @@
+//! The WGSL files of `shaders/`, by name, and how a stage's source is put together: a file
+//! names the files it uses in `#import NAME` lines (after its opening comment), and
+//! [`assemble`] includes each file once, after the files it imports, without those lines. So a
+//! stage lists only its own entry file, never its dependencies' dependencies.
+
+/// Every file of `shaders/` by its name without `.wgsl`.
+const FILES: [(&str, &str); 25] = [
+    ("cg", include_str!("../../shaders/cg.wgsl")),
+    ("cg_refine", include_str!("../../shaders/cg_refine.wgsl")),
+    ("cg_solve", include_str!("../../shaders/cg_solve.wgsl")),
+    ("common", include_str!("../../shaders/common.wgsl")),
+    ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
+    ("integrate", include_str!("../../shaders/integrate.wgsl")),
+    ("metrics", include_str!("../../shaders/metrics.wgsl")),
+    ("mulhilo", include_str!("../../shaders/mulhilo.wgsl")),
+    ("neighbour_pairs", include_str!("../../shaders/neighbour_pairs.wgsl")),
+    ("neighbour_term", include_str!("../../shaders/neighbour_term.wgsl")),
+    ("neighbours", include_str!("../../shaders/neighbours.wgsl")),
+    ("pair", include_str!("../../shaders/pair.wgsl")),
+    ("pair_leaf", include_str!("../../shaders/pair_leaf.wgsl")),
+    ("philox", include_str!("../../shaders/philox.wgsl")),
+    ("real_f32", include_str!("../../shaders/real_f32.wgsl")),
+    ("real_f64", include_str!("../../shaders/real_f64.wgsl")),
+    ("reduce", include_str!("../../shaders/reduce.wgsl")),
+    ("resolve", include_str!("../../shaders/resolve.wgsl")),
+    ("rmp", include_str!("../../shaders/rmp.wgsl")),
+    ("robot_state", include_str!("../../shaders/robot_state.wgsl")),
+    ("sensed", include_str!("../../shaders/sensed.wgsl")),
+    ("unary", include_str!("../../shaders/unary.wgsl")),
+    ("unary_term", include_str!("../../shaders/unary_term.wgsl")),
+    ("wide_ds", include_str!("../../shaders/wide_ds.wgsl")),
+    ("wide_f64", include_str!("../../shaders/wide_f64.wgsl")),
+];
+
+/// The text of file `name` (`shaders/NAME.wgsl`), as written.
+pub fn file(name: &str) -> &'static str {
+    FILES.iter().find(|(n, _)| *n == name).map(|(_, text)| *text).unwrap_or_else(|| panic!("no shaders/{name}.wgsl"))
+}
+
+/// The files that `roots` import, directly or not, each before the files that import it, then
+/// the roots, each file once and without its `#import` lines.
+pub fn assemble(roots: &[&str]) -> String {
+    fn visit(name: &'static str, done: &mut Vec<&'static str>, out: &mut String) {
+        if done.contains(&name) {
+            return;
+        }
+        done.push(name);
+        let text = file(name);
+        for used in text.lines().filter_map(|l| l.strip_prefix("#import ")) {
+            let used = FILES.iter().find(|(n, _)| *n == used.trim()).map(|(n, _)| *n);
+            visit(used.unwrap_or_else(|| panic!("shaders/{name}.wgsl imports a file that does not exist")), done, out);
+        }
+        for line in text.lines().filter(|l| !l.starts_with("#import ")) {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    let (mut done, mut out) = (Vec::new(), String::new());
+    for root in roots {
+        let root = FILES.iter().find(|(n, _)| n == root).map(|(n, _)| *n);
+        visit(root.unwrap_or_else(|| panic!("a stage names a file that does not exist")), &mut done, &mut out);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_comes_once_after_what_it_imports() {
+        let reduce = assemble(&["reduce"]);
+        assert!(!reduce.contains("#import"));
+        let at = |name: &str| reduce.find(file(name).lines().next().unwrap()).unwrap();
+        // reduce → unary_term → (pair, unary); sensed → philox → mulhilo.
+        for (before, after) in
+            [("pair", "unary_term"), ("unary", "unary_term"), ("mulhilo", "philox"), ("philox", "sensed")]
+        {
+            assert!(at(before) < at(after), "{before} after {after}");
+        }
+        assert!(at("unary_term") < at("reduce"));
+        let pair_opening = file("pair").lines().next().unwrap();
+        assert_eq!(reduce.matches(pair_opening).count(), 1, "pair.wgsl is imported thrice and included once");
+    }
+}
