@@ -2,14 +2,61 @@
 //! `batch::STAGES`, whose indices the host picks kernels by); a test checks them against the
 //! shaders with naga.
 
-/// The centralized solve's stage.
-pub(super) const CG: usize = 4;
-/// The stage that refines a float32 solve in float64.
-pub(super) const CG_REFINE: usize = 6;
-/// The stage that refines a float32 solve in double-single.
-pub(super) const CG_REFINE_DS: usize = 7;
-/// The neighbour collision's stage (`shaders/neighbour_pairs.wgsl`).
-pub(super) const NEIGHBOUR_PAIRS: usize = 8;
+use crate::batch::STAGES;
+
+/// A stage of the pipeline: a shader module with its bindings (a row of `STAGES` and of
+/// [`STAGE_BINDINGS`], in this order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Stage {
+    Evaluate,
+    Reduce,
+    Resolve,
+    Integrate,
+    /// The centralized solve in the pipeline's scalar.
+    Cg,
+    Metrics,
+    /// The float32 solve refined in float64.
+    CgRefine,
+    /// The float32 solve refined in double-single.
+    CgRefineDs,
+    /// The neighbour collision's observation (`shaders/neighbour_pairs.wgsl`).
+    NeighbourPairs,
+}
+
+impl Stage {
+    /// Every stage, in order.
+    pub(super) const ALL: [Stage; 9] = [
+        Stage::Evaluate,
+        Stage::Reduce,
+        Stage::Resolve,
+        Stage::Integrate,
+        Stage::Cg,
+        Stage::Metrics,
+        Stage::CgRefine,
+        Stage::CgRefineDs,
+        Stage::NeighbourPairs,
+    ];
+
+    /// Its row of `STAGES` and [`STAGE_BINDINGS`].
+    pub(super) fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Its name (`STAGES`).
+    pub(super) fn name(self) -> &'static str {
+        STAGES[self.index()].0
+    }
+
+    /// Its bindings by WGSL name, in `@binding` order.
+    pub(super) fn bindings(self) -> &'static [(&'static str, Access)] {
+        STAGE_BINDINGS[self.index()]
+    }
+
+    /// Whether it belongs to the centralized solve.
+    pub(super) fn solves(self) -> bool {
+        matches!(self, Stage::Cg | Stage::CgRefine | Stage::CgRefineDs)
+    }
+}
 
 /// How a shader binds a buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -134,3 +181,22 @@ pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
         ],
     ]
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_stage_is_its_row_of_the_tables() {
+        assert_eq!(Stage::ALL.len(), STAGES.len());
+        assert!(Stage::ALL.iter().enumerate().all(|(k, s)| s.index() == k));
+        let names = [
+            (Stage::Evaluate, "evaluate"),
+            (Stage::Cg, "cg"),
+            (Stage::CgRefine, "cg_refine"),
+            (Stage::CgRefineDs, "cg_refine_ds"),
+            (Stage::NeighbourPairs, "neighbour_pairs"),
+        ];
+        assert!(names.iter().all(|(s, name)| s.name() == *name));
+    }
+}

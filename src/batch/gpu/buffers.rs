@@ -1,7 +1,7 @@
 //! The GPU pipeline's device buffers, each created once for a layout, found by the name a
 //! shader binds them as.
 
-use super::bindings::{Access, STAGE_BINDINGS};
+use super::bindings::{Access, Stage, STAGE_BINDINGS};
 use super::kernels::{cycling_goals, robot_workgroups};
 use super::precision::GpuReal;
 use super::search::GpuSearch;
@@ -241,9 +241,9 @@ impl Buffers {
         }
     }
 
-    /// Stage `index`'s buffers in `@binding` order.
-    pub(super) fn bindings(&self, index: usize) -> Vec<(&wgpu::Buffer, Access)> {
-        STAGE_BINDINGS[index].iter().map(|&(name, access)| (self.named(name), access)).collect()
+    /// `stage`'s buffers in `@binding` order.
+    pub(super) fn bindings(&self, stage: Stage) -> Vec<(&wgpu::Buffer, Access)> {
+        stage.bindings().iter().map(|&(name, access)| (self.named(name), access)).collect()
     }
 
     /// The first bound buffer (by its shaders' name) larger than `limit` bytes, and its size.

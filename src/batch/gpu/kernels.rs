@@ -2,12 +2,12 @@
 //! shares) with their stage, threads and repetition, and the shader modules, layouts and bind
 //! groups they run with.
 
-use super::bindings::Access;
+use super::bindings::{Access, Stage};
 use super::precision::GpuReal;
 use super::refinement::Refinement;
 use crate::batch::layout::BatchLayout;
 use crate::batch::schedule::Pass;
-use crate::batch::{shader_source, STAGES};
+use crate::batch::shader_source;
 
 /// How many threads a kernel runs.
 #[derive(Clone, Copy)]
@@ -45,26 +45,26 @@ pub(super) enum Repeat {
 pub(super) struct Kernel {
     pub(super) pipeline: wgpu::ComputePipeline,
     pub(super) bind_group: wgpu::BindGroup,
-    /// Its stage in [`STAGES`] (none for the neighbour search's).
-    pub(super) stage: Option<usize>,
+    /// Its stage (none for the neighbour search's).
+    pub(super) stage: Option<Stage>,
     pub(super) threads: Threads,
     pub(super) repeat: Repeat,
 }
 
 /// A shader module with its pipeline layout, its bind group layout and the bind group of its
 /// buffers.
-pub(super) struct Stage {
+pub(super) struct Module {
     pub(super) module: wgpu::ShaderModule,
     pub(super) pipeline_layout: wgpu::PipelineLayout,
     pub(super) bind_layout: wgpu::BindGroupLayout,
     pub(super) group: wgpu::BindGroup,
 }
 
-/// The stage index, entry point, thread layout and repetition of each kernel of `pass`. A
+/// The stage, entry point, thread layout and repetition of each kernel of `pass`. A
 /// centralized solve spans `begin`, repeated `rounds` and `end`; refined, `refine_begin`, then
 /// per correction `correction_begin`, repeated `rounds` and `correction_end`, then
 /// `refine_end`.
-pub(super) fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'static str, Threads, Repeat)> {
+pub(super) fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(Stage, &'static str, Threads, Repeat)> {
     use Pass::*;
     let once = |stage, entry, threads| vec![(stage, entry, threads, Repeat::Once)];
     if let (CgSolve, Some(stage)) = (pass, refinement.stage()) {
@@ -78,26 +78,26 @@ pub(super) fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(usize, &'st
         ];
     }
     match pass {
-        Evaluate => once(0, "main", Threads::Slots),
-        Reduce => once(1, "main", Threads::Robots),
-        Resolve => once(2, "main", Threads::Robots),
-        Euler => once(3, "euler", Threads::Robots),
-        Rk4Begin => once(3, "rk4_begin", Threads::Robots),
-        Rk4K1 => once(3, "rk4_k1", Threads::Robots),
-        Rk4K2 => once(3, "rk4_k2", Threads::Robots),
-        Rk4K3 => once(3, "rk4_k3", Threads::Robots),
-        Rk4Finish => once(3, "rk4_finish", Threads::Robots),
-        GoalsArrived => once(3, "goals_arrived", Threads::Goals),
-        GoalsAdvance => once(3, "goals_advance", Threads::Goals),
+        Evaluate => once(Stage::Evaluate, "main", Threads::Slots),
+        Reduce => once(Stage::Reduce, "main", Threads::Robots),
+        Resolve => once(Stage::Resolve, "main", Threads::Robots),
+        Euler => once(Stage::Integrate, "euler", Threads::Robots),
+        Rk4Begin => once(Stage::Integrate, "rk4_begin", Threads::Robots),
+        Rk4K1 => once(Stage::Integrate, "rk4_k1", Threads::Robots),
+        Rk4K2 => once(Stage::Integrate, "rk4_k2", Threads::Robots),
+        Rk4K3 => once(Stage::Integrate, "rk4_k3", Threads::Robots),
+        Rk4Finish => once(Stage::Integrate, "rk4_finish", Threads::Robots),
+        GoalsArrived => once(Stage::Integrate, "goals_arrived", Threads::Goals),
+        GoalsAdvance => once(Stage::Integrate, "goals_advance", Threads::Goals),
         CgSolve => vec![
-            (4, "factor", Threads::Groups, Repeat::Once),
-            (4, "begin", Threads::Copies, Repeat::Once),
-            (4, "rounds", Threads::Copies, Repeat::Rounds),
-            (4, "end", Threads::Copies, Repeat::Once),
+            (Stage::Cg, "factor", Threads::Groups, Repeat::Once),
+            (Stage::Cg, "begin", Threads::Copies, Repeat::Once),
+            (Stage::Cg, "rounds", Threads::Copies, Repeat::Rounds),
+            (Stage::Cg, "end", Threads::Copies, Repeat::Once),
         ],
-        Observe => once(5, "observe", Threads::CopySegments),
-        ObserveJerk => once(5, "observe_jerk", Threads::RobotSegments),
-        Monitor => once(5, "monitor", Threads::CopySegments),
+        Observe => once(Stage::Metrics, "observe", Threads::CopySegments),
+        ObserveJerk => once(Stage::Metrics, "observe_jerk", Threads::RobotSegments),
+        Monitor => once(Stage::Metrics, "monitor", Threads::CopySegments),
     }
 }
 
@@ -106,7 +106,7 @@ pub(super) type StageKernel = (&'static str, Threads);
 
 /// The kernels of a neighbour collision around `pass`'s own: whether it needs the lists of
 /// the current positions (the search runs first where the robots have moved since the last),
-/// and the kernels of its stage ([`NEIGHBOUR_PAIRS`]) that run before `pass`'s.
+/// and the kernels of its stage ([`Stage::NeighbourPairs`]) that run before `pass`'s.
 pub(super) fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel]) {
     match pass {
         Pass::Reduce => (true, &[]),
@@ -134,7 +134,7 @@ pub(super) const KERNEL_PASSES: [Pass; 15] = [
     Pass::Monitor,
 ];
 
-impl Stage {
+impl Module {
     /// The compute pipeline of entry point `entry`.
     pub(super) fn pipeline(&self, device: &wgpu::Device, entry: &str) -> wgpu::ComputePipeline {
         device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -149,8 +149,8 @@ impl Stage {
 }
 
 /// One stage's shader module (in the scalar `T`) and layouts, with its bind group.
-pub(super) fn stage<T: GpuReal>(device: &wgpu::Device, index: usize, bindings: &[(&wgpu::Buffer, Access)]) -> Stage {
-    module_with(device, STAGES[index].0, shader_source::<T>(index), bindings)
+pub(super) fn module<T: GpuReal>(device: &wgpu::Device, stage: Stage, bindings: &[(&wgpu::Buffer, Access)]) -> Module {
+    module_with(device, stage.name(), shader_source::<T>(stage.index()), bindings)
 }
 
 /// The bind group of `buffers` (in `@binding` order) for `layout`.
@@ -175,7 +175,7 @@ pub(super) fn module_with(
     name: &str,
     source: String,
     bindings: &[(&wgpu::Buffer, Access)],
-) -> Stage {
+) -> Module {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(name),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -204,7 +204,7 @@ pub(super) fn module_with(
         bind_group_layouts: &[Some(&bind_layout)],
         immediate_size: 0,
     });
-    Stage { module, pipeline_layout, bind_layout, group }
+    Module { module, pipeline_layout, bind_layout, group }
 }
 
 /// `groups` workgroups as a grid of at most `max` per row (at least one).

@@ -27,11 +27,10 @@ use crate::gpu::{read_back, Gpu};
 use crate::real::Precision;
 use crate::sim::{Backend, Integrator};
 
-use super::STAGES;
-use bindings::{CG, CG_REFINE, CG_REFINE_DS, NEIGHBOUR_PAIRS};
+use bindings::Stage;
 use buffers::{collided_partners, rmp_entries, Buffers, PARTNERS};
 use kernels::{
-    bind_group, grid, kernels_of, neighbour_kernels_of, robot_workgroups, stage, Counts, Kernel, Repeat, Stage,
+    bind_group, grid, kernels_of, module, neighbour_kernels_of, robot_workgroups, Counts, Kernel, Module, Repeat,
     Threads, KERNEL_PASSES,
 };
 
@@ -48,8 +47,8 @@ pub struct GpuBatch<T> {
     layout: BatchLayout,
     run: RunParams,
     buffers: Buffers,
-    /// The stages built, in [`STAGES`] order.
-    stages: Vec<Option<Stage>>,
+    /// The stages built, in [`Stage::ALL`]'s order.
+    stages: Vec<Option<Module>>,
     /// Each pass's kernels, in [`KERNEL_PASSES`] order.
     kernels: Vec<Vec<Kernel>>,
     /// The neighbour search's kernels (none without a neighbour collision).
@@ -193,18 +192,20 @@ impl<T: GpuReal> GpuBatch<T> {
         // Only the refinement in use is built (the float64 one would not compile elsewhere),
         // the centralized solve's stages only for centralized runs, and the neighbour
         // collision's stage only with one.
-        let stages: Vec<_> = (0..STAGES.len())
-            .map(|k| {
-                let unused = ((k == CG_REFINE || k == CG_REFINE_DS) && refinement.stage() != Some(k))
-                    || (matches!(k, CG | CG_REFINE | CG_REFINE_DS) && !centralized)
-                    || (k == NEIGHBOUR_PAIRS && buffers.search.is_none());
-                (!unused).then(|| stage::<T>(device, k, &buffers.bindings(k)))
+        let stages: Vec<_> = Stage::ALL
+            .iter()
+            .map(|&k| {
+                let refines = matches!(k, Stage::CgRefine | Stage::CgRefineDs);
+                let unused = (refines && refinement.stage() != Some(k))
+                    || (k.solves() && !centralized)
+                    || (k == Stage::NeighbourPairs && buffers.search.is_none());
+                (!unused).then(|| module::<T>(device, k, &buffers.bindings(k)))
             })
             .collect();
-        let kernel = |index: usize, entry: &str, threads, repeat| {
-            let stage = stages[index].as_ref().expect("the kernel's stage is built");
-            let pipeline = stage.pipeline(device, entry);
-            Kernel { pipeline, bind_group: stage.group.clone(), stage: Some(index), threads, repeat }
+        let kernel = |stage: Stage, entry: &str, threads, repeat| {
+            let built = stages[stage.index()].as_ref().expect("the kernel's stage is built");
+            let pipeline = built.pipeline(device, entry);
+            Kernel { pipeline, bind_group: built.group.clone(), stage: Some(stage), threads, repeat }
         };
         let kernels = KERNEL_PASSES
             .iter()
@@ -218,7 +219,7 @@ impl<T: GpuReal> GpuBatch<T> {
                 }
                 let before = neighbour_kernels_of(pass).1;
                 let before =
-                    before.iter().map(|&(entry, threads)| kernel(NEIGHBOUR_PAIRS, entry, threads, Repeat::Once));
+                    before.iter().map(|&(entry, threads)| kernel(Stage::NeighbourPairs, entry, threads, Repeat::Once));
                 before.chain(own).collect()
             })
             .collect();
@@ -302,15 +303,15 @@ impl<T: GpuReal> GpuBatch<T> {
         search.grow::<T>(&self.gpu, capacity);
         let group = search.kernels[0].1.clone();
         self.search_kernels.iter_mut().for_each(|k| k.bind_group = group.clone());
-        for (index, stage) in self.stages.iter_mut().enumerate() {
-            let binds_lists = STAGE_BINDINGS[index].iter().any(|(name, _)| *name == "lists");
-            if let (Some(stage), true) = (stage, binds_lists) {
-                let buffers: Vec<&wgpu::Buffer> = self.buffers.bindings(index).into_iter().map(|(b, _)| b).collect();
-                stage.group = bind_group(&self.gpu.device, STAGES[index].0, &stage.bind_layout, &buffers);
+        for (&k, built) in Stage::ALL.iter().zip(self.stages.iter_mut()) {
+            let binds_lists = k.bindings().iter().any(|(name, _)| *name == "lists");
+            if let (Some(built), true) = (built, binds_lists) {
+                let buffers: Vec<&wgpu::Buffer> = self.buffers.bindings(k).into_iter().map(|(b, _)| b).collect();
+                built.group = bind_group(&self.gpu.device, k.name(), &built.bind_layout, &buffers);
             }
         }
         for kernel in self.kernels.iter_mut().flatten() {
-            if let Some(stage) = kernel.stage.and_then(|k| self.stages[k].as_ref()) {
+            if let Some(stage) = kernel.stage.and_then(|k| self.stages[k.index()].as_ref()) {
                 kernel.bind_group = stage.group.clone();
             }
         }

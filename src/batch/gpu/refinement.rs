@@ -1,7 +1,7 @@
 //! How a float32 pipeline refines its centralized solve (SPEC §4.1): in float64, or in
 //! double-single where the adapter's arithmetic passes a check.
 
-use super::bindings::{CG_REFINE, CG_REFINE_DS};
+use super::bindings::Stage;
 use super::precision::GpuReal;
 use crate::error::Result;
 use crate::gpu::Gpu;
@@ -92,11 +92,11 @@ pub fn double_single_works_in(gpu: &Gpu, wide_ds: &str) -> Result<bool> {
 
 impl Refinement {
     /// The refinement's stage, if any.
-    pub(super) fn stage(self) -> Option<usize> {
+    pub(super) fn stage(self) -> Option<Stage> {
         match self {
             Refinement::None => None,
-            Refinement::Float64 => Some(CG_REFINE),
-            Refinement::DoubleSingle => Some(CG_REFINE_DS),
+            Refinement::Float64 => Some(Stage::CgRefine),
+            Refinement::DoubleSingle => Some(Stage::CgRefineDs),
         }
     }
 }
