@@ -280,7 +280,7 @@ backend_tests!(gpu64, open_gpu64, (Backend::Gpu, Some(Precision::F64)), 1e-11, 1
 /// The team without its cycling goals, so that every goal is static and the monitor applies.
 fn static_goals((team, q, qd): (Team, DVector<f64>, DVector<f64>)) -> (Team, DVector<f64>, DVector<f64>) {
     let mut fixed = Team::new(team.dim(), team.robots()).unwrap();
-    for s in team.subtasks().iter().filter(|s| s.goal().map_or(true, |g| g.is_static())) {
+    for s in team.subtasks().iter().filter(|s| s.goal().is_none_or(|g| g.is_static())) {
         fixed.push(s.clone()).unwrap();
     }
     (fixed, q, qd)

@@ -12,7 +12,10 @@ use swarm_rmp::batch::gpu::{
     Access, CgScalars, GpuBatch, GpuReal, Monitor, PairLeaf, Params, RunMetrics, UnaryEntry, UnaryParams,
     REFINEMENT_BYTES, STAGE_BINDINGS,
 };
-use swarm_rmp::batch::{self, shader_source, BatchBackend, BatchLayout, Clock, GoalPath, Pass, RunParams, STAGES};
+use swarm_rmp::batch::{
+    self, shader_source, BatchBackend, BatchLayout, Clock, GoalPath, InspectableBackend, Pass, RunParams, StageBuffers,
+    STAGES,
+};
 use swarm_rmp::gpu::Gpu;
 use swarm_rmp::sim::{Integrator, Limits};
 use swarm_rmp::{Framework, Team};
@@ -147,8 +150,8 @@ fn in_dim(d: usize, mut rmps: Vec<f64>) -> Vec<f64> {
 }
 
 /// The GPU and its twin on the same layout.
-fn pair(gpu: &Gpu, layout: &BatchLayout) -> (GpuBatch<f32>, Box<dyn BatchBackend>) {
-    (GpuBatch::new(gpu, layout.clone()).unwrap(), batch::cpu::open::<f32>(layout.clone()).unwrap())
+fn pair(gpu: &Gpu, layout: &BatchLayout) -> (GpuBatch<f32>, Box<dyn InspectableBackend>) {
+    (GpuBatch::new(gpu, layout.clone()).unwrap(), batch::cpu::open_inspectable::<f32>(layout.clone()).unwrap())
 }
 
 /// `run` as the device runs it: without float64 the centralized solve is not refined, so

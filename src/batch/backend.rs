@@ -106,8 +106,8 @@ pub struct CopyReport {
 }
 
 /// A batched backend: the stages of `src/batch` on `B` copies of a laid-out team. Every
-/// backend runs the same [`Pass`] schedule, exports its stage buffers in one flat form (so a
-/// test body compares any two), and reports flags that [`check`] turns into errors.
+/// backend runs the same [`Pass`] schedule and reports flags that [`check`] turns into errors;
+/// its stage buffers are [`StageBuffers`]' (test support).
 pub trait BatchBackend: Send {
     /// Which backend, as reports name it.
     fn backend(&self) -> Backend;
@@ -138,6 +138,16 @@ pub trait BatchBackend: Send {
     fn report(&mut self) -> Result<Vec<CopyReport>>;
     /// The clock.
     fn clock(&mut self) -> Result<Clock>;
+    /// Bytes of the backend's own buffers (tables and states), for memory figures.
+    fn memory_bytes(&self) -> usize;
+    /// The scalar the pipeline computes in.
+    fn precision(&self) -> Precision;
+}
+
+/// Test support: a backend's stage buffers in one flat form, read and replaced, so that a test
+/// body runs two backends stage by stage, each stage on the other's output of the stage
+/// before.
+pub trait StageBuffers {
     /// The pair leaves' slots `[B P][SLOT]` (unary leaves are evaluated in the reduction).
     fn slots(&mut self) -> Result<Vec<f64>>;
     /// Replaces the leaf slots (to run later stages on given input).
@@ -146,11 +156,12 @@ pub trait BatchBackend: Send {
     fn rmps(&mut self) -> Result<Vec<f64>>;
     /// Replaces the robot RMPs.
     fn set_rmps(&mut self, rmps: &[f64]) -> Result<()>;
-    /// Bytes of the backend's own buffers (tables and states), for memory figures.
-    fn memory_bytes(&self) -> usize;
-    /// The scalar the pipeline computes in.
-    fn precision(&self) -> Precision;
 }
+
+/// A batched backend whose stage buffers a test can read and replace.
+pub trait InspectableBackend: BatchBackend + StageBuffers {}
+
+impl<B: BatchBackend + StageBuffers> InspectableBackend for B {}
 
 /// The worst of a backend's centralized solves over its copies: the most rounds, the largest
 /// condition estimate and the largest error bound (SPEC §4.2).

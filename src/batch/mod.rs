@@ -28,7 +28,7 @@ pub mod shaders;
 pub use crate::real::Precision;
 pub use backend::{
     accelerations, check, copy_metrics, failures, simulate, simulate_keeping, solve, BatchBackend, CgReport,
-    CopyReport, SolveQuality, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
+    CopyReport, InspectableBackend, SolveQuality, StageBuffers, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;

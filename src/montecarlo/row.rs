@@ -87,7 +87,7 @@ impl Row {
 
     /// A success: no failure, no collision, and every goal robot at its goal at the end.
     pub fn succeeded(&self) -> bool {
-        self.failure.is_none() && !self.collided() && self.goals_reached.map_or(true, |g| g == 1.0)
+        self.failure.is_none() && !self.collided() && self.goals_reached.is_none_or(|g| g == 1.0)
     }
 }
 

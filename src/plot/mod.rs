@@ -128,7 +128,7 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
     let dim = scenario.dim;
     let Parts { colours, ramp, teams, edges, goals, obstacles, safety_distance, leaders, .. } = parts(scenario);
     let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
-    let drawn = |r: &usize| r % stride == 0;
+    let drawn = |r: &usize| r.is_multiple_of(stride);
     let edges: Vec<(usize, usize)> = edges.into_iter().filter(|(i, j)| drawn(i) && drawn(j)).collect();
     let leaders = leaders.into_iter().filter(drawn).collect();
     let mut goal_points = Vec::new();

@@ -66,12 +66,12 @@ pub struct SimConfig {
 impl SimConfig {
     /// Whether the state after step `k` goes into the trajectory.
     pub fn keeps_sample(&self, k: usize) -> bool {
-        k % self.every.max(1) == 0 || k == self.steps
+        k.is_multiple_of(self.every.max(1)) || k == self.steps
     }
 
     /// Whether the state after step `k` goes into the plot track.
     pub fn keeps_track(&self, k: usize) -> bool {
-        k % self.plot_every.max(1) == 0 || k == self.steps
+        k.is_multiple_of(self.plot_every.max(1)) || k == self.steps
     }
 
     /// The next step after `k` whose state is kept in the trajectory or the plot track.

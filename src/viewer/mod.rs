@@ -78,7 +78,7 @@ pub fn html(scenario: &Scenario, title: &str, samples: &[Sample], summary: &Valu
 /// The page's data: the frames, the scene's parts for the drawn robots, events and figures.
 fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary: &Value) -> Value {
     let stride = frames.stride;
-    let drawn = |r: usize| r % stride == 0;
+    let drawn = |r: usize| r.is_multiple_of(stride);
     let goals: Vec<Value> = parts
         .goals
         .iter()

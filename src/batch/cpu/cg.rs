@@ -119,7 +119,7 @@ pub(super) fn coupling<'a, T: Real, const D: usize>(
         return None;
     }
     let leaf = &layout.pairs[entry as usize / 2];
-    let other = if entry % 2 == 0 { leaf.j } else { leaf.i } as usize;
+    let other = if entry.is_multiple_of(2) { leaf.j } else { leaf.i } as usize;
     Some((other, &slots[b * layout.pairs.len() + entry as usize / 2]))
 }
 
@@ -200,7 +200,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             total.robot = largest(x);
             let worst = &mut self.cg[b];
             worst.rounds = worst.rounds.max(total.iterations);
-            if worst.solve.as_ref().map_or(true, |w| total.bound(epsilon) > w.bound(epsilon)) {
+            if worst.solve.as_ref().is_none_or(|w| total.bound(epsilon) > w.bound(epsilon)) {
                 worst.solve = Some(total);
             }
         }

@@ -21,7 +21,7 @@ mod unary;
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 
-use super::backend::{BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT};
+use super::backend::{BatchBackend, CgReport, CopyReport, InspectableBackend, StageBuffers, ROBOT_RMP, SLOT};
 use super::layout::{BatchLayout, GoalPath};
 use super::params::{Clock, RunParams};
 use super::schedule::Pass;
@@ -162,6 +162,11 @@ pub struct CpuBatch<T: Real, const D: usize> {
 
 /// Opens the CPU pipeline in scalar `T` on `layout`, for its dimension.
 pub fn open<T: Real>(layout: BatchLayout) -> Result<Box<dyn BatchBackend>> {
+    Ok(open_inspectable::<T>(layout)?)
+}
+
+/// [`open`], with the stage buffers a test reads and replaces ([`StageBuffers`]).
+pub fn open_inspectable<T: Real>(layout: BatchLayout) -> Result<Box<dyn InspectableBackend>> {
     match layout.dim {
         2 => Ok(Box::new(CpuBatch::<T, 2>::new(layout)?)),
         3 => Ok(Box::new(CpuBatch::<T, 3>::new(layout)?)),
@@ -385,6 +390,53 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         Ok(self.clock)
     }
 
+    fn precision(&self) -> crate::real::Precision {
+        T::PRECISION
+    }
+
+    fn memory_bytes(&self) -> usize {
+        fn bytes<X>(v: &[X]) -> usize {
+            std::mem::size_of_val(v)
+        }
+        let l = &self.layout;
+        let tables = bytes(&l.pairs) + bytes(&l.unaries) + bytes(&l.offsets) + bytes(&l.entries) + bytes(&self.knots);
+        let states = bytes(&self.x) + bytes(&self.v) + bytes(&self.a) + bytes(&self.start) + bytes(&self.sums);
+        let stages = bytes(&self.slots)
+            + bytes(&self.pair_energy)
+            + bytes(&self.robot_energy)
+            + bytes(&self.rmps)
+            + bytes(&self.previous)
+            + bytes(&self.jerk);
+        let flags = bytes(&self.singular) + bytes(&self.limited) + bytes(&self.collided);
+        let neighbours = self.neighbourhood.as_ref().map_or(0, |nb| nb.bytes());
+        tables + states + stages + flags + self.work.bytes() + neighbours
+    }
+}
+
+/// The upper triangle of a 3×3 block in the flat RMP's order `xx, xy, xz, yy, yz, zz`.
+const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+
+/// Runs `f(k, item)` over `items` in parallel, in chunks of [`CHUNK`].
+pub(crate) fn par_each<I: Send, F: Fn(usize, &mut I) + Sync>(items: &mut [I], f: F) {
+    items.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+        for (k, item) in chunk.iter_mut().enumerate() {
+            f(c * CHUNK + k, item)
+        }
+    });
+}
+
+/// `Σ f(k)` over `0..len` in chunks of [`CHUNK`], each chunk summed in order into `partial`
+/// (at least `len / CHUNK` rounded up long) and the chunks' sums added in order: the same bits
+/// whatever the thread count.
+pub(crate) fn par_sum<T: Real, F: Fn(usize) -> T + Sync>(partial: &mut [T], len: usize, f: F) -> T {
+    let chunks = len.div_ceil(CHUNK);
+    partial[..chunks].par_iter_mut().enumerate().for_each(|(c, p)| {
+        *p = (c * CHUNK..((c + 1) * CHUNK).min(len)).fold(T::zero(), |s, k| s + f(k));
+    });
+    partial[..chunks].iter().fold(T::zero(), |s, p| s + *p)
+}
+
+impl<T: Real, const D: usize> StageBuffers for CpuBatch<T, D> {
     fn slots(&mut self) -> Result<Vec<f64>> {
         let mut out = vec![0.0; self.slots.len() * SLOT];
         for (s, o) in self.slots.iter().zip(out.chunks_exact_mut(SLOT)) {
@@ -419,28 +471,6 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         Ok(out)
     }
 
-    fn precision(&self) -> crate::real::Precision {
-        T::PRECISION
-    }
-
-    fn memory_bytes(&self) -> usize {
-        fn bytes<X>(v: &[X]) -> usize {
-            std::mem::size_of_val(v)
-        }
-        let l = &self.layout;
-        let tables = bytes(&l.pairs) + bytes(&l.unaries) + bytes(&l.offsets) + bytes(&l.entries) + bytes(&self.knots);
-        let states = bytes(&self.x) + bytes(&self.v) + bytes(&self.a) + bytes(&self.start) + bytes(&self.sums);
-        let stages = bytes(&self.slots)
-            + bytes(&self.pair_energy)
-            + bytes(&self.robot_energy)
-            + bytes(&self.rmps)
-            + bytes(&self.previous)
-            + bytes(&self.jerk);
-        let flags = bytes(&self.singular) + bytes(&self.limited) + bytes(&self.collided);
-        let neighbours = self.neighbourhood.as_ref().map_or(0, |nb| nb.bytes());
-        tables + states + stages + flags + self.work.bytes() + neighbours
-    }
-
     fn set_rmps(&mut self, flat: &[f64]) -> Result<()> {
         for (r, o) in self.rmps.iter_mut().zip(flat.chunks_exact(ROBOT_RMP)) {
             r.f = SVector::from_fn(|c, _| T::of(o[c]));
@@ -452,27 +482,4 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         }
         Ok(())
     }
-}
-
-/// The upper triangle of a 3×3 block in the flat RMP's order `xx, xy, xz, yy, yz, zz`.
-const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
-
-/// Runs `f(k, item)` over `items` in parallel, in chunks of [`CHUNK`].
-pub(crate) fn par_each<I: Send, F: Fn(usize, &mut I) + Sync>(items: &mut [I], f: F) {
-    items.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
-        for (k, item) in chunk.iter_mut().enumerate() {
-            f(c * CHUNK + k, item)
-        }
-    });
-}
-
-/// `Σ f(k)` over `0..len` in chunks of [`CHUNK`], each chunk summed in order into `partial`
-/// (at least `len / CHUNK` rounded up long) and the chunks' sums added in order: the same bits
-/// whatever the thread count.
-pub(crate) fn par_sum<T: Real, F: Fn(usize) -> T + Sync>(partial: &mut [T], len: usize, f: F) -> T {
-    let chunks = len.div_ceil(CHUNK);
-    partial[..chunks].par_iter_mut().enumerate().for_each(|(c, p)| {
-        *p = (c * CHUNK..((c + 1) * CHUNK).min(len)).fold(T::zero(), |s, k| s + f(k));
-    });
-    partial[..chunks].iter().fold(T::zero(), |s, p| s + *p)
 }

@@ -18,7 +18,7 @@ pub use refinement::{double_single_works, double_single_works_in, Refinement, WI
 pub use search::GpuSearch;
 pub use tables::*;
 
-use super::backend::{BatchBackend, CgReport, CopyReport, ROBOT_RMP, SLOT};
+use super::backend::{BatchBackend, CgReport, CopyReport, StageBuffers, ROBOT_RMP, SLOT};
 use super::layout::BatchLayout;
 use super::params::{Clock, RunParams};
 use super::schedule::Pass;
@@ -336,14 +336,14 @@ impl<T: GpuReal> GpuBatch<T> {
         while k < kernels.len() {
             match kernels[k].repeat {
                 Repeat::Once => program.push(&kernels[k]),
-                Repeat::Rounds => program.extend(std::iter::repeat(&kernels[k]).take(rounds)),
+                Repeat::Rounds => program.extend(std::iter::repeat_n(&kernels[k], rounds)),
                 Repeat::PerCorrection | Repeat::RoundsPerCorrection => {
                     // One correction: the run of kernels that repeat per correction.
                     let end = (k..kernels.len()).find(|&e| kernels[e].repeat == Repeat::Once).unwrap_or(kernels.len());
                     for _ in 0..self.run.refinements.max(1) {
                         for kernel in &kernels[k..end] {
                             let times = if kernel.repeat == Repeat::RoundsPerCorrection { rounds } else { 1 };
-                            program.extend(std::iter::repeat(kernel).take(times));
+                            program.extend(std::iter::repeat_n(kernel, times));
                         }
                     }
                     k = end;
@@ -552,6 +552,12 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         Ok(self.read::<Clock>(&self.buffers.clock, 1)?[0])
     }
 
+    fn memory_bytes(&self) -> usize {
+        self.buffers.bytes()
+    }
+}
+
+impl<T: GpuReal> StageBuffers for GpuBatch<T> {
     fn slots(&mut self) -> Result<Vec<f64>> {
         self.read_f64(&self.buffers.slots, self.counts.slots * SLOT)
     }
@@ -577,9 +583,5 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
             rmps.chunks_exact(ROBOT_RMP).flat_map(|robot| entries.iter().map(|&e| robot[e])).collect();
         self.write_reals(&self.buffers.rmps, &packed);
         Ok(())
-    }
-
-    fn memory_bytes(&self) -> usize {
-        self.buffers.bytes()
     }
 }
