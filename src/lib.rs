@@ -27,6 +27,7 @@
 #![warn(missing_docs)]
 
 pub mod batch;
+mod control_loop;
 mod error;
 pub mod frontend;
 mod goal;
@@ -48,6 +49,7 @@ mod tree;
 pub mod viewer;
 pub mod workload;
 
+pub use control_loop::LoopPolicy;
 pub use error::{Error, Result};
 pub use goal::Goal;
 pub use real::Real;

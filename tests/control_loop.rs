@@ -1,4 +1,4 @@
-//! A scenario's policy for a user's own loop (`sim::LoopPolicy`, what the Python package's
+//! A scenario's policy for a user's own loop (`swarm_rmp::LoopPolicy`, what the Python package's
 //! `policy.accel` calls): at the initial state it gives the bits of the one-shot solve on
 //! every backend; at other states and times the reference's accelerations; a state is used
 //! only in its own call; bad states are named. And a run that its step callback stops.
@@ -8,7 +8,8 @@ mod common;
 use common::Rng;
 use nalgebra::DVector;
 use swarm_rmp::scenario::RunOptions;
-use swarm_rmp::sim::{Backend, LoopPolicy, Stoppable};
+use swarm_rmp::sim::{Backend, Stoppable};
+use swarm_rmp::LoopPolicy;
 use swarm_rmp::{Error, Framework, Scenario};
 
 fn accel(policy: &mut LoopPolicy, x: &DVector<f64>, v: &DVector<f64>, t: f64) -> Vec<f64> {

@@ -7,7 +7,7 @@ use std::sync::Mutex;
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
-use swarm_rmp::sim::LoopPolicy;
+use swarm_rmp::LoopPolicy;
 
 use crate::arrays::{read_state, StateArg};
 use crate::errors::{invalid, to_py};

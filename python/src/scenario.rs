@@ -9,8 +9,8 @@ use pyo3::prelude::*;
 use swarm_rmp::montecarlo::Study;
 use swarm_rmp::outputs::{overrides, RunOutputs};
 use swarm_rmp::scenario::{Noise, RunOptions};
-use swarm_rmp::sim::{LoopPolicy, Stoppable};
-use swarm_rmp::{Error, Scenario};
+use swarm_rmp::sim::Stoppable;
+use swarm_rmp::{Error, LoopPolicy, Scenario};
 
 use crate::arrays::{self, StateArg};
 use crate::errors::{invalid, to_py, without_gil};

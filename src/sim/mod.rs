@@ -1,13 +1,11 @@
 //! Simulation of a team under a policy (SPEC §6): integrators, optional limits, the Lyapunov
 //! monitor and the per-run metrics.
 
-mod control_loop;
 mod integrator;
 mod metrics;
 mod policy;
 mod spacing;
 
-pub use control_loop::LoopPolicy;
 pub use integrator::{Integrator, Limits};
 pub use metrics::{MetricSpec, Metrics, GOAL_REACHED};
 pub use policy::{Policy, TeamPolicy};

@@ -1,12 +1,13 @@
 //! A scenario's policy for a user's own control loop (a Robotarium script, a simulator of
 //! their own): the accelerations at any state and time on any backend, with the backend opened
-//! once and its buffers reused at every call.
+//! once and its buffers reused at every call. It sits above the exact reference (`sim`), the
+//! batched pipelines (`batch`) and the scenarios, which it opens.
 
 use nalgebra::DVector;
 
-use super::{Backend, Integrator, Policy};
 use crate::batch::{self, BatchBackend, BatchLayout, Precision};
 use crate::error::{Error, Result};
+use crate::sim::{Backend, Integrator, Policy};
 use crate::team::Framework;
 use crate::Scenario;
 
@@ -21,8 +22,8 @@ enum Evaluator {
 /// A scenario's policy `q̈ = π(q, q̇, t)`, opened once on a backend.
 ///
 /// ```
-/// use swarm_rmp::sim::{Backend, LoopPolicy};
-/// use swarm_rmp::{Framework, Scenario};
+/// use swarm_rmp::sim::Backend;
+/// use swarm_rmp::{Framework, LoopPolicy, Scenario};
 ///
 /// let s = Scenario::builtin("goal-swap-decentralized")?;
 /// let mut policy = LoopPolicy::new(&s, Framework::Decentralized, Backend::Cpu, None)?;
