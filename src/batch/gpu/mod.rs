@@ -138,8 +138,46 @@ impl<T: GpuReal> GpuBatch<T> {
         Self::build(gpu, layout, refinement, scope)
     }
 
+    /// The pipeline of `layout` with `refinement`, for what `scope` runs: its checks, buffers,
+    /// stages and kernels.
     fn build(gpu: &Gpu, layout: BatchLayout, refinement: Refinement, scope: Scope) -> Result<Self> {
-        let centralized = scope.centralized;
+        Self::refuse_precision(gpu, refinement)?;
+        let device = &gpu.device;
+        let limit = Self::check_sizes(gpu, &layout, scope)?;
+        let capacity = search::capacity(&layout, limit)?;
+        let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
+        let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity, scope)?;
+        if let Some((name, bytes)) = buffers.oversized(limit as u64) {
+            return Err(Error::Gpu {
+                message: format!("the `{name}` buffer needs {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or swarm, or {}", crate::frontend::suggest("backend", "cpu")),
+            });
+        }
+        let stages = Self::stages(device, &buffers, refinement, scope);
+        let (kernels, search_kernels) = Self::kernels(device, &stages, &buffers, refinement, scope);
+        if let Some(e) = pollster::block_on(errors.pop()) {
+            return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
+        }
+        let counts = Counts::of(&layout);
+        Ok(Self {
+            gpu: gpu.clone(),
+            rounds_per_dispatch: rounds_per_dispatch(&layout, capacity) as usize,
+            layout,
+            run,
+            buffers,
+            stages,
+            kernels,
+            search_kernels,
+            searched: false,
+            scope,
+            counts,
+            refinement,
+            scalar: std::marker::PhantomData,
+        })
+    }
+
+    /// An error where the pipeline's scalar or its refinement is not on `gpu`.
+    fn refuse_precision(gpu: &Gpu, refinement: Refinement) -> Result<()> {
         let unsupported = match refinement {
             Refinement::None => false,
             Refinement::Float64 => T::PRECISION == Precision::F64 || !gpu.f64,
@@ -160,8 +198,14 @@ impl<T: GpuReal> GpuBatch<T> {
                 ),
             });
         }
+        Ok(())
+    }
+
+    /// The adapter's largest storage binding, or an error naming the first of `layout`'s
+    /// largest buffers that exceeds it.
+    fn check_sizes(gpu: &Gpu, layout: &BatchLayout, scope: Scope) -> Result<usize> {
+        let centralized = scope.centralized;
         let width = std::mem::size_of::<T>();
-        let device = &gpu.device;
         let (slot_count, robot_count) = (layout.batch * layout.pairs.len(), layout.batch * layout.robots);
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
@@ -180,19 +224,16 @@ impl<T: GpuReal> GpuBatch<T> {
                 });
             }
         }
-        let capacity = search::capacity(&layout, limit)?;
-        let errors = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let run = RunParams::at(&layout, crate::Framework::Decentralized, 0.0);
-        let buffers = Buffers::new::<T>(gpu, &layout, &run, capacity, scope)?;
-        if let Some((name, bytes)) = buffers.oversized(limit as u64) {
-            return Err(Error::Gpu {
-                message: format!("the `{name}` buffer needs {bytes} bytes, more than the adapter's largest storage binding ({limit} bytes): use a smaller batch or swarm, or {}", crate::frontend::suggest("backend", "cpu")),
-            });
-        }
+        Ok(limit)
+    }
+
+    /// The stages `refinement` and `scope` use, built; `None` in the place of the others.
+    fn stages(device: &wgpu::Device, buffers: &Buffers, refinement: Refinement, scope: Scope) -> Vec<Option<Module>> {
+        let centralized = scope.centralized;
         // Only the refinement in use is built (the float64 one would not compile elsewhere),
         // the centralized solve's stages only for centralized runs, and the neighbour
         // collision's stage only with one.
-        let stages: Vec<_> = Stage::ALL
+        Stage::ALL
             .iter()
             .map(|&k| {
                 let refines = matches!(k, Stage::CgRefine | Stage::CgRefineDs);
@@ -201,7 +242,19 @@ impl<T: GpuReal> GpuBatch<T> {
                     || (k == Stage::NeighbourPairs && buffers.search.is_none());
                 (!unused).then(|| module::<T>(device, k, &buffers.bindings(k)))
             })
-            .collect();
+            .collect()
+    }
+
+    /// Each pass's kernels (in [`KERNEL_PASSES`] order) on the built `stages`, and the
+    /// neighbour search's.
+    fn kernels(
+        device: &wgpu::Device,
+        stages: &[Option<Module>],
+        buffers: &Buffers,
+        refinement: Refinement,
+        scope: Scope,
+    ) -> (Vec<Vec<Kernel>>, Vec<Kernel>) {
+        let centralized = scope.centralized;
         let kernel = |stage: Stage, entry: &str, threads, repeat| {
             let built = stages[stage.index()].as_ref().expect("the kernel's stage is built");
             let pipeline = built.pipeline(device, entry);
@@ -233,25 +286,7 @@ impl<T: GpuReal> GpuBatch<T> {
                 repeat: Repeat::Once,
             })
             .collect();
-        if let Some(e) = pollster::block_on(errors.pop()) {
-            return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
-        }
-        let counts = Counts::of(&layout);
-        Ok(Self {
-            gpu: gpu.clone(),
-            rounds_per_dispatch: rounds_per_dispatch(&layout, capacity) as usize,
-            layout,
-            run,
-            buffers,
-            stages,
-            kernels,
-            search_kernels,
-            searched: false,
-            scope,
-            counts,
-            refinement,
-            scalar: std::marker::PhantomData,
-        })
+        (kernels, search_kernels)
     }
 
     /// Dispatches `passes` back to back in one submission, each that needs the neighbour lists
