@@ -215,88 +215,9 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
             (None, WorkloadArg::Swarm) => grid_swarm(n, plan.pairs_per_robot, 7)?,
             (None, WorkloadArg::Peer) => peer_swarm(n, plan.pairs_per_robot, 7)?,
         };
-        let pair_leaves = swarm.team.subtasks().iter().filter(|s| s.robots().len() == 2).count();
         let layout = BatchLayout::new(&swarm.team, &[(swarm.positions.clone(), swarm.velocities.clone())])?;
         for &framework in &plan.frameworks {
-            let workload = match (&plan.scenario, plan.workload) {
-                (Some(name), _) => name.as_str(),
-                (None, WorkloadArg::Swarm) => "swarm",
-                (None, WorkloadArg::Peer) => "peer",
-            };
-            let mut line = serde_json::json!({
-                "workload": workload,
-                "robots": n,
-                "framework": framework.to_string(),
-                "integrator": plan.integrator.to_string(),
-                "threads": rayon::current_num_threads(),
-            });
-            match swarm.team.neighbour_collision() {
-                // Pairs found by the search: how many are within the cutoff at the start.
-                Some(nc) => {
-                    let counts = nc.counts_within(&nc.lists(&swarm.positions, 2), &swarm.positions, 2);
-                    line["cutoff"] = nc.cutoff().into();
-                    line["neighbours_max"] = counts.iter().max().copied().unwrap_or(0).into();
-                    line["neighbours_mean"] = (counts.iter().sum::<usize>() as f64 / n as f64).into();
-                }
-                None => {
-                    line["pairs_per_robot"] = plan.pairs_per_robot.into();
-                    line["pair_leaves"] = pair_leaves.into();
-                    line["pair_leaves_per_robot"] = (2.0 * pair_leaves as f64 / n as f64).into();
-                }
-            }
-            let mut seconds = std::collections::BTreeMap::new();
-            for &backend in &plan.backends {
-                let name = backend.to_string();
-                // A backend that fails (a centralized f32 solve that cannot converge, say) is
-                // reported on its line; the others still run.
-                let timed = if backend == Backend::Reference {
-                    reference_step(&swarm, framework, &config, 2.0).map(|s| (s, None))
-                } else {
-                    batched_step(backend, layout.clone(), framework, &config, plan.precision, 2.0)
-                        .map(|t| (t.seconds, Some(t)))
-                };
-                match timed {
-                    Ok((s, batched)) => {
-                        seconds.insert(name.clone(), s);
-                        line[format!("{name}_step_seconds")] = s.into();
-                        if let Some(t) = batched {
-                            if backend == Backend::Gpu {
-                                line["adapter"] = t.device.clone().into();
-                            }
-                            line[format!("{name}_bytes_per_robot")] = t.bytes.round().into();
-                            if let Some(share) = t.monitor_share {
-                                line["cpu_monitor_share"] = share.into();
-                            }
-                            if framework == Framework::Centralized {
-                                line[format!("{name}_cg_rounds_max")] = t.solves.rounds.into();
-                                line[format!("{name}_cg_error_bound_max")] = t.solves.error_bound.into();
-                                line[format!("{name}_cg_residual_max")] = t.solves.residual.into();
-                            }
-                        }
-                    }
-                    Err(e) => {
-                        line[format!("{name}_step_seconds")] = serde_json::Value::Null;
-                        line[format!("{name}_error")] = e.to_string().into();
-                    }
-                }
-            }
-            if let (Some(c), Some(g)) = (seconds.get("cpu"), seconds.get("gpu")) {
-                line["gpu_cpu_ratio"] = (g / c).into();
-            }
-            // The same policy with every pair listed, where that still fits, in the same run.
-            if layout.neighbours.is_some() && n <= ALL_PAIRS_MAX && plan.backends.contains(&Backend::Cpu) {
-                let all = batched_step(
-                    Backend::Cpu,
-                    layout.clone().with_all_pairs(),
-                    framework,
-                    &config,
-                    plan.precision,
-                    2.0,
-                )?;
-                line["cpu_all_pairs_step_seconds"] = all.seconds.into();
-                line["cpu_all_pairs_bytes_per_robot"] = all.bytes.round().into();
-                seconds.insert("cpu all pairs".into(), all.seconds);
-            }
+            let (line, seconds) = measure(plan, &swarm, &layout, framework, &config)?;
             for (name, s) in &seconds {
                 let key = format!("{name}, {framework}");
                 match series.iter_mut().find(|(k, _)| *k == key) {
@@ -310,10 +231,7 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
     if let Some(path) = &plan.plot {
         let title = format!(
             "{}: one {} step ({} threads)",
-            plan.scenario.as_deref().unwrap_or(match plan.workload {
-                WorkloadArg::Swarm => "swarm",
-                WorkloadArg::Peer => "peer",
-            }),
+            plan.workload_name(),
             plan.integrator,
             rayon::current_num_threads()
         );
@@ -324,4 +242,112 @@ pub fn run(robots: &[usize], plan: &Plan, out: &mut dyn std::io::Write) -> Resul
         )?;
     }
     Ok(())
+}
+
+impl Plan {
+    /// The workload's name in the JSON lines and the plot: the scenario's, or the synthetic one's.
+    fn workload_name(&self) -> &str {
+        match (&self.scenario, self.workload) {
+            (Some(name), _) => name.as_str(),
+            (None, WorkloadArg::Swarm) => "swarm",
+            (None, WorkloadArg::Peer) => "peer",
+        }
+    }
+}
+
+/// One JSON line of `swarm` in `framework`: the workload, then each backend's step time
+/// (and its error where it failed); the seconds of each backend that ran, by name.
+fn measure(
+    plan: &Plan,
+    swarm: &Swarm,
+    layout: &BatchLayout,
+    framework: Framework,
+    config: &SimConfig,
+) -> Result<(serde_json::Value, std::collections::BTreeMap<String, f64>)> {
+    let n = swarm.team.robots();
+    let mut line = serde_json::json!({
+        "workload": plan.workload_name(),
+        "robots": n,
+        "framework": framework.to_string(),
+        "integrator": plan.integrator.to_string(),
+        "threads": rayon::current_num_threads(),
+    });
+    match swarm.team.neighbour_collision() {
+        // Pairs found by the search: how many are within the cutoff at the start.
+        Some(nc) => {
+            let counts = nc.counts_within(&nc.lists(&swarm.positions, 2), &swarm.positions, 2);
+            line["cutoff"] = nc.cutoff().into();
+            line["neighbours_max"] = counts.iter().max().copied().unwrap_or(0).into();
+            line["neighbours_mean"] = (counts.iter().sum::<usize>() as f64 / n as f64).into();
+        }
+        None => {
+            let pair_leaves = swarm.team.subtasks().iter().filter(|s| s.robots().len() == 2).count();
+            line["pairs_per_robot"] = plan.pairs_per_robot.into();
+            line["pair_leaves"] = pair_leaves.into();
+            line["pair_leaves_per_robot"] = (2.0 * pair_leaves as f64 / n as f64).into();
+        }
+    }
+    let mut seconds = std::collections::BTreeMap::new();
+    for &backend in &plan.backends {
+        if let Some(s) = time_backend(&mut line, backend, swarm, layout, framework, config, plan.precision) {
+            seconds.insert(backend.to_string(), s);
+        }
+    }
+    if let (Some(c), Some(g)) = (seconds.get("cpu"), seconds.get("gpu")) {
+        line["gpu_cpu_ratio"] = (g / c).into();
+    }
+    // The same policy with every pair listed, where that still fits, in the same run.
+    if layout.neighbours.is_some() && n <= ALL_PAIRS_MAX && plan.backends.contains(&Backend::Cpu) {
+        let all = batched_step(Backend::Cpu, layout.clone().with_all_pairs(), framework, config, plan.precision, 2.0)?;
+        line["cpu_all_pairs_step_seconds"] = all.seconds.into();
+        line["cpu_all_pairs_bytes_per_robot"] = all.bytes.round().into();
+        seconds.insert("cpu all pairs".into(), all.seconds);
+    }
+    Ok((line, seconds))
+}
+
+/// Times one step on `backend` and writes its figures into `line`: its seconds (returned),
+/// and for a batched backend its bytes a robot, its adapter and its solves; a backend that
+/// fails (a centralized f32 solve that cannot converge, say) is reported on the line instead,
+/// and the others still run.
+fn time_backend(
+    line: &mut serde_json::Value,
+    backend: Backend,
+    swarm: &Swarm,
+    layout: &BatchLayout,
+    framework: Framework,
+    config: &SimConfig,
+    precision: Option<Precision>,
+) -> Option<f64> {
+    let name = backend.to_string();
+    let timed = if backend == Backend::Reference {
+        reference_step(swarm, framework, config, 2.0).map(|s| (s, None))
+    } else {
+        batched_step(backend, layout.clone(), framework, config, precision, 2.0).map(|t| (t.seconds, Some(t)))
+    };
+    match timed {
+        Ok((s, batched)) => {
+            line[format!("{name}_step_seconds")] = s.into();
+            if let Some(t) = batched {
+                if backend == Backend::Gpu {
+                    line["adapter"] = t.device.clone().into();
+                }
+                line[format!("{name}_bytes_per_robot")] = t.bytes.round().into();
+                if let Some(share) = t.monitor_share {
+                    line["cpu_monitor_share"] = share.into();
+                }
+                if framework == Framework::Centralized {
+                    line[format!("{name}_cg_rounds_max")] = t.solves.rounds.into();
+                    line[format!("{name}_cg_error_bound_max")] = t.solves.error_bound.into();
+                    line[format!("{name}_cg_residual_max")] = t.solves.residual.into();
+                }
+            }
+            Some(s)
+        }
+        Err(e) => {
+            line[format!("{name}_step_seconds")] = serde_json::Value::Null;
+            line[format!("{name}_error")] = e.to_string().into();
+            None
+        }
+    }
 }
