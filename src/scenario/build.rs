@@ -108,6 +108,42 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
         });
     }
     let n = file.robot.len();
+    let (q, qd) = states(ctx, &file, dim)?;
+    let mut team = Team::new(dim, n)?;
+    push_collisions(ctx, &file, &mut team)?;
+    push_obstacles(ctx, &file, &mut team)?;
+    push_distances(ctx, &file, &mut team, &q)?;
+    for g in &file.goal {
+        team.push(goal(ctx, g, n, dim)?)?;
+    }
+    for d in &file.damper {
+        let d = d.get_ref();
+        for robot in ctx.robots(&d.robots, "robots", n)? {
+            team.push(Subtask::Damper { robot, leaf: Damper { dim, c: d.metric.0, eta: d.eta.0 } })?;
+        }
+    }
+    let controller = controller(ctx, &file, team, &q)?;
+    let mut scenario = Scenario {
+        name: name.to_string(),
+        description: file.description.clone(),
+        framework,
+        dim,
+        dt: file.dt.0,
+        duration: file.duration.0,
+        integrator: file.integrator.unwrap_or(Integrator::Rk4),
+        limits: Limits { max_speed: file.max_speed.map(|v| v.0), max_accel: file.max_accel.map(|v| v.0) },
+        positions: q,
+        velocities: qd,
+        controller,
+        montecarlo: None,
+    };
+    scenario.montecarlo = super::montecarlo::check(ctx, &file, &scenario)?;
+    Ok(scenario)
+}
+
+/// The robots' start positions and velocities (zero where a robot gives none), stacked.
+fn states(ctx: &Context, file: &File, dim: usize) -> Result<(DVector<f64>, DVector<f64>)> {
+    let n = file.robot.len();
     let mut q = DVector::zeros(dim * n);
     let mut qd = DVector::zeros(dim * n);
     for (r, robot) in file.robot.iter().enumerate() {
@@ -116,7 +152,13 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             qd.rows_mut(r * dim, dim).copy_from(&ctx.vector(v, "velocity", dim)?);
         }
     }
-    let mut team = Team::new(dim, n)?;
+    Ok((q, qd))
+}
+
+/// The `[[collision]]` tables' leaves: listed pairs, all pairs, or all pairs within a cutoff
+/// (at most one such table, found by a neighbour search at every state).
+fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
+    let n = team.robots();
     for c in &file.collision {
         let c = c.get_ref();
         let taper = ctx.taper(&c.cutoff, &c.taper, c.safety_distance.0, "safety_distance")?;
@@ -140,6 +182,12 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             team.push(Subtask::Collision { pair, safety_distance: c.safety_distance.0, leaf })?;
         }
     }
+    Ok(())
+}
+
+/// The `[[obstacle]]` tables' leaves, one per robot named.
+fn push_obstacles(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
+    let (n, dim) = (team.robots(), team.dim());
     for o in &file.obstacle {
         let o = o.get_ref();
         let center = ctx.vector(&o.center, "center", dim)?;
@@ -149,10 +197,17 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             team.push(Subtask::Obstacle { robot, center: center.clone(), radius: o.radius.0, leaf })?;
         }
     }
+    Ok(())
+}
+
+/// The `[[distance]]` tables' leaves (kind "a" or "b"), one per edge, their lengths given or
+/// taken from the start positions `q`.
+fn push_distances(ctx: &Context, file: &File, team: &mut Team, q: &DVector<f64>) -> Result<()> {
+    let (n, dim) = (team.robots(), team.dim());
     for spec in &file.distance {
         let s = spec.get_ref();
         let edges = ctx.pairs(s.edges.get_ref(), &s.edges.span(), "edges", n)?;
-        let lengths = ctx.lengths(s.lengths.as_ref(), &s.edges, &q, dim)?;
+        let lengths = ctx.lengths(s.lengths.as_ref(), &s.edges, q, dim)?;
         let alpha = s.alpha.map_or(1.0, |a| a.0);
         for (pair, length) in edges.into_iter().zip(lengths) {
             let subtask = match s.kind {
@@ -176,16 +231,14 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             team.push(subtask)?;
         }
     }
-    for g in &file.goal {
-        team.push(goal(ctx, g, n, dim)?)?;
-    }
-    for d in &file.damper {
-        let d = d.get_ref();
-        for robot in ctx.robots(&d.robots, "robots", n)? {
-            team.push(Subtask::Damper { robot, leaf: Damper { dim, c: d.metric.0, eta: d.eta.0 } })?;
-        }
-    }
-    let controller = match file.potential_controller.as_slice() {
+    Ok(())
+}
+
+/// What the scenario runs: its RMP leaves (`team`), or its one `[[potential_controller]]`
+/// where it has no leaves; an error where it has neither, or both.
+fn controller(ctx: &Context, file: &File, team: Team, q: &DVector<f64>) -> Result<Controller> {
+    let (n, dim) = (team.robots(), team.dim());
+    Ok(match file.potential_controller.as_slice() {
         [] if team.subtasks().is_empty() && team.neighbour_collision().is_none() => {
             return Err(Error::Scenario {
                 source_name: ctx.source_name.into(),
@@ -196,7 +249,7 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
         [p] if team.subtasks().is_empty() && team.neighbour_collision().is_none() => {
             let p = p.get_ref();
             let edges = ctx.pairs(p.edges.get_ref(), &p.edges.span(), "edges", n)?;
-            let lengths = ctx.lengths(p.lengths.as_ref(), &p.edges, &q, dim)?;
+            let lengths = ctx.lengths(p.lengths.as_ref(), &p.edges, q, dim)?;
             let edges = edges.into_iter().zip(lengths).map(|([i, j], l)| (i, j, l)).collect();
             Controller::Potential(PotentialController::new(dim, n, edges, p.eta.0)?)
         }
@@ -207,21 +260,5 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
                 "a file holds either one [[potential_controller]] or RMP leaves, not both",
             ));
         }
-    };
-    let mut scenario = Scenario {
-        name: name.to_string(),
-        description: file.description.clone(),
-        framework,
-        dim,
-        dt: file.dt.0,
-        duration: file.duration.0,
-        integrator: file.integrator.unwrap_or(Integrator::Rk4),
-        limits: Limits { max_speed: file.max_speed.map(|v| v.0), max_accel: file.max_accel.map(|v| v.0) },
-        positions: q,
-        velocities: qd,
-        controller,
-        montecarlo: None,
-    };
-    scenario.montecarlo = super::montecarlo::check(ctx, &file, &scenario)?;
-    Ok(scenario)
+    })
 }
