@@ -10,9 +10,9 @@ use rayon::prelude::*;
 use super::neighbours::Contact;
 use super::precondition::{factor_groups, precondition_groups};
 use super::resolve::solve_block;
-use super::{par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
+use super::{coupling, par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
 use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
-use crate::batch::layout::{BatchLayout, ENTRY_UNARY};
+use crate::batch::layout::BatchLayout;
 use crate::neighbours::NeighbourLists;
 use crate::real::Real;
 
@@ -105,22 +105,6 @@ fn matvec<T: Real, U: Real, const D: usize>(
         }
         *q = sum;
     });
-}
-
-/// A CSR entry's pair coupling `−μ n nᵀ` in copy `b` (twin: `coupling` in `shaders/cg.wgsl`):
-/// the robot at its other end and the slot holding `μ` and `n`; `None` for a unary slot.
-pub(super) fn coupling<'a, T: Real, const D: usize>(
-    layout: &BatchLayout,
-    slots: &'a [Slot<T, D>],
-    b: usize,
-    entry: u32,
-) -> Option<(usize, &'a Slot<T, D>)> {
-    if entry & ENTRY_UNARY != 0 {
-        return None;
-    }
-    let leaf = &layout.pairs[entry as usize / 2];
-    let other = if entry.is_multiple_of(2) { leaf.j } else { leaf.i } as usize;
-    Some((other, &slots[b * layout.pairs.len() + entry as usize / 2]))
 }
 
 /// The robot with the largest acceleration (the first of equals): where an ill-conditioned

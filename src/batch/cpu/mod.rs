@@ -22,7 +22,7 @@ use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 
 use super::backend::{BatchBackend, CgReport, CopyReport, InspectableBackend, StageBuffers, ROBOT_RMP, SLOT};
-use super::layout::{BatchLayout, GoalPath};
+use super::layout::{BatchLayout, GoalPath, ENTRY_UNARY};
 use super::params::{Clock, RunParams};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
@@ -174,6 +174,23 @@ pub fn open_inspectable<T: Real>(layout: BatchLayout) -> Result<Box<dyn Inspecta
             Err(Error::Invalid { what: "batched layout".into(), message: format!("dimension must be 2 or 3, got {d}") })
         }
     }
+}
+
+/// A CSR entry's pair coupling (shared by the solve, `cg.rs`, and its preconditioner) `−μ n nᵀ` in copy `b` (twin: `coupling` in
+/// `shaders/cg.wgsl`):
+/// the robot at its other end and the slot holding `μ` and `n`; `None` for a unary slot.
+pub(super) fn coupling<'a, T: Real, const D: usize>(
+    layout: &BatchLayout,
+    slots: &'a [Slot<T, D>],
+    b: usize,
+    entry: u32,
+) -> Option<(usize, &'a Slot<T, D>)> {
+    if entry & ENTRY_UNARY != 0 {
+        return None;
+    }
+    let leaf = &layout.pairs[entry as usize / 2];
+    let other = if entry.is_multiple_of(2) { leaf.j } else { leaf.i } as usize;
+    Some((other, &slots[b * layout.pairs.len() + entry as usize / 2]))
 }
 
 fn no_metrics<T: Real>() -> CopyMetrics<T> {

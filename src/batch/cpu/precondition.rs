@@ -8,8 +8,7 @@
 use nalgebra::SVector;
 use rayon::prelude::*;
 
-use super::cg::coupling;
-use super::{RobotRmp, Slot, CHUNK};
+use super::{coupling, RobotRmp, Slot, CHUNK};
 use crate::batch::groups::GROUP_MAX;
 use crate::batch::layout::BatchLayout;
 use crate::real::Real;
