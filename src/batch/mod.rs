@@ -50,8 +50,7 @@ pub const STAGES: [(&str, &[&str]); 9] = [
     ("neighbour_pairs", &["neighbour_pairs"]),
 ];
 
-/// The complete WGSL of stage `index` in the scalar `T`: its prelude, the shared
-/// definitions, then the stage.
+/// The complete WGSL of stage `index` in the scalar `T` ([`shaders::complete`]).
 pub fn shader_source<T: gpu::GpuReal>(index: usize) -> String {
-    format!("{}\n{}\n{}", T::PRELUDE, shaders::file("common"), shaders::assemble(STAGES[index].1))
+    shaders::complete::<T>(STAGES[index].1)
 }

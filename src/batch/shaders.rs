@@ -40,15 +40,14 @@ pub fn file(name: &str) -> &'static str {
 /// The files that `roots` import, directly or not, each before the files that import it, then
 /// the roots, each file once and without its `#import` lines.
 pub fn assemble(roots: &[&str]) -> String {
-    fn visit(name: &'static str, done: &mut Vec<&'static str>, out: &mut String) {
+    fn visit<'a>(name: &'a str, done: &mut Vec<&'a str>, out: &mut String) {
         if done.contains(&name) {
             return;
         }
         done.push(name);
         let text = file(name);
         for used in text.lines().filter_map(|l| l.strip_prefix("#import ")) {
-            let used = FILES.iter().find(|(n, _)| *n == used.trim()).map(|(n, _)| *n);
-            visit(used.unwrap_or_else(|| panic!("shaders/{name}.wgsl imports a file that does not exist")), done, out);
+            visit(used.trim(), done, out);
         }
         for line in text.lines().filter(|l| !l.starts_with("#import ")) {
             out.push_str(line);
@@ -56,11 +55,14 @@ pub fn assemble(roots: &[&str]) -> String {
         }
     }
     let (mut done, mut out) = (Vec::new(), String::new());
-    for root in roots {
-        let root = FILES.iter().find(|(n, _)| n == root).map(|(n, _)| *n);
-        visit(root.unwrap_or_else(|| panic!("a stage names a file that does not exist")), &mut done, &mut out);
-    }
+    roots.iter().for_each(|root| visit(root, &mut done, &mut out));
     out
+}
+
+/// A complete module in the scalar `T`: its prelude (`real_f32.wgsl` or `real_f64.wgsl`), the
+/// shared definitions (`common.wgsl`), then [`assemble`]'s files of `roots`.
+pub fn complete<T: crate::batch::gpu::GpuReal>(roots: &[&str]) -> String {
+    format!("{}\n{}\n{}", T::PRELUDE, file("common"), assemble(roots))
 }
 
 #[cfg(test)]
