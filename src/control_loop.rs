@@ -7,7 +7,8 @@ use nalgebra::DVector;
 
 use crate::batch::{self, BatchBackend, BatchLayout, Precision};
 use crate::error::{Error, Result};
-use crate::sim::{Backend, Integrator, Policy};
+use crate::run::{Backend, Integrator};
+use crate::sim::Policy;
 use crate::team::Framework;
 use crate::Scenario;
 

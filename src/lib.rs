@@ -40,6 +40,7 @@ pub mod plot;
 pub mod random;
 mod real;
 mod rmp;
+mod run;
 pub mod scenario;
 pub mod sim;
 pub mod stats;

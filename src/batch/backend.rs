@@ -9,7 +9,7 @@ use super::params::{Clock, RunParams};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::real::Precision;
-use crate::sim::{Backend, MetricSpec, Metrics, Run, Sample, SimConfig};
+use crate::run::{Backend, MetricSpec, Metrics, Run, Sample, SimConfig};
 use crate::team::{Framework, Team};
 
 /// Floats per slot in the flat form every backend exports: `f_a (3), f_b (3), μ_a, μ_b, λ,
@@ -290,7 +290,7 @@ pub fn simulate(
     framework: Framework,
     config: &SimConfig,
     spec: &MetricSpec,
-    on_step: impl crate::sim::OnStep,
+    on_step: impl crate::run::OnStep,
 ) -> Result<Run> {
     simulate_keeping(backend, team, framework, config, spec, on_step).map_err(|stopped| *stopped.error)
 }
@@ -303,8 +303,8 @@ pub fn simulate_keeping(
     framework: Framework,
     config: &SimConfig,
     spec: &MetricSpec,
-    on_step: impl crate::sim::OnStep,
-) -> std::result::Result<Run, crate::sim::Stopped> {
+    on_step: impl crate::run::OnStep,
+) -> std::result::Result<Run, crate::run::Stopped> {
     let run = RunParams::for_run(backend.layout(), framework, config);
     backend.configure(&run)?;
     backend.run_passes(&[Pass::Observe])?;
@@ -314,7 +314,7 @@ pub fn simulate_keeping(
     let mut track = samples.clone();
     match steps(backend, team, framework, config, spec, on_step, &run, &mut samples, &mut track) {
         Ok((metrics, device)) => Ok(Run { samples, track, metrics, device: Some(device) }),
-        Err(error) => Err(crate::sim::Stopped { error: Box::new(error), samples, track }),
+        Err(error) => Err(crate::run::Stopped { error: Box::new(error), samples, track }),
     }
 }
 
@@ -327,11 +327,11 @@ fn steps(
     framework: Framework,
     config: &SimConfig,
     spec: &MetricSpec,
-    mut on_step: impl crate::sim::OnStep,
+    mut on_step: impl crate::run::OnStep,
     run: &RunParams,
     samples: &mut Vec<Sample>,
     track: &mut Vec<Sample>,
-) -> Result<(crate::sim::Metrics, String)> {
+) -> Result<(crate::run::Metrics, String)> {
     let mut quality = SolveQuality::default();
     let mut done = 0;
     while done < config.steps {
@@ -355,7 +355,7 @@ fn steps(
         done = next;
         let (x, v) = backend.states()?;
         let (q, qd) = (backend.layout().copy_of(&x, 0), backend.layout().copy_of(&v, 0));
-        crate::sim::check_divergence(config, &q, &qd, done).map_err(|e| e.with_divergence_cause(cause))?;
+        crate::run::check_divergence(config, &q, &qd, done).map_err(|e| e.with_divergence_cause(cause))?;
         let sample = Sample { t: done as f64 * config.dt, q, qd };
         if config.keeps_track(done) {
             track.push(sample.clone());

@@ -52,5 +52,5 @@ pub const STAGES: [(&str, &[&str]); 9] = [
 
 /// The complete WGSL of stage `index` in the scalar `T` ([`shaders::complete`]).
 pub fn shader_source<T: gpu::GpuReal>(index: usize) -> String {
-    shaders::complete::<T>(STAGES[index].1)
+    shaders::complete(T::PRELUDE, STAGES[index].1)
 }

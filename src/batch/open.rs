@@ -8,7 +8,7 @@ use super::backend::{solve, BatchBackend, SolveQuality};
 use super::layout::BatchLayout;
 use crate::error::{Error, Result};
 use crate::real::Precision;
-use crate::sim::{Backend, Integrator};
+use crate::run::{Backend, Integrator};
 use crate::team::{Framework, Team};
 
 /// The precision a GPU run uses when none is asked for: float64 for centralized runs where

@@ -2,7 +2,7 @@
 //! and the clock of a run.
 
 use super::layout::BatchLayout;
-use crate::sim::{Integrator, Limits, SimConfig};
+use crate::run::{Integrator, Limits, SimConfig};
 use crate::team::Framework;
 
 /// The most rounds of conjugate gradients a centralized solve may take (`2 d N` when smaller:

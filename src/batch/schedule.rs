@@ -1,7 +1,7 @@
 //! The passes of the batched pipeline by name, and the order in which one evaluation and one
 //! step run them: the same schedule drives every backend (a GPU kernel, or a CPU stage).
 
-use crate::sim::Integrator;
+use crate::run::Integrator;
 use crate::team::Framework;
 
 /// One pass of the batched pipeline.

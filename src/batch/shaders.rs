@@ -59,10 +59,11 @@ pub fn assemble(roots: &[&str]) -> String {
     out
 }
 
-/// A complete module in the scalar `T`: its prelude (`real_f32.wgsl` or `real_f64.wgsl`), the
-/// shared definitions (`common.wgsl`), then [`assemble`]'s files of `roots`.
-pub fn complete<T: crate::batch::gpu::GpuReal>(roots: &[&str]) -> String {
-    format!("{}\n{}\n{}", T::PRELUDE, file("common"), assemble(roots))
+/// A complete module: its scalar's `prelude` (`real_f32.wgsl` or `real_f64.wgsl`, the GPU
+/// scalar's `PRELUDE`), the shared definitions (`common.wgsl`), then [`assemble`]'s files of
+/// `roots`.
+pub fn complete(prelude: &str, roots: &[&str]) -> String {
+    format!("{prelude}\n{}\n{}", file("common"), assemble(roots))
 }
 
 #[cfg(test)]

@@ -8,8 +8,8 @@ use super::page::Kept;
 use super::{worst, Results, Row, Study};
 use crate::frontend::Frontend;
 use crate::outputs::{files, RunOutputs};
+use crate::run::Run;
 use crate::scenario::Scenario;
-use crate::sim::Run;
 
 /// A kept rollout: its row, and its rerun (the drawn scenario, the run and its outputs, up to
 /// its failure for one that failed), or why it has none (its replay could not begin).

@@ -9,8 +9,8 @@ use std::cmp::Ordering;
 use super::{draw, Row, Study};
 use crate::batch::{self, BatchLayout, Sensing};
 use crate::error::{Error, Result};
+use crate::run::{Backend, Run, Stopped};
 use crate::scenario::Scenario;
-use crate::sim::{Backend, Run, Stopped};
 
 impl Study<'_> {
     /// Rollout `r` of the study rerun alone on its backend, every state kept as a run keeps

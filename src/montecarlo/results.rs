@@ -9,7 +9,7 @@ use super::row::{self, Row};
 use super::summary::{Identity, Summary};
 use crate::error::{Error, Result};
 use crate::plot::{histograms_svg, sensitivity_svg, Histogram, Scatter};
-use crate::sim::GOAL_REACHED;
+use crate::run::GOAL_REACHED;
 
 /// A study's rows and summary.
 #[derive(Debug, Clone, PartialEq)]

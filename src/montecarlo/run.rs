@@ -17,8 +17,8 @@ use super::summary::{Identity, Sigmas, Summary};
 use crate::batch::{self, BatchLayout, CopyReport, Pass, RunParams, Sensing};
 use crate::error::{Error, Result};
 use crate::frontend::{param, suggest, Frontend};
+use crate::run::{check_divergence, Backend, SimConfig};
 use crate::scenario::{MonteCarlo, RunOptions, Scenario};
-use crate::sim::{check_divergence, Backend, SimConfig};
 use crate::team::{Framework, Team};
 
 /// Steps between readbacks of the states and flags (a failed rollout is found within this

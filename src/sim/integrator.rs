@@ -1,55 +1,10 @@
-//! Semi-implicit Euler and RK4 for double integrators, with optional per-robot limits (SPEC §6).
+//! The reference's step: semi-implicit Euler and RK4 on the exact tree's accelerations, with
+//! optional per-robot limits (SPEC §6).
 
 use nalgebra::DVector;
 
-use super::{Policy, SimConfig};
+use super::{Integrator, Limits, Policy, SimConfig};
 use crate::error::Result;
-
-/// The time integrator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Integrator {
-    /// Semi-implicit Euler: `v += a dt; x += v dt`.
-    Euler,
-    /// Classical fourth-order Runge–Kutta on `(x, v)`.
-    Rk4,
-}
-
-impl std::fmt::Display for Integrator {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Integrator::Euler => "euler",
-            Integrator::Rk4 => "rk4",
-        })
-    }
-}
-
-/// Per-robot speed and acceleration limits (the Robotarium used 0.2–0.4 m/s). A limit voids the
-/// stability guarantee; runs report when one was active.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Limits {
-    /// Largest speed of one robot, m/s.
-    pub max_speed: Option<f64>,
-    /// Largest acceleration of one robot, m/s².
-    pub max_accel: Option<f64>,
-}
-
-impl Limits {
-    /// Scales each robot's block of `v` down to norm `limit`; returns whether any was clipped.
-    fn clip(v: &mut DVector<f64>, dim: usize, limit: Option<f64>) -> bool {
-        let Some(limit) = limit else { return false };
-        let mut clipped = false;
-        for r in 0..v.len() / dim {
-            let mut block = v.rows_mut(r * dim, dim);
-            let norm = block.norm();
-            if norm > limit {
-                block *= limit / norm;
-                clipped = true;
-            }
-        }
-        clipped
-    }
-}
 
 /// The outcome of one step.
 pub(crate) struct Step {

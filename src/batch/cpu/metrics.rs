@@ -10,7 +10,7 @@ use super::unary::{goal_motion, point};
 use super::{CpuBatch, CHUNK};
 use crate::batch::layout::{GoalPath, PairKind, UnaryKind};
 use crate::real::Real;
-use crate::sim::GOAL_REACHED;
+use crate::run::GOAL_REACHED;
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// One observation of every copy's state.

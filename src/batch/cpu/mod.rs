@@ -27,7 +27,7 @@ use super::params::{Clock, RunParams};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::real::Real;
-use crate::sim::Backend;
+use crate::run::Backend;
 
 /// Robots or leaves handed to one task: large enough to amortize scheduling, and fixed, so
 /// that chunked sums do not depend on the thread count.

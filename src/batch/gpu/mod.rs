@@ -25,7 +25,7 @@ use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::gpu::{read_back, Gpu};
 use crate::real::Precision;
-use crate::sim::{Backend, Integrator};
+use crate::run::{Backend, Integrator};
 
 use bindings::Stage;
 use buffers::{collided_partners, rmp_entries, Buffers, PARTNERS};

@@ -128,7 +128,7 @@ impl GpuSearch {
         let lists = storage_buffer(device, "neighbour lists", &zeros(batch * capacity));
         let list_starts = storage_buffer(device, "neighbour list starts", &zeros(batch * (robots + 1)));
         let totals = storage_buffer(device, "neighbour totals", &zeros(3 * batch));
-        let source = shaders::complete::<T>(&["neighbours"]);
+        let source = shaders::complete(T::PRELUDE, &["neighbours"]);
         let bound =
             vec![uniform.clone(), positions.clone(), counts, block_sums, sorted, lists, list_starts, totals.clone()];
         let access = |k: usize| [Access::Uniform, Access::Read].get(k).copied().unwrap_or(Access::Write);

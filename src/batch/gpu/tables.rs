@@ -11,7 +11,7 @@ use crate::batch::params::RunParams;
 use crate::leaves::{Collision, Energy};
 
 use super::GpuReal;
-use crate::sim::Integrator;
+use crate::run::Integrator;
 use crate::team::Framework;
 
 /// `PairLeaf::kind`: collision avoidance.
