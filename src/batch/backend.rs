@@ -6,6 +6,8 @@ use nalgebra::DVector;
 
 use super::layout::BatchLayout;
 use super::params::{Clock, RunParams};
+use super::report::{CopyReport, Tallies};
+use super::run_loop::BatchRun;
 use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::real::Precision;
@@ -64,47 +66,6 @@ impl CgReport {
     }
 }
 
-/// What a backend accumulated for one copy over a run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CopyReport {
-    /// Closest approach over pair leaves (`None` without pairs).
-    pub min_distance: Option<f64>,
-    /// Whether each leaf `[P + U]` ever came inside its safety distance.
-    pub collided: Vec<bool>,
-    /// The pairs `(i, j)`, `i < j`, of a neighbour collision that came inside its safety
-    /// distance, ascending.
-    pub neighbour_collisions: Vec<(u32, u32)>,
-    /// A neighbour collision's pairs within the cutoff per robot: the most, and the mean over
-    /// robots and observations.
-    pub neighbours: Option<(u32, f64)>,
-    /// Worst relative edge error (negative: no edges).
-    pub edge_max: f64,
-    /// Sum over observations of the worst relative edge error.
-    pub edge_sum: f64,
-    /// The last observation's worst relative edge error.
-    pub edge_final: f64,
-    /// States observed.
-    pub observations: u32,
-    /// `Σ_i ∫ |ȧ_i|² dt`.
-    pub jerk: f64,
-    /// Whether a limit clipped a robot.
-    pub limited: bool,
-    /// Advances of each unary leaf's cycle.
-    pub advances: Vec<u32>,
-    /// Current point of each unary leaf's cycle.
-    pub cycles: Vec<u32>,
-    /// `V` at the first monitored state.
-    pub lyapunov_initial: Option<f64>,
-    /// The largest rise of `V` between two monitored states, floored at 0.
-    pub lyapunov_max_increase: Option<f64>,
-    /// The step of the first observed state with a pair (or a robot and an obstacle) inside
-    /// its safety distance.
-    pub first_collision: Option<u32>,
-    /// The step of the first observed state at which every fixed or circling goal's robot was
-    /// within [`crate::sim::GOAL_REACHED`] of its goal (none without such goals).
-    pub goals_reached: Option<u32>,
-}
-
 /// A batched backend: the stages of `src/batch` on `B` copies of a laid-out team. Every
 /// backend runs the same [`Pass`] schedule and reports flags that [`check`] turns into errors;
 /// its stage buffers are [`StageBuffers`]' (test support).
@@ -134,8 +95,14 @@ pub trait BatchBackend: Send {
     fn lists_fit(&mut self) -> Result<()>;
     /// Each copy's centralized solves since the last `configure`: the worst of them.
     fn cg(&mut self) -> Result<Vec<CgReport>>;
-    /// The run's metrics per copy.
-    fn report(&mut self) -> Result<Vec<CopyReport>>;
+    /// What it accumulated over the run, for every copy, as it reads it back.
+    fn tallies(&mut self) -> Result<Tallies>;
+    /// The run's metrics per copy (its [`Tallies`], each copy's assembled once for every
+    /// backend).
+    fn report(&mut self) -> Result<Vec<CopyReport>> {
+        let tallies = self.tallies()?;
+        Ok(tallies.reports(self.layout()))
+    }
     /// The clock.
     fn clock(&mut self) -> Result<Clock>;
     /// Bytes of the backend's own buffers (tables and states), for memory figures.
@@ -305,21 +272,18 @@ pub fn simulate_keeping(
     spec: &MetricSpec,
     on_step: impl crate::run::OnStep,
 ) -> std::result::Result<Run, crate::run::Stopped> {
-    let run = RunParams::for_run(backend.layout(), framework, config);
-    backend.configure(&run)?;
-    backend.run_passes(&[Pass::Observe])?;
     let layout = backend.layout();
     let mut samples =
         vec![Sample { t: 0.0, q: layout.copy_of(&layout.positions, 0), qd: layout.copy_of(&layout.velocities, 0) }];
     let mut track = samples.clone();
-    match steps(backend, team, framework, config, spec, on_step, &run, &mut samples, &mut track) {
-        Ok((metrics, device)) => Ok(Run { samples, track, metrics, device: Some(device) }),
+    match steps(backend, team, framework, config, spec, on_step, &mut samples, &mut track) {
+        Ok(metrics) => Ok(Run { samples, track, metrics, device: Some(backend.describe()) }),
         Err(error) => Err(crate::run::Stopped { error: Box::new(error), samples, track }),
     }
 }
 
-/// The steps of [`simulate_keeping`], the states kept pushed onto `samples` and `track`: the
-/// metrics and the backend's description.
+/// The steps of [`simulate_keeping`] ([`BatchRun`], one part), the states kept pushed onto
+/// `samples` and `track`: the metrics. Any copy's failure stops the run.
 #[allow(clippy::too_many_arguments)]
 fn steps(
     backend: &mut dyn BatchBackend,
@@ -328,57 +292,38 @@ fn steps(
     config: &SimConfig,
     spec: &MetricSpec,
     mut on_step: impl crate::run::OnStep,
-    run: &RunParams,
     samples: &mut Vec<Sample>,
     track: &mut Vec<Sample>,
-) -> Result<(crate::run::Metrics, String)> {
-    let mut quality = SolveQuality::default();
-    let mut done = 0;
-    while done < config.steps {
-        let next = config.next_kept(done);
-        backend.step(next - done)?;
-        // The flags first: a singular metric or a failed solve explains a non-finite state.
-        let when = || {
-            let t = |k: usize| k as f64 * config.dt;
-            match next - done {
-                1 => format!("in step {next} (t = {} s)", t(done)),
-                _ => format!(
-                    "in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read when states come back)",
-                    done + 1,
-                    t(done),
-                    t(next - 1)
-                ),
+) -> Result<crate::run::Metrics> {
+    let mut run = BatchRun::begin(vec![&mut *backend], framework, config)?;
+    while run.done() < config.steps {
+        let next = config.next_kept(run.done());
+        let mut readback = run.advance(next, "when states come back")?;
+        let batch = readback.copies.len();
+        for (b, copy) in readback.copies.iter_mut().enumerate() {
+            let context = if batch > 1 { format!("batch copy {b}, {}", readback.when) } else { readback.when.clone() };
+            if let Some(e) = copy.failure(&context, config, next) {
+                return Err(e.with_divergence_cause(|| spec.divergence_cause(&samples[0].q)));
             }
-        };
-        let cause = || spec.divergence_cause(&samples[0].q);
-        quality = quality.max(check(backend, framework).map_err(|e| e.during(&when()).with_divergence_cause(cause))?);
-        done = next;
-        let (x, v) = backend.states()?;
-        let (q, qd) = (backend.layout().copy_of(&x, 0), backend.layout().copy_of(&v, 0));
-        crate::run::check_divergence(config, &q, &qd, done).map_err(|e| e.with_divergence_cause(cause))?;
-        let sample = Sample { t: done as f64 * config.dt, q, qd };
-        if config.keeps_track(done) {
+        }
+        let copy = readback.copies.swap_remove(0);
+        let sample = Sample { t: next as f64 * config.dt, q: copy.q, qd: copy.qd };
+        if config.keeps_track(next) {
             track.push(sample.clone());
         }
-        if config.keeps_sample(done) {
+        if config.keeps_sample(next) {
             samples.push(sample);
         }
-        on_step.completed(done)?;
+        on_step.completed(next)?;
     }
-    if run.monitor {
-        // The Lyapunov function at the final state: one more evaluation and monitor pass.
-        let mut last = Pass::evaluation(framework).to_vec();
-        last.push(Pass::Monitor);
-        backend.run_passes(&last)?;
-    }
-    let report = backend.report()?.swap_remove(0);
-    let q = &samples.last().expect("the first sample is kept").q;
-    let mut metrics = copy_metrics(backend.layout(), team, spec, config, &report, q);
+    let quality = run.quality();
+    let last = run.finish()?.swap_remove(0).swap_remove(0);
+    let mut metrics = copy_metrics(backend.layout(), team, spec, config, &last.report, &last.q);
     metrics.cg_iterations_max = quality.rounds;
     metrics.cg_condition_max = quality.condition;
     metrics.cg_error_bound_max = quality.error_bound;
     metrics.cg_residual_max = quality.residual;
-    Ok((metrics, backend.describe()))
+    Ok(metrics)
 }
 
 /// A copy's metrics over a run of `config.steps` steps: what the backend accumulated for it

@@ -22,18 +22,22 @@ mod lanczos;
 mod layout;
 mod open;
 mod params;
+mod report;
+mod run_loop;
 mod schedule;
 pub mod shaders;
 
 pub use crate::real::Precision;
 pub use backend::{
     accelerations, check, copy_metrics, failures, simulate, simulate_keeping, solve, BatchBackend, CgReport,
-    CopyReport, InspectableBackend, SolveQuality, StageBuffers, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
+    InspectableBackend, SolveQuality, StageBuffers, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;
 pub use open::{accelerations_on, gpu_default, open, solve_on};
 pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};
+pub use report::{CopyReport, CopyTally, Tallies};
+pub use run_loop::{BatchRun, CopyAt, Finished, Readback};
 pub use schedule::Pass;
 
 /// Each stage's name and its entry files (`shaders/`), which import what they use

@@ -14,10 +14,10 @@ use super::draw;
 use super::results::Results;
 use super::row::Row;
 use super::summary::{Identity, Sigmas, Summary};
-use crate::batch::{self, BatchLayout, CopyReport, Pass, RunParams, Sensing};
+use crate::batch::{self, BatchBackend, BatchLayout, BatchRun, CopyReport, Sensing};
 use crate::error::{Error, Result};
 use crate::frontend::{param, suggest, Frontend};
-use crate::run::{check_divergence, Backend, SimConfig};
+use crate::run::{Backend, SimConfig};
 use crate::scenario::{MonteCarlo, RunOptions, Scenario};
 use crate::team::{Framework, Team};
 
@@ -188,75 +188,40 @@ impl Study<'_> {
                 let first_rollout = rollouts.start + first as u32;
                 layout.sensing = Some(Sensing { sigma: montecarlo.sensing_sigma, seed: self.seed, first_rollout });
             }
-            let run = RunParams::for_run(&layout, framework, config);
-            let mut backend =
-                batch::open(self.options.backend, layout, framework, config.integrator, self.options.precision)?;
-            backend.configure(&run)?;
-            backend.run_passes(&[Pass::Observe])?;
-            parts.push((copies.start, run.monitor, backend));
+            parts.push((
+                copies.start,
+                batch::open(self.options.backend, layout, framework, config.integrator, self.options.precision)?,
+            ));
         }
         let mut failures: Vec<Option<String>> = vec![None; drawn.len()];
-        let mut done = 0;
-        while done < config.steps {
+        let mut run = BatchRun::begin(
+            parts.iter_mut().map(|(_, b)| &mut **b as &mut dyn BatchBackend).collect(),
+            framework,
+            config,
+        )?;
+        while run.done() < config.steps {
             if stop.load(Ordering::Relaxed) {
                 return Ok(None);
             }
-            let next = (done + PIECE).min(config.steps);
-            parts.par_iter_mut().try_for_each(|(_, _, backend)| backend.step(next - done))?;
-            let when = || {
-                format!(
-                    "in steps {}\u{2013}{next} (t = {}\u{2013}{} s; flags are read every {PIECE} steps)",
-                    done + 1,
-                    done as f64 * config.dt,
-                    next as f64 * config.dt
-                )
-            };
-            for (first, _, backend) in parts.iter_mut() {
-                let (flags, _) = batch::failures(backend.as_mut(), framework)?;
-                let (x, v) = backend.states()?;
-                let layout = backend.layout();
-                for (b, (failure, flag)) in failures[*first..].iter_mut().zip(flags).enumerate() {
-                    if failure.is_some() {
-                        continue;
-                    }
-                    *failure = match flag {
-                        Some(e) => Some(e.during(&when()).render(Frontend::Plain)),
-                        None => check_divergence(config, &layout.copy_of(&x, b), &layout.copy_of(&v, b), next)
-                            .err()
-                            .map(|e| e.render(Frontend::Plain)),
-                    };
+            let next = (run.done() + PIECE).min(config.steps);
+            let mut readback = run.advance(next, &format!("every {PIECE} steps"))?;
+            for (failure, copy) in failures.iter_mut().zip(readback.copies.iter_mut()) {
+                if failure.is_none() {
+                    *failure = copy.failure(&readback.when, config, next).map(|e| e.render(Frontend::Plain));
                 }
             }
-            done = next;
-            progress(done as f64 / config.steps as f64);
+            progress(next as f64 / config.steps as f64);
         }
+        let finished = run.finish()?;
         let mut rows = Vec::with_capacity(drawn.len());
-        for (first, monitor, backend) in parts.iter_mut() {
-            if *monitor {
-                // The Lyapunov function at the final state: one more evaluation and monitor pass.
-                let mut last = Pass::evaluation(framework).to_vec();
-                last.push(Pass::Monitor);
-                backend.run_passes(&last)?;
-            }
-            let reports = backend.report()?;
-            let (x, _) = backend.states()?;
-            let layout = backend.layout();
-            for (b, report) in reports.iter().enumerate() {
+        for ((first, backend), copies) in parts.iter().zip(finished) {
+            for (b, copy) in copies.iter().enumerate() {
                 let k = *first + b;
-                let q: DVector<f64> = layout.copy_of(&x, b);
-                rows.push(self.row(
-                    rollouts.start + k as u32,
-                    &drawn[k],
-                    &teams[k],
-                    layout,
-                    report,
-                    &q,
-                    config,
-                    &failures[k],
-                ));
+                let (index, layout) = (rollouts.start + k as u32, backend.layout());
+                rows.push(self.row(index, &drawn[k], &teams[k], layout, &copy.report, &copy.q, config, &failures[k]));
             }
         }
-        Ok(Some((rows, parts[0].2.describe())))
+        Ok(Some((rows, parts[0].1.describe())))
     }
 
     /// Rollout `index`'s row, from its copy's report and final state `q` in `layout`.

@@ -21,9 +21,10 @@ mod unary;
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 
-use super::backend::{BatchBackend, CgReport, CopyReport, InspectableBackend, StageBuffers, ROBOT_RMP, SLOT};
+use super::backend::{BatchBackend, CgReport, InspectableBackend, StageBuffers, ROBOT_RMP, SLOT};
 use super::layout::{BatchLayout, GoalPath, ENTRY_UNARY};
 use super::params::{Clock, RunParams};
+use super::report::{CopyTally, Tallies};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::real::Real;
@@ -372,35 +373,34 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         Ok(())
     }
 
-    fn report(&mut self) -> Result<Vec<CopyReport>> {
-        let (n, u, leaves) = (self.layout.robots, self.layout.unaries.len(), self.layout.leaves_per_copy());
-        Ok((0..self.layout.batch)
-            .map(|b| {
-                let m = &self.metrics[b];
-                let monitor = &self.monitors[b];
-                let watch = self.neighbourhood.as_ref().map(|nb| &nb.watch[b]);
-                let watched = !self.layout.pairs.is_empty() || self.neighbourhood.is_some();
-                CopyReport {
-                    min_distance: (watched && m.observations > 0 && m.min_distance.to_f64().is_finite())
-                        .then(|| m.min_distance.to_f64()),
-                    collided: self.collided[b * leaves..(b + 1) * leaves].to_vec(),
-                    neighbour_collisions: watch.map_or(Vec::new(), |w| w.collided.iter().copied().collect()),
-                    neighbours: watch.map(|w| (w.most, w.total as f64 / (m.observations.max(1) as usize * n) as f64)),
+    fn tallies(&mut self) -> Result<Tallies> {
+        let watches = self.neighbourhood.as_ref().map(|nb| &nb.watch);
+        let watch = |b: usize| watches.map(|w| &w[b]);
+        Ok(Tallies {
+            copies: (self.metrics.iter().zip(&self.monitors).enumerate())
+                .map(|(b, (m, monitor))| CopyTally {
+                    min_distance: m.min_distance.to_f64(),
                     edge_max: m.edge_max.to_f64(),
                     edge_sum: m.edge_sum.to_f64(),
                     edge_final: m.edge_final.to_f64(),
                     observations: m.observations,
-                    jerk: self.jerk[b * n..(b + 1) * n].iter().map(|j| j.to_f64()).sum(),
-                    limited: self.limited[b * n..(b + 1) * n].iter().any(|&l| l),
-                    advances: self.advances[b * u..(b + 1) * u].to_vec(),
-                    cycles: self.cycle_current[b * u..(b + 1) * u].to_vec(),
-                    lyapunov_initial: monitor.initial.map(Real::to_f64),
-                    lyapunov_max_increase: monitor.max_increase.map(Real::to_f64),
+                    neighbours_most: watch(b).map_or(0, |w| w.most),
+                    neighbours_total: watch(b).map_or(0.0, |w| w.total as f64),
                     first_collision: m.first_collision,
                     goals_reached: m.goals_reached,
-                }
-            })
-            .collect())
+                    lyapunov_initial: monitor.initial.map(Real::to_f64),
+                    lyapunov_max_increase: monitor.max_increase.map(Real::to_f64),
+                })
+                .collect(),
+            collided: self.collided.clone(),
+            neighbour_collisions: watches
+                .map_or(Vec::new(), |w| w.iter().map(|w| w.collided.iter().copied().collect()).collect()),
+            neighbours: self.neighbourhood.is_some(),
+            jerk: self.jerk.iter().map(|j| j.to_f64()).collect(),
+            limited: self.limited.clone(),
+            advances: self.advances.clone(),
+            cycles: self.cycle_current.clone(),
+        })
     }
 
     fn clock(&mut self) -> Result<Clock> {

@@ -18,9 +18,10 @@ pub use refinement::{double_single_works, double_single_works_in, Refinement, WI
 pub use search::GpuSearch;
 pub use tables::*;
 
-use super::backend::{BatchBackend, CgReport, CopyReport, StageBuffers, ROBOT_RMP, SLOT};
+use super::backend::{BatchBackend, CgReport, StageBuffers, ROBOT_RMP, SLOT};
 use super::layout::BatchLayout;
 use super::params::{Clock, RunParams};
+use super::report::{CopyTally, Tallies};
 use super::schedule::Pass;
 use crate::error::{Error, Result};
 use crate::gpu::{read_back, Gpu};
@@ -517,56 +518,52 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
             .collect())
     }
 
-    fn report(&mut self) -> Result<Vec<CopyReport>> {
+    fn tallies(&mut self) -> Result<Tallies> {
         let run: Vec<RunMetrics<T>> = self.read(&self.buffers.run, self.counts.copies)?;
-        let leaves = self.layout.leaves_per_copy();
-        let collided = self.read_flags(&self.buffers.collided, self.counts.copies * leaves)?;
+        let monitors: Vec<Monitor<T>> = self.read(&self.buffers.monitors, self.counts.copies)?;
         // The jerk per copy and workgroup of 64 robots.
-        let groups = robot_workgroups(&self.layout);
-        let jerk: Vec<T> = self.read(&self.buffers.jerk, self.counts.copies * groups)?;
-        let limited = self.read_flags(&self.buffers.limited, self.counts.robots)?;
-        let (n, u) = (self.layout.robots, self.layout.unaries.len());
+        let jerk = self.read_f64(&self.buffers.jerk, self.counts.copies * robot_workgroups(&self.layout))?;
         let goals = |buffer| -> Result<Vec<u32>> {
             match self.counts.goals {
-                0 => Ok(vec![0; self.counts.copies * u]),
+                0 => Ok(vec![0; self.counts.copies * self.layout.unaries.len()]),
                 count => self.read(buffer, count),
             }
         };
-        let (advances, cycles) = (goals(&self.buffers.advances)?, goals(&self.buffers.cycle_current)?);
-        let monitors: Vec<Monitor<T>> = self.read(&self.buffers.monitors, self.counts.copies)?;
         let neighbours = self.buffers.search.is_some();
-        let partners: Vec<u32> = if neighbours {
-            self.read(&self.buffers.partners, self.counts.robots * (PARTNERS + 1))?
-        } else {
-            Vec::new()
+        let partners: Vec<u32> = match neighbours {
+            true => self.read(&self.buffers.partners, self.counts.robots * (PARTNERS + 1))?,
+            false => Vec::new(),
         };
-        let watched = !self.layout.pairs.is_empty() || neighbours;
-        run.iter()
-            .enumerate()
-            .map(|(b, m)| {
-                let closest = m.min_distance.to_f64();
-                let total = m.neighbours_total[0] as f64 + m.neighbours_total[1] as f64 * 2f64.powi(32);
-                Ok(CopyReport {
-                    min_distance: (watched && m.observations > 0 && closest < 3.0e38).then_some(closest),
-                    collided: collided[b * leaves..(b + 1) * leaves].to_vec(),
-                    neighbour_collisions: collided_partners(&partners, b, n)?,
-                    neighbours: neighbours
-                        .then(|| (m.neighbours_most, total / (m.observations.max(1) as usize * n) as f64)),
+        let observed = |m: &RunMetrics<T>, step: u32| (m.observations > 0 && step != u32::MAX).then_some(step);
+        Ok(Tallies {
+            copies: (run.iter().zip(&monitors))
+                .map(|(m, monitor)| CopyTally {
+                    min_distance: m.min_distance.to_f64(),
                     edge_max: m.edge_max.to_f64(),
                     edge_sum: m.edge_sum.to_f64(),
                     edge_final: m.edge_final.to_f64(),
                     observations: m.observations,
-                    jerk: jerk[b * groups..(b + 1) * groups].iter().map(|&j| j.to_f64()).sum(),
-                    limited: limited[b * n..(b + 1) * n].iter().any(|&l| l),
-                    advances: advances[b * u..(b + 1) * u].to_vec(),
-                    cycles: cycles[b * u..(b + 1) * u].to_vec(),
-                    lyapunov_initial: (monitors[b].count > 0).then_some(monitors[b].initial.to_f64()),
-                    lyapunov_max_increase: (monitors[b].count > 1).then_some(monitors[b].max_increase.to_f64()),
-                    first_collision: (m.observations > 0 && m.first_collision != u32::MAX).then_some(m.first_collision),
-                    goals_reached: (m.observations > 0 && m.goals_reached != u32::MAX).then_some(m.goals_reached),
+                    neighbours_most: m.neighbours_most,
+                    neighbours_total: m.neighbours_total[0] as f64 + m.neighbours_total[1] as f64 * 2f64.powi(32),
+                    first_collision: observed(m, m.first_collision),
+                    goals_reached: observed(m, m.goals_reached),
+                    lyapunov_initial: (monitor.count > 0).then_some(monitor.initial.to_f64()),
+                    lyapunov_max_increase: (monitor.count > 1).then_some(monitor.max_increase.to_f64()),
                 })
-            })
-            .collect()
+                .collect(),
+            collided: self.read_flags(&self.buffers.collided, self.counts.copies * self.layout.leaves_per_copy())?,
+            neighbour_collisions: match neighbours {
+                true => (0..self.counts.copies)
+                    .map(|b| collided_partners(&partners, b, self.layout.robots))
+                    .collect::<Result<_>>()?,
+                false => Vec::new(),
+            },
+            neighbours,
+            jerk,
+            limited: self.read_flags(&self.buffers.limited, self.counts.robots)?,
+            advances: goals(&self.buffers.advances)?,
+            cycles: goals(&self.buffers.cycle_current)?,
+        })
     }
 
     /// An error where a copy's lists have run out of room; otherwise, where the last search
