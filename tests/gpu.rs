@@ -81,7 +81,7 @@ fn every_stage_binds_the_buffers_its_shader_declares() {
             .collect();
         declared.sort_by_key(|d| d.0);
         let expected: Vec<(u32, String, Access)> =
-            STAGE_BINDINGS[index].iter().enumerate().map(|(k, (n, a))| (k as u32, n.to_string(), *a)).collect();
+            STAGE_BINDINGS[index].iter().enumerate().map(|(k, (n, a))| (k as u32, n.name().to_string(), *a)).collect();
         assert_eq!(declared, expected, "{name}");
     }
 }
@@ -97,7 +97,8 @@ fn sizes_match<T: GpuReal>() {
             .unwrap_or_else(|| panic!("no WGSL struct {name}"));
         layouter[handle].size as usize
     };
-    let (evaluate, metrics) = (parse_in::<T>(0), parse_in::<T>(5));
+    let stage = |name: &str| STAGES.iter().position(|s| s.0 == name).unwrap_or_else(|| panic!("no stage {name}"));
+    let (evaluate, metrics) = (parse_in::<T>(stage("evaluate")), parse_in::<T>(stage("metrics")));
     let t = T::PRECISION;
     assert_eq!(size_in(&evaluate, "PairLeaf"), std::mem::size_of::<PairLeaf<T>>(), "{t}");
     assert_eq!(size_in(&evaluate, "UnaryEntry"), std::mem::size_of::<UnaryEntry>(), "{t}");
@@ -107,7 +108,7 @@ fn sizes_match<T: GpuReal>() {
     assert_eq!(size_in(&evaluate, "CgScalars"), std::mem::size_of::<CgScalars<T>>(), "{t}");
     assert_eq!(size_in(&metrics, "RunMetrics"), std::mem::size_of::<RunMetrics<T>>(), "{t}");
     assert_eq!(size_in(&metrics, "Monitor"), std::mem::size_of::<Monitor<T>>(), "{t}");
-    for refine in [6, 7] {
+    for refine in [stage("cg_refine"), stage("cg_refine_ds")] {
         assert_eq!(size_in(&parse_in::<T>(refine), "Refinement"), REFINEMENT_BYTES, "{t}, {}", STAGES[refine].0);
     }
 }

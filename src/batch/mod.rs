@@ -9,7 +9,7 @@
 //!    collision over its neighbour list (SPEC §3.2.1);
 //! 3. resolve: one `d×d` solve per robot (the RMP-forest, SPEC §5), or conjugate gradients on
 //!    the centralized root system (SPEC §4);
-//! 4. integrate: semi-implicit Euler or RK4 with the limits, and the cycling goals; the run's
+//! 4. integrate: semi-implicit Euler or RK4 (its own stage on the GPU) with the limits, and the cycling goals; the run's
 //!    metrics and the Lyapunov monitor (SPEC §6), accumulated step by step.
 //!
 //! The passes and their order are [`Pass`]; their parameters [`RunParams`].
@@ -42,11 +42,12 @@ pub use schedule::Pass;
 
 /// Each stage's name and its entry files (`shaders/`), which import what they use
 /// ([`shaders::assemble`]); a float32 refinement names its wide scalar beside its entry file.
-pub const STAGES: [(&str, &[&str]); 9] = [
+pub const STAGES: [(&str, &[&str]); 10] = [
     ("evaluate", &["evaluate"]),
     ("reduce", &["reduce"]),
     ("resolve", &["resolve"]),
     ("integrate", &["integrate"]),
+    ("rk4", &["rk4"]),
     ("cg", &["cg_solve"]),
     ("metrics", &["metrics"]),
     ("cg_refine", &["wide_f64", "cg_refine"]),

@@ -4,7 +4,7 @@
 //! stage lists only its own entry file, never its dependencies' dependencies.
 
 /// Every file of `shaders/` by its name without `.wgsl`.
-const FILES: [(&str, &str); 25] = [
+const FILES: [(&str, &str); 27] = [
     ("cg", include_str!("../../shaders/cg.wgsl")),
     ("cg_refine", include_str!("../../shaders/cg_refine.wgsl")),
     ("cg_solve", include_str!("../../shaders/cg_solve.wgsl")),
@@ -23,9 +23,11 @@ const FILES: [(&str, &str); 25] = [
     ("real_f64", include_str!("../../shaders/real_f64.wgsl")),
     ("reduce", include_str!("../../shaders/reduce.wgsl")),
     ("resolve", include_str!("../../shaders/resolve.wgsl")),
+    ("rk4", include_str!("../../shaders/rk4.wgsl")),
     ("rmp", include_str!("../../shaders/rmp.wgsl")),
     ("robot_state", include_str!("../../shaders/robot_state.wgsl")),
     ("sensed", include_str!("../../shaders/sensed.wgsl")),
+    ("step_state", include_str!("../../shaders/step_state.wgsl")),
     ("unary", include_str!("../../shaders/unary.wgsl")),
     ("unary_term", include_str!("../../shaders/unary_term.wgsl")),
     ("wide_ds", include_str!("../../shaders/wide_ds.wgsl")),

@@ -1,5 +1,5 @@
-//! Stage 4 on the CPU (twin of `shaders/integrate.wgsl`): semi-implicit Euler and RK4 with the
-//! speed and acceleration limits (SPEC §6), robot by robot in parallel.
+//! Stage 4 on the CPU (twin of `shaders/integrate.wgsl` and `shaders/rk4.wgsl`): semi-implicit
+//! Euler and RK4 with the speed and acceleration limits (SPEC §6), robot by robot in parallel.
 
 use nalgebra::SVector;
 use rayon::prelude::*;

@@ -1,4 +1,4 @@
-//! Each stage's buffers by the name its WGSL gives them, in `@binding` order (the stages of
+//! Each stage's buffers ([`Buf`], each named as its WGSL variable), in `@binding` order (the stages of
 //! `batch::STAGES`, whose indices the host picks kernels by); a test checks them against the
 //! shaders with naga.
 
@@ -11,7 +11,10 @@ pub(super) enum Stage {
     Evaluate,
     Reduce,
     Resolve,
+    /// Semi-implicit Euler and the cycling goals.
     Integrate,
+    /// RK4's kernels.
+    Rk4,
     /// The centralized solve in the pipeline's scalar.
     Cg,
     Metrics,
@@ -25,11 +28,12 @@ pub(super) enum Stage {
 
 impl Stage {
     /// Every stage, in order.
-    pub(super) const ALL: [Stage; 9] = [
+    pub(super) const ALL: [Stage; 10] = [
         Stage::Evaluate,
         Stage::Reduce,
         Stage::Resolve,
         Stage::Integrate,
+        Stage::Rk4,
         Stage::Cg,
         Stage::Metrics,
         Stage::CgRefine,
@@ -48,7 +52,7 @@ impl Stage {
     }
 
     /// Its bindings by WGSL name, in `@binding` order.
-    pub(super) fn bindings(self) -> &'static [(&'static str, Access)] {
+    pub(super) fn bindings(self) -> &'static [(Buf, Access)] {
         STAGE_BINDINGS[self.index()]
     }
 
@@ -56,6 +60,69 @@ impl Stage {
     pub(super) fn solves(self) -> bool {
         matches!(self, Stage::Cg | Stage::CgRefine | Stage::CgRefineDs)
     }
+}
+
+/// The buffers the stages bind, each by the name its WGSL variable has (`name`).
+macro_rules! buffer_names {
+    ($($buffer:ident = $name:literal,)*) => {
+        /// A buffer a stage binds (`Buffers::named` finds it in its group).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Buf {
+            $(#[doc = concat!("`", $name, "`")] $buffer,)*
+        }
+
+        impl Buf {
+            /// The WGSL variable's name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Buf::$buffer => $name,)*
+                }
+            }
+        }
+    };
+}
+
+buffer_names! {
+    Params = "params",
+    Clock = "clock",
+    Pairs = "pairs",
+    Unaries = "unaries",
+    UnaryParams = "unary_params",
+    UnaryCenters = "unary_centers",
+    CyclePoints = "cycle_points",
+    CycleCurrent = "cycle_current",
+    Offsets = "offsets",
+    Entries = "entries",
+    Positions = "positions",
+    Velocities = "velocities",
+    Slots = "slots",
+    Rmps = "rmps",
+    Accelerations = "accelerations",
+    Singular = "singular",
+    Start = "start",
+    Sums = "sums",
+    Limited = "limited",
+    Arrived = "arrived",
+    Advances = "advances",
+    Run = "run",
+    Collided = "collided",
+    Previous = "previous",
+    Jerk = "jerk",
+    Vectors = "vectors",
+    Refined = "refined",
+    Refinement = "refinement",
+    Scalars = "scalars",
+    Coefficients = "coefficients",
+    Grouping = "grouping",
+    Factors = "factors",
+    Knots = "knots",
+    Energies = "energies",
+    Monitors = "monitors",
+    Lists = "lists",
+    ListStarts = "list_starts",
+    Closest = "closest",
+    Counted = "counted",
+    Partners = "partners",
 }
 
 /// How a shader binds a buffer.
@@ -69,27 +136,28 @@ pub enum Access {
     Write,
 }
 
-/// The centralized solve's bindings (cg.wgsl), then `extra` ones of its entry point.
+/// The centralized solve's bindings (cg.wgsl), then `extra` ones of its entry point (in
+/// scope: `Access::*` and `Buf::*`).
 macro_rules! cg_bindings {
     ($($extra:expr),*) => {
         &[
-            ("params", Uniform),
-            ("pairs", Read),
-            ("offsets", Read),
-            ("entries", Read),
-            ("slots", Read),
-            ("rmps", Read),
-            ("accelerations", Write),
-            ("vectors", Write),
-            ("scalars", Write),
-            ("singular", Write),
-            ("coefficients", Write),
-            ("grouping", Read),
-            ("factors", Write),
-            ("positions", Read),
-            ("velocities", Read),
-            ("lists", Read),
-            ("list_starts", Read),
+            (Params, Uniform),
+            (Pairs, Read),
+            (Offsets, Read),
+            (Entries, Read),
+            (Slots, Read),
+            (Rmps, Read),
+            (Accelerations, Write),
+            (Vectors, Write),
+            (Scalars, Write),
+            (Singular, Write),
+            (Coefficients, Write),
+            (Grouping, Read),
+            (Factors, Write),
+            (Positions, Read),
+            (Velocities, Read),
+            (Lists, Read),
+            (ListStarts, Read),
             $($extra),*
         ]
     };
@@ -97,87 +165,96 @@ macro_rules! cg_bindings {
 
 /// Each stage's bindings (in `STAGES` order) by the WGSL variable's name, in `@binding`
 /// order; a test checks them against the shaders with naga.
-pub const STAGE_BINDINGS: [&[(&str, Access)]; 9] = {
+pub const STAGE_BINDINGS: [&[(Buf, Access)]; 10] = {
     use Access::*;
+    use Buf::*;
     [
         &[
-            ("params", Uniform),
-            ("pairs", Read),
-            ("positions", Read),
-            ("velocities", Read),
-            ("slots", Write),
-            ("clock", Read),
-            ("energies", Write),
+            (Params, Uniform),
+            (Pairs, Read),
+            (Positions, Read),
+            (Velocities, Read),
+            (Slots, Write),
+            (Clock, Read),
+            (Energies, Write),
         ],
         &[
-            ("params", Uniform),
-            ("offsets", Read),
-            ("entries", Read),
-            ("slots", Read),
-            ("rmps", Write),
-            ("clock", Read),
-            ("pairs", Read),
-            ("unaries", Read),
-            ("unary_params", Read),
-            ("cycle_points", Read),
-            ("cycle_current", Read),
-            ("knots", Read),
-            ("positions", Read),
-            ("velocities", Read),
-            ("lists", Read),
-            ("list_starts", Read),
-            ("energies", Write),
-            ("unary_centers", Read),
+            (Params, Uniform),
+            (Offsets, Read),
+            (Entries, Read),
+            (Slots, Read),
+            (Rmps, Write),
+            (Clock, Read),
+            (Pairs, Read),
+            (Unaries, Read),
+            (UnaryParams, Read),
+            (CyclePoints, Read),
+            (CycleCurrent, Read),
+            (Knots, Read),
+            (Positions, Read),
+            (Velocities, Read),
+            (Lists, Read),
+            (ListStarts, Read),
+            (Energies, Write),
+            (UnaryCenters, Read),
         ],
-        &[("params", Uniform), ("rmps", Read), ("accelerations", Write), ("singular", Write)],
+        &[(Params, Uniform), (Rmps, Read), (Accelerations, Write), (Singular, Write)],
         &[
-            ("params", Uniform),
-            ("clock", Write),
-            ("positions", Write),
-            ("velocities", Write),
-            ("accelerations", Read),
-            ("start", Write),
-            ("sums", Write),
-            ("limited", Write),
-            ("unaries", Read),
-            ("cycle_points", Read),
-            ("cycle_current", Write),
-            ("arrived", Write),
-            ("advances", Write),
-            ("unary_params", Read),
-            ("unary_centers", Read),
+            (Params, Uniform),
+            (Clock, Write),
+            (Positions, Write),
+            (Velocities, Write),
+            (Accelerations, Read),
+            (Limited, Write),
+            (Unaries, Read),
+            (CyclePoints, Read),
+            (CycleCurrent, Write),
+            (Arrived, Write),
+            (Advances, Write),
+            (UnaryParams, Read),
+            (UnaryCenters, Read),
+        ],
+        &[
+            (Params, Uniform),
+            (Clock, Write),
+            (Positions, Write),
+            (Velocities, Write),
+            (Accelerations, Read),
+            (Start, Write),
+            (Sums, Write),
+            (Limited, Write),
         ],
         cg_bindings!(),
         &[
-            ("params", Uniform),
-            ("clock", Read),
-            ("pairs", Read),
-            ("unaries", Read),
-            ("positions", Read),
-            ("accelerations", Read),
-            ("run", Write),
-            ("collided", Write),
-            ("previous", Write),
-            ("jerk", Write),
-            ("energies", Read),
-            ("monitors", Write),
-            ("closest", Read),
-            ("counted", Read),
-            ("unary_params", Read),
-            ("unary_centers", Read),
+            (Params, Uniform),
+            (Clock, Read),
+            (Pairs, Read),
+            (Unaries, Read),
+            (Positions, Read),
+            (Accelerations, Read),
+            (Run, Write),
+            (Collided, Write),
+            (Previous, Write),
+            (Jerk, Write),
+            (Energies, Read),
+            (Monitors, Write),
+            (Closest, Read),
+            (Counted, Read),
+            (UnaryParams, Read),
+            (UnaryCenters, Read),
         ],
-        cg_bindings!(("refined", Write), ("refinement", Write)),
-        cg_bindings!(("refined", Write), ("refinement", Write)),
+        cg_bindings!((Refined, Write), (Refinement, Write)),
+        cg_bindings!((Refined, Write), (Refinement, Write)),
         &[
-            ("params", Uniform),
-            ("pairs", Read),
-            ("positions", Read),
-            ("velocities", Read),
-            ("lists", Read),
-            ("list_starts", Read),
-            ("closest", Write),
-            ("counted", Write),
-            ("partners", Write),
+            (Params, Uniform),
+            (Pairs, Read),
+            (Positions, Read),
+            (Velocities, Read),
+            (Lists, Read),
+            (ListStarts, Read),
+            (Closest, Write),
+            (Counted, Write),
+            (Partners, Write),
         ],
     ]
 };

@@ -1,8 +1,8 @@
 //! The GPU pipeline's device buffers, each created once for a layout, found by the name a
 //! shader binds them as.
 
-use super::bindings::{Access, Stage, STAGE_BINDINGS};
-use super::kernels::{cycling_goals, robot_workgroups};
+use super::bindings::{Access, Buf, Stage, STAGE_BINDINGS};
+use super::kernels::{robot_workgroups, Counts};
 use super::precision::GpuReal;
 use super::search::GpuSearch;
 use super::tables::*;
@@ -18,34 +18,71 @@ use crate::gpu::{storage_buffer, uniform_buffer, Gpu};
 /// scalars of 8 bytes and four `u32`s; checked against naga in `tests/gpu.rs`).
 pub const REFINEMENT_BYTES: usize = 48;
 
-/// The device buffers of a layout, each created once. Sticky flags (`singular`, `limited`,
-/// `collided`) are bit sets, a bit per robot or leaf, raised with `atomicOr`.
+/// The device buffers of a layout, each created once, in groups by what they hold; a pipeline
+/// that runs no RK4 or no centralized solve holds none of their groups. Sticky flags
+/// (`singular`, `limited`, `collided`) are bit sets, a bit per robot or leaf, raised with
+/// `atomicOr`.
 pub(super) struct Buffers {
-    pub(super) params: wgpu::Buffer,
-    pub(super) clock: wgpu::Buffer,
+    pub(super) tables: Tables,
+    pub(super) state: State,
+    pub(super) goals: Goals,
+    /// RK4's, for a pipeline that runs it.
+    pub(super) rk4: Option<Rk4>,
+    /// The centralized solve's, for a pipeline that runs it.
+    pub(super) solve: Option<Solve>,
+    pub(super) metrics: Metrics,
+    /// The neighbour search, with a neighbour collision.
+    pub(super) search: Option<GpuSearch>,
+    /// A word bound as the lists and list starts without a search (the reduction and the
+    /// solve read a neighbour collision's lists where the layout has one).
+    no_lists: wgpu::Buffer,
+}
+
+/// The layout's tables: its leaves, their CSR ranges and the bumps' knots (never written).
+pub(super) struct Tables {
     pub(super) pairs: wgpu::Buffer,
     pub(super) unaries: wgpu::Buffer,
     pub(super) unary_params: wgpu::Buffer,
     pub(super) unary_centers: wgpu::Buffer,
     pub(super) cycle_points: wgpu::Buffer,
-    pub(super) cycle_current: wgpu::Buffer,
     pub(super) offsets: wgpu::Buffer,
     pub(super) entries: wgpu::Buffer,
+    pub(super) knots: wgpu::Buffer,
+}
+
+/// The run's parameters and clock, the copies' states, and what each stage leaves for the
+/// next: the slots, the robot RMPs, the accelerations, the leaves' energies and the flags.
+pub(super) struct State {
+    pub(super) params: wgpu::Buffer,
+    pub(super) clock: wgpu::Buffer,
     pub(super) positions: wgpu::Buffer,
     pub(super) velocities: wgpu::Buffer,
     pub(super) slots: wgpu::Buffer,
     pub(super) rmps: wgpu::Buffer,
     pub(super) accelerations: wgpu::Buffer,
+    pub(super) energies: wgpu::Buffer,
     pub(super) singular: wgpu::Buffer,
-    pub(super) start: wgpu::Buffer,
-    pub(super) sums: wgpu::Buffer,
     pub(super) limited: wgpu::Buffer,
+}
+
+/// Cycling goals: each one's current point, whether its robot arrived, its advances (a word
+/// each where no goal cycles: the reduction reads the points of the goals that do).
+pub(super) struct Goals {
+    pub(super) cycle_current: wgpu::Buffer,
     pub(super) arrived: wgpu::Buffer,
     pub(super) advances: wgpu::Buffer,
-    pub(super) run: wgpu::Buffer,
-    pub(super) collided: wgpu::Buffer,
-    pub(super) previous: wgpu::Buffer,
-    pub(super) jerk: wgpu::Buffer,
+}
+
+/// RK4's step start and its stages' weighted sums (four state-sized vectors).
+pub(super) struct Rk4 {
+    pub(super) start: wgpu::Buffer,
+    pub(super) sums: wgpu::Buffer,
+}
+
+/// The centralized solve's vectors (five state-sized), the refinement's answer and residual
+/// and state, each copy's scalars and Lanczos coefficients, the preconditioner's groups and
+/// factors.
+pub(super) struct Solve {
     pub(super) vectors: wgpu::Buffer,
     pub(super) refined: wgpu::Buffer,
     pub(super) refinement: wgpu::Buffer,
@@ -53,20 +90,21 @@ pub(super) struct Buffers {
     pub(super) coefficients: wgpu::Buffer,
     pub(super) grouping: wgpu::Buffer,
     pub(super) factors: wgpu::Buffer,
-    pub(super) knots: wgpu::Buffer,
-    pub(super) energies: wgpu::Buffer,
+}
+
+/// The run's metrics as they accumulate: per copy, its tallies and monitor; the leaves'
+/// collision flags; the previous accelerations and the jerk; and, per copy and workgroup of
+/// 64 robots, the closest neighbour pair and the most and total pairs within the cutoff at
+/// the last observation, with each robot's partners inside the safety distance
+/// (`PARTNERS` in `shaders/neighbour_pairs.wgsl`) and whether there were more.
+pub(super) struct Metrics {
+    pub(super) run: wgpu::Buffer,
     pub(super) monitors: wgpu::Buffer,
-    /// The neighbour search, with a neighbour collision.
-    pub(super) search: Option<GpuSearch>,
-    /// A word bound as the lists and list starts without a search (`named` gives the search's
-    /// own with one).
-    pub(super) no_lists: wgpu::Buffer,
-    /// Per copy and workgroup of 64 robots: the closest neighbour pair, and the most and total
-    /// pairs within the cutoff, at the last observation.
+    pub(super) collided: wgpu::Buffer,
+    pub(super) previous: wgpu::Buffer,
+    pub(super) jerk: wgpu::Buffer,
     pub(super) closest: wgpu::Buffer,
     pub(super) counted: wgpu::Buffer,
-    /// Per robot: the partners inside the safety distance so far (`PARTNERS` in
-    /// `shaders/neighbour_pairs.wgsl`), and whether there were more.
     pub(super) partners: wgpu::Buffer,
 }
 
@@ -97,21 +135,12 @@ impl Buffers {
         scope: Scope,
     ) -> Result<Self> {
         let device = &gpu.device;
-        let (slot_count, robot_count) = (layout.batch * layout.pairs.len(), layout.batch * layout.robots);
+        let counts = Counts::of(layout);
         let leaf_count = layout.batch * layout.leaves_per_copy();
         // Goals that cycle have a point, an arrival flag and a count of advances; other goals
         // none (a word stands in for each buffer).
-        let goal_count = cycling_goals(layout).max(1);
-        let state = robot_count * layout.dim;
-        // The centralized solve's state-sized vectors (none for a forest-only pipeline).
-        let solved = if scope.centralized { state } else { 0 };
-        // The centralized solve's preconditioner (none for a forest-only pipeline).
-        let grouping =
-            if scope.centralized { [&layout.groups[..], &layout.factor_offsets].concat() } else { Vec::new() };
-        let factor_count =
-            layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * scope.centralized as usize;
-        // RK4's start and sums (none for an Euler-only pipeline).
-        let staged = if scope.rk4 { state } else { 0 };
+        let goal_count = counts.goals.max(1);
+        let state = counts.robots * layout.dim;
         // Each leaf table's pairs, then its neighbour collision's leaf, stored once.
         let copies = 0..layout.leaf_copies();
         let pairs: Vec<PairLeaf<T>> = copies
@@ -119,7 +148,7 @@ impl Buffers {
             .flat_map(|b| layout.pairs_of(b).iter().copied().chain(layout.neighbour_pair_of(b, 0, 0)))
             .map(|p| PairLeaf::from(&p))
             .collect();
-        let neighbour_robots = if layout.neighbours.is_some() { robot_count } else { 0 };
+        let neighbour_robots = if layout.neighbours.is_some() { counts.robots } else { 0 };
         let workgroups = layout.batch * robot_workgroups(layout);
         let reals = |flat: &[f64]| flat.iter().map(|&v| T::of(v)).collect::<Vec<T>>();
         let positions = storage_buffer(device, "positions", &reals(&layout.to_soa(&layout.positions)));
@@ -141,125 +170,153 @@ impl Buffers {
         let (unaries, unary_params, unary_centers) = unary_tables::<T>(&all_unaries, layout.dim);
         let cycle_points: Vec<T> = layout.cycle_points.iter().flat_map(|p| p.map(T::of)).collect();
         let zeros = |n: usize| vec![T::zero(); n];
+        let goal_points = &layout.cycle_current[..goal_count.min(layout.cycle_current.len())];
         Ok(Self {
-            params: uniform_buffer(device, "params", &Params::<T>::new(layout, run, capacity)),
-            clock: storage_buffer(device, "clock", &[Clock::default()]),
-            pairs: storage_buffer(device, "pair leaves", &pairs),
-            unaries: storage_buffer(device, "unary leaves", &unaries),
-            unary_params: storage_buffer(device, "unary parameters", &unary_params),
-            unary_centers: storage_buffer(device, "unary centres", &unary_centers),
-            cycle_points: storage_buffer(device, "cycle points", &cycle_points),
-            cycle_current: storage_buffer(
-                device,
-                "cycle current",
-                &layout.cycle_current[..goal_count.min(layout.cycle_current.len())],
-            ),
-            offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
-            entries: storage_buffer(device, "CSR entries", &layout.entries),
-            positions,
-            velocities: storage_buffer(device, "velocities", &reals(&layout.to_soa(&layout.velocities))),
-            slots: storage_buffer(device, "leaf slots", &zeros(slot_count * SLOT)),
-            rmps: storage_buffer(device, "robot RMPs", &zeros(robot_count * rmp_entries(layout.dim).len())),
-            accelerations: storage_buffer(device, "accelerations", &zeros(state)),
-            singular: storage_buffer(device, "singular flags", &vec![0u32; robot_count.div_ceil(32)]),
-            start: storage_buffer(device, "RK4 start", &zeros(2 * staged)),
-            sums: storage_buffer(device, "RK4 sums", &zeros(2 * staged)),
-            limited: storage_buffer(device, "limit flags", &vec![0u32; robot_count.div_ceil(32)]),
-            arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
-            advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
-            run: storage_buffer(device, "run metrics", &vec![RunMetrics::<T>::default(); layout.batch]),
-            collided: storage_buffer(device, "collided flags", &vec![0u32; leaf_count.div_ceil(32)]),
-            previous: storage_buffer(device, "previous accelerations", &zeros(state)),
-            jerk: storage_buffer(device, "jerk", &zeros(workgroups)),
-            vectors: storage_buffer(device, "CG vectors", &zeros(5 * solved)),
-            // Either wide scalar (f64, or a pair of f32) takes 8 bytes.
-            refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * solved]),
-            refinement: storage_buffer(device, "refinement state", &vec![0u8; REFINEMENT_BYTES * layout.batch]),
-            scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
-            coefficients: storage_buffer(
-                device,
-                "Lanczos coefficients",
-                &zeros(2 * LANCZOS_ROUNDS * layout.batch * scope.centralized as usize),
-            ),
-            grouping: storage_buffer(device, "preconditioner groups", &grouping),
-            factors: storage_buffer(device, "preconditioner factors", &zeros(factor_count)),
-            knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
-            energies: storage_buffer(device, "leaf energies", &zeros(slot_count + robot_count)),
-            monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
-            no_lists: storage_buffer(device, "no neighbours", &[0u32]),
+            tables: Tables {
+                pairs: storage_buffer(device, "pair leaves", &pairs),
+                unaries: storage_buffer(device, "unary leaves", &unaries),
+                unary_params: storage_buffer(device, "unary parameters", &unary_params),
+                unary_centers: storage_buffer(device, "unary centres", &unary_centers),
+                cycle_points: storage_buffer(device, "cycle points", &cycle_points),
+                offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
+                entries: storage_buffer(device, "CSR entries", &layout.entries),
+                knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
+            },
+            state: State {
+                params: uniform_buffer(device, "params", &Params::<T>::new(layout, run, capacity)),
+                clock: storage_buffer(device, "clock", &[Clock::default()]),
+                positions,
+                velocities: storage_buffer(device, "velocities", &reals(&layout.to_soa(&layout.velocities))),
+                slots: storage_buffer(device, "leaf slots", &zeros(counts.slots * SLOT)),
+                rmps: storage_buffer(device, "robot RMPs", &zeros(counts.robots * rmp_entries(layout.dim).len())),
+                accelerations: storage_buffer(device, "accelerations", &zeros(state)),
+                energies: storage_buffer(device, "leaf energies", &zeros(counts.slots + counts.robots)),
+                singular: storage_buffer(device, "singular flags", &vec![0u32; counts.robots.div_ceil(32)]),
+                limited: storage_buffer(device, "limit flags", &vec![0u32; counts.robots.div_ceil(32)]),
+            },
+            goals: Goals {
+                cycle_current: storage_buffer(device, "cycle current", goal_points),
+                arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
+                advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
+            },
+            rk4: scope.rk4.then(|| Rk4 {
+                start: storage_buffer(device, "RK4 start", &zeros(2 * state)),
+                sums: storage_buffer(device, "RK4 sums", &zeros(2 * state)),
+            }),
+            solve: scope.centralized.then(|| Solve {
+                vectors: storage_buffer(device, "CG vectors", &zeros(5 * state)),
+                // Either wide scalar (f64, or a pair of f32) takes 8 bytes.
+                refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * state]),
+                refinement: storage_buffer(device, "refinement state", &vec![0u8; REFINEMENT_BYTES * layout.batch]),
+                scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
+                coefficients: storage_buffer(device, "Lanczos coefficients", &zeros(2 * LANCZOS_ROUNDS * layout.batch)),
+                grouping: storage_buffer(
+                    device,
+                    "preconditioner groups",
+                    &[&layout.groups[..], &layout.factor_offsets].concat(),
+                ),
+                factors: storage_buffer(
+                    device,
+                    "preconditioner factors",
+                    &zeros(layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize),
+                ),
+            }),
+            metrics: Metrics {
+                run: storage_buffer(device, "run metrics", &vec![RunMetrics::<T>::default(); layout.batch]),
+                monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
+                collided: storage_buffer(device, "collided flags", &vec![0u32; leaf_count.div_ceil(32)]),
+                previous: storage_buffer(device, "previous accelerations", &zeros(state)),
+                jerk: storage_buffer(device, "jerk", &zeros(workgroups)),
+                closest: storage_buffer(device, "closest neighbours", &zeros(workgroups)),
+                counted: storage_buffer(device, "neighbours counted", &vec![0u32; 2 * workgroups]),
+                partners: storage_buffer(device, "collided partners", &partners),
+            },
             search,
-            closest: storage_buffer(device, "closest neighbours", &zeros(workgroups)),
-            counted: storage_buffer(device, "neighbours counted", &vec![0u32; 2 * workgroups]),
-            partners: storage_buffer(device, "collided partners", &partners),
+            no_lists: storage_buffer(device, "no neighbours", &[0u32]),
         })
     }
 
-    /// The buffer a shader names `name`.
-    pub(super) fn named(&self, name: &str) -> &wgpu::Buffer {
-        match name {
-            "params" => &self.params,
-            "clock" => &self.clock,
-            "pairs" => &self.pairs,
-            "unaries" => &self.unaries,
-            "unary_params" => &self.unary_params,
-            "unary_centers" => &self.unary_centers,
-            "cycle_points" => &self.cycle_points,
-            "cycle_current" => &self.cycle_current,
-            "offsets" => &self.offsets,
-            "entries" => &self.entries,
-            "positions" => &self.positions,
-            "velocities" => &self.velocities,
-            "slots" => &self.slots,
-            "rmps" => &self.rmps,
-            "accelerations" => &self.accelerations,
-            "singular" => &self.singular,
-            "start" => &self.start,
-            "sums" => &self.sums,
-            "limited" => &self.limited,
-            "arrived" => &self.arrived,
-            "advances" => &self.advances,
-            "run" => &self.run,
-            "collided" => &self.collided,
-            "previous" => &self.previous,
-            "jerk" => &self.jerk,
-            "vectors" => &self.vectors,
-            "refined" => &self.refined,
-            "refinement" => &self.refinement,
-            "scalars" => &self.scalars,
-            "coefficients" => &self.coefficients,
-            "grouping" => &self.grouping,
-            "factors" => &self.factors,
-            "knots" => &self.knots,
-            "energies" => &self.energies,
-            "monitors" => &self.monitors,
-            "lists" => self.search.as_ref().map_or(&self.no_lists, |s| s.lists()),
-            "list_starts" => self.search.as_ref().map_or(&self.no_lists, |s| s.list_starts()),
-            "closest" => &self.closest,
-            "counted" => &self.counted,
-            "partners" => &self.partners,
-            other => unreachable!("no buffer is bound as `{other}`"),
-        }
+    /// The buffer `buffer`, in its group (none where the pipeline holds no such group).
+    pub(super) fn named(&self, buffer: Buf) -> Option<&wgpu::Buffer> {
+        use Buf::*;
+        let (t, s, g, m) = (&self.tables, &self.state, &self.goals, &self.metrics);
+        let lists = |list: fn(&GpuSearch) -> &wgpu::Buffer| self.search.as_ref().map_or(&self.no_lists, list);
+        Some(match buffer {
+            Pairs => &t.pairs,
+            Unaries => &t.unaries,
+            UnaryParams => &t.unary_params,
+            UnaryCenters => &t.unary_centers,
+            CyclePoints => &t.cycle_points,
+            Offsets => &t.offsets,
+            Entries => &t.entries,
+            Knots => &t.knots,
+            Params => &s.params,
+            Clock => &s.clock,
+            Positions => &s.positions,
+            Velocities => &s.velocities,
+            Slots => &s.slots,
+            Rmps => &s.rmps,
+            Accelerations => &s.accelerations,
+            Energies => &s.energies,
+            Singular => &s.singular,
+            Limited => &s.limited,
+            CycleCurrent => &g.cycle_current,
+            Arrived => &g.arrived,
+            Advances => &g.advances,
+            Start => &self.rk4.as_ref()?.start,
+            Sums => &self.rk4.as_ref()?.sums,
+            Vectors => &self.solve.as_ref()?.vectors,
+            Refined => &self.solve.as_ref()?.refined,
+            Refinement => &self.solve.as_ref()?.refinement,
+            Scalars => &self.solve.as_ref()?.scalars,
+            Coefficients => &self.solve.as_ref()?.coefficients,
+            Grouping => &self.solve.as_ref()?.grouping,
+            Factors => &self.solve.as_ref()?.factors,
+            Run => &m.run,
+            Monitors => &m.monitors,
+            Collided => &m.collided,
+            Previous => &m.previous,
+            Jerk => &m.jerk,
+            Closest => &m.closest,
+            Counted => &m.counted,
+            Partners => &m.partners,
+            Lists => lists(GpuSearch::lists),
+            ListStarts => lists(GpuSearch::list_starts),
+        })
     }
 
-    /// `stage`'s buffers in `@binding` order.
+    /// `stage`'s buffers in `@binding` order (a stage is built only where its groups are).
     pub(super) fn bindings(&self, stage: Stage) -> Vec<(&wgpu::Buffer, Access)> {
-        stage.bindings().iter().map(|&(name, access)| (self.named(name), access)).collect()
+        let bound = |&(buffer, access): &(Buf, Access)| {
+            let held = self.named(buffer);
+            (held.unwrap_or_else(|| panic!("{} is built without its `{}`", stage.name(), buffer.name())), access)
+        };
+        stage.bindings().iter().map(bound).collect()
     }
 
-    /// The first bound buffer (by its shaders' name) larger than `limit` bytes, and its size.
+    /// Every buffer the stages bind, once each, and its name (the lists and list starts only
+    /// where no search holds them).
+    fn held(&self) -> Vec<(Buf, &wgpu::Buffer)> {
+        let mut all: Vec<Buf> = STAGE_BINDINGS.iter().flat_map(|s| s.iter().map(|&(b, _)| b)).collect();
+        all.retain(|b| self.search.is_none() || !matches!(b, Buf::Lists | Buf::ListStarts));
+        let mut held: Vec<(Buf, &wgpu::Buffer)> = Vec::new();
+        for b in all {
+            if let (Some(buffer), false) = (self.named(b), held.iter().any(|&(h, _)| h == b)) {
+                held.push((b, buffer));
+            }
+        }
+        held
+    }
+
+    /// The first buffer larger than `limit` bytes, by its shaders' name, and its size.
     pub(super) fn oversized(&self, limit: u64) -> Option<(&'static str, u64)> {
-        let names = STAGE_BINDINGS.iter().flat_map(|s| s.iter()).filter(|(_, access)| *access != Access::Uniform);
-        names.map(|&(name, _)| (name, self.named(name).size())).find(|&(_, bytes)| bytes > limit)
+        self.held().into_iter().map(|(b, buffer)| (b.name(), buffer.size())).find(|&(_, bytes)| bytes > limit)
     }
 
     /// Bytes of every buffer, each counted once (the search's lists and counts among its own).
     pub(super) fn bytes(&self) -> usize {
-        let mut names: Vec<&str> = STAGE_BINDINGS.iter().flat_map(|s| s.iter().map(|(n, _)| *n)).collect();
-        names.retain(|n| self.search.is_none() || !matches!(*n, "lists" | "list_starts"));
-        names.sort_unstable();
-        names.dedup();
         let search = self.search.as_ref().map_or(0, |s| s.bytes());
-        names.iter().map(|n| self.named(n).size() as usize).sum::<usize>() + search
+        self.held().iter().map(|(_, buffer)| buffer.size() as usize).sum::<usize>() + search
     }
 }
 

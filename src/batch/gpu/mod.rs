@@ -11,7 +11,7 @@ mod refinement;
 mod search;
 mod tables;
 
-pub use bindings::{Access, STAGE_BINDINGS};
+pub use bindings::{Access, Buf, STAGE_BINDINGS};
 pub use buffers::REFINEMENT_BYTES;
 pub use precision::GpuReal;
 pub use refinement::{double_single_works, double_single_works_in, Refinement, WIDE_DS};
@@ -155,7 +155,7 @@ impl<T: GpuReal> GpuBatch<T> {
             });
         }
         let stages = Self::stages(device, &buffers, refinement, scope);
-        let (kernels, search_kernels) = Self::kernels(device, &stages, &buffers, refinement, scope);
+        let (kernels, search_kernels) = Self::kernels(device, &stages, &buffers, refinement);
         if let Some(e) = pollster::block_on(errors.pop()) {
             return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
         }
@@ -207,13 +207,13 @@ impl<T: GpuReal> GpuBatch<T> {
     fn check_sizes(gpu: &Gpu, layout: &BatchLayout, scope: Scope) -> Result<usize> {
         let centralized = scope.centralized;
         let width = std::mem::size_of::<T>();
-        let (slot_count, robot_count) = (layout.batch * layout.pairs.len(), layout.batch * layout.robots);
+        let Counts { slots, robots, .. } = Counts::of(layout);
         let limit = gpu.limits.max_storage_buffer_binding_size as usize;
         for (name, bytes) in [
-            ("leaf slots", slot_count * SLOT * width),
-            ("robot RMPs", robot_count * rmp_entries(layout.dim).len() * width),
-            ("RK4 start states", 2 * robot_count * layout.dim * width * scope.rk4 as usize),
-            ("CG vectors", 5 * robot_count * layout.dim * width * centralized as usize),
+            ("leaf slots", slots * SLOT * width),
+            ("robot RMPs", robots * rmp_entries(layout.dim).len() * width),
+            ("RK4 start states", 2 * robots * layout.dim * width * scope.rk4 as usize),
+            ("CG vectors", 5 * robots * layout.dim * width * centralized as usize),
             (
                 "preconditioner factors",
                 layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize * width * centralized as usize,
@@ -240,6 +240,7 @@ impl<T: GpuReal> GpuBatch<T> {
                 let refines = matches!(k, Stage::CgRefine | Stage::CgRefineDs);
                 let unused = (refines && refinement.stage() != Some(k))
                     || (k.solves() && !centralized)
+                    || (k == Stage::Rk4 && !scope.rk4)
                     || (k == Stage::NeighbourPairs && buffers.search.is_none());
                 (!unused).then(|| module::<T>(device, k, &buffers.bindings(k)))
             })
@@ -253,9 +254,7 @@ impl<T: GpuReal> GpuBatch<T> {
         stages: &[Option<Module>],
         buffers: &Buffers,
         refinement: Refinement,
-        scope: Scope,
     ) -> (Vec<Vec<Kernel>>, Vec<Kernel>) {
-        let centralized = scope.centralized;
         let kernel = |stage: Stage, entry: &str, threads, repeat| {
             let built = stages[stage.index()].as_ref().expect("the kernel's stage is built");
             let pipeline = built.pipeline(device, entry);
@@ -266,7 +265,7 @@ impl<T: GpuReal> GpuBatch<T> {
             .map(|&pass| {
                 let own = kernels_of(pass, refinement)
                     .into_iter()
-                    .filter(|_| centralized || pass != Pass::CgSolve)
+                    .filter(|(stage, ..)| stages[stage.index()].is_some())
                     .map(|(index, entry, threads, repeat)| kernel(index, entry, threads, repeat));
                 if buffers.search.is_none() {
                     return own.collect();
@@ -340,7 +339,7 @@ impl<T: GpuReal> GpuBatch<T> {
         let group = search.kernels[0].1.clone();
         self.search_kernels.iter_mut().for_each(|k| k.bind_group = group.clone());
         for (&k, built) in Stage::ALL.iter().zip(self.stages.iter_mut()) {
-            let binds_lists = k.bindings().iter().any(|(name, _)| *name == "lists");
+            let binds_lists = k.bindings().iter().any(|&(buffer, _)| buffer == Buf::Lists);
             if let (Some(built), true) = (built, binds_lists) {
                 let buffers: Vec<&wgpu::Buffer> = self.buffers.bindings(k).into_iter().map(|(b, _)| b).collect();
                 built.group = bind_group(&self.gpu.device, k.name(), &built.bind_layout, &buffers);
@@ -353,7 +352,7 @@ impl<T: GpuReal> GpuBatch<T> {
         }
         self.rounds_per_dispatch = rounds_per_dispatch(&self.layout, capacity) as usize;
         let params = Params::<T>::new(&self.layout, &self.run, capacity);
-        self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&params));
+        self.gpu.queue.write_buffer(&self.buffers.state.params, 0, bytemuck::bytes_of(&params));
         self.searched = false;
     }
 
@@ -453,13 +452,15 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         }
         self.run = *run;
         self.gpu.queue.write_buffer(
-            &self.buffers.params,
+            &self.buffers.state.params,
             0,
             bytemuck::bytes_of(&Params::<T>::new(&self.layout, run, self.capacity())),
         );
         // The worst solve is tracked from here.
-        let fresh = vec![CgScalars::<T>::default(); self.layout.batch];
-        self.gpu.queue.write_buffer(&self.buffers.scalars, 0, bytemuck::cast_slice(&fresh));
+        if let Some(solve) = &self.buffers.solve {
+            let fresh = vec![CgScalars::<T>::default(); self.layout.batch];
+            self.gpu.queue.write_buffer(&solve.scalars, 0, bytemuck::cast_slice(&fresh));
+        }
         Ok(())
     }
 
@@ -484,28 +485,31 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
 
     fn states(&mut self) -> Result<(Vec<f64>, Vec<f64>)> {
         let state = self.counts.robots * self.layout.dim;
-        let x = self.read_f64(&self.buffers.positions, state)?;
-        let v = self.read_f64(&self.buffers.velocities, state)?;
+        let x = self.read_f64(&self.buffers.state.positions, state)?;
+        let v = self.read_f64(&self.buffers.state.velocities, state)?;
         Ok((self.layout.from_soa(&x), self.layout.from_soa(&v)))
     }
 
     fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()> {
-        self.write_reals(&self.buffers.positions, &self.layout.to_soa(x));
-        self.write_reals(&self.buffers.velocities, &self.layout.to_soa(v));
+        self.write_reals(&self.buffers.state.positions, &self.layout.to_soa(x));
+        self.write_reals(&self.buffers.state.velocities, &self.layout.to_soa(v));
         Ok(())
     }
 
     fn accelerations(&mut self) -> Result<Vec<f64>> {
-        let a = self.read_f64(&self.buffers.accelerations, self.counts.robots * self.layout.dim)?;
+        let a = self.read_f64(&self.buffers.state.accelerations, self.counts.robots * self.layout.dim)?;
         Ok(self.layout.from_soa(&a))
     }
 
     fn singular(&mut self) -> Result<Vec<bool>> {
-        self.read_flags(&self.buffers.singular, self.counts.robots)
+        self.read_flags(&self.buffers.state.singular, self.counts.robots)
     }
 
     fn cg(&mut self) -> Result<Vec<CgReport>> {
-        let scalars: Vec<CgScalars<T>> = self.read(&self.buffers.scalars, self.counts.copies)?;
+        let Some(solve) = &self.buffers.solve else {
+            return Err(Error::Gpu { message: "this GPU pipeline was opened for the RMP-forest only".into() });
+        };
+        let scalars: Vec<CgScalars<T>> = self.read(&solve.scalars, self.counts.copies)?;
         let epsilon = self.layout.evaluation_epsilon(T::default_epsilon().to_f64());
         Ok(scalars
             .iter()
@@ -519,10 +523,10 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn tallies(&mut self) -> Result<Tallies> {
-        let run: Vec<RunMetrics<T>> = self.read(&self.buffers.run, self.counts.copies)?;
-        let monitors: Vec<Monitor<T>> = self.read(&self.buffers.monitors, self.counts.copies)?;
+        let run: Vec<RunMetrics<T>> = self.read(&self.buffers.metrics.run, self.counts.copies)?;
+        let monitors: Vec<Monitor<T>> = self.read(&self.buffers.metrics.monitors, self.counts.copies)?;
         // The jerk per copy and workgroup of 64 robots.
-        let jerk = self.read_f64(&self.buffers.jerk, self.counts.copies * robot_workgroups(&self.layout))?;
+        let jerk = self.read_f64(&self.buffers.metrics.jerk, self.counts.copies * robot_workgroups(&self.layout))?;
         let goals = |buffer| -> Result<Vec<u32>> {
             match self.counts.goals {
                 0 => Ok(vec![0; self.counts.copies * self.layout.unaries.len()]),
@@ -531,7 +535,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         };
         let neighbours = self.buffers.search.is_some();
         let partners: Vec<u32> = match neighbours {
-            true => self.read(&self.buffers.partners, self.counts.robots * (PARTNERS + 1))?,
+            true => self.read(&self.buffers.metrics.partners, self.counts.robots * (PARTNERS + 1))?,
             false => Vec::new(),
         };
         let observed = |m: &RunMetrics<T>, step: u32| (m.observations > 0 && step != u32::MAX).then_some(step);
@@ -551,7 +555,8 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
                     lyapunov_max_increase: (monitor.count > 1).then_some(monitor.max_increase.to_f64()),
                 })
                 .collect(),
-            collided: self.read_flags(&self.buffers.collided, self.counts.copies * self.layout.leaves_per_copy())?,
+            collided: self
+                .read_flags(&self.buffers.metrics.collided, self.counts.copies * self.layout.leaves_per_copy())?,
             neighbour_collisions: match neighbours {
                 true => (0..self.counts.copies)
                     .map(|b| collided_partners(&partners, b, self.layout.robots))
@@ -560,9 +565,9 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
             },
             neighbours,
             jerk,
-            limited: self.read_flags(&self.buffers.limited, self.counts.robots)?,
-            advances: goals(&self.buffers.advances)?,
-            cycles: goals(&self.buffers.cycle_current)?,
+            limited: self.read_flags(&self.buffers.state.limited, self.counts.robots)?,
+            advances: goals(&self.buffers.goals.advances)?,
+            cycles: goals(&self.buffers.goals.cycle_current)?,
         })
     }
 
@@ -581,7 +586,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn clock(&mut self) -> Result<Clock> {
-        Ok(self.read::<Clock>(&self.buffers.clock, 1)?[0])
+        Ok(self.read::<Clock>(&self.buffers.state.clock, 1)?[0])
     }
 
     fn memory_bytes(&self) -> usize {
@@ -591,17 +596,17 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
 
 impl<T: GpuReal> StageBuffers for GpuBatch<T> {
     fn slots(&mut self) -> Result<Vec<f64>> {
-        self.read_f64(&self.buffers.slots, self.counts.slots * SLOT)
+        self.read_f64(&self.buffers.state.slots, self.counts.slots * SLOT)
     }
 
     fn set_slots(&mut self, slots: &[f64]) -> Result<()> {
-        self.write_reals(&self.buffers.slots, slots);
+        self.write_reals(&self.buffers.state.slots, slots);
         Ok(())
     }
 
     fn rmps(&mut self) -> Result<Vec<f64>> {
         let entries = rmp_entries(self.layout.dim);
-        let packed = self.read_f64(&self.buffers.rmps, self.counts.robots * entries.len())?;
+        let packed = self.read_f64(&self.buffers.state.rmps, self.counts.robots * entries.len())?;
         let mut flat = vec![0.0; self.counts.robots * ROBOT_RMP];
         for (robot, packed) in flat.chunks_exact_mut(ROBOT_RMP).zip(packed.chunks_exact(entries.len())) {
             entries.iter().zip(packed).for_each(|(&e, &v)| robot[e] = v);
@@ -613,7 +618,7 @@ impl<T: GpuReal> StageBuffers for GpuBatch<T> {
         let entries = rmp_entries(self.layout.dim);
         let packed: Vec<f64> =
             rmps.chunks_exact(ROBOT_RMP).flat_map(|robot| entries.iter().map(|&e| robot[e])).collect();
-        self.write_reals(&self.buffers.rmps, &packed);
+        self.write_reals(&self.buffers.state.rmps, &packed);
         Ok(())
     }
 }
