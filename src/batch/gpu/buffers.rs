@@ -135,28 +135,12 @@ impl Buffers {
         scope: Scope,
     ) -> Result<Self> {
         let device = &gpu.device;
-        let counts = Counts::of(layout);
-        let leaf_count = layout.batch * layout.leaves_per_copy();
-        // Goals that cycle have a point, an arrival flag and a count of advances; other goals
-        // none (a word stands in for each buffer).
-        let goal_count = counts.goals.max(1);
-        let state = counts.robots * layout.dim;
-        // Each leaf table's pairs, then its neighbour collision's leaf, stored once.
-        let copies = 0..layout.leaf_copies();
-        let pairs: Vec<PairLeaf<T>> = copies
-            .clone()
-            .flat_map(|b| layout.pairs_of(b).iter().copied().chain(layout.neighbour_pair_of(b, 0, 0)))
-            .map(|p| PairLeaf::from(&p))
-            .collect();
-        let neighbour_robots = if layout.neighbours.is_some() { counts.robots } else { 0 };
-        let workgroups = layout.batch * robot_workgroups(layout);
-        let reals = |flat: &[f64]| flat.iter().map(|&v| T::of(v)).collect::<Vec<T>>();
-        let positions = storage_buffer(device, "positions", &reals(&layout.to_soa(&layout.positions)));
+        let state = State::new::<T>(device, layout, run, capacity);
         let search = match layout.neighbours {
             None => None,
             Some(nc) => Some(GpuSearch::on::<T>(
                 gpu,
-                positions.clone(),
+                state.positions.clone(),
                 layout.dim,
                 layout.robots,
                 layout.batch,
@@ -164,73 +148,13 @@ impl Buffers {
                 capacity,
             )?),
         };
-        let mut partners = vec![NO_PARTNER; neighbour_robots * (PARTNERS + 1)];
-        partners.iter_mut().skip(PARTNERS).step_by(PARTNERS + 1).for_each(|more| *more = 0);
-        let all_unaries: Vec<_> = copies.flat_map(|b| layout.unaries_of(b).iter().copied()).collect();
-        let (unaries, unary_params, unary_centers) = unary_tables::<T>(&all_unaries, layout.dim);
-        let cycle_points: Vec<T> = layout.cycle_points.iter().flat_map(|p| p.map(T::of)).collect();
-        let zeros = |n: usize| vec![T::zero(); n];
-        let goal_points = &layout.cycle_current[..goal_count.min(layout.cycle_current.len())];
         Ok(Self {
-            tables: Tables {
-                pairs: storage_buffer(device, "pair leaves", &pairs),
-                unaries: storage_buffer(device, "unary leaves", &unaries),
-                unary_params: storage_buffer(device, "unary parameters", &unary_params),
-                unary_centers: storage_buffer(device, "unary centres", &unary_centers),
-                cycle_points: storage_buffer(device, "cycle points", &cycle_points),
-                offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
-                entries: storage_buffer(device, "CSR entries", &layout.entries),
-                knots: storage_buffer(device, "bump knots", &reals(&layout.bump_knots)),
-            },
-            state: State {
-                params: uniform_buffer(device, "params", &Params::<T>::new(layout, run, capacity)),
-                clock: storage_buffer(device, "clock", &[Clock::default()]),
-                positions,
-                velocities: storage_buffer(device, "velocities", &reals(&layout.to_soa(&layout.velocities))),
-                slots: storage_buffer(device, "leaf slots", &zeros(counts.slots * SLOT)),
-                rmps: storage_buffer(device, "robot RMPs", &zeros(counts.robots * rmp_entries(layout.dim).len())),
-                accelerations: storage_buffer(device, "accelerations", &zeros(state)),
-                energies: storage_buffer(device, "leaf energies", &zeros(counts.slots + counts.robots)),
-                singular: storage_buffer(device, "singular flags", &vec![0u32; counts.robots.div_ceil(32)]),
-                limited: storage_buffer(device, "limit flags", &vec![0u32; counts.robots.div_ceil(32)]),
-            },
-            goals: Goals {
-                cycle_current: storage_buffer(device, "cycle current", goal_points),
-                arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
-                advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
-            },
-            rk4: scope.rk4.then(|| Rk4 {
-                start: storage_buffer(device, "RK4 start", &zeros(2 * state)),
-                sums: storage_buffer(device, "RK4 sums", &zeros(2 * state)),
-            }),
-            solve: scope.centralized.then(|| Solve {
-                vectors: storage_buffer(device, "CG vectors", &zeros(5 * state)),
-                // Either wide scalar (f64, or a pair of f32) takes 8 bytes.
-                refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * state]),
-                refinement: storage_buffer(device, "refinement state", &vec![0u8; REFINEMENT_BYTES * layout.batch]),
-                scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
-                coefficients: storage_buffer(device, "Lanczos coefficients", &zeros(2 * LANCZOS_ROUNDS * layout.batch)),
-                grouping: storage_buffer(
-                    device,
-                    "preconditioner groups",
-                    &[&layout.groups[..], &layout.factor_offsets].concat(),
-                ),
-                factors: storage_buffer(
-                    device,
-                    "preconditioner factors",
-                    &zeros(layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize),
-                ),
-            }),
-            metrics: Metrics {
-                run: storage_buffer(device, "run metrics", &vec![RunMetrics::<T>::default(); layout.batch]),
-                monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
-                collided: storage_buffer(device, "collided flags", &vec![0u32; leaf_count.div_ceil(32)]),
-                previous: storage_buffer(device, "previous accelerations", &zeros(state)),
-                jerk: storage_buffer(device, "jerk", &zeros(workgroups)),
-                closest: storage_buffer(device, "closest neighbours", &zeros(workgroups)),
-                counted: storage_buffer(device, "neighbours counted", &vec![0u32; 2 * workgroups]),
-                partners: storage_buffer(device, "collided partners", &partners),
-            },
+            tables: Tables::new::<T>(device, layout),
+            state,
+            goals: Goals::new(device, layout),
+            rk4: scope.rk4.then(|| Rk4::new::<T>(device, layout)),
+            solve: scope.centralized.then(|| Solve::new::<T>(device, layout)),
+            metrics: Metrics::new::<T>(device, layout),
             search,
             no_lists: storage_buffer(device, "no neighbours", &[0u32]),
         })
@@ -317,6 +241,130 @@ impl Buffers {
     pub(super) fn bytes(&self) -> usize {
         let search = self.search.as_ref().map_or(0, |s| s.bytes());
         self.held().iter().map(|(_, buffer)| buffer.size() as usize).sum::<usize>() + search
+    }
+}
+
+/// `flat` in the pipeline's scalar.
+fn reals<T: GpuReal>(flat: &[f64]) -> Vec<T> {
+    flat.iter().map(|&v| T::of(v)).collect()
+}
+
+/// A state-sized vector of zeros, `[d][B][N]`, `times` over.
+fn states<T: GpuReal>(layout: &BatchLayout, times: usize) -> Vec<T> {
+    vec![T::zero(); times * Counts::of(layout).robots * layout.dim]
+}
+
+impl Tables {
+    fn new<T: GpuReal>(device: &wgpu::Device, layout: &BatchLayout) -> Self {
+        // Each leaf table's pairs, then its neighbour collision's leaf, stored once.
+        let copies = 0..layout.leaf_copies();
+        let pairs: Vec<PairLeaf<T>> = copies
+            .clone()
+            .flat_map(|b| layout.pairs_of(b).iter().copied().chain(layout.neighbour_pair_of(b, 0, 0)))
+            .map(|p| PairLeaf::from(&p))
+            .collect();
+        let all_unaries: Vec<_> = copies.flat_map(|b| layout.unaries_of(b).iter().copied()).collect();
+        let (unaries, unary_params, unary_centers) = unary_tables::<T>(&all_unaries, layout.dim);
+        let cycle_points: Vec<T> = layout.cycle_points.iter().flat_map(|p| p.map(T::of)).collect();
+        Tables {
+            pairs: storage_buffer(device, "pair leaves", &pairs),
+            unaries: storage_buffer(device, "unary leaves", &unaries),
+            unary_params: storage_buffer(device, "unary parameters", &unary_params),
+            unary_centers: storage_buffer(device, "unary centres", &unary_centers),
+            cycle_points: storage_buffer(device, "cycle points", &cycle_points),
+            offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
+            entries: storage_buffer(device, "CSR entries", &layout.entries),
+            knots: storage_buffer(device, "bump knots", &reals::<T>(&layout.bump_knots)),
+        }
+    }
+}
+
+impl State {
+    fn new<T: GpuReal>(device: &wgpu::Device, layout: &BatchLayout, run: &RunParams, capacity: usize) -> Self {
+        let counts = Counts::of(layout);
+        let zeros = |n: usize| vec![T::zero(); n];
+        let flags = || vec![0u32; counts.robots.div_ceil(32)];
+        State {
+            params: uniform_buffer(device, "params", &Params::<T>::new(layout, run, capacity)),
+            clock: storage_buffer(device, "clock", &[Clock::default()]),
+            positions: storage_buffer(device, "positions", &reals::<T>(&layout.to_soa(&layout.positions))),
+            velocities: storage_buffer(device, "velocities", &reals::<T>(&layout.to_soa(&layout.velocities))),
+            slots: storage_buffer(device, "leaf slots", &zeros(counts.slots * SLOT)),
+            rmps: storage_buffer(device, "robot RMPs", &zeros(counts.robots * rmp_entries(layout.dim).len())),
+            accelerations: storage_buffer(device, "accelerations", &states::<T>(layout, 1)),
+            energies: storage_buffer(device, "leaf energies", &zeros(counts.slots + counts.robots)),
+            singular: storage_buffer(device, "singular flags", &flags()),
+            limited: storage_buffer(device, "limit flags", &flags()),
+        }
+    }
+}
+
+impl Goals {
+    fn new(device: &wgpu::Device, layout: &BatchLayout) -> Self {
+        // Goals that cycle have a point, an arrival flag and a count of advances; other goals
+        // none (a word stands in for each buffer).
+        let goal_count = Counts::of(layout).goals.max(1);
+        let points = &layout.cycle_current[..goal_count.min(layout.cycle_current.len())];
+        Goals {
+            cycle_current: storage_buffer(device, "cycle current", points),
+            arrived: storage_buffer(device, "arrived flags", &vec![0u32; goal_count]),
+            advances: storage_buffer(device, "goal advances", &vec![0u32; goal_count]),
+        }
+    }
+}
+
+impl Rk4 {
+    fn new<T: GpuReal>(device: &wgpu::Device, layout: &BatchLayout) -> Self {
+        Rk4 {
+            start: storage_buffer(device, "RK4 start", &states::<T>(layout, 2)),
+            sums: storage_buffer(device, "RK4 sums", &states::<T>(layout, 2)),
+        }
+    }
+}
+
+impl Solve {
+    fn new<T: GpuReal>(device: &wgpu::Device, layout: &BatchLayout) -> Self {
+        let state = Counts::of(layout).robots * layout.dim;
+        let factors = layout.batch * *layout.factor_offsets.last().unwrap_or(&0) as usize;
+        Solve {
+            vectors: storage_buffer(device, "CG vectors", &states::<T>(layout, 5)),
+            // Either wide scalar (f64, or a pair of f32) takes 8 bytes.
+            refined: storage_buffer(device, "refined answer and residual", &vec![0.0f64; 2 * state]),
+            refinement: storage_buffer(device, "refinement state", &vec![0u8; REFINEMENT_BYTES * layout.batch]),
+            scalars: storage_buffer(device, "CG scalars", &vec![CgScalars::<T>::default(); layout.batch]),
+            coefficients: storage_buffer(
+                device,
+                "Lanczos coefficients",
+                &vec![T::zero(); 2 * LANCZOS_ROUNDS * layout.batch],
+            ),
+            grouping: storage_buffer(
+                device,
+                "preconditioner groups",
+                &[&layout.groups[..], &layout.factor_offsets].concat(),
+            ),
+            factors: storage_buffer(device, "preconditioner factors", &vec![T::zero(); factors]),
+        }
+    }
+}
+
+impl Metrics {
+    fn new<T: GpuReal>(device: &wgpu::Device, layout: &BatchLayout) -> Self {
+        let counts = Counts::of(layout);
+        let leaf_count = layout.batch * layout.leaves_per_copy();
+        let workgroups = layout.batch * robot_workgroups(layout);
+        let neighbour_robots = if layout.neighbours.is_some() { counts.robots } else { 0 };
+        let mut partners = vec![NO_PARTNER; neighbour_robots * (PARTNERS + 1)];
+        partners.iter_mut().skip(PARTNERS).step_by(PARTNERS + 1).for_each(|more| *more = 0);
+        Metrics {
+            run: storage_buffer(device, "run metrics", &vec![RunMetrics::<T>::default(); layout.batch]),
+            monitors: storage_buffer(device, "monitors", &vec![Monitor::<T>::default(); layout.batch]),
+            collided: storage_buffer(device, "collided flags", &vec![0u32; leaf_count.div_ceil(32)]),
+            previous: storage_buffer(device, "previous accelerations", &states::<T>(layout, 1)),
+            jerk: storage_buffer(device, "jerk", &vec![T::zero(); workgroups]),
+            closest: storage_buffer(device, "closest neighbours", &vec![T::zero(); workgroups]),
+            counted: storage_buffer(device, "neighbours counted", &vec![0u32; 2 * workgroups]),
+            partners: storage_buffer(device, "collided partners", &partners),
+        }
     }
 }
 
