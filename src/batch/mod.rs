@@ -32,6 +32,7 @@ pub use backend::{
     accelerations, check, copy_metrics, failures, simulate, simulate_keeping, solve, BatchBackend, CgReport,
     InspectableBackend, SolveQuality, StageBuffers, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
+pub use gpu::STAGES;
 pub use lanczos::{condition, LANCZOS_ROUNDS};
 pub use layout::*;
 pub use open::{accelerations_on, gpu_default, open, solve_on};
@@ -39,21 +40,6 @@ pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};
 pub use report::{CopyReport, CopyTally, Tallies};
 pub use run_loop::{BatchRun, CopyAt, Finished, Readback};
 pub use schedule::Pass;
-
-/// Each stage's name and its entry files (`shaders/`), which import what they use
-/// ([`shaders::assemble`]); a float32 refinement names its wide scalar beside its entry file.
-pub const STAGES: [(&str, &[&str]); 10] = [
-    ("evaluate", &["evaluate"]),
-    ("reduce", &["reduce"]),
-    ("resolve", &["resolve"]),
-    ("integrate", &["integrate"]),
-    ("rk4", &["rk4"]),
-    ("cg", &["cg_solve"]),
-    ("metrics", &["metrics"]),
-    ("cg_refine", &["wide_f64", "cg_refine"]),
-    ("cg_refine_ds", &["wide_ds", "cg_refine"]),
-    ("neighbour_pairs", &["neighbour_pairs"]),
-];
 
 /// The complete WGSL of stage `index` in the scalar `T` ([`shaders::complete`]).
 pub fn shader_source<T: gpu::GpuReal>(index: usize) -> String {

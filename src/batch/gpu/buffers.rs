@@ -1,10 +1,10 @@
 //! The GPU pipeline's device buffers, each created once for a layout, found by the name a
 //! shader binds them as.
 
-use super::bindings::{Access, Buf, Stage, STAGE_BINDINGS};
 use super::kernels::{robot_workgroups, Counts};
 use super::precision::GpuReal;
 use super::search::GpuSearch;
+use super::stage::{Access, Buf, Stage, STAGE_BINDINGS};
 use super::tables::*;
 use super::Scope;
 use crate::batch::backend::SLOT;

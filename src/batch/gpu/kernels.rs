@@ -1,13 +1,11 @@
-//! The GPU pipeline's kernels: each pass's entry points (the `Pass` schedule the CPU pipeline
-//! shares) with their stage, threads and repetition, and the shader modules, layouts and bind
-//! groups they run with.
+//! The GPU pipeline's kernels: how many threads each runs and how often (each stage's file
+//! lists its own), the passes in the order the pipeline keeps their kernels, and the shader
+//! modules, layouts and bind groups they run with.
 
-use super::bindings::{Access, Stage};
 use super::precision::GpuReal;
-use super::refinement::Refinement;
+use super::stage::{Access, Stage};
 use crate::batch::layout::BatchLayout;
 use crate::batch::schedule::Pass;
-use crate::batch::shader_source;
 
 /// How many threads a kernel runs.
 #[derive(Clone, Copy)]
@@ -60,59 +58,10 @@ pub(super) struct Module {
     pub(super) group: wgpu::BindGroup,
 }
 
-/// The stage, entry point, thread layout and repetition of each kernel of `pass`. A
-/// centralized solve spans `begin`, repeated `rounds` and `end`; refined, `refine_begin`, then
-/// per correction `correction_begin`, repeated `rounds` and `correction_end`, then
-/// `refine_end`.
-pub(super) fn kernels_of(pass: Pass, refinement: Refinement) -> Vec<(Stage, &'static str, Threads, Repeat)> {
-    use Pass::*;
-    let once = |stage, entry, threads| vec![(stage, entry, threads, Repeat::Once)];
-    if let (CgSolve, Some(stage)) = (pass, refinement.stage()) {
-        return vec![
-            (stage, "factor", Threads::Groups, Repeat::Once),
-            (stage, "refine_begin", Threads::Copies, Repeat::Once),
-            (stage, "correction_begin", Threads::Copies, Repeat::PerCorrection),
-            (stage, "rounds", Threads::Copies, Repeat::RoundsPerCorrection),
-            (stage, "correction_end", Threads::Copies, Repeat::PerCorrection),
-            (stage, "refine_end", Threads::Copies, Repeat::Once),
-        ];
-    }
-    match pass {
-        Evaluate => once(Stage::Evaluate, "main", Threads::Slots),
-        Reduce => once(Stage::Reduce, "main", Threads::Robots),
-        Resolve => once(Stage::Resolve, "main", Threads::Robots),
-        Euler => once(Stage::Integrate, "euler", Threads::Robots),
-        Rk4Begin => once(Stage::Rk4, "rk4_begin", Threads::Robots),
-        Rk4K1 => once(Stage::Rk4, "rk4_k1", Threads::Robots),
-        Rk4K2 => once(Stage::Rk4, "rk4_k2", Threads::Robots),
-        Rk4K3 => once(Stage::Rk4, "rk4_k3", Threads::Robots),
-        Rk4Finish => once(Stage::Rk4, "rk4_finish", Threads::Robots),
-        GoalsArrived => once(Stage::Integrate, "goals_arrived", Threads::Goals),
-        GoalsAdvance => once(Stage::Integrate, "goals_advance", Threads::Goals),
-        CgSolve => vec![
-            (Stage::Cg, "factor", Threads::Groups, Repeat::Once),
-            (Stage::Cg, "begin", Threads::Copies, Repeat::Once),
-            (Stage::Cg, "rounds", Threads::Copies, Repeat::Rounds),
-            (Stage::Cg, "end", Threads::Copies, Repeat::Once),
-        ],
-        Observe => once(Stage::Metrics, "observe", Threads::CopySegments),
-        ObserveJerk => once(Stage::Metrics, "observe_jerk", Threads::RobotSegments),
-        Monitor => once(Stage::Metrics, "monitor", Threads::CopySegments),
-    }
-}
-
-/// An entry point of a stage with its threads.
-pub(super) type StageKernel = (&'static str, Threads);
-
-/// The kernels of a neighbour collision around `pass`'s own: whether it needs the lists of
-/// the current positions (the search runs first where the robots have moved since the last),
-/// and the kernels of its stage ([`Stage::NeighbourPairs`]) that run before `pass`'s.
-pub(super) fn neighbour_kernels_of(pass: Pass) -> (bool, &'static [StageKernel]) {
-    match pass {
-        Pass::Reduce => (true, &[]),
-        Pass::Observe => (true, &[("observe_robots", Threads::RobotsByCopy)]),
-        _ => (false, &[]),
-    }
+/// Whether `pass` reads the neighbour lists of the current positions (where the robots have
+/// moved since the last search, the search runs first).
+pub(super) fn searches_before(pass: Pass) -> bool {
+    matches!(pass, Pass::Reduce | Pass::Observe)
 }
 
 /// The passes in the order of [`GpuBatch`]'s kernels.
@@ -150,7 +99,8 @@ impl Module {
 
 /// One stage's shader module (in the scalar `T`) and layouts, with its bind group.
 pub(super) fn module<T: GpuReal>(device: &wgpu::Device, stage: Stage, bindings: &[(&wgpu::Buffer, Access)]) -> Module {
-    module_with(device, stage.name(), shader_source::<T>(stage.index()), bindings)
+    let source = crate::batch::shaders::complete(T::PRELUDE, stage.spec().files);
+    module_with(device, stage.name(), source, bindings)
 }
 
 /// The bind group of `buffers` (in `@binding` order) for `layout`.

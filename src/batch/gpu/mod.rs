@@ -3,37 +3,42 @@
 //! no readback in between. It computes in `f32` or, on adapters with float64, in `f64`
 //! ([`Precision`]); its CPU twin is the CPU pipeline in the same scalar (`batch::cpu`).
 
-mod bindings;
 mod buffers;
+mod cg;
+mod evaluate;
+mod integrate;
 mod kernels;
+mod metrics;
+mod neighbour_pairs;
 mod precision;
+mod readback;
+mod reduce;
 mod refinement;
+mod resolve;
 mod search;
+mod stage;
 mod tables;
 
-pub use bindings::{Access, Buf, STAGE_BINDINGS};
 pub use buffers::REFINEMENT_BYTES;
 pub use precision::GpuReal;
 pub use refinement::{double_single_works, double_single_works_in, Refinement, WIDE_DS};
 pub use search::GpuSearch;
+pub use stage::{Access, Buf, STAGES, STAGE_BINDINGS};
 pub use tables::*;
 
-use super::backend::{BatchBackend, CgReport, StageBuffers, ROBOT_RMP, SLOT};
+use super::backend::{BatchBackend, CgReport, SLOT};
 use super::layout::BatchLayout;
 use super::params::{Clock, RunParams};
-use super::report::{CopyTally, Tallies};
+use super::report::Tallies;
 use super::schedule::Pass;
 use crate::error::{Error, Result};
-use crate::gpu::{read_back, Gpu};
+use crate::gpu::Gpu;
 use crate::real::Precision;
 use crate::run::{Backend, Integrator};
 
-use bindings::Stage;
-use buffers::{collided_partners, rmp_entries, Buffers, PARTNERS};
-use kernels::{
-    bind_group, grid, kernels_of, module, neighbour_kernels_of, robot_workgroups, Counts, Kernel, Module, Repeat,
-    Threads, KERNEL_PASSES,
-};
+use buffers::{rmp_entries, Buffers};
+use kernels::{bind_group, grid, module, searches_before, Counts, Kernel, Module, Repeat, Threads, KERNEL_PASSES};
+use stage::Stage;
 
 /// The share of its room a copy's neighbour lists may fill before the room grows.
 const ROOM_FILLED: f64 = 0.85;
@@ -155,7 +160,7 @@ impl<T: GpuReal> GpuBatch<T> {
             });
         }
         let stages = Self::stages(device, &buffers, refinement, scope);
-        let (kernels, search_kernels) = Self::kernels(device, &stages, &buffers, refinement);
+        let (kernels, search_kernels) = Self::kernels(device, &stages, &buffers);
         if let Some(e) = pollster::block_on(errors.pop()) {
             return Err(Error::Gpu { message: format!("building the batched evaluator: {e}") });
         }
@@ -228,52 +233,33 @@ impl<T: GpuReal> GpuBatch<T> {
         Ok(limit)
     }
 
-    /// The stages `refinement` and `scope` use, built; `None` in the place of the others.
+    /// The stages `refinement` and `scope` use, built; `None` in the place of the others
+    /// ([`Stage::built`]).
     fn stages(device: &wgpu::Device, buffers: &Buffers, refinement: Refinement, scope: Scope) -> Vec<Option<Module>> {
-        let centralized = scope.centralized;
-        // Only the refinement in use is built (the float64 one would not compile elsewhere),
-        // the centralized solve's stages only for centralized runs, and the neighbour
-        // collision's stage only with one.
+        let search = buffers.search.is_some();
         Stage::ALL
             .iter()
-            .map(|&k| {
-                let refines = matches!(k, Stage::CgRefine | Stage::CgRefineDs);
-                let unused = (refines && refinement.stage() != Some(k))
-                    || (k.solves() && !centralized)
-                    || (k == Stage::Rk4 && !scope.rk4)
-                    || (k == Stage::NeighbourPairs && buffers.search.is_none());
-                (!unused).then(|| module::<T>(device, k, &buffers.bindings(k)))
-            })
+            .map(|&k| k.built(scope, refinement, search).then(|| module::<T>(device, k, &buffers.bindings(k))))
             .collect()
     }
 
-    /// Each pass's kernels (in [`KERNEL_PASSES`] order) on the built `stages`, and the
-    /// neighbour search's.
-    fn kernels(
-        device: &wgpu::Device,
-        stages: &[Option<Module>],
-        buffers: &Buffers,
-        refinement: Refinement,
-    ) -> (Vec<Vec<Kernel>>, Vec<Kernel>) {
-        let kernel = |stage: Stage, entry: &str, threads, repeat| {
-            let built = stages[stage.index()].as_ref().expect("the kernel's stage is built");
-            let pipeline = built.pipeline(device, entry);
-            Kernel { pipeline, bind_group: built.group.clone(), stage: Some(stage), threads, repeat }
-        };
+    /// Each pass's kernels (in [`KERNEL_PASSES`] order): those of the built `stages`, in
+    /// [`Stage::ALL`]'s order; and the neighbour search's.
+    fn kernels(device: &wgpu::Device, stages: &[Option<Module>], buffers: &Buffers) -> (Vec<Vec<Kernel>>, Vec<Kernel>) {
         let kernels = KERNEL_PASSES
             .iter()
             .map(|&pass| {
-                let own = kernels_of(pass, refinement)
-                    .into_iter()
-                    .filter(|(stage, ..)| stages[stage.index()].is_some())
-                    .map(|(index, entry, threads, repeat)| kernel(index, entry, threads, repeat));
-                if buffers.search.is_none() {
-                    return own.collect();
-                }
-                let before = neighbour_kernels_of(pass).1;
-                let before =
-                    before.iter().map(|&(entry, threads)| kernel(Stage::NeighbourPairs, entry, threads, Repeat::Once));
-                before.chain(own).collect()
+                let built = Stage::ALL.iter().zip(stages).filter_map(|(&k, m)| m.as_ref().map(|m| (k, m)));
+                let own = built
+                    .flat_map(|(k, m)| k.spec().kernels.iter().filter(move |s| s.pass == pass).map(move |s| (k, m, s)));
+                own.map(|(stage, built, spec)| Kernel {
+                    pipeline: built.pipeline(device, spec.entry),
+                    bind_group: built.group.clone(),
+                    stage: Some(stage),
+                    threads: spec.threads,
+                    repeat: spec.repeat,
+                })
+                .collect()
             })
             .collect();
         let search_kernels = buffers.search.iter().flat_map(|s| &s.kernels);
@@ -302,7 +288,7 @@ impl<T: GpuReal> GpuBatch<T> {
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("passes"), timestamp_writes: None });
             let max = self.gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
             for &p in passes {
-                let search = !searched && neighbour_kernels_of(p).0;
+                let search = !searched && searches_before(p);
                 let kernels = self.search_kernels.iter().filter(|_| search).chain(self.program(p));
                 searched = (searched || search) && !p.moves_robots();
                 for kernel in kernels {
@@ -395,27 +381,8 @@ impl<T: GpuReal> GpuBatch<T> {
     fn dispatches_per_step(&self) -> usize {
         Pass::step(self.run.integrator, self.run.framework, self.run.monitor)
             .iter()
-            .map(|&p| self.program(p).len() + if neighbour_kernels_of(p).0 { self.search_kernels.len() } else { 0 })
+            .map(|&p| self.program(p).len() + if searches_before(p) { self.search_kernels.len() } else { 0 })
             .sum()
-    }
-
-    fn read<V: bytemuck::Pod>(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<V>> {
-        read_back(&self.gpu.device, &self.gpu.queue, buffer, len)
-    }
-
-    /// The first `count` flags of a bit set (bit `k % 32` of word `k / 32` is flag `k`).
-    fn read_flags(&self, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<bool>> {
-        let words: Vec<u32> = self.read(buffer, count.div_ceil(32))?;
-        Ok((0..count).map(|k| words[k / 32] >> (k % 32) & 1 == 1).collect())
-    }
-
-    fn read_f64(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<f64>> {
-        Ok(self.read::<T>(buffer, len)?.into_iter().map(T::to_f64).collect())
-    }
-
-    fn write_reals(&self, buffer: &wgpu::Buffer, values: &[f64]) {
-        let values: Vec<T> = values.iter().map(|&v| T::of(v)).collect();
-        self.gpu.queue.write_buffer(buffer, 0, bytemuck::cast_slice(&values));
     }
 }
 
@@ -506,69 +473,11 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn cg(&mut self) -> Result<Vec<CgReport>> {
-        let Some(solve) = &self.buffers.solve else {
-            return Err(Error::Gpu { message: "this GPU pipeline was opened for the RMP-forest only".into() });
-        };
-        let scalars: Vec<CgScalars<T>> = self.read(&solve.scalars, self.counts.copies)?;
-        let epsilon = self.layout.evaluation_epsilon(T::default_epsilon().to_f64());
-        Ok(scalars
-            .iter()
-            .map(|s| {
-                let infinite = |v: T| if v >= T::max_value().expect("a float") { f64::INFINITY } else { v.to_f64() };
-                let converged = s.worst_converged != 0 || s.worst_bound == T::zero();
-                let (residual, condition) = (s.worst_residual.to_f64(), infinite(s.worst_condition));
-                CgReport::new(s.rounds, converged, residual, condition, s.worst_robot, epsilon)
-            })
-            .collect())
+        self.read_cg()
     }
 
     fn tallies(&mut self) -> Result<Tallies> {
-        let run: Vec<RunMetrics<T>> = self.read(&self.buffers.metrics.run, self.counts.copies)?;
-        let monitors: Vec<Monitor<T>> = self.read(&self.buffers.metrics.monitors, self.counts.copies)?;
-        // The jerk per copy and workgroup of 64 robots.
-        let jerk = self.read_f64(&self.buffers.metrics.jerk, self.counts.copies * robot_workgroups(&self.layout))?;
-        let goals = |buffer| -> Result<Vec<u32>> {
-            match self.counts.goals {
-                0 => Ok(vec![0; self.counts.copies * self.layout.unaries.len()]),
-                count => self.read(buffer, count),
-            }
-        };
-        let neighbours = self.buffers.search.is_some();
-        let partners: Vec<u32> = match neighbours {
-            true => self.read(&self.buffers.metrics.partners, self.counts.robots * (PARTNERS + 1))?,
-            false => Vec::new(),
-        };
-        let observed = |m: &RunMetrics<T>, step: u32| (m.observations > 0 && step != u32::MAX).then_some(step);
-        Ok(Tallies {
-            copies: (run.iter().zip(&monitors))
-                .map(|(m, monitor)| CopyTally {
-                    min_distance: m.min_distance.to_f64(),
-                    edge_max: m.edge_max.to_f64(),
-                    edge_sum: m.edge_sum.to_f64(),
-                    edge_final: m.edge_final.to_f64(),
-                    observations: m.observations,
-                    neighbours_most: m.neighbours_most,
-                    neighbours_total: m.neighbours_total[0] as f64 + m.neighbours_total[1] as f64 * 2f64.powi(32),
-                    first_collision: observed(m, m.first_collision),
-                    goals_reached: observed(m, m.goals_reached),
-                    lyapunov_initial: (monitor.count > 0).then_some(monitor.initial.to_f64()),
-                    lyapunov_max_increase: (monitor.count > 1).then_some(monitor.max_increase.to_f64()),
-                })
-                .collect(),
-            collided: self
-                .read_flags(&self.buffers.metrics.collided, self.counts.copies * self.layout.leaves_per_copy())?,
-            neighbour_collisions: match neighbours {
-                true => (0..self.counts.copies)
-                    .map(|b| collided_partners(&partners, b, self.layout.robots))
-                    .collect::<Result<_>>()?,
-                false => Vec::new(),
-            },
-            neighbours,
-            jerk,
-            limited: self.read_flags(&self.buffers.state.limited, self.counts.robots)?,
-            advances: goals(&self.buffers.goals.advances)?,
-            cycles: goals(&self.buffers.goals.cycle_current)?,
-        })
+        self.read_tallies()
     }
 
     /// An error where a copy's lists have run out of room; otherwise, where the last search
@@ -591,34 +500,5 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
 
     fn memory_bytes(&self) -> usize {
         self.buffers.bytes()
-    }
-}
-
-impl<T: GpuReal> StageBuffers for GpuBatch<T> {
-    fn slots(&mut self) -> Result<Vec<f64>> {
-        self.read_f64(&self.buffers.state.slots, self.counts.slots * SLOT)
-    }
-
-    fn set_slots(&mut self, slots: &[f64]) -> Result<()> {
-        self.write_reals(&self.buffers.state.slots, slots);
-        Ok(())
-    }
-
-    fn rmps(&mut self) -> Result<Vec<f64>> {
-        let entries = rmp_entries(self.layout.dim);
-        let packed = self.read_f64(&self.buffers.state.rmps, self.counts.robots * entries.len())?;
-        let mut flat = vec![0.0; self.counts.robots * ROBOT_RMP];
-        for (robot, packed) in flat.chunks_exact_mut(ROBOT_RMP).zip(packed.chunks_exact(entries.len())) {
-            entries.iter().zip(packed).for_each(|(&e, &v)| robot[e] = v);
-        }
-        Ok(flat)
-    }
-
-    fn set_rmps(&mut self, rmps: &[f64]) -> Result<()> {
-        let entries = rmp_entries(self.layout.dim);
-        let packed: Vec<f64> =
-            rmps.chunks_exact(ROBOT_RMP).flat_map(|robot| entries.iter().map(|&e| robot[e])).collect();
-        self.write_reals(&self.buffers.state.rmps, &packed);
-        Ok(())
     }
 }

@@ -1,8 +1,8 @@
 //! How a float32 pipeline refines its centralized solve (SPEC §4.1): in float64, or in
 //! double-single where the adapter's arithmetic passes a check.
 
-use super::bindings::Stage;
 use super::precision::GpuReal;
+use super::stage::Stage;
 use crate::error::Result;
 use crate::gpu::Gpu;
 
