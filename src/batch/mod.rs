@@ -26,11 +26,12 @@ mod report;
 mod run_loop;
 mod schedule;
 pub mod shaders;
+mod simulate;
 
 pub use crate::real::Precision;
 pub use backend::{
-    accelerations, check, copy_metrics, failures, simulate, simulate_keeping, solve, BatchBackend, CgReport,
-    InspectableBackend, SolveQuality, StageBuffers, ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
+    accelerations, check, failures, solve, BatchBackend, CgReport, InspectableBackend, SolveQuality, StageBuffers,
+    ERROR_BOUND_MAX, ROBOT_RMP, SLOT,
 };
 pub use gpu::STAGES;
 pub use lanczos::{condition, LANCZOS_ROUNDS};
@@ -40,6 +41,7 @@ pub use params::{Clock, RunParams, CG_MAX_ROUNDS, REFINEMENTS};
 pub use report::{CopyReport, CopyTally, Tallies};
 pub use run_loop::{BatchRun, CopyAt, Finished, Readback};
 pub use schedule::Pass;
+pub use simulate::{copy_metrics, simulate, simulate_keeping};
 
 /// The complete WGSL of stage `index` in the scalar `T` ([`shaders::complete`]).
 pub fn shader_source<T: gpu::GpuReal>(index: usize) -> String {

@@ -4,7 +4,8 @@
 use super::kernels::{robot_workgroups, Counts};
 use super::precision::GpuReal;
 use super::search::GpuSearch;
-use super::stage::{Access, Buf, Stage, STAGE_BINDINGS};
+use super::spec::{Access, Buf};
+use super::stage::{Stage, STAGE_BINDINGS};
 use super::tables::*;
 use super::Scope;
 use crate::batch::backend::SLOT;

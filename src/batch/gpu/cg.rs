@@ -4,8 +4,7 @@
 //! estimate (SPEC §4), a workgroup per copy; in float32, refined in float64 or double-single
 //! (SPEC §4.1). A pipeline builds one of the three stages (`Stage::built`).
 
-use super::kernels::{Repeat, Threads};
-use super::stage::{Access, Buf, StageKernel, StageSpec};
+use super::spec::{Access, Buf, Repeat, StageKernel, StageSpec, Threads};
 use crate::batch::schedule::Pass;
 
 /// The centralized solve's bindings (`shaders/cg.wgsl`), then `extra` ones of a refinement.

@@ -1,8 +1,7 @@
 //! Stage 1 on the GPU (`shaders/evaluate.wgsl`; CPU twin: `cpu/evaluate.rs`): every pair
 //! leaf, pulled back into its slot, with its energy.
 
-use super::kernels::Threads;
-use super::stage::{Access, Buf, StageKernel, StageSpec};
+use super::spec::{Access, Buf, StageKernel, StageSpec, Threads};
 use crate::batch::schedule::Pass;
 
 /// The evaluation: a thread per pair slot.

@@ -3,8 +3,7 @@
 //! own stage so that an Euler pipeline holds none of its buffers (`shaders/rk4.wgsl`); a
 //! thread per robot, or per unary leaf for the goals.
 
-use super::kernels::Threads;
-use super::stage::{Access, Buf, StageKernel, StageSpec};
+use super::spec::{Access, Buf, StageKernel, StageSpec, Threads};
 use crate::batch::schedule::Pass;
 
 /// Semi-implicit Euler and the cycling goals.

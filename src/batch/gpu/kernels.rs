@@ -3,41 +3,10 @@
 //! modules, layouts and bind groups they run with.
 
 use super::precision::GpuReal;
-use super::stage::{Access, Stage};
+use super::spec::{Access, Repeat, Threads};
+use super::stage::Stage;
 use crate::batch::layout::BatchLayout;
 use crate::batch::schedule::Pass;
-
-/// How many threads a kernel runs.
-#[derive(Clone, Copy)]
-pub(super) enum Threads {
-    Slots,
-    Robots,
-    Goals,
-    /// One workgroup per batch copy.
-    Copies,
-    /// One thread per copy and preconditioner group.
-    Groups,
-    /// One workgroup per 64 robots of one copy (none spans two).
-    RobotsByCopy,
-    /// A segment of [`copy_lanes`] threads per copy, as many in a workgroup as fit.
-    CopySegments,
-    /// A segment of [`copy_lanes`] threads per copy, or per 64 robots of one.
-    RobotSegments,
-    /// The neighbour search's own grid.
-    Grid([u32; 3]),
-}
-
-/// How often a kernel runs in its pass.
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(super) enum Repeat {
-    Once,
-    /// Once per slice of a centralized solve's rounds (`rounds` in cg.wgsl).
-    Rounds,
-    /// Once per correction of a refined solve.
-    PerCorrection,
-    /// Once per slice of rounds of each correction.
-    RoundsPerCorrection,
-}
 
 /// One entry point with its bind group.
 pub(super) struct Kernel {

@@ -2,8 +2,7 @@
 //! observation's closest approach, collisions, edge errors and goals, the jerk, and the
 //! Lyapunov monitor (SPEC §6), a segment of threads per copy.
 
-use super::kernels::Threads;
-use super::stage::{Access, Buf, StageKernel, StageSpec};
+use super::spec::{Access, Buf, StageKernel, StageSpec, Threads};
 use crate::batch::schedule::Pass;
 
 /// The metrics: observe, observe_jerk, monitor.

@@ -16,6 +16,7 @@ mod reduce;
 mod refinement;
 mod resolve;
 mod search;
+mod spec;
 mod stage;
 mod tables;
 
@@ -23,7 +24,8 @@ pub use buffers::REFINEMENT_BYTES;
 pub use precision::GpuReal;
 pub use refinement::{double_single_works, double_single_works_in, Refinement, WIDE_DS};
 pub use search::GpuSearch;
-pub use stage::{Access, Buf, STAGES, STAGE_BINDINGS};
+pub use spec::{Access, Buf};
+pub use stage::{STAGES, STAGE_BINDINGS};
 pub use tables::*;
 
 use super::backend::{BatchBackend, CgReport, SLOT};
@@ -37,7 +39,8 @@ use crate::real::Precision;
 use crate::run::{Backend, Integrator};
 
 use buffers::{rmp_entries, Buffers};
-use kernels::{bind_group, grid, module, searches_before, Counts, Kernel, Module, Repeat, Threads, KERNEL_PASSES};
+use kernels::{bind_group, grid, module, searches_before, Counts, Kernel, Module, KERNEL_PASSES};
+use spec::{Repeat, Threads};
 use stage::Stage;
 
 /// The share of its room a copy's neighbour lists may fill before the room grows.

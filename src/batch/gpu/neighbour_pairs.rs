@@ -3,8 +3,7 @@
 //! within the cutoff and its partners inside the safety distance, over its neighbour list, a
 //! workgroup per 64 robots of one copy; the metrics' observation reads them.
 
-use super::kernels::Threads;
-use super::stage::{Access, Buf, StageKernel, StageSpec};
+use super::spec::{Access, Buf, StageKernel, StageSpec, Threads};
 use crate::batch::schedule::Pass;
 
 /// The neighbour pairs' observation.

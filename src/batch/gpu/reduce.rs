@@ -2,8 +2,7 @@
 //! its RMP over its CSR range in a fixed order (its pair slots, its unary leaves evaluated
 //! there), then its pairs of a neighbour collision over its neighbour list (SPEC §3.2.1).
 
-use super::kernels::Threads;
-use super::stage::{Access, Buf, StageKernel, StageSpec};
+use super::spec::{Access, Buf, StageKernel, StageSpec, Threads};
 use crate::batch::schedule::Pass;
 
 /// The reduction: a thread per robot.

@@ -2,7 +2,6 @@
 //! double-single where the adapter's arithmetic passes a check.
 
 use super::precision::GpuReal;
-use super::stage::Stage;
 use crate::error::Result;
 use crate::gpu::Gpu;
 
@@ -88,15 +87,4 @@ pub fn double_single_works_in(gpu: &Gpu, wide_ds: &str) -> Result<bool> {
         let root = close(wide(got[12], got[13]), x.abs().sqrt(), x.abs().sqrt());
         exact_product && exact_sum && add && mul && root
     }))
-}
-
-impl Refinement {
-    /// The refinement's stage, if any.
-    pub(super) fn stage(self) -> Option<Stage> {
-        match self {
-            Refinement::None => None,
-            Refinement::Float64 => Some(Stage::CgRefine),
-            Refinement::DoubleSingle => Some(Stage::CgRefineDs),
-        }
-    }
 }

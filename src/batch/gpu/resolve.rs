@@ -1,8 +1,7 @@
 //! Stage 3 of the RMP-forest on the GPU (`shaders/resolve.wgsl`; CPU twin: `cpu/resolve.rs`):
 //! one `d×d` solve per robot (SPEC §5), a singular metric flagged.
 
-use super::kernels::Threads;
-use super::stage::{Access, Buf, StageKernel, StageSpec};
+use super::spec::{Access, Buf, StageKernel, StageSpec, Threads};
 use crate::batch::schedule::Pass;
 
 /// The forest's resolve: a thread per robot.

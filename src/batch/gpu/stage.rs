@@ -1,12 +1,10 @@
-//! The pipeline's stages: each is a shader module, described once in its own file (its entry
-//! files, which import what they use, its buffers in `@binding` order, and its kernels in the
-//! passes they run in); which stages a pipeline builds; the buffers they bind ([`Buf`], named as
-//! in their WGSL; a test checks every stage's against its shader with naga).
+//! The pipeline's stages: each is a shader module, described once in its own file (a
+//! [`StageSpec`]); which stages a pipeline builds; every stage's entry files and bindings in
+//! one table each (a test checks the bindings against the shaders with naga).
 
-use super::kernels::{Repeat, Threads};
 use super::refinement::Refinement;
+use super::spec::{Access, Buf, StageSpec};
 use super::{cg, evaluate, integrate, metrics, neighbour_pairs, reduce, resolve, Scope};
-use crate::batch::schedule::Pass;
 
 /// A stage of the pipeline: a shader module with its bindings and kernels ([`StageSpec`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -27,33 +25,6 @@ pub(super) enum Stage {
     /// The neighbour collision's observation (before the metrics', which read it).
     NeighbourPairs,
     Metrics,
-}
-
-/// What a stage is: its module's files and bindings, and its kernels.
-pub(super) struct StageSpec {
-    /// Its name (`STAGES`, labels).
-    pub(super) name: &'static str,
-    /// Its entry files in `shaders/` (without `.wgsl`), which import what they use.
-    pub(super) files: &'static [&'static str],
-    /// Its buffers in `@binding` order.
-    pub(super) bindings: &'static [(Buf, Access)],
-    /// Its kernels, in the order they are dispatched within their passes.
-    pub(super) kernels: &'static [StageKernel],
-}
-
-/// An entry point of a stage: the pass it runs in, its threads and how often it runs there.
-pub(super) struct StageKernel {
-    pub(super) pass: Pass,
-    pub(super) entry: &'static str,
-    pub(super) threads: Threads,
-    pub(super) repeat: Repeat,
-}
-
-impl StageKernel {
-    /// `entry` run once in `pass` over `threads`.
-    pub(super) const fn once(pass: Pass, entry: &'static str, threads: Threads) -> Self {
-        Self { pass, entry, threads, repeat: Repeat::Once }
-    }
 }
 
 impl Stage {
@@ -97,87 +68,14 @@ impl Stage {
     /// one.
     pub(super) fn built(self, scope: Scope, refinement: Refinement, search: bool) -> bool {
         match self {
-            Stage::Cg => scope.centralized && refinement.stage().is_none(),
-            Stage::CgRefine | Stage::CgRefineDs => scope.centralized && refinement.stage() == Some(self),
+            Stage::Cg => scope.centralized && refinement == Refinement::None,
+            Stage::CgRefine => scope.centralized && refinement == Refinement::Float64,
+            Stage::CgRefineDs => scope.centralized && refinement == Refinement::DoubleSingle,
             Stage::Rk4 => scope.rk4,
             Stage::NeighbourPairs => search,
             _ => true,
         }
     }
-}
-
-/// The buffers the stages bind, each by the name its WGSL variable has (`name`).
-macro_rules! buffer_names {
-    ($($buffer:ident = $name:literal,)*) => {
-        /// A buffer a stage binds (`Buffers::named` finds it in its group).
-        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-        pub enum Buf {
-            $(#[doc = concat!("`", $name, "`")] $buffer,)*
-        }
-
-        impl Buf {
-            /// The WGSL variable's name.
-            pub fn name(self) -> &'static str {
-                match self {
-                    $(Buf::$buffer => $name,)*
-                }
-            }
-        }
-    };
-}
-
-buffer_names! {
-    Params = "params",
-    Clock = "clock",
-    Pairs = "pairs",
-    Unaries = "unaries",
-    UnaryParams = "unary_params",
-    UnaryCenters = "unary_centers",
-    CyclePoints = "cycle_points",
-    CycleCurrent = "cycle_current",
-    Offsets = "offsets",
-    Entries = "entries",
-    Positions = "positions",
-    Velocities = "velocities",
-    Slots = "slots",
-    Rmps = "rmps",
-    Accelerations = "accelerations",
-    Singular = "singular",
-    Start = "start",
-    Sums = "sums",
-    Limited = "limited",
-    Arrived = "arrived",
-    Advances = "advances",
-    Run = "run",
-    Collided = "collided",
-    Previous = "previous",
-    Jerk = "jerk",
-    Vectors = "vectors",
-    Refined = "refined",
-    Refinement = "refinement",
-    Scalars = "scalars",
-    Coefficients = "coefficients",
-    Grouping = "grouping",
-    Factors = "factors",
-    Knots = "knots",
-    Energies = "energies",
-    Monitors = "monitors",
-    Lists = "lists",
-    ListStarts = "list_starts",
-    Closest = "closest",
-    Counted = "counted",
-    Partners = "partners",
-}
-
-/// How a shader binds a buffer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Access {
-    /// `var<uniform>`.
-    Uniform,
-    /// `var<storage, read>`.
-    Read,
-    /// `var<storage, read_write>`.
-    Write,
 }
 
 /// Every stage's spec, in [`Stage::ALL`]'s order.
