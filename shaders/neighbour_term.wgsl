@@ -1,12 +1,12 @@
 // One pair of the neighbour collision (SPEC §3.2.1) as one of its robots sees it, for the
 // stages that bind `params`, `pairs` (the neighbour collision's leaf after the listed pairs),
-// `positions`, `velocities`, and the search's `lists` ([B][capacity]) and `list_starts`
-// ([B][N + 1]: robot i's list spans [list_starts[i], list_starts[i + 1]) of its copy's).
+// `positions` and `velocities`; robot i's list is neighbour_lists.wgsl's.
 // The pair's geometry is the lower-numbered robot's, mirrored for the other (n → −n, ṙ → −ṙ),
 // so both ends of a pair see the same bits. The caller loads the leaf, robot i's state and
 // its list's start once for all its neighbours (llvmpipe does not hoist them out of the loop);
 // the neighbour's state is read by robot_state.wgsl.
 // CPU twin: `contribution` in src/batch/cpu/neighbours.rs.
+#import neighbour_lists
 #import pair
 #import pair_leaf
 #import robot_state
@@ -20,18 +20,6 @@ struct NeighbourTerm {
     mu: real,
     n: vec3<real>,
     energy: real,
-}
-
-// Robot i's neighbours in copy b: its list's entries, none where its copy's lists ran out of
-// room (the search's overflow, an error).
-fn neighbour_count(b: u32, i: u32) -> u32 {
-    let k = b * (params.robots + 1u) + i;
-    return select(0u, list_starts[k + 1u] - list_starts[k], list_starts[k + 1u] <= params.capacity);
-}
-
-// Where robot i's list starts in copy b's lists (entry e is e after it).
-fn neighbour_list(b: u32, i: u32) -> u32 {
-    return b * params.capacity + list_starts[b * (params.robots + 1u) + i];
 }
 
 // What robot i's loop over its neighbour pairs in copy b needs, loaded once: the collision
@@ -50,7 +38,7 @@ fn neighbourhood(b: u32, i: u32, x: vec3<real>, v: vec3<real>) -> Neighbourhood 
 
 // Robot i's term of the e-th pair of its neighbourhood.
 fn neighbour_term_at(n: Neighbourhood, b: u32, i: u32, e: u32, forest: bool) -> NeighbourTerm {
-    return neighbour_term(n.leaf, b, i, n.x, n.v, lists[n.list + e], forest);
+    return neighbour_term(n.leaf, b, i, n.x, n.v, neighbour_entry(n.list + e), forest);
 }
 
 // Robot i's term of its pair with neighbour j, i at xi with velocity vi.

@@ -45,5 +45,5 @@ pub use simulate::{copy_metrics, simulate, simulate_keeping};
 
 /// The complete WGSL of stage `index` in the scalar `T` ([`shaders::complete`]).
 pub fn shader_source<T: gpu::GpuReal>(index: usize) -> String {
-    shaders::complete(T::PRELUDE, STAGES[index].1)
+    shaders::complete(T::PRELUDE, STAGES[index].1, &[])
 }

@@ -1,7 +1,7 @@
 //! The GPU pipeline's device buffers, each created once for a layout, found by the name a
 //! shader binds them as.
 
-use super::kernels::{robot_workgroups, Counts};
+use super::kernels::{robot_workgroups, Binding, Counts};
 use super::precision::GpuReal;
 use super::search::GpuSearch;
 use super::spec::{Access, Buf};
@@ -32,12 +32,13 @@ pub(super) struct Buffers {
     /// The centralized solve's, for a pipeline that runs it.
     pub(super) solve: Option<Solve>,
     pub(super) metrics: Metrics,
-    /// The neighbour search, with a neighbour collision.
+    /// The neighbour search, with a neighbour collision (without one, the stages are built
+    /// with [`NO_LISTS`] and bind no lists).
     pub(super) search: Option<GpuSearch>,
-    /// A word bound as the lists and list starts without a search (the reduction and the
-    /// solve read a neighbour collision's lists where the layout has one).
-    no_lists: wgpu::Buffer,
 }
+
+/// The stand-in of the file that reads the neighbour lists, for a pipeline without a search.
+pub(super) const NO_LISTS: &[(&str, &str)] = &[("neighbour_lists", "no_neighbour_lists")];
 
 /// The layout's tables: its leaves, their CSR ranges and the bumps' knots (never written).
 pub(super) struct Tables {
@@ -157,7 +158,6 @@ impl Buffers {
             solve: scope.centralized.then(|| Solve::new::<T>(device, layout)),
             metrics: Metrics::new::<T>(device, layout),
             search,
-            no_lists: storage_buffer(device, "no neighbours", &[0u32]),
         })
     }
 
@@ -165,7 +165,6 @@ impl Buffers {
     pub(super) fn named(&self, buffer: Buf) -> Option<&wgpu::Buffer> {
         use Buf::*;
         let (t, s, g, m) = (&self.tables, &self.state, &self.goals, &self.metrics);
-        let lists = |list: fn(&GpuSearch) -> &wgpu::Buffer| self.search.as_ref().map_or(&self.no_lists, list);
         Some(match buffer {
             Pairs => &t.pairs,
             Unaries => &t.unaries,
@@ -205,18 +204,36 @@ impl Buffers {
             Closest => &m.closest,
             Counted => &m.counted,
             Partners => &m.partners,
-            Lists => lists(GpuSearch::lists),
-            ListStarts => lists(GpuSearch::list_starts),
+            Lists => self.search.as_ref()?.lists(),
+            ListStarts => self.search.as_ref()?.list_starts(),
         })
     }
 
-    /// `stage`'s buffers in `@binding` order (a stage is built only where its groups are).
-    pub(super) fn bindings(&self, stage: Stage) -> Vec<(&wgpu::Buffer, Access)> {
-        let bound = |&(buffer, access): &(Buf, Access)| {
+    /// `stage`'s buffers with their `@binding` numbers: every one it declares, but for the
+    /// neighbour lists without a search (its files' stand-in reads none, [`NO_LISTS`]); a
+    /// stage is built only where its groups are.
+    pub(super) fn bindings(&self, stage: Stage) -> Vec<Binding<'_>> {
+        let unlisted = |b: &Buf| self.search.is_none() && matches!(b, Buf::Lists | Buf::ListStarts);
+        let bound = stage.bindings().iter().enumerate().filter(|(_, (b, _))| !unlisted(b));
+        let held = |(k, &(buffer, access)): (usize, &(Buf, Access))| {
             let held = self.named(buffer);
-            (held.unwrap_or_else(|| panic!("{} is built without its `{}`", stage.name(), buffer.name())), access)
+            (
+                k as u32,
+                held.unwrap_or_else(|| panic!("{} is built without its `{}`", stage.name(), buffer.name())),
+                access,
+            )
         };
-        stage.bindings().iter().map(bound).collect()
+        bound.map(held).collect()
+    }
+
+    /// The stand-ins of a stage's files for what the pipeline lacks ([`NO_LISTS`] without a
+    /// search).
+    pub(super) fn stand_ins(&self) -> &'static [(&'static str, &'static str)] {
+        if self.search.is_none() {
+            NO_LISTS
+        } else {
+            &[]
+        }
     }
 
     /// Every buffer the stages bind, once each, and its name (the lists and list starts only

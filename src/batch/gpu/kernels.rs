@@ -66,35 +66,39 @@ impl Module {
     }
 }
 
-/// One stage's shader module (in the scalar `T`) and layouts, with its bind group.
-pub(super) fn module<T: GpuReal>(device: &wgpu::Device, stage: Stage, bindings: &[(&wgpu::Buffer, Access)]) -> Module {
-    let source = crate::batch::shaders::complete(T::PRELUDE, stage.spec().files);
+/// A buffer bound at a `@binding` number, and how.
+pub(super) type Binding<'a> = (u32, &'a wgpu::Buffer, Access);
+
+/// One stage's shader module (in the scalar `T`, with `stand_ins` for files whose buffers the
+/// pipeline lacks: [`crate::batch::shaders::assemble_with`]) and layouts, with its bind group.
+pub(super) fn module<T: GpuReal>(
+    device: &wgpu::Device,
+    stage: Stage,
+    bindings: &[Binding],
+    stand_ins: &[(&str, &str)],
+) -> Module {
+    let source = crate::batch::shaders::complete(T::PRELUDE, stage.spec().files, stand_ins);
     module_with(device, stage.name(), source, bindings)
 }
 
-/// The bind group of `buffers` (in `@binding` order) for `layout`.
+/// The bind group of `bindings` for `layout`.
 pub(super) fn bind_group(
     device: &wgpu::Device,
     name: &str,
     layout: &wgpu::BindGroupLayout,
-    buffers: &[&wgpu::Buffer],
+    bindings: &[Binding],
 ) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry> = buffers
+    let entries: Vec<wgpu::BindGroupEntry> = bindings
         .iter()
-        .enumerate()
-        .map(|(b, buffer)| wgpu::BindGroupEntry { binding: b as u32, resource: buffer.as_entire_binding() })
+        .map(|&(binding, buffer, _)| wgpu::BindGroupEntry { binding, resource: buffer.as_entire_binding() })
         .collect();
     device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(name), layout, entries: &entries })
 }
 
-/// The shader module `name` of WGSL `source`, with layouts and a bind group for `bindings` in
-/// `@binding` order (every entry point of the module may use any of them).
-pub(super) fn module_with(
-    device: &wgpu::Device,
-    name: &str,
-    source: String,
-    bindings: &[(&wgpu::Buffer, Access)],
-) -> Module {
+/// The shader module `name` of WGSL `source`, with layouts and a bind group for `bindings`
+/// (every entry point of the module may use any of them; those it declares but the pipeline
+/// does not bind it must not use).
+pub(super) fn module_with(device: &wgpu::Device, name: &str, source: String, bindings: &[Binding]) -> Module {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(name),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -106,18 +110,16 @@ pub(super) fn module_with(
     };
     let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
         .iter()
-        .enumerate()
-        .map(|(b, (_, access))| wgpu::BindGroupLayoutEntry {
-            binding: b as u32,
+        .map(|&(binding, _, access)| wgpu::BindGroupLayoutEntry {
+            binding,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty: ty(*access), has_dynamic_offset: false, min_binding_size: None },
+            ty: wgpu::BindingType::Buffer { ty: ty(access), has_dynamic_offset: false, min_binding_size: None },
             count: None,
         })
         .collect();
     let bind_layout =
         device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
-    let buffers: Vec<&wgpu::Buffer> = bindings.iter().map(|(buffer, _)| *buffer).collect();
-    let group = bind_group(device, name, &bind_layout, &buffers);
+    let group = bind_group(device, name, &bind_layout, bindings);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(name),
         bind_group_layouts: &[Some(&bind_layout)],

@@ -242,7 +242,10 @@ impl<T: GpuReal> GpuBatch<T> {
         let search = buffers.search.is_some();
         Stage::ALL
             .iter()
-            .map(|&k| k.built(scope, refinement, search).then(|| module::<T>(device, k, &buffers.bindings(k))))
+            .map(|&k| {
+                k.built(scope, refinement, search)
+                    .then(|| module::<T>(device, k, &buffers.bindings(k), buffers.stand_ins()))
+            })
             .collect()
     }
 
@@ -330,8 +333,7 @@ impl<T: GpuReal> GpuBatch<T> {
         for (&k, built) in Stage::ALL.iter().zip(self.stages.iter_mut()) {
             let binds_lists = k.bindings().iter().any(|&(buffer, _)| buffer == Buf::Lists);
             if let (Some(built), true) = (built, binds_lists) {
-                let buffers: Vec<&wgpu::Buffer> = self.buffers.bindings(k).into_iter().map(|(b, _)| b).collect();
-                built.group = bind_group(&self.gpu.device, k.name(), &built.bind_layout, &buffers);
+                built.group = bind_group(&self.gpu.device, k.name(), &built.bind_layout, &self.buffers.bindings(k));
             }
         }
         for kernel in self.kernels.iter_mut().flatten() {

@@ -8,11 +8,18 @@ use crate::batch::shaders;
 use bytemuck::{Pod, Zeroable};
 use nalgebra::DVector;
 
+use super::kernels::Binding;
 use super::{Access, GpuReal};
 use crate::batch::BatchLayout;
 use crate::error::{Error, Result};
 use crate::gpu::{read_back, storage_buffer, uniform_buffer, Gpu};
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
+
+/// How the search's module binds its `k`-th buffer: the parameters, then the positions, then
+/// what it writes.
+fn bound_as(k: usize) -> Access {
+    [Access::Uniform, Access::Read].get(k).copied().unwrap_or(Access::Write)
+}
 
 /// Buckets one `scan_blocks` workgroup scans (twin: `SCAN_BLOCK`).
 const SCAN_BLOCK: usize = 1024;
@@ -128,11 +135,10 @@ impl GpuSearch {
         let lists = storage_buffer(device, "neighbour lists", &zeros(batch * capacity));
         let list_starts = storage_buffer(device, "neighbour list starts", &zeros(batch * (robots + 1)));
         let totals = storage_buffer(device, "neighbour totals", &zeros(3 * batch));
-        let source = shaders::complete(T::PRELUDE, &["neighbours"]);
+        let source = shaders::complete(T::PRELUDE, &["neighbours"], &[]);
         let bound =
             vec![uniform.clone(), positions.clone(), counts, block_sums, sorted, lists, list_starts, totals.clone()];
-        let access = |k: usize| [Access::Uniform, Access::Read].get(k).copied().unwrap_or(Access::Write);
-        let bindings: Vec<(&wgpu::Buffer, Access)> = bound.iter().enumerate().map(|(k, b)| (b, access(k))).collect();
+        let bindings: Vec<Binding> = bound.iter().enumerate().map(|(k, b)| (k as u32, b, bound_as(k))).collect();
         let stage = super::kernels::module_with(device, "neighbours", source, &bindings);
         let max = gpu.limits.max_compute_workgroups_per_dimension.max(1) as usize;
         let groups = |threads: usize| {
@@ -195,8 +201,8 @@ impl GpuSearch {
         self.params.capacity = capacity as u32;
         gpu.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&in_scalar::<T>(self.params)));
         self.bound[LISTS] = storage_buffer(&gpu.device, "neighbour lists", &vec![0u32; self.batch * capacity]);
-        let buffers: Vec<&wgpu::Buffer> = self.bound.iter().collect();
-        let group = super::kernels::bind_group(&gpu.device, "neighbours", &self.bind_layout, &buffers);
+        let bindings: Vec<Binding> = self.bound.iter().enumerate().map(|(k, b)| (k as u32, b, bound_as(k))).collect();
+        let group = super::kernels::bind_group(&gpu.device, "neighbours", &self.bind_layout, &bindings);
         self.kernels.iter_mut().for_each(|k| k.1 = group.clone());
     }
 
