@@ -209,3 +209,40 @@ fn cutoff_and_taper_errors_name_the_key_and_line() {
         .unwrap();
     assert!((taper.end - 4.0).abs() < 1e-15 && (taper.width - 1.25).abs() < 1e-15, "{taper:?}");
 }
+
+#[test]
+fn radii_errors_name_the_key_and_line() {
+    let collision = |d: &str, extra: &str| {
+        format!(
+            "\n[[collision]]\npairs = \"all\"\nsafety_distance = {d}\nalpha = 0.0\nepsilon = 0.1\neta = 0.1\n{extra}"
+        )
+    };
+    let sized = "\n[[robot]]\nposition = [0.0, 0.0]\nradius = 0.1\n\n[[robot]]\nposition = [1.0, 0.0]\n";
+    // The second robot has no radius.
+    assert_names(
+        &format!("{HEAD}{sized}{DAMPERS}{}", collision("\"radii\"", "")),
+        "safety_distance",
+        &["robot 1", "`radius`"],
+    );
+    // One safety distance for a neighbour search.
+    let cutoff = collision("\"radii\"", "cutoff = 1.0\n");
+    assert_names(
+        &format!("{HEAD}{sized}{DAMPERS}{cutoff}"),
+        "safety_distance",
+        &["listed pairs", "one safety distance"],
+    );
+    // Neither a number nor "radii".
+    assert_names(
+        &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{}", collision("\"radius\"", "")),
+        "safety_distance",
+        &["\"radii\"", "\"radius\""],
+    );
+    assert_names(
+        &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{}", collision("-0.2", "")),
+        "safety_distance",
+        &["greater than 0", "-0.2"],
+    );
+    // A radius of at most 0.
+    let flat = "\n[[robot]]\nposition = [0.0, 0.0]\nradius = 0.0\n";
+    assert_names(&format!("{HEAD}{flat}{DAMPERS}"), "radius", &["greater than 0"]);
+}

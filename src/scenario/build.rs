@@ -7,7 +7,7 @@ use nalgebra::DVector;
 use toml::Spanned;
 
 use super::context::Context;
-use super::schema::{File, GoalSpec, Kind, PotentialKind, Selection};
+use super::schema::{CollisionSpec, File, GoalSpec, Kind, PotentialKind, SafetyDistance, Selection};
 use super::{Controller, Scenario};
 use crate::error::{Error, Result};
 use crate::goal::Goal;
@@ -161,28 +161,66 @@ fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
     let n = team.robots();
     for c in &file.collision {
         let c = c.get_ref();
-        let taper = ctx.taper(&c.cutoff, &c.taper, c.safety_distance.0, "safety_distance")?;
-        let leaf = Collision { taper, ..Collision::new(c.alpha.0, c.epsilon.0, c.eta.0) };
+        let leaf = |d: f64, what: &str| {
+            let taper = ctx.taper(&c.cutoff, &c.taper, d, what)?;
+            Ok::<_, Error>(Collision { taper, ..Collision::new(c.alpha.0, c.epsilon.0, c.eta.0) })
+        };
+        let within_cutoff = matches!(c.pairs.get_ref(), Selection::All) && c.cutoff.is_some();
         let pairs = match c.pairs.get_ref() {
             // All pairs within a cutoff: found by a neighbour search at every state.
-            Selection::All if taper.is_some() => {
-                team.set_neighbour_collision(NeighbourCollision::new(c.safety_distance.0, leaf)?).map_err(|_| {
-                    ctx.error(
-                        &c.pairs.span(),
-                        "pairs",
-                        "a second table of all pairs within a cutoff: merge them into one",
-                    )
-                })?;
+            Selection::All if within_cutoff => {
+                let SafetyDistance::Given(d) = *c.safety_distance.get_ref() else {
+                    return Err(ctx.error(
+                        &c.safety_distance.span(),
+                        "safety_distance",
+                        "\"radii\" needs listed pairs (or \"all\" without a cutoff): a collision on all pairs within a cutoff has one safety distance",
+                    ));
+                };
+                team.set_neighbour_collision(NeighbourCollision::new(d, leaf(d, "safety_distance")?)?).map_err(
+                    |_| {
+                        ctx.error(
+                            &c.pairs.span(),
+                            "pairs",
+                            "a second table of all pairs within a cutoff: merge them into one",
+                        )
+                    },
+                )?;
                 continue;
             }
             Selection::All => (0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).collect(),
             Selection::List(list) => ctx.pairs(list, &c.pairs.span(), "pairs", n)?,
         };
+        let given = match *c.safety_distance.get_ref() {
+            SafetyDistance::Given(d) => Some((d, leaf(d, "safety_distance")?)),
+            SafetyDistance::Radii => None,
+        };
         for pair in pairs {
-            team.push(Subtask::Collision { pair, safety_distance: c.safety_distance.0, leaf })?;
+            let (safety_distance, leaf) = match given {
+                Some(given) => given,
+                None => {
+                    let d = pair_radii(ctx, file, c, pair)?;
+                    (d, leaf(d, &format!("the radii of robots {} and {}, summed,", pair[0], pair[1]))?)
+                }
+            };
+            team.push(Subtask::Collision { pair, safety_distance, leaf })?;
         }
     }
     Ok(())
+}
+
+/// A pair's safety distance from its robots' radii, `r_i + r_j`; an error naming a robot
+/// without a `radius`.
+fn pair_radii(ctx: &Context, file: &File, c: &CollisionSpec, pair: [usize; 2]) -> Result<f64> {
+    let radius = |r: usize| {
+        file.robot[r].get_ref().radius.map(|p| p.0).ok_or_else(|| {
+            ctx.error(
+                &c.safety_distance.span(),
+                "safety_distance",
+                format!("\"radii\" takes each pair's from its robots' radii, and robot {r} has no `radius`"),
+            )
+        })
+    };
+    Ok(radius(pair[0])? + radius(pair[1])?)
 }
 
 /// The `[[obstacle]]` tables' leaves, one per robot named.

@@ -52,6 +52,48 @@ impl<'de> Deserialize<'de> for NonNegative {
     }
 }
 
+/// A collision table's safety distance: a number, or `"radii"`, each pair's `r_i + r_j` from
+/// its robots' `radius`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SafetyDistance {
+    /// The same for every pair, m.
+    Given(f64),
+    /// Each pair's from its robots' radii.
+    Radii,
+}
+
+impl<'de> Deserialize<'de> for SafetyDistance {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        const RULE: &str = "expected a number greater than 0 or \"radii\"";
+        impl<'de> Visitor<'de> for V {
+            type Value = SafetyDistance;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number greater than 0 or \"radii\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                match v.is_finite() && v > 0.0 {
+                    true => Ok(SafetyDistance::Given(v)),
+                    false => Err(E::custom(format!("{RULE}, got {v}"))),
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<Self::Value, E> {
+                match s {
+                    "radii" => Ok(SafetyDistance::Radii),
+                    _ => Err(E::custom(format!("{RULE}, got \"{s}\""))),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// `"all"` or an explicit list.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Selection<T> {
@@ -145,13 +187,15 @@ pub struct File {
 pub struct Robot {
     pub position: Spanned<Vec<Real>>,
     pub velocity: Option<Spanned<Vec<Real>>>,
+    /// Its size, m (a collision table may take its pairs' safety distances from the radii).
+    pub radius: Option<Positive>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CollisionSpec {
     pub pairs: Spanned<Selection<[usize; 2]>>,
-    pub safety_distance: Positive,
+    pub safety_distance: Spanned<SafetyDistance>,
     pub alpha: NonNegative,
     pub epsilon: Positive,
     pub eta: NonNegative,
