@@ -40,7 +40,10 @@ fn radii_give_each_pair_the_sum_of_its_robots_radii_on_every_backend() {
     let by_hand = team(&by_hand);
     let pairs = |s: &Scenario| s.metric_spec().collision_pairs;
     assert_eq!(pairs(&by_radii), pairs(&by_hand));
-    assert_eq!(pairs(&by_radii).iter().map(|p| p.2).collect::<Vec<_>>(), vec![RADII[0] + RADII[1], RADII[0] + RADII[2], RADII[1] + RADII[2]]);
+    assert_eq!(
+        pairs(&by_radii).iter().map(|p| p.2).collect::<Vec<_>>(),
+        vec![RADII[0] + RADII[1], RADII[0] + RADII[2], RADII[1] + RADII[2]]
+    );
     for backend in [Backend::Reference, Backend::Cpu, Backend::Gpu] {
         let options = RunOptions { backend, ..Default::default() };
         let run = |s: &Scenario| s.run(&options, |_| {}).unwrap_or_else(|e| panic!("{backend}: {e}"));

@@ -85,9 +85,9 @@ fn frame(scene: &super::Scene, panel: &Panel, framework: &str, name: &str, s: us
     for &(i, j) in &scene.edges {
         canvas.polyline(&[at(s, i), at(s, j)], Paint::line(INK, 1.0).opacity(0.6));
     }
-    let dot = scene.safety_distance.map_or(3.0, |d| (d / 2.0 * panel.scale()).clamp(2.0, 8.0));
+    let dot = |r: usize| scene.body(r).map_or(3.0, |b| (b * panel.scale()).clamp(2.0, 8.0));
     for r in scene.drawn() {
-        canvas.circle(at(s, r), dot, Paint::filled(scene.colours[r]));
+        canvas.circle(at(s, r), dot(r), Paint::filled(scene.colours[r]));
     }
     canvas.end_group();
     canvas.finish()

@@ -68,6 +68,9 @@ pub(super) struct Scene<'a> {
     circles: Vec<Vec<DVector<f64>>>,
     obstacles: Vec<(DVector<f64>, f64)>,
     safety_distance: Option<f64>,
+    /// Each robot's radius where every robot gives one; else robots are drawn at half the
+    /// safety distance.
+    radii: Option<Vec<f64>>,
     snapshots: Vec<usize>,
     /// The formations' leaders drawn ([`Parts::leaders`]).
     leaders: Vec<usize>,
@@ -76,6 +79,12 @@ pub(super) struct Scene<'a> {
 }
 
 impl Scene<'_> {
+    /// Robot `r`'s drawn radius, m: its own, or half the safety distance (none without
+    /// either).
+    pub(super) fn body(&self, r: usize) -> Option<f64> {
+        self.radii.as_ref().map(|radii| radii[r]).or(self.safety_distance.map(|d| d / 2.0))
+    }
+
     /// Robot `robot`'s coordinates `(a, b)` in the track's sample `sample`.
     fn point(&self, sample: usize, robot: usize, (a, b): (usize, usize)) -> (f64, f64) {
         let q = &self.track[sample].q;
@@ -126,7 +135,7 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 
 pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
     let dim = scenario.dim;
-    let Parts { colours, ramp, teams, edges, goals, obstacles, safety_distance, leaders, .. } = parts(scenario);
+    let Parts { colours, ramp, teams, edges, goals, obstacles, safety_distance, radii, leaders, .. } = parts(scenario);
     let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
     let drawn = |r: &usize| r.is_multiple_of(stride);
     let edges: Vec<(usize, usize)> = edges.into_iter().filter(|(i, j)| drawn(i) && drawn(j)).collect();
@@ -171,6 +180,7 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         circles,
         obstacles,
         safety_distance,
+        radii,
         snapshots,
         leaders,
         stride,
@@ -191,7 +201,7 @@ pub(super) fn instants(track: &[Sample], count: usize) -> Vec<usize> {
 /// Every point a panel of axes `(a, b)` must show.
 pub(super) fn extent<'a>(scene: &'a Scene, a: usize, b: usize) -> impl Iterator<Item = (f64, f64)> + 'a {
     let along = move |p: &DVector<f64>| (p[a], p[b]);
-    let reach = scene.safety_distance.unwrap_or(0.0) / 2.0;
+    let reach = (0..scene.robots()).filter_map(|r| scene.body(r)).fold(0.0, f64::max);
     let samples = 0..scene.track.len();
     let track = samples.flat_map(move |s| (0..scene.robots()).map(move |r| scene.point(s, r, (a, b))));
     let ends = scene.track.len().checked_sub(1).into_iter().flat_map(move |end| {
@@ -245,10 +255,18 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
         canvas.polyline(&kept, Paint::line(colour(r), 1.6).opacity(0.85));
     }
     let end = scene.track.len().saturating_sub(1);
-    if let Some(ds) = scene.safety_distance {
-        for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(end, r)))) {
-            canvas.circles(&points, ds / 2.0 * panel.scale(), Paint::filled(c).opacity(0.18));
+    match (&scene.radii, scene.safety_distance) {
+        (Some(radii), _) => {
+            for r in scene.drawn() {
+                canvas.circle(at(end, r), radii[r] * panel.scale(), Paint::filled(colour(r)).opacity(0.18));
+            }
         }
+        (None, Some(ds)) => {
+            for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(end, r)))) {
+                canvas.circles(&points, ds / 2.0 * panel.scale(), Paint::filled(c).opacity(0.18));
+            }
+        }
+        (None, None) => {}
     }
     // Goals under the starts and ends, which a goal often coincides with (a swap's antipode).
     // Goals of several robots at one place (two leaders cycling through the same points) are
@@ -357,8 +375,17 @@ fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
         lines.push((Swatch::Snapshot, format!("{what}, light to dark, at")));
         lines.push((Swatch::None, format!("t = {} s", times.join(", "))));
     }
-    if let Some(ds) = scene.safety_distance {
-        lines.push((Swatch::Safety, format!("safety disc at the end, {} m across", canvas::number(ds))));
+    match (&scene.radii, scene.safety_distance) {
+        (Some(radii), _) => {
+            let (lo, hi) = radii.iter().fold((f64::MAX, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+            let across = |r: f64| canvas::number(2.0 * r);
+            let sizes = if lo == hi { across(lo) } else { format!("{}\u{2013}{}", across(lo), across(hi)) };
+            lines.push((Swatch::Safety, format!("robot sizes at the end, {sizes} m")));
+        }
+        (None, Some(ds)) => {
+            lines.push((Swatch::Safety, format!("safety disc at the end, {} m across", canvas::number(ds))))
+        }
+        (None, None) => {}
     }
     if !scene.obstacles.is_empty() {
         lines.push((Swatch::Obstacle, "obstacle".into()));

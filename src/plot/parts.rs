@@ -37,6 +37,8 @@ pub(crate) struct Parts {
     pub obstacles: Vec<(DVector<f64>, f64)>,
     /// `d_S`, where the scenario avoids collisions.
     pub safety_distance: Option<f64>,
+    /// Each robot's radius, where every robot gives one (drawn at its size then).
+    pub radii: Option<Vec<f64>>,
     /// The formations' leaders: robots with a goal in a team of several robots where some
     /// have none (the paper's leader 0 that the pentagon follows), ascending.
     pub leaders: Vec<usize>,
@@ -74,6 +76,7 @@ pub(crate) fn parts(scenario: &Scenario) -> Parts {
         goals,
         obstacles: spec.obstacles.iter().map(|(_, c, r)| (c.clone(), *r)).collect(),
         safety_distance: scenario.safety_distance(),
+        radii: scenario.radii.clone(),
         leaders,
     }
 }

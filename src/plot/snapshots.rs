@@ -76,9 +76,9 @@ fn draw_instant(canvas: &mut Canvas, scene: &Scene, panel: &Panel, s: usize) {
     for &(i, j) in &scene.edges {
         canvas.polyline(&[at(s, i), at(s, j)], Paint::line(scene.colours[i].darker(0.35), 1.3));
     }
-    if let Some(ds) = scene.safety_distance {
-        for r in scene.drawn() {
-            canvas.circle(at(s, r), ds / 2.0 * panel.scale(), Paint::filled(scene.colours[r]).opacity(0.18));
+    for r in scene.drawn() {
+        if let Some(body) = scene.body(r) {
+            canvas.circle(at(s, r), body * panel.scale(), Paint::filled(scene.colours[r]).opacity(0.18));
         }
     }
     for &r in &scene.leaders {

@@ -134,6 +134,7 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
         limits: Limits { max_speed: file.max_speed.map(|v| v.0), max_accel: file.max_accel.map(|v| v.0) },
         positions: q,
         velocities: qd,
+        radii: file.robot.iter().map(|r| r.get_ref().radius.map(|p| p.0)).collect(),
         controller,
         montecarlo: None,
     };

@@ -87,6 +87,9 @@ pub struct Scenario {
     pub positions: DVector<f64>,
     /// Initial velocities, flat.
     pub velocities: DVector<f64>,
+    /// Each robot's radius, m, where every robot gives one (the plots and the viewer draw
+    /// robots at their sizes then, and a pair is inside when closer than `r_i + r_j`).
+    pub radii: Option<Vec<f64>>,
     /// The leaves or the baseline controller.
     pub controller: Controller,
     /// The file's `[montecarlo]` table: how rollouts of a Monte Carlo study differ.

@@ -221,6 +221,7 @@ impl Swarm {
             limits: Limits::default(),
             positions: DVector::from_iterator(dim * n, self.starts.iter().flat_map(|p| p[..dim].iter().copied())),
             velocities: DVector::zeros(dim * n),
+            radii: None,
             controller: Controller::Rmp(team),
             montecarlo: None,
         })

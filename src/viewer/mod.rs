@@ -95,7 +95,8 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
         .collect();
     let figures: Vec<Value> =
         FIGURES.iter().filter_map(|k| summary.get(*k).filter(|v| !v.is_null()).map(|v| json!([k, v]))).collect();
-    let (events, events_total, inside_frames) = events(frames, samples, parts.safety_distance);
+    let apart = Apart { safety: parts.safety_distance, radii: parts.radii.as_deref() };
+    let (events, events_total, inside_frames) = events(frames, samples, apart);
     // Each drawn robot's colour as an index into the palette of the colours used.
     let mut palette: Vec<String> = Vec::new();
     let colour_of: Vec<usize> = (0..frames.robots)
@@ -127,6 +128,7 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
         "goals": goals,
         "obstacles": parts.obstacles.iter().map(|(c, r)| json!({"center": c.as_slice(), "radius": r})).collect::<Vec<_>>(),
         "safety_distance": parts.safety_distance,
+        "radii": parts.radii.as_ref().map(|radii| radii.iter().step_by(stride).copied().collect::<Vec<_>>()),
         "events": events,
         "events_total": events_total,
         "inside_frames": inside_frames,
@@ -138,8 +140,8 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
 /// The pairs of drawn robots inside the safety distance at the frames, each at the first frame
 /// of each time it came inside (at most [`EVENTS_MAX`] of them), how many there were, and the
 /// frames at which any pair was inside (the page looks for pairs at those frames only).
-fn events(frames: &Frames, samples: &[Sample], safety: Option<f64>) -> (Vec<Value>, usize, Vec<usize>) {
-    let Some(safety) = safety else { return (Vec::new(), 0, Vec::new()) };
+fn events(frames: &Frames, samples: &[Sample], apart: Apart) -> (Vec<Value>, usize, Vec<usize>) {
+    let Some(safety) = apart.most() else { return (Vec::new(), 0, Vec::new()) };
     let (dim, stride) = (frames.dim, frames.stride);
     let mut search = NeighbourSearch::new(safety);
     let mut lists = NeighbourLists::default();
@@ -148,9 +150,9 @@ fn events(frames: &Frames, samples: &[Sample], safety: Option<f64>) -> (Vec<Valu
     for (f, (&t, &k)) in frames.times.iter().zip(&frames.samples).enumerate() {
         let q = &samples[k].q;
         let now: std::collections::BTreeSet<(usize, usize)> = if dim == 2 {
-            pairs_within::<2>(q, frames.robots, stride, safety, &mut search, &mut lists)
+            pairs_within::<2>(q, frames.robots, stride, &apart, &mut search, &mut lists)
         } else {
-            pairs_within::<3>(q, frames.robots, stride, safety, &mut search, &mut lists)
+            pairs_within::<3>(q, frames.robots, stride, &apart, &mut search, &mut lists)
         };
         for &(i, j) in now.difference(&inside) {
             total += 1;
@@ -167,17 +169,65 @@ fn events(frames: &Frames, samples: &[Sample], safety: Option<f64>) -> (Vec<Valu
     (list, total, busy)
 }
 
-/// Pairs `(i, j)`, `i < j`, of drawn robots closer than `safety` at positions `q`.
+/// How far apart two robots must stay: the safety distance, or where every robot gives its
+/// radius, `r_i + r_j`.
+struct Apart<'a> {
+    safety: Option<f64>,
+    radii: Option<&'a [f64]>,
+}
+
+impl Apart<'_> {
+    /// Robots `i` and `j`'s distance.
+    fn of(&self, i: usize, j: usize) -> f64 {
+        match (self.radii, self.safety) {
+            (Some(radii), _) => radii[i] + radii[j],
+            (None, safety) => safety.unwrap_or(0.0),
+        }
+    }
+
+    /// The most of any pair (none without a safety distance: no collision avoidance).
+    fn most(&self) -> Option<f64> {
+        let safety = self.safety?;
+        Some(self.radii.map_or(safety, |radii| 2.0 * radii.iter().fold(0.0, |m: f64, &r| m.max(r))))
+    }
+}
+
+/// Pairs `(i, j)`, `i < j`, of drawn robots closer than `apart` says at positions `q`.
 fn pairs_within<const D: usize>(
     q: &nalgebra::DVector<f64>,
     robots: usize,
     stride: usize,
-    safety: f64,
+    apart: &Apart,
     search: &mut NeighbourSearch,
     lists: &mut NeighbourLists,
 ) -> std::collections::BTreeSet<(usize, usize)> {
     let x: Vec<nalgebra::SVector<f64, D>> =
         (0..robots).step_by(stride).map(|r| nalgebra::SVector::from_fn(|a, _| q[r * D + a])).collect();
     search.search(&x, lists);
-    lists.pairs().filter(|&[i, j]| (x[i] - x[j]).norm() < safety).map(|[i, j]| (i * stride, j * stride)).collect()
+    let inside = |&[i, j]: &[usize; 2]| (x[i] - x[j]).norm() < apart.of(i * stride, j * stride);
+    lists.pairs().filter(inside).map(|[i, j]| (i * stride, j * stride)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn robots_of_given_radii_must_keep_the_sum_of_theirs_apart() {
+        let radii = [0.1, 0.3, 0.05];
+        let sized = Apart { safety: Some(0.15), radii: Some(&radii) };
+        assert_eq!((sized.of(0, 1), sized.most()), (0.4, Some(0.6)));
+        let uniform = Apart { safety: Some(0.15), radii: None };
+        assert_eq!((uniform.of(0, 1), uniform.most()), (0.15, Some(0.15)));
+        assert_eq!(Apart { safety: None, radii: Some(&radii) }.most(), None);
+        // Robots 0 and 1 are 0.35 m apart: inside r_0 + r_1 = 0.4, not inside 0.15; robot 2 is
+        // 0.2 m from robot 0, outside both r_0 + r_2 = 0.15 and 0.15.
+        let q = nalgebra::DVector::from_vec(vec![0.0, 0.0, 0.35, 0.0, 0.0, 0.2]);
+        let within = |apart: &Apart| {
+            let mut search = NeighbourSearch::new(apart.most().unwrap());
+            pairs_within::<2>(&q, 3, 1, apart, &mut search, &mut NeighbourLists::default())
+        };
+        assert_eq!(within(&sized).into_iter().collect::<Vec<_>>(), vec![(0, 1)]);
+        assert!(within(&uniform).is_empty());
+    }
 }
