@@ -118,6 +118,12 @@ impl PyScenario {
         PyArray1::from_slice(py, self.inner.positions.as_slice()).reshape([n, d])
     }
 
+    /// Each robot's radius, `(N,)`, where every robot gives one (`None` otherwise).
+    #[getter]
+    fn radii<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner.radii.as_ref().map(|radii| PyArray1::from_slice(py, radii))
+    }
+
     /// Its initial velocities, `(N, d)`.
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {

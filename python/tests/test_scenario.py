@@ -107,3 +107,14 @@ def test_a_flat_or_misshapen_state_is_named_with_the_shape_expected():
     policy = s.policy(backend="cpu")
     with pytest.raises(ValueError, match=r"invalid v: expected an array of shape \(3, 2\)"):
         policy.accel(s.positions, s.velocities.ravel(), 0.0)
+
+
+def test_radii_are_the_robots_sizes_where_every_robot_gives_one():
+    assert Scenario.builtin("goal-swap-decentralized").radii is None
+    text = Scenario.builtin("goal-swap-decentralized").to_toml()
+    sized = text.replace("[[robot]]\n", "[[robot]]\nradius = 0.1\n")
+    s = Scenario.from_toml(sized)
+    assert s.radii.tolist() == [0.1] * s.robots
+    # One robot without a radius: none are given.
+    partly = text.replace("[[robot]]\n", "[[robot]]\nradius = 0.1\n", 1)
+    assert Scenario.from_toml(partly).radii is None
