@@ -177,9 +177,9 @@ pub fn open_inspectable<T: Real>(layout: BatchLayout) -> Result<Box<dyn Inspecta
     }
 }
 
-/// A CSR entry's pair coupling (shared by the solve, `cg.rs`, and its preconditioner) `−μ n nᵀ` in copy `b` (twin: `coupling` in
-/// `shaders/cg.wgsl`):
-/// the robot at its other end and the slot holding `μ` and `n`; `None` for a unary slot.
+/// A CSR entry's pair coupling `−μ n nᵀ` in copy `b`, which the solve (`cg.rs`) and its
+/// preconditioner both read (twin: `coupling` in `shaders/cg.wgsl`): the robot at its other
+/// end and the slot holding `μ` and `n`; `None` for a unary slot.
 pub(super) fn coupling<'a, T: Real, const D: usize>(
     layout: &BatchLayout,
     slots: &'a [Slot<T, D>],

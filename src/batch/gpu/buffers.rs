@@ -236,29 +236,29 @@ impl Buffers {
         }
     }
 
-    /// Every buffer the stages bind, once each, and its name (the lists and list starts only
-    /// where no search holds them).
-    fn held(&self) -> Vec<(Buf, &wgpu::Buffer)> {
-        let mut all: Vec<Buf> = STAGE_BINDINGS.iter().flat_map(|s| s.iter().map(|&(b, _)| b)).collect();
-        all.retain(|b| self.search.is_none() || !matches!(b, Buf::Lists | Buf::ListStarts));
-        let mut held: Vec<(Buf, &wgpu::Buffer)> = Vec::new();
-        for b in all {
-            if let (Some(buffer), false) = (self.named(b), held.iter().any(|&(h, _)| h == b)) {
-                held.push((b, buffer));
+    /// Every buffer the stages bind, once each, with its name and how the first stage to bind
+    /// it does.
+    fn held(&self) -> Vec<(Buf, &wgpu::Buffer, Access)> {
+        let mut held: Vec<(Buf, &wgpu::Buffer, Access)> = Vec::new();
+        for &(b, access) in STAGE_BINDINGS.iter().flat_map(|s| s.iter()) {
+            if let (Some(buffer), false) = (self.named(b), held.iter().any(|&(h, ..)| h == b)) {
+                held.push((b, buffer, access));
             }
         }
         held
     }
 
-    /// The first buffer larger than `limit` bytes, by its shaders' name, and its size.
+    /// The first storage buffer larger than `limit` bytes, by its shaders' name, and its size.
     pub(super) fn oversized(&self, limit: u64) -> Option<(&'static str, u64)> {
-        self.held().into_iter().map(|(b, buffer)| (b.name(), buffer.size())).find(|&(_, bytes)| bytes > limit)
+        let storage = self.held().into_iter().filter(|&(.., access)| access != Access::Uniform);
+        storage.map(|(b, buffer, _)| (b.name(), buffer.size())).find(|&(_, bytes)| bytes > limit)
     }
 
-    /// Bytes of every buffer, each counted once (the search's lists and counts among its own).
+    /// Bytes of every buffer, each counted once (the search's lists among its own).
     pub(super) fn bytes(&self) -> usize {
         let search = self.search.as_ref().map_or(0, |s| s.bytes());
-        self.held().iter().map(|(_, buffer)| buffer.size() as usize).sum::<usize>() + search
+        let own = self.held().into_iter().filter(|(b, ..)| !matches!(b, Buf::Lists | Buf::ListStarts));
+        own.map(|(_, buffer, _)| buffer.size() as usize).sum::<usize>() + search
     }
 }
 

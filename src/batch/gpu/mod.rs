@@ -111,6 +111,12 @@ impl Scope {
     const ALL: Scope = Scope { centralized: true, rk4: true };
 }
 
+/// The refusal of a centralized run (or its solves' report) by a pipeline opened for the
+/// RMP-forest only ([`GpuBatch::only`]).
+pub(super) fn forest_only() -> Error {
+    Error::Gpu { message: "this GPU pipeline was opened for the RMP-forest only".into() }
+}
+
 impl<T: GpuReal> GpuBatch<T> {
     /// Creates the buffers, pipelines and bind groups for `layout`. A buffer larger than the
     /// adapter's largest storage binding is an error that names it; so is `T = f64` on an
@@ -417,7 +423,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
 
     fn configure(&mut self, run: &RunParams) -> Result<()> {
         if run.framework == crate::Framework::Centralized && !self.scope.centralized {
-            return Err(Error::Gpu { message: "this GPU pipeline was opened for the RMP-forest only".into() });
+            return Err(forest_only());
         }
         if run.integrator == Integrator::Rk4 && !self.scope.rk4 {
             return Err(Error::Gpu { message: "this GPU pipeline was opened for semi-implicit Euler only".into() });

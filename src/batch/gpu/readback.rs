@@ -8,7 +8,7 @@ use super::tables::{CgScalars, Monitor, RunMetrics};
 use super::GpuBatch;
 use crate::batch::backend::{CgReport, StageBuffers, ROBOT_RMP, SLOT};
 use crate::batch::report::{CopyTally, Tallies};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::gpu::read_back;
 
 impl<T: GpuReal> GpuBatch<T> {
@@ -34,7 +34,7 @@ impl<T: GpuReal> GpuBatch<T> {
     /// Each copy's worst centralized solve since the last `configure`.
     pub(super) fn read_cg(&self) -> Result<Vec<CgReport>> {
         let Some(solve) = &self.buffers.solve else {
-            return Err(Error::Gpu { message: "this GPU pipeline was opened for the RMP-forest only".into() });
+            return Err(super::forest_only());
         };
         let scalars: Vec<CgScalars<T>> = self.read(&solve.scalars, self.counts.copies)?;
         let epsilon = self.layout.evaluation_epsilon(T::default_epsilon().to_f64());
