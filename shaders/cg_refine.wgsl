@@ -11,8 +11,8 @@
 #import rmp
 #import robot_state
 
-@group(0) @binding(17) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
-@group(0) @binding(18) var<storage, read_write> refinement: array<Refinement>; // [B]
+@group(0) @binding(18) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
+@group(0) @binding(19) var<storage, read_write> refinement: array<Refinement>; // [B]
 
 // Where a copy's refinement is between dispatches.
 struct Refinement {
@@ -98,6 +98,13 @@ fn residual_of(b: u32, i: u32) -> Wide3 {
         for (var e = 0u; e < near.count; e++) {
             r = plus_coupling(r, neighbour_coupling(near, b, i, e), b);
         }
+    }
+    // A held coordinate's row of the restricted system is zero (metric_times_p's).
+    switch held[i] {
+        case 0u: { r.x = wide_of(0.0); }
+        case 1u: { r.y = wide_of(0.0); }
+        case 2u: { r.z = wide_of(0.0); }
+        default: {}
     }
     return r;
 }

@@ -56,6 +56,7 @@ fn recording(params: Params, clock: Clock) -> bool {
 
 const SLOT: u32 = 12u;       // f_a (3), f_b (3), mu_a, mu_b, lambda, n (3)
 const ENTRY_UNARY: u32 = 0x80000000u;
+const NO_HELD: u32 = 0xffffffffu; // a robot that holds no coordinate (BatchLayout::held)
 const RHO_MIN: real = 1e-9;
 const COLLISION_Z_MIN: real = 0.01;
 const WORKGROUP: u32 = 64u;

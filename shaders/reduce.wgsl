@@ -27,6 +27,35 @@
 @group(0) @binding(15) var<storage, read> list_starts: array<u32>;  // [B][N + 1]
 @group(0) @binding(16) var<storage, read_write> energies: array<real>; // [B P], then [B][N]
 @group(0) @binding(17) var<storage, read> unary_centers: array<real>; // [U][d]
+@group(0) @binding(18) var<storage, read> held: array<u32>; // a held coordinate per robot, or NO_HELD
+
+// Entry (u, v)'s place in a packed symmetric 3×3 block (xx, xy, xz, yy, yz, zz).
+fn packed_index(u: u32, v: u32) -> u32 {
+    var index = array<u32, 9>(0u, 1u, 2u, 1u, 3u, 4u, 2u, 4u, 5u);
+    return index[3u * u + v];
+}
+
+// A robot's RMP resolved in its own coordinates (a ground robot's, docs/math.md §4.3): the
+// held coordinate c's row and column cleared, its force zero and its diagonal the largest of
+// the others (CPU twin: `hold` in cpu/reduce.rs).
+struct Held {
+    f: vec3<real>,
+    m: array<real, 6>,
+}
+
+fn hold(f: vec3<real>, m: array<real, 6>, c: u32) -> Held {
+    var out = Held(f, m);
+    var diagonal: real = 0.0;
+    for (var u = 0u; u < params.dim; u++) {
+        if u != c {
+            diagonal = max(diagonal, abs(m[packed_index(u, u)]));
+        }
+        out.m[packed_index(u, c)] = 0.0;
+    }
+    out.m[packed_index(c, c)] = diagonal;
+    out.f[c] = 0.0;
+    return out;
+}
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -66,6 +95,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
             m = plus_pullback(m, t.mu, t.n, 0.0);
             energy = energy + t.energy;
         }
+    }
+    if held[i] != NO_HELD {
+        let h = hold(f, m, held[i]);
+        f = h.f;
+        m = h.m;
     }
     // Packed as `rmp_stride` says (common.wgsl).
     let o = k * rmp_stride(params);

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{random_team, rel_err, Rng};
+use common::{configuration_tree, in_plane, random_team, rel_err, Rng};
 use nalgebra::DVector;
 use swarm_rmp::leaves::{Damper, DistanceA, DistanceB, Energy, GoalB};
 use swarm_rmp::sim::{Integrator, SimConfig};
@@ -55,13 +55,21 @@ fn paper_tree_equals_flat_centralized_sum() {
     }
     for d in [2, 3] {
         for moving in [false, true] {
+            // In 3-D a quarter of the robots are ground robots: the tree pulls their leaves back
+            // through their own map, ψ(x, y) = (x, y, h), to a root of their configurations,
+            // where the flat sum resolves them in the team's space with z held (docs/math.md
+            // §4.3); the two meet on the kept coordinates, and the flat sum holds z still.
             let (team, q, qd) = random_team(&mut rng, d, 40, moving);
             let flat = team.resolve(Framework::Centralized, &q, &qd, 1.3).unwrap();
-            let tree = team.paper_tree().unwrap();
-            let treed = tree.resolve(&q, &qd, 1.3).unwrap();
-            let e = rel_err(flat.as_slice(), treed.as_slice());
+            let (tree, kept) = configuration_tree(&team, &q);
+            let keep = |v: &DVector<f64>| DVector::from_iterator(kept.len(), kept.iter().map(|&k| v[k]));
+            let treed = tree.resolve(&keep(&q), &keep(&qd), 1.3).unwrap();
+            let e = rel_err(keep(&flat).as_slice(), treed.as_slice());
             assert!(e < 1e-9, "random team (d = {d}): tree and flat differ by {e}");
-            assert!(backward_error(&tree, &q, &qd, 1.3, &flat) < 1e-13);
+            assert!(backward_error(&tree, &keep(&q), &keep(&qd), 1.3, &keep(&flat)) < 1e-13);
+            let held: Vec<usize> = (0..q.len()).filter(|k| !kept.contains(k)).collect();
+            assert_eq!(held.len(), if d == 3 { 10 } else { 0 });
+            assert!(held.iter().all(|&k| flat[k] == 0.0), "a ground robot's z̈ is not zero");
         }
     }
 }
@@ -122,12 +130,13 @@ fn lyapunov_rate(team: &Team, framework: Framework, q: &DVector<f64>, qd: &DVect
 
 #[test]
 fn centralized_lyapunov_rate_is_minus_the_damping_power() {
-    // SPEC §6: dV/dt = −q̇ᵀ B_root q̇ = −Σ_k ż_kᵀ B_k ż_k exactly (static goals).
+    // SPEC §6: dV/dt = −q̇ᵀ B_root q̇ = −Σ_k ż_kᵀ B_k ż_k exactly (static goals), for a mixed
+    // team too (in 3-D a ground robot resolves in its plane; its velocity is in it).
     let mut rng = Rng::new(12);
     for d in [2, 3] {
         let (team, q, _) = random_team(&mut rng, d, 12, false);
         for _ in 0..10 {
-            let qd = rng.vector(q.len(), -1.0, 1.0);
+            let qd = in_plane(&team, rng.vector(q.len(), -1.0, 1.0));
             let power: f64 = team
                 .subtasks()
                 .iter()
@@ -151,7 +160,7 @@ fn forest_lyapunov_function_never_increases() {
     for d in [2, 3] {
         let (team, q, _) = random_team(&mut rng, d, 12, false);
         for _ in 0..10 {
-            let qd = rng.vector(q.len(), -1.0, 1.0);
+            let qd = in_plane(&team, rng.vector(q.len(), -1.0, 1.0));
             let rate = lyapunov_rate(&team, Framework::Decentralized, &q, &qd);
             let power = forest_damping_power(&team, &q, &qd);
             assert!(power >= 0.0);

@@ -88,3 +88,73 @@ fn a_robot_in_polar_coordinates_moves_as_it_does_in_cartesian_ones() {
     );
     assert!((end_polar.rows(2, 4) - end_cart.rows(2, 4)).norm() < 1e-6);
 }
+
+/// Three robots of the paper's goal swap lifted into 3-D at height 0.5, of `kind`, resolved by
+/// `framework`.
+fn lifted_goal_swap(kind: &str, framework: &str) -> swarm_rmp::Scenario {
+    let text = swarm_rmp::Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+    let text = text
+        .replace("framework = \"decentralized\"", &format!("framework = \"{framework}\""))
+        .replace("dim = 2", "dim = 3")
+        .replace("[[robot]]\n", &format!("[[robot]]\nkind = \"{kind}\"\n"));
+    let lifted: String = text
+        .lines()
+        .map(|l| match l.strip_prefix("position = [").or_else(|| l.strip_prefix("target = [")) {
+            Some(rest) => format!("{}{}, 0.5]\n", &l[..l.len() - rest.len()], rest.trim_end_matches(']')),
+            None => format!("{l}\n"),
+        })
+        .collect();
+    let lifted = lifted.split("[montecarlo]").next().unwrap().to_string();
+    swarm_rmp::Scenario::parse(&lifted, "lifted.toml", "lifted").unwrap()
+}
+
+#[test]
+fn ground_robots_on_one_plane_move_exactly_as_point_robots_there() {
+    // docs/math.md §4.3: where every leaf acts in the plane (all robots at one height, goals
+    // there), a point robot's metric has no z coupling and its z-force is zero, so resolving
+    // in the plane changes nothing: the same bits, in both frameworks.
+    for framework in ["decentralized", "centralized"] {
+        let run = |kind| lifted_goal_swap(kind, framework).run(&Default::default(), |_| {}).unwrap();
+        let (ground, point) = (run("ground"), run("point"));
+        assert_eq!(ground.samples.len(), point.samples.len());
+        for (g, p) in ground.samples.iter().zip(&point.samples) {
+            assert_eq!(g.q, p.q, "{framework} at t = {}", g.t);
+        }
+        let moved = (&ground.samples[0].q - &ground.samples.last().unwrap().q).amax();
+        assert!(moved > 1.0, "{framework}: the robots barely moved ({moved} m)");
+    }
+}
+
+#[test]
+fn mixed_team_3d_keeps_its_ground_robots_in_their_plane_on_every_backend() {
+    // The built-in: three ground robots at z = 0, three drones at 0.3 m, swapping through the
+    // centre. Each backend holds the ground robots' z and ż at exactly zero, the drones rise
+    // over them, and every robot gets home with no pair inside r_i + r_j.
+    use swarm_rmp::scenario::RunOptions;
+    use swarm_rmp::sim::Backend;
+    let scenario = swarm_rmp::Scenario::builtin("mixed-team-3d").unwrap();
+    let ground: Vec<usize> = scenario
+        .team()
+        .unwrap()
+        .kinds()
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| **k == swarm_rmp::RobotKind::Ground)
+        .map(|(r, _)| r)
+        .collect();
+    assert_eq!(ground, [0, 1, 2]);
+    for backend in [Backend::Reference, Backend::Cpu, Backend::Gpu] {
+        let options = RunOptions { backend, ..Default::default() };
+        let run = scenario.run(&options, |_| {}).unwrap_or_else(|e| panic!("{backend}: {e}"));
+        for s in &run.samples {
+            for &r in &ground {
+                assert_eq!((s.q[3 * r + 2], s.qd[3 * r + 2]), (0.0, 0.0), "{backend}: robot {r} at t = {}", s.t);
+            }
+        }
+        let highest =
+            run.samples.iter().map(|s| s.q[3 * 3 + 2].max(s.q[3 * 4 + 2]).max(s.q[3 * 5 + 2])).fold(0.0, f64::max);
+        assert!(highest > 0.45, "{backend}: the drones stayed at {highest} m");
+        assert_eq!(run.metrics.goals_reached, Some(1.0), "{backend}");
+        assert_eq!(run.metrics.collisions, Some(0), "{backend}");
+    }
+}

@@ -341,3 +341,22 @@ fn each_varied_parameter_is_drawn_against_the_outcome() {
     let plain = run(&study(&pair, 4, Backend::Cpu, 0.5, None));
     assert!(plain.files().unwrap().iter().all(|f| f.0 != "parameters.svg"));
 }
+
+#[test]
+fn a_ground_robots_start_and_goal_move_in_its_plane_only() {
+    // mixed-team-3d: position noise 0.05 m and goal noise 0.02 m on every coordinate of a
+    // drone; a ground robot's height stays exactly, its plane's coordinates move.
+    let base = Scenario::builtin("mixed-team-3d").unwrap();
+    let montecarlo = base.montecarlo.clone().unwrap();
+    let (s, _) = swarm_rmp::montecarlo::draw::rollout(&base, &montecarlo, 7, 3).unwrap();
+    for r in 0..6 {
+        let moved = |c: usize| s.positions[3 * r + c] - base.positions[3 * r + c];
+        assert!(moved(0) != 0.0 && moved(1) != 0.0, "robot {r}");
+        assert_eq!(moved(2) == 0.0, r < 3, "robot {r}: its height moved by {}", moved(2));
+    }
+    let team = s.team().unwrap();
+    for (k, goal) in team.subtasks().iter().filter_map(|t| t.goal()).enumerate() {
+        let z = goal.position(0.0)[2];
+        assert_eq!(z == base.positions[3 * k + 2], k < 3, "goal {k} at z = {z}");
+    }
+}

@@ -246,3 +246,54 @@ fn radii_errors_name_the_key_and_line() {
     let flat = "\n[[robot]]\nposition = [0.0, 0.0]\nradius = 0.0\n";
     assert_names(&format!("{HEAD}{flat}{DAMPERS}"), "radius", &["greater than 0"]);
 }
+
+#[test]
+fn robot_kind_errors_name_the_key_and_line() {
+    let head3 = HEAD.replace("dim = 2", "dim = 3");
+    let goal = |target: &str| {
+        format!("\n[[goal]]\nkind = \"b\"\nrobot = 0\ntarget = {target}\nmetric = 1.0\nalpha = 1.0\neta = 1.0\n")
+    };
+    let ground = "\n[[robot]]\nkind = \"ground\"\nposition = [0.0, 0.0, 0.5]\n";
+    // An unknown kind.
+    assert_names(
+        &format!("{head3}\n[[robot]]\nkind = \"unicycle-ish\"\nposition = [0.0, 0.0, 0.0]\n{DAMPERS}"),
+        "kind",
+        &["unicycle-ish", "`point`", "`ground`"],
+    );
+    // A ground robot in a 2-D team.
+    assert_names(
+        &format!("{HEAD}\n[[robot]]\nkind = \"ground\"\nposition = [0.0, 0.0]\n{DAMPERS}"),
+        "kind",
+        &["ground robot", "3-D", "dim = 2"],
+    );
+    // A ground robot starting with a vertical velocity.
+    assert_names(
+        &format!(
+            "{head3}\n[[robot]]\nkind = \"ground\"\nposition = [0.0, 0.0, 0.0]\nvelocity = [0.1, 0.0, 0.2]\n{DAMPERS}"
+        ),
+        "velocity",
+        &["robot 0", "ground robot", "z must be 0", "0.2"],
+    );
+    // Its goal off its height, as a target, a circle's centre or a cycle's point.
+    assert_names(
+        &format!("{head3}{ground}{DAMPERS}{}", goal("[1.0, 0.0, 0.0]")),
+        "target",
+        &["robot 0", "height 0.5", "z = 0"],
+    );
+    let circle = "\n[[goal]]\nkind = \"b\"\nrobot = 0\nmetric = 1.0\nalpha = 1.0\neta = 1.0\n[goal.circle]\ncenter = [0.0, 0.0, 1.0]\nradius = 1.0\nomega = 0.5\n";
+    assert_names(&format!("{head3}{ground}{DAMPERS}{circle}"), "center", &["circle.center", "height 0.5", "z = 1"]);
+    let cycle = "\n[[goal]]\nkind = \"b\"\nrobot = 0\nmetric = 1.0\nalpha = 1.0\neta = 1.0\n[goal.cycle]\ntolerance = 0.1\npoints = [[0.0, 0.0, 0.5], [1.0, 0.0, 0.7]]\n";
+    assert_names(&format!("{head3}{ground}{DAMPERS}{cycle}"), "points", &["cycle.points", "z = 0.7"]);
+    // The potential controller drives point robots only.
+    let potential = "\n[[potential_controller]]\nedges = [[0, 1]]\neta = 1.0\n";
+    let two = "\n[[robot]]\nkind = \"ground\"\nposition = [0.0, 0.0, 0.0]\n\n[[robot]]\nposition = [1.0, 0.0, 0.0]\n";
+    assert_names(
+        &format!("{head3}{two}{potential}"),
+        "[[potential_controller]]",
+        &["robot 0", "ground robot", "point robots"],
+    );
+    // At its height and in its plane, it is accepted.
+    let fine = format!("{head3}{ground}{DAMPERS}{}", goal("[1.0, 0.0, 0.5]"));
+    let s = Scenario::parse(&fine, "test.toml", "test").unwrap();
+    assert_eq!(s.team().unwrap().kinds(), &[swarm_rmp::RobotKind::Ground]);
+}

@@ -124,6 +124,12 @@ impl PyScenario {
         self.inner.radii.as_ref().map(|radii| PyArray1::from_slice(py, radii))
     }
 
+    /// Each robot's kind, `"point"` or `"ground"` (`docs/math.md` §4.3), as a list.
+    #[getter]
+    fn kinds(&self) -> Vec<&'static str> {
+        self.inner.kinds().iter().map(|k| k.name()).collect()
+    }
+
     /// Its initial velocities, `(N, d)`.
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {

@@ -118,3 +118,8 @@ def test_radii_are_the_robots_sizes_where_every_robot_gives_one():
     # One robot without a radius: none are given.
     partly = text.replace("[[robot]]\n", "[[robot]]\nradius = 0.1\n", 1)
     assert Scenario.from_toml(partly).radii is None
+
+
+def test_kinds_name_each_robots_kind():
+    assert Scenario.builtin("goal-swap-decentralized").kinds == ["point"] * 3
+    assert Scenario.builtin("mixed-team-3d").kinds == ["ground"] * 3 + ["point"] * 3

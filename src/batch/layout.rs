@@ -15,6 +15,9 @@ use crate::team::{NeighbourCollision, Subtask, Team};
 /// A flag in a CSR entry: the entry is a unary leaf, not a pair slot's end.
 pub const ENTRY_UNARY: u32 = 1 << 31;
 
+/// [`BatchLayout::held`] of a robot that holds no coordinate (a point robot).
+pub const NO_HELD: u32 = u32::MAX;
+
 /// `Unary::group` of a cycle that advances alone.
 pub const NO_GROUP: u32 = u32::MAX;
 
@@ -150,6 +153,9 @@ pub struct BatchLayout {
     /// Noise on the positions the leaves see, where the copies are a Monte Carlo's rollouts
     /// (the integrator moves the true state).
     pub sensing: Option<Sensing>,
+    /// The coordinate each robot holds fixed (a ground robot's `z`, `team::RobotKind`), or
+    /// [`NO_HELD`]: its RMP is resolved in its own coordinates (`docs/math.md` §4.3).
+    pub held: Vec<u32>,
 }
 
 /// Sensing noise of a Monte Carlo's rollouts: in every evaluation of step `k`, the leaves of
@@ -220,6 +226,7 @@ impl BatchLayout {
             neighbours: team.neighbour_collision().copied(),
             copy_leaves: Vec::new(),
             sensing: None,
+            held: team.kinds().iter().map(|k| k.held().map_or(NO_HELD, |c| c as u32)).collect(),
         };
         let mut groups = Vec::new();
         let mut knot_tables: Vec<((u64, u64), u32, u32)> = Vec::new();
@@ -280,6 +287,7 @@ impl BatchLayout {
                 a.robot == b.robot && discriminant(&a.kind) == discriminant(&b.kind) && cycles
             });
         (self.dim, self.robots) == (other.dim, other.robots)
+            && self.held == other.held
             && pairs
             && unaries
             && self.cycle_points == other.cycle_points

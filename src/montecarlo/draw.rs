@@ -1,7 +1,7 @@
 //! What makes rollout `r` of a study with seed `S` differ from the plain run: its varied
 //! parameters and the perturbations of its initial state and fixed goals, each a named draw
 //! of the counter-based generator (`crate::random`), so that a rollout is the same whatever
-//! batch, shard, thread or backend runs it.
+//! batch, shard, thread or backend runs it. A ground robot's start and goal move in its plane.
 //!
 //! Draws are keyed by the seed (its two words) and counted by `[item, 0, r, stream]`: the
 //! robot (initial positions, stream 0; velocities, stream 1), the fixed goal in subtask order
@@ -40,9 +40,16 @@ pub fn rollout(base: &Scenario, montecarlo: &MonteCarlo, seed: u64, r: u32) -> R
     let values = parameters(montecarlo, seed, r);
     let mut s = montecarlo.rollout_scenario(base, &values)?;
     let d = s.dim;
+    let kinds = match &s.controller {
+        Controller::Rmp(team) => team.kinds().to_vec(),
+        Controller::Potential(_) => Vec::new(),
+    };
     for robot in 0..s.robots() {
-        let dx = gaussian(seed, r, STREAM_POSITION, robot, d, montecarlo.position_sigma);
-        let dv = gaussian(seed, r, STREAM_VELOCITY, robot, d, montecarlo.velocity_sigma);
+        let mut dx = gaussian(seed, r, STREAM_POSITION, robot, d, montecarlo.position_sigma);
+        let mut dv = gaussian(seed, r, STREAM_VELOCITY, robot, d, montecarlo.velocity_sigma);
+        if let Some(c) = kinds.get(robot).and_then(|k| k.held()) {
+            (dx[c], dv[c]) = (0.0, 0.0); // a ground robot starts in its plane, at its height
+        }
         let mut x = s.positions.rows_mut(robot * d, d);
         x += dx;
         let mut v = s.velocities.rows_mut(robot * d, d);

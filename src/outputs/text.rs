@@ -66,6 +66,12 @@ pub struct Summary<'a> {
     pub wall_seconds: f64,
 }
 
+/// Each robot's kind by name, where a team has robots of more than one kind (else `None`).
+fn robot_kinds(scenario: &Scenario) -> Option<Vec<&'static str>> {
+    let kinds = scenario.kinds();
+    kinds.iter().any(|k| *k != kinds[0]).then(|| kinds.iter().map(|k| k.name()).collect())
+}
+
 /// The run's summary as a JSON value (`summary.json` is it, pretty-printed).
 pub fn summary_value(summary: &Summary) -> serde_json::Value {
     let Summary { scenario, framework, backend, config, run, overrides, warnings, wall_seconds } = summary;
@@ -89,6 +95,7 @@ pub fn summary_value(summary: &Summary) -> serde_json::Value {
         "integrator": config.integrator.to_string(),
         "min_pair_distance": m.min_pair_distance,
         "safety_distance": scenario.safety_distance(),
+        "robot_kinds": robot_kinds(scenario),
         "collisions": m.collisions,
         "max_edge_error": m.max_edge_error,
         "mean_edge_error": m.mean_edge_error,

@@ -48,7 +48,13 @@ pub(crate) struct Parts {
 pub(crate) fn parts(scenario: &Scenario) -> Parts {
     let spec = scenario.metric_spec();
     let edges: Vec<(usize, usize)> = spec.edges.iter().map(|&(i, j, _)| (i, j)).collect();
-    let teams = teams(scenario.robots(), edges.iter().copied());
+    let mut teams = teams(scenario.robots(), edges.iter().copied());
+    let kinds = scenario.kinds();
+    if kinds.iter().any(|k| *k != kinds[0]) {
+        for t in teams.iter_mut().filter(|t| t.robots.len() == 1) {
+            t.kind = Some(kinds[t.robots[0]].name());
+        }
+    }
     let mut team_of = vec![0; scenario.robots()];
     for (k, t) in teams.iter().enumerate() {
         for &r in &t.robots {

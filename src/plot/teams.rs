@@ -22,14 +22,18 @@ pub(super) const PALETTE: [Colour; 10] = [
 pub struct Team {
     pub robots: Vec<usize>,
     pub colour: Colour,
+    /// The kind of its one robot, where a team mixes kinds (`"ground"`), for the legend.
+    pub kind: Option<&'static str>,
 }
 
 impl Team {
-    /// "formation: robots 5–7", or "robot 3" for a robot in no formation.
+    /// "formation: robots 5–7", or "robot 3" for a robot in no formation ("robot 3 (ground)"
+    /// where the team mixes kinds).
     pub fn label(&self) -> String {
-        match self.robots.as_slice() {
-            [r] => format!("robot {r}"),
-            robots => format!("formation: robots {}", ranges(robots)),
+        match (self.robots.as_slice(), self.kind) {
+            ([r], Some(kind)) => format!("robot {r} ({kind})"),
+            ([r], None) => format!("robot {r}"),
+            (robots, _) => format!("formation: robots {}", ranges(robots)),
         }
     }
 }
@@ -58,7 +62,7 @@ pub fn teams(robots: usize, edges: impl Iterator<Item = (usize, usize)>) -> Vec<
         .into_iter()
         .filter(|m| !m.is_empty())
         .enumerate()
-        .map(|(k, robots)| Team { robots, colour: PALETTE[k % PALETTE.len()] })
+        .map(|(k, robots)| Team { robots, colour: PALETTE[k % PALETTE.len()], kind: None })
         .collect()
 }
 

@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::goal::Goal;
 use crate::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB};
 use crate::sim::{Integrator, Limits};
-use crate::team::{NeighbourCollision, PotentialController, Subtask, Team};
+use crate::team::{NeighbourCollision, PotentialController, RobotKind, Subtask, Team};
 
 fn required<T: Copy>(
     ctx: &Context,
@@ -122,6 +122,7 @@ pub(super) fn build(ctx: &Context, name: &str, file: File) -> Result<Scenario> {
             team.push(Subtask::Damper { robot, leaf: Damper { dim, c: d.metric.0, eta: d.eta.0 } })?;
         }
     }
+    team.set_kinds(super::kinds::kinds(ctx, &file, &q, &qd)?)?;
     let controller = controller(ctx, &file, team, &q)?;
     let mut scenario = Scenario {
         name: name.to_string(),
@@ -286,6 +287,13 @@ fn controller(ctx: &Context, file: &File, team: Team, q: &DVector<f64>) -> Resul
         }
         [] => Controller::Rmp(team),
         [p] if team.subtasks().is_empty() && team.neighbour_collision().is_none() => {
+            if let Some(r) = team.kinds().iter().position(|k| *k != RobotKind::Point) {
+                let message = format!(
+                    "robot {r} is a {} robot, and the potential controller drives point robots only (SPEC §3.8)",
+                    team.kinds()[r].name()
+                );
+                return Err(ctx.error(&p.span(), "potential_controller", message));
+            }
             let p = p.get_ref();
             let edges = ctx.pairs(p.edges.get_ref(), &p.edges.span(), "edges", n)?;
             let lengths = ctx.lengths(p.lengths.as_ref(), &p.edges, q, dim)?;

@@ -1,4 +1,5 @@
-//! The paper's scenarios of SPEC §7, compiled in from `scenarios/*.toml`.
+//! The paper's scenarios of SPEC §7, and a mixed team of ground robots and drones (issue 25),
+//! compiled in from `scenarios/*.toml`.
 
 /// `(name, TOML text)` of every built-in scenario.
 pub const BUILTINS: &[(&str, &str)] = &[
@@ -11,6 +12,7 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ("goal-swap-decentralized", include_str!("../../scenarios/goal-swap-decentralized.toml")),
     ("two-teams", include_str!("../../scenarios/two-teams.toml")),
     ("cyclic-pursuit", include_str!("../../scenarios/cyclic-pursuit.toml")),
+    ("mixed-team-3d", include_str!("../../scenarios/mixed-team-3d.toml")),
 ];
 
 /// The text of a built-in.

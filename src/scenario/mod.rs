@@ -4,6 +4,7 @@
 mod build;
 mod builtin;
 mod context;
+mod kinds;
 mod montecarlo;
 mod names;
 mod schema;
@@ -22,7 +23,7 @@ use crate::error::{Error, Result};
 use crate::frontend::{param, suggest};
 use crate::goal::Goal;
 use crate::sim::{simulate_keeping, Backend, Integrator, Limits, MetricSpec, Policy, Run, SimConfig, TeamPolicy};
-use crate::team::{Framework, PotentialController, Subtask, Team};
+use crate::team::{Framework, PotentialController, RobotKind, Subtask, Team};
 
 /// Robot-states a run keeps by default ([`Scenario::trajectory_every`]).
 pub const TRAJECTORY_STATES: usize = 200_000;
@@ -221,6 +222,14 @@ impl Scenario {
         match &self.controller {
             Controller::Rmp(team) => Some(team),
             Controller::Potential(_) => None,
+        }
+    }
+
+    /// Each robot's kind (all points for the potential-based baseline).
+    pub fn kinds(&self) -> Vec<RobotKind> {
+        match &self.controller {
+            Controller::Rmp(team) => team.kinds().to_vec(),
+            Controller::Potential(_) => vec![RobotKind::Point; self.robots()],
         }
     }
 

@@ -189,6 +189,18 @@ pub struct Robot {
     pub velocity: Option<Spanned<Vec<Real>>>,
     /// Its size, m (a collision table may take its pairs' safety distances from the radii).
     pub radius: Option<Positive>,
+    /// What it is (`"point"` unless given).
+    pub kind: Option<Spanned<RobotKindName>>,
+}
+
+/// A `[[robot]]`'s `kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RobotKindName {
+    /// A double integrator in the team's space.
+    Point,
+    /// A planar robot of a 3-D team, seen at its start's height.
+    Ground,
 }
 
 #[derive(Debug, Deserialize)]

@@ -4,12 +4,14 @@ mod goal_offset;
 mod identity;
 mod look_ahead;
 mod pair_distance;
+mod plane;
 mod stack;
 
 pub use goal_offset::GoalOffset;
 pub use identity::Identity;
 pub use look_ahead::LookAhead;
 pub use pair_distance::{PairDistance, PairGeometry, PointDistance, RHO_MIN};
+pub use plane::Plane;
 pub use stack::Stack;
 
 use nalgebra::{DMatrix, DVector};

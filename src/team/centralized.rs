@@ -30,6 +30,11 @@ impl Team {
                 }
             }
         }
+        for (r, kind) in self.kinds.iter().enumerate() {
+            if let Some(c) = kind.held() {
+                metric.hold(r, c, f_root.rows_mut(r * d, d).as_mut_slice());
+            }
+        }
         metric.solve(&f_root)
     }
 

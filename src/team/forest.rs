@@ -27,6 +27,11 @@ impl Team {
                 rmps[copy.robot] += &copy.rmp;
             }
         }
+        for (rmp, kind) in rmps.iter_mut().zip(&self.kinds) {
+            if let Some(c) = kind.held() {
+                super::kind::hold(&mut rmp.m, rmp.f.as_mut_slice(), c);
+            }
+        }
         let mut a = DVector::zeros(d * self.robots);
         for (r, rmp) in rmps.iter().enumerate() {
             a.rows_mut(r * d, d).copy_from(&rmp.resolve(&format!("robot {r}"))?);

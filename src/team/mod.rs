@@ -4,12 +4,14 @@
 mod baseline;
 mod centralized;
 mod forest;
+mod kind;
 mod neighbourhood;
 mod paper_tree;
 mod sparse;
 mod subtask;
 
 pub use baseline::PotentialController;
+pub use kind::{held_diagonal, RobotKind, HELD};
 pub use neighbourhood::NeighbourCollision;
 pub use subtask::Subtask;
 
@@ -46,6 +48,8 @@ pub struct Team {
     subtasks: Vec<Subtask>,
     /// Collision avoidance on every pair within a cutoff, its pairs found by a search.
     neighbour_collision: Option<NeighbourCollision>,
+    /// Each robot's kind (all points unless set).
+    kinds: Vec<RobotKind>,
 }
 
 /// A subtask's task-space state and map derivatives at one instant (the pushforward of the
@@ -71,7 +75,7 @@ impl Team {
                 message: format!("dimension must be 2 or 3, got {dim}"),
             });
         }
-        Ok(Self { dim, robots, subtasks: Vec::new(), neighbour_collision: None })
+        Ok(Self { dim, robots, subtasks: Vec::new(), neighbour_collision: None, kinds: vec![RobotKind::Point; robots] })
     }
 
     /// Adds a subtask, checking its robot indices and dimensions.
@@ -101,6 +105,31 @@ impl Team {
         }
         self.subtasks.push(subtask);
         Ok(())
+    }
+
+    /// Sets each robot's kind; a kind that does not fit the team (a `ground` robot outside a
+    /// 3-D team) or a list of the wrong length is refused.
+    pub fn set_kinds(&mut self, kinds: Vec<RobotKind>) -> Result<()> {
+        if kinds.len() != self.robots {
+            return Err(Error::Dimension { what: "robot kinds".into(), expected: self.robots, got: kinds.len() });
+        }
+        if let Some(r) = kinds.iter().position(|k| k.held().is_some_and(|c| c >= self.dim)) {
+            return Err(Error::Invalid {
+                what: format!("robot {r}"),
+                message: format!(
+                    "a {} robot moves in the plane of a 3-D team at a fixed height; this team is {}-D",
+                    kinds[r].name(),
+                    self.dim
+                ),
+            });
+        }
+        self.kinds = kinds;
+        Ok(())
+    }
+
+    /// Each robot's kind.
+    pub fn kinds(&self) -> &[RobotKind] {
+        &self.kinds
     }
 
     /// Dimension `d` of the shared space.
@@ -195,14 +224,22 @@ impl Team {
             .collect()
     }
 
-    /// Moves the `k`-th fixed goal target (in subtask order) by `offset(k)`.
+    /// Moves the `k`-th fixed goal target (in subtask order) by `offset(k)`, in the plane for a
+    /// ground robot's.
     pub fn shift_fixed_goals(&mut self, mut offset: impl FnMut(usize) -> DVector<f64>) {
+        let kinds = &self.kinds;
         let goals = self.subtasks.iter_mut().filter_map(|s| match s {
-            Subtask::GoalA { goal: Goal::Fixed(p), .. } | Subtask::GoalB { goal: Goal::Fixed(p), .. } => Some(p),
+            Subtask::GoalA { goal: Goal::Fixed(p), robot, .. } | Subtask::GoalB { goal: Goal::Fixed(p), robot, .. } => {
+                Some((p, kinds[*robot].held()))
+            }
             _ => None,
         });
-        for (k, p) in goals.enumerate() {
-            *p += offset(k);
+        for (k, (p, held)) in goals.enumerate() {
+            let mut shift = offset(k);
+            if let Some(c) = held {
+                shift[c] = 0.0; // a ground robot's goal stays at its height
+            }
+            *p += shift;
         }
     }
 

@@ -11,8 +11,19 @@ use crate::taskmap::{Identity, Stack, TaskMap};
 use crate::tree::RmpTree;
 
 impl Team {
-    /// The paper's tree for a team of double integrators in `R^d`.
+    /// The paper's tree for a team of double integrators in `R^d`; a team with robots of other
+    /// kinds needs their maps ([`Team::tree_with_robot_maps`], a ground robot's
+    /// [`crate::taskmap::Plane`]) and is refused, naming the first.
     pub fn paper_tree(&self) -> Result<RmpTree> {
+        if let Some(r) = self.kinds.iter().position(|k| *k != super::RobotKind::Point) {
+            return Err(Error::Invalid {
+                what: format!("robot {r}"),
+                message: format!(
+                    "is a {} robot, with a configuration space of its own: build the tree with tree_with_robot_maps and its map",
+                    self.kinds[r].name()
+                ),
+            });
+        }
         let identity: Arc<dyn TaskMap> = Arc::new(Identity(self.dim));
         self.tree_with_robot_maps(&vec![identity; self.robots])
     }

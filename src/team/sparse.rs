@@ -34,6 +34,19 @@ impl BlockSparse {
         }
     }
 
+    /// Holds robot `a`'s coordinate `c` (`kind.rs`): its row and column cleared in every
+    /// block, its own block's diagonal entry [`super::kind::hold`]'s, its force `f_a` zero.
+    pub fn hold(&mut self, a: usize, c: usize, f_a: &mut [f64]) {
+        for (&(i, j), block) in self.off.iter_mut() {
+            if i == a {
+                block.row_mut(c).fill(0.0);
+            } else if j == a {
+                block.column_mut(c).fill(0.0);
+            }
+        }
+        super::kind::hold(&mut self.diag[a], f_a, c);
+    }
+
     /// Solves `M a = f`. A robot whose block is zero, with no coupling, does not accelerate
     /// (the zero-metric rule, SPEC §3.2.1) and is left out of the system. A robot whose own
     /// block is otherwise not positive definite is named in the error; otherwise a failed

@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Taper};
-use swarm_rmp::{Goal, Subtask, Team};
+use swarm_rmp::{Goal, RobotKind, Subtask, Team};
 
 /// A small seeded generator (xorshift64*), so every test input is reproducible.
 pub struct Rng(u64);
@@ -55,16 +55,58 @@ pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs())) / scale
 }
 
+/// `qd` with every ground robot's held coordinate zero: a velocity of the team's configuration
+/// space (a ground robot moves in its plane).
+pub fn in_plane(team: &Team, mut qd: DVector<f64>) -> DVector<f64> {
+    let d = team.dim();
+    for (r, kind) in team.kinds().iter().enumerate() {
+        if let Some(c) = kind.held() {
+            qd[r * d + c] = 0.0;
+        }
+    }
+    qd
+}
+
+/// The team's tree in its configuration space (`Team::tree_with_robot_maps`): each robot's own
+/// map (a ground robot's `Plane` at its height in `q`), and the team coordinates the
+/// configuration keeps, in order (a ground robot's `z` is not one of them).
+pub fn configuration_tree(team: &Team, q: &DVector<f64>) -> (swarm_rmp::RmpTree, Vec<usize>) {
+    use std::sync::Arc;
+    use swarm_rmp::taskmap::{Identity, Plane, TaskMap};
+    let d = team.dim();
+    let (mut maps, mut kept): (Vec<Arc<dyn TaskMap>>, Vec<usize>) = (Vec::new(), Vec::new());
+    for (r, kind) in team.kinds().iter().enumerate() {
+        match kind.held() {
+            Some(c) => maps.push(Arc::new(Plane { height: q[r * d + c] })),
+            None => maps.push(Arc::new(Identity(d))),
+        }
+        kept.extend((0..d).filter(|&c| kind.held() != Some(c)).map(|c| r * d + c));
+    }
+    (team.tree_with_robot_maps(&maps).unwrap(), kept)
+}
+
 /// A random team in `R^d` with every kind of leaf, robots spread so that pairs are apart.
 /// Robot `r` sits near `(0.7 r, 0.21 r, …)`, so a pair `m` robots apart is about `0.73 m` apart.
 /// Pairs and obstacles of even robots have a cutoff (SPEC §3.2.1) that leaves pairs one apart
 /// untapered, puts pairs two apart inside the taper and pairs three apart beyond the cutoff.
+/// In 3-D every fourth robot from the second is a ground robot (`RobotKind::Ground`).
 pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Team, DVector<f64>, DVector<f64>) {
     let mut team = Team::new(d, n).unwrap();
     let q = DVector::from_fn(d * n, |k, _| {
         (k / d) as f64 * 0.7 * if k % d == 0 { 1.0 } else { 0.3 } + rng.range(-0.1, 0.1)
     });
-    let qd = rng.vector(d * n, -1.0, 1.0);
+    let mut qd = rng.vector(d * n, -1.0, 1.0);
+    if d == 3 {
+        // Every fourth robot from the second is a ground robot, in its plane at its height.
+        let kinds: Vec<RobotKind> =
+            (0..n).map(|i| if i % 4 == 1 { RobotKind::Ground } else { RobotKind::Point }).collect();
+        for (i, kind) in kinds.iter().enumerate() {
+            if let Some(c) = kind.held() {
+                qd[i * d + c] = 0.0;
+            }
+        }
+        team.set_kinds(kinds).unwrap();
+    }
     for i in 0..n {
         for j in i + 1..n.min(i + 4) {
             let taper = (i % 2 == 0).then(|| Taper::new(1.8, 0.6, 0.18));

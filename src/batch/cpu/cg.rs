@@ -12,7 +12,7 @@ use super::precondition::{factor_groups, precondition_groups};
 use super::resolve::solve_block;
 use super::{coupling, par_each, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
 use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
-use crate::batch::layout::BatchLayout;
+use crate::batch::layout::{BatchLayout, NO_HELD};
 use crate::neighbours::NeighbourLists;
 use crate::real::Real;
 
@@ -77,7 +77,8 @@ impl<T: Real, const D: usize> Work<T, D> {
 type Neighbours<'a, T, const D: usize> = Option<(&'a NeighbourLists, &'a [Contact<T, D>])>;
 
 /// `q = M p` for copy `b` in scalar `U` (the metric's entries widened from `T`): own blocks
-/// plus the pair couplings `−μ n nᵀ p_other`, the listed pairs' and then the neighbours'.
+/// plus the pair couplings `−μ n nᵀ p_other`, the listed pairs' and then the neighbours'; a
+/// held coordinate's row is zero (its own block's diagonal is applied to `p`'s zero there).
 fn matvec<T: Real, U: Real, const D: usize>(
     layout: &BatchLayout,
     slots: &[Slot<T, D>],
@@ -102,6 +103,9 @@ fn matvec<T: Real, U: Real, const D: usize>(
                 let n = c.n.map(widen);
                 sum -= n * (widen(c.mu) * n.dot(&p[j as usize]));
             }
+        }
+        if let Some(&c) = layout.held.get(i).filter(|&&c| c != NO_HELD) {
+            sum[c as usize] = U::zero(); // a held coordinate's row of the restricted system
         }
         *q = sum;
     });

@@ -1,14 +1,27 @@
 //! Stage 2 on the CPU (twin of `shaders/reduce.wgsl`): robot `i` of copy `b` sums
 //! `Jᵀ(f − M J̇ẋ)` and `JᵀMJ` over its CSR range, in the range's fixed order: its pair leaves'
-//! slots and its own unary leaves, evaluated here; then its neighbour pairs.
+//! slots and its own unary leaves, evaluated here; then its neighbour pairs; a ground robot's
+//! then holds its height (`hold`).
 
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 
 use super::unary::UnaryInputs;
 use super::{CpuBatch, RobotRmp, CHUNK};
-use crate::batch::layout::ENTRY_UNARY;
+use crate::batch::layout::{ENTRY_UNARY, NO_HELD};
 use crate::real::Real;
+use crate::team::held_diagonal;
+
+/// A robot's RMP with coordinate `c` held (twin of `team::kind::hold` and `hold` in
+/// `shaders/reduce.wgsl`): row and column cleared, the force zero, the diagonal the largest of
+/// the others, so its solve is the restricted one with `a_c = 0`.
+pub(super) fn hold<T: Real, const D: usize>(m: &mut SMatrix<T, D, D>, f: &mut SVector<T, D>, c: usize) {
+    let diagonal = held_diagonal((0..D).filter(|&u| u != c).map(|u| m[(u, u)].abs()), T::zero());
+    m.row_mut(c).fill(T::zero());
+    m.column_mut(c).fill(T::zero());
+    m[(c, c)] = diagonal;
+    f[c] = T::zero();
+}
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// Every robot's RMP from its slots and unary leaves (with their energy, when recorded),
@@ -53,5 +66,13 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             }
         });
         self.reduce_neighbours();
+        if self.layout.held.iter().any(|&c| c != NO_HELD) {
+            let (held, n) = (&self.layout.held, self.layout.robots);
+            self.rmps.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(k, rmp)| {
+                if held[k % n] != NO_HELD {
+                    hold(&mut rmp.m, &mut rmp.f, held[k % n] as usize);
+                }
+            });
+        }
     }
 }

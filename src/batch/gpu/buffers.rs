@@ -50,6 +50,8 @@ pub(super) struct Tables {
     pub(super) offsets: wgpu::Buffer,
     pub(super) entries: wgpu::Buffer,
     pub(super) knots: wgpu::Buffer,
+    /// Each robot's held coordinate (`BatchLayout::held`).
+    pub(super) held: wgpu::Buffer,
 }
 
 /// The run's parameters and clock, the copies' states, and what each stage leaves for the
@@ -174,6 +176,7 @@ impl Buffers {
             Offsets => &t.offsets,
             Entries => &t.entries,
             Knots => &t.knots,
+            Held => &t.held,
             Params => &s.params,
             Clock => &s.clock,
             Positions => &s.positions,
@@ -293,6 +296,7 @@ impl Tables {
             offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
             entries: storage_buffer(device, "CSR entries", &layout.entries),
             knots: storage_buffer(device, "bump knots", &reals::<T>(&layout.bump_knots)),
+            held: storage_buffer(device, "held coordinates", &layout.held),
         }
     }
 }

@@ -30,6 +30,7 @@ macro_rules! cg_bindings {
             (Velocities, Read),
             (Lists, Read),
             (ListStarts, Read),
+            (Held, Read),
             $($extra),*
         ]
     }};

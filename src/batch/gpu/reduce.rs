@@ -31,6 +31,7 @@ pub(super) const REDUCE: StageSpec = {
             (ListStarts, Read),
             (Energies, Write),
             (UnaryCenters, Read),
+            (Held, Read),
         ],
         kernels: &[StageKernel::once(Pass::Reduce, "main", Threads::Robots)],
     }

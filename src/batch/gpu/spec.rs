@@ -35,6 +35,7 @@ buffer_names! {
     CyclePoints = "cycle_points",
     CycleCurrent = "cycle_current",
     Offsets = "offsets",
+    Held = "held",
     Entries = "entries",
     Positions = "positions",
     Velocities = "velocities",

@@ -1,0 +1,69 @@
+//! The `[[robot]]` tables' `kind`s, checked against the team and the goals: a `ground` robot
+//! (`docs/math.md` §4.3) needs a 3-D team, a start velocity with no `z`, and goals at its height.
+
+use nalgebra::DVector;
+use toml::Spanned;
+
+use super::context::Context;
+use super::schema::{File, Real, RobotKindName};
+use crate::error::Result;
+use crate::team::{RobotKind, HELD};
+
+/// Each robot's kind, checked; the goals of ground robots are checked too.
+pub(super) fn kinds(ctx: &Context, file: &File, q: &DVector<f64>, qd: &DVector<f64>) -> Result<Vec<RobotKind>> {
+    let dim = *file.dim.get_ref();
+    let mut kinds = Vec::with_capacity(file.robot.len());
+    for (r, robot) in file.robot.iter().enumerate() {
+        let robot = robot.get_ref();
+        let kind = match robot.kind.as_ref().map(|k| (*k.get_ref(), k.span())) {
+            None | Some((RobotKindName::Point, _)) => RobotKind::Point,
+            Some((RobotKindName::Ground, span)) => {
+                if dim != 3 {
+                    let message = format!("a ground robot moves in the plane of a 3-D team at a fixed height, and this team has dim = {dim}");
+                    return Err(ctx.error(&span, "kind", message));
+                }
+                if let Some(v) = &robot.velocity {
+                    if qd[r * dim + HELD] != 0.0 {
+                        let message = format!(
+                            "robot {r} is a ground robot, which moves in its plane: its velocity's z must be 0, got {}",
+                            qd[r * dim + HELD]
+                        );
+                        return Err(ctx.error(&v.span(), "velocity", message));
+                    }
+                }
+                RobotKind::Ground
+            }
+        };
+        kinds.push(kind);
+    }
+    for goal in &file.goal {
+        let g = goal.get_ref();
+        let r = *g.robot.get_ref();
+        if kinds.get(r) != Some(&RobotKind::Ground) {
+            continue;
+        }
+        let height = q[r * dim + HELD];
+        let at_height = |v: &Spanned<Vec<Real>>, key: &str| {
+            match v.get_ref().get(HELD).map(|z| z.0) {
+            Some(z) if z != height => Err(ctx.error(
+                &v.span(),
+                key,
+                format!("robot {r} is a ground robot at height {height} (its position's z), so its goal must lie at that height, got z = {z}"),
+            )),
+            _ => Ok(()),
+        }
+        };
+        if let Some(t) = &g.target {
+            at_height(t, "target")?;
+        }
+        if let Some(c) = &g.circle {
+            at_height(&c.center, "circle.center")?;
+        }
+        if let Some(c) = &g.cycle {
+            for p in c.points.get_ref() {
+                at_height(p, "cycle.points")?;
+            }
+        }
+    }
+    Ok(kinds)
+}
