@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use common::{jacobian, rel_err, Rng};
 use nalgebra::DVector;
-use swarm_rmp::taskmap::{GoalOffset, Identity, LookAhead, PairDistance, PointDistance, Stack, TaskMap};
+use swarm_rmp::taskmap::{GoalOffset, Identity, LookAhead, PairDistance, Plane, PointDistance, Stack, TaskMap};
 use swarm_rmp::Goal;
 
 /// Step for the differences: central differences err by O(h²|ψ'''|) ≈ 1e-8 and round-off by
@@ -26,6 +26,8 @@ fn maps(d: usize) -> Vec<(&'static str, Arc<dyn TaskMap>)> {
         ("identity", Arc::new(Identity(d))),
     ];
     if d == 2 {
+        // A ground robot's map leaves its plane (parent R², child R³): listed once, here.
+        maps.push(("ground robot's plane", Arc::new(Plane { height: 0.4 })));
         maps.push(("look-ahead", look.clone()));
         let stack = Stack::new(5, vec![(0, look), (3, Arc::new(Identity(2)))]).unwrap();
         maps.push(("stack of look-ahead and identity", Arc::new(stack)));
