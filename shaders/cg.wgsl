@@ -11,6 +11,7 @@
 #import robot_state
 #import neighbour_term
 #import rmp
+#import held
 
 
 
@@ -32,6 +33,7 @@
 @group(0) @binding(15) var<storage, read> lists: array<u32>;       // the neighbour search's
 @group(0) @binding(16) var<storage, read> list_starts: array<u32>;
 @group(0) @binding(17) var<storage, read> held: array<u32>;          // a held coordinate per robot (reduce.wgsl)
+@group(0) @binding(18) var<storage, read> radii: array<real>;        // neighbour_term.wgsl's
 
 const R: u32 = 0u;
 const Z: u32 = 1u;
@@ -230,8 +232,9 @@ fn metric_times_p(b: u32, i: u32) -> vec3<real> {
             q = q - c.n * (c.mu * dot(c.n, vector(P, b, c.other)));
         }
     }
-    if held[i] != NO_HELD {
-        q[held[i]] = 0.0; // a held coordinate's row of the restricted system
+    let c = held_coordinate(i);
+    if c != NO_HELD {
+        q[c] = 0.0; // a held coordinate's row of the restricted system
     }
     return q;
 }
@@ -329,7 +332,7 @@ fn factor(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
             let col = (c.other - start) * d;
             for (var u = 0u; u < d; u++) {
                 for (var v = 0u; v < d; v++) {
-                    if u == held[a] || v == held[c.other] {
+                    if u == held_coordinate(a) || v == held_coordinate(c.other) {
                         continue; // a held coordinate's row and column (reduce.wgsl's hold)
                     }
                     factors[o + (row + u) * n + col + v] -= c.mu * c.n[u] * c.n[v];

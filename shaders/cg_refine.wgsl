@@ -11,8 +11,8 @@
 #import rmp
 #import robot_state
 
-@group(0) @binding(18) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
-@group(0) @binding(19) var<storage, read_write> refinement: array<Refinement>; // [B]
+@group(0) @binding(19) var<storage, read_write> refined: array<wide>; // x, r: [2][d][B][N]
+@group(0) @binding(20) var<storage, read_write> refinement: array<Refinement>; // [B]
 
 // Where a copy's refinement is between dispatches.
 struct Refinement {
@@ -100,7 +100,7 @@ fn residual_of(b: u32, i: u32) -> Wide3 {
         }
     }
     // A held coordinate's row of the restricted system is zero (metric_times_p's).
-    switch held[i] {
+    switch held_coordinate(i) {
         case 0u: { r.x = wide_of(0.0); }
         case 1u: { r.y = wide_of(0.0); }
         case 2u: { r.z = wide_of(0.0); }

@@ -13,6 +13,7 @@ struct Params {
     epsilon: real,   // the rounding of the evaluated root system (the error bound's ε)
     cutoff: real,    // the neighbour collision's cutoff r_c (SPEC §3.2.1), metres
     sensing: real,   // σ of the sensing noise (sensed.wgsl), metres; 0 for none
+    sized_taper: real, // neighbour pairs that take r_i + r_j (neighbour_term.wgsl): their taper's width, metres; else 0
     robots: u32,
     batch: u32,
     dim: u32,

@@ -43,7 +43,7 @@ const GOAL_REACHED: real = 0.05;
 @group(0) @binding(10) var<storage, read> energies: array<real>;      // [B P], then [B][N]
 @group(0) @binding(11) var<storage, read_write> monitors: array<Monitor>;
 @group(0) @binding(12) var<storage, read> closest: array<real>; // neighbour_pairs.wgsl's, [B][W]
-@group(0) @binding(13) var<storage, read> counted: array<u32>;  // [B][W][2]: most, total
+@group(0) @binding(13) var<storage, read> counted: array<u32>;  // [B][W][3]: most, total, inside
 @group(0) @binding(14) var<storage, read> unary_params: array<UnaryParams>;
 @group(0) @binding(15) var<storage, read> unary_centers: array<real>; // [U][d]
 
@@ -119,12 +119,11 @@ fn observe(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index
     var total = 0u;
     if params.neighbours == 1u && copies == 1u {
         let per_copy = robot_workgroups(params);
-        let safety = pair_leaf(b, params.pairs).scale;
         for (var w = lane; w < per_copy; w += lanes) {
             low = min(low, closest[b * per_copy + w]);
-            hits += select(0u, 1u, closest[b * per_copy + w] < safety);
-            most = max(most, counted[2u * (b * per_copy + w)]);
-            total += counted[2u * (b * per_copy + w) + 1u];
+            hits += counted[3u * (b * per_copy + w) + 2u];
+            most = max(most, counted[3u * (b * per_copy + w)]);
+            total += counted[3u * (b * per_copy + w) + 1u];
         }
     }
     lowest[t] = low;

@@ -17,8 +17,9 @@
 @group(0) @binding(4) var<storage, read> lists: array<u32>;  // [B][capacity]
 @group(0) @binding(5) var<storage, read> list_starts: array<u32>;  // [B][N + 1]
 @group(0) @binding(6) var<storage, read_write> closest: array<real>; // [B][workgroups per copy]
-@group(0) @binding(7) var<storage, read_write> counted: array<u32>; // [B][workgroups per copy][2]
+@group(0) @binding(7) var<storage, read_write> counted: array<u32>; // [B][workgroups per copy][3]: most, total, inside
 @group(0) @binding(8) var<storage, read_write> partners: array<u32>; // [B][N][PARTNERS + 1]
+@group(0) @binding(9) var<storage, read> radii: array<real>;  // neighbour_term.wgsl's
 
 // Partners inside the safety distance a robot keeps (with a higher index); the word after them
 // is 1 once a robot had more.
@@ -45,6 +46,7 @@ fn keep_partner(k: u32, j: u32) {
 var<workgroup> lowest: array<real, 64>;
 var<workgroup> most: array<u32, 64>;
 var<workgroup> total: array<u32, 64>;
+var<workgroup> inside: array<u32, 64>;
 
 @compute @workgroup_size(64)
 fn observe_robots(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) t: u32, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -57,6 +59,7 @@ fn observe_robots(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocatio
     let i = (w % per_copy) * WORKGROUP + t;
     var low = NO_DISTANCE;
     var within = 0u;
+    var hits = 0u;
     if i < params.robots {
         let k = b * params.robots + i;
         let x = robot_state(true, b, i);
@@ -70,7 +73,8 @@ fn observe_robots(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocatio
                 within++;
                 if j > i {
                     low = min(low, rho);
-                    if rho < safety {
+                    if rho < pair_safety(safety, i, j) {
+                        hits++;
                         keep_partner(k, j);
                     }
                 }
@@ -80,18 +84,21 @@ fn observe_robots(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocatio
     lowest[t] = low;
     most[t] = within;
     total[t] = within;
+    inside[t] = hits;
     workgroupBarrier();
     for (var stride = WORKGROUP / 2u; stride > 0u; stride = stride / 2u) {
         if t < stride {
             lowest[t] = min(lowest[t], lowest[t + stride]);
             most[t] = max(most[t], most[t + stride]);
             total[t] = total[t] + total[t + stride];
+            inside[t] = inside[t] + inside[t + stride];
         }
         workgroupBarrier();
     }
     if t == 0u {
         closest[w] = lowest[0];
-        counted[2u * w] = most[0];
-        counted[2u * w + 1u] = total[0];
+        counted[3u * w] = most[0];
+        counted[3u * w + 1u] = total[0];
+        counted[3u * w + 2u] = inside[0];
     }
 }

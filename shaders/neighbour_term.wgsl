@@ -41,8 +41,29 @@ fn neighbour_term_at(n: Neighbourhood, b: u32, i: u32, e: u32, forest: bool) -> 
     return neighbour_term(n.leaf, b, i, n.x, n.v, neighbour_entry(n.list + e), forest);
 }
 
+// The safety distance of pair (i, j): the leaf's `safety`, or r_i + r_j where the pairs take
+// their robots' radii (params.sized_taper > 0; the entry file binds `radii`).
+fn pair_safety(safety: real, i: u32, j: u32) -> real {
+    return select(safety, radii[i] + radii[j], params.sized_taper > 0.0);
+}
+
+// The leaf of pair (i, j): `base`, the collision's one leaf, or with its own scale r_i + r_j and taper, of the same
+// cutoff and width in metres (CPU twin: `NeighbourCollision::pair`, `Taper::new`).
+fn pair_leaf_of(base: PairLeaf, i: u32, j: u32) -> PairLeaf {
+    if params.sized_taper == 0.0 {
+        return base;
+    }
+    var leaf = base;
+    let s = radii[i] + radii[j];
+    leaf.scale = s;
+    leaf.taper_end = params.cutoff / s - 1.0;
+    leaf.taper_width = params.sized_taper / s;
+    return leaf;
+}
+
 // Robot i's term of its pair with neighbour j, i at xi with velocity vi.
-fn neighbour_term(leaf: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>, j: u32, forest: bool) -> NeighbourTerm {
+fn neighbour_term(base: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>, j: u32, forest: bool) -> NeighbourTerm {
+    let leaf = pair_leaf_of(base, i, j);
     let low = i < j;
     let xj = robot_state(true, b, j);
     let vj = robot_state(false, b, j);

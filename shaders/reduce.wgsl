@@ -8,6 +8,7 @@
 #import robot_state
 #import sensed
 #import neighbour_term
+#import held
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> offsets: array<u32>;
@@ -28,6 +29,7 @@
 @group(0) @binding(16) var<storage, read_write> energies: array<real>; // [B P], then [B][N]
 @group(0) @binding(17) var<storage, read> unary_centers: array<real>; // [U][d]
 @group(0) @binding(18) var<storage, read> held: array<u32>; // a held coordinate per robot, or NO_HELD
+@group(0) @binding(19) var<storage, read> radii: array<real>; // neighbour_term.wgsl's
 
 // Entry (u, v)'s place in a packed symmetric 3×3 block (xx, xy, xz, yy, yz, zz).
 fn packed_index(u: u32, v: u32) -> u32 {
@@ -96,8 +98,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
             energy = energy + t.energy;
         }
     }
-    if held[i] != NO_HELD {
-        let h = hold(f, m, held[i]);
+    let c = held_coordinate(i);
+    if c != NO_HELD {
+        let h = hold(f, m, c);
         f = h.f;
         m = h.m;
     }

@@ -185,7 +185,7 @@ fn crowding(alpha: f64) -> (swarm_rmp::Team, BatchLayout) {
             .unwrap();
     }
     let layout = BatchLayout::new(&team, &[(q.clone(), q.map(|_| 0.0))]).unwrap();
-    assert_eq!(layout.neighbours.unwrap().lists(&q, d).indices.len(), 640);
+    assert_eq!(layout.neighbours.as_ref().unwrap().lists(&q, d).indices.len(), 640);
     (team, layout)
 }
 
@@ -305,7 +305,7 @@ fn the_gpu_holds_at_most_256_bytes_per_robot_for_the_forest_and_1_kib_centralize
     let s = swarm_rmp::Scenario::find_sized("random-goals", Some(robots), None).unwrap();
     let packed = &s.positions * 0.845;
     let layout = BatchLayout::new(s.team().unwrap(), &[(packed.clone(), s.velocities.clone())]).unwrap();
-    let mean = layout.neighbours.unwrap().lists(&packed, 2).indices.len() as f64 / robots as f64;
+    let mean = layout.neighbours.as_ref().unwrap().lists(&packed, 2).indices.len() as f64 / robots as f64;
     assert!((15.5..16.5).contains(&mean), "{mean} pairs per robot");
     let pipelines = [
         (Framework::Decentralized, Integrator::Euler, 256.0),

@@ -96,7 +96,10 @@ fn every_builtin_is_drawn_small_smooth_and_in_team_colours() {
             .collect();
         assert_eq!(strokes.len(), components.len().min(10), "{name}: team colours {strokes:?}");
         // A legend line per team (up to twelve).
-        let legend = texts(&svg).iter().filter(|t| t.starts_with("robot ") || t.starts_with("formation: ")).count();
+        // (Not "robot sizes at the end", the sizes' line.)
+        let team_line =
+            |t: &&&str| t.strip_prefix("robot ").is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit()));
+        let legend = texts(&svg).iter().filter(|t| team_line(t) || t.starts_with("formation: ")).count();
         assert_eq!(legend, components.len().min(12), "{name}");
     }
 }

@@ -224,13 +224,12 @@ fn radii_errors_name_the_key_and_line() {
         "safety_distance",
         &["robot 1", "`radius`"],
     );
-    // One safety distance for a neighbour search.
+    // A neighbour search's cutoff must exceed its largest pair's radii, summed.
+    let large = "\n[[robot]]\nposition = [0.0, 0.0]\nradius = 0.6\n\n[[robot]]\nposition = [2.0, 0.0]\nradius = 0.3\n";
     let cutoff = collision("\"radii\"", "cutoff = 1.0\n");
-    assert_names(
-        &format!("{HEAD}{sized}{DAMPERS}{cutoff}"),
-        "safety_distance",
-        &["listed pairs", "one safety distance"],
-    );
+    assert_names(&format!("{HEAD}{large}{DAMPERS}{cutoff}"), "cutoff", &["largest pair's radii", "1.2"]);
+    // And every robot needs its radius there too.
+    assert_names(&format!("{HEAD}{sized}{DAMPERS}{cutoff}"), "safety_distance", &["robot 1", "`radius`"]);
     // Neither a number nor "radii".
     assert_names(
         &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{}", collision("\"radius\"", "")),

@@ -223,7 +223,7 @@ impl BatchLayout {
             goals_static: team.goals_static(),
             groups: Vec::new(),
             factor_offsets: Vec::new(),
-            neighbours: team.neighbour_collision().copied(),
+            neighbours: team.neighbour_collision().cloned(),
             copy_leaves: Vec::new(),
             sensing: None,
             held: team.kinds().iter().map(|k| k.held().map_or(NO_HELD, |c| c as u32)).collect(),
@@ -260,8 +260,11 @@ impl BatchLayout {
             layout.share_knots(&mut own);
             copies.push(CopyLeaves { pairs: own.pairs, unaries: own.unaries, neighbours: own.neighbours });
         }
-        let shared =
-            CopyLeaves { pairs: layout.pairs.clone(), unaries: layout.unaries.clone(), neighbours: layout.neighbours };
+        let shared = CopyLeaves {
+            pairs: layout.pairs.clone(),
+            unaries: layout.unaries.clone(),
+            neighbours: layout.neighbours.clone(),
+        };
         if copies.iter().any(|c| *c != shared) {
             layout.copy_leaves = copies;
         }
@@ -336,8 +339,8 @@ impl BatchLayout {
     }
 
     /// Copy `b`'s neighbour collision.
-    pub fn neighbours_of(&self, b: usize) -> Option<NeighbourCollision> {
-        self.copy_leaves.get(b).map_or(self.neighbours, |c| c.neighbours)
+    pub fn neighbours_of(&self, b: usize) -> Option<&NeighbourCollision> {
+        self.copy_leaves.get(b).map_or(self.neighbours.as_ref(), |c| c.neighbours.as_ref())
     }
 
     fn push(&mut self, subtask: &Subtask, groups: &mut Vec<String>, knots: &mut Vec<((u64, u64), u32, u32)>) {
@@ -411,7 +414,7 @@ impl BatchLayout {
 
     /// The pair leaf of the neighbour collision between robots `i` and `j`.
     pub fn neighbour_pair(&self, i: u32, j: u32) -> Option<Pair> {
-        neighbour_pair(self.neighbours, i, j)
+        neighbour_pair(self.neighbours.as_ref(), i, j)
     }
 
     /// Copy `b`'s pair leaf of the neighbour collision between robots `i` and `j`.
@@ -427,12 +430,15 @@ impl BatchLayout {
             return self;
         }
         let n = self.robots as u32;
-        let all = |nc| {
-            (0..n).flat_map(move |i| (i + 1..n).map(move |j| (i, j))).filter_map(move |(i, j)| neighbour_pair(nc, i, j))
+        let all = |nc: &Option<NeighbourCollision>| -> Vec<Pair> {
+            let pairs = (0..n).flat_map(move |i| (i + 1..n).map(move |j| (i, j)));
+            pairs.filter_map(|(i, j)| neighbour_pair(nc.as_ref(), i, j)).collect()
         };
-        self.pairs.extend(all(self.neighbours));
+        let listed = all(&self.neighbours);
+        self.pairs.extend(listed);
         for copy in &mut self.copy_leaves {
-            copy.pairs.extend(all(copy.neighbours));
+            let listed = all(&copy.neighbours);
+            copy.pairs.extend(listed);
             copy.neighbours = None;
         }
         self.neighbours = None;
@@ -513,9 +519,13 @@ impl BatchLayout {
     }
 }
 
-/// The pair leaf of neighbour collision `nc` between robots `i` and `j`.
-fn neighbour_pair(nc: Option<NeighbourCollision>, i: u32, j: u32) -> Option<Pair> {
-    nc.map(|nc| Pair { i, j, scale: nc.safety_distance, offset: 1.0, kind: PairKind::Collision(nc.leaf) })
+/// The pair leaf of neighbour collision `nc` between robots `i` and `j` (its own scale and
+/// taper where the pairs take their robots' radii).
+pub(crate) fn neighbour_pair(nc: Option<&NeighbourCollision>, i: u32, j: u32) -> Option<Pair> {
+    nc.map(|nc| {
+        let (scale, leaf) = nc.pair(i as usize, j as usize);
+        Pair { i, j, scale, offset: 1.0, kind: PairKind::Collision(leaf) }
+    })
 }
 
 /// Each robot's entries in the fixed order of the reduction: its pair-slot ends by pair index,

@@ -167,16 +167,16 @@ impl Metrics {
                 self.collided.insert((i.min(j), i.max(j)));
             }
         }
-        if let Some(nc) = self.spec.neighbours {
+        if let Some(nc) = &self.spec.neighbours {
             let lists = nc.lists(q, d);
-            let (safety, cutoff) = (nc.safety_distance, nc.cutoff());
+            let cutoff = nc.cutoff();
             for [i, j] in lists.pairs() {
-                let rho = self.distance(q, i, j);
+                let rho = (q.rows(i * d, d) - q.rows(j * d, d)).norm();
                 if rho >= cutoff {
                     continue; // no leaf acts on it
                 }
                 self.min_pair_distance = Some(self.min_pair_distance.map_or(rho, |m| m.min(rho)));
-                if rho < safety {
+                if rho < nc.pair(i, j).0 {
                     self.collided.insert((i, j));
                 }
             }

@@ -44,7 +44,7 @@ impl MetricSpec {
         let listed = self.collision_pairs.iter().map(|&(i, j, s)| pair(i, j, s));
         let found = self.neighbours.iter().flat_map(|nc| {
             let lists = nc.lists(q, d);
-            lists.pairs().map(|[i, j]| pair(i, j, nc.safety_distance)).collect::<Vec<_>>()
+            lists.pairs().map(|[i, j]| pair(i, j, nc.pair(i, j).0)).collect::<Vec<_>>()
         });
         listed.chain(found).reduce(|a, b| if b.ratio() < a.ratio() { b } else { a })
     }

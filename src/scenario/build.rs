@@ -171,22 +171,24 @@ fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
         let pairs = match c.pairs.get_ref() {
             // All pairs within a cutoff: found by a neighbour search at every state.
             Selection::All if within_cutoff => {
-                let SafetyDistance::Given(d) = *c.safety_distance.get_ref() else {
-                    return Err(ctx.error(
-                        &c.safety_distance.span(),
-                        "safety_distance",
-                        "\"radii\" needs listed pairs (or \"all\" without a cutoff): a collision on all pairs within a cutoff has one safety distance",
-                    ));
+                let collision = match *c.safety_distance.get_ref() {
+                    SafetyDistance::Given(d) => NeighbourCollision::new(d, leaf(d, "safety_distance")?)?,
+                    SafetyDistance::Radii => {
+                        let radii: Vec<f64> = (0..n).map(|r| robot_radius(ctx, file, c, r)).collect::<Result<_>>()?;
+                        let largest = 2.0 * radii.iter().copied().fold(0.0, f64::max);
+                        let leaf = leaf(largest, "the largest pair's radii, summed,")?;
+                        let cutoff = c.cutoff.as_ref().expect("a neighbour collision has a cutoff").get_ref().0;
+                        let taper = c.taper.as_ref().map_or(cutoff / 4.0, |t| t.get_ref().0);
+                        NeighbourCollision::with_radii(radii.into(), taper, leaf)?
+                    }
                 };
-                team.set_neighbour_collision(NeighbourCollision::new(d, leaf(d, "safety_distance")?)?).map_err(
-                    |_| {
-                        ctx.error(
-                            &c.pairs.span(),
-                            "pairs",
-                            "a second table of all pairs within a cutoff: merge them into one",
-                        )
-                    },
-                )?;
+                team.set_neighbour_collision(collision).map_err(|_| {
+                    ctx.error(
+                        &c.pairs.span(),
+                        "pairs",
+                        "a second table of all pairs within a cutoff: merge them into one",
+                    )
+                })?;
                 continue;
             }
             Selection::All => (0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).collect(),
@@ -213,16 +215,18 @@ fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
 /// A pair's safety distance from its robots' radii, `r_i + r_j`; an error naming a robot
 /// without a `radius`.
 fn pair_radii(ctx: &Context, file: &File, c: &CollisionSpec, pair: [usize; 2]) -> Result<f64> {
-    let radius = |r: usize| {
-        file.robot[r].get_ref().radius.map(|p| p.0).ok_or_else(|| {
-            ctx.error(
-                &c.safety_distance.span(),
-                "safety_distance",
-                format!("\"radii\" takes each pair's from its robots' radii, and robot {r} has no `radius`"),
-            )
-        })
-    };
-    Ok(radius(pair[0])? + radius(pair[1])?)
+    Ok(robot_radius(ctx, file, c, pair[0])? + robot_radius(ctx, file, c, pair[1])?)
+}
+
+/// Robot `r`'s radius for collision table `c`'s `"radii"`; an error naming it if it has none.
+fn robot_radius(ctx: &Context, file: &File, c: &CollisionSpec, r: usize) -> Result<f64> {
+    file.robot[r].get_ref().radius.map(|p| p.0).ok_or_else(|| {
+        ctx.error(
+            &c.safety_distance.span(),
+            "safety_distance",
+            format!("\"radii\" takes each pair's from its robots' radii, and robot {r} has no `radius`"),
+        )
+    })
 }
 
 /// The `[[obstacle]]` tables' leaves, one per robot named.

@@ -374,7 +374,7 @@ impl Scenario {
         match &self.controller {
             Controller::Potential(p) => spec.edges = p.edges().to_vec(),
             Controller::Rmp(team) => {
-                spec.neighbours = team.neighbour_collision().copied();
+                spec.neighbours = team.neighbour_collision().cloned();
                 for s in team.subtasks() {
                     match s {
                         Subtask::Collision { pair, safety_distance, .. } => {
@@ -395,7 +395,7 @@ impl Scenario {
     pub fn safety_distance(&self) -> Option<f64> {
         let spec = self.metric_spec();
         let pairs = spec.collision_pairs.iter().map(|p| p.2);
-        pairs.chain(spec.neighbours.map(|nc| nc.safety_distance)).reduce(f64::min)
+        pairs.chain(spec.neighbours.map(|nc| nc.smallest_safety_distance())).reduce(f64::min)
     }
 
     /// The default divergence bound (SPEC-free, this crate's rule): a robot more than 1,000

@@ -3,22 +3,35 @@
 //! of all pairs, since a tapered leaf is zero beyond its cutoff.
 
 use std::borrow::Cow;
+use std::sync::Arc;
 
 use nalgebra::{DVector, SVector};
 
 use super::{Subtask, Team};
 use crate::error::{Error, Result};
-use crate::leaves::Collision;
+use crate::leaves::{Collision, Taper};
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
 
 /// Collision avoidance on every pair closer than the leaf's cutoff (a `[[collision]]` table
 /// with `pairs = "all"` and a `cutoff`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct NeighbourCollision {
-    /// `d_S`.
+    /// `d_S`; with [`Sizes`], the largest pair's, `2 max r_i`.
     pub safety_distance: f64,
-    /// The GDS, with its taper.
+    /// The GDS, with its taper (for `safety_distance`).
     pub leaf: Collision,
+    /// Each pair's safety distance from its robots' radii, `r_i + r_j`, where given.
+    pub sizes: Option<Sizes>,
+}
+
+/// Robots of different sizes under a neighbour collision: pair `(i, j)` has the map scale
+/// `r_i + r_j` and its own taper, of the same cutoff and width in metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sizes {
+    /// `r_i`, metres.
+    pub radii: Arc<[f64]>,
+    /// The taper's width `h`, metres.
+    pub taper: f64,
 }
 
 impl NeighbourCollision {
@@ -30,7 +43,41 @@ impl NeighbourCollision {
                 message: "the leaf has no cutoff (give it a Taper)".into(),
             });
         }
-        Ok(Self { safety_distance, leaf })
+        Ok(Self { safety_distance, leaf, sizes: None })
+    }
+
+    /// Collision avoidance on every pair within `leaf`'s cutoff, each pair kept `r_i + r_j`
+    /// apart, its taper `taper` metres wide (`radii` all positive, the cutoff beyond
+    /// `2 max r_i + taper`: the scenario's checks).
+    pub fn with_radii(radii: Arc<[f64]>, taper: f64, leaf: Collision) -> Result<Self> {
+        let largest = 2.0 * radii.iter().copied().fold(0.0, f64::max);
+        let cutoff = leaf.taper.map(|t| t.cutoff);
+        let leaf = Collision { taper: cutoff.map(|c| Taper::new(c, taper, largest)), ..leaf };
+        Ok(Self { sizes: Some(Sizes { radii, taper }), ..Self::new(largest, leaf)? })
+    }
+
+    /// The smallest safety distance of a pair: `d_S`, or the two smallest radii summed.
+    pub fn smallest_safety_distance(&self) -> f64 {
+        match &self.sizes {
+            None => self.safety_distance,
+            Some(sizes) => {
+                let mut radii = sizes.radii.to_vec();
+                radii.sort_by(f64::total_cmp);
+                radii.iter().take(2).sum::<f64>().max(radii.first().map_or(0.0, |r| 2.0 * r))
+            }
+        }
+    }
+
+    /// Pair `(i, j)`'s safety distance and leaf.
+    pub fn pair(&self, i: usize, j: usize) -> (f64, Collision) {
+        match &self.sizes {
+            None => (self.safety_distance, self.leaf),
+            Some(sizes) => {
+                let d = sizes.radii[i] + sizes.radii[j];
+                let taper = self.leaf.taper.map(|t| Taper::new(t.cutoff, sizes.taper, d));
+                (d, Collision { taper, ..self.leaf })
+            }
+        }
     }
 
     /// The cutoff `r_c` in metres.
@@ -91,10 +138,9 @@ impl Team {
             Some(nc) => {
                 let mut all = self.subtasks.clone();
                 let lists = nc.lists(q, self.dim);
-                all.extend(lists.pairs().map(|pair| Subtask::Collision {
-                    pair,
-                    safety_distance: nc.safety_distance,
-                    leaf: nc.leaf,
+                all.extend(lists.pairs().map(|pair| {
+                    let (safety_distance, leaf) = nc.pair(pair[0], pair[1]);
+                    Subtask::Collision { pair, safety_distance, leaf }
                 }));
                 Cow::Owned(all)
             }
@@ -109,10 +155,9 @@ impl Team {
             Some(nc) => {
                 let mut all = self.subtasks.clone();
                 let n = self.robots;
-                all.extend((0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).map(|pair| Subtask::Collision {
-                    pair,
-                    safety_distance: nc.safety_distance,
-                    leaf: nc.leaf,
+                all.extend((0..n).flat_map(|i| (i + 1..n).map(move |j| [i, j])).map(|pair| {
+                    let (safety_distance, leaf) = nc.pair(pair[0], pair[1]);
+                    Subtask::Collision { pair, safety_distance, leaf }
                 }));
                 Cow::Owned(all)
             }

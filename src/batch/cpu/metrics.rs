@@ -16,7 +16,6 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// One observation of every copy's state.
     pub(super) fn observe(&mut self) {
         let closest = self.observe_neighbours();
-        let safety = T::of(self.layout.neighbours.map_or(0.0, |nc| nc.safety_distance));
         let time = T::of(self.clock.time(&self.run));
         let layout = &self.layout;
         let (n, p_count, per_copy) = (layout.robots, layout.pairs.len(), layout.leaves_per_copy());
@@ -62,8 +61,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     _ => {}
                 }
             }
-            if let Some(&near) = closest.get(b) {
-                hit |= near < safety;
+            if let Some(&(_, inside)) = closest.get(b) {
+                hit |= inside;
             }
             let m = &mut self.metrics[b];
             let step = self.clock.step;
@@ -73,7 +72,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             if far >= T::zero() && far <= T::of(GOAL_REACHED) && m.goals_reached.is_none() {
                 m.goals_reached = Some(step);
             }
-            m.min_distance = m.min_distance.min(low).min(closest.get(b).copied().unwrap_or(low));
+            m.min_distance = m.min_distance.min(low).min(closest.get(b).map_or(low, |c| c.0));
             m.edge_max = m.edge_max.max(high);
             m.edge_sum += high.max(T::zero());
             m.edge_final = high;

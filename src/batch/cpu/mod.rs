@@ -256,9 +256,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             monitors: vec![Monitor::default(); b],
             cg: vec![CgWorst::default(); b],
             work: cg::Work::new(&layout),
-            neighbourhood: layout.neighbours.map(|nc| {
+            neighbourhood: layout.neighbours.as_ref().map(|nc| {
                 let pair = layout.neighbour_pair(0, 0).expect("the layout has a neighbour collision");
-                neighbours::Neighbourhood::new(pair, nc.cutoff(), b, n)
+                let radii = nc.sizes.as_ref().map(|s| &s.radii[..]);
+                neighbours::Neighbourhood::new(pair, radii, nc.cutoff(), b, n)
             }),
             layout,
         })

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 use super::evaluate::{along_n, forest_copy};
 use super::{CpuBatch, RobotRmp, CHUNK};
-use crate::batch::layout::{Pair, PairKind};
+use crate::batch::layout::{neighbour_pair, BatchLayout, Pair, PairKind};
 use crate::leaves::ScalarTerms;
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
 use crate::real::Real;
@@ -57,6 +57,9 @@ pub(super) struct Watch {
 pub(super) struct Neighbourhood<T: Real, const D: usize> {
     /// The leaf, as a pair leaf between robots to be filled in.
     pair: Pair,
+    /// Each robot's radius where each pair takes `r_i + r_j` (its scale and taper then its
+    /// own, [`pair_of`]).
+    radii: Option<Vec<T>>,
     cutoff: T,
     search: NeighbourSearch,
     /// Half the skin, squared: the displacement that forces a rebuild.
@@ -75,10 +78,11 @@ pub(super) struct Neighbourhood<T: Real, const D: usize> {
 impl<T: Real, const D: usize> Neighbourhood<T, D> {
     /// The state for `pair` (the leaf with its safety distance) with cutoff `cutoff`, for
     /// `batch` copies of `robots` robots.
-    pub fn new(pair: Pair, cutoff: f64, batch: usize, robots: usize) -> Self {
+    pub fn new(pair: Pair, radii: Option<&[f64]>, cutoff: f64, batch: usize, robots: usize) -> Self {
         let skin = SKIN * cutoff;
         Self {
             pair,
+            radii: radii.map(|r| r.iter().map(|&r| T::of(r)).collect()),
             cutoff: T::of(cutoff),
             search: NeighbourSearch::new(cutoff + skin),
             trigger: T::of(0.25 * skin * skin),
@@ -115,6 +119,15 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
     }
 }
 
+/// Copy `b`'s leaf of the neighbour pair `(i, j)`: `pair` itself, or where the pairs take
+/// their robots' radii, the pair's own (`NeighbourCollision::pair`).
+fn pair_of(layout: &BatchLayout, b: usize, pair: &Pair, i: usize, j: usize) -> Pair {
+    match layout.neighbours_of(b) {
+        Some(nc) if nc.sizes.is_some() => neighbour_pair(Some(nc), i as u32, j as u32).expect("a neighbour collision"),
+        _ => *pair,
+    }
+}
+
 /// Robot `i`'s part of the pair `(i, j)`: its force, its coupling's weight and direction, and
 /// its share of the pair's energy, from the geometry of the lower-numbered robot.
 fn contribution<T: Real, const D: usize>(
@@ -143,6 +156,8 @@ fn contribution<T: Real, const D: usize>(
 
 /// One copy's neighbour pairs as one robot's sum sees them.
 struct Sweep<'a, T: Real, const D: usize> {
+    layout: &'a BatchLayout,
+    b: usize,
     pair: &'a Pair,
     lists: &'a NeighbourLists,
     x: &'a [V<T, D>],
@@ -156,7 +171,8 @@ impl<T: Real, const D: usize> Sweep<'_, T, D> {
     fn robot(&self, i: usize, rmp: &mut RobotRmp<T, D>, mut keep: impl FnMut(usize, Contact<T, D>)) -> T {
         let mut energy = T::zero();
         for (k, &j) in self.lists.of(i).iter().enumerate() {
-            let (f, contact, share) = contribution(self.pair, i, j as usize, self.x, self.v, self.forest);
+            let pair = pair_of(self.layout, self.b, self.pair, i, j as usize);
+            let (f, contact, share) = contribution(&pair, i, j as usize, self.x, self.v, self.forest);
             rmp.f += f;
             rmp.m += contact.n * contact.n.transpose() * contact.mu;
             energy += share;
@@ -180,7 +196,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             nb.refresh(b, x);
             let lists = &nb.lists[b];
             let pair = self.layout.neighbour_pair_of(b, 0, 0).expect("the layout has a neighbour collision");
-            let sweep = Sweep { pair: &pair, lists, x, v, forest };
+            let sweep = Sweep { layout: &self.layout, b, pair: &pair, lists, x, v, forest };
             let rmps = &mut self.rmps[b * n..(b + 1) * n];
             let energy = &mut nb.energy[b * n..(b + 1) * n];
             if forest {
@@ -205,13 +221,16 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     }
 
     /// One observation of every copy's neighbour pairs within the cutoff (those a leaf acts
-    /// on): the closest approach, the pairs inside the safety distance, and their number per
-    /// robot. Returns each copy's closest approach (infinite where no pair is within it).
-    pub(super) fn observe_neighbours(&mut self) -> Vec<T> {
+    /// on): the closest approach, the pairs inside their safety distance, and their number per
+    /// robot. Returns each copy's closest approach (infinite where no pair is within it) and
+    /// whether a pair is inside its safety distance.
+    pub(super) fn observe_neighbours(&mut self) -> Vec<(T, bool)> {
         let Some(nb) = self.neighbourhood.as_mut() else { return Vec::new() };
         let n = self.layout.robots;
         let (safety, cutoff) = (T::of(nb.pair.scale), nb.cutoff);
-        (0..self.layout.batch)
+        let radii = nb.radii.take(); // held aside while `refresh` borrows the neighbourhood
+        let safety_of = |i: usize, j: usize| radii.as_ref().map_or(safety, |r| r[i] + r[j]);
+        let closest = (0..self.layout.batch)
             .map(|b| {
                 let x = &self.x[b * n..(b + 1) * n];
                 nb.refresh(b, x);
@@ -226,7 +245,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                             within += (rho < cutoff) as u32;
                             if (j as usize) > i && rho < cutoff {
                                 low = low.min(rho);
-                                if rho < safety {
+                                if rho < safety_of(i, j as usize) {
                                     hits.push((i as u32, j));
                                 }
                             }
@@ -241,11 +260,14 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                         },
                     );
                 let watch = &mut nb.watch[b];
+                let inside = !collided.is_empty();
                 watch.collided.extend(collided);
                 watch.most = watch.most.max(most);
                 watch.total += total;
-                low
+                (low, inside)
             })
-            .collect()
+            .collect();
+        nb.radii = radii;
+        closest
     }
 }

@@ -9,7 +9,7 @@ use super::stage::{Stage, STAGE_BINDINGS};
 use super::tables::*;
 use super::Scope;
 use crate::batch::backend::SLOT;
-use crate::batch::layout::BatchLayout;
+use crate::batch::layout::{BatchLayout, NO_HELD};
 use crate::batch::params::{Clock, RunParams};
 use crate::batch::LANCZOS_ROUNDS;
 use crate::error::{Error, Result};
@@ -52,6 +52,8 @@ pub(super) struct Tables {
     pub(super) knots: wgpu::Buffer,
     /// Each robot's held coordinate (`BatchLayout::held`).
     pub(super) held: wgpu::Buffer,
+    /// Each robot's radius where the neighbour pairs take `r_i + r_j` (else one zero).
+    pub(super) radii: wgpu::Buffer,
 }
 
 /// The run's parameters and clock, the copies' states, and what each stage leaves for the
@@ -140,7 +142,7 @@ impl Buffers {
     ) -> Result<Self> {
         let device = &gpu.device;
         let state = State::new::<T>(device, layout, run, capacity);
-        let search = match layout.neighbours {
+        let search = match &layout.neighbours {
             None => None,
             Some(nc) => Some(GpuSearch::on::<T>(
                 gpu,
@@ -177,6 +179,7 @@ impl Buffers {
             Entries => &t.entries,
             Knots => &t.knots,
             Held => &t.held,
+            Radii => &t.radii,
             Params => &s.params,
             Clock => &s.clock,
             Positions => &s.positions,
@@ -296,7 +299,8 @@ impl Tables {
             offsets: storage_buffer(device, "CSR offsets", &layout.offsets),
             entries: storage_buffer(device, "CSR entries", &layout.entries),
             knots: storage_buffer(device, "bump knots", &reals::<T>(&layout.bump_knots)),
-            held: storage_buffer(device, "held coordinates", &layout.held),
+            held: storage_buffer(device, "held coordinates", &held_table(layout)),
+            radii: storage_buffer(device, "radii", &reals::<T>(&sized_radii(layout))),
         }
     }
 }
@@ -384,7 +388,7 @@ impl Metrics {
             previous: storage_buffer(device, "previous accelerations", &states::<T>(layout, 1)),
             jerk: storage_buffer(device, "jerk", &vec![T::zero(); workgroups]),
             closest: storage_buffer(device, "closest neighbours", &vec![T::zero(); workgroups]),
-            counted: storage_buffer(device, "neighbours counted", &vec![0u32; 2 * workgroups]),
+            counted: storage_buffer(device, "neighbours counted", &vec![0u32; 3 * workgroups]),
             partners: storage_buffer(device, "collided partners", &partners),
         }
     }
@@ -408,4 +412,21 @@ pub(super) fn collided_partners(partners: &[u32], b: usize, n: usize) -> Result<
     }
     pairs.sort_unstable();
     Ok(pairs)
+}
+
+/// Each robot's radius where the neighbour collision's pairs take `r_i + r_j`, else one zero
+/// (a binding is never empty).
+fn sized_radii(layout: &BatchLayout) -> Vec<f64> {
+    match layout.neighbours.as_ref().and_then(|nc| nc.sizes.as_ref()) {
+        Some(sizes) => sizes.radii.to_vec(),
+        None => vec![0.0],
+    }
+}
+
+/// Each robot's held coordinate, or one [`NO_HELD`] where no robot holds one (`held.wgsl`).
+fn held_table(layout: &BatchLayout) -> Vec<u32> {
+    match layout.held.iter().any(|&c| c != NO_HELD) {
+        true => layout.held.clone(),
+        false => vec![NO_HELD],
+    }
 }

@@ -31,6 +31,7 @@ macro_rules! cg_bindings {
             (Lists, Read),
             (ListStarts, Read),
             (Held, Read),
+            (Radii, Read),
             $($extra),*
         ]
     }};

@@ -23,6 +23,7 @@ pub(super) const NEIGHBOUR_PAIRS: StageSpec = {
             (Closest, Write),
             (Counted, Write),
             (Partners, Write),
+            (Radii, Read),
         ],
         kernels: &[StageKernel::once(Pass::Observe, "observe_robots", Threads::RobotsByCopy)],
     }

@@ -32,6 +32,7 @@ pub(super) const REDUCE: StageSpec = {
             (Energies, Write),
             (UnaryCenters, Read),
             (Held, Read),
+            (Radii, Read),
         ],
         kernels: &[StageKernel::once(Pass::Reduce, "main", Threads::Robots)],
     }

@@ -286,7 +286,7 @@ const SLACK: usize = 2;
 /// density does; the pipeline grows it as the pairs grow ([`room`]). An error where not even
 /// the start's lists fit.
 pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
-    let Some(nc) = layout.neighbours else { return Ok(0) };
+    let Some(nc) = &layout.neighbours else { return Ok(0) };
     let team = layout.robots * layout.dim;
     let most = layout
         .positions

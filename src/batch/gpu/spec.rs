@@ -36,6 +36,7 @@ buffer_names! {
     CycleCurrent = "cycle_current",
     Offsets = "offsets",
     Held = "held",
+    Radii = "radii",
     Entries = "entries",
     Positions = "positions",
     Velocities = "velocities",

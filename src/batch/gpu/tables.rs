@@ -167,6 +167,9 @@ pub struct Params<T> {
     pub cutoff: T,
     /// The sensing noise's `σ` (`BatchLayout::sensing`), metres; 0 for none.
     pub sensing: T,
+    /// Where the neighbour collision's pairs take their robots' radii (`NeighbourCollision::
+    /// sizes`): the taper's width in metres; 0 otherwise.
+    pub sized_taper: T,
     /// `N`.
     pub robots: u32,
     /// `B`.
@@ -303,7 +306,7 @@ macro_rules! plain {
 plain! {
     PairLeaf: 9, 4;
     UnaryParams: 14, 8;
-    Params: 9, 18;
+    Params: 10, 18;
     Monitor: 3, 2;
     RunMetrics: 4, 6;
     CgScalars: 10, 6;
@@ -339,11 +342,12 @@ impl<T: GpuReal> Params<T> {
             refinements: run.refinements as u32,
             cg_rounds_per_dispatch: rounds_per_dispatch(layout, capacity),
             groups: (layout.groups.len() - 1) as u32,
-            cutoff: T::of(layout.neighbours.map_or(0.0, |nc| nc.cutoff())),
+            cutoff: T::of(layout.neighbours.as_ref().map_or(0.0, |nc| nc.cutoff())),
             neighbours: layout.neighbours.is_some() as u32,
             capacity: capacity as u32,
             leaf_copies: layout.leaf_copies() as u32,
             sensing: T::of(layout.sensing.map_or(0.0, |s| s.sigma)),
+            sized_taper: T::of(layout.neighbours.as_ref().and_then(|nc| nc.sizes.as_ref()).map_or(0.0, |s| s.taper)),
             seed: layout.sensing.map_or([0, 0], |s| crate::random::key(s.seed)),
             first_rollout: layout.sensing.map_or(0, |s| s.first_rollout),
         }
