@@ -17,11 +17,12 @@ use rayon::prelude::*;
 
 use super::evaluate::{along_n, forest_copy};
 use super::{CpuBatch, RobotRmp, CHUNK};
-use crate::batch::layout::{neighbour_pair, BatchLayout, Pair, PairKind};
+use crate::batch::layout::{neighbour_pair, Pair, PairKind};
 use crate::leaves::ScalarTerms;
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
 use crate::real::Real;
 use crate::taskmap::PairGeometry;
+use crate::team::NeighbourCollision;
 
 type V<T, const D: usize> = SVector<T, D>;
 
@@ -58,7 +59,7 @@ pub(super) struct Neighbourhood<T: Real, const D: usize> {
     /// The leaf, as a pair leaf between robots to be filled in.
     pair: Pair,
     /// Each robot's radius where each pair takes `r_i + r_j` (its scale and taper then its
-    /// own, [`pair_of`]).
+    /// own, `Sweep::sized`).
     radii: Option<Vec<T>>,
     cutoff: T,
     search: NeighbourSearch,
@@ -119,15 +120,6 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
     }
 }
 
-/// Copy `b`'s leaf of the neighbour pair `(i, j)`: `pair` itself, or where the pairs take
-/// their robots' radii, the pair's own (`NeighbourCollision::pair`).
-fn pair_of(layout: &BatchLayout, b: usize, pair: &Pair, i: usize, j: usize) -> Pair {
-    match layout.neighbours_of(b) {
-        Some(nc) if nc.sizes.is_some() => neighbour_pair(Some(nc), i as u32, j as u32).expect("a neighbour collision"),
-        _ => *pair,
-    }
-}
-
 /// Robot `i`'s part of the pair `(i, j)`: its force, its coupling's weight and direction, and
 /// its share of the pair's energy, from the geometry of the lower-numbered robot.
 fn contribution<T: Real, const D: usize>(
@@ -156,9 +148,10 @@ fn contribution<T: Real, const D: usize>(
 
 /// One copy's neighbour pairs as one robot's sum sees them.
 struct Sweep<'a, T: Real, const D: usize> {
-    layout: &'a BatchLayout,
-    b: usize,
     pair: &'a Pair,
+    /// The copy's collision where its pairs take their robots' radii: each pair's own leaf
+    /// (`NeighbourCollision::pair`) instead of `pair`.
+    sized: Option<&'a NeighbourCollision>,
     lists: &'a NeighbourLists,
     x: &'a [V<T, D>],
     v: &'a [V<T, D>],
@@ -171,8 +164,9 @@ impl<T: Real, const D: usize> Sweep<'_, T, D> {
     fn robot(&self, i: usize, rmp: &mut RobotRmp<T, D>, mut keep: impl FnMut(usize, Contact<T, D>)) -> T {
         let mut energy = T::zero();
         for (k, &j) in self.lists.of(i).iter().enumerate() {
-            let pair = pair_of(self.layout, self.b, self.pair, i, j as usize);
-            let (f, contact, share) = contribution(&pair, i, j as usize, self.x, self.v, self.forest);
+            let own = self.sized.and_then(|nc| neighbour_pair(Some(nc), i as u32, j));
+            let (f, contact, share) =
+                contribution(own.as_ref().unwrap_or(self.pair), i, j as usize, self.x, self.v, self.forest);
             rmp.f += f;
             rmp.m += contact.n * contact.n.transpose() * contact.mu;
             energy += share;
@@ -196,7 +190,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             nb.refresh(b, x);
             let lists = &nb.lists[b];
             let pair = self.layout.neighbour_pair_of(b, 0, 0).expect("the layout has a neighbour collision");
-            let sweep = Sweep { layout: &self.layout, b, pair: &pair, lists, x, v, forest };
+            let sized = self.layout.neighbours_of(b).filter(|nc| nc.sizes.is_some());
+            let sweep = Sweep { pair: &pair, sized, lists, x, v, forest };
             let rmps = &mut self.rmps[b * n..(b + 1) * n];
             let energy = &mut nb.energy[b * n..(b + 1) * n];
             if forest {
