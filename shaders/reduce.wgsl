@@ -39,7 +39,7 @@ fn packed_index(u: u32, v: u32) -> u32 {
 
 // A robot's RMP resolved in its own coordinates (a ground robot's, docs/math.md §4.3): the
 // held coordinate c's row and column cleared, its force zero and its diagonal the largest of
-// the others (CPU twin: `hold` in cpu/reduce.rs).
+// the others (CPU twin: `hold` in src/team/kind.rs).
 struct Held {
     f: vec3<real>,
     m: array<real, 6>,

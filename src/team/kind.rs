@@ -7,12 +7,14 @@
 //! its configuration is the restriction `[f_xy, M_xy]`, and its resolved acceleration, pushed
 //! forward, is that of the restricted system with `z̈ = 0`. Every backend computes it the same
 //! way: the held coordinate's row and column of the metric are cleared, its force set to zero
-//! and its diagonal entry set to the largest of the other diagonal entries (`held_diagonal`),
+//! and its diagonal entry set to the largest of the other diagonal entries (`hold`),
 //! so the embedded solve gives the restricted answer (a triangular factor's held row is
 //! `(0, …, 0, √m)`) and `z̈ = 0`, while the zero-metric rule and the pivot test see the same
 //! scale as the restricted block.
 
-use nalgebra::DMatrix;
+use nalgebra::{Dim, Matrix, StorageMut};
+
+use crate::real::Real;
 
 /// What a robot is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -45,19 +47,16 @@ impl RobotKind {
     }
 }
 
-/// The diagonal entry a held coordinate takes: the largest of the block's other diagonal
-/// entries (zero when they are all zero, so a robot on which nothing acts keeps a zero block).
-pub fn held_diagonal<T: PartialOrd + Copy>(others: impl Iterator<Item = T>, zero: T) -> T {
-    others.fold(zero, |s, x| if x > s { x } else { s })
-}
-
 /// A robot's own `d×d` block and force with coordinate `c` held: its row and column cleared,
-/// its force zero and its diagonal [`held_diagonal`] (the reference's form; the batched
-/// backends' twin is `hold` in `batch/cpu/reduce.rs` and `shaders/reduce.wgsl`).
-pub(crate) fn hold(m: &mut DMatrix<f64>, f: &mut [f64], c: usize) {
-    let diagonal = held_diagonal((0..m.nrows()).filter(|&u| u != c).map(|u| m[(u, u)].abs()), 0.0);
-    m.row_mut(c).fill(0.0);
-    m.column_mut(c).fill(0.0);
+/// its force zero and its diagonal the largest of the block's other diagonal entries (zero
+/// when they are all zero, so a robot on which nothing acts keeps a zero block). The
+/// reference's and the CPU pipeline's (any scalar, dynamic or fixed size); the GPU's twin is
+/// `hold` in `shaders/reduce.wgsl`.
+pub(crate) fn hold<T: Real, R: Dim, S: StorageMut<T, R, R>>(m: &mut Matrix<T, R, R, S>, f: &mut [T], c: usize) {
+    let others = (0..m.nrows()).filter(|&u| u != c).map(|u| m[(u, u)].abs());
+    let diagonal = others.fold(T::zero(), |s, x| if x > s { x } else { s });
+    m.row_mut(c).fill(T::zero());
+    m.column_mut(c).fill(T::zero());
     m[(c, c)] = diagonal;
-    f[c] = 0.0;
+    f[c] = T::zero();
 }

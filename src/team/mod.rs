@@ -11,7 +11,8 @@ mod sparse;
 mod subtask;
 
 pub use baseline::PotentialController;
-pub use kind::{held_diagonal, RobotKind, HELD};
+pub(crate) use kind::hold;
+pub use kind::{RobotKind, HELD};
 pub use neighbourhood::NeighbourCollision;
 pub use subtask::Subtask;
 

@@ -70,7 +70,7 @@ pub(super) fn factor_groups<T: Real, const D: usize>(
                 let (held_a, held_other) = (layout.held[a], layout.held[other]);
                 for (u, v) in (0..D).flat_map(|u| (0..D).map(move |v| (u, v))) {
                     if u as u32 == held_a || v as u32 == held_other {
-                        continue; // a held coordinate's row and column (`reduce::hold`)
+                        continue; // a held coordinate's row and column (`team::hold`)
                     }
                     block[(row + u) * n + col + v] -= s.mu[0] * s.n[u] * s.n[v];
                 }

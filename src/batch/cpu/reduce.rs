@@ -1,7 +1,7 @@
 //! Stage 2 on the CPU (twin of `shaders/reduce.wgsl`): robot `i` of copy `b` sums
 //! `Jᵀ(f − M J̇ẋ)` and `JᵀMJ` over its CSR range, in the range's fixed order: its pair leaves'
 //! slots and its own unary leaves, evaluated here; then its neighbour pairs; a ground robot's
-//! then holds its height (`hold`).
+//! then holds its height (`team::hold`, the reference's own).
 
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
@@ -10,18 +10,7 @@ use super::unary::UnaryInputs;
 use super::{CpuBatch, RobotRmp, CHUNK};
 use crate::batch::layout::{ENTRY_UNARY, NO_HELD};
 use crate::real::Real;
-use crate::team::held_diagonal;
-
-/// A robot's RMP with coordinate `c` held (twin of `team::kind::hold` and `hold` in
-/// `shaders/reduce.wgsl`): row and column cleared, the force zero, the diagonal the largest of
-/// the others, so its solve is the restricted one with `a_c = 0`.
-pub(super) fn hold<T: Real, const D: usize>(m: &mut SMatrix<T, D, D>, f: &mut SVector<T, D>, c: usize) {
-    let diagonal = held_diagonal((0..D).filter(|&u| u != c).map(|u| m[(u, u)].abs()), T::zero());
-    m.row_mut(c).fill(T::zero());
-    m.column_mut(c).fill(T::zero());
-    m[(c, c)] = diagonal;
-    f[c] = T::zero();
-}
+use crate::team::hold;
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// Every robot's RMP from its slots and unary leaves (with their energy, when recorded),
@@ -70,7 +59,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let (held, n) = (&self.layout.held, self.layout.robots);
             self.rmps.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(k, rmp)| {
                 if held[k % n] != NO_HELD {
-                    hold(&mut rmp.m, &mut rmp.f, held[k % n] as usize);
+                    hold(&mut rmp.m, rmp.f.as_mut_slice(), held[k % n] as usize);
                 }
             });
         }
