@@ -171,7 +171,7 @@ impl Metrics {
             let lists = nc.lists(q, d);
             let cutoff = nc.cutoff();
             for [i, j] in lists.pairs() {
-                let rho = (q.rows(i * d, d) - q.rows(j * d, d)).norm();
+                let rho = self.distance(q, i, j);
                 if rho >= cutoff {
                     continue; // no leaf acts on it
                 }

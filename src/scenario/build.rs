@@ -175,7 +175,7 @@ fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
                     SafetyDistance::Given(d) => NeighbourCollision::new(d, leaf(d, "safety_distance")?)?,
                     SafetyDistance::Radii => {
                         let radii: Vec<f64> = (0..n).map(|r| robot_radius(ctx, file, c, r)).collect::<Result<_>>()?;
-                        let largest = 2.0 * radii.iter().copied().fold(0.0, f64::max);
+                        let largest = NeighbourCollision::largest_pair(&radii);
                         let leaf = leaf(largest, "the largest pair's radii, summed,")?;
                         let cutoff = c.cutoff.as_ref().expect("a neighbour collision has a cutoff").get_ref().0;
                         let taper = c.taper.as_ref().map_or(cutoff / 4.0, |t| t.get_ref().0);

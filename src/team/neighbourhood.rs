@@ -50,21 +50,28 @@ impl NeighbourCollision {
     /// apart, its taper `taper` metres wide (`radii` all positive, the cutoff beyond
     /// `2 max r_i + taper`: the scenario's checks).
     pub fn with_radii(radii: Arc<[f64]>, taper: f64, leaf: Collision) -> Result<Self> {
-        let largest = 2.0 * radii.iter().copied().fold(0.0, f64::max);
+        let largest = Self::largest_pair(&radii);
         let cutoff = leaf.taper.map(|t| t.cutoff);
         let leaf = Collision { taper: cutoff.map(|c| Taper::new(c, taper, largest)), ..leaf };
         Ok(Self { sizes: Some(Sizes { radii, taper }), ..Self::new(largest, leaf)? })
     }
 
-    /// The smallest safety distance of a pair: `d_S`, or the two smallest radii summed.
+    /// The safety distance of the largest pair robots of `radii` can make, `2 max r_i` (the
+    /// one [`NeighbourCollision::with_radii`] keeps, which the scenario's cutoff checks).
+    pub fn largest_pair(radii: &[f64]) -> f64 {
+        2.0 * radii.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The smallest safety distance of a pair: `d_S`, or the two smallest radii summed (twice
+    /// the radius of a lone robot).
     pub fn smallest_safety_distance(&self) -> f64 {
-        match &self.sizes {
-            None => self.safety_distance,
-            Some(sizes) => {
-                let mut radii = sizes.radii.to_vec();
-                radii.sort_by(f64::total_cmp);
-                radii.iter().take(2).sum::<f64>().max(radii.first().map_or(0.0, |r| 2.0 * r))
-            }
+        let Some(sizes) = &self.sizes else { return self.safety_distance };
+        let mut radii = sizes.radii.to_vec();
+        radii.sort_by(f64::total_cmp);
+        match radii[..] {
+            [r] => 2.0 * r,
+            [a, b, ..] => a + b,
+            [] => 0.0,
         }
     }
 

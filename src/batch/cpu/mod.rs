@@ -258,8 +258,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             work: cg::Work::new(&layout),
             neighbourhood: layout.neighbours.as_ref().map(|nc| {
                 let pair = layout.neighbour_pair(0, 0).expect("the layout has a neighbour collision");
-                let radii = nc.sizes.as_ref().map(|s| &s.radii[..]);
-                neighbours::Neighbourhood::new(pair, radii, nc.cutoff(), b, n)
+                neighbours::Neighbourhood::new(pair, nc.cutoff(), b, n)
             }),
             layout,
         })

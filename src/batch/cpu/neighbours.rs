@@ -58,9 +58,6 @@ pub(super) struct Watch {
 pub(super) struct Neighbourhood<T: Real, const D: usize> {
     /// The leaf, as a pair leaf between robots to be filled in.
     pair: Pair,
-    /// Each robot's radius where each pair takes `r_i + r_j` (its scale and taper then its
-    /// own, `Sweep::sized`).
-    radii: Option<Vec<T>>,
     cutoff: T,
     search: NeighbourSearch,
     /// Half the skin, squared: the displacement that forces a rebuild.
@@ -79,11 +76,10 @@ pub(super) struct Neighbourhood<T: Real, const D: usize> {
 impl<T: Real, const D: usize> Neighbourhood<T, D> {
     /// The state for `pair` (the leaf with its safety distance) with cutoff `cutoff`, for
     /// `batch` copies of `robots` robots.
-    pub fn new(pair: Pair, radii: Option<&[f64]>, cutoff: f64, batch: usize, robots: usize) -> Self {
+    pub fn new(pair: Pair, cutoff: f64, batch: usize, robots: usize) -> Self {
         let skin = SKIN * cutoff;
         Self {
             pair,
-            radii: radii.map(|r| r.iter().map(|&r| T::of(r)).collect()),
             cutoff: T::of(cutoff),
             search: NeighbourSearch::new(cutoff + skin),
             trigger: T::of(0.25 * skin * skin),
@@ -223,9 +219,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let Some(nb) = self.neighbourhood.as_mut() else { return Vec::new() };
         let n = self.layout.robots;
         let (safety, cutoff) = (T::of(nb.pair.scale), nb.cutoff);
-        let radii = nb.radii.take(); // held aside while `refresh` borrows the neighbourhood
-        let safety_of = |i: usize, j: usize| radii.as_ref().map_or(safety, |r| r[i] + r[j]);
-        let closest = (0..self.layout.batch)
+        // Each pair's own r_i + r_j where the pairs take their robots' radii.
+        let sizes = self.layout.neighbours.as_ref().and_then(|nc| nc.sizes.as_ref());
+        let safety_of = |i: usize, j: usize| sizes.map_or(safety, |s| T::of(s.radii[i]) + T::of(s.radii[j]));
+        (0..self.layout.batch)
             .map(|b| {
                 let x = &self.x[b * n..(b + 1) * n];
                 nb.refresh(b, x);
@@ -261,8 +258,6 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 watch.total += total;
                 (low, inside)
             })
-            .collect();
-        nb.radii = radii;
-        closest
+            .collect()
     }
 }
