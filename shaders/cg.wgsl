@@ -293,8 +293,7 @@ fn factor_base(b: u32, g: u32) -> u32 {
 // Entry (u, v) of a packed symmetric 3×3 block (xx, xy, xz, yy, yz, zz).
 fn packed(m: array<real, 6>, u: u32, v: u32) -> real {
     var block = m;
-    var index = array<u32, 9>(0u, 1u, 2u, 1u, 3u, 4u, 2u, 4u, 5u);
-    return block[index[3u * u + v]];
+    return block[packed_index(u, v)];
 }
 
 @compute @workgroup_size(64)

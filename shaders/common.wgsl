@@ -58,6 +58,12 @@ fn recording(params: Params, clock: Clock) -> bool {
 const SLOT: u32 = 12u;       // f_a (3), f_b (3), mu_a, mu_b, lambda, n (3)
 const ENTRY_UNARY: u32 = 0x80000000u;
 const NO_HELD: u32 = 0xffffffffu; // a robot that holds no coordinate (BatchLayout::held)
+
+// Entry (u, v)'s place in a packed symmetric 3×3 block (xx, xy, xz, yy, yz, zz).
+fn packed_index(u: u32, v: u32) -> u32 {
+    var index = array<u32, 9>(0u, 1u, 2u, 1u, 3u, 4u, 2u, 4u, 5u);
+    return index[3u * u + v];
+}
 const RHO_MIN: real = 1e-9;
 const COLLISION_Z_MIN: real = 0.01;
 const WORKGROUP: u32 = 64u;

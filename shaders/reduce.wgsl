@@ -31,12 +31,6 @@
 @group(0) @binding(18) var<storage, read> held: array<u32>; // a held coordinate per robot, or NO_HELD
 @group(0) @binding(19) var<storage, read> radii: array<real>; // neighbour_term.wgsl's
 
-// Entry (u, v)'s place in a packed symmetric 3×3 block (xx, xy, xz, yy, yz, zz).
-fn packed_index(u: u32, v: u32) -> u32 {
-    var index = array<u32, 9>(0u, 1u, 2u, 1u, 3u, 4u, 2u, 4u, 5u);
-    return index[3u * u + v];
-}
-
 // A robot's RMP resolved in its own coordinates (a ground robot's, docs/math.md §4.3): the
 // held coordinate c's row and column cleared, its force zero and its diagonal the largest of
 // the others (CPU twin: `hold` in src/team/kind.rs).
