@@ -5,6 +5,7 @@
 // CPU twin: src/batch/cpu/integrate.rs.
 #import step_state
 #import unary
+#import drive
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> clock: Clock;
@@ -19,6 +20,8 @@
 @group(0) @binding(10) var<storage, read_write> advances: array<u32>; // per cycling goal
 @group(0) @binding(11) var<storage, read> unary_params: array<UnaryParams>;
 @group(0) @binding(12) var<storage, read> unary_centers: array<real>; // [U][d]
+@group(0) @binding(13) var<storage, read> unicycles: array<real>; // drive.wgsl
+@group(0) @binding(14) var<storage, read_write> drive: array<real>;
 
 @compute @workgroup_size(64)
 fn euler(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -29,9 +32,11 @@ fn euler(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) 
     if k >= params.batch * params.robots {
         return;
     }
+    let x0 = read_state(0u, k);
     let v = clip(read_state(1u, k) + acceleration(k) * params.dt, params.max_speed, k);
     write_state(1u, k, v);
-    write_state(0u, k, read_state(0u, k) + v * params.dt);
+    write_state(0u, k, x0 + v * params.dt);
+    drive_unicycle(k, x0);
 }
 
 fn cycle_point(u: UnaryLeaf, b: u32, index: u32) -> vec3<real> {

@@ -3,6 +3,7 @@
 // strings a step together as [rk4_begin, (evaluate, reduce, resolve, rk4_k1..k3 |
 // rk4_finish) × 4, goals…]. CPU twin: src/batch/cpu/integrate.rs.
 #import step_state
+#import drive
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> clock: Clock;
@@ -12,6 +13,8 @@
 @group(0) @binding(5) var<storage, read_write> start: array<real>;  // x0 then v0, [2][d][B][N]
 @group(0) @binding(6) var<storage, read_write> sums: array<real>;   // Σ w k for x then v
 @group(0) @binding(7) var<storage, read_write> limited: array<atomic<u32>>; // a bit per robot
+@group(0) @binding(8) var<storage, read> unicycles: array<real>; // drive.wgsl
+@group(0) @binding(9) var<storage, read_write> drive: array<real>;
 
 fn state_len() -> u32 {
     return params.dim * params.batch * params.robots;
@@ -107,4 +110,5 @@ fn rk4_finish(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
     let v = read_kept(3u, n, k) + (read_kept(4u, n, k) + acceleration(k)) * sixth;
     write_state(0u, k, x);
     write_state(1u, k, clip(v, params.max_speed, k));
+    drive_unicycle(k, read_kept(3u, 0u, k));
 }

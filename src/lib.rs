@@ -56,7 +56,9 @@ pub use goal::Goal;
 pub use real::Real;
 pub use rmp::{CanonicalRmp, Rmp};
 pub use scenario::Scenario;
-pub use team::{Framework, NeighbourCollision, PotentialController, RobotKind, Subtask, TaskPoint, Team};
+pub use team::{
+    Driven, Framework, NeighbourCollision, PotentialController, RobotKind, Subtask, TaskPoint, Team, Unicycle,
+};
 pub use tree::{NodeId, RmpTree, TreeState};
 
 /// The README's examples, compiled and run as doctests.

@@ -873,7 +873,9 @@ fn view_writes_the_viewer_of_every_builtins_run_directory() {
     for name in BUILTINS.iter().map(|b| b.0).chain(sized) {
         let out = dir.path().join(name);
         let out_arg = out.to_str().unwrap();
-        let mut run = vec!["run", name, "--duration", "0.5", "--out", out_arg];
+        // Half a second, in whole steps (the Robotarium's are 0.033 s).
+        let duration = if name == "robotarium-formation" { "0.495" } else { "0.5" };
+        let mut run = vec!["run", name, "--duration", duration, "--out", out_arg];
         if SIZED.iter().any(|s| s.0 == name) {
             run.extend(["--robots", "12"]);
         }
@@ -890,7 +892,8 @@ fn view_writes_the_viewer_of_every_builtins_run_directory() {
             assert_eq!(a[key], b[key], "{name}: `{key}` differs between the run's viewer and view's");
         }
         let last = |d: &serde_json::Value| d["times"].as_array().unwrap().last().unwrap().as_f64().unwrap();
-        assert!((last(&a) - 0.5).abs() < 1e-9 && (last(&b) - 0.5).abs() < 1e-9, "{name}: the viewers end early");
+        let end: f64 = duration.parse().unwrap();
+        assert!((last(&a) - end).abs() < 1e-9 && (last(&b) - end).abs() < 1e-9, "{name}: the viewers end early");
     }
 }
 

@@ -56,7 +56,7 @@ fn every_builtin_is_drawn_small_smooth_and_in_team_colours() {
         // 5); never a swap, where every robot has a goal.
         let leaders = texts(&svg).iter().find(|t| t.starts_with("leader")).map(|t| t.to_string());
         let expected = match *name {
-            "formation-rmpa" | "formation-rmpb" => Some("leader (robot 0), ringed"),
+            "formation-rmpa" | "formation-rmpb" | "robotarium-formation" => Some("leader (robot 0), ringed"),
             "two-teams" => Some("leaders (robots 0, 5), ringed"),
             "cyclic-pursuit" => Some("leader (robot 5), ringed"),
             _ => None,

@@ -257,7 +257,7 @@ fn robot_kind_errors_name_the_key_and_line() {
     assert_names(
         &format!("{head3}\n[[robot]]\nkind = \"unicycle-ish\"\nposition = [0.0, 0.0, 0.0]\n{DAMPERS}"),
         "kind",
-        &["unicycle-ish", "`point`", "`ground`"],
+        &["unicycle-ish", "`point`", "`ground`", "`unicycle`"],
     );
     // A ground robot in a 2-D team.
     assert_names(
@@ -295,4 +295,47 @@ fn robot_kind_errors_name_the_key_and_line() {
     let fine = format!("{head3}{ground}{DAMPERS}{}", goal("[1.0, 0.0, 0.5]"));
     let s = Scenario::parse(&fine, "test.toml", "test").unwrap();
     assert_eq!(s.team().unwrap().kinds(), &[swarm_rmp::RobotKind::Ground]);
+}
+
+#[test]
+fn unicycle_errors_name_the_key_and_line() {
+    let head3 = HEAD.replace("dim = 2", "dim = 3");
+    // A unicycle in a 3-D team.
+    assert_names(
+        &format!("{head3}\n[[robot]]\nkind = \"unicycle\"\nposition = [0.0, 0.0, 0.0]\n{DAMPERS}"),
+        "kind",
+        &["unicycle", "2-D", "dim = 3"],
+    );
+    // A unicycle's key on a point robot (an extra key for its kind).
+    assert_names(
+        &format!("{HEAD}\n[[robot]]\nposition = [0.0, 0.0]\nlook_ahead = 0.05\n{DAMPERS}"),
+        "look_ahead",
+        &["only a unicycle has a look_ahead", "robot 0", "point robot"],
+    );
+    assert_names(
+        &format!("{HEAD}\n[[robot]]\nposition = [0.0, 0.0]\nheading = 1.0\n{DAMPERS}"),
+        "heading",
+        &["only a unicycle has a heading"],
+    );
+    // Limits of at most 0, and a heading that is not a number.
+    for key in ["look_ahead", "max_speed", "max_turn"] {
+        assert_names(
+            &format!("{HEAD}\n[[robot]]\nkind = \"unicycle\"\nposition = [0.0, 0.0]\n{key} = 0.0\n{DAMPERS}"),
+            key,
+            &["greater than 0"],
+        );
+    }
+    assert_names(
+        &format!("{HEAD}\n[[robot]]\nkind = \"unicycle\"\nposition = [0.0, 0.0]\nheading = nan\n{DAMPERS}"),
+        "heading",
+        &["finite"],
+    );
+    // A unicycle's keys, and the Robotarium's defaults where they are absent.
+    let one = format!(
+        "{HEAD}\n[[robot]]\nkind = \"unicycle\"\nposition = [0.0, 0.0]\nheading = 1.5\nmax_turn = 2.0\n{DAMPERS}"
+    );
+    let s = Scenario::parse(&one, "test.toml", "test").unwrap();
+    let u = swarm_rmp::Unicycle { heading: 1.5, max_turn: 2.0, ..Default::default() };
+    assert_eq!(s.team().unwrap().kinds(), &[swarm_rmp::RobotKind::Unicycle(u)]);
+    assert_eq!((u.look_ahead, u.max_speed), (0.05, 0.2));
 }

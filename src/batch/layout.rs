@@ -10,7 +10,7 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::goal::Goal;
 use crate::leaves::{Collision, Damper, DistanceA, DistanceB, GoalA, GoalB};
-use crate::team::{NeighbourCollision, Subtask, Team};
+use crate::team::{NeighbourCollision, Subtask, Team, Unicycle};
 
 /// A flag in a CSR entry: the entry is a unary leaf, not a pair slot's end.
 pub const ENTRY_UNARY: u32 = 1 << 31;
@@ -156,6 +156,9 @@ pub struct BatchLayout {
     /// The coordinate each robot holds fixed (a ground robot's `z`, `team::RobotKind`), or
     /// [`NO_HELD`]: its RMP is resolved in its own coordinates (`docs/math.md` §4.3).
     pub held: Vec<u32>,
+    /// Each robot's unicycle, if it is one (`team::Unicycle`, `docs/math.md` §4.4); empty where
+    /// no robot is.
+    pub unicycles: Vec<Option<Unicycle>>,
 }
 
 /// Sensing noise of a Monte Carlo's rollouts: in every evaluation of step `k`, the leaves of
@@ -227,6 +230,11 @@ impl BatchLayout {
             copy_leaves: Vec::new(),
             sensing: None,
             held: team.kinds().iter().map(|k| k.held().map_or(NO_HELD, |c| c as u32)).collect(),
+            unicycles: if team.has_unicycles() {
+                team.kinds().iter().map(|k| k.unicycle()).collect()
+            } else {
+                Vec::new()
+            },
         };
         let mut groups = Vec::new();
         let mut knot_tables: Vec<((u64, u64), u32, u32)> = Vec::new();
@@ -291,6 +299,7 @@ impl BatchLayout {
             });
         (self.dim, self.robots) == (other.dim, other.robots)
             && self.held == other.held
+            && self.unicycles == other.unicycles
             && pairs
             && unaries
             && self.cycle_points == other.cycle_points

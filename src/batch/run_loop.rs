@@ -34,6 +34,8 @@ pub struct CopyAt {
     pub q: DVector<f64>,
     /// Its velocities, flat.
     pub qd: DVector<f64>,
+    /// Each robot's heading and commands, where the team has unicycles (`Sample::unicycle`).
+    pub unicycle: Vec<[f64; 3]>,
 }
 
 /// Every copy of every part at a readback, in order.
@@ -101,11 +103,14 @@ impl<'a> BatchRun<'a> {
             let (flags, worst) = failures(&mut **backend, self.framework)?;
             self.quality = self.quality.max(worst);
             let (x, v) = backend.states()?;
+            let drive = backend.unicycles()?;
             let layout = backend.layout();
+            let n = layout.robots;
             copies.extend(flags.into_iter().enumerate().map(|(b, flag)| CopyAt {
                 flag,
                 q: layout.copy_of(&x, b),
                 qd: layout.copy_of(&v, b),
+                unicycle: drive.get(b * n..(b + 1) * n).map_or(Vec::new(), <[_]>::to_vec),
             }));
         }
         self.done = next;

@@ -36,8 +36,12 @@ pub fn simulate_keeping(
     on_step: impl crate::run::OnStep,
 ) -> std::result::Result<Run, crate::run::Stopped> {
     let layout = backend.layout();
-    let mut samples =
-        vec![Sample { t: 0.0, q: layout.copy_of(&layout.positions, 0), qd: layout.copy_of(&layout.velocities, 0) }];
+    let mut samples = vec![Sample {
+        t: 0.0,
+        q: layout.copy_of(&layout.positions, 0),
+        qd: layout.copy_of(&layout.velocities, 0),
+        unicycle: crate::team::unicycle::start(layout.unicycles.iter().copied()),
+    }];
     let mut track = samples.clone();
     match steps(backend, team, framework, config, spec, on_step, &mut samples, &mut track) {
         Ok(metrics) => Ok(Run { samples, track, metrics, device: Some(backend.describe()) }),
@@ -70,7 +74,7 @@ fn steps(
             }
         }
         let copy = readback.copies.swap_remove(0);
-        let sample = Sample { t: next as f64 * config.dt, q: copy.q, qd: copy.qd };
+        let sample = Sample { t: next as f64 * config.dt, q: copy.q, qd: copy.qd, unicycle: copy.unicycle };
         if config.keeps_track(next) {
             track.push(sample.clone());
         }

@@ -1,6 +1,6 @@
 //! `trajectory.npz`: the kept states as arrays for numpy and pandas users (`np.load`), the same
-//! states as `trajectory.csv`: `t` `(T,)` seconds, `x` and `v` `(T, N, d)`, all float64,
-//! uncompressed like `np.savez`.
+//! states as `trajectory.csv`: `t` `(T,)` seconds, `x` and `v` `(T, N, d)`, and in a team with
+//! unicycles `unicycle` `(T, N, 3)` (heading, v, ω), all float64, uncompressed like `np.savez`.
 
 use std::io::{Cursor, Write};
 
@@ -19,11 +19,15 @@ pub fn trajectory_npz(samples: &[Sample], robots: usize, dim: usize) -> std::io:
     let options = SimpleFileOptions::default().compression_method(CompressionMethod::Stored).large_file(true);
     let kept = samples.len() as u64;
     let state = [kept, robots as u64, dim as u64];
-    let arrays: [(&str, &[u64], Part); 3] = [
+    let drive = [kept, robots as u64, 3];
+    let mut arrays: Vec<(&str, &[u64], Part)> = vec![
         ("t", &state[..1], |s| std::slice::from_ref(&s.t)),
         ("x", &state, |s| s.q.as_slice()),
         ("v", &state, |s| s.qd.as_slice()),
     ];
+    if samples.first().is_some_and(|s| !s.unicycle.is_empty()) {
+        arrays.push(("unicycle", &drive, |s| s.unicycle.as_flattened()));
+    }
     for (name, shape, values) in arrays {
         zip.start_file(npyz::npz::file_name_from_array_name(name), options).map_err(std::io::Error::other)?;
         let mut array = npyz::WriteOptions::new().default_dtype().shape(shape).writer(&mut zip).begin_nd()?;
@@ -47,6 +51,7 @@ mod tests {
             t,
             q: DVector::from_vec(vec![t, 1.0 + t, 2.0, 3.0]),
             qd: DVector::from_vec(vec![-t, 0.5, 0.25, 0.125]),
+            unicycle: Vec::new(),
         };
         let bytes = trajectory_npz(&[sample(0.0), sample(0.5), sample(1.0)], 2, 2).unwrap();
         let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();

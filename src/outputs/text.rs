@@ -8,7 +8,8 @@ use nalgebra::DVector;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-/// `t,robot,x,y,vx,vy` (3-D adds `z`, `vz`).
+/// `t,robot,x,y,vx,vy` (3-D adds `z`, `vz`); a team with unicycles adds each robot's
+/// `heading,v,omega` (zeros for a robot of another kind).
 pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
     let mut out = String::from("t,robot");
     for prefix in ["", "v"] {
@@ -16,12 +17,20 @@ pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
             write!(out, ",{prefix}{axis}").expect("writing to a String");
         }
     }
+    let unicycles = samples.first().is_some_and(|s| !s.unicycle.is_empty());
+    if unicycles {
+        out.push_str(",heading,v,omega");
+    }
     out.push('\n');
     for s in samples {
         for r in 0..s.q.len() / dim {
             write!(out, "{},{r}", s.t).expect("writing to a String");
             for v in s.q.rows(r * dim, dim).iter().chain(s.qd.rows(r * dim, dim).iter()) {
                 write!(out, ",{v}").expect("writing to a String");
+            }
+            if unicycles {
+                let [heading, v, omega] = s.unicycle[r];
+                write!(out, ",{heading},{v},{omega}").expect("writing to a String");
             }
             out.push('\n');
         }

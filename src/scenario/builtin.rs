@@ -1,4 +1,5 @@
-//! The paper's scenarios of SPEC §7, and a mixed team of ground robots and drones (issue 25),
+//! The paper's scenarios of SPEC §7, a mixed team of ground robots and drones and the formation on
+//! the Robotarium's unicycles (issue 25),
 //! compiled in from `scenarios/*.toml`.
 
 /// `(name, TOML text)` of every built-in scenario.
@@ -13,6 +14,7 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ("two-teams", include_str!("../../scenarios/two-teams.toml")),
     ("cyclic-pursuit", include_str!("../../scenarios/cyclic-pursuit.toml")),
     ("mixed-team-3d", include_str!("../../scenarios/mixed-team-3d.toml")),
+    ("robotarium-formation", include_str!("../../scenarios/robotarium-formation.toml")),
 ];
 
 /// The text of a built-in.

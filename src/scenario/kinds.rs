@@ -1,13 +1,15 @@
 //! The `[[robot]]` tables' `kind`s, checked against the team and the goals: a `ground` robot
-//! (`docs/math.md` §4.3) needs a 3-D team, a start velocity with no `z`, and goals at its height.
+//! (`docs/math.md` §4.3) needs a 3-D team, a start velocity with no `z`, and goals at its height;
+//! a `unicycle` (§4.4) a 2-D team, and only it takes `heading`, `look_ahead`, `max_speed` and
+//! `max_turn`.
 
 use nalgebra::DVector;
 use toml::Spanned;
 
 use super::context::Context;
-use super::schema::{File, Real, RobotKindName};
+use super::schema::{File, Real, Robot, RobotKindName};
 use crate::error::Result;
-use crate::team::{RobotKind, HELD};
+use crate::team::{RobotKind, Unicycle, HELD};
 
 /// Each robot's kind, checked; the goals of ground robots are checked too.
 pub(super) fn kinds(ctx: &Context, file: &File, q: &DVector<f64>, qd: &DVector<f64>) -> Result<Vec<RobotKind>> {
@@ -33,7 +35,27 @@ pub(super) fn kinds(ctx: &Context, file: &File, q: &DVector<f64>, qd: &DVector<f
                 }
                 RobotKind::Ground
             }
+            Some((RobotKindName::Unicycle, span)) => {
+                if dim != 2 {
+                    let message =
+                        format!("a unicycle drives in the plane of a 2-D team, and this team has dim = {dim}");
+                    return Err(ctx.error(&span, "kind", message));
+                }
+                unicycle(robot)
+            }
         };
+        if kind.unicycle().is_none() {
+            let keys = [
+                ("heading", robot.heading.as_ref().map(Spanned::span)),
+                ("look_ahead", robot.look_ahead.as_ref().map(Spanned::span)),
+                ("max_speed", robot.max_speed.as_ref().map(Spanned::span)),
+                ("max_turn", robot.max_turn.as_ref().map(Spanned::span)),
+            ];
+            if let Some((key, Some(span))) = keys.into_iter().find(|(_, s)| s.is_some()) {
+                let message = format!("only a unicycle has a {key}, and robot {r} is a {} robot", kind.name());
+                return Err(ctx.error(&span, key, message));
+            }
+        }
         kinds.push(kind);
     }
     for goal in &file.goal {
@@ -66,4 +88,16 @@ pub(super) fn kinds(ctx: &Context, file: &File, q: &DVector<f64>, qd: &DVector<f
         }
     }
     Ok(kinds)
+}
+
+/// A unicycle's keys, the Robotarium's GRITSBot where one is absent.
+fn unicycle(robot: &Robot) -> RobotKind {
+    let default = Unicycle::default();
+    let or = |key: &Option<Spanned<super::schema::Positive>>, d: f64| key.as_ref().map_or(d, |k| k.get_ref().0);
+    RobotKind::Unicycle(Unicycle {
+        heading: robot.heading.as_ref().map_or(default.heading, |h| h.get_ref().0),
+        look_ahead: or(&robot.look_ahead, default.look_ahead),
+        max_speed: or(&robot.max_speed, default.max_speed),
+        max_turn: or(&robot.max_turn, default.max_turn),
+    })
 }

@@ -191,6 +191,14 @@ pub struct Robot {
     pub radius: Option<Positive>,
     /// What it is (`"point"` unless given).
     pub kind: Option<Spanned<RobotKindName>>,
+    /// A unicycle's heading at the start, rad (0: facing `+x`).
+    pub heading: Option<Spanned<Real>>,
+    /// A unicycle's look-ahead distance, m.
+    pub look_ahead: Option<Spanned<Positive>>,
+    /// A unicycle's largest linear speed `|v|`, m/s.
+    pub max_speed: Option<Spanned<Positive>>,
+    /// A unicycle's largest turn rate `|ω|`, rad/s.
+    pub max_turn: Option<Spanned<Positive>>,
 }
 
 /// A `[[robot]]`'s `kind`.
@@ -201,6 +209,8 @@ pub enum RobotKindName {
     Point,
     /// A planar robot of a 3-D team, seen at its start's height.
     Ground,
+    /// The Robotarium's unicycle in a 2-D team, seen through its look-ahead point.
+    Unicycle,
 }
 
 #[derive(Debug, Deserialize)]

@@ -3,6 +3,7 @@
 //! kept states and metrics) is `crate::run`'s, shared with the batched pipeline, and is
 //! re-exported here.
 
+mod drive;
 mod integrator;
 mod policy;
 
@@ -17,7 +18,8 @@ use nalgebra::DVector;
 use crate::error::Result;
 
 /// One step of `config.dt` from `(q, q̇)` at time `t`, with `config`'s integrator and limits:
-/// the next `(q, q̇)`. No metrics, no goal updates: the bare step, as benchmarks time it.
+/// the next `(q, q̇)`. No metrics, no goal updates, no unicycle's drive: the bare step of the
+/// team's points, as benchmarks time it.
 pub fn advance(
     policy: &dyn Policy,
     config: &SimConfig,
@@ -51,7 +53,8 @@ pub fn simulate_keeping(
     qd0: DVector<f64>,
     on_step: impl OnStep,
 ) -> std::result::Result<Run, Stopped> {
-    let mut samples = vec![Sample { t: 0.0, q: q0.clone(), qd: qd0.clone() }];
+    let unicycle = drive::start(policy.kinds());
+    let mut samples = vec![Sample { t: 0.0, q: q0.clone(), qd: qd0.clone(), unicycle }];
     let mut track = samples.clone();
     match steps(policy, config, spec, (q0, qd0), on_step, &mut samples, &mut track) {
         Ok(metrics) => Ok(Run { samples, track, metrics, device: None }),
@@ -71,23 +74,27 @@ fn steps(
 ) -> Result<Metrics> {
     let start = q0.clone();
     let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
+    let mut unicycle = samples[0].unicycle.clone();
     let mut metrics = Metrics::new(spec.clone(), config.dt);
     let mut lyapunov = policy.lyapunov(&q, &qd, t);
     metrics.observe_state(&q, lyapunov);
     for k in 1..=config.steps {
         let when = || format!("in step {k} (t = {} s)", (k - 1) as f64 * config.dt);
         let cause = || spec.divergence_cause(&start);
-        let step = config
+        let mut step = config
             .integrator
             .step(policy, config, &q, &qd, t)
             .map_err(|e| e.during(&when()).with_divergence_cause(cause))?;
+        if !unicycle.is_empty() {
+            step.limited |= drive::step(policy.kinds(), config.dt, &q, &mut unicycle, &mut step.q, &mut step.qd);
+        }
         metrics.observe_step(&step.acceleration, step.limited);
         (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
         check_divergence(config, &q, &qd, k).map_err(|e| e.with_divergence_cause(cause))?;
         metrics.goal_advances += policy.after_step(&q);
         lyapunov = policy.lyapunov(&q, &qd, t);
         metrics.observe_state(&q, lyapunov);
-        let sample = || Sample { t, q: q.clone(), qd: qd.clone() };
+        let sample = || Sample { t, q: q.clone(), qd: qd.clone(), unicycle: unicycle.clone() };
         if config.keeps_sample(k) {
             samples.push(sample());
         }

@@ -3,7 +3,7 @@
 use nalgebra::DVector;
 
 use crate::error::Result;
-use crate::team::{Framework, PotentialController, Team};
+use crate::team::{Framework, PotentialController, RobotKind, Team};
 use crate::tree::RmpTree;
 
 /// A control policy `q̈ = π(q, q̇, t)` over flat team states.
@@ -22,6 +22,10 @@ pub trait Policy {
     /// The distance of each goal robot from its goal at time `t`.
     fn goal_errors(&self, _q: &DVector<f64>, _t: f64) -> Vec<f64> {
         Vec::new()
+    }
+    /// Each robot's kind, where the policy knows them (a unicycle is driven after each step).
+    fn kinds(&self) -> &[RobotKind] {
+        &[]
     }
 }
 
@@ -46,6 +50,9 @@ impl Policy for TeamPolicy {
     }
     fn goal_errors(&self, q: &DVector<f64>, t: f64) -> Vec<f64> {
         self.team.goal_errors(q, t)
+    }
+    fn kinds(&self) -> &[RobotKind] {
+        self.team.kinds()
     }
 }
 

@@ -1,7 +1,8 @@
 //! A robot's kind: how its own configuration space reaches the team's shared space (paper
 //! appendix, heterogeneous teams; `docs/math.md` §4.3). A `point` is the team's double
 //! integrator; a `ground` robot, in a 3-D team, moves in its plane `(x, y)` and the team sees
-//! it at a fixed height `h`, through `ψ(x, y) = (x, y, h)`.
+//! it at a fixed height `h`, through `ψ(x, y) = (x, y, h)`; a `unicycle` (`super::unicycle`)
+//! is driven through its look-ahead point, which the team sees.
 //!
 //! `ψ` is linear with `J = [I₂; 0]` and `J̇ = 0`, so the pullback of a robot's RMP `[f, M]` to
 //! its configuration is the restriction `[f_xy, M_xy]`, and its resolved acceleration, pushed
@@ -14,16 +15,19 @@
 
 use nalgebra::{Dim, Matrix, StorageMut};
 
+use super::unicycle::Unicycle;
 use crate::real::Real;
 
 /// What a robot is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum RobotKind {
     /// A double integrator in the team's space (the default).
     #[default]
     Point,
     /// A planar robot in a 3-D team, at a fixed height: its `z` and `ż` stay at their start.
     Ground,
+    /// The Robotarium's unicycle in a 2-D team, seen through its look-ahead point.
+    Unicycle(Unicycle),
 }
 
 /// The coordinate a ground robot holds: its height, `z`.
@@ -33,7 +37,7 @@ impl RobotKind {
     /// The team coordinate this kind holds fixed, if any.
     pub fn held(self) -> Option<usize> {
         match self {
-            RobotKind::Point => None,
+            RobotKind::Point | RobotKind::Unicycle(_) => None,
             RobotKind::Ground => Some(HELD),
         }
     }
@@ -43,6 +47,15 @@ impl RobotKind {
         match self {
             RobotKind::Point => "point",
             RobotKind::Ground => "ground",
+            RobotKind::Unicycle(_) => "unicycle",
+        }
+    }
+
+    /// Its unicycle, if it is one.
+    pub fn unicycle(self) -> Option<Unicycle> {
+        match self {
+            RobotKind::Unicycle(u) => Some(u),
+            _ => None,
         }
     }
 }

@@ -9,12 +9,14 @@ mod neighbourhood;
 mod paper_tree;
 mod sparse;
 mod subtask;
+pub(crate) mod unicycle;
 
 pub use baseline::PotentialController;
 pub(crate) use kind::hold;
 pub use kind::{RobotKind, HELD};
 pub use neighbourhood::NeighbourCollision;
 pub use subtask::Subtask;
+pub use unicycle::{Driven, Unicycle};
 
 use nalgebra::{DMatrix, DVector};
 
@@ -109,7 +111,7 @@ impl Team {
     }
 
     /// Sets each robot's kind; a kind that does not fit the team (a `ground` robot outside a
-    /// 3-D team) or a list of the wrong length is refused.
+    /// 3-D team, a `unicycle` outside a 2-D one) or a list of the wrong length is refused.
     pub fn set_kinds(&mut self, kinds: Vec<RobotKind>) -> Result<()> {
         if kinds.len() != self.robots {
             return Err(Error::Dimension { what: "robot kinds".into(), expected: self.robots, got: kinds.len() });
@@ -124,8 +126,38 @@ impl Team {
                 ),
             });
         }
+        for (r, u) in kinds.iter().enumerate().filter_map(|(r, k)| Some((r, k.unicycle()?))) {
+            let bad = [("look_ahead", u.look_ahead), ("max_speed", u.max_speed), ("max_turn", u.max_turn)]
+                .into_iter()
+                .find(|(_, x)| !(x.is_finite() && *x > 0.0));
+            if let Some((key, x)) = bad {
+                return Err(Error::Invalid {
+                    what: format!("robot {r}'s {key}"),
+                    message: format!("a unicycle's {key} must be a finite number above 0, got {x}"),
+                });
+            }
+            if !u.heading.is_finite() {
+                return Err(Error::Invalid {
+                    what: format!("robot {r}'s heading"),
+                    message: format!("must be finite, got {}", u.heading),
+                });
+            }
+        }
+        if let Some(r) = kinds.iter().position(|k| k.unicycle().is_some()) {
+            if self.dim != 2 {
+                return Err(Error::Invalid {
+                    what: format!("robot {r}"),
+                    message: format!("a unicycle drives in the plane of a 2-D team; this team is {}-D", self.dim),
+                });
+            }
+        }
         self.kinds = kinds;
         Ok(())
+    }
+
+    /// Whether some robot is a unicycle (so a run keeps headings and commands).
+    pub fn has_unicycles(&self) -> bool {
+        self.kinds.iter().any(|k| k.unicycle().is_some())
     }
 
     /// Each robot's kind.

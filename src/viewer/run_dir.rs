@@ -54,8 +54,8 @@ pub fn html_for_run_dir(dir: &Path, scenario: Option<&Path>) -> Result<String> {
     Ok(super::html(&scenario, &title, &samples, &summary))
 }
 
-/// The states of a `trajectory.csv` (`t,robot,x,y[,z],vx,vy[,vz]`) of `robots` robots in
-/// `R^dim`: every time's rows in robot order.
+/// The states of a `trajectory.csv` (`t,robot,x,y[,z],vx,vy[,vz]`, and `heading,v,omega` in a
+/// team with unicycles) of `robots` robots in `R^dim`: every time's rows in robot order.
 pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sample>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
     let name = path.display().to_string();
@@ -65,7 +65,8 @@ pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sam
     };
     let mut lines = text.lines().enumerate();
     let header = lines.next().map(|(_, h)| h).unwrap_or("");
-    let columns = 2 + 2 * dim;
+    let unicycles = header.ends_with(",heading,v,omega");
+    let columns = 2 + 2 * dim + if unicycles { 3 } else { 0 };
     if header.split(',').count() != columns {
         return Err(bad(1, format!("expected {columns} columns for {dim}-D robots, found the header `{header}`")));
     }
@@ -85,12 +86,18 @@ pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sam
             return Err(bad(line_number, format!("robot {robot} where robot {expected} of {robots} was expected")));
         }
         if robot == 0 {
-            samples.push(Sample { t, q: DVector::zeros(dim * robots), qd: DVector::zeros(dim * robots) });
+            let unicycle = if unicycles { vec![[0.0; 3]; robots] } else { Vec::new() };
+            samples.push(Sample { t, q: DVector::zeros(dim * robots), qd: DVector::zeros(dim * robots), unicycle });
         }
         let sample = samples.last_mut().expect("robot 0 starts a state");
         for a in 0..dim {
             sample.q[robot * dim + a] = number(fields[2 + a])?;
             sample.qd[robot * dim + a] = number(fields[2 + dim + a])?;
+        }
+        if unicycles {
+            for k in 0..3 {
+                sample.unicycle[robot][k] = number(fields[2 + 2 * dim + k])?;
+            }
         }
         expected = (robot + 1) % robots;
     }

@@ -146,6 +146,9 @@ pub struct CpuBatch<T: Real, const D: usize> {
     start: Vec<[SVector<T, D>; 2]>,
     sums: Vec<[SVector<T, D>; 2]>,
     limited: Vec<bool>,
+    /// Each unicycle's `(θ, v, ω)`, copy-major like `x` (zeros for other robots); empty where no
+    /// robot is a unicycle.
+    drive: Vec<[T; 3]>,
     cycle_current: Vec<u32>,
     arrived: Vec<bool>,
     advances: Vec<u32>,
@@ -245,6 +248,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             start: vec![[SVector::zeros(); 2]; b * n],
             sums: vec![[SVector::zeros(); 2]; b * n],
             limited: vec![false; b * n],
+            drive: (0..b)
+                .flat_map(|_| crate::team::unicycle::start(layout.unicycles.iter().copied()))
+                .map(|d| d.map(T::of))
+                .collect(),
             cycle_current: layout.cycle_current.clone(),
             arrived: vec![false; b * u],
             advances: vec![0; b * u],
@@ -332,6 +339,10 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
 
     fn states(&mut self) -> Result<(Vec<f64>, Vec<f64>)> {
         Ok((self.flat(&self.x), self.flat(&self.v)))
+    }
+
+    fn unicycles(&mut self) -> Result<Vec<[f64; 3]>> {
+        Ok(self.drive.iter().map(|d| d.map(T::to_f64)).collect())
     }
 
     fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()> {

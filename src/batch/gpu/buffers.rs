@@ -54,6 +54,9 @@ pub(super) struct Tables {
     pub(super) held: wgpu::Buffer,
     /// Each robot's radius where the neighbour pairs take `r_i + r_j` (else one zero).
     pub(super) radii: wgpu::Buffer,
+    /// Each robot's unicycle, `(l, v_max, ω_max, 0)` (zeros: another kind; one entry where no
+    /// robot is a unicycle: `shaders/drive.wgsl`).
+    pub(super) unicycles: wgpu::Buffer,
 }
 
 /// The run's parameters and clock, the copies' states, and what each stage leaves for the
@@ -69,6 +72,9 @@ pub(super) struct State {
     pub(super) energies: wgpu::Buffer,
     pub(super) singular: wgpu::Buffer,
     pub(super) limited: wgpu::Buffer,
+    /// Each unicycle's heading and commands `(θ, v, ω)`, per robot of each copy (three zeros
+    /// where no robot is a unicycle).
+    pub(super) drive: wgpu::Buffer,
 }
 
 /// Cycling goals: each one's current point, whether its robot arrived, its advances (a word
@@ -180,6 +186,8 @@ impl Buffers {
             Knots => &t.knots,
             Held => &t.held,
             Radii => &t.radii,
+            Unicycles => &t.unicycles,
+            Drive => &s.drive,
             Params => &s.params,
             Clock => &s.clock,
             Positions => &s.positions,
@@ -301,6 +309,7 @@ impl Tables {
             knots: storage_buffer(device, "bump knots", &reals::<T>(&layout.bump_knots)),
             held: storage_buffer(device, "held coordinates", &held_table(layout)),
             radii: storage_buffer(device, "radii", &reals::<T>(&sized_radii(layout))),
+            unicycles: storage_buffer(device, "unicycles", &reals::<T>(&unicycle_table(layout))),
         }
     }
 }
@@ -321,6 +330,7 @@ impl State {
             energies: storage_buffer(device, "leaf energies", &zeros(counts.slots + counts.robots)),
             singular: storage_buffer(device, "singular flags", &flags()),
             limited: storage_buffer(device, "limit flags", &flags()),
+            drive: storage_buffer(device, "unicycle drive", &reals::<T>(&drive_states(layout))),
         }
     }
 }
@@ -424,6 +434,26 @@ fn sized_radii(layout: &BatchLayout) -> Vec<f64> {
 }
 
 /// Each robot's held coordinate, or one [`NO_HELD`] where no robot holds one (`held.wgsl`).
+/// Each robot's `(l, v_max, ω_max, 0)`, zeros for another kind; four zeros where no robot is
+/// a unicycle.
+fn unicycle_table(layout: &BatchLayout) -> Vec<f64> {
+    if layout.unicycles.is_empty() {
+        return vec![0.0; 4];
+    }
+    let entry =
+        |u: &Option<crate::team::Unicycle>| u.map_or([0.0; 4], |u| [u.look_ahead, u.max_speed, u.max_turn, 0.0]);
+    layout.unicycles.iter().flat_map(entry).collect()
+}
+
+/// Each copy's robots' `(θ, v, ω)` at the start; three zeros where no robot is a unicycle.
+pub(super) fn drive_states(layout: &BatchLayout) -> Vec<f64> {
+    let one = crate::team::unicycle::start(layout.unicycles.iter().copied());
+    match one.is_empty() {
+        true => vec![0.0; 3],
+        false => (0..layout.batch).flat_map(|_| one.iter().flatten().copied()).collect(),
+    }
+}
+
 fn held_table(layout: &BatchLayout) -> Vec<u32> {
     match layout.held.iter().any(|&c| c != NO_HELD) {
         true => layout.held.clone(),

@@ -468,6 +468,14 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         Ok((self.layout.from_soa(&x), self.layout.from_soa(&v)))
     }
 
+    fn unicycles(&mut self) -> Result<Vec<[f64; 3]>> {
+        if self.layout.unicycles.is_empty() {
+            return Ok(Vec::new());
+        }
+        let drive = self.read_f64(&self.buffers.state.drive, 3 * self.counts.robots)?;
+        Ok(drive.chunks_exact(3).map(|d| [d[0], d[1], d[2]]).collect())
+    }
+
     fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()> {
         self.write_reals(&self.buffers.state.positions, &self.layout.to_soa(x));
         self.write_reals(&self.buffers.state.velocities, &self.layout.to_soa(v));

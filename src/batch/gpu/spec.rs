@@ -36,6 +36,8 @@ buffer_names! {
     CycleCurrent = "cycle_current",
     Offsets = "offsets",
     Held = "held",
+    Unicycles = "unicycles",
+    Drive = "drive",
     Radii = "radii",
     Entries = "entries",
     Positions = "positions",
