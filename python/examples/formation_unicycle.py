@@ -6,7 +6,9 @@ the points a little ahead of each robot (``policy.accel``), integrates them into
 velocities, and turns those into unicycle commands (linear speed v, turn rate w) with the
 Robotarium's single-integrator-to-unicycle map: the point p = (x, y) + l (cos t, sin t) moves
 with p' = R(t) (v, l w), so (v, w) = (cos t ux + sin t uy, (-sin t ux + cos t uy) / l).
-Commands are clipped to the Robotarium's limits. Plain numpy; writes formation.csv.
+Commands are clipped to the Robotarium's limits. Plain numpy; writes formation.csv. The
+built-in ``robotarium-formation`` runs this loop inside the library, on every backend
+(``python/tests/test_unicycle.py`` checks the two against each other).
 
     python python/examples/formation_unicycle.py
 """
@@ -39,18 +41,17 @@ def point_velocities(poses, v, w):
     return np.stack([v * c - LOOKAHEAD * w * s, v * s + LOOKAHEAD * w * c], axis=1)
 
 
-def main(duration=25.0, dt=0.033):  # the Robotarium steps at 30 Hz
-    scenario = swarm_rmp.Scenario.builtin("formation-rmpa")
-    policy = scenario.policy(backend="cpu")
-    # Robots facing right, placed so that their look-ahead points are the scenario's start.
+def drive(scenario, steps, dt, backend="cpu"):
+    """The loop: `steps` steps of `dt` of the scenario's robots as unicycles facing right,
+    placed so that their look-ahead points are its start. Yields each step's look-ahead
+    points (before it) and, after the last step, the final ones and the final poses."""
+    policy = scenario.policy(backend=backend)
     poses = np.zeros((scenario.robots, 3))
     poses[:, :2] = scenario.positions - [LOOKAHEAD, 0.0]
-    edges = [(i, (i + 1) % 5) for i in range(5)]
-    side = np.linalg.norm(scenario.positions[0] - scenario.positions[1])
     u = np.zeros((scenario.robots, 2))
-    rows = []
-    for k in range(int(duration / dt)):
+    for k in range(steps):
         p = points(poses)
+        yield k * dt, p, poses
         a = policy.accel(p, u, k * dt)
         u = u + dt * a  # the desired point velocities
         v, w = unicycle_commands(poses, u)
@@ -58,8 +59,17 @@ def main(duration=25.0, dt=0.033):  # the Robotarium steps at 30 Hz
         poses[:, 0] += dt * v * np.cos(poses[:, 2])
         poses[:, 1] += dt * v * np.sin(poses[:, 2])
         poses[:, 2] += dt * w
+    yield steps * dt, points(poses), poses
+
+
+def main(duration=25.0, dt=0.033):  # the Robotarium steps at 30 Hz
+    scenario = swarm_rmp.Scenario.builtin("formation-rmpa")
+    edges = [(i, (i + 1) % 5) for i in range(5)]
+    side = np.linalg.norm(scenario.positions[0] - scenario.positions[1])
+    rows = []
+    for t, p, _ in list(drive(scenario, int(duration / dt), dt))[:-1]:
         error = max(abs(np.linalg.norm(p[i] - p[j]) - side) / side for i, j in edges)
-        rows.append([k * dt, error, *p[0]])
+        rows.append([t, error, *p[0]])
     np.savetxt("formation.csv", rows, delimiter=",", header="t,max_edge_error,leader_x,leader_y", comments="")
     final = rows[-1]
     print(f"after {final[0]:.1f} s: leader at ({final[2]:.3f}, {final[3]:.3f}) (goal (1.5, 1.4)), "
