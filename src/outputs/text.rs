@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::sim::{Backend, Run, Sample, SimConfig};
-use crate::Scenario;
+use crate::{RobotKind, Scenario};
 use nalgebra::DVector;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -75,10 +75,10 @@ pub struct Summary<'a> {
     pub wall_seconds: f64,
 }
 
-/// Each robot's kind by name, where a team has robots of more than one kind (else `None`).
+/// Each robot's kind by name, where some robot is not a point (else `None`).
 fn robot_kinds(scenario: &Scenario) -> Option<Vec<&'static str>> {
     let kinds = scenario.kinds();
-    kinds.iter().any(|k| *k != kinds[0]).then(|| kinds.iter().map(|k| k.name()).collect())
+    kinds.iter().any(|k| *k != RobotKind::Point).then(|| kinds.iter().map(|k| k.name()).collect())
 }
 
 /// The run's summary as a JSON value (`summary.json` is it, pretty-printed).

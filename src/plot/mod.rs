@@ -50,6 +50,9 @@ const BOTTOM: f64 = 58.0;
 const GAP: f64 = 86.0;
 const LEGEND_WIDTH: f64 = 300.0;
 const LINE: f64 = 20.0;
+/// The length of a unicycle's heading tick, in pixels.
+const HEADING_TICK: f64 = 9.0;
+
 /// The radius of the ring round a leader's start and end, in pixels.
 const LEADER_RING: f64 = 8.0;
 pub(super) const INK: Colour = Colour(0x33, 0x33, 0x33);
@@ -76,6 +79,8 @@ pub(super) struct Scene<'a> {
     leaders: Vec<usize>,
     /// The robots drawn: all, or one in every `stride`.
     stride: usize,
+    /// Whether each robot is a unicycle (its heading is drawn).
+    unicycles: Vec<bool>,
 }
 
 impl Scene<'_> {
@@ -184,6 +189,7 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         snapshots,
         leaders,
         stride,
+        unicycles: scenario.kinds().iter().map(|k| k.unicycle().is_some()).collect(),
     }
 }
 
@@ -295,7 +301,27 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
     for (c, points) in by_colour(&mut scene.drawn().map(|r| (r, at(end, r)))) {
         canvas.circles(&points, 3.6, Paint::filled(c).outlined(Colour(255, 255, 255), 0.8));
     }
+    draw_headings(canvas, scene, panel, (a, b));
     canvas.end_group();
+}
+
+/// Each unicycle's heading at the drawn instants and at the end: a tick of [`HEADING_TICK`]
+/// pixels from its look-ahead point along its heading.
+fn draw_headings(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize, usize)) {
+    let end = scene.track.len().saturating_sub(1);
+    let Some(first) = scene.track.first().filter(|s| !s.unicycle.is_empty()) else { return };
+    let unicycles = scene.drawn().filter(|&r| first.unicycle.len() > r && scene.unicycles[r]);
+    for r in unicycles {
+        for s in scene.snapshots.iter().copied().chain([end]) {
+            let (x, y) = scene.point(s, r, (a, b));
+            let theta = scene.track[s].unicycle[r][0];
+            let (from, ahead) = (panel.pixel((x, y)), panel.pixel((x + theta.cos(), y + theta.sin())));
+            let (dx, dy) = (ahead.0 - from.0, ahead.1 - from.1);
+            let length = dx.hypot(dy).max(f64::MIN_POSITIVE);
+            let tip = (from.0 + HEADING_TICK * dx / length, from.1 + HEADING_TICK * dy / length);
+            canvas.polyline(&[from, tip], Paint::line(scene.colours[r].darker(0.35), 1.4));
+        }
+    }
 }
 
 /// The scene's obstacles on `panel`'s axes `(a, b)`, grey discs outlined.
@@ -358,6 +384,9 @@ fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
     lines.push((Swatch::None, String::new()));
     lines.push((Swatch::Start, "start".into()));
     lines.push((Swatch::End, "end".into()));
+    if scene.unicycles.contains(&true) {
+        lines.push((Swatch::None, "ticks: unicycles' headings".into()));
+    }
     if !scene.goal_points.is_empty() {
         lines.push((Swatch::Goal, "goal".into()));
     }
