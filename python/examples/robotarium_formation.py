@@ -3,8 +3,8 @@
 The same loop as ``formation_unicycle.py``, with the Robotarium doing the unicycle side: its
 ``uni_to_si_states`` gives the look-ahead points, the RMP policy their accelerations, and its
 ``si_to_uni_dyn`` turns the integrated point velocities into commands that it clips and steps
-(0.033 s). The scenario's frame is shifted by OFFSET so that the pentagon and the leader's
-goal lie inside the Robotarium's 3.2 m x 2 m arena.
+(0.033 s). The built-in ``robotarium-formation`` lies in the Robotarium's 3.2 m x 2 m arena,
+and is this experiment run inside the library (``swarm-rmp run robotarium-formation``).
 
     pip install robotarium_python_simulator    # the simulator (rps)
     python python/examples/robotarium_formation.py [--show]
@@ -18,20 +18,17 @@ from rps.utilities.transformations import create_si_to_uni_mapping
 
 import swarm_rmp
 
-OFFSET = np.array([-0.8, -0.55])  # arena = scenario + OFFSET
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--show", action="store_true", help="draw the arena (matplotlib)")
     parser.add_argument("--steps", type=int, default=750)
     args = parser.parse_args()
 
-    scenario = swarm_rmp.Scenario.builtin("formation-rmpa")
+    scenario = swarm_rmp.Scenario.builtin("robotarium-formation")
     policy = scenario.policy(backend="cpu")
     n = scenario.robots
     si_to_uni_dyn, uni_to_si_states = create_si_to_uni_mapping()
-    start = np.vstack([(scenario.positions + OFFSET - [0.05, 0.0]).T, np.zeros(n)])  # facing right
+    start = np.vstack([(scenario.positions - [0.05, 0.0]).T, np.zeros(n)])  # facing right
     r = robotarium.Robotarium(number_of_robots=n, show_figure=args.show, sim_in_real_time=args.show,
                               initial_conditions=start)
     side = np.linalg.norm(scenario.positions[0] - scenario.positions[1])
@@ -39,14 +36,14 @@ def main():
     previous, worst = None, 0.0
     for k in range(args.steps):
         poses = r.get_poses()  # once per step, as the Robotarium requires
-        points = uni_to_si_states(poses).T - OFFSET  # (N, 2), the scenario's frame
+        points = uni_to_si_states(poses).T  # (N, 2)
         velocities = np.zeros_like(points) if previous is None else (points - previous) / dt
         desired = velocities + dt * policy.accel(points, velocities, k * dt)
         r.set_velocities(np.arange(n), si_to_uni_dyn(desired.T, poses))
         r.step()
         previous = points
         worst = max(worst, max(abs(np.linalg.norm(points[i] - points[(i + 1) % n]) - side) / side for i in range(n)))
-    print(f"leader at {points[0].round(3)} of goal (1.5, 1.4) in the scenario's frame; "
+    print(f"leader at {points[0].round(3)} of goal (0.7, 0.85); "
           f"largest relative edge error {worst:.3f}")
     r.call_at_scripts_end()
 

@@ -41,3 +41,20 @@ def test_robotarium_formation_is_the_example_loop(backend):
     # no clip, as the summary says).
     assert np.abs(run.unicycle[..., 1]).max() <= 0.2 and np.abs(run.unicycle[..., 2]).max() <= 3.6
     assert not run.summary["limits_active"]
+
+
+def test_the_robotarium_simulator_accepts_the_experiment():
+    # python/examples/robotarium_formation.py in the Robotarium's own simulator (rps): its
+    # checks of the arena, collisions and actuator limits report no errors, and the leader
+    # ends at its goal (0.7, 0.85).
+    import os
+    import subprocess
+    import sys
+
+    example = EXAMPLE.parent / "robotarium_formation.py"
+    env = dict(os.environ, MPLBACKEND="Agg")
+    done = subprocess.run([sys.executable, str(example)], capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "No errors in your simulation!" in done.stdout, done.stdout
+    leader = done.stdout.split("leader at [")[1].split("]")[0].split()
+    assert np.linalg.norm(np.array(leader, dtype=float) - [0.7, 0.85]) < 0.01, done.stdout
