@@ -5,7 +5,7 @@
 // CPU twin: src/batch/cpu/integrate.rs.
 #import step_state
 #import unary
-#import drive
+#import headed
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> clock: Clock;
@@ -20,8 +20,8 @@
 @group(0) @binding(10) var<storage, read_write> advances: array<u32>; // per cycling goal
 @group(0) @binding(11) var<storage, read> unary_params: array<UnaryParams>;
 @group(0) @binding(12) var<storage, read> unary_centers: array<real>; // [U][d]
-@group(0) @binding(13) var<storage, read> unicycles: array<real>; // drive.wgsl
-@group(0) @binding(14) var<storage, read_write> drive: array<real>;
+@group(0) @binding(13) var<storage, read> kinds: array<real>; // headed.wgsl
+@group(0) @binding(14) var<storage, read_write> headings: array<real>;
 
 @compute @workgroup_size(64)
 fn euler(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {

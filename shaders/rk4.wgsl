@@ -3,7 +3,7 @@
 // strings a step together as [rk4_begin, (evaluate, reduce, resolve, rk4_k1..k3 |
 // rk4_finish) × 4, goals…]. CPU twin: src/batch/cpu/integrate.rs.
 #import step_state
-#import drive
+#import headed
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> clock: Clock;
@@ -13,8 +13,8 @@
 @group(0) @binding(5) var<storage, read_write> start: array<real>;  // x0 then v0, [2][d][B][N]
 @group(0) @binding(6) var<storage, read_write> sums: array<real>;   // Σ w k for x then v
 @group(0) @binding(7) var<storage, read_write> limited: array<atomic<u32>>; // a bit per robot
-@group(0) @binding(8) var<storage, read> unicycles: array<real>; // drive.wgsl
-@group(0) @binding(9) var<storage, read_write> drive: array<real>;
+@group(0) @binding(8) var<storage, read> kinds: array<real>; // headed.wgsl
+@group(0) @binding(9) var<storage, read_write> headings: array<real>;
 
 fn state_len() -> u32 {
     return params.dim * params.batch * params.robots;

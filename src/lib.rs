@@ -57,7 +57,8 @@ pub use real::Real;
 pub use rmp::{CanonicalRmp, Rmp};
 pub use scenario::Scenario;
 pub use team::{
-    Driven, Framework, NeighbourCollision, PotentialController, RobotKind, Subtask, TaskPoint, Team, Unicycle,
+    Driven, Framework, LookAheadRobot, NeighbourCollision, PotentialController, RobotKind, Subtask, TaskPoint, Team,
+    Unicycle,
 };
 pub use tree::{NodeId, RmpTree, TreeState};
 

@@ -3,11 +3,10 @@
 
 mod common;
 
-use common::{configuration_tree, in_plane, random_team, rel_err, Rng};
+use common::{configuration_tree, damping_power, in_plane, random_team, rel_err, Rng};
 use nalgebra::DVector;
 use swarm_rmp::leaves::{Damper, DistanceA, DistanceB, Energy, GoalB};
 use swarm_rmp::sim::{Integrator, SimConfig};
-use swarm_rmp::taskmap::PairGeometry;
 use swarm_rmp::{Error, Framework, Goal, Scenario, Subtask, Team};
 
 const RMP_SCENARIOS: [&str; 8] = [
@@ -137,14 +136,7 @@ fn centralized_lyapunov_rate_is_minus_the_damping_power() {
         let (team, q, _) = random_team(&mut rng, d, 12, false);
         for _ in 0..10 {
             let qd = in_plane(&team, rng.vector(q.len(), -1.0, 1.0));
-            let power: f64 = team
-                .subtasks()
-                .iter()
-                .map(|s| {
-                    let p = team.task_point(s, &q, &qd, 0.0);
-                    p.zd.dot(&(s.leaf().damping(&p.z, &p.zd) * &p.zd))
-                })
-                .sum();
+            let power = damping_power(&team, Framework::Centralized, &q, &qd);
             let rate = lyapunov_rate(&team, Framework::Centralized, &q, &qd);
             // Central differences with h = 1e-6 on V ~ 10: error ~1e-8 relative to the power.
             assert!((rate + power).abs() < 1e-6 * (1.0 + power), "d = {d}: dV/dt = {rate}, −power = {}", -power);
@@ -162,49 +154,11 @@ fn forest_lyapunov_function_never_increases() {
         for _ in 0..10 {
             let qd = in_plane(&team, rng.vector(q.len(), -1.0, 1.0));
             let rate = lyapunov_rate(&team, Framework::Decentralized, &q, &qd);
-            let power = forest_damping_power(&team, &q, &qd);
+            let power = damping_power(&team, Framework::Decentralized, &q, &qd);
             assert!(power >= 0.0);
             assert!((rate + power).abs() < 1e-6 * (1.0 + power), "d = {d}: dV/dt = {rate}, −power = {}", -power);
         }
     }
-}
-
-/// `Σ_i Σ_copies ż^iᵀ B(z, ż^i) ż^i`, with `ż^i` the copy's own rate (SPEC §5).
-fn forest_damping_power(team: &Team, q: &DVector<f64>, qd: &DVector<f64>) -> f64 {
-    let d = team.dim();
-    let mut power = 0.0;
-    for s in team.subtasks() {
-        let robots = s.robots();
-        for (k, &r) in robots.iter().enumerate() {
-            let v = team.block(qd, r);
-            // The pair-distance leaves' own rate ż^i = nᵀv_i/s, from robot i's side of the pair.
-            let distance_map = match s {
-                Subtask::Collision { pair, safety_distance, .. } => Some((pair, *safety_distance, 1.0)),
-                Subtask::DistanceA { pair, length, .. } => Some((pair, 1.0, *length)),
-                _ => None,
-            };
-            let own = match (distance_map, s) {
-                (Some((pair, scale, offset)), _) => {
-                    let r = team.block(q, pair[0]) - team.block(q, pair[1]);
-                    let g = PairGeometry::new(r, DVector::zeros(d), scale, offset);
-                    let g = if k == 0 { g } else { g.mirrored() };
-                    (DVector::from_element(1, g.z), DVector::from_element(1, g.own_rate(&v)))
-                }
-                (None, Subtask::Obstacle { center, radius, .. }) => {
-                    let g = PairGeometry::new(team.block(q, r) - center, v.clone(), *radius, 1.0);
-                    (DVector::from_element(1, g.z), DVector::from_element(1, g.own_rate(&v)))
-                }
-                (None, _) => {
-                    let mut only = DVector::zeros(d * team.robots());
-                    only.rows_mut(r * d, d).copy_from(&v);
-                    let p = team.task_point(s, q, &only, 0.0);
-                    (p.z, p.zd)
-                }
-            };
-            power += own.1.dot(&(s.leaf().damping(&own.0, &own.1) * &own.1));
-        }
-    }
-    power
 }
 
 #[test]

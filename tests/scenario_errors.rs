@@ -304,18 +304,18 @@ fn unicycle_errors_name_the_key_and_line() {
     assert_names(
         &format!("{head3}\n[[robot]]\nkind = \"unicycle\"\nposition = [0.0, 0.0, 0.0]\n{DAMPERS}"),
         "kind",
-        &["unicycle", "2-D", "dim = 3"],
+        &["unicycle robot", "2-D", "dim = 3"],
     );
     // A unicycle's key on a point robot (an extra key for its kind).
     assert_names(
         &format!("{HEAD}\n[[robot]]\nposition = [0.0, 0.0]\nlook_ahead = 0.05\n{DAMPERS}"),
         "look_ahead",
-        &["only a unicycle has a look_ahead", "robot 0", "point robot"],
+        &["only a unicycle robot or a look-ahead robot has a look_ahead", "robot 0", "point robot"],
     );
     assert_names(
         &format!("{HEAD}\n[[robot]]\nposition = [0.0, 0.0]\nheading = 1.0\n{DAMPERS}"),
         "heading",
-        &["only a unicycle has a heading"],
+        &["only a unicycle robot or a look-ahead robot has a heading"],
     );
     // Limits of at most 0, and a heading that is not a number.
     for key in ["look_ahead", "max_speed", "max_turn"] {

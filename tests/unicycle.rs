@@ -54,7 +54,7 @@ fn every_backend_drives_unicycles_as_the_reference_does() {
         for integrator in ["euler", "rk4"] {
             let s = mixed_swap(framework, integrator);
             let reference = run(&s, Backend::Reference, None, 500, 500);
-            let (a, ua) = (&reference.samples.last().unwrap().q, &reference.samples.last().unwrap().unicycle);
+            let (a, ua) = (&reference.samples.last().unwrap().q, &reference.samples.last().unwrap().headings);
             assert_eq!(ua.len(), 3);
             assert_eq!(ua[1], [0.0; 3], "a point robot has no heading or commands");
             for &(backend, precision, tolerance) in &cases {
@@ -62,7 +62,7 @@ fn every_backend_drives_unicycles_as_the_reference_does() {
                 let last = batched.samples.last().unwrap();
                 let what = format!("{framework}, {integrator}, {backend} {precision:?}");
                 assert!((a - &last.q).amax() <= tolerance, "{what}: {} vs {}", last.q, a);
-                for (r, (x, y)) in ua.iter().zip(&last.unicycle).enumerate() {
+                for (r, (x, y)) in ua.iter().zip(&last.headings).enumerate() {
                     let worst = (0..3).map(|k| (x[k] - y[k]).abs()).fold(0.0, f64::max);
                     assert!(worst <= tolerance, "{what}: robot {r}'s (θ, v, ω) {y:?} vs {x:?}");
                 }
@@ -86,7 +86,7 @@ fn a_unicycle_moves_as_the_robotarium_moves_it() {
         let (mut clipped, mut free) = (0, 0);
         for pair in run.samples.windows(2) {
             let (a, b) = (&pair[0], &pair[1]);
-            let ([theta, ..], [heading, v, w]) = (a.unicycle[r], b.unicycle[r]);
+            let ([theta, ..], [heading, v, w]) = (a.headings[r], b.headings[r]);
             assert!(v.abs() <= max_speed && w.abs() <= 3.6, "robot {r} at t = {}: v {v}, ω {w}", b.t);
             if v.abs() == max_speed || w.abs() == 3.6 {
                 clipped += 1;

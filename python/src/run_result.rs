@@ -67,10 +67,10 @@ impl RunResult {
             let flat: Vec<f64> = run.samples.iter().flat_map(|s| state(s).iter().copied()).collect();
             Ok(PyArray1::from_vec(py, flat).reshape([kept, n, d])?.into_any().unbind())
         };
-        let unicycle = match run.samples.first().is_some_and(|s| !s.unicycle.is_empty()) {
+        let unicycle = match run.samples.first().is_some_and(|s| !s.headings.is_empty()) {
             true => {
                 let flat: Vec<f64> =
-                    run.samples.iter().flat_map(|s| s.unicycle.as_flattened().iter().copied()).collect();
+                    run.samples.iter().flat_map(|s| s.headings.as_flattened().iter().copied()).collect();
                 Some(PyArray1::from_vec(py, flat).reshape([kept, n, 3])?.into_any().unbind())
             }
             false => None,

@@ -26,20 +26,20 @@ def test_robotarium_formation_is_the_example_loop(backend):
     assert scenario.kinds == ["unicycle"] * 5
     steps, dt = 750, 0.033
     run = scenario.run(backend=backend, every=1)
-    assert run.x.shape == (steps + 1, 5, 2) and run.unicycle.shape == (steps + 1, 5, 3)
+    assert run.x.shape == (steps + 1, 5, 2) and run.headings.shape == (steps + 1, 5, 3)
     states = list(loop.drive(scenario, steps, dt, backend="reference"))
     points = np.array([p for _, p, _ in states])
     headings = np.array([poses[:, 2] for _, _, poses in states])
     # The same arithmetic in another order (numpy's, and the pose kept as the look-ahead point
     # here): rounding, some 1e-16 a step, grown over 750 steps of a stable formation.
     assert np.abs(run.x - points).max() < 1e-12
-    assert np.abs(run.unicycle[-1, :, 0] - headings[-1]).max() < 1e-12
+    assert np.abs(run.headings[-1, :, 0] - headings[-1]).max() < 1e-12
     # The leader reaches its goal (0.7, 0.85) in the Robotarium's arena (±1.6 m × ±1 m).
     assert np.linalg.norm(run.x[-1, 0] - [0.7, 0.85]) < 0.01
     assert np.all(np.abs(run.x[..., 0]) < 1.6) and np.all(np.abs(run.x[..., 1]) < 1.0)
     # The commands stay within the GRITSBot's limits (this slow formation never reaches them:
     # no clip, as the summary says).
-    assert np.abs(run.unicycle[..., 1]).max() <= 0.2 and np.abs(run.unicycle[..., 2]).max() <= 3.6
+    assert np.abs(run.headings[..., 1]).max() <= 0.2 and np.abs(run.headings[..., 2]).max() <= 3.6
     assert not run.summary["limits_active"]
 
 

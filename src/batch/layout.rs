@@ -10,7 +10,7 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::goal::Goal;
 use crate::leaves::{Collision, Damper, DistanceA, DistanceB, GoalA, GoalB};
-use crate::team::{NeighbourCollision, Subtask, Team, Unicycle};
+use crate::team::{NeighbourCollision, RobotKind, Subtask, Team};
 
 /// A flag in a CSR entry: the entry is a unary leaf, not a pair slot's end.
 pub const ENTRY_UNARY: u32 = 1 << 31;
@@ -156,9 +156,9 @@ pub struct BatchLayout {
     /// The coordinate each robot holds fixed (a ground robot's `z`, `team::RobotKind`), or
     /// [`NO_HELD`]: its RMP is resolved in its own coordinates (`docs/math.md` §4.3).
     pub held: Vec<u32>,
-    /// Each robot's unicycle, if it is one (`team::Unicycle`, `docs/math.md` §4.4); empty where
-    /// no robot is.
-    pub unicycles: Vec<Option<Unicycle>>,
+    /// Each robot's kind, where some robot has a heading (a unicycle, `docs/math.md` §4.4, or
+    /// a look-ahead robot, §4.5); empty where none has.
+    pub kinds: Vec<RobotKind>,
 }
 
 /// Sensing noise of a Monte Carlo's rollouts: in every evaluation of step `k`, the leaves of
@@ -208,8 +208,19 @@ fn point3(v: &DVector<f64>) -> [f64; 3] {
 }
 
 impl BatchLayout {
+    /// Each robot's `(θ, v, ω)` at the start, where some robot has a heading (else empty).
+    pub fn start_headings(&self) -> Vec<[f64; 3]> {
+        crate::team::unicycle::start(self.kinds.iter().map(|k| k.start_heading()))
+    }
+
     /// Lays out `team` with one copy per `(q, q̇)` in `states`.
     pub fn new(team: &Team, states: &[(DVector<f64>, DVector<f64>)]) -> Result<Self> {
+        if let Some(r) = team.kinds().iter().position(|k| k.look_ahead().is_some()) {
+            return Err(Error::Invalid {
+                what: format!("robot {r}"),
+                message: "a look-ahead robot runs on the reference backend only, so far".into(),
+            });
+        }
         let mut layout = Self {
             dim: team.dim(),
             robots: team.robots(),
@@ -230,11 +241,7 @@ impl BatchLayout {
             copy_leaves: Vec::new(),
             sensing: None,
             held: team.kinds().iter().map(|k| k.held().map_or(NO_HELD, |c| c as u32)).collect(),
-            unicycles: if team.has_unicycles() {
-                team.kinds().iter().map(|k| k.unicycle()).collect()
-            } else {
-                Vec::new()
-            },
+            kinds: if team.has_headings() { team.kinds().to_vec() } else { Vec::new() },
         };
         let mut groups = Vec::new();
         let mut knot_tables: Vec<((u64, u64), u32, u32)> = Vec::new();
@@ -299,7 +306,7 @@ impl BatchLayout {
             });
         (self.dim, self.robots) == (other.dim, other.robots)
             && self.held == other.held
-            && self.unicycles == other.unicycles
+            && self.kinds == other.kinds
             && pairs
             && unaries
             && self.cycle_points == other.cycle_points

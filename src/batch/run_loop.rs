@@ -35,7 +35,7 @@ pub struct CopyAt {
     /// Its velocities, flat.
     pub qd: DVector<f64>,
     /// Each robot's heading and commands, where the team has unicycles (`Sample::unicycle`).
-    pub unicycle: Vec<[f64; 3]>,
+    pub headings: Vec<[f64; 3]>,
 }
 
 /// Every copy of every part at a readback, in order.
@@ -110,7 +110,7 @@ impl<'a> BatchRun<'a> {
                 flag,
                 q: layout.copy_of(&x, b),
                 qd: layout.copy_of(&v, b),
-                unicycle: drive.get(b * n..(b + 1) * n).map_or(Vec::new(), <[_]>::to_vec),
+                headings: drive.get(b * n..(b + 1) * n).map_or(Vec::new(), <[_]>::to_vec),
             }));
         }
         self.done = next;

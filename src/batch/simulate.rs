@@ -40,7 +40,7 @@ pub fn simulate_keeping(
         t: 0.0,
         q: layout.copy_of(&layout.positions, 0),
         qd: layout.copy_of(&layout.velocities, 0),
-        unicycle: crate::team::unicycle::start(layout.unicycles.iter().copied()),
+        headings: layout.start_headings(),
     }];
     let mut track = samples.clone();
     match steps(backend, team, framework, config, spec, on_step, &mut samples, &mut track) {
@@ -74,7 +74,7 @@ fn steps(
             }
         }
         let copy = readback.copies.swap_remove(0);
-        let sample = Sample { t: next as f64 * config.dt, q: copy.q, qd: copy.qd, unicycle: copy.unicycle };
+        let sample = Sample { t: next as f64 * config.dt, q: copy.q, qd: copy.qd, headings: copy.headings };
         if config.keeps_track(next) {
             track.push(sample.clone());
         }

@@ -25,8 +25,8 @@ pub fn trajectory_npz(samples: &[Sample], robots: usize, dim: usize) -> std::io:
         ("x", &state, |s| s.q.as_slice()),
         ("v", &state, |s| s.qd.as_slice()),
     ];
-    if samples.first().is_some_and(|s| !s.unicycle.is_empty()) {
-        arrays.push(("unicycle", &drive, |s| s.unicycle.as_flattened()));
+    if samples.first().is_some_and(|s| !s.headings.is_empty()) {
+        arrays.push(("headings", &drive, |s| s.headings.as_flattened()));
     }
     for (name, shape, values) in arrays {
         zip.start_file(npyz::npz::file_name_from_array_name(name), options).map_err(std::io::Error::other)?;
@@ -51,7 +51,7 @@ mod tests {
             t,
             q: DVector::from_vec(vec![t, 1.0 + t, 2.0, 3.0]),
             qd: DVector::from_vec(vec![-t, 0.5, 0.25, 0.125]),
-            unicycle: Vec::new(),
+            headings: Vec::new(),
         };
         let bytes = trajectory_npz(&[sample(0.0), sample(0.5), sample(1.0)], 2, 2).unwrap();
         let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();

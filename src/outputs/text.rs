@@ -17,7 +17,7 @@ pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
             write!(out, ",{prefix}{axis}").expect("writing to a String");
         }
     }
-    let unicycles = samples.first().is_some_and(|s| !s.unicycle.is_empty());
+    let unicycles = samples.first().is_some_and(|s| !s.headings.is_empty());
     if unicycles {
         out.push_str(",heading,v,omega");
     }
@@ -29,7 +29,7 @@ pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
                 write!(out, ",{v}").expect("writing to a String");
             }
             if unicycles {
-                let [heading, v, omega] = s.unicycle[r];
+                let [heading, v, omega] = s.headings[r];
                 write!(out, ",{heading},{v},{omega}").expect("writing to a String");
             }
             out.push('\n');

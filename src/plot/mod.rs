@@ -309,12 +309,12 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
 /// pixels from its look-ahead point along its heading.
 fn draw_headings(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize, usize)) {
     let end = scene.track.len().saturating_sub(1);
-    let Some(first) = scene.track.first().filter(|s| !s.unicycle.is_empty()) else { return };
-    let unicycles = scene.drawn().filter(|&r| first.unicycle.len() > r && scene.unicycles[r]);
+    let Some(first) = scene.track.first().filter(|s| !s.headings.is_empty()) else { return };
+    let unicycles = scene.drawn().filter(|&r| first.headings.len() > r && scene.unicycles[r]);
     for r in unicycles {
         for s in scene.snapshots.iter().copied().chain([end]) {
             let (x, y) = scene.point(s, r, (a, b));
-            let theta = scene.track[s].unicycle[r][0];
+            let theta = scene.track[s].headings[r][0];
             let (from, ahead) = (panel.pixel((x, y)), panel.pixel((x + theta.cos(), y + theta.sin())));
             let (dx, dy) = (ahead.0 - from.0, ahead.1 - from.1);
             let length = dx.hypot(dy).max(f64::MIN_POSITIVE);

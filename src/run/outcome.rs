@@ -18,7 +18,7 @@ pub struct Sample {
     /// Each robot's heading `θ` and the commands `(v, ω)` held over the step that ended here
     /// (zero at the start), where the team has unicycles (`crate::team::Unicycle`); a robot
     /// of another kind has zeros. Empty in a team without unicycles.
-    pub unicycle: Vec<[f64; 3]>,
+    pub headings: Vec<[f64; 3]>,
 }
 
 /// What a run produced: the kept states and the metrics over every step.

@@ -199,6 +199,14 @@ pub struct Robot {
     pub max_speed: Option<Spanned<Positive>>,
     /// A unicycle's largest turn rate `|ω|`, rad/s.
     pub max_turn: Option<Spanned<Positive>>,
+    /// A look-ahead robot's axle damper's metric.
+    pub axle_metric: Option<Spanned<Positive>>,
+    /// A look-ahead robot's axle damper's damping.
+    pub axle_damping: Option<Spanned<NonNegative>>,
+    /// A look-ahead robot's heading damper's metric.
+    pub turn_metric: Option<Spanned<Positive>>,
+    /// A look-ahead robot's heading damper's damping.
+    pub turn_damping: Option<Spanned<NonNegative>>,
 }
 
 /// A `[[robot]]`'s `kind`.
@@ -211,6 +219,9 @@ pub enum RobotKindName {
     Ground,
     /// The Robotarium's unicycle in a 2-D team, seen through its look-ahead point.
     Unicycle,
+    /// A robot with a heading in a 2-D team, seen through its look-ahead point.
+    #[serde(rename = "look-ahead")]
+    LookAhead,
 }
 
 #[derive(Debug, Deserialize)]

@@ -27,7 +27,8 @@ pub fn advance(
     qd: &DVector<f64>,
     t: f64,
 ) -> Result<(DVector<f64>, DVector<f64>)> {
-    let step = config.integrator.step(policy, config, q, qd, t)?;
+    let headings = drive::start(policy.kinds());
+    let step = config.integrator.step(policy, config, (q, qd, &headings), t)?;
     Ok((step.q, step.qd))
 }
 
@@ -53,8 +54,8 @@ pub fn simulate_keeping(
     qd0: DVector<f64>,
     on_step: impl OnStep,
 ) -> std::result::Result<Run, Stopped> {
-    let unicycle = drive::start(policy.kinds());
-    let mut samples = vec![Sample { t: 0.0, q: q0.clone(), qd: qd0.clone(), unicycle }];
+    let headings = drive::start(policy.kinds());
+    let mut samples = vec![Sample { t: 0.0, q: q0.clone(), qd: qd0.clone(), headings }];
     let mut track = samples.clone();
     match steps(policy, config, spec, (q0, qd0), on_step, &mut samples, &mut track) {
         Ok(metrics) => Ok(Run { samples, track, metrics, device: None }),
@@ -74,27 +75,27 @@ fn steps(
 ) -> Result<Metrics> {
     let start = q0.clone();
     let (mut q, mut qd, mut t) = (q0, qd0, 0.0);
-    let mut unicycle = samples[0].unicycle.clone();
+    let mut headings = samples[0].headings.clone();
     let mut metrics = Metrics::new(spec.clone(), config.dt);
-    let mut lyapunov = policy.lyapunov(&q, &qd, t);
+    let mut lyapunov = policy.lyapunov_with(&q, &qd, &headings, t);
     metrics.observe_state(&q, lyapunov);
     for k in 1..=config.steps {
         let when = || format!("in step {k} (t = {} s)", (k - 1) as f64 * config.dt);
         let cause = || spec.divergence_cause(&start);
         let mut step = config
             .integrator
-            .step(policy, config, &q, &qd, t)
+            .step(policy, config, (&q, &qd, &headings), t)
             .map_err(|e| e.during(&when()).with_divergence_cause(cause))?;
-        if !unicycle.is_empty() {
-            step.limited |= drive::step(policy.kinds(), config.dt, &q, &mut unicycle, &mut step.q, &mut step.qd);
+        if !step.headings.is_empty() {
+            step.limited |= drive::step(policy.kinds(), config.dt, &q, &mut step.headings, &mut step.q, &mut step.qd);
         }
         metrics.observe_step(&step.acceleration, step.limited);
-        (q, qd, t) = (step.q, step.qd, k as f64 * config.dt);
+        (q, qd, headings, t) = (step.q, step.qd, step.headings, k as f64 * config.dt);
         check_divergence(config, &q, &qd, k).map_err(|e| e.with_divergence_cause(cause))?;
         metrics.goal_advances += policy.after_step(&q);
-        lyapunov = policy.lyapunov(&q, &qd, t);
+        lyapunov = policy.lyapunov_with(&q, &qd, &headings, t);
         metrics.observe_state(&q, lyapunov);
-        let sample = || Sample { t, q: q.clone(), qd: qd.clone(), unicycle: unicycle.clone() };
+        let sample = || Sample { t, q: q.clone(), qd: qd.clone(), headings: headings.clone() };
         if config.keeps_sample(k) {
             samples.push(sample());
         }

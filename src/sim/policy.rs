@@ -27,6 +27,20 @@ pub trait Policy {
     fn kinds(&self) -> &[RobotKind] {
         &[]
     }
+    /// [`Policy::acceleration`] with each robot's `(θ, v, ω)` (empty where none has a heading).
+    fn acceleration_with(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        _headings: &[[f64; 3]],
+        t: f64,
+    ) -> Result<DVector<f64>> {
+        self.acceleration(q, qd, t)
+    }
+    /// [`Policy::lyapunov`] with each robot's `(θ, v, ω)`.
+    fn lyapunov_with(&self, q: &DVector<f64>, qd: &DVector<f64>, _headings: &[[f64; 3]], t: f64) -> Option<f64> {
+        self.lyapunov(q, qd, t)
+    }
 }
 
 /// A team resolved by centralized RMPflow or by the RMP-forest.
@@ -53,6 +67,18 @@ impl Policy for TeamPolicy {
     }
     fn kinds(&self) -> &[RobotKind] {
         self.team.kinds()
+    }
+    fn acceleration_with(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        headings: &[[f64; 3]],
+        t: f64,
+    ) -> Result<DVector<f64>> {
+        self.team.resolve_with(self.framework, q, qd, headings, t)
+    }
+    fn lyapunov_with(&self, q: &DVector<f64>, qd: &DVector<f64>, headings: &[[f64; 3]], t: f64) -> Option<f64> {
+        self.team.goals_static().then(|| self.team.lyapunov_with(self.framework, q, qd, headings, t))
     }
 }
 

@@ -10,7 +10,13 @@ use crate::error::Result;
 impl Team {
     /// `a = M_root⁻¹ f_root` with `f_root = Σ Jᵀ(f − M J̇ẋ)`, `M_root = Σ Jᵀ M J` over all
     /// leaves (SPEC §4: the paper's tree has linear selection maps, so it is this flat sum).
-    pub(crate) fn resolve_centralized(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
+    pub(crate) fn resolve_centralized(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        headings: &[[f64; 3]],
+        t: f64,
+    ) -> Result<DVector<f64>> {
         let d = self.dim;
         let mut metric = BlockSparse::new(d, self.robots);
         let mut f_root = DVector::zeros(d * self.robots);
@@ -34,6 +40,11 @@ impl Team {
             if let Some(c) = kind.held() {
                 metric.hold(r, c, f_root.rows_mut(r * d, d).as_mut_slice());
             }
+        }
+        for (r, own) in self.own_rmps(qd, headings) {
+            metric.add(r, r, &nalgebra::DMatrix::from_fn(2, 2, |a, b| own.m[a][b]));
+            f_root[2 * r] += own.f[0];
+            f_root[2 * r + 1] += own.f[1];
         }
         metric.solve(&f_root)
     }

@@ -18,7 +18,13 @@ struct Copy {
 
 impl Team {
     /// `a_i = M_i⁻¹ f_i` for every robot, each from its own tree (SPEC §5).
-    pub(crate) fn resolve_forest(&self, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
+    pub(crate) fn resolve_forest(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        headings: &[[f64; 3]],
+        t: f64,
+    ) -> Result<DVector<f64>> {
         let d = self.dim;
         let mut rmps = vec![Rmp::zeros(d); self.robots];
         for subtask in self.subtasks_at(q).iter() {
@@ -31,6 +37,10 @@ impl Team {
             if let Some(c) = kind.held() {
                 super::kind::hold(&mut rmp.m, rmp.f.as_mut_slice(), c);
             }
+        }
+        for (r, own) in self.own_rmps(qd, headings) {
+            rmps[r].m += nalgebra::Matrix2::from(own.m).transpose();
+            rmps[r].f += nalgebra::Vector2::from(own.f);
         }
         let mut a = DVector::zeros(d * self.robots);
         for (r, rmp) in rmps.iter().enumerate() {

@@ -2,7 +2,8 @@
 //! appendix, heterogeneous teams; `docs/math.md` §4.3). A `point` is the team's double
 //! integrator; a `ground` robot, in a 3-D team, moves in its plane `(x, y)` and the team sees
 //! it at a fixed height `h`, through `ψ(x, y) = (x, y, h)`; a `unicycle` (`super::unicycle`)
-//! is driven through its look-ahead point, which the team sees.
+//! is driven through its look-ahead point, which the team sees, and a `look-ahead` robot
+//! (`super::look_ahead`) resolves the team's RMP at that point in its own `(x, y, θ)`.
 //!
 //! `ψ` is linear with `J = [I₂; 0]` and `J̇ = 0`, so the pullback of a robot's RMP `[f, M]` to
 //! its configuration is the restriction `[f_xy, M_xy]`, and its resolved acceleration, pushed
@@ -15,6 +16,7 @@
 
 use nalgebra::{Dim, Matrix, StorageMut};
 
+use super::look_ahead::LookAheadRobot;
 use super::unicycle::Unicycle;
 use crate::real::Real;
 
@@ -28,6 +30,9 @@ pub enum RobotKind {
     Ground,
     /// The Robotarium's unicycle in a 2-D team, seen through its look-ahead point.
     Unicycle(Unicycle),
+    /// A robot with a heading in a 2-D team, seen through its look-ahead point, with its own
+    /// axle and heading dampers.
+    LookAhead(LookAheadRobot),
 }
 
 /// The coordinate a ground robot holds: its height, `z`.
@@ -37,7 +42,7 @@ impl RobotKind {
     /// The team coordinate this kind holds fixed, if any.
     pub fn held(self) -> Option<usize> {
         match self {
-            RobotKind::Point | RobotKind::Unicycle(_) => None,
+            RobotKind::Point | RobotKind::Unicycle(_) | RobotKind::LookAhead(_) => None,
             RobotKind::Ground => Some(HELD),
         }
     }
@@ -48,6 +53,24 @@ impl RobotKind {
             RobotKind::Point => "point",
             RobotKind::Ground => "ground",
             RobotKind::Unicycle(_) => "unicycle",
+            RobotKind::LookAhead(_) => "look-ahead",
+        }
+    }
+
+    /// Its look-ahead robot, if it is one.
+    pub fn look_ahead(self) -> Option<LookAheadRobot> {
+        match self {
+            RobotKind::LookAhead(r) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// Its heading at the start, for a kind that has one.
+    pub fn start_heading(self) -> Option<f64> {
+        match self {
+            RobotKind::Unicycle(u) => Some(u.heading),
+            RobotKind::LookAhead(r) => Some(r.heading),
+            _ => None,
         }
     }
 

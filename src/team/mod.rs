@@ -5,6 +5,7 @@ mod baseline;
 mod centralized;
 mod forest;
 mod kind;
+mod look_ahead;
 mod neighbourhood;
 mod paper_tree;
 mod sparse;
@@ -14,6 +15,7 @@ pub(crate) mod unicycle;
 pub use baseline::PotentialController;
 pub(crate) use kind::hold;
 pub use kind::{RobotKind, HELD};
+pub use look_ahead::{LookAheadRobot, OwnRmp};
 pub use neighbourhood::NeighbourCollision;
 pub use subtask::Subtask;
 pub use unicycle::{Driven, Unicycle};
@@ -136,18 +138,36 @@ impl Team {
                     message: format!("a unicycle's {key} must be a finite number above 0, got {x}"),
                 });
             }
-            if !u.heading.is_finite() {
+        }
+        for (r, a) in kinds.iter().enumerate().filter_map(|(r, k)| Some((r, k.look_ahead()?))) {
+            let above = [("look_ahead", a.look_ahead), ("axle_metric", a.axle_metric), ("turn_metric", a.turn_metric)];
+            let at_least = [("axle_damping", a.axle_damping), ("turn_damping", a.turn_damping)];
+            let bad = (above.iter().map(|&(k, x)| (k, x, x > 0.0, "above 0")))
+                .chain(at_least.iter().map(|&(k, x)| (k, x, x >= 0.0, "at least 0")))
+                .find(|&(_, x, ok, _)| !(x.is_finite() && ok));
+            if let Some((key, x, _, least)) = bad {
                 return Err(Error::Invalid {
-                    what: format!("robot {r}'s heading"),
-                    message: format!("must be finite, got {}", u.heading),
+                    what: format!("robot {r}'s {key}"),
+                    message: format!("a look-ahead robot's {key} must be a finite number {least}, got {x}"),
                 });
             }
         }
-        if let Some(r) = kinds.iter().position(|k| k.unicycle().is_some()) {
+        for (r, k) in kinds.iter().enumerate() {
+            let Some(heading) = k.start_heading() else { continue };
+            if !heading.is_finite() {
+                return Err(Error::Invalid {
+                    what: format!("robot {r}'s heading"),
+                    message: format!("must be finite, got {heading}"),
+                });
+            }
             if self.dim != 2 {
                 return Err(Error::Invalid {
                     what: format!("robot {r}"),
-                    message: format!("a unicycle drives in the plane of a 2-D team; this team is {}-D", self.dim),
+                    message: format!(
+                        "a {} robot moves in the plane of a 2-D team; this team is {}-D",
+                        k.name(),
+                        self.dim
+                    ),
                 });
             }
         }
@@ -155,9 +175,10 @@ impl Team {
         Ok(())
     }
 
-    /// Whether some robot is a unicycle (so a run keeps headings and commands).
-    pub fn has_unicycles(&self) -> bool {
-        self.kinds.iter().any(|k| k.unicycle().is_some())
+    /// Whether some robot has a heading (a unicycle, a look-ahead robot: a run keeps headings
+    /// and commands).
+    pub fn has_headings(&self) -> bool {
+        self.kinds.iter().any(|k| k.start_heading().is_some())
     }
 
     /// Each robot's kind.
@@ -229,16 +250,64 @@ impl Team {
 
     /// The acceleration of every robot resolved by `framework` at state `(q, q̇)`.
     pub fn resolve(&self, framework: Framework, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> Result<DVector<f64>> {
+        self.resolve_with(framework, q, qd, &self.start_headings(), t)
+    }
+
+    /// [`Team::resolve`] with each robot's `(θ, v, ω)` in `headings` (empty where no robot has
+    /// a heading): a look-ahead robot's own RMP at its heading and turn rate `ω` joins its
+    /// point's (`docs/math.md` §4.5). [`Team::resolve`] takes the start headings, at rest.
+    pub fn resolve_with(
+        &self,
+        framework: Framework,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        headings: &[[f64; 3]],
+        t: f64,
+    ) -> Result<DVector<f64>> {
         self.check_state(q, qd)?;
         match framework {
-            Framework::Centralized => self.resolve_centralized(q, qd, t),
-            Framework::Decentralized => self.resolve_forest(q, qd, t),
+            Framework::Centralized => self.resolve_centralized(q, qd, headings, t),
+            Framework::Decentralized => self.resolve_forest(q, qd, headings, t),
         }
     }
 
-    /// The Lyapunov function of SPEC §6 for `framework` (meaningful for static goals).
+    /// Each look-ahead robot's own RMP on its point at `headings` (`docs/math.md` §4.5), with
+    /// its robot index.
+    pub(crate) fn own_rmps<'a>(
+        &'a self,
+        qd: &'a DVector<f64>,
+        headings: &'a [[f64; 3]],
+    ) -> impl Iterator<Item = (usize, OwnRmp<f64>)> + 'a {
+        let robots = self.kinds.iter().enumerate().filter_map(|(r, k)| Some((r, k.look_ahead()?)));
+        robots.filter(|_| !headings.is_empty()).map(move |(r, a)| {
+            let [theta, _, omega] = headings[r];
+            (r, a.own(theta, omega, [qd[2 * r], qd[2 * r + 1]]))
+        })
+    }
+
+    /// Each robot's `(θ, v, ω)` at the start, where some robot has a heading (else empty).
+    pub fn start_headings(&self) -> Vec<[f64; 3]> {
+        unicycle::start(self.kinds.iter().map(|k| k.start_heading()))
+    }
+
+    /// The Lyapunov function of SPEC §6 for `framework` (meaningful for static goals), with
+    /// the look-ahead robots' own leaves at [`Team::start_headings`].
     pub fn lyapunov(&self, framework: Framework, q: &DVector<f64>, qd: &DVector<f64>, t: f64) -> f64 {
-        match framework {
+        self.lyapunov_with(framework, q, qd, &self.start_headings(), t)
+    }
+
+    /// [`Team::lyapunov`] with the look-ahead robots' own leaves at `headings`: their kinetic
+    /// energy joins `V` (they have no potential).
+    pub fn lyapunov_with(
+        &self,
+        framework: Framework,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        headings: &[[f64; 3]],
+        t: f64,
+    ) -> f64 {
+        let own: f64 = self.own_rmps(qd, headings).map(|(_, o)| o.kinetic).sum();
+        own + match framework {
             Framework::Centralized => self.lyapunov_centralized(q, qd, t),
             Framework::Decentralized => self.lyapunov_forest(q, qd, t),
         }

@@ -6,7 +6,7 @@
 //! velocity for the step; the commands are clipped to the robot's limits and held for the step,
 //! the pose moves as the Robotarium's simulator moves it (an Euler step), and the point's
 //! velocity becomes what the clipped commands give. Every backend calls [`Unicycle::drive`]
-//! (the GPU's twin is `drive` in `shaders/drive.wgsl`).
+//! (the GPU's twin is `drive_unicycle` in `shaders/headed.wgsl`).
 
 use crate::real::Real;
 
@@ -78,14 +78,15 @@ impl Unicycle {
     }
 }
 
-/// Each robot's `(θ, v, ω)` at the start: a unicycle's start heading and no command, zeros for
-/// a robot of another kind (`None`); empty where no robot is a unicycle.
-pub(crate) fn start(robots: impl IntoIterator<Item = Option<Unicycle>>) -> Vec<[f64; 3]> {
-    let states: Vec<Option<Unicycle>> = robots.into_iter().collect();
+/// Each robot's `(θ, v, ω)` at the start from its start heading, where it has one (a unicycle,
+/// a look-ahead robot): that heading, at rest; zeros for a robot without (`None`); empty where
+/// no robot has a heading.
+pub(crate) fn start(headings: impl IntoIterator<Item = Option<f64>>) -> Vec<[f64; 3]> {
+    let states: Vec<Option<f64>> = headings.into_iter().collect();
     if states.iter().all(Option::is_none) {
         return Vec::new();
     }
-    states.iter().map(|u| [u.map_or(0.0, |u| u.heading), 0.0, 0.0]).collect()
+    states.iter().map(|h| [h.unwrap_or(0.0), 0.0, 0.0]).collect()
 }
 
 #[cfg(test)]

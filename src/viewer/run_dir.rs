@@ -86,8 +86,8 @@ pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sam
             return Err(bad(line_number, format!("robot {robot} where robot {expected} of {robots} was expected")));
         }
         if robot == 0 {
-            let unicycle = if unicycles { vec![[0.0; 3]; robots] } else { Vec::new() };
-            samples.push(Sample { t, q: DVector::zeros(dim * robots), qd: DVector::zeros(dim * robots), unicycle });
+            let headings = if unicycles { vec![[0.0; 3]; robots] } else { Vec::new() };
+            samples.push(Sample { t, q: DVector::zeros(dim * robots), qd: DVector::zeros(dim * robots), headings });
         }
         let sample = samples.last_mut().expect("robot 0 starts a state");
         for a in 0..dim {
@@ -96,7 +96,7 @@ pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sam
         }
         if unicycles {
             for k in 0..3 {
-                sample.unicycle[robot][k] = number(fields[2 + 2 * dim + k])?;
+                sample.headings[robot][k] = number(fields[2 + 2 * dim + k])?;
             }
         }
         expected = (robot + 1) % robots;

@@ -3,6 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Taper};
+use swarm_rmp::taskmap::PairGeometry;
 use swarm_rmp::{Goal, RobotKind, Subtask, Team};
 
 /// A small seeded generator (xorshift64*), so every test input is reproducible.
@@ -277,4 +278,58 @@ pub fn rk4_config(dim: usize, steps: usize, every: usize) -> swarm_rmp::sim::Sim
         plot_every: every,
         divergence_bound: None,
     }
+}
+
+/// `q̇ᵀ B q̇` of `framework` (SPEC §6): centralized `Σ_k ż_kᵀ B_k ż_k`; the forest's over each
+/// robot's copies with their own rates (SPEC §5).
+pub fn damping_power(team: &Team, framework: swarm_rmp::Framework, q: &DVector<f64>, qd: &DVector<f64>) -> f64 {
+    match framework {
+        swarm_rmp::Framework::Centralized => team
+            .subtasks()
+            .iter()
+            .map(|s| {
+                let p = team.task_point(s, q, qd, 0.0);
+                p.zd.dot(&(s.leaf().damping(&p.z, &p.zd) * &p.zd))
+            })
+            .sum(),
+        swarm_rmp::Framework::Decentralized => forest_damping_power(team, q, qd),
+    }
+}
+
+/// `Σ_i Σ_copies ż^iᵀ B(z, ż^i) ż^i`, with `ż^i` the copy's own rate (SPEC §5).
+fn forest_damping_power(team: &Team, q: &DVector<f64>, qd: &DVector<f64>) -> f64 {
+    let d = team.dim();
+    let mut power = 0.0;
+    for s in team.subtasks() {
+        let robots = s.robots();
+        for (k, &r) in robots.iter().enumerate() {
+            let v = team.block(qd, r);
+            // The pair-distance leaves' own rate ż^i = nᵀv_i/s, from robot i's side of the pair.
+            let distance_map = match s {
+                Subtask::Collision { pair, safety_distance, .. } => Some((pair, *safety_distance, 1.0)),
+                Subtask::DistanceA { pair, length, .. } => Some((pair, 1.0, *length)),
+                _ => None,
+            };
+            let own = match (distance_map, s) {
+                (Some((pair, scale, offset)), _) => {
+                    let r = team.block(q, pair[0]) - team.block(q, pair[1]);
+                    let g = PairGeometry::new(r, DVector::zeros(d), scale, offset);
+                    let g = if k == 0 { g } else { g.mirrored() };
+                    (DVector::from_element(1, g.z), DVector::from_element(1, g.own_rate(&v)))
+                }
+                (None, Subtask::Obstacle { center, radius, .. }) => {
+                    let g = PairGeometry::new(team.block(q, r) - center, v.clone(), *radius, 1.0);
+                    (DVector::from_element(1, g.z), DVector::from_element(1, g.own_rate(&v)))
+                }
+                (None, _) => {
+                    let mut only = DVector::zeros(d * team.robots());
+                    only.rows_mut(r * d, d).copy_from(&v);
+                    let p = team.task_point(s, q, &only, 0.0);
+                    (p.z, p.zd)
+                }
+            };
+            power += own.1.dot(&(s.leaf().damping(&own.0, &own.1) * &own.1));
+        }
+    }
+    power
 }

@@ -48,7 +48,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     pub(super) fn euler(&mut self) {
         self.clock.step += 1;
         let (dt, max_speed) = (T::of(self.run.dt), self.run.limits.max_speed);
-        let unicycles = !self.layout.unicycles.is_empty();
+        let unicycles = !self.layout.kinds.is_empty();
         self.each_robot(|r| {
             if unicycles {
                 r.start[0] = *r.x;
@@ -63,14 +63,14 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// Drives each unicycle over the step from its start (`start[0]`) toward the velocity the
     /// integrator gave its point ([`crate::team::Unicycle::drive`]).
     fn drive_unicycles(&mut self) {
-        if self.layout.unicycles.is_empty() {
+        if self.layout.kinds.is_empty() {
             return;
         }
-        let (dt, unicycles, n) = (T::of(self.run.dt), &self.layout.unicycles, self.layout.robots);
+        let (dt, kinds, n) = (T::of(self.run.dt), &self.layout.kinds, self.layout.robots);
         let states = self.x.par_iter_mut().zip(self.v.par_iter_mut()).zip(self.start.par_iter());
         let kept = self.drive.par_iter_mut().zip(self.limited.par_iter_mut());
         states.zip(kept).enumerate().with_min_len(CHUNK).for_each(|(k, (((x, v), start), (drive, limited)))| {
-            let Some(robot) = unicycles[k % n] else { return };
+            let Some(robot) = kinds[k % n].unicycle() else { return };
             let d = robot.drive([start[0][0], start[0][1]], drive[0], [v[0], v[1]], dt);
             (x[0], x[1], v[0], v[1]) = (d.point[0], d.point[1], d.velocity[0], d.velocity[1]);
             *drive = [d.heading, d.commands[0], d.commands[1]];

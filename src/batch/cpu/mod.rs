@@ -248,10 +248,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             start: vec![[SVector::zeros(); 2]; b * n],
             sums: vec![[SVector::zeros(); 2]; b * n],
             limited: vec![false; b * n],
-            drive: (0..b)
-                .flat_map(|_| crate::team::unicycle::start(layout.unicycles.iter().copied()))
-                .map(|d| d.map(T::of))
-                .collect(),
+            drive: (0..b).flat_map(|_| layout.start_headings()).map(|d| d.map(T::of)).collect(),
             cycle_current: layout.cycle_current.clone(),
             arrived: vec![false; b * u],
             advances: vec![0; b * u],

@@ -54,9 +54,8 @@ pub(super) struct Tables {
     pub(super) held: wgpu::Buffer,
     /// Each robot's radius where the neighbour pairs take `r_i + r_j` (else one zero).
     pub(super) radii: wgpu::Buffer,
-    /// Each robot's unicycle, `(l, v_max, ω_max, 0)` (zeros: another kind; one entry where no
-    /// robot is a unicycle: `shaders/drive.wgsl`).
-    pub(super) unicycles: wgpu::Buffer,
+    /// Each robot's kind and its parameters (`kind_table`).
+    pub(super) kinds: wgpu::Buffer,
 }
 
 /// The run's parameters and clock, the copies' states, and what each stage leaves for the
@@ -72,9 +71,9 @@ pub(super) struct State {
     pub(super) energies: wgpu::Buffer,
     pub(super) singular: wgpu::Buffer,
     pub(super) limited: wgpu::Buffer,
-    /// Each unicycle's heading and commands `(θ, v, ω)`, per robot of each copy (three zeros
-    /// where no robot is a unicycle).
-    pub(super) drive: wgpu::Buffer,
+    /// Each robot's heading and commands `(θ, v, ω)`, per robot of each copy (three zeros
+    /// where no robot has a heading).
+    pub(super) headings: wgpu::Buffer,
 }
 
 /// Cycling goals: each one's current point, whether its robot arrived, its advances (a word
@@ -186,8 +185,8 @@ impl Buffers {
             Knots => &t.knots,
             Held => &t.held,
             Radii => &t.radii,
-            Unicycles => &t.unicycles,
-            Drive => &s.drive,
+            Kinds => &t.kinds,
+            Headings => &s.headings,
             Params => &s.params,
             Clock => &s.clock,
             Positions => &s.positions,
@@ -309,7 +308,7 @@ impl Tables {
             knots: storage_buffer(device, "bump knots", &reals::<T>(&layout.bump_knots)),
             held: storage_buffer(device, "held coordinates", &held_table(layout)),
             radii: storage_buffer(device, "radii", &reals::<T>(&sized_radii(layout))),
-            unicycles: storage_buffer(device, "unicycles", &reals::<T>(&unicycle_table(layout))),
+            kinds: storage_buffer(device, "robot kinds", &reals::<T>(&kind_table(layout))),
         }
     }
 }
@@ -330,7 +329,7 @@ impl State {
             energies: storage_buffer(device, "leaf energies", &zeros(counts.slots + counts.robots)),
             singular: storage_buffer(device, "singular flags", &flags()),
             limited: storage_buffer(device, "limit flags", &flags()),
-            drive: storage_buffer(device, "unicycle drive", &reals::<T>(&drive_states(layout))),
+            headings: storage_buffer(device, "headings", &reals::<T>(&start_headings(layout))),
         }
     }
 }
@@ -433,27 +432,35 @@ fn sized_radii(layout: &BatchLayout) -> Vec<f64> {
     }
 }
 
-/// Each robot's held coordinate, or one [`NO_HELD`] where no robot holds one (`held.wgsl`).
-/// Each robot's `(l, v_max, ω_max, 0)`, zeros for another kind; four zeros where no robot is
-/// a unicycle.
-fn unicycle_table(layout: &BatchLayout) -> Vec<f64> {
-    if layout.unicycles.is_empty() {
-        return vec![0.0; 4];
+/// Each robot's kind and its parameters, [`KIND_ENTRY`] reals (`shaders/headed.wgsl`): a
+/// unicycle's `(1, l, v_max, ω_max, 0, 0, 0, 0)`, a look-ahead robot's
+/// `(2, l, c_a, η_a, c_h, η_h, 0, 0)`, zeros for another kind; one entry of zeros where no robot
+/// has a heading.
+fn kind_table(layout: &BatchLayout) -> Vec<f64> {
+    if layout.kinds.is_empty() {
+        return vec![0.0; KIND_ENTRY];
     }
-    let entry =
-        |u: &Option<crate::team::Unicycle>| u.map_or([0.0; 4], |u| [u.look_ahead, u.max_speed, u.max_turn, 0.0]);
-    layout.unicycles.iter().flat_map(entry).collect()
+    let entry = |k: &crate::team::RobotKind| match (k.unicycle(), k.look_ahead()) {
+        (Some(u), _) => [1.0, u.look_ahead, u.max_speed, u.max_turn, 0.0, 0.0, 0.0, 0.0],
+        (_, Some(a)) => [2.0, a.look_ahead, a.axle_metric, a.axle_damping, a.turn_metric, a.turn_damping, 0.0, 0.0],
+        _ => [0.0; KIND_ENTRY],
+    };
+    layout.kinds.iter().flat_map(entry).collect()
 }
 
-/// Each copy's robots' `(θ, v, ω)` at the start; three zeros where no robot is a unicycle.
-pub(super) fn drive_states(layout: &BatchLayout) -> Vec<f64> {
-    let one = crate::team::unicycle::start(layout.unicycles.iter().copied());
+/// Each copy's robots' `(θ, v, ω)` at the start; three zeros where no robot has a heading.
+pub(super) fn start_headings(layout: &BatchLayout) -> Vec<f64> {
+    let one = layout.start_headings();
     match one.is_empty() {
         true => vec![0.0; 3],
         false => (0..layout.batch).flat_map(|_| one.iter().flatten().copied()).collect(),
     }
 }
 
+/// Reals per robot in the kind table (`KIND_ENTRY` in `shaders/headed.wgsl`).
+const KIND_ENTRY: usize = 8;
+
+/// Each robot's held coordinate, or one [`NO_HELD`] where no robot holds one (`held.wgsl`).
 fn held_table(layout: &BatchLayout) -> Vec<u32> {
     match layout.held.iter().any(|&c| c != NO_HELD) {
         true => layout.held.clone(),

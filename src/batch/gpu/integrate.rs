@@ -1,7 +1,7 @@
 //! Stage 4 on the GPU (CPU twins: `cpu/integrate.rs`, `cpu/goals.rs`): semi-implicit Euler
 //! with the limits and the cycling goals' advance (`shaders/integrate.wgsl`), and RK4, its
 //! own stage so that an Euler pipeline holds none of its buffers (`shaders/rk4.wgsl`), each
-//! driving the unicycles at the step's end (`shaders/drive.wgsl`); a thread per robot, or per
+//! driving the unicycles at the step's end (`shaders/headed.wgsl`); a thread per robot, or per
 //! unary leaf for the goals.
 
 use super::spec::{Access, Buf, StageKernel, StageSpec, Threads};
@@ -28,8 +28,8 @@ pub(super) const INTEGRATE: StageSpec = {
             (Advances, Write),
             (UnaryParams, Read),
             (UnaryCenters, Read),
-            (Unicycles, Read),
-            (Drive, Write),
+            (Kinds, Read),
+            (Headings, Write),
         ],
         kernels: &[
             StageKernel::once(Pass::Euler, "euler", Threads::Robots),
@@ -55,8 +55,8 @@ pub(super) const RK4: StageSpec = {
             (Start, Write),
             (Sums, Write),
             (Limited, Write),
-            (Unicycles, Read),
-            (Drive, Write),
+            (Kinds, Read),
+            (Headings, Write),
         ],
         kernels: &[
             StageKernel::once(Pass::Rk4Begin, "rk4_begin", Threads::Robots),

@@ -469,10 +469,10 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     fn unicycles(&mut self) -> Result<Vec<[f64; 3]>> {
-        if self.layout.unicycles.is_empty() {
+        if self.layout.kinds.is_empty() {
             return Ok(Vec::new());
         }
-        let drive = self.read_f64(&self.buffers.state.drive, 3 * self.counts.robots)?;
+        let drive = self.read_f64(&self.buffers.state.headings, 3 * self.counts.robots)?;
         Ok(drive.chunks_exact(3).map(|d| [d[0], d[1], d[2]]).collect())
     }
 
