@@ -8,10 +8,14 @@ use swarm_rmp::sim::{Backend, Run};
 use swarm_rmp::Scenario;
 
 const DT: f64 = 0.01;
+/// Robot 1's lines: a point, or a look-ahead robot (`docs/math.md` §4.5) facing down.
+const POINT: &str = "[[robot]]\n";
+const LOOK_AHEAD: &str = "[[robot]]\nkind = \"look-ahead\"\nheading = -1.5\n";
 
 /// The paper's three-robot goal swap with robots 0 and 2 unicycles (robot 2 with its own
-/// look-ahead and a faster top speed) and robot 1 a point, in `framework` with `integrator`.
-fn mixed_swap(framework: &str, integrator: &str) -> Scenario {
+/// look-ahead and a faster top speed) and robot 1 `middle` (its `[[robot]]` lines), in
+/// `framework` with `integrator`.
+fn mixed_swap(framework: &str, integrator: &str, middle: &str) -> Scenario {
     let text = Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
     let text = text.split("[montecarlo]").next().unwrap();
     let mut robots = 0;
@@ -27,7 +31,7 @@ fn mixed_swap(framework: &str, integrator: &str) -> Scenario {
             match robots {
                 1 => "[[robot]]\nkind = \"unicycle\"\nheading = 1.0\n".to_string(),
                 3 => "[[robot]]\nkind = \"unicycle\"\nheading = -2.0\nlook_ahead = 0.1\nmax_speed = 0.3\n".to_string(),
-                _ => line.to_string(),
+                _ => middle.to_string(),
             }
         })
         .collect();
@@ -52,7 +56,7 @@ fn every_backend_drives_unicycles_as_the_reference_does() {
     ];
     for framework in ["decentralized", "centralized"] {
         for integrator in ["euler", "rk4"] {
-            let s = mixed_swap(framework, integrator);
+            let s = mixed_swap(framework, integrator, POINT);
             let reference = run(&s, Backend::Reference, None, 500, 500);
             let (a, ua) = (&reference.samples.last().unwrap().q, &reference.samples.last().unwrap().headings);
             assert_eq!(ua.len(), 3);
@@ -79,7 +83,7 @@ fn a_unicycle_moves_as_the_robotarium_moves_it() {
     // turns by dt ω; the axle p − l (cos θ, sin θ) moves by dt v along the step's start
     // heading (the Robotarium's Euler step); and ṗ = R(θ_start) (v, l ω), the velocity the
     // commands give. Asked to turn at 1.0 rad from its goal, a unicycle is clipped at first.
-    let s = mixed_swap("decentralized", "euler");
+    let s = mixed_swap("decentralized", "euler", POINT);
     let run = run(&s, Backend::Reference, None, 2000, 1);
     assert!(run.metrics.limits_active, "no command was clipped");
     for (r, look_ahead, max_speed) in [(0, 0.05, 0.2), (2, 0.1, 0.3)] {
@@ -112,5 +116,38 @@ fn a_unicycle_moves_as_the_robotarium_moves_it() {
         (team.goal_errors(&run.samples[0].q, 0.0), team.goal_errors(&run.samples.last().unwrap().q, 20.0));
     for (r, (a, b)) in start.iter().zip(&end).enumerate() {
         assert!(*b < 0.25 * a, "robot {r} went from {a} m to {b} m of its goal");
+    }
+}
+
+#[test]
+fn every_backend_steps_look_ahead_robots_as_the_reference_does() {
+    // Robot 1 a look-ahead robot between the two unicycles: its own RMP joins its point's in
+    // both frameworks and its heading and turn rate step with both integrators (tolerances as
+    // above).
+    let cases = [(Backend::Cpu, None, 1e-9)];
+    for framework in ["decentralized", "centralized"] {
+        for integrator in ["euler", "rk4"] {
+            let s = mixed_swap(framework, integrator, LOOK_AHEAD);
+            let reference = run(&s, Backend::Reference, None, 500, 500);
+            let last = reference.samples.last().unwrap();
+            let turned = (last.headings[1][0] + 1.5).abs();
+            assert!(turned > 0.02, "{framework}, {integrator}: robot 1 turned by only {turned} rad");
+            for &(backend, precision, tolerance) in &cases {
+                let batched = run(&s, backend, precision, 500, 500);
+                let end = batched.samples.last().unwrap();
+                let what = format!("{framework}, {integrator}, {backend} {precision:?}");
+                assert!((&last.q - &end.q).amax() <= tolerance, "{what}: {} vs {}", end.q, last.q);
+                for (r, (x, y)) in last.headings.iter().zip(&end.headings).enumerate() {
+                    let worst = (0..3).map(|k| (x[k] - y[k]).abs()).fold(0.0, f64::max);
+                    assert!(worst <= tolerance, "{what}: robot {r}'s (θ, v, ω) {y:?} vs {x:?}");
+                }
+                let (m, r) = (&batched.metrics, &reference.metrics);
+                if let (Some(v), Some(v_ref)) = (m.lyapunov_initial, r.lyapunov_initial) {
+                    assert!((v - v_ref).abs() <= 1e-9 * v_ref, "{what}: V {v} vs {v_ref}");
+                    let rise = (m.lyapunov_max_increase.unwrap() - r.lyapunov_max_increase.unwrap()).abs();
+                    assert!(rise <= 1e-9 * v_ref, "{what}: V's rises differ by {rise}");
+                }
+            }
+        }
     }
 }

@@ -215,12 +215,6 @@ impl BatchLayout {
 
     /// Lays out `team` with one copy per `(q, q̇)` in `states`.
     pub fn new(team: &Team, states: &[(DVector<f64>, DVector<f64>)]) -> Result<Self> {
-        if let Some(r) = team.kinds().iter().position(|k| k.look_ahead().is_some()) {
-            return Err(Error::Invalid {
-                what: format!("robot {r}"),
-                message: "a look-ahead robot runs on the reference backend only, so far".into(),
-            });
-        }
         let mut layout = Self {
             dim: team.dim(),
             robots: team.robots(),

@@ -1,15 +1,16 @@
 //! Stage 4 on the CPU (twin of `shaders/integrate.wgsl` and `shaders/rk4.wgsl`): semi-implicit
-//! Euler and RK4 with the speed and acceleration limits (SPEC §6), robot by robot in parallel,
-//! and each unicycle driven from the step's start (`docs/math.md` §4.4).
+//! Euler and RK4 with the speed and acceleration limits (SPEC §6), robot by robot in parallel;
+//! the robots with headings are stepped beside them (`headings.rs`).
 
 use nalgebra::SVector;
 use rayon::prelude::*;
 
+use super::headings::Turn;
 use super::{CpuBatch, CHUNK};
 use crate::real::Real;
 
 /// Scales `v` down to `limit`, raising `flag` when it clips.
-fn clip<T: Real, const D: usize>(v: &mut SVector<T, D>, limit: Option<f64>, flag: &mut bool) {
+pub(super) fn clip<T: Real, const D: usize>(v: &mut SVector<T, D>, limit: Option<f64>, flag: &mut bool) {
     if let Some(limit) = limit {
         let (norm, limit) = (v.norm(), T::of(limit));
         if norm > limit {
@@ -48,38 +49,22 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     pub(super) fn euler(&mut self) {
         self.clock.step += 1;
         let (dt, max_speed) = (T::of(self.run.dt), self.run.limits.max_speed);
-        let unicycles = !self.layout.kinds.is_empty();
+        let headings = !self.layout.kinds.is_empty();
+        self.turn(Turn::Euler);
         self.each_robot(|r| {
-            if unicycles {
+            if headings {
                 r.start[0] = *r.x;
             }
             *r.v += r.a * dt;
             clip(r.v, max_speed, r.limited);
             *r.x += *r.v * dt;
         });
-        self.drive_unicycles();
-    }
-
-    /// Drives each unicycle over the step from its start (`start[0]`) toward the velocity the
-    /// integrator gave its point ([`crate::team::Unicycle::drive`]).
-    fn drive_unicycles(&mut self) {
-        if self.layout.kinds.is_empty() {
-            return;
-        }
-        let (dt, kinds, n) = (T::of(self.run.dt), &self.layout.kinds, self.layout.robots);
-        let states = self.x.par_iter_mut().zip(self.v.par_iter_mut()).zip(self.start.par_iter());
-        let kept = self.drive.par_iter_mut().zip(self.limited.par_iter_mut());
-        states.zip(kept).enumerate().with_min_len(CHUNK).for_each(|(k, (((x, v), start), (drive, limited)))| {
-            let Some(robot) = kinds[k % n].unicycle() else { return };
-            let d = robot.drive([start[0][0], start[0][1]], drive[0], [v[0], v[1]], dt);
-            (x[0], x[1], v[0], v[1]) = (d.point[0], d.point[1], d.velocity[0], d.velocity[1]);
-            *drive = [d.heading, d.commands[0], d.commands[1]];
-            *limited |= d.clipped;
-        });
+        self.end_headings();
     }
 
     /// Saves the step's start and clears RK4's sums.
     pub(super) fn rk4_begin(&mut self) {
+        self.turn(Turn::Begin);
         self.each_robot(|r| {
             *r.start = [*r.x, *r.v];
             *r.sums = [SVector::zeros(); 2];
@@ -91,6 +76,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     pub(super) fn rk4_stage(&mut self, weight: T, next: f32) {
         self.clock.fraction = next;
         let h = T::of(next as f64 * self.run.dt);
+        self.turn(Turn::Stage { weight, h });
         self.each_robot(|r| {
             r.sums[0] += *r.v * weight;
             r.sums[1] += r.a * weight;
@@ -102,11 +88,12 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     pub(super) fn rk4_finish(&mut self) {
         (self.clock.step, self.clock.fraction) = (self.clock.step + 1, 0.0);
         let (sixth, max_speed) = (T::of(self.run.dt / 6.0), self.run.limits.max_speed);
+        self.turn(Turn::Finish { sixth });
         self.each_robot(|r| {
             *r.x = r.start[0] + (r.sums[0] + *r.v) * sixth;
             *r.v = r.start[1] + (r.sums[1] + r.a) * sixth;
             clip(r.v, max_speed, r.limited);
         });
-        self.drive_unicycles();
+        self.end_headings();
     }
 }

@@ -10,6 +10,7 @@
 mod cg;
 mod evaluate;
 mod goals;
+mod headings;
 mod integrate;
 mod metrics;
 mod neighbours;
@@ -149,6 +150,9 @@ pub struct CpuBatch<T: Real, const D: usize> {
     /// Each unicycle's `(θ, v, ω)`, copy-major like `x` (zeros for other robots); empty where no
     /// robot is a unicycle.
     drive: Vec<[T; 3]>,
+    /// RK4's start and sums of each look-ahead robot's `(θ, ω)`: `[θ₀, ω₀, Σθ, Σω]`, copy-major;
+    /// empty where no robot is a look-ahead robot.
+    turns: Vec<[T; 4]>,
     cycle_current: Vec<u32>,
     arrived: Vec<bool>,
     advances: Vec<u32>,
@@ -249,6 +253,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             sums: vec![[SVector::zeros(); 2]; b * n],
             limited: vec![false; b * n],
             drive: (0..b).flat_map(|_| layout.start_headings()).map(|d| d.map(T::of)).collect(),
+            turns: match layout.kinds.iter().any(|k| k.look_ahead().is_some()) {
+                true => vec![[T::zero(); 4]; b * n],
+                false => Vec::new(),
+            },
             cycle_current: layout.cycle_current.clone(),
             arrived: vec![false; b * u],
             advances: vec![0; b * u],

@@ -1,7 +1,8 @@
 //! Stage 2 on the CPU (twin of `shaders/reduce.wgsl`): robot `i` of copy `b` sums
 //! `Jᵀ(f − M J̇ẋ)` and `JᵀMJ` over its CSR range, in the range's fixed order: its pair leaves'
 //! slots and its own unary leaves, evaluated here; then its neighbour pairs; a ground robot's
-//! then holds its height (`team::hold`, the reference's own).
+//! then holds its height (`team::hold`, the reference's own), and a look-ahead robot's own RMP
+//! joins (`headings.rs`).
 
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
@@ -63,5 +64,6 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 }
             });
         }
+        self.add_own_rmps(energy);
     }
 }
