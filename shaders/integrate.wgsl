@@ -5,7 +5,7 @@
 // CPU twin: src/batch/cpu/integrate.rs.
 #import step_state
 #import unary
-#import headed
+#import drive
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> clock: Clock;
@@ -33,10 +33,13 @@ fn euler(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     let x0 = read_state(0u, k);
-    let v = clip(read_state(1u, k) + acceleration(k) * params.dt, params.max_speed, k);
+    let v0 = read_state(1u, k);
+    let a = acceleration(k);
+    turn_euler(k, v0, a);
+    let v = clip(v0 + a * params.dt, params.max_speed, k);
     write_state(1u, k, v);
     write_state(0u, k, x0 + v * params.dt);
-    drive_unicycle(k, x0);
+    end_headings(k, x0);
 }
 
 fn cycle_point(u: UnaryLeaf, b: u32, index: u32) -> vec3<real> {

@@ -2,13 +2,15 @@
 // (repeated runs are bit-identical): over its CSR range, the slots of its pair leaves and its
 // own unary leaves, evaluated here (unary_term.wgsl); then, with a neighbour collision, its
 // neighbour pairs in its list's order (neighbour_term.wgsl). At a monitored step's start it
-// writes the energy of its unary leaves and its share of its neighbour pairs'.
+// writes the energy of its unary leaves and its share of its neighbour pairs'. A ground robot
+// then holds its height, and a look-ahead robot's own RMP joins.
 // CPU twin: src/batch/cpu/reduce.rs.
 #import unary_term
 #import robot_state
 #import sensed
 #import neighbour_term
 #import held
+#import headed
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> offsets: array<u32>;
@@ -30,6 +32,8 @@
 @group(0) @binding(17) var<storage, read> unary_centers: array<real>; // [U][d]
 @group(0) @binding(18) var<storage, read> held: array<u32>; // a held coordinate per robot, or NO_HELD
 @group(0) @binding(19) var<storage, read> radii: array<real>; // neighbour_term.wgsl's
+@group(0) @binding(20) var<storage, read> kinds: array<real>; // headed.wgsl's
+@group(0) @binding(21) var<storage, read> headings: array<real>; // θ, v, ω per robot of each copy
 
 // A robot's RMP resolved in its own coordinates (a ground robot's, docs/math.md §4.3): the
 // held coordinate c's row and column cleared, its force zero and its diagonal the largest of
@@ -97,6 +101,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         let h = hold(f, m, c);
         f = h.f;
         m = h.m;
+    }
+    if kind_of(i) == KIND_LOOK_AHEAD {
+        // Its own RMP on its point (docs/math.md §4.5).
+        let own = own_rmp(i, headings[3u * k], headings[3u * k + 2u], v.xy);
+        f = vec3<real>(f.x + own.f.x, f.y + own.f.y, f.z);
+        m[0] = m[0] + own.m.x;
+        m[1] = m[1] + own.m.y;
+        m[3] = m[3] + own.m.z;
+        energy = energy + own.kinetic;
     }
     // Packed as `rmp_stride` says (common.wgsl).
     let o = k * rmp_stride(params);

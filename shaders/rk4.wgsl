@@ -3,7 +3,7 @@
 // strings a step together as [rk4_begin, (evaluate, reduce, resolve, rk4_k1..k3 |
 // rk4_finish) × 4, goals…]. CPU twin: src/batch/cpu/integrate.rs.
 #import step_state
-#import headed
+#import drive
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> clock: Clock;
@@ -15,6 +15,7 @@
 @group(0) @binding(7) var<storage, read_write> limited: array<atomic<u32>>; // a bit per robot
 @group(0) @binding(8) var<storage, read> kinds: array<real>; // headed.wgsl
 @group(0) @binding(9) var<storage, read_write> headings: array<real>;
+@group(0) @binding(10) var<storage, read_write> turns: array<real>; // drive.wgsl
 
 fn state_len() -> u32 {
     return params.dim * params.batch * params.robots;
@@ -58,6 +59,12 @@ fn rk4_begin(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     write_kept(3u, state_len(), k, read_state(1u, k));
     write_kept(4u, 0u, k, vec3<real>(0.0));
     write_kept(4u, state_len(), k, vec3<real>(0.0));
+    if kind_of(k % params.robots) == KIND_LOOK_AHEAD {
+        turns[4u * k] = headings[3u * k];
+        turns[4u * k + 1u] = headings[3u * k + 2u];
+        turns[4u * k + 2u] = 0.0;
+        turns[4u * k + 3u] = 0.0;
+    }
 }
 
 // Adds weight × (v, a) of the stage just evaluated to the sums and moves the state to
@@ -73,6 +80,15 @@ fn rk4_stage(id: vec3<u32>, groups: vec3<u32>, weight: real, next: real, fractio
     let n = state_len();
     let v = read_state(1u, k);
     let a = acceleration(k);
+    if kind_of(k % params.robots) == KIND_LOOK_AHEAD {
+        // (θ, ω) as (x, v): the sums gain weight × (ω, θ̈), the state moves to start + h (ω, θ̈).
+        let rate = turn_rates(k, v, a);
+        let h = next * params.dt;
+        turns[4u * k + 2u] = turns[4u * k + 2u] + rate.x * weight;
+        turns[4u * k + 3u] = turns[4u * k + 3u] + rate.y * weight;
+        headings[3u * k] = turns[4u * k] + rate.x * h;
+        headings[3u * k + 2u] = turns[4u * k + 1u] + rate.y * h;
+    }
     write_kept(4u, 0u, k, read_kept(4u, 0u, k) + v * weight);
     write_kept(4u, n, k, read_kept(4u, n, k) + a * weight);
     write_state(0u, k, read_kept(3u, 0u, k) + v * (next * params.dt));
@@ -106,9 +122,15 @@ fn rk4_finish(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
     }
     let n = state_len();
     let sixth = params.dt / 6.0;
+    let a = acceleration(k);
+    if kind_of(k % params.robots) == KIND_LOOK_AHEAD {
+        let rate = turn_rates(k, read_state(1u, k), a);
+        headings[3u * k] = turns[4u * k] + (turns[4u * k + 2u] + rate.x) * sixth;
+        headings[3u * k + 2u] = turns[4u * k + 1u] + (turns[4u * k + 3u] + rate.y) * sixth;
+    }
     let x = read_kept(3u, 0u, k) + (read_kept(4u, 0u, k) + read_state(1u, k)) * sixth;
-    let v = read_kept(3u, n, k) + (read_kept(4u, n, k) + acceleration(k)) * sixth;
+    let v = read_kept(3u, n, k) + (read_kept(4u, n, k) + a) * sixth;
     write_state(0u, k, x);
     write_state(1u, k, clip(v, params.max_speed, k));
-    drive_unicycle(k, read_kept(3u, 0u, k));
+    end_headings(k, read_kept(3u, 0u, k));
 }

@@ -124,7 +124,11 @@ fn every_backend_steps_look_ahead_robots_as_the_reference_does() {
     // Robot 1 a look-ahead robot between the two unicycles: its own RMP joins its point's in
     // both frameworks and its heading and turn rate step with both integrators (tolerances as
     // above).
-    let cases = [(Backend::Cpu, None, 1e-9)];
+    let cases = [
+        (Backend::Cpu, None, 1e-9, 1e-9),
+        (Backend::Gpu, Some(Precision::F64), 1e-9, 1e-9),
+        (Backend::Gpu, Some(Precision::F32), 1e-3, 1e-3),
+    ];
     for framework in ["decentralized", "centralized"] {
         for integrator in ["euler", "rk4"] {
             let s = mixed_swap(framework, integrator, LOOK_AHEAD);
@@ -132,7 +136,7 @@ fn every_backend_steps_look_ahead_robots_as_the_reference_does() {
             let last = reference.samples.last().unwrap();
             let turned = (last.headings[1][0] + 1.5).abs();
             assert!(turned > 0.02, "{framework}, {integrator}: robot 1 turned by only {turned} rad");
-            for &(backend, precision, tolerance) in &cases {
+            for &(backend, precision, tolerance, monitor) in &cases {
                 let batched = run(&s, backend, precision, 500, 500);
                 let end = batched.samples.last().unwrap();
                 let what = format!("{framework}, {integrator}, {backend} {precision:?}");
@@ -143,9 +147,9 @@ fn every_backend_steps_look_ahead_robots_as_the_reference_does() {
                 }
                 let (m, r) = (&batched.metrics, &reference.metrics);
                 if let (Some(v), Some(v_ref)) = (m.lyapunov_initial, r.lyapunov_initial) {
-                    assert!((v - v_ref).abs() <= 1e-9 * v_ref, "{what}: V {v} vs {v_ref}");
+                    assert!((v - v_ref).abs() <= monitor * v_ref, "{what}: V {v} vs {v_ref}");
                     let rise = (m.lyapunov_max_increase.unwrap() - r.lyapunov_max_increase.unwrap()).abs();
-                    assert!(rise <= 1e-9 * v_ref, "{what}: V's rises differ by {rise}");
+                    assert!(rise <= monitor * v_ref, "{what}: V's rises differ by {rise}");
                 }
             }
         }

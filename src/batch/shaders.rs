@@ -4,11 +4,12 @@
 //! stage lists only its own entry file, never its dependencies' dependencies.
 
 /// Every file of `shaders/` by its name without `.wgsl`.
-const FILES: [(&str, &str); 31] = [
+const FILES: [(&str, &str); 32] = [
     ("cg", include_str!("../../shaders/cg.wgsl")),
     ("cg_refine", include_str!("../../shaders/cg_refine.wgsl")),
     ("cg_solve", include_str!("../../shaders/cg_solve.wgsl")),
     ("common", include_str!("../../shaders/common.wgsl")),
+    ("drive", include_str!("../../shaders/drive.wgsl")),
     ("evaluate", include_str!("../../shaders/evaluate.wgsl")),
     ("headed", include_str!("../../shaders/headed.wgsl")),
     ("held", include_str!("../../shaders/held.wgsl")),

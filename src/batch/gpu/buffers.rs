@@ -84,10 +84,12 @@ pub(super) struct Goals {
     pub(super) advances: wgpu::Buffer,
 }
 
-/// RK4's step start and its stages' weighted sums (four state-sized vectors).
+/// RK4's step start and its stages' weighted sums (four state-sized vectors), and those of the
+/// look-ahead robots' `(θ, ω)` (four reals per robot; four zeros where no robot is one).
 pub(super) struct Rk4 {
     pub(super) start: wgpu::Buffer,
     pub(super) sums: wgpu::Buffer,
+    pub(super) turns: wgpu::Buffer,
 }
 
 /// The centralized solve's vectors (five state-sized), the refinement's answer and residual
@@ -202,6 +204,7 @@ impl Buffers {
             Advances => &g.advances,
             Start => &self.rk4.as_ref()?.start,
             Sums => &self.rk4.as_ref()?.sums,
+            Turns => &self.rk4.as_ref()?.turns,
             Vectors => &self.solve.as_ref()?.vectors,
             Refined => &self.solve.as_ref()?.refined,
             Refinement => &self.solve.as_ref()?.refinement,
@@ -353,6 +356,7 @@ impl Rk4 {
         Rk4 {
             start: storage_buffer(device, "RK4 start", &states::<T>(layout, 2)),
             sums: storage_buffer(device, "RK4 sums", &states::<T>(layout, 2)),
+            turns: storage_buffer(device, "RK4 turns", &vec![T::zero(); turn_reals(layout)]),
         }
     }
 }
@@ -446,6 +450,15 @@ fn kind_table(layout: &BatchLayout) -> Vec<f64> {
         _ => [0.0; KIND_ENTRY],
     };
     layout.kinds.iter().flat_map(entry).collect()
+}
+
+/// The reals of RK4's `turns`: four per robot of each copy where some robot is a look-ahead
+/// robot, else four.
+fn turn_reals(layout: &BatchLayout) -> usize {
+    match layout.kinds.iter().any(|k| k.look_ahead().is_some()) {
+        true => 4 * layout.batch * layout.robots,
+        false => 4,
+    }
 }
 
 /// Each copy's robots' `(θ, v, ω)` at the start; three zeros where no robot has a heading.

@@ -57,6 +57,7 @@ pub(super) const RK4: StageSpec = {
             (Limited, Write),
             (Kinds, Read),
             (Headings, Write),
+            (Turns, Write),
         ],
         kernels: &[
             StageKernel::once(Pass::Rk4Begin, "rk4_begin", Threads::Robots),

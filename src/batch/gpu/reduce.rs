@@ -33,6 +33,8 @@ pub(super) const REDUCE: StageSpec = {
             (UnaryCenters, Read),
             (Held, Read),
             (Radii, Read),
+            (Kinds, Read),
+            (Headings, Read),
         ],
         kernels: &[StageKernel::once(Pass::Reduce, "main", Threads::Robots)],
     }

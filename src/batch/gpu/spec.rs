@@ -38,6 +38,7 @@ buffer_names! {
     Held = "held",
     Kinds = "kinds",
     Headings = "headings",
+    Turns = "turns",
     Radii = "radii",
     Entries = "entries",
     Positions = "positions",
