@@ -50,6 +50,16 @@ impl LoopPolicy {
         backend: Backend,
         precision: Option<Precision>,
     ) -> Result<Self> {
+        // A look-ahead robot's acceleration depends on its heading and turn rate, which a
+        // loop's state (positions and velocities) does not carry.
+        if let Some(r) = scenario.kinds().iter().position(|k| k.look_ahead().is_some()) {
+            return Err(crate::Error::Invalid {
+                what: format!("robot {r}"),
+                message: "a look-ahead robot's acceleration depends on its heading and turn rate, which a policy's \
+                          state (positions and velocities) does not carry: run the scenario instead"
+                    .into(),
+            });
+        }
         let evaluator = match backend {
             Backend::Reference => {
                 crate::scenario::reference_precision(precision)?;

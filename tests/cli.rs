@@ -888,8 +888,17 @@ fn view_writes_the_viewer_of_every_builtins_run_directory() {
         assert!(o.status.success(), "view {name}: {}", stderr(&o));
         let viewed = std::fs::read_to_string(out.join("viewer.html")).unwrap();
         let (a, b) = (viewer_data(&written), viewer_data(&viewed));
-        for key in ["title", "dim", "robots", "teams", "goals", "safety_distance", "figures"] {
+        for key in ["title", "dim", "robots", "teams", "goals", "safety_distance", "figures", "headed", "headings"] {
             assert_eq!(a[key], b[key], "{name}: `{key}` differs between the run's viewer and view's");
+        }
+        // The unicycles' headings are drawn: every robot's, at every frame, from facing +x.
+        if name == "robotarium-formation" {
+            assert_eq!(a["headed"], serde_json::json!([0, 1, 2, 3, 4]), "{name}");
+            let headings = a["headings"].as_array().unwrap();
+            assert_eq!(headings.len(), a["times"].as_array().unwrap().len(), "{name}");
+            assert_eq!(headings[0], serde_json::json!([0.0, 0.0, 0.0, 0.0, 0.0]), "{name}");
+        } else {
+            assert!(a["headings"].is_null(), "{name}: headings without a robot that has one");
         }
         let last = |d: &serde_json::Value| d["times"].as_array().unwrap().last().unwrap().as_f64().unwrap();
         let end: f64 = duration.parse().unwrap();

@@ -89,3 +89,20 @@ fn a_step_callback_can_stop_a_run_with_its_error() {
         assert_eq!(last, 5, "{backend}");
     }
 }
+
+#[test]
+fn a_look_ahead_robot_is_refused_with_the_same_message_on_every_backend() {
+    // Its acceleration depends on its heading and turn rate, which accel(x, v, t) does not take.
+    let text = Scenario::builtin_text("goal-swap-rmpa", None, None).unwrap();
+    let text = text.replacen("[[robot]]\n", "[[robot]]\nkind = \"look-ahead\"\n", 1);
+    let s = Scenario::parse(&text, "swap.toml", "swap").unwrap();
+    let messages: Vec<String> = [Backend::Reference, Backend::Cpu, Backend::Gpu]
+        .into_iter()
+        .map(|backend| match LoopPolicy::new(&s, Framework::Centralized, backend, None) {
+            Ok(_) => panic!("{backend}: a look-ahead robot's policy was opened"),
+            Err(e) => e.to_string(),
+        })
+        .collect();
+    assert!(messages[0].contains("robot 0") && messages[0].contains("heading and turn rate"), "{}", messages[0]);
+    assert!(messages.iter().all(|m| *m == messages[0]), "{messages:?}");
+}

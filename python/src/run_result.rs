@@ -17,7 +17,7 @@ pub fn json(py: Python<'_>, text: &str) -> PyResult<PyObject> {
 }
 
 /// A finished run: times `t` `(T,)`, positions `x` and velocities `v` `(T, N, d)` of the kept
-/// states, in a team with unicycles `unicycle` `(T, N, 3)` (heading, v, ω; else `None`),
+/// states, in a team with headings `headings` `(T, N, 3)` (heading, v, ω; else `None`),
 /// `summary` (the dict of `summary.json`), `warnings`, and `save(dir)`.
 #[pyclass(module = "swarm_rmp._native", frozen)]
 pub struct RunResult {
@@ -31,9 +31,10 @@ pub struct RunResult {
     #[pyo3(get)]
     v: Py<PyAny>,
     /// Each robot's heading and commands `(θ, v, ω)` at the kept states, `(T, N, 3)`, where
-    /// the team has unicycles (zeros for a robot of another kind); else `None`.
+    /// the team has robots with headings (unicycles, look-ahead robots; zeros for a robot of
+    /// another kind); else `None`.
     #[pyo3(get)]
-    unicycle: Option<Py<PyAny>>,
+    headings: Option<Py<PyAny>>,
     /// `summary.json` as a dict.
     #[pyo3(get)]
     summary: Py<PyAny>,
@@ -67,7 +68,7 @@ impl RunResult {
             let flat: Vec<f64> = run.samples.iter().flat_map(|s| state(s).iter().copied()).collect();
             Ok(PyArray1::from_vec(py, flat).reshape([kept, n, d])?.into_any().unbind())
         };
-        let unicycle = match run.samples.first().is_some_and(|s| !s.headings.is_empty()) {
+        let headings = match run.samples.first().is_some_and(|s| !s.headings.is_empty()) {
             true => {
                 let flat: Vec<f64> =
                     run.samples.iter().flat_map(|s| s.headings.as_flattened().iter().copied()).collect();
@@ -76,7 +77,7 @@ impl RunResult {
             false => None,
         };
         Ok(Self {
-            unicycle,
+            headings,
             t: PyArray1::from_vec(py, t).into_any().unbind(),
             x: stack(&|s| s.q.as_slice())?,
             v: stack(&|s| s.qd.as_slice())?,

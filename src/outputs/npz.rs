@@ -1,6 +1,6 @@
 //! `trajectory.npz`: the kept states as arrays for numpy and pandas users (`np.load`), the same
 //! states as `trajectory.csv`: `t` `(T,)` seconds, `x` and `v` `(T, N, d)`, and in a team with
-//! unicycles `unicycle` `(T, N, 3)` (heading, v, ω), all float64, uncompressed like `np.savez`.
+//! headings `headings` `(T, N, 3)` (heading, v, ω), all float64, uncompressed like `np.savez`.
 
 use std::io::{Cursor, Write};
 

@@ -50,7 +50,7 @@ const BOTTOM: f64 = 58.0;
 const GAP: f64 = 86.0;
 const LEGEND_WIDTH: f64 = 300.0;
 const LINE: f64 = 20.0;
-/// The length of a unicycle's heading tick, in pixels.
+/// The length of a heading's tick, in pixels.
 const HEADING_TICK: f64 = 9.0;
 
 /// The radius of the ring round a leader's start and end, in pixels.
@@ -79,8 +79,8 @@ pub(super) struct Scene<'a> {
     leaders: Vec<usize>,
     /// The robots drawn: all, or one in every `stride`.
     stride: usize,
-    /// Whether each robot is a unicycle (its heading is drawn).
-    unicycles: Vec<bool>,
+    /// Whether each robot has a heading (a unicycle, a look-ahead robot: it is drawn).
+    headed: Vec<bool>,
 }
 
 impl Scene<'_> {
@@ -189,7 +189,7 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         snapshots,
         leaders,
         stride,
-        unicycles: scenario.kinds().iter().map(|k| k.unicycle().is_some()).collect(),
+        headed: scenario.kinds().iter().map(|k| k.start_heading().is_some()).collect(),
     }
 }
 
@@ -305,13 +305,13 @@ fn draw_panel(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize,
     canvas.end_group();
 }
 
-/// Each unicycle's heading at the drawn instants and at the end: a tick of [`HEADING_TICK`]
-/// pixels from its look-ahead point along its heading.
+/// Each heading (a unicycle's, a look-ahead robot's) at the drawn instants and at the end: a
+/// tick of [`HEADING_TICK`] pixels from its look-ahead point along it.
 fn draw_headings(canvas: &mut Canvas, scene: &Scene, panel: &Panel, (a, b): (usize, usize)) {
     let end = scene.track.len().saturating_sub(1);
     let Some(first) = scene.track.first().filter(|s| !s.headings.is_empty()) else { return };
-    let unicycles = scene.drawn().filter(|&r| first.headings.len() > r && scene.unicycles[r]);
-    for r in unicycles {
+    let headed = scene.drawn().filter(|&r| first.headings.len() > r && scene.headed[r]);
+    for r in headed {
         for s in scene.snapshots.iter().copied().chain([end]) {
             let (x, y) = scene.point(s, r, (a, b));
             let theta = scene.track[s].headings[r][0];
@@ -384,8 +384,8 @@ fn legend_lines(scene: &Scene) -> Vec<(Swatch, String)> {
     lines.push((Swatch::None, String::new()));
     lines.push((Swatch::Start, "start".into()));
     lines.push((Swatch::End, "end".into()));
-    if scene.unicycles.contains(&true) {
-        lines.push((Swatch::None, "ticks: unicycles' headings".into()));
+    if scene.headed.contains(&true) {
+        lines.push((Swatch::None, "ticks: headings".into()));
     }
     if !scene.goal_points.is_empty() {
         lines.push((Swatch::Goal, "goal".into()));
