@@ -360,3 +360,34 @@ fn a_ground_robots_start_and_goal_move_in_its_plane_only() {
         assert_eq!(z == base.positions[3 * k + 2], k < 3, "goal {k} at z = {z}");
     }
 }
+
+#[test]
+fn rollouts_of_robots_with_headings_are_the_same_whatever_the_batch_and_replayed() {
+    // robotarium-formation's unicycles with position noise, and the goal swap with a look-ahead
+    // robot: each rollout's row is the same in batches of 1, 3 and all, and its replay's
+    // metrics are its row's, bit for bit, on the CPU and the GPU.
+    let look_ahead = {
+        let text = Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+        Scenario::parse(&text.replacen("[[robot]]\n", "[[robot]]\nkind = \"look-ahead\"\n", 1), "la.toml", "la")
+            .unwrap()
+    };
+    let mut formation = Scenario::builtin("robotarium-formation").unwrap();
+    formation.montecarlo = look_ahead.montecarlo.clone();
+    for s in [&formation, &look_ahead] {
+        let duration = 100.0 * s.dt;
+        for backend in [Backend::Cpu, Backend::Gpu] {
+            let whole = run(&study(s, 6, backend, duration, None));
+            assert_ne!(whole.rows[0].min_pair_distance, whole.rows[1].min_pair_distance, "{}", s.name);
+            for batch in [1, 3] {
+                let chunked = run(&study(s, 6, backend, duration, Some(batch)));
+                assert_eq!(csv(&whole), csv(&chunked), "{} on {backend}, batch {batch}", s.name);
+            }
+            let st = study(s, 6, backend, duration, Some(3));
+            let (_, replay) = st.replay(4).unwrap();
+            let bits = |v: Option<f64>| v.map(f64::to_bits);
+            let row = &whole.rows[4];
+            assert_eq!(bits(replay.metrics.min_pair_distance), bits(row.min_pair_distance), "{} on {backend}", s.name);
+            assert_eq!(bits(replay.metrics.final_goal_error), bits(row.final_goal_error), "{} on {backend}", s.name);
+        }
+    }
+}

@@ -155,3 +155,32 @@ fn every_backend_steps_look_ahead_robots_as_the_reference_does() {
         }
     }
 }
+
+#[test]
+fn unicycles_under_a_neighbour_search_match_the_reference() {
+    // random-goals' 12 robots as unicycles (look-ahead 0.05 m, 0.2 m/s), facing +x, collision
+    // avoidance on the pairs within its cutoff, found by each backend's search: over 6 s (600
+    // steps) the CPU and the GPU drive them as the reference does (tolerances as above).
+    let text = Scenario::builtin_text("random-goals", Some(12), None).unwrap();
+    let text = text.replace("[[robot]]\n", "[[robot]]\nkind = \"unicycle\"\n");
+    let s = Scenario::parse(&text, "random.toml", "random").unwrap();
+    assert!(s.team().unwrap().neighbour_collision().is_some());
+    let reference = run(&s, Backend::Reference, None, 600, 600);
+    let last = reference.samples.last().unwrap();
+    let moved = (&last.q - &reference.samples[0].q).amax();
+    assert!(moved > 0.2, "the unicycles moved by only {moved} m");
+    let cases = [
+        (Backend::Cpu, None, 1e-9),
+        (Backend::Gpu, Some(Precision::F64), 1e-9),
+        (Backend::Gpu, Some(Precision::F32), 1e-3),
+    ];
+    for (backend, precision, tolerance) in cases {
+        let batched = run(&s, backend, precision, 600, 600);
+        let end = batched.samples.last().unwrap();
+        let worst = (&last.q - &end.q).amax();
+        assert!(worst <= tolerance, "{backend} {precision:?}: {worst} m from the reference");
+        let turns = last.headings.iter().zip(&end.headings).map(|(a, b)| (a[0] - b[0]).abs()).fold(0.0, f64::max);
+        assert!(turns <= tolerance, "{backend} {precision:?}: headings {turns} rad from the reference's");
+        assert_eq!(batched.metrics.collisions, reference.metrics.collisions, "{backend}");
+    }
+}
