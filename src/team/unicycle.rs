@@ -6,7 +6,7 @@
 //! velocity for the step; the commands are clipped to the robot's limits and held for the step,
 //! the pose moves as the Robotarium's simulator moves it (an Euler step), and the point's
 //! velocity becomes what the clipped commands give. Every backend calls [`Unicycle::drive`]
-//! (the GPU's twin is `drive_unicycle` in `shaders/headed.wgsl`).
+//! (the GPU's twin is `drive_unicycle` in `shaders/drive.wgsl`).
 
 use crate::real::Real;
 

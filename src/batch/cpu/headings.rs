@@ -1,7 +1,8 @@
-//! Robots with headings in the CPU pipeline (twin of `shaders/headed.wgsl`): a look-ahead
-//! robot's own RMP joins its point's in the reduction, and its heading and turn rate step with
-//! the integrator (`docs/math.md` §4.5); a unicycle is driven from the step's start at its end
-//! (§4.4). Each robot's `(θ, v, ω)` is `drive`, and RK4's start and sums of `(θ, ω)` `turns`.
+//! Robots with headings in the CPU pipeline (twin of `shaders/headed.wgsl` and
+//! `shaders/drive.wgsl`): a look-ahead robot's own RMP joins its point's in the reduction, and
+//! its heading and turn rate step with the integrator (`docs/math.md` §4.5); a unicycle is
+//! driven from the step's start at its end (§4.4). Each robot's `(θ, v, ω)` is `drive`, and
+//! RK4's start and sums of `(θ, ω)` are `turns`.
 
 use rayon::prelude::*;
 

@@ -1,7 +1,7 @@
 //! Stage 4 on the GPU (CPU twins: `cpu/integrate.rs`, `cpu/goals.rs`): semi-implicit Euler
 //! with the limits and the cycling goals' advance (`shaders/integrate.wgsl`), and RK4, its
 //! own stage so that an Euler pipeline holds none of its buffers (`shaders/rk4.wgsl`), each
-//! driving the unicycles at the step's end (`shaders/headed.wgsl`); a thread per robot, or per
+//! stepping the robots with headings (`shaders/drive.wgsl`); a thread per robot, or per
 //! unary leaf for the goals.
 
 use super::spec::{Access, Buf, StageKernel, StageSpec, Threads};
