@@ -1,7 +1,7 @@
 //! Robots with headings in the CPU pipeline (twin of `shaders/headed.wgsl` and
 //! `shaders/drive.wgsl`): a look-ahead robot's own RMP joins its point's in the reduction, and
 //! its heading and turn rate step with the integrator (`docs/math.md` §4.5); a unicycle is
-//! driven from the step's start at its end (§4.4). Each robot's `(θ, v, ω)` is `drive`, and
+//! driven from the step's start at its end (§4.4). Each robot's `(θ, v, ω)` is `headings`, and
 //! RK4's start and sums of `(θ, ω)` are `turns`.
 
 use rayon::prelude::*;
@@ -32,10 +32,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         }
         let (kinds, n) = (&self.layout.kinds, self.layout.robots);
         let robots = self.rmps.par_iter_mut().zip(self.robot_energy.par_iter_mut());
-        let states = self.drive.par_iter().zip(self.v.par_iter());
-        robots.zip(states).enumerate().with_min_len(CHUNK).for_each(|(k, ((rmp, e), (drive, v)))| {
+        let states = self.headings.par_iter().zip(self.v.par_iter());
+        robots.zip(states).enumerate().with_min_len(CHUNK).for_each(|(k, ((rmp, e), (heading, v)))| {
             let Some(robot) = kinds[k % n].look_ahead() else { return };
-            let own = robot.own(drive[0], drive[2], [v[0], v[1]]);
+            let own = robot.own(heading[0], heading[2], [v[0], v[1]]);
             for a in 0..2 {
                 rmp.f[a] += own.f[a];
                 for b in 0..2 {
@@ -56,7 +56,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         }
         let (kinds, n, dt, max_accel) =
             (&self.layout.kinds, self.layout.robots, T::of(self.run.dt), self.run.limits.max_accel);
-        let states = self.drive.par_iter_mut().zip(self.turns.par_iter_mut());
+        let states = self.headings.par_iter_mut().zip(self.turns.par_iter_mut());
         let rates = self.v.par_iter().zip(self.a.par_iter());
         states.zip(rates).enumerate().with_min_len(CHUNK).for_each(|(k, ((drive, turns), (v, a)))| {
             let Some(robot) = kinds[k % n].look_ahead() else { return };
@@ -90,7 +90,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         }
         let (dt, kinds, n) = (T::of(self.run.dt), &self.layout.kinds, self.layout.robots);
         let states = self.x.par_iter_mut().zip(self.v.par_iter_mut()).zip(self.start.par_iter());
-        let kept = self.drive.par_iter_mut().zip(self.limited.par_iter_mut());
+        let kept = self.headings.par_iter_mut().zip(self.limited.par_iter_mut());
         states.zip(kept).enumerate().with_min_len(CHUNK).for_each(|(k, (((x, v), start), (drive, limited)))| {
             if let Some(robot) = kinds[k % n].look_ahead() {
                 drive[1] = robot.commands(drive[0], drive[2], [v[0], v[1]])[0];

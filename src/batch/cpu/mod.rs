@@ -147,9 +147,9 @@ pub struct CpuBatch<T: Real, const D: usize> {
     start: Vec<[SVector<T, D>; 2]>,
     sums: Vec<[SVector<T, D>; 2]>,
     limited: Vec<bool>,
-    /// Each unicycle's `(θ, v, ω)`, copy-major like `x` (zeros for other robots); empty where no
-    /// robot is a unicycle.
-    drive: Vec<[T; 3]>,
+    /// Each robot's `(θ, v, ω)`, copy-major like `x` (zeros for robots without a heading);
+    /// empty where no robot has one.
+    headings: Vec<[T; 3]>,
     /// RK4's start and sums of each look-ahead robot's `(θ, ω)`: `[θ₀, ω₀, Σθ, Σω]`, copy-major;
     /// empty where no robot is a look-ahead robot.
     turns: Vec<[T; 4]>,
@@ -252,7 +252,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             start: vec![[SVector::zeros(); 2]; b * n],
             sums: vec![[SVector::zeros(); 2]; b * n],
             limited: vec![false; b * n],
-            drive: (0..b).flat_map(|_| layout.start_headings()).map(|d| d.map(T::of)).collect(),
+            headings: (0..b).flat_map(|_| layout.start_headings()).map(|d| d.map(T::of)).collect(),
             turns: match layout.kinds.iter().any(|k| k.look_ahead().is_some()) {
                 true => vec![[T::zero(); 4]; b * n],
                 false => Vec::new(),
@@ -347,7 +347,7 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
     }
 
     fn unicycles(&mut self) -> Result<Vec<[f64; 3]>> {
-        Ok(self.drive.iter().map(|d| d.map(T::to_f64)).collect())
+        Ok(self.headings.iter().map(|d| d.map(T::to_f64)).collect())
     }
 
     fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()> {
