@@ -330,6 +330,19 @@ fn unicycle_errors_name_the_key_and_line() {
         "heading",
         &["finite"],
     );
+    // A unicycle's limit on a look-ahead robot, and a look-ahead robot's damping below 0.
+    let look = "\n[[robot]]\nkind = \"look-ahead\"\nposition = [0.0, 0.0]\n";
+    assert_names(
+        &format!("{HEAD}{look}max_speed = 0.2\n{DAMPERS}"),
+        "max_speed",
+        &["only a unicycle robot has a max_speed", "look-ahead robot"],
+    );
+    assert_names(&format!("{HEAD}{look}axle_damping = -0.1\n{DAMPERS}"), "axle_damping", &["-0.1"]);
+    assert_names(
+        &format!("{HEAD}\n[[robot]]\nkind = \"unicycle\"\nposition = [0.0, 0.0]\nturn_metric = 0.1\n{DAMPERS}"),
+        "turn_metric",
+        &["only a look-ahead robot has a turn_metric", "unicycle robot"],
+    );
     // A unicycle's keys, and the Robotarium's defaults where they are absent.
     let one = format!(
         "{HEAD}\n[[robot]]\nkind = \"unicycle\"\nposition = [0.0, 0.0]\nheading = 1.5\nmax_turn = 2.0\n{DAMPERS}"
