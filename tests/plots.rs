@@ -318,3 +318,47 @@ fn the_snapshots_figure_has_a_panel_per_instant_with_every_robot_and_the_formati
     let two = plot::snapshots_svg(&scenario, "centralized", &run.track, 1);
     assert_eq!(texts(&two).into_iter().filter(|t| t.starts_with("t = ")).count(), 2);
 }
+
+#[test]
+fn a_legend_names_kinds_only_where_a_team_mixes_them() {
+    // Unicycles facing different ways are one kind: no legend line says "(unicycle)"; a point
+    // among them makes the team mixed, and each single robot's line names its kind.
+    let text = Scenario::builtin_text("goal-swap-rmpa", None, None).unwrap();
+    let headed = |k: usize| format!("[[robot]]\nkind = \"unicycle\"\nheading = {}\n", k as f64);
+    let mut robots = 0;
+    let all: String = text
+        .split_inclusive('\n')
+        .map(|l| {
+            if l == "[[robot]]\n" {
+                robots += 1;
+                headed(robots)
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let mut robots = 0;
+    let mixed: String = text
+        .split_inclusive('\n')
+        .map(|l| {
+            if l == "[[robot]]\n" {
+                robots += 1;
+                if robots == 2 {
+                    l.to_string()
+                } else {
+                    headed(robots)
+                }
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let legend = |text: &str| {
+        let s = Scenario::parse(text, "t.toml", "t").unwrap();
+        let run = s.run(&RunOptions { duration: Some(0.1), ..Default::default() }, |_| {}).unwrap();
+        let svg = plot::svg(&s, "centralized", &run.track);
+        texts(&svg).iter().filter(|t| t.starts_with("robot ")).map(|t| t.to_string()).collect::<Vec<_>>()
+    };
+    assert_eq!(legend(&all), ["robot 0", "robot 1", "robot 2"]);
+    assert_eq!(legend(&mixed), ["robot 0 (unicycle)", "robot 1 (point)", "robot 2 (unicycle)"]);
+}

@@ -50,7 +50,8 @@ pub(crate) fn parts(scenario: &Scenario) -> Parts {
     let edges: Vec<(usize, usize)> = spec.edges.iter().map(|&(i, j, _)| (i, j)).collect();
     let mut teams = teams(scenario.robots(), edges.iter().copied());
     let kinds = scenario.kinds();
-    if kinds.iter().any(|k| *k != kinds[0]) {
+    // Kinds by name: two unicycles facing two ways are one kind.
+    if kinds.iter().any(|k| k.name() != kinds[0].name()) {
         for t in teams.iter_mut().filter(|t| t.robots.len() == 1) {
             t.kind = Some(kinds[t.robots[0]].name());
         }

@@ -122,13 +122,6 @@ impl<T: GpuReal> GpuBatch<T> {
     /// adapter's largest storage binding is an error that names it; so is `T = f64` on an
     /// adapter without float64.
     pub fn new(gpu: &Gpu, layout: BatchLayout) -> Result<Self> {
-        if let Some(r) = layout.kinds.iter().position(|k| k.look_ahead().is_some()) {
-            return Err(Error::Invalid {
-                what: format!("robot {r}"),
-                message: "a look-ahead robot runs on the reference and CPU backends; the GPU does not step one yet"
-                    .into(),
-            });
-        }
         Self::with_refinement(gpu, layout, Self::refinement_on(gpu)?)
     }
 
