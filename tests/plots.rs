@@ -324,35 +324,19 @@ fn a_legend_names_kinds_only_where_a_team_mixes_them() {
     // Unicycles facing different ways are one kind: no legend line says "(unicycle)"; a point
     // among them makes the team mixed, and each single robot's line names its kind.
     let text = Scenario::builtin_text("goal-swap-rmpa", None, None).unwrap();
-    let headed = |k: usize| format!("[[robot]]\nkind = \"unicycle\"\nheading = {}\n", k as f64);
-    let mut robots = 0;
-    let all: String = text
-        .split_inclusive('\n')
-        .map(|l| {
-            if l == "[[robot]]\n" {
-                robots += 1;
-                headed(robots)
-            } else {
-                l.to_string()
+    // Robot k (from 1) a unicycle facing k rad, but for `point`.
+    let team = |point: Option<usize>| {
+        let mut robots = 0;
+        let line = |l: &str| {
+            robots += (l == "[[robot]]\n") as usize;
+            match l == "[[robot]]\n" && Some(robots) != point {
+                true => format!("[[robot]]\nkind = \"unicycle\"\nheading = {robots}.0\n"),
+                false => l.to_string(),
             }
-        })
-        .collect();
-    let mut robots = 0;
-    let mixed: String = text
-        .split_inclusive('\n')
-        .map(|l| {
-            if l == "[[robot]]\n" {
-                robots += 1;
-                if robots == 2 {
-                    l.to_string()
-                } else {
-                    headed(robots)
-                }
-            } else {
-                l.to_string()
-            }
-        })
-        .collect();
+        };
+        text.split_inclusive('\n').map(line).collect::<String>()
+    };
+    let (all, mixed) = (team(None), team(Some(2)));
     let legend = |text: &str| {
         let s = Scenario::parse(text, "t.toml", "t").unwrap();
         let run = s.run(&RunOptions { duration: Some(0.1), ..Default::default() }, |_| {}).unwrap();

@@ -184,3 +184,20 @@ fn unicycles_under_a_neighbour_search_match_the_reference() {
         assert_eq!(batched.metrics.collisions, reference.metrics.collisions, "{backend}");
     }
 }
+
+#[test]
+fn a_team_refuses_kinds_with_bad_parameters() {
+    // Through the API (a scenario's schema refuses them first): a limit of 0, a negative
+    // damping, a heading that is not a number, and a kind with a heading in a 3-D team; a
+    // damping of 0 is accepted.
+    use swarm_rmp::{LookAheadRobot, RobotKind, Team, Unicycle};
+    let set = |dim: usize, kind: RobotKind| Team::new(dim, 1).unwrap().set_kinds(vec![kind]).map_err(|e| e.to_string());
+    let stalled = RobotKind::Unicycle(Unicycle { max_turn: 0.0, ..Default::default() });
+    assert!(set(2, stalled).unwrap_err().contains("max_turn must be a finite number above 0, got 0"));
+    let pushing = RobotKind::LookAhead(LookAheadRobot { axle_damping: -1.0, ..Default::default() });
+    assert!(set(2, pushing).unwrap_err().contains("axle_damping must be a finite number at least 0, got -1"));
+    let lost = RobotKind::Unicycle(Unicycle { heading: f64::NAN, ..Default::default() });
+    assert!(set(2, lost).unwrap_err().contains("heading"));
+    assert!(set(3, RobotKind::LookAhead(LookAheadRobot::default())).unwrap_err().contains("2-D team"));
+    assert!(set(2, RobotKind::LookAhead(LookAheadRobot { turn_damping: 0.0, ..Default::default() })).is_ok());
+}

@@ -83,8 +83,9 @@ pub trait BatchBackend: Send {
     fn states(&mut self) -> Result<(Vec<f64>, Vec<f64>)>;
     /// Replaces the positions and velocities, `[B][N d]` each (to evaluate at a given state).
     fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()>;
-    /// Each robot's `(θ, v, ω)`, copy-major, where the layout has unicycles; else empty.
-    fn unicycles(&mut self) -> Result<Vec<[f64; 3]>>;
+    /// Each robot's `(θ, v, ω)`, copy-major, where the layout has robots with headings; else
+    /// empty.
+    fn headings(&mut self) -> Result<Vec<[f64; 3]>>;
     /// The last evaluation's accelerations, `[B][N d]`.
     fn accelerations(&mut self) -> Result<Vec<f64>>;
     /// Robots `[B][N]` whose metric was singular in some evaluation (sticky).

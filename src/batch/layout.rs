@@ -210,7 +210,7 @@ fn point3(v: &DVector<f64>) -> [f64; 3] {
 impl BatchLayout {
     /// Each robot's `(θ, v, ω)` at the start, where some robot has a heading (else empty).
     pub fn start_headings(&self) -> Vec<[f64; 3]> {
-        crate::team::unicycle::start(self.kinds.iter().map(|k| k.start_heading()))
+        crate::team::unicycle::start_headings(&self.kinds)
     }
 
     /// Lays out `team` with one copy per `(q, q̇)` in `states`.

@@ -34,7 +34,7 @@ pub struct CopyAt {
     pub q: DVector<f64>,
     /// Its velocities, flat.
     pub qd: DVector<f64>,
-    /// Each robot's heading and commands, where the team has unicycles (`Sample::unicycle`).
+    /// Each robot's heading and commands, where the team has headings (`Sample::headings`).
     pub headings: Vec<[f64; 3]>,
 }
 
@@ -103,14 +103,14 @@ impl<'a> BatchRun<'a> {
             let (flags, worst) = failures(&mut **backend, self.framework)?;
             self.quality = self.quality.max(worst);
             let (x, v) = backend.states()?;
-            let drive = backend.unicycles()?;
+            let headings = backend.headings()?;
             let layout = backend.layout();
             let n = layout.robots;
             copies.extend(flags.into_iter().enumerate().map(|(b, flag)| CopyAt {
                 flag,
                 q: layout.copy_of(&x, b),
                 qd: layout.copy_of(&v, b),
-                headings: drive.get(b * n..(b + 1) * n).map_or(Vec::new(), <[_]>::to_vec),
+                headings: headings.get(b * n..(b + 1) * n).map_or(Vec::new(), <[_]>::to_vec),
             }));
         }
         self.done = next;

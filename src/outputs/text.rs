@@ -8,8 +8,8 @@ use nalgebra::DVector;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-/// `t,robot,x,y,vx,vy` (3-D adds `z`, `vz`); a team with unicycles adds each robot's
-/// `heading,v,omega` (zeros for a robot of another kind).
+/// `t,robot,x,y,vx,vy` (3-D adds `z`, `vz`); a team with headings adds each robot's
+/// `heading,v,omega` (zeros for a robot without).
 pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
     let mut out = String::from("t,robot");
     for prefix in ["", "v"] {
@@ -17,8 +17,8 @@ pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
             write!(out, ",{prefix}{axis}").expect("writing to a String");
         }
     }
-    let unicycles = samples.first().is_some_and(|s| !s.headings.is_empty());
-    if unicycles {
+    let headed = samples.first().is_some_and(|s| !s.headings.is_empty());
+    if headed {
         out.push_str(",heading,v,omega");
     }
     out.push('\n');
@@ -28,7 +28,7 @@ pub fn trajectory_csv(samples: &[Sample], dim: usize) -> String {
             for v in s.q.rows(r * dim, dim).iter().chain(s.qd.rows(r * dim, dim).iter()) {
                 write!(out, ",{v}").expect("writing to a String");
             }
-            if unicycles {
+            if headed {
                 let [heading, v, omega] = s.headings[r];
                 write!(out, ",{heading},{v},{omega}").expect("writing to a String");
             }

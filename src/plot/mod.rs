@@ -140,7 +140,8 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 
 pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
     let dim = scenario.dim;
-    let Parts { colours, ramp, teams, edges, goals, obstacles, safety_distance, radii, leaders, .. } = parts(scenario);
+    let Parts { colours, ramp, teams, edges, goals, obstacles, safety_distance, radii, leaders, headed, .. } =
+        parts(scenario);
     let stride = scenario.robots().div_ceil(DRAWN_MAX).max(1);
     let drawn = |r: &usize| r.is_multiple_of(stride);
     let edges: Vec<(usize, usize)> = edges.into_iter().filter(|(i, j)| drawn(i) && drawn(j)).collect();
@@ -189,7 +190,7 @@ pub(super) fn scene<'a>(scenario: &Scenario, track: &'a [Sample]) -> Scene<'a> {
         snapshots,
         leaders,
         stride,
-        headed: scenario.kinds().iter().map(|k| k.start_heading().is_some()).collect(),
+        headed,
     }
 }
 

@@ -42,6 +42,8 @@ pub(crate) struct Parts {
     /// The formations' leaders: robots with a goal in a team of several robots where some
     /// have none (the paper's leader 0 that the pentagon follows), ascending.
     pub leaders: Vec<usize>,
+    /// Whether each robot has a heading (a unicycle, a look-ahead robot), drawn as a tick.
+    pub headed: Vec<bool>,
 }
 
 /// The parts of `scenario`'s pictures.
@@ -85,6 +87,7 @@ pub(crate) fn parts(scenario: &Scenario) -> Parts {
         safety_distance: scenario.safety_distance(),
         radii: scenario.radii.clone(),
         leaders,
+        headed: kinds.iter().map(|k| k.start_heading().is_some()).collect(),
     }
 }
 

@@ -6,11 +6,6 @@ use nalgebra::DVector;
 
 use crate::team::RobotKind;
 
-/// Each robot's `(θ, v, ω)` at the start (`crate::team::unicycle::start`).
-pub(crate) fn start(kinds: &[RobotKind]) -> Vec<[f64; 3]> {
-    crate::team::unicycle::start(kinds.iter().map(|k| k.start_heading()))
-}
-
 /// Drives each unicycle over the step of `dt` from `q_start` (2-D team): its point's new
 /// position and velocity replace the integrator's in `(q, q̇)`, and `state` gets its heading
 /// and commands. Returns whether a limit clipped a command.

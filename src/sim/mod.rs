@@ -27,7 +27,7 @@ pub fn advance(
     qd: &DVector<f64>,
     t: f64,
 ) -> Result<(DVector<f64>, DVector<f64>)> {
-    let headings = drive::start(policy.kinds());
+    let headings = crate::team::unicycle::start_headings(policy.kinds());
     let step = config.integrator.step(policy, config, (q, qd, &headings), t)?;
     Ok((step.q, step.qd))
 }
@@ -54,7 +54,7 @@ pub fn simulate_keeping(
     qd0: DVector<f64>,
     on_step: impl OnStep,
 ) -> std::result::Result<Run, Stopped> {
-    let headings = drive::start(policy.kinds());
+    let headings = crate::team::unicycle::start_headings(policy.kinds());
     let mut samples = vec![Sample { t: 0.0, q: q0.clone(), qd: qd0.clone(), headings }];
     let mut track = samples.clone();
     match steps(policy, config, spec, (q0, qd0), on_step, &mut samples, &mut track) {

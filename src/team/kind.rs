@@ -65,6 +65,28 @@ impl RobotKind {
         }
     }
 
+    /// Its parameters by key, each with whether it may be 0 (a damping) or must be above it; all
+    /// must be finite.
+    pub(crate) fn parameters(self) -> Vec<(&'static str, f64, bool)> {
+        match self {
+            RobotKind::Point | RobotKind::Ground => Vec::new(),
+            RobotKind::Unicycle(u) => {
+                vec![
+                    ("look_ahead", u.look_ahead, false),
+                    ("max_speed", u.max_speed, false),
+                    ("max_turn", u.max_turn, false),
+                ]
+            }
+            RobotKind::LookAhead(a) => vec![
+                ("look_ahead", a.look_ahead, false),
+                ("axle_metric", a.axle_metric, false),
+                ("axle_damping", a.axle_damping, true),
+                ("turn_metric", a.turn_metric, false),
+                ("turn_damping", a.turn_damping, true),
+            ],
+        }
+    }
+
     /// Its heading at the start, for a kind that has one.
     pub fn start_heading(self) -> Option<f64> {
         match self {

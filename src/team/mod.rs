@@ -128,31 +128,16 @@ impl Team {
                 ),
             });
         }
-        for (r, u) in kinds.iter().enumerate().filter_map(|(r, k)| Some((r, k.unicycle()?))) {
-            let bad = [("look_ahead", u.look_ahead), ("max_speed", u.max_speed), ("max_turn", u.max_turn)]
-                .into_iter()
-                .find(|(_, x)| !(x.is_finite() && *x > 0.0));
-            if let Some((key, x)) = bad {
-                return Err(Error::Invalid {
-                    what: format!("robot {r}'s {key}"),
-                    message: format!("a unicycle's {key} must be a finite number above 0, got {x}"),
-                });
-            }
-        }
-        for (r, a) in kinds.iter().enumerate().filter_map(|(r, k)| Some((r, k.look_ahead()?))) {
-            let above = [("look_ahead", a.look_ahead), ("axle_metric", a.axle_metric), ("turn_metric", a.turn_metric)];
-            let at_least = [("axle_damping", a.axle_damping), ("turn_damping", a.turn_damping)];
-            let bad = (above.iter().map(|&(k, x)| (k, x, x > 0.0, "above 0")))
-                .chain(at_least.iter().map(|&(k, x)| (k, x, x >= 0.0, "at least 0")))
-                .find(|&(_, x, ok, _)| !(x.is_finite() && ok));
-            if let Some((key, x, _, least)) = bad {
-                return Err(Error::Invalid {
-                    what: format!("robot {r}'s {key}"),
-                    message: format!("a look-ahead robot's {key} must be a finite number {least}, got {x}"),
-                });
-            }
-        }
         for (r, k) in kinds.iter().enumerate() {
+            for (key, x, zero) in k.parameters() {
+                if !(x.is_finite() && (x > 0.0 || (zero && x == 0.0))) {
+                    let least = if zero { "at least 0" } else { "above 0" };
+                    return Err(Error::Invalid {
+                        what: format!("robot {r}'s {key}"),
+                        message: format!("a {} robot's {key} must be a finite number {least}, got {x}", k.name()),
+                    });
+                }
+            }
             let Some(heading) = k.start_heading() else { continue };
             if !heading.is_finite() {
                 return Err(Error::Invalid {
@@ -287,7 +272,7 @@ impl Team {
 
     /// Each robot's `(θ, v, ω)` at the start, where some robot has a heading (else empty).
     pub fn start_headings(&self) -> Vec<[f64; 3]> {
-        unicycle::start(self.kinds.iter().map(|k| k.start_heading()))
+        unicycle::start_headings(&self.kinds)
     }
 
     /// The Lyapunov function of SPEC §6 for `framework` (meaningful for static goals), with

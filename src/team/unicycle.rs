@@ -78,15 +78,14 @@ impl Unicycle {
     }
 }
 
-/// Each robot's `(θ, v, ω)` at the start from its start heading, where it has one (a unicycle,
-/// a look-ahead robot): that heading, at rest; zeros for a robot without (`None`); empty where
-/// no robot has a heading.
-pub(crate) fn start(headings: impl IntoIterator<Item = Option<f64>>) -> Vec<[f64; 3]> {
-    let states: Vec<Option<f64>> = headings.into_iter().collect();
-    if states.iter().all(Option::is_none) {
+/// Each robot's `(θ, v, ω)` at the start, where it has a heading (a unicycle, a look-ahead
+/// robot): its start heading, at rest; zeros for a robot without; empty where no robot has a
+/// heading.
+pub(crate) fn start_headings(kinds: &[super::RobotKind]) -> Vec<[f64; 3]> {
+    if kinds.iter().all(|k| k.start_heading().is_none()) {
         return Vec::new();
     }
-    states.iter().map(|h| [h.unwrap_or(0.0), 0.0, 0.0]).collect()
+    kinds.iter().map(|k| [k.start_heading().unwrap_or(0.0), 0.0, 0.0]).collect()
 }
 
 #[cfg(test)]

@@ -97,7 +97,7 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
         FIGURES.iter().filter_map(|k| summary.get(*k).filter(|v| !v.is_null()).map(|v| json!([k, v]))).collect();
     let apart = Apart { safety: parts.safety_distance, radii: parts.radii.as_deref() };
     let (events, events_total, inside_frames) = events(frames, samples, apart);
-    let (headed, headings) = headings(frames, samples, summary);
+    let (headed, headings) = headings(frames, samples, &parts.headed);
     // Each drawn robot's colour as an index into the palette of the colours used.
     let mut palette: Vec<String> = Vec::new();
     let colour_of: Vec<usize> = (0..frames.robots)
@@ -140,14 +140,10 @@ fn data(frames: &Frames, parts: &Parts, title: &str, samples: &[Sample], summary
     })
 }
 
-/// The drawn robots with headings (unicycles, look-ahead robots: the summary's `robot_kinds`)
-/// and each one's heading at each frame, rad to 4 decimals (`None` without such robots).
-fn headings(frames: &Frames, samples: &[Sample], summary: &Value) -> (Vec<usize>, Option<Vec<Vec<f64>>>) {
-    let kinds = summary.get("robot_kinds").and_then(Value::as_array);
-    let has_heading = |r: usize| {
-        kinds.and_then(|k| k.get(r)).and_then(Value::as_str).is_some_and(|k| k == "unicycle" || k == "look-ahead")
-    };
-    let headed: Vec<usize> = (0..frames.drawn()).filter(|&k| has_heading(k * frames.stride)).collect();
+/// The drawn robots with headings (`Parts::headed`) and each one's heading at each frame, rad
+/// to 4 decimals (`None` without such robots).
+fn headings(frames: &Frames, samples: &[Sample], headed: &[bool]) -> (Vec<usize>, Option<Vec<Vec<f64>>>) {
+    let headed: Vec<usize> = (0..frames.drawn()).filter(|&k| headed[k * frames.stride]).collect();
     if headed.is_empty() || samples.first().is_none_or(|s| s.headings.is_empty()) {
         return (Vec::new(), None);
     }

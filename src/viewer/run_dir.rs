@@ -55,7 +55,7 @@ pub fn html_for_run_dir(dir: &Path, scenario: Option<&Path>) -> Result<String> {
 }
 
 /// The states of a `trajectory.csv` (`t,robot,x,y[,z],vx,vy[,vz]`, and `heading,v,omega` in a
-/// team with unicycles) of `robots` robots in `R^dim`: every time's rows in robot order.
+/// team with headings) of `robots` robots in `R^dim`: every time's rows in robot order.
 pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sample>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
     let name = path.display().to_string();
@@ -65,8 +65,8 @@ pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sam
     };
     let mut lines = text.lines().enumerate();
     let header = lines.next().map(|(_, h)| h).unwrap_or("");
-    let unicycles = header.ends_with(",heading,v,omega");
-    let columns = 2 + 2 * dim + if unicycles { 3 } else { 0 };
+    let headed = header.ends_with(",heading,v,omega");
+    let columns = 2 + 2 * dim + if headed { 3 } else { 0 };
     if header.split(',').count() != columns {
         return Err(bad(1, format!("expected {columns} columns for {dim}-D robots, found the header `{header}`")));
     }
@@ -86,7 +86,7 @@ pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sam
             return Err(bad(line_number, format!("robot {robot} where robot {expected} of {robots} was expected")));
         }
         if robot == 0 {
-            let headings = if unicycles { vec![[0.0; 3]; robots] } else { Vec::new() };
+            let headings = if headed { vec![[0.0; 3]; robots] } else { Vec::new() };
             samples.push(Sample { t, q: DVector::zeros(dim * robots), qd: DVector::zeros(dim * robots), headings });
         }
         let sample = samples.last_mut().expect("robot 0 starts a state");
@@ -94,7 +94,7 @@ pub fn read_trajectory(path: &Path, dim: usize, robots: usize) -> Result<Vec<Sam
             sample.q[robot * dim + a] = number(fields[2 + a])?;
             sample.qd[robot * dim + a] = number(fields[2 + dim + a])?;
         }
-        if unicycles {
+        if headed {
             for k in 0..3 {
                 sample.headings[robot][k] = number(fields[2 + 2 * dim + k])?;
             }

@@ -346,7 +346,7 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         Ok((self.flat(&self.x), self.flat(&self.v)))
     }
 
-    fn unicycles(&mut self) -> Result<Vec<[f64; 3]>> {
+    fn headings(&mut self) -> Result<Vec<[f64; 3]>> {
         Ok(self.headings.iter().map(|d| d.map(T::to_f64)).collect())
     }
 

@@ -444,10 +444,13 @@ fn kind_table(layout: &BatchLayout) -> Vec<f64> {
     if layout.kinds.is_empty() {
         return vec![0.0; KIND_ENTRY];
     }
-    let entry = |k: &crate::team::RobotKind| match (k.unicycle(), k.look_ahead()) {
-        (Some(u), _) => [1.0, u.look_ahead, u.max_speed, u.max_turn, 0.0, 0.0, 0.0, 0.0],
-        (_, Some(a)) => [2.0, a.look_ahead, a.axle_metric, a.axle_damping, a.turn_metric, a.turn_damping, 0.0, 0.0],
-        _ => [0.0; KIND_ENTRY],
+    use crate::team::RobotKind;
+    let entry = |k: &RobotKind| match *k {
+        RobotKind::Unicycle(u) => [1.0, u.look_ahead, u.max_speed, u.max_turn, 0.0, 0.0, 0.0, 0.0],
+        RobotKind::LookAhead(a) => {
+            [2.0, a.look_ahead, a.axle_metric, a.axle_damping, a.turn_metric, a.turn_damping, 0.0, 0.0]
+        }
+        RobotKind::Point | RobotKind::Ground => [0.0; KIND_ENTRY],
     };
     layout.kinds.iter().flat_map(entry).collect()
 }

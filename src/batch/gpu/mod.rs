@@ -468,12 +468,12 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
         Ok((self.layout.from_soa(&x), self.layout.from_soa(&v)))
     }
 
-    fn unicycles(&mut self) -> Result<Vec<[f64; 3]>> {
+    fn headings(&mut self) -> Result<Vec<[f64; 3]>> {
         if self.layout.kinds.is_empty() {
             return Ok(Vec::new());
         }
-        let drive = self.read_f64(&self.buffers.state.headings, 3 * self.counts.robots)?;
-        Ok(drive.chunks_exact(3).map(|d| [d[0], d[1], d[2]]).collect())
+        let headings = self.read_f64(&self.buffers.state.headings, 3 * self.counts.robots)?;
+        Ok(headings.chunks_exact(3).map(|h| [h[0], h[1], h[2]]).collect())
     }
 
     fn set_states(&mut self, x: &[f64], v: &[f64]) -> Result<()> {
