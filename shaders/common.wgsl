@@ -130,6 +130,7 @@ struct PairLeaf {
     alpha: real,
     eta: real,
     epsilon: real,
+    closing: real,     // collision: the closing weight γ (§3.2.2)
     length: real,
     taper_end: real,   // collision: z at the cutoff (SPEC §3.2.1)
     taper_width: real, // collision: the taper's width in z; 0 without a cutoff
@@ -160,6 +161,7 @@ struct UnaryParams {
     eta: real,
     c: real,
     epsilon: real,
+    closing: real, // obstacle: the closing weight γ (§3.2.2)
     radius: real,
     omega: real,
     phase: real,

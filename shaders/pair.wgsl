@@ -50,7 +50,7 @@ struct Terms {
 
 // The collision GDS (SPEC §3.2) with its optional C² taper to zero at the cutoff (§3.2.1).
 // CPU twin: `Collision::terms_in` in src/leaves/collision.rs.
-fn collision_terms(alpha: real, epsilon: real, eta: real, taper_end: real, taper_width: real, z_in: real, zd: real) -> Terms {
+fn collision_terms(alpha: real, epsilon: real, eta: real, closing_weight: real, taper_end: real, taper_width: real, z_in: real, zd: real) -> Terms {
     let z = max(z_in, COLLISION_Z_MIN);
     var w = 1.0 / (z * z * z * z);
     var dw = -4.0 * w / z;
@@ -61,7 +61,7 @@ fn collision_terms(alpha: real, epsilon: real, eta: real, taper_end: real, taper
         dw = dw * tau + w * dtau;
         w = w * tau;
     }
-    let closing = min(zd, 0.0);
+    let closing = closing_weight * min(zd, 0.0);
     let u = epsilon + closing * zd;
     let g = w * u;
     return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g, 0.5 * alpha * w * w);
@@ -73,7 +73,7 @@ fn distance_terms(c: real, alpha: real, eta: real, z: real) -> Terms {
 
 fn pair_terms(leaf: PairLeaf, z: real, zd: real) -> Terms {
     if leaf.kind == 0u {
-        return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, leaf.taper_end, leaf.taper_width, z, zd);
+        return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, leaf.closing, leaf.taper_end, leaf.taper_width, z, zd);
     }
     return distance_terms(leaf.c, leaf.alpha, leaf.eta, z);
 }

@@ -81,6 +81,37 @@ fn tapered_collision_leaf_is_its_gds() {
 }
 
 #[test]
+fn collision_leaf_with_a_closing_weight_is_its_gds() {
+    // §3.2.2: u = ε + γ min(0, ż) ż is still one GDS's metric, for γ from 0 (a metric that
+    // ignores the rate) to above 1, tapered and not (the same 1e-6 as the paper's leaf).
+    let mut rng = Rng::new(37);
+    for closing in [0.0, 1e-3, 0.3, 2.0] {
+        for leaf in [Collision { closing, ..Collision::new(1e-5, 1e-8, 0.5) }, Collision { closing, ..tapered() }] {
+            let end = leaf.taper.map_or(20.0, |t| t.end);
+            for _ in 0..100 {
+                let z = DVector::from_element(1, rng.range(0.05, end - 1e-3));
+                let zd = rng.range(0.01, 2.0) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+                check("collision with a closing weight", &leaf, &z, &DVector::from_element(1, zd));
+            }
+        }
+    }
+}
+
+#[test]
+fn a_closing_weight_scales_the_metric_rate_term_alone() {
+    // Hand-derived: at z = 1 (w = 1), ż = −2, ε = 1e-8, γ = 0.25: G = ε + γ ż² = 1 + 1e-8,
+    // ∂G/∂ż = 2 γ ż = −1, and the potential's slope α w w' = −4α does not change; γ = 1 is
+    // the paper's leaf bit for bit.
+    let leaf = Collision { closing: 0.25, ..Collision::new(1e-5, 1e-8, 0.5) };
+    let t = leaf.terms_in(1.0f64, -2.0);
+    assert!((t.g - (1.0 + 1e-8)).abs() < 1e-15, "G = {}", t.g);
+    assert!((t.dg_dzd + 1.0).abs() < 1e-15, "∂G/∂ż = {}", t.dg_dzd);
+    assert!((t.dphi + 4e-5).abs() < 1e-18, "Φ' = {}", t.dphi);
+    let paper = Collision::new(1e-5, 1e-8, 0.5);
+    assert_eq!(Collision { closing: 1.0, ..paper }.terms_in(0.7f64, -1.3), paper.terms_in(0.7f64, -1.3));
+}
+
+#[test]
 fn the_taper_matches_its_definition_in_metres_and_is_twice_differentiable() {
     // τ from SPEC §3.2.1's own form in ρ, t = (ρ − (r_c − h))/h, against Taper's form in
     // z = ρ/s − 1 (rounding only: 1e-12); dτ/dz = s dτ/dρ by central differences of τ (the

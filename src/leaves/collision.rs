@@ -10,8 +10,9 @@ use crate::real::Real;
 pub const COLLISION_Z_MIN: f64 = 0.01;
 
 /// The collision-avoidance GDS on `z = ρ/d_S − 1` (SPEC §3.2):
-/// `G = w u`, `w = z⁻⁴`, `u = ε + min(0, ż) ż`, `Φ = ½ α w²`, `B = η G`; with a [`Taper`],
-/// `w` is replaced by `w τ` (SPEC §3.2.1).
+/// `G = w u`, `w = z⁻⁴`, `u = ε + γ min(0, ż) ż`, `Φ = ½ α w²`, `B = η G`; with a [`Taper`],
+/// `w` is replaced by `w τ` (SPEC §3.2.1). The paper's leaf has `γ = 1`; a smaller closing
+/// weight lets the other leaves' metrics lead until contact is near (`docs/math.md` §3.2.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Collision {
     /// Barrier gain `α` (paper: 1e-5).
@@ -20,6 +21,8 @@ pub struct Collision {
     pub epsilon: f64,
     /// Damping `η`.
     pub eta: f64,
+    /// The closing weight `γ` of the metric's closing-rate term (paper: 1).
+    pub closing: f64,
     /// The cutoff beyond which the leaf is exactly zero, or `None` (the paper's leaf).
     pub taper: Option<Taper>,
 }
@@ -56,7 +59,7 @@ impl Taper {
 impl Collision {
     /// The paper's leaf, without a cutoff.
     pub fn new(alpha: f64, epsilon: f64, eta: f64) -> Self {
-        Self { alpha, epsilon, eta, taper: None }
+        Self { alpha, epsilon, eta, closing: 1.0, taper: None }
     }
 
     /// `(w, w')` with the documented floor on `z`, tapered when the leaf has a cutoff.
@@ -76,7 +79,7 @@ impl Collision {
     /// The GDS parts at `(z, ż)` in any scalar (SPEC §3.2, §3.2.1).
     pub fn terms_in<T: Real>(&self, z: T, zd: T) -> ScalarTerms<T> {
         let (w, dw) = self.w(z);
-        let closing = zd.min(T::zero());
+        let closing = T::of(self.closing) * zd.min(T::zero());
         let u = T::of(self.epsilon) + closing * zd;
         let g = w * u;
         let (alpha, eta) = (T::of(self.alpha), T::of(self.eta));

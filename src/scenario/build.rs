@@ -165,7 +165,8 @@ fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
         let c = c.get_ref();
         let leaf = |d: f64, what: &str| {
             let taper = ctx.taper(&c.cutoff, &c.taper, d, what)?;
-            Ok::<_, Error>(Collision { taper, ..Collision::new(c.alpha.0, c.epsilon.0, c.eta.0) })
+            let closing = c.closing_weight.map_or(1.0, |w| w.0);
+            Ok::<_, Error>(Collision { taper, closing, ..Collision::new(c.alpha.0, c.epsilon.0, c.eta.0) })
         };
         let within_cutoff = matches!(c.pairs.get_ref(), Selection::All) && c.cutoff.is_some();
         let pairs = match c.pairs.get_ref() {
@@ -236,7 +237,8 @@ fn push_obstacles(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
         let o = o.get_ref();
         let center = ctx.vector(&o.center, "center", dim)?;
         let taper = ctx.taper(&o.cutoff, &o.taper, o.radius.0, "radius")?;
-        let leaf = Collision { taper, ..Collision::new(o.alpha.0, o.epsilon.0, o.eta.0) };
+        let closing = o.closing_weight.map_or(1.0, |w| w.0);
+        let leaf = Collision { taper, closing, ..Collision::new(o.alpha.0, o.epsilon.0, o.eta.0) };
         for robot in ctx.robots(&o.robots, "robots", n)? {
             team.push(Subtask::Obstacle { robot, center: center.clone(), radius: o.radius.0, leaf })?;
         }

@@ -58,11 +58,15 @@ impl Vary {
 
 /// Each table's name and scalar parameters (the keys `vary` accepts).
 const KEYS: [(VaryTable, &str, &[&str]); 5] = [
-    (VaryTable::Collision, "collision", &["safety_distance", "alpha", "epsilon", "eta", "cutoff", "taper"]),
+    (
+        VaryTable::Collision,
+        "collision",
+        &["safety_distance", "alpha", "epsilon", "eta", "closing_weight", "cutoff", "taper"],
+    ),
     (VaryTable::Distance, "distance", &["metric", "alpha", "eta"]),
     (VaryTable::Goal, "goal", &["w_u", "w_l", "sigma", "beta", "alpha", "eta", "metric"]),
     (VaryTable::Damper, "damper", &["metric", "eta"]),
-    (VaryTable::Obstacle, "obstacle", &["radius", "alpha", "epsilon", "eta", "cutoff", "taper"]),
+    (VaryTable::Obstacle, "obstacle", &["radius", "alpha", "epsilon", "eta", "closing_weight", "cutoff", "taper"]),
 ];
 
 /// The keys of a collision on all pairs within a cutoff that set its neighbour search's radius,
@@ -226,7 +230,7 @@ fn vary_of(ctx: &Context, file: &File, spec: &Spanned<super::schema::VarySpec>) 
             return Err(ctx.error(
                 &v.key.span(),
                 "key",
-                format!("`{key}` of a collision on all pairs within a cutoff sets its neighbour search, which is one per batch: vary `alpha`, `epsilon` or `eta` instead"),
+                format!("`{key}` of a collision on all pairs within a cutoff sets its neighbour search, which is one per batch: vary `alpha`, `epsilon`, `eta` or `closing_weight` instead"),
             ));
         }
     }

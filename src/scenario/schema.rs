@@ -232,6 +232,7 @@ pub struct CollisionSpec {
     pub alpha: NonNegative,
     pub epsilon: Positive,
     pub eta: NonNegative,
+    pub closing_weight: Option<NonNegative>,
     pub cutoff: Option<Spanned<Positive>>,
     pub taper: Option<Spanned<Positive>>,
 }
@@ -245,6 +246,7 @@ pub struct ObstacleSpec {
     pub alpha: NonNegative,
     pub epsilon: Positive,
     pub eta: NonNegative,
+    pub closing_weight: Option<NonNegative>,
     pub cutoff: Option<Spanned<Positive>>,
     pub taper: Option<Spanned<Positive>>,
 }

@@ -111,7 +111,9 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
     for i in 0..n {
         for j in i + 1..n.min(i + 4) {
             let taper = (i % 2 == 0).then(|| Taper::new(1.8, 0.6, 0.18));
-            let leaf = Collision { taper, ..Collision::new(1e-5, 1e-8, 0.5) };
+            // Every third robot's pairs weigh their closing rate less (§3.2.2).
+            let closing = if i % 3 == 2 { 0.01 } else { 1.0 };
+            let leaf = Collision { taper, closing, ..Collision::new(1e-5, 1e-8, 0.5) };
             team.push(Subtask::Collision { pair: [i, j], safety_distance: 0.18, leaf }).unwrap();
             team.push(Subtask::DistanceA {
                 pair: [i, j],
@@ -141,6 +143,7 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
             radius: 0.3,
             leaf: Collision {
                 taper: (i % 2 == 0).then(|| Taper::new(2.5, 1.5, 0.3)),
+                closing: if i % 3 == 1 { 0.1 } else { 1.0 },
                 ..Collision::new(1e-5, 1e-8, 0.0)
             },
         })

@@ -71,6 +71,8 @@ pub struct PairLeaf<T> {
     pub eta: T,
     /// `ε` (collision).
     pub epsilon: T,
+    /// The closing weight `γ` (collision).
+    pub closing: T,
     /// Target length (RMPb).
     pub length: T,
     /// Collision: `z` at the cutoff (SPEC §3.2.1).
@@ -129,6 +131,8 @@ pub struct UnaryParams<T> {
     pub c: T,
     /// `ε` (obstacle).
     pub epsilon: T,
+    /// The closing weight `γ` (obstacle).
+    pub closing: T,
     /// Circle or obstacle radius.
     pub radius: T,
     /// Circle rate `ω`.
@@ -304,8 +308,8 @@ macro_rules! plain {
 }
 
 plain! {
-    PairLeaf: 9, 4;
-    UnaryParams: 14, 8;
+    PairLeaf: 10, 4;
+    UnaryParams: 15, 8;
     Params: 10, 18;
     Monitor: 3, 2;
     RunMetrics: 4, 6;
@@ -387,6 +391,7 @@ impl<T: GpuReal> From<&Pair> for PairLeaf<T> {
                     alpha: T::of(c.alpha),
                     eta: T::of(c.eta),
                     epsilon: T::of(c.epsilon),
+                    closing: T::of(c.closing),
                     taper_end,
                     taper_width,
                     ..base
@@ -448,6 +453,7 @@ impl<T: GpuReal> From<&Unary> for UnaryParams<T> {
                 (leaf.kind, leaf.alpha, leaf.eta, leaf.epsilon) =
                     (UNARY_OBSTACLE, T::of(c.alpha), T::of(c.eta), T::of(c.epsilon));
                 (leaf.taper_end, leaf.taper_width) = taper(&c);
+                leaf.closing = T::of(c.closing);
             }
         }
         match u.goal {
