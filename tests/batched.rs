@@ -82,7 +82,9 @@ fn every_builtin_matches_the_reference_over_500_steps(
     // 3-D within a second, where f32 rounding grows to 0.5 m by step 200: it is compared over
     // its first 60 steps, before the pile-up.
     let steps_of = |name: &str| if name == "sphere-swap" { 60.0 } else { 200.0 };
-    let sized = SIZED.iter().map(|s| (s.0, Scenario::find_sized(s.0, Some(30), None).unwrap(), steps_of(s.0)));
+    let sized = SIZED.iter().map(|s| {
+        (s.0, Scenario::find_sized(s.0, &swarm_rmp::scenario::Size::of(Some(30), None)).unwrap(), steps_of(s.0))
+    });
     let paper = BUILTINS.iter().map(|b| (b.0, Scenario::builtin(b.0).unwrap(), 500.0));
     for (name, s, steps) in paper.chain(sized) {
         let name = &name;

@@ -510,10 +510,13 @@ fn a_run_says_its_outcome_and_names_a_jam_but_not_a_short_run() {
         stderr(&o)
     };
     // RVO2's Circle at 60 robots jams with the paper's leaves: said plainly, and named.
-    let jam = run(&["circle-swap", "--robots", "60", "--duration", "40"]);
+    let jam = run(&["circle-swap", "--robots", "60", "--duration", "40", "--paper-leaves"]);
     assert!(jam.contains("0 of 60 robots home (0.0 %), no collision, closest approach 0.2"), "{jam}");
     assert!(jam.contains("40 s simulated") && jam.contains("(d_S 0.18 m)"), "{jam}");
     assert!(jam.contains("warning: jammed: 60 of 60 robots with goals are not home at the end"), "{jam}");
+    // The crowd leaves (the default) bring the same crowd home, outside d_S.
+    let crowd = run(&["circle-swap", "--robots", "60", "--duration", "40"]);
+    assert!(crowd.contains("60 of 60 robots home (100.0 %), all by ") && crowd.contains("no collision"), "{crowd}");
     // The goal swap gets home: its time said, no warning.
     let home = run(&["goal-swap-decentralized"]);
     assert!(home.contains("3 of 3 robots home (100.0 %), all by ") && !home.contains("warning"), "{home}");
@@ -684,7 +687,8 @@ fn sized_builtins_run_at_any_size_and_report_goals_and_neighbours() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["robots"], 40);
-    assert_eq!(summary["cutoff"], 1.0);
+    assert_eq!(summary["cutoff"], 0.5);
+    assert_eq!(summary["overrides"]["paper_leaves"], false);
     assert_eq!(summary["overrides"]["robots"], 40);
     assert_eq!(summary["overrides"]["seed"], 5);
     let reached = summary["goals_reached"].as_f64().unwrap();

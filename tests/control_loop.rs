@@ -93,7 +93,7 @@ fn a_step_callback_can_stop_a_run_with_its_error() {
 #[test]
 fn a_look_ahead_robot_is_refused_with_the_same_message_on_every_backend() {
     // Its acceleration depends on its heading and turn rate, which accel(x, v, t) does not take.
-    let text = Scenario::builtin_text("goal-swap-rmpa", None, None).unwrap();
+    let text = Scenario::builtin_text("goal-swap-rmpa", &swarm_rmp::scenario::Size::default()).unwrap();
     let text = text.replacen("[[robot]]\n", "[[robot]]\nkind = \"look-ahead\"\n", 1);
     let s = Scenario::parse(&text, "swap.toml", "swap").unwrap();
     let messages: Vec<String> = [Backend::Reference, Backend::Cpu, Backend::Gpu]

@@ -92,7 +92,8 @@ fn a_robot_in_polar_coordinates_moves_as_it_does_in_cartesian_ones() {
 /// Three robots of the paper's goal swap lifted into 3-D at height 0.5, of `kind`, resolved by
 /// `framework`.
 fn lifted_goal_swap(kind: &str, framework: &str) -> swarm_rmp::Scenario {
-    let text = swarm_rmp::Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+    let text =
+        swarm_rmp::Scenario::builtin_text("goal-swap-decentralized", &swarm_rmp::scenario::Size::default()).unwrap();
     let text = text
         .replace("framework = \"decentralized\"", &format!("framework = \"{framework}\""))
         .replace("dim = 2", "dim = 3")

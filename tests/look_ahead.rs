@@ -15,7 +15,7 @@ use swarm_rmp::{Framework, LookAheadRobot, RobotKind, Scenario, Team};
 
 /// The paper's three-robot goal swap with robot 0 a look-ahead robot facing `heading`.
 fn swap_with_look_ahead(heading: f64) -> Scenario {
-    let text = Scenario::builtin_text("goal-swap-rmpa", None, None).unwrap();
+    let text = Scenario::builtin_text("goal-swap-rmpa", &swarm_rmp::scenario::Size::default()).unwrap();
     let text = text.split("[montecarlo]").next().unwrap();
     let text = text.replacen("[[robot]]\n", &format!("[[robot]]\nkind = \"look-ahead\"\nheading = {heading}\n"), 1);
     Scenario::parse(&text, "swap.toml", "swap").unwrap()

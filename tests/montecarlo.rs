@@ -126,7 +126,7 @@ fn shards_merged_are_the_unsharded_run() {
 #[test]
 fn rollout_zero_without_noise_is_the_plain_run() {
     // The table of the built-in with every sigma 0 and no vary.
-    let text = Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+    let text = Scenario::builtin_text("goal-swap-decentralized", &swarm_rmp::scenario::Size::default()).unwrap();
     let plain = text.split("[montecarlo]").next().unwrap().to_string() + "[montecarlo]\nposition_sigma = 0.0\n";
     let s = Scenario::parse(&plain, "quiet.toml", "quiet").unwrap();
     let options = RunOptions { backend: Backend::Cpu, duration: Some(4.0), ..Default::default() };
@@ -270,7 +270,7 @@ fn a_stopped_study_keeps_its_finished_batches() {
 
 #[test]
 fn bad_montecarlo_tables_are_named() {
-    let base = Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+    let base = Scenario::builtin_text("goal-swap-decentralized", &swarm_rmp::scenario::Size::default()).unwrap();
     let base = base.split("\n# Monte Carlo").next().unwrap().to_string();
     // The message of `table` after the scenario, and the line of `marker`'s last occurrence.
     let error = |table: &str, marker: &str| {
@@ -367,7 +367,7 @@ fn rollouts_of_robots_with_headings_are_the_same_whatever_the_batch_and_replayed
     // robot: each rollout's row is the same in batches of 1, 3 and all, and its replay's
     // metrics are its row's, bit for bit, on the CPU and the GPU.
     let look_ahead = {
-        let text = Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+        let text = Scenario::builtin_text("goal-swap-decentralized", &swarm_rmp::scenario::Size::default()).unwrap();
         Scenario::parse(&text.replacen("[[robot]]\n", "[[robot]]\nkind = \"look-ahead\"\n", 1), "la.toml", "la")
             .unwrap()
     };

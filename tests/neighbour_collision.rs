@@ -302,7 +302,9 @@ fn the_gpu_holds_at_most_256_bytes_per_robot_for_the_forest_and_1_kib_centralize
     // 32), the centralized solve's (with its refinement, and RK4) within 1 KiB. Every buffer is
     // counted once.
     let robots = 10_000;
-    let s = swarm_rmp::Scenario::find_sized("random-goals", Some(robots), None).unwrap();
+    // The paper's leaves: their 1 m cutoff is the budget's 16 neighbours.
+    let size = swarm_rmp::scenario::Size { robots: Some(robots), seed: None, paper_leaves: true };
+    let s = swarm_rmp::Scenario::find_sized("random-goals", &size).unwrap();
     let packed = &s.positions * 0.845;
     let layout = BatchLayout::new(s.team().unwrap(), &[(packed.clone(), s.velocities.clone())]).unwrap();
     let mean = layout.neighbours.as_ref().unwrap().lists(&packed, 2).indices.len() as f64 / robots as f64;

@@ -171,7 +171,7 @@ fn the_png_is_the_svg_at_twice_its_size_in_the_teams_colours() {
 fn a_large_swarm_is_drawn_one_robot_in_k_and_renders() {
     // 5,000 robots: one in every 3 drawn (at most 2,000), said in the legend; the SVG stays
     // renderable (every robot of 10⁵ overflowed resvg's node limit).
-    let scenario = Scenario::find_sized("random-goals", Some(5000), None).unwrap();
+    let scenario = Scenario::find_sized("random-goals", &swarm_rmp::scenario::Size::of(Some(5000), None)).unwrap();
     let options = RunOptions { duration: Some(0.05), ..RunOptions::default() };
     let run = scenario.run(&options, |_| {}).unwrap();
     let svg = plot::svg(&scenario, "decentralized", &run.track);
@@ -185,7 +185,7 @@ fn a_large_swarm_is_drawn_one_robot_in_k_and_renders() {
 fn circle_swap_at_its_default_size_is_drawn_within_the_bound_without_snapshots() {
     // 250 robots over the built-in's 48 s: its markers are grouped by colour, its goals one
     // shape used 250 times, and a swarm has no positions at the instants between.
-    let scenario = Scenario::find_sized("circle-swap", None, None).unwrap();
+    let scenario = Scenario::find_sized("circle-swap", &swarm_rmp::scenario::Size::default()).unwrap();
     let run = scenario.run(&RunOptions::default(), |_| {}).unwrap();
     let svg = plot::svg(&scenario, "decentralized", &run.track);
     assert!(svg.len() < 300_000, "circle-swap: the SVG is {} bytes", svg.len());
@@ -203,7 +203,7 @@ fn a_swarm_of_lone_robots_is_coloured_by_start_angle_not_by_a_repeating_palette(
     // 5,000 robots, one in 3 drawn: ten palette colours would repeat (drawing every 3rd robot
     // of a 10-colour cycle showed a few of them) and a per-robot legend would list robots not
     // drawn. Instead the drawn paths take many hues, the legend says how, and names no robot.
-    let scenario = Scenario::find_sized("random-goals", Some(5000), None).unwrap();
+    let scenario = Scenario::find_sized("random-goals", &swarm_rmp::scenario::Size::of(Some(5000), None)).unwrap();
     let options = RunOptions { duration: Some(0.05), ..RunOptions::default() };
     let run = scenario.run(&options, |_| {}).unwrap();
     let svg = plot::svg(&scenario, "decentralized", &run.track);
@@ -224,7 +224,7 @@ fn a_swarm_of_lone_robots_is_coloured_by_start_angle_not_by_a_repeating_palette(
 
 #[test]
 fn a_swarms_figure_shows_robots_home_closest_approach_and_mean_speed_against_time() {
-    let scenario = Scenario::find_sized("random-goals", Some(64), None).unwrap();
+    let scenario = Scenario::find_sized("random-goals", &swarm_rmp::scenario::Size::of(Some(64), None)).unwrap();
     assert!(scenario.robots() > plot::SWARM);
     let options = RunOptions { duration: Some(30.0), ..RunOptions::default() };
     let run = scenario.run(&options, |_| {}).unwrap();
@@ -323,7 +323,7 @@ fn the_snapshots_figure_has_a_panel_per_instant_with_every_robot_and_the_formati
 fn a_legend_names_kinds_only_where_a_team_mixes_them() {
     // Unicycles facing different ways are one kind: no legend line says "(unicycle)"; a point
     // among them makes the team mixed, and each single robot's line names its kind.
-    let text = Scenario::builtin_text("goal-swap-rmpa", None, None).unwrap();
+    let text = Scenario::builtin_text("goal-swap-rmpa", &swarm_rmp::scenario::Size::default()).unwrap();
     // Robot k (from 1) a unicycle facing k rad, but for `point`.
     let team = |point: Option<usize>| {
         let mut robots = 0;

@@ -1,6 +1,10 @@
 //! The sized built-ins (`circle-swap`, `random-goals`, `sphere-swap`): the file `show` writes is the scenario
 //! `run` runs, their layouts keep their promises, and a size for a fixed built-in is an error.
 
+use swarm_rmp::batch::Precision;
+use swarm_rmp::leaves::GoalA;
+use swarm_rmp::scenario::{RunOptions, Size};
+use swarm_rmp::sim::Backend;
 use swarm_rmp::{Scenario, Subtask};
 
 fn starts(s: &Scenario) -> Vec<[f64; 2]> {
@@ -23,29 +27,58 @@ fn closest(points: &[[f64; 2]]) -> f64 {
 
 #[test]
 fn the_written_file_is_the_generated_scenario() {
-    for (name, seed) in [("circle-swap", None), ("random-goals", Some(7))] {
-        let generated = Scenario::find_sized(name, Some(60), seed).unwrap();
-        let text = Scenario::builtin_text(name, Some(60), seed).unwrap();
-        let parsed = Scenario::parse(&text, "shown.toml", name).unwrap();
-        assert_eq!(starts(&parsed), starts(&generated), "{name}: starts");
-        assert_eq!(goals(&parsed), goals(&generated), "{name}: goals");
-        assert_eq!(
-            (parsed.duration, parsed.dt, parsed.framework),
-            (generated.duration, generated.dt, generated.framework)
-        );
-        let (a, b) = (parsed.team().unwrap(), generated.team().unwrap());
-        assert_eq!(a.neighbour_collision(), b.neighbour_collision(), "{name}: collision");
-        assert_eq!(a.subtasks().len(), b.subtasks().len(), "{name}: leaves");
-        assert_eq!(parsed.cutoff(), Some(1.0));
-        let damped = a.subtasks().iter().filter(|s| matches!(s, Subtask::Damper { .. })).count();
-        assert_eq!(damped, 60);
+    for paper_leaves in [false, true] {
+        for (name, seed) in [("circle-swap", None), ("random-goals", Some(7))] {
+            let size = Size { robots: Some(60), seed, paper_leaves };
+            let generated = Scenario::find_sized(name, &size).unwrap();
+            let text = Scenario::builtin_text(name, &size).unwrap();
+            let parsed = Scenario::parse(&text, "shown.toml", name).unwrap();
+            assert_eq!(starts(&parsed), starts(&generated), "{name}: starts");
+            assert_eq!(goals(&parsed), goals(&generated), "{name}: goals");
+            assert_eq!(
+                (parsed.duration, parsed.dt, parsed.framework),
+                (generated.duration, generated.dt, generated.framework)
+            );
+            let (a, b) = (parsed.team().unwrap(), generated.team().unwrap());
+            assert_eq!(a.neighbour_collision(), b.neighbour_collision(), "{name}: collision");
+            assert_eq!(format!("{:?}", a.subtasks()), format!("{:?}", b.subtasks()), "{name}: leaves");
+            assert_eq!(parsed.cutoff(), Some(if paper_leaves { 1.0 } else { 0.5 }));
+            let damped = a.subtasks().iter().filter(|s| matches!(s, Subtask::Damper { .. })).count();
+            assert_eq!(damped, 60);
+        }
     }
+}
+
+#[test]
+fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in_four_numbers() {
+    // The switch gives back the leaves every sized built-in had before the crowd leaves
+    // (γ 1, ε 1e-5, w_l 0.01, a 1 m cutoff), and the crowd leaves change only γ, ε, w_l and
+    // the cutoff.
+    let goal = |s: &Scenario| {
+        s.team().unwrap().subtasks().iter().find_map(|t| match t {
+            Subtask::GoalA { leaf, .. } => Some(*leaf),
+            _ => None,
+        })
+    };
+    let paper = Scenario::find_sized("circle-swap", &Size { robots: Some(20), paper_leaves: true, ..Size::default() });
+    let crowd = Scenario::find_sized("circle-swap", &Size::of(Some(20), None));
+    let (paper, crowd) = (paper.unwrap(), crowd.unwrap());
+    let (p, c) =
+        (paper.team().unwrap().neighbour_collision().unwrap(), crowd.team().unwrap().neighbour_collision().unwrap());
+    assert_eq!((p.leaf.closing, p.leaf.alpha, p.leaf.epsilon, p.leaf.eta), (1.0, 1e-5, 1e-5, 0.2));
+    assert_eq!((c.leaf.closing, c.leaf.alpha, c.leaf.epsilon, c.leaf.eta), (1e-3, 1e-5, 1e-3, 0.2));
+    assert_eq!((paper.cutoff(), crowd.cutoff()), (Some(1.0), Some(0.5)));
+    let (gp, gc) = (goal(&paper).unwrap(), goal(&crowd).unwrap());
+    assert_eq!((gp.w_l, gc.w_l), (0.01, 10.0));
+    assert_eq!(GoalA { w_l: gp.w_l, ..gc }, gp);
+    let e = Scenario::find_sized("two-teams", &Size { paper_leaves: true, ..Size::default() }).unwrap_err();
+    assert!(e.to_string().contains("paper_leaves"), "{e}");
 }
 
 #[test]
 fn circle_swap_puts_neighbours_0_3_m_apart_and_goals_at_the_antipodes() {
     for n in [10, 250, 1000] {
-        let s = Scenario::find_sized("circle-swap", Some(n), None).unwrap();
+        let s = Scenario::find_sized("circle-swap", &Size::of(Some(n), None)).unwrap();
         let (p, g) = (starts(&s), goals(&s));
         assert_eq!(p.len(), n);
         let radius = (p[0][0].powi(2) + p[0][1].powi(2)).sqrt();
@@ -63,7 +96,7 @@ fn circle_swap_puts_neighbours_0_3_m_apart_and_goals_at_the_antipodes() {
 #[test]
 fn random_goals_keeps_its_density_and_spacing_and_follows_its_seed() {
     let n = 2000;
-    let s = Scenario::find_sized("random-goals", Some(n), Some(3)).unwrap();
+    let s = Scenario::find_sized("random-goals", &Size::of(Some(n), Some(3))).unwrap();
     let (p, g) = (starts(&s), goals(&s));
     let side = (0.25 * n as f64).sqrt();
     for points in [&p, &g] {
@@ -71,12 +104,12 @@ fn random_goals_keeps_its_density_and_spacing_and_follows_its_seed() {
         assert!(points.iter().flatten().all(|&c| (0.0..=side).contains(&c)));
         assert!(closest(points) >= 0.36, "two points closer than 2 d_S: {}", closest(points));
     }
-    assert_eq!(starts(&Scenario::find_sized("random-goals", Some(n), Some(3)).unwrap()), p);
-    assert_ne!(starts(&Scenario::find_sized("random-goals", Some(n), Some(4)).unwrap()), p);
+    assert_eq!(starts(&Scenario::find_sized("random-goals", &Size::of(Some(n), Some(3))).unwrap()), p);
+    assert_ne!(starts(&Scenario::find_sized("random-goals", &Size::of(Some(n), Some(4))).unwrap()), p);
     // The default is 1000 robots, seed 1.
     assert_eq!(
         starts(&Scenario::builtin("random-goals").unwrap()),
-        starts(&Scenario::find_sized("random-goals", None, Some(1)).unwrap())
+        starts(&Scenario::find_sized("random-goals", &Size::of(None, Some(1))).unwrap())
     );
 }
 
@@ -84,13 +117,13 @@ fn random_goals_keeps_its_density_and_spacing_and_follows_its_seed() {
 fn a_size_or_seed_where_none_applies_is_an_error_naming_it() {
     // Named as parameters, which the command renders as flags (tests/cli.rs), Python as
     // keyword arguments.
-    let e = Scenario::find_sized("two-teams", Some(10), None).unwrap_err().to_string();
+    let e = Scenario::find_sized("two-teams", &Size::of(Some(10), None)).unwrap_err().to_string();
     assert!(e.contains("⟨robots⟩") && e.contains("two-teams") && e.contains("circle-swap"), "{e}");
-    let e = Scenario::find_sized("circle-swap", None, Some(2)).unwrap_err().to_string();
+    let e = Scenario::find_sized("circle-swap", &Size::of(None, Some(2))).unwrap_err().to_string();
     assert!(e.contains("⟨seed⟩") && e.contains("circle-swap"), "{e}");
-    let e = Scenario::find_sized("random-goals", Some(1), None).unwrap_err().to_string();
+    let e = Scenario::find_sized("random-goals", &Size::of(Some(1), None)).unwrap_err().to_string();
     assert!(e.contains("⟨robots⟩") && e.contains("at least 2"), "{e}");
-    let e = Scenario::builtin_text("formation-rmpa", None, Some(1)).unwrap_err().to_string();
+    let e = Scenario::builtin_text("formation-rmpa", &Size::of(None, Some(1))).unwrap_err().to_string();
     assert!(e.contains("⟨seed⟩") && e.contains("formation-rmpa"), "{e}");
 }
 
@@ -133,9 +166,30 @@ fn large_swarms_run_on_the_gpu_as_on_the_cpu() {
 }
 
 #[test]
+fn the_crowd_leaves_never_raise_v_on_the_crowd_built_ins_on_every_backend() {
+    // docs/math.md §3.2.2: the crowd leaves are GDS leaves, so the forest's V (§5) does not
+    // increase in continuous time. Checked on each sized built-in at 60 robots, through its
+    // crossing, on the CPU and the GPU in float64 (the reference is the CPU's oracle in
+    // tests/batched.rs): the largest rise of V between steps is within float64 rounding of
+    // the sum of V's ~10³ terms, 1e-12 of V's start (measured: 0 on the CPU at 60 to 1,000
+    // robots, 4e-14 absolute on sphere-swap 500 whose V starts at 1.4e4).
+    for (name, duration) in [("circle-swap", 30.0), ("random-goals", 20.0), ("sphere-swap", 10.0)] {
+        let s = Scenario::find_sized(name, &Size::of(Some(60), None)).unwrap();
+        for (backend, precision) in [(Backend::Cpu, None), (Backend::Gpu, Some(Precision::F64))] {
+            let options =
+                RunOptions { duration: Some(duration), every: Some(1000), backend, precision, ..Default::default() };
+            let run = s.run(&options, |_| ()).unwrap();
+            let (start, rise) = (run.metrics.lyapunov_initial.unwrap(), run.metrics.lyapunov_max_increase.unwrap());
+            assert!(rise <= 1e-12 * start, "{name} on {backend}: V rose by {rise} from {start}");
+            assert_eq!(run.metrics.collisions, Some(0), "{name} on {backend}");
+        }
+    }
+}
+
+#[test]
 fn sphere_swap_puts_robots_on_a_sphere_and_goals_at_the_antipodes_in_3d() {
     for n in [3, 100, 500] {
-        let s = Scenario::find_sized("sphere-swap", Some(n), None).unwrap();
+        let s = Scenario::find_sized("sphere-swap", &Size::of(Some(n), None)).unwrap();
         assert_eq!((s.dim, s.robots()), (3, n));
         let p: Vec<&[f64]> = s.positions.as_slice().chunks_exact(3).collect();
         let radius = |q: &[f64]| (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt();
@@ -157,12 +211,12 @@ fn sphere_swap_puts_robots_on_a_sphere_and_goals_at_the_antipodes_in_3d() {
             assert!((0..3).all(|a| (g[a] + p[k][a]).abs() < 1e-12), "n {n}: robot {k}'s goal is not its antipode");
         }
         // The file `show` writes is this scenario.
-        let text = Scenario::builtin_text("sphere-swap", Some(n), None).unwrap();
+        let text = Scenario::builtin_text("sphere-swap", &Size::of(Some(n), None)).unwrap();
         let parsed = Scenario::parse(&text, "shown.toml", "sphere-swap").unwrap();
         assert_eq!(parsed.positions, s.positions);
         assert_eq!(parsed.dim, 3);
         assert_eq!(parsed.team().unwrap().neighbour_collision(), s.team().unwrap().neighbour_collision());
     }
-    let e = Scenario::find_sized("sphere-swap", None, Some(2)).unwrap_err().to_string();
+    let e = Scenario::find_sized("sphere-swap", &Size::of(None, Some(2))).unwrap_err().to_string();
     assert!(e.contains("⟨seed⟩") && e.contains("sphere-swap"), "{e}");
 }

@@ -16,7 +16,7 @@ const LOOK_AHEAD: &str = "[[robot]]\nkind = \"look-ahead\"\nheading = -1.5\n";
 /// look-ahead and a faster top speed) and robot 1 `middle` (its `[[robot]]` lines), in
 /// `framework` with `integrator`.
 fn mixed_swap(framework: &str, integrator: &str, middle: &str) -> Scenario {
-    let text = Scenario::builtin_text("goal-swap-decentralized", None, None).unwrap();
+    let text = Scenario::builtin_text("goal-swap-decentralized", &swarm_rmp::scenario::Size::default()).unwrap();
     let text = text.split("[montecarlo]").next().unwrap();
     let mut robots = 0;
     let text: String = text
@@ -161,7 +161,7 @@ fn unicycles_under_a_neighbour_search_match_the_reference() {
     // random-goals' 12 robots as unicycles (look-ahead 0.05 m, 0.2 m/s), facing +x, collision
     // avoidance on the pairs within its cutoff, found by each backend's search: over 6 s (600
     // steps) the CPU and the GPU drive them as the reference does (tolerances as above).
-    let text = Scenario::builtin_text("random-goals", Some(12), None).unwrap();
+    let text = Scenario::builtin_text("random-goals", &swarm_rmp::scenario::Size::of(Some(12), None)).unwrap();
     let text = text.replace("[[robot]]\n", "[[robot]]\nkind = \"unicycle\"\n");
     let s = Scenario::parse(&text, "random.toml", "random").unwrap();
     assert!(s.team().unwrap().neighbour_collision().is_some());

@@ -309,7 +309,7 @@ fn a_three_d_run_is_drawn_in_three_projections() {
 #[test]
 fn a_swarm_of_ten_thousand_fits_in_ten_megabytes_and_is_drawn() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = Scenario::find_sized("random-goals", Some(10_000), None).unwrap();
+    let scenario = Scenario::find_sized("random-goals", &swarm_rmp::scenario::Size::of(Some(10_000), None)).unwrap();
     let options = RunOptions { duration: Some(0.5), ..Default::default() };
     let run = scenario.run(&options, |_| {}).unwrap();
     let outputs = RunOutputs::new(&scenario, &options, Value::Null, &run, 0.0).unwrap();

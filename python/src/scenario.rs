@@ -8,7 +8,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use swarm_rmp::montecarlo::Study;
 use swarm_rmp::outputs::{overrides, RunOutputs};
-use swarm_rmp::scenario::{Noise, RunOptions};
+use swarm_rmp::scenario::{Noise, RunOptions, Size};
 use swarm_rmp::sim::Stoppable;
 use swarm_rmp::{Error, LoopPolicy, Scenario};
 
@@ -23,8 +23,8 @@ use crate::study::MonteCarloResult;
 pub struct PyScenario {
     pub(crate) inner: Scenario,
     text: String,
-    /// A sized built-in's `robots` and `seed`, as a run's summary records them.
-    size: (Option<usize>, Option<u64>),
+    /// A sized built-in's `robots`, `seed` and leaves, as a run's summary records them.
+    size: Size,
 }
 
 /// The settings `run` and `montecarlo` share, as run options (the scenario's own where `None`).
@@ -53,16 +53,18 @@ impl PyScenario {
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
         let text = std::fs::read_to_string(&path).map_err(|source| to_py(Error::Io { path: path.clone(), source }))?;
-        Ok(Self { inner: Scenario::load(&path).map_err(to_py)?, text, size: (None, None) })
+        Ok(Self { inner: Scenario::load(&path).map_err(to_py)?, text, size: Size::default() })
     }
 
-    /// The built-in scenario `name` (see `builtins()`); the sized ones take `robots` and
-    /// `seed`.
+    /// The built-in scenario `name` (see `builtins()`); the sized ones take `robots`, `seed`
+    /// and `paper_leaves` (the paper's goal-swap leaves, which jam a crowd, in place of the
+    /// crowd leaves).
     #[staticmethod]
-    #[pyo3(signature = (name, robots = None, seed = None))]
-    fn builtin(name: &str, robots: Option<usize>, seed: Option<u64>) -> PyResult<Self> {
-        let text = Scenario::builtin_text(name, robots, seed).map_err(to_py)?;
-        Ok(Self { inner: Scenario::find_sized(name, robots, seed).map_err(to_py)?, text, size: (robots, seed) })
+    #[pyo3(signature = (name, robots = None, seed = None, paper_leaves = false))]
+    fn builtin(name: &str, robots: Option<usize>, seed: Option<u64>, paper_leaves: bool) -> PyResult<Self> {
+        let size = Size { robots, seed, paper_leaves };
+        let text = Scenario::builtin_text(name, &size).map_err(to_py)?;
+        Ok(Self { inner: Scenario::find_sized(name, &size).map_err(to_py)?, text, size })
     }
 
     /// The scenario whose file is `text`, named `name` in reports.
@@ -70,7 +72,7 @@ impl PyScenario {
     #[pyo3(signature = (text, name = "scenario"))]
     fn from_toml(text: String, name: &str) -> PyResult<Self> {
         let inner = Scenario::parse(&text, "TOML text", name).map_err(to_py)?;
-        Ok(Self { inner, text, size: (None, None) })
+        Ok(Self { inner, text, size: Size::default() })
     }
 
     /// Its name.
@@ -204,7 +206,7 @@ impl PyScenario {
             ..settings(duration, dt, integrator, framework, backend, precision)?
         };
         let scenario = &self.inner;
-        let overrides = overrides(&options, self.size.0, self.size.1);
+        let overrides = overrides(&options, &self.size);
         let (outputs, failure) = without_gil(py, |interrupted| {
             let started = Instant::now();
             let stop = |k: usize| match k % 100 == 0 && interrupted() {
@@ -265,7 +267,7 @@ impl PyScenario {
         let noise = Noise { position_sigma, velocity_sigma, goal_sigma, sensing_sigma };
         scenario.set_noise(&noise).map_err(to_py)?;
         let study = Study { scenario: &scenario, seed, rollouts, shard: shard.unwrap_or((0, 1)), options, batch };
-        let overrides = overrides(&study.options, self.size.0, self.size.1);
+        let overrides = overrides(&study.options, &self.size);
         let (results, kept) = without_gil(py, |interrupted| {
             let stop = std::sync::atomic::AtomicBool::new(false);
             let results = study.run(|_| stop.store(interrupted(), std::sync::atomic::Ordering::Relaxed), &stop)?;

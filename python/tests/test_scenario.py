@@ -51,6 +51,16 @@ def test_properties_and_toml_round_trip():
     assert sized.robots == 8 and Scenario.from_toml(sized.to_toml()).robots == 8
 
 
+def test_a_sized_builtin_takes_the_paper_leaves_on_request():
+    crowd = Scenario.builtin("circle-swap", robots=8)
+    paper = Scenario.builtin("circle-swap", robots=8, paper_leaves=True)
+    assert "closing_weight = 0.001" in crowd.to_toml() and "cutoff = 0.5" in crowd.to_toml()
+    assert "closing_weight = 1.0" in paper.to_toml() and "cutoff = 1.0" in paper.to_toml()
+    assert np.array_equal(crowd.positions, paper.positions)
+    with pytest.raises(ValueError, match="paper_leaves"):
+        Scenario.builtin("goal-swap-rmpa", paper_leaves=True)
+
+
 def test_load_reads_a_file(tmp_path):
     path = tmp_path / "swap.toml"
     path.write_text(Scenario.builtin("goal-swap-rmpa").to_toml())

@@ -179,7 +179,8 @@ fn batched_step(
 
 /// Sized built-in `name` with `robots` robots as a swarm to time.
 fn scenario_swarm(name: &str, robots: usize) -> Result<Swarm> {
-    let scenario = swarm_rmp::Scenario::find_sized(name, Some(robots), None)?;
+    let size = swarm_rmp::scenario::Size { robots: Some(robots), ..Default::default() };
+    let scenario = swarm_rmp::Scenario::find_sized(name, &size)?;
     let team = scenario.team().cloned().ok_or_else(|| Error::Invalid {
         what: "--scenario".into(),
         message: format!("`{name}` has no RMP team to time"),

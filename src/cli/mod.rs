@@ -217,6 +217,16 @@ struct SizeArgs {
     /// Seed of a sized built-in's random layout (random-goals) [default: 1].
     #[arg(long)]
     seed: Option<u64>,
+    /// A sized built-in with the paper's goal-swap leaves, not the crowd leaves (they jam a
+    /// crowd: the comparison's baseline).
+    #[arg(long)]
+    paper_leaves: bool,
+}
+
+impl SizeArgs {
+    fn size(&self) -> swarm_rmp::scenario::Size {
+        swarm_rmp::scenario::Size { robots: self.robots, seed: self.seed, paper_leaves: self.paper_leaves }
+    }
 }
 
 /// The benchmark's swarm.
@@ -266,7 +276,7 @@ pub fn main() -> Result<()> {
     match cli.command {
         Command::List => list(&mut stdout),
         Command::Show { name, size } => {
-            let text = Scenario::builtin_text(&name, size.robots, size.seed)?;
+            let text = Scenario::builtin_text(&name, &size.size())?;
             write!(stdout, "{text}").map_err(io_error)
         }
         Command::Run(args) => run::command(args, &mut stdout),
@@ -342,7 +352,7 @@ fn accel(
     precision: Option<PrecisionArg>,
     stdout: &mut impl Write,
 ) -> Result<()> {
-    let scenario = Scenario::find_sized(scenario, size.robots, size.seed)?;
+    let scenario = Scenario::find_sized(scenario, &size.size())?;
     let framework =
         scenario.run_framework(&RunOptions { framework: framework.map(Into::into), ..Default::default() })?;
     let (a, quality) = scenario.initial_solve_on(framework, backend.into(), precision.map(Into::into))?;

@@ -60,6 +60,10 @@ pub struct MontecarloArgs {
     /// Seed of a sized built-in's random layout (random-goals) [default: 1].
     #[arg(long)]
     layout_seed: Option<u64>,
+    /// A sized built-in with the paper's goal-swap leaves, not the crowd leaves (they jam a
+    /// crowd: the comparison's baseline).
+    #[arg(long)]
+    paper_leaves: bool,
     /// Keep the K worst rollouts (failures, then the closest approaches, then the largest
     /// goal errors), each rerun into its own directory with its viewer, linked from
     /// study.html.
@@ -88,12 +92,14 @@ pub fn command(args: MontecarloArgs, stdout: &mut impl std::io::Write) -> Result
         quiet,
         robots,
         layout_seed,
+        paper_leaves,
         keep,
         replay,
         noise,
         settings,
     } = args;
-    let mut scenario = Scenario::find_sized(&scenario, robots, layout_seed).map_err(|e| match e {
+    let size = swarm_rmp::scenario::Size { robots, seed: layout_seed, paper_leaves };
+    let mut scenario = Scenario::find_sized(&scenario, &size).map_err(|e| match e {
         // Here the layout's seed is --layout-seed (--seed is the study's).
         Error::Invalid { what, message } if what == param("seed") => Error::Invalid {
             what: param("layout_seed"),
@@ -113,7 +119,7 @@ pub fn command(args: MontecarloArgs, stdout: &mut impl std::io::Write) -> Result
         quiet,
         keep,
         replay,
-        sizes: (robots, layout_seed),
+        size,
     };
     writeln!(stdout, "{}", run(request)?).map_err(io_error)?;
     Ok(())
@@ -133,8 +139,8 @@ pub struct Request {
     pub keep: usize,
     /// Rerun only this rollout, writing its run directory.
     pub replay: Option<u32>,
-    /// The sized built-in's robots and layout seed, as a run's summary records them.
-    pub sizes: (Option<usize>, Option<u64>),
+    /// The sized built-in's robots, layout seed and leaves, as a run's summary records them.
+    pub size: swarm_rmp::scenario::Size,
 }
 
 /// Runs `request`, writes its results and returns its summary as JSON.
@@ -157,7 +163,7 @@ pub fn run(request: Request) -> Result<String> {
         let made = output::check_writable(&dir)?;
         // A rollout that fails is written up to its failure, then its error is the command's.
         let ((_, _, outputs), failure) =
-            made.unless_failed(study.replay_to_failure(r, overrides(&study, request.sizes)))?;
+            made.unless_failed(study.replay_to_failure(r, overrides(&study, &request.size)))?;
         made.unless_failed(output::write_all(&dir, &outputs.files))?;
         eprintln!("rollout {r}: {}", outputs.outcome);
         eprintln!(
@@ -194,7 +200,7 @@ pub fn run(request: Request) -> Result<String> {
             shard.len()
         );
     }
-    let kept = study.keep(&results, request.keep, &overrides(&study, request.sizes));
+    let kept = study.keep(&results, request.keep, &overrides(&study, &request.size));
     for warning in kept.iter().filter_map(KeptRun::warning) {
         eprintln!("warning: {warning}");
     }
@@ -202,8 +208,8 @@ pub fn run(request: Request) -> Result<String> {
 }
 
 /// What a kept or replayed rollout's summary records of the study's flags.
-fn overrides(study: &Study, (robots, seed): (Option<usize>, Option<u64>)) -> serde_json::Value {
-    outputs::overrides(&study.options, robots, seed)
+fn overrides(study: &Study, size: &swarm_rmp::scenario::Size) -> serde_json::Value {
+    outputs::overrides(&study.options, size)
 }
 
 /// Merges the results in `dirs` into `out`; returns the merged summary as JSON.

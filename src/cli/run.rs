@@ -53,10 +53,10 @@ pub struct RunArgs {
 /// Runs `args`, the summary to `stdout`.
 pub fn command(args: RunArgs, stdout: &mut impl Write) -> Result<()> {
     let RunArgs { scenario, size, out, settings, every, plot_every, backend, divergence_bound, gif, snapshots } = args;
-    let scenario = Scenario::find_sized(&scenario, size.robots, size.seed)?;
+    let scenario = Scenario::find_sized(&scenario, &size.size())?;
     let options = RunOptions { every, plot_every, divergence_bound, ..settings.options(backend.into()) };
     let config = scenario.sim_config(&options)?;
-    let overrides = swarm_rmp::outputs::overrides(&options, size.robots, size.seed);
+    let overrides = swarm_rmp::outputs::overrides(&options, &size.size());
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
     if let Some(n) = snapshots.filter(|n| !swarm_rmp::plot::PANELS.contains(n)) {
         return Err(Error::Invalid {

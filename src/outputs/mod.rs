@@ -24,9 +24,9 @@ pub struct RunOutputs {
     pub outcome: String,
 }
 
-/// The flags a run was given, as `summary.json` records them under `"overrides"`: `robots`
-/// and `seed` are a sized built-in's (`None` for others).
-pub fn overrides(options: &RunOptions, robots: Option<usize>, seed: Option<u64>) -> serde_json::Value {
+/// The flags a run was given, as `summary.json` records them under `"overrides"`: `robots`,
+/// `seed` and `paper_leaves` are a sized built-in's (`None` and `false` for others).
+pub fn overrides(options: &RunOptions, size: &crate::scenario::Size) -> serde_json::Value {
     serde_json::json!({
         "duration": options.duration,
         "dt": options.dt,
@@ -36,8 +36,9 @@ pub fn overrides(options: &RunOptions, robots: Option<usize>, seed: Option<u64>)
         "plot_every": options.plot_every,
         "divergence_bound": options.divergence_bound,
         "precision": options.precision.map(|p| p.to_string()),
-        "robots": robots,
-        "seed": seed,
+        "robots": size.robots,
+        "seed": size.seed,
+        "paper_leaves": size.paper_leaves,
     })
 }
 

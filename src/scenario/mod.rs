@@ -12,7 +12,7 @@ mod sized;
 
 pub use builtin::BUILTINS;
 pub use montecarlo::{MonteCarlo, Noise, Vary, TEMPLATE as MONTECARLO_TEMPLATE};
-pub use sized::SIZED;
+pub use sized::{Size, SIZED};
 
 use std::path::Path;
 
@@ -41,9 +41,10 @@ fn unknown_builtin(name: &str) -> Error {
     Error::Invalid { what: "scenario name".into(), message }
 }
 
-/// A size or a seed is an error for `name`, which is not a sized built-in.
-fn fixed_size(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<()> {
-    match [(robots.is_some(), "robots"), (seed.is_some(), "seed")].into_iter().find(|f| f.0) {
+/// A size, a seed or the paper's leaves are an error for `name`, which is not a sized built-in.
+fn fixed_size(name: &str, size: &Size) -> Result<()> {
+    let given = [(size.robots.is_some(), "robots"), (size.seed.is_some(), "seed"), (size.paper_leaves, "paper_leaves")];
+    match given.into_iter().find(|f| f.0) {
         None => Ok(()),
         Some((_, flag)) => Err(Error::Invalid {
             what: param(flag),
@@ -163,7 +164,7 @@ impl Scenario {
 
     /// A built-in scenario by name (see [`BUILTINS`]).
     pub fn builtin(name: &str) -> Result<Self> {
-        if let Some(s) = sized::scenario(name, None, None)? {
+        if let Some(s) = sized::scenario(name, &Size::default())? {
             return Ok(s);
         }
         let text = builtin::text(name).ok_or_else(|| unknown_builtin(name))?;
@@ -197,24 +198,24 @@ impl Scenario {
         }
     }
 
-    /// [`Scenario::find`], or a sized built-in ([`SIZED`]) with `robots` robots and `seed`
-    /// (their defaults where `None`). A size or a seed for a fixed built-in or a file is an
-    /// error naming it.
-    pub fn find_sized(name_or_path: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Self> {
-        match sized::scenario(name_or_path, robots, seed)? {
+    /// [`Scenario::find`], or a sized built-in ([`SIZED`]) of `size` (its defaults where a
+    /// field is `None`). A size, a seed or the paper's leaves for a fixed built-in or a file
+    /// is an error naming it.
+    pub fn find_sized(name_or_path: &str, size: &Size) -> Result<Self> {
+        match sized::scenario(name_or_path, size)? {
             Some(s) => Ok(s),
-            None => fixed_size(name_or_path, robots, seed).and_then(|_| Self::find(name_or_path)),
+            None => fixed_size(name_or_path, size).and_then(|_| Self::find(name_or_path)),
         }
     }
 
     /// The scenario file a built-in equals: a fixed built-in's text, or a sized one's
-    /// generated for `robots` and `seed`.
-    pub fn builtin_text(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<String> {
-        if let Some(text) = sized::toml(name, robots, seed)? {
+    /// generated for `size`.
+    pub fn builtin_text(name: &str, size: &Size) -> Result<String> {
+        if let Some(text) = sized::toml(name, size)? {
             return Ok(text);
         }
         let text = builtin::text(name).ok_or_else(|| unknown_builtin(name))?;
-        fixed_size(name, robots, seed).map(|_| text.to_string())
+        fixed_size(name, size).map(|_| text.to_string())
     }
 
     /// The team of an RMP scenario.

@@ -12,13 +12,14 @@
 //!   the closest two start 0.24 m apart; radius at least 0.3 m), each going to its antipode
 //!   through the centre; in 3-D.
 //!
-//! All avoid collisions with the goal-swap experiments' leaf (`d_S` 0.18, `α` 1e-5, `ε` 1e-5,
-//! `η` 0.2) on every pair within a **cutoff of 1 m** (taper 0.25 m, SPEC §3.2.1): 5.6 safety
-//! distances, beyond which the barrier `w = z⁻⁴` is below 0.003 (against its 12 at 1.5 `d_S`).
-//! The cutoff still changes the policy (SPEC §3.2.1), and every summary reports it. Goal RMPa is
-//! the goal-swap experiments' (`w_u` 10, `w_l` 0.01, `σ` 0.1, `β` 1, `α` 1, `η` 1, a top speed of
-//! about `β/η` = 1 m/s), and every robot has a damper (`c` 0.01, `η` 0.01). Robots start at
-//! rest; the forest resolves them (SPEC §5).
+//! All avoid collisions on every pair within a cutoff (SPEC §3.2.1) and run decentralized from
+//! rest. They take the **crowd leaves** (`docs/math.md` §3.2.2) unless [`Size::paper_leaves`]:
+//! the goal-swap experiments' collision leaf (`d_S` 0.18, `α` 1e-5, `η` 0.2) with a closing
+//! weight `γ` of 0.001 and a metric floor `ε` of 0.001, within a **0.5 m cutoff** (taper
+//! 0.15 m), and goal RMPa with one weight near and far (`w_u` = `w_l` = 10, `σ` 0.1, `β` 1,
+//! `α` 1, `η` 1, a top speed of about `β/η` = 1 m/s). The paper's leaves are the goal-swap
+//! experiments' own (`γ` 1, `ε` 1e-5, `w_l` 0.01) within a 1 m cutoff (taper 0.25 m), which
+//! jam a crowd. Every robot has a damper (`c` 0.01, `η` 0.01).
 
 use std::fmt::Write;
 
@@ -52,8 +53,13 @@ pub const SIZED: &[(&str, &str, usize)] = &[
 ];
 
 const SAFETY: f64 = 0.18;
-const CUTOFF: f64 = 1.0;
-const TAPER: f64 = 0.25;
+/// The crowd leaves' cutoff and taper, and the paper's leaves'.
+const CUTOFF: [f64; 2] = [0.5, 1.0];
+const TAPER: [f64; 2] = [0.15, 0.25];
+/// The crowd leaves' closing weight (§3.2.2), metric floor and goal far weight.
+const CLOSING_WEIGHT: f64 = 1e-3;
+const CROWD_EPSILON: f64 = 1e-3;
+const CROWD_W_L: f64 = 10.0;
 /// Arc length between neighbours on the circle.
 const SPACING: f64 = 0.3;
 /// Area per robot of `random-goals`.
@@ -61,12 +67,44 @@ const AREA_PER_ROBOT: f64 = 0.25;
 /// Area per robot of `sphere-swap`: a hexagonal lattice of side [`SPACING`], `√3/2 · 0.3²`.
 const SPHERE_AREA_PER_ROBOT: f64 = 0.077_942_286_340_599_48;
 
-fn collision() -> Collision {
-    Collision { taper: Some(Taper::new(CUTOFF, TAPER, SAFETY)), ..Collision::new(1e-5, 1e-5, 0.2) }
+/// What a sized built-in is generated from: its robots and seed (its defaults where `None`),
+/// and whether it takes the paper's goal-swap leaves instead of the crowd leaves.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Size {
+    /// The number of robots.
+    pub robots: Option<usize>,
+    /// The seed of a random layout (`random-goals`).
+    pub seed: Option<u64>,
+    /// The paper's goal-swap leaves (`γ` 1, `w_l` 0.01, a 1 m cutoff), which jam a crowd.
+    pub paper_leaves: bool,
 }
 
-fn goal_leaf(dim: usize) -> GoalA {
-    GoalA { dim, w_u: 10.0, w_l: 0.01, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 }
+impl Size {
+    /// `robots` robots and `seed`, with the crowd leaves.
+    pub fn of(robots: Option<usize>, seed: Option<u64>) -> Self {
+        Self { robots, seed, paper_leaves: false }
+    }
+}
+
+/// The collision leaf on every pair within the cutoff: the crowd leaves' or the paper's.
+fn collision(paper: bool) -> Collision {
+    let (cutoff, taper) = (CUTOFF[paper as usize], TAPER[paper as usize]);
+    let (closing, epsilon) = if paper { (1.0, 1e-5) } else { (CLOSING_WEIGHT, CROWD_EPSILON) };
+    Collision { taper: Some(Taper::new(cutoff, taper, SAFETY)), closing, ..Collision::new(1e-5, epsilon, 0.2) }
+}
+
+fn goal_leaf(dim: usize, paper: bool) -> GoalA {
+    let w_l = if paper { 0.01 } else { CROWD_W_L };
+    GoalA { dim, w_u: 10.0, w_l, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 }
+}
+
+/// How a description names the leaves.
+fn leaves(paper: bool) -> &'static str {
+    if paper {
+        "the paper's leaves, collision within a 1 m cutoff"
+    } else {
+        "crowd leaves (closing weight 0.001, metric floor 0.001, a uniform goal weight), collision within a 0.5 m cutoff"
+    }
 }
 
 fn damper(dim: usize) -> Damper {
@@ -90,6 +128,8 @@ impl SplitMix {
 /// to run it.
 struct Swarm {
     name: &'static str,
+    /// The paper's leaves, not the crowd leaves.
+    paper: bool,
     description: String,
     dim: usize,
     duration: f64,
@@ -127,7 +167,7 @@ fn spread(random: &mut SplitMix, n: usize, side: f64, gap: f64) -> Vec<[f64; 2]>
     points
 }
 
-fn circle_swap(robots: usize) -> Swarm {
+fn circle_swap(robots: usize, paper: bool) -> Swarm {
     let radius = SPACING * robots as f64 / std::f64::consts::TAU;
     let at = |k: usize, half_turn: f64| {
         let angle = std::f64::consts::TAU * k as f64 / robots as f64 + half_turn;
@@ -135,18 +175,21 @@ fn circle_swap(robots: usize) -> Swarm {
     };
     Swarm {
         name: "circle-swap",
+        paper,
         description: format!(
-            "RVO2's Circle benchmark: {robots} robots 0.3 m apart on a circle of radius {radius:.3} m swap to their antipodes; collision within a 1 m cutoff"
+            "RVO2's Circle benchmark: {robots} robots 0.3 m apart on a circle of radius {radius:.3} m swap to their antipodes; {}",
+            leaves(paper)
         ),
         dim: 2,
-        // Across the circle at about 1 m/s, and time to untangle in the middle.
-        duration: (4.0 * radius).max(20.0).ceil(),
+        // Across the circle at about 1 m/s, and time to untangle in the middle (the crowd
+        // leaves bring 250 robots home in about 54 s, 1,000 in about 136 s).
+        duration: (5.0 * radius + 10.0).ceil(),
         starts: (0..robots).map(|k| at(k, 0.0)).collect(),
         goals: (0..robots).map(|k| at(k, std::f64::consts::PI)).collect(),
     }
 }
 
-fn random_goals(robots: usize, seed: u64) -> Swarm {
+fn random_goals(robots: usize, seed: u64, paper: bool) -> Swarm {
     let side = (AREA_PER_ROBOT * robots as f64).sqrt();
     let mut random = SplitMix(seed);
     let mut starts = spread(&mut random, robots, side, 2.0 * SAFETY);
@@ -158,10 +201,13 @@ fn random_goals(robots: usize, seed: u64) -> Swarm {
     Swarm {
         dim: 2,
         name: "random-goals",
+        paper,
         description: format!(
-            "{robots} robots at one per 0.25 m² in a {side:.3} m square go from random starts to random goals (seed {seed}); collision within a 1 m cutoff"
+            "{robots} robots at one per 0.25 m² in a {side:.3} m square go from random starts to random goals (seed {seed}); {}",
+            leaves(paper)
         ),
-        duration: (side + 20.0).ceil(),
+        // The crowd leaves bring 250 robots home in about 38 s.
+        duration: (4.0 * side + 20.0).ceil(),
         starts,
         goals,
     }
@@ -181,18 +227,21 @@ fn fibonacci_sphere(robots: usize, radius: f64) -> Vec<[f64; 3]> {
         .collect()
 }
 
-fn sphere_swap(robots: usize) -> Swarm {
+fn sphere_swap(robots: usize, paper: bool) -> Swarm {
     // At least 0.3 m, so that a handful of robots still start apart.
     let radius = (robots as f64 * SPHERE_AREA_PER_ROBOT / (4.0 * std::f64::consts::PI)).sqrt().max(SPACING);
     let starts = fibonacci_sphere(robots, radius);
     let goals = starts.iter().map(|p| [-p[0], -p[1], -p[2]]).collect();
     Swarm {
         name: "sphere-swap",
+        paper,
         description: format!(
-            "RVO2-3D's Sphere benchmark: {robots} robots about 0.3 m apart on a sphere of radius {radius:.3} m swap to their antipodes; collision within a 1 m cutoff"
+            "RVO2-3D's Sphere benchmark: {robots} robots about 0.3 m apart on a sphere of radius {radius:.3} m swap to their antipodes; {}",
+            leaves(paper)
         ),
         dim: 3,
-        duration: (4.0 * radius).max(20.0).ceil(),
+        // The crowd leaves bring 500 robots home in about 28 s.
+        duration: (5.0 * radius + 10.0).max(40.0).ceil(),
         starts,
         goals,
     }
@@ -202,10 +251,10 @@ impl Swarm {
     fn scenario(&self) -> Result<Scenario> {
         let (n, dim) = (self.starts.len(), self.dim);
         let mut team = Team::new(dim, n)?;
-        team.set_neighbour_collision(NeighbourCollision::new(SAFETY, collision())?)?;
+        team.set_neighbour_collision(NeighbourCollision::new(SAFETY, collision(self.paper))?)?;
         for (robot, goal) in self.goals.iter().enumerate() {
             let goal = Goal::Fixed(DVector::from_row_slice(&goal[..dim]));
-            team.push(Subtask::GoalA { robot, goal, leaf: goal_leaf(dim) })?;
+            team.push(Subtask::GoalA { robot, goal, leaf: goal_leaf(dim, self.paper) })?;
         }
         for robot in 0..n {
             team.push(Subtask::Damper { robot, leaf: damper(dim) })?;
@@ -229,7 +278,8 @@ impl Swarm {
 
     /// The scenario file this swarm equals (numbers written to round-trip).
     fn toml(&self) -> String {
-        let (c, g, d) = (collision(), goal_leaf(self.dim), damper(self.dim));
+        let (c, g, d) = (collision(self.paper), goal_leaf(self.dim, self.paper), damper(self.dim));
+        let (cutoff, taper) = (CUTOFF[self.paper as usize], TAPER[self.paper as usize]);
         let mut t = String::new();
         let _ = write!(
             t,
@@ -242,8 +292,8 @@ impl Swarm {
         }
         let _ = write!(
             t,
-            "\n[[collision]]\npairs = \"all\"\nsafety_distance = {SAFETY:?}\nalpha = {:?}\nepsilon = {:?}\neta = {:?}\ncutoff = {CUTOFF:?}\ntaper = {TAPER:?}\n",
-            c.alpha, c.epsilon, c.eta
+            "\n[[collision]]\npairs = \"all\"\nsafety_distance = {SAFETY:?}\nalpha = {:?}\nepsilon = {:?}\neta = {:?}\nclosing_weight = {:?}\ncutoff = {cutoff:?}\ntaper = {taper:?}\n",
+            c.alpha, c.epsilon, c.eta, c.closing
         );
         for (robot, p) in self.goals.iter().enumerate() {
             let _ = write!(
@@ -257,11 +307,11 @@ impl Swarm {
     }
 }
 
-/// The swarm of sized built-in `name` with `robots` robots (its default when `None`) and
-/// `seed` (where it has one; default 1).
-fn swarm(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Option<Swarm>> {
+/// The swarm of sized built-in `name` of `size`: its robots (its default when `None`), its
+/// seed (where it has one; default 1) and its leaves.
+fn swarm(name: &str, size: &Size) -> Result<Option<Swarm>> {
     let Some(&(_, _, default)) = SIZED.iter().find(|(n, _, _)| *n == name) else { return Ok(None) };
-    let robots = robots.unwrap_or(default);
+    let (robots, seed, paper) = (size.robots.unwrap_or(default), size.seed, size.paper_leaves);
     if robots < 2 {
         return Err(Error::Invalid {
             what: crate::frontend::param("robots"),
@@ -275,18 +325,19 @@ fn swarm(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Option<
         });
     }
     Ok(Some(match name {
-        "circle-swap" => circle_swap(robots),
-        "sphere-swap" => sphere_swap(robots),
-        _ => random_goals(robots, seed.unwrap_or(1)),
+        "circle-swap" => circle_swap(robots, paper),
+        "sphere-swap" => sphere_swap(robots, paper),
+        _ => random_goals(robots, seed.unwrap_or(1), paper),
     }))
 }
 
-/// Sized built-in `name` as a scenario; `None` when there is none of that name.
-pub(super) fn scenario(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Option<Scenario>> {
-    swarm(name, robots, seed)?.map(|s| s.scenario()).transpose()
+/// Sized built-in `name` of `size` as a scenario; `None` when there is none of that name.
+pub(super) fn scenario(name: &str, size: &Size) -> Result<Option<Scenario>> {
+    swarm(name, size)?.map(|s| s.scenario()).transpose()
 }
 
-/// Sized built-in `name` as the TOML file it equals; `None` when there is none of that name.
-pub fn toml(name: &str, robots: Option<usize>, seed: Option<u64>) -> Result<Option<String>> {
-    Ok(swarm(name, robots, seed)?.map(|s| s.toml()))
+/// Sized built-in `name` of `size` as the TOML file it equals; `None` when there is none of
+/// that name.
+pub fn toml(name: &str, size: &Size) -> Result<Option<String>> {
+    Ok(swarm(name, size)?.map(|s| s.toml()))
 }

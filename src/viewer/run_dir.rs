@@ -25,7 +25,8 @@ pub fn html_for_run_dir(dir: &Path, scenario: Option<&Path>) -> Result<String> {
                 .get("scenario")
                 .and_then(Value::as_str)
                 .ok_or_else(|| malformed("no \"scenario\" name".into()))?;
-            let size = |key: &str| summary.get("overrides").and_then(|o| o.get(key)).and_then(Value::as_u64);
+            let given = |key: &str| summary.get("overrides").and_then(|o| o.get(key));
+            let size = |key: &str| given(key).and_then(Value::as_u64);
             let builtin = crate::scenario::BUILTINS.iter().any(|b| b.0 == name)
                 || crate::scenario::SIZED.iter().any(|b| b.0 == name);
             if !builtin {
@@ -37,7 +38,10 @@ pub fn html_for_run_dir(dir: &Path, scenario: Option<&Path>) -> Result<String> {
                     ),
                 });
             }
-            Scenario::find_sized(name, size("robots").map(|r| r as usize), size("seed"))?
+            let paper_leaves = given("paper_leaves").and_then(Value::as_bool).unwrap_or(false);
+            let size =
+                crate::scenario::Size { robots: size("robots").map(|r| r as usize), seed: size("seed"), paper_leaves };
+            Scenario::find_sized(name, &size)?
         }
     };
     let recorded = summary.get("robots").and_then(Value::as_u64);
