@@ -1,6 +1,7 @@
 //! ORCA beside the RMP policy on the same robots and goals: the yardstick for crowds.
 //!
-//! Runs a 2-D scenario's policy (its file's leaves, on the CPU backend) and ORCA (van den Berg
+//! Runs a 2-D sized built-in's policy with the paper's leaves and with the crowd leaves
+//! (`docs/math.md` §3.2.2; on the CPU backend) and ORCA (van den Berg
 //! et al., through the `dodgy_2d` crate, an independent implementation of RVO2's algorithm) from
 //! the same starts to the same fixed goals for the same time, and prints one table: robots
 //! home (within `GOAL_REACHED` of their goals at the end), the time at which all were home,
@@ -18,23 +19,15 @@
 //! cargo run --release --example orca -- random-goals --robots 1000 --duration 60
 //! ```
 
-use std::borrow::Cow;
+#[path = "common/orca.rs"]
+mod common;
 
-use dodgy_2d::{Agent, AvoidanceOptions, Vec2};
+use common::Orca;
 use nalgebra::{DVector, SVector};
 use swarm_rmp::neighbours::{NeighbourLists, NeighbourSearch};
-use swarm_rmp::scenario::RunOptions;
+use swarm_rmp::scenario::{RunOptions, Size};
 use swarm_rmp::sim::GOAL_REACHED;
 use swarm_rmp::{Goal, Scenario};
-
-/// ORCA's settings (RVO2's `Circle` example, scaled).
-struct Orca {
-    radius: f64,
-    max_speed: f64,
-    neighbours: usize,
-    range: f64,
-    horizon: f64,
-}
 
 /// What one controller did on the crossing.
 struct Outcome {
@@ -88,14 +81,6 @@ fn points(q: &DVector<f64>) -> Vec<[f64; 2]> {
     q.as_slice().chunks_exact(2).map(|c| [c[0], c[1]]).collect()
 }
 
-/// A uniform draw in [0, 1) from the robot, the step and the coordinate (SplitMix64).
-fn draw(robot: usize, step: usize, k: u64) -> f64 {
-    let mut z = (robot as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (step as u64).rotate_left(32) ^ k;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
-
 /// ORCA from `starts` to `goals` for `steps` steps of `dt`.
 fn run_orca(orca: &Orca, starts: &[[f64; 2]], goals: &[[f64; 2]], dt: f64, steps: usize) -> Outcome {
     let n = starts.len();
@@ -106,43 +91,10 @@ fn run_orca(orca: &Orca, starts: &[[f64; 2]], goals: &[[f64; 2]], dt: f64, steps
     let mut tally = Tally::new(starts.to_vec(), goals.to_vec());
     let mut search = NeighbourSearch::new(orca.range);
     let mut lists = NeighbourLists::default();
-    let options =
-        AvoidanceOptions { obstacle_margin: 0.0, time_horizon: orca.horizon as f32, obstacle_time_horizon: 1.0 };
-    let v2 = |p: [f64; 2]| Vec2::new(p[0] as f32, p[1] as f32);
     for step in 0..steps {
         let positions: Vec<SVector<f64, 2>> = x.iter().map(|p| SVector::from(*p)).collect();
         search.search(&positions, &mut lists);
-        let agents: Vec<Agent> = (0..n)
-            .map(|k| Agent {
-                position: v2(x[k]),
-                velocity: v2(v[k]),
-                radius: orca.radius as f32,
-                avoidance_responsibility: 1.0,
-            })
-            .collect();
-        let next: Vec<[f64; 2]> = (0..n)
-            .map(|k| {
-                let mut near: Vec<(f64, usize)> =
-                    lists.of(k).iter().map(|&j| (distance(x[k], x[j as usize]), j as usize)).collect();
-                near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                near.truncate(orca.neighbours);
-                let others: Vec<Cow<Agent>> = near.iter().map(|&(_, j)| Cow::Borrowed(&agents[j])).collect();
-                let to_goal = [goals[k][0] - x[k][0], goals[k][1] - x[k][1]];
-                let length = to_goal[0].hypot(to_goal[1]);
-                let scale = if length > 1.0 { 1.0 / length } else { 1.0 };
-                let (angle, size) = (std::f64::consts::TAU * draw(k, step, 1), 1e-4 * draw(k, step, 2));
-                let preferred = [to_goal[0] * scale + size * angle.cos(), to_goal[1] * scale + size * angle.sin()];
-                let chosen = agents[k].compute_avoiding_velocity(
-                    &others,
-                    &[],
-                    v2(preferred),
-                    orca.max_speed as f32,
-                    dt as f32,
-                    &options,
-                );
-                [chosen.x as f64, chosen.y as f64]
-            })
-            .collect();
+        let next = orca.velocities(&x, &v, goals, &lists, dt, step);
         let a: Vec<[f64; 2]> = (0..n).map(|k| [(next[k][0] - v[k][0]) / dt, (next[k][1] - v[k][1]) / dt]).collect();
         if let Some(last) = &a_last {
             jerk += (0..n)
@@ -186,7 +138,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let name = args.first().cloned().unwrap_or_else(|| "circle-swap".into());
     let robots = value("--robots").map(|s| s.parse()).transpose()?;
     let seed = value("--seed").map(|s| s.parse()).transpose()?;
-    let scenario = Scenario::find_sized(&name, robots, seed)?;
+    let scenario = Scenario::find_sized(&name, &Size::of(robots, seed))?;
+    let paper = Scenario::find_sized(&name, &Size { robots, seed, paper_leaves: true })?;
     if scenario.dim != 2 {
         return Err(format!("{name} is {}-D; this comparison runs 2-D ORCA", scenario.dim).into());
     }
@@ -207,6 +160,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let steps = (duration / scenario.dt).round() as usize;
 
     let rmp = run_rmp(&scenario, duration, &goals)?;
+    let jam = run_rmp(&paper, duration, &goals)?;
     let peer = run_orca(&orca, &points(&scenario.positions), &goals, scenario.dt, steps);
     println!(
         "{} robots, {duration} s at dt {}; d_S {safety} m; ORCA: radius {} m, {} m/s, {} neighbours within {} m, horizon {} s",
@@ -220,7 +174,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("| controller | robots home | all home at | closest approach | path / straight line | ∫Σ|jerk|² dt |");
     println!("| --- | --- | --- | --- | --- | --- |");
-    for (label, o) in [(format!("RMP ({name})"), &rmp), ("ORCA (dodgy_2d)".into(), &peer)] {
+    let rows = [("RMP, the paper's leaves", &jam), ("RMP, the crowd leaves", &rmp), ("ORCA (dodgy_2d)", &peer)];
+    for (label, o) in rows {
         let at = o.time_all_home.map_or_else(|| "never".into(), |t| format!("{t:.2} s"));
         println!(
             "| {label} | {} / {} | {at} | {:.4} m | {:.3} | {:.3e} |",

@@ -1,0 +1,249 @@
+//! A probe for dense crowds (issue "Dense crowds get through"): the RMP-forest of a 2-D sized
+//! built-in (goal RMPa, the collision leaf within a cutoff, a damper; RK4), written again here
+//! in f64 from the library's leaf formulas so that directions can be tried on it before they
+//! enter the pipelines. Every leaf parameter is a flag, with the **paper's leaves** as the
+//! defaults (`--gamma` is the collision leaf's closing weight, `docs/math.md` §3.2.2; `--eps`,
+//! `--alpha`, `--eta`, `--wu`, `--wl`, `--cutoff`, `--taper`, `--dt`). With none it is the
+//! built-in's policy with `--paper-leaves` (39 of 250 `random-goals` robots home at 40 s, as
+//! the CPU backend has it). Two non-GDS directions, whose injected work it reports:
+//! - `--rhr θ`: a right-hand rule in the goal: while neighbours are sensed ahead (`--sense`),
+//!   the goal's direction is turned clockwise by up to `θ` rad (less within `--near-goal`);
+//! - `--orca r`: ORCA's velocity (`dodgy_2d`, radius `r`, horizon `--horizon`) as the target of
+//!   a tracking leaf, metric `c I` (`--c`), force `k c (v_ORCA − v)` (`--k`).
+//!
+//! ```text
+//! cargo run --release --example crowd_probe -- random-goals --robots 250 --duration 40
+//! cargo run --release --example crowd_probe -- circle-swap --robots 250 --duration 60 --gamma 0.001 --wl 1 --cutoff 0.5 --taper 0.15
+//! ```
+//! (A flag given twice takes its first value.)
+
+#[path = "common/orca.rs"]
+mod common;
+
+use common::Orca;
+use nalgebra::{Matrix2, Vector2};
+use rayon::prelude::*;
+use swarm_rmp::leaves::{Collision, Damper, GoalA, Taper};
+use swarm_rmp::neighbours::{NeighbourLists, NeighbourSearch};
+use swarm_rmp::sim::GOAL_REACHED;
+use swarm_rmp::taskmap::PairGeometry;
+use swarm_rmp::{Goal, Scenario};
+
+type V = Vector2<f64>;
+
+struct Probe {
+    goal: GoalA,
+    damper: Damper,
+    collision: Collision,
+    safety: f64,
+    cutoff: f64,
+    goals: Vec<V>,
+    /// Right-hand rule: the largest turn, the sensing radius and the sensed count that
+    /// saturates it.
+    rhr: Option<Rhr>,
+    /// ORCA tracking: metric `c I`, force `k c (v_ORCA − v)`.
+    track: Option<Track>,
+}
+
+#[derive(Clone, Copy)]
+struct Track {
+    radius: f64,
+    k: f64,
+    c: f64,
+    horizon: f64,
+}
+
+#[derive(Clone, Copy)]
+struct Rhr {
+    turn: f64,
+    sense: f64,
+    near_goal: f64,
+}
+
+fn rotate(z: V, angle: f64) -> V {
+    let (s, c) = angle.sin_cos();
+    V::new(c * z[0] - s * z[1], s * z[0] + c * z[1])
+}
+
+impl Probe {
+    /// `(a_i, p_i)`: the forest's acceleration of robot `i` and the power the mechanism's
+    /// extra force does on it.
+    fn robot(&self, i: usize, x: &[V], v: &[V], lists: &NeighbourLists, target: &[V]) -> (V, f64) {
+        let (xi, vi) = (x[i], v[i]);
+        let mut f = V::zeros();
+        let mut m = Matrix2::zeros();
+        // Goal RMPa at the (possibly turned) target.
+        let z = xi - self.goals[i];
+        let (fg, w) = self.goal.force_in(&z, &vi);
+        let mut power = 0.0;
+        let mut fgoal = fg;
+        if let Some(rhr) = self.rhr {
+            let to_goal = -z;
+            let dist = to_goal.norm();
+            if dist > 1e-9 {
+                let e = to_goal / dist;
+                let mut sensed = 0.0;
+                for &j in lists.of(i) {
+                    let r = x[j as usize] - xi;
+                    let rho = r.norm();
+                    if rho < rhr.sense && rho > 1e-9 {
+                        let ahead = (e.dot(&r) / rho).max(0.0);
+                        let t = (rho - self.safety) / (rhr.sense - self.safety);
+                        let near = 1.0 - smooth(t.clamp(0.0, 1.0));
+                        sensed += ahead * near;
+                    }
+                }
+                let angle = -rhr.turn * sensed.min(1.0) * (dist / rhr.near_goal).min(1.0);
+                let turned = rotate(z, angle);
+                let (ft, _) = self.goal.force_in(&turned, &vi);
+                power = vi.dot(&(ft - fg));
+                fgoal = ft;
+            }
+        }
+        f += fgoal;
+        m += Matrix2::identity() * w;
+        if let Some(track) = self.track {
+            f += (target[i] - vi) * (track.k * track.c);
+            m += Matrix2::identity() * track.c;
+            power += vi.dot(&target[i]) * (track.k * track.c);
+        }
+        f += self.damper.force_in(&vi);
+        m += Matrix2::identity() * self.damper.c;
+        for &j in lists.of(i) {
+            let j = j as usize;
+            let g = PairGeometry::new(xi - x[j], vi - v[j], self.safety, 1.0);
+            if g.rho >= self.cutoff {
+                continue;
+            }
+            let (zd_own, curvature) = (g.own_rate(&vi), g.own_curvature(&vi));
+            let terms = self.collision.terms_in(g.z, zd_own);
+            let (fs, ms) = terms.force_and_metric(zd_own, g.zd);
+            let s = g.scale;
+            f += g.n * ((fs - ms * curvature) / s);
+            m += g.n * g.n.transpose() * (ms / (s * s));
+        }
+        (m.try_inverse().map_or(V::repeat(f64::NAN), |mi| mi * f), power)
+    }
+
+    fn accelerations(&self, x: &[V], v: &[V], lists: &NeighbourLists, target: &[V]) -> Vec<(V, f64)> {
+        (0..x.len()).into_par_iter().map(|i| self.robot(i, x, v, lists, target)).collect()
+    }
+
+    /// ORCA's velocity for every robot at `(x, v)` (RVO2's settings as in `examples/orca.rs`).
+    fn orca(&self, track: &Track, x: &[V], v: &[V], lists: &NeighbourLists, dt: f64, step: usize) -> Vec<V> {
+        let orca = Orca { radius: track.radius, max_speed: 1.0, neighbours: 16, range: 1.5, horizon: track.horizon };
+        let flat = |p: &[V]| p.iter().map(|q| [q[0], q[1]]).collect::<Vec<_>>();
+        let next = orca.velocities(&flat(x), &flat(v), &flat(&self.goals), lists, dt, step);
+        next.into_iter().map(|p| V::new(p[0], p[1])).collect()
+    }
+}
+
+fn smooth(t: f64) -> f64 {
+    t * t * t * (t * (6.0 * t - 15.0) + 10.0)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).cloned();
+    let num = |flag: &str, default: f64| value(flag).map(|s| s.parse::<f64>().expect("a number")).unwrap_or(default);
+    let name = args.first().cloned().unwrap_or_else(|| "circle-swap".into());
+    let robots = value("--robots").map(|s| s.parse()).transpose()?;
+    let seed = value("--seed").map(|s| s.parse()).transpose()?;
+    let scenario = Scenario::find_sized(&name, &swarm_rmp::scenario::Size::of(robots, seed))?;
+    let duration = num("--duration", scenario.duration);
+    let n = scenario.robots();
+    let mut goals = vec![V::zeros(); n];
+    for (robot, goal) in scenario.goals() {
+        let Goal::Fixed(g) = goal else { return Err("moving goal".into()) };
+        goals[robot] = V::new(g[0], g[1]);
+    }
+    let safety = 0.18;
+    let cutoff = num("--cutoff", 1.0);
+    let taper = num("--taper", 0.25);
+    let w_u = num("--wu", 10.0);
+    let w_l = num("--wl", 0.01);
+    let rhr = value("--rhr").map(|s| Rhr {
+        turn: s.parse().expect("an angle"),
+        sense: num("--sense", 1.0),
+        near_goal: num("--near-goal", 1.0),
+    });
+    let probe = Probe {
+        goal: GoalA { dim: 2, w_u, w_l, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 },
+        damper: Damper { dim: 2, c: 0.01, eta: 0.01 },
+        collision: Collision {
+            taper: Some(Taper::new(cutoff, taper, safety)),
+            closing: num("--gamma", 1.0),
+            ..Collision::new(num("--alpha", 1e-5), num("--eps", 1e-5), num("--eta", 0.2))
+        },
+        safety,
+        cutoff,
+        goals,
+        rhr,
+        track: value("--orca").map(|s| Track {
+            radius: s.parse().expect("a radius"),
+            k: num("--k", 5.0),
+            c: num("--c", 1.0),
+            horizon: num("--horizon", 2.0),
+        }),
+    };
+    let dt = num("--dt", 0.01);
+    let steps = (duration / dt).round() as usize;
+    let mut x: Vec<V> = scenario.positions.as_slice().chunks_exact(2).map(|c| V::new(c[0], c[1])).collect();
+    let mut v = vec![V::zeros(); n];
+    let range = cutoff.max(rhr.map_or(0.0, |r| r.sense)).max(if probe.track.is_some() { 1.5 } else { 0.0 });
+    let mut search = NeighbourSearch::new(range + 0.1);
+    let mut lists = NeighbourLists::default();
+    let (mut closest, mut injected, mut absorbed) = (f64::INFINITY, 0.0, 0.0);
+    let mut all_home = None;
+    let home = |x: &[V]| x.iter().zip(&probe.goals).filter(|(p, g)| (*p - *g).norm() <= GOAL_REACHED).count();
+    for step in 0..steps {
+        search.search(&x, &mut lists);
+        let target = match &probe.track {
+            Some(track) => probe.orca(track, &x, &v, &lists, dt, step),
+            None => Vec::new(),
+        };
+        let k1 = probe.accelerations(&x, &v, &lists, &target);
+        let shift = |h: f64, dx: &[V], dv: &[(V, f64)]| -> (Vec<V>, Vec<V>) {
+            (x.iter().zip(dx).map(|(a, b)| a + b * h).collect(), v.iter().zip(dv).map(|(a, b)| a + b.0 * h).collect())
+        };
+        let (x2, v2) = shift(dt / 2.0, &v, &k1);
+        let k2 = probe.accelerations(&x2, &v2, &lists, &target);
+        let (x3, v3) = shift(dt / 2.0, &v2, &k2);
+        let k3 = probe.accelerations(&x3, &v3, &lists, &target);
+        let (x4, v4) = shift(dt, &v3, &k3);
+        let k4 = probe.accelerations(&x4, &v4, &lists, &target);
+        for i in 0..n {
+            let p = (k1[i].1 + 2.0 * k2[i].1 + 2.0 * k3[i].1 + k4[i].1) / 6.0 * dt;
+            if p > 0.0 {
+                injected += p
+            } else {
+                absorbed -= p
+            }
+            x[i] += (v[i] + v2[i] * 2.0 + v3[i] * 2.0 + v4[i]) * (dt / 6.0);
+            v[i] += (k1[i].0 + k2[i].0 * 2.0 + k3[i].0 * 2.0 + k4[i].0) * (dt / 6.0);
+        }
+        for [i, j] in lists.pairs() {
+            closest = closest.min((x[i] - x[j]).norm());
+        }
+        if !x.iter().all(|p| p.iter().all(|c| c.is_finite())) {
+            return Err(format!("diverged at step {step}").into());
+        }
+        let t = (step + 1) as f64 * dt;
+        if all_home.is_none() && home(&x) == n {
+            all_home = Some(t);
+        }
+        if (step + 1) % (steps / 10).max(1) == 0 {
+            eprintln!("t {t:6.2}  home {:5}  closest {closest:.4}", home(&x));
+        }
+    }
+    let dist: Vec<f64> = x.iter().zip(&probe.goals).map(|(p, g)| (p - g).norm()).collect();
+    let mut sorted = dist.clone();
+    sorted.sort_by(f64::total_cmp);
+    println!(
+        "{name} {n}: home {}/{n} at {duration} s, all home {}, closest {closest:.4} m, median distance {:.3} m, injected {injected:.4} J, absorbed {absorbed:.4} J",
+        home(&x),
+        all_home.map_or("never".to_string(), |t| format!("{t:.2} s")),
+        sorted[n / 2]
+    );
+    Ok(())
+}
