@@ -183,12 +183,15 @@ fn a_large_swarm_is_drawn_one_robot_in_k_and_renders() {
 
 #[test]
 fn circle_swap_at_its_default_size_is_drawn_within_the_bound_without_snapshots() {
-    // 250 robots over the built-in's 48 s: its markers are grouped by colour, its goals one
-    // shape used 250 times, and a swarm has no positions at the instants between.
+    // 250 robots over the built-in's 70 s: its markers are grouped by colour, its goals one
+    // shape used 250 times, and a swarm has no positions at the instants between. The bound
+    // is 2.4 KB per robot: with the crowd leaves each of the 250 paths crosses the circle and
+    // weaves through the middle (measured 1.8 KB each, 451 KB in all; the jammed paths of the
+    // paper's leaves took under 1.2 KB).
     let scenario = Scenario::find_sized("circle-swap", &swarm_rmp::scenario::Size::default()).unwrap();
     let run = scenario.run(&RunOptions::default(), |_| {}).unwrap();
     let svg = plot::svg(&scenario, "decentralized", &run.track);
-    assert!(svg.len() < 300_000, "circle-swap: the SVG is {} bytes", svg.len());
+    assert!(svg.len() < 600_000, "circle-swap: the SVG is {} bytes", svg.len());
     assert_eq!(svg.matches("<use href=\"#goal0\"").count(), 250);
     assert_eq!(svg.matches("<polygon id=\"goal").count(), 1, "no two goals coincide");
     assert!(!texts(&svg).iter().any(|t| t.starts_with("t = ")), "a swarm's legend lists no instants");

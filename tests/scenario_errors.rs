@@ -119,6 +119,16 @@ fn non_finite_and_out_of_domain_numbers_are_named() {
         "eta",
         &["eta", "not less than 0"],
     );
+    // A collision's or an obstacle's closing weight (§3.2.2): negative or not finite.
+    let collision =
+        "\n[[collision]]\npairs = \"all\"\nsafety_distance = 0.2\nalpha = 1e-5\nepsilon = 1e-5\neta = 0.2\n";
+    for bad in ["-0.5", "nan"] {
+        let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{collision}closing_weight = {bad}\n");
+        assert_names(&text, "closing_weight", &[if bad == "nan" { "finite" } else { "not less than 0" }]);
+        let obstacle = "\n[[obstacle]]\ncenter = [0.5, 1.0]\nradius = 0.2\nrobots = \"all\"\nalpha = 1e-5\nepsilon = 0.2\neta = 0.0\n";
+        let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{obstacle}closing_weight = {bad}\n");
+        assert_names(&text, "closing_weight", &[if bad == "nan" { "finite" } else { "not less than 0" }]);
+    }
 }
 
 #[test]
