@@ -75,7 +75,7 @@ pub struct Size {
     pub robots: Option<usize>,
     /// The seed of a random layout (`random-goals`).
     pub seed: Option<u64>,
-    /// The paper's goal-swap leaves (`γ` 1, `w_l` 0.01, a 1 m cutoff), which jam a crowd.
+    /// The paper's goal-swap leaves (`γ` 1, `ε` 1e-5, `w_l` 0.01, a 1 m cutoff), which jam a crowd.
     pub paper_leaves: bool,
 }
 
