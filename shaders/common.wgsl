@@ -131,6 +131,7 @@ struct PairLeaf {
     eta: real,
     epsilon: real,
     closing: real,     // collision: the closing weight γ (§3.2.2)
+    gyroscopic: real,  // collision: the gyroscopic weight κ (§3.2.3)
     length: real,
     taper_end: real,   // collision: z at the cutoff (SPEC §3.2.1)
     taper_width: real, // collision: the taper's width in z; 0 without a cutoff

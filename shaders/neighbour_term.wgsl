@@ -90,5 +90,7 @@ fn neighbour_term(base: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>
         out.mu = fm.y / (s * s);
         out.energy = select(0.0, 0.5 * t.g * g.zd * g.zd + t.phi, low);
     }
+    // The workless gyroscopic pair force (§3.2.3), from the lower robot's side.
+    out.f += gyroscopic_force(leaf, g.z, g.rd) * sign;
     return out;
 }

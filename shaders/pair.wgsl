@@ -50,21 +50,37 @@ struct Terms {
 
 // The collision GDS (SPEC §3.2) with its optional C² taper to zero at the cutoff (§3.2.1).
 // CPU twin: `Collision::terms_in` in src/leaves/collision.rs.
+// The taper of SPEC §3.2.1 at z: (τ, dτ/dz). CPU twin: `Taper::factor`.
+fn taper_factor(taper_end: real, taper_width: real, z: real) -> vec2<real> {
+    let t = clamp((z - (taper_end - taper_width)) / taper_width, 0.0, 1.0);
+    let tau = 1.0 - t * t * t * (t * (6.0 * t - 15.0) + 10.0);
+    return vec2<real>(tau, -30.0 * t * t * (1.0 - t) * (1.0 - t) / taper_width);
+}
+
 fn collision_terms(alpha: real, epsilon: real, eta: real, closing_weight: real, taper_end: real, taper_width: real, z_in: real, zd: real) -> Terms {
     let z = max(z_in, COLLISION_Z_MIN);
     var w = 1.0 / (z * z * z * z);
     var dw = -4.0 * w / z;
     if taper_width > 0.0 {
-        let t = clamp((z_in - (taper_end - taper_width)) / taper_width, 0.0, 1.0);
-        let tau = 1.0 - t * t * t * (t * (6.0 * t - 15.0) + 10.0);
-        let dtau = -30.0 * t * t * (1.0 - t) * (1.0 - t) / taper_width;
-        dw = dw * tau + w * dtau;
-        w = w * tau;
+        let tau = taper_factor(taper_end, taper_width, z_in);
+        dw = dw * tau.x + w * tau.y;
+        w = w * tau.x;
     }
     let closing = closing_weight * min(zd, 0.0);
     let u = epsilon + closing * zd;
     let g = w * u;
     return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g, 0.5 * alpha * w * w);
+}
+
+// The workless gyroscopic pair force on the pair's first robot, κ τ(z) A ṙ with A ṙ =
+// (ṙ_y, −ṙ_x, 0) (§3.2.3); the second takes its negative. Zero without a cutoff. CPU twin:
+// `Collision::gyroscopic_force`.
+fn gyroscopic_force(leaf: PairLeaf, z: real, rd: vec3<real>) -> vec3<real> {
+    if leaf.kind != 0u || leaf.gyroscopic == 0.0 || leaf.taper_width == 0.0 {
+        return vec3<real>(0.0);
+    }
+    let k = leaf.gyroscopic * taper_factor(leaf.taper_end, leaf.taper_width, z).x;
+    return vec3<real>(k * rd.y, -(k * rd.x), 0.0);
 }
 
 fn distance_terms(c: real, alpha: real, eta: real, z: real) -> Terms {

@@ -285,3 +285,30 @@ fn goal_rmpa_potential_matches_a_high_accuracy_quadrature_from_0_to_100_sigma() 
         }
     }
 }
+
+#[test]
+fn the_gyroscopic_pair_force_is_a_weighted_clockwise_quarter_turn_of_the_closing_velocity() {
+    // Hand-derived (§3.2.3): d_S 0.18, cutoff 0.5 m, taper 0.15 m, so τ = 1 up to ρ = 0.35 m
+    // and 0 from 0.5 m on; at ρ = 0.425 m (t = ½) τ = ½ exactly. With κ = 0.4 and
+    // ṙ = (−2, 1, 0.5): A ṙ = (1, 2, 0).
+    let leaf =
+        Collision { gyroscopic: 0.4, taper: Some(Taper::new(0.5, 0.15, 0.18)), ..Collision::new(1e-5, 1e-3, 0.2) };
+    let rd = DVector::from_vec(vec![-2.0, 1.0, 0.5]);
+    let z = |rho: f64| rho / 0.18 - 1.0;
+    let near = leaf.gyroscopic_force(z(0.3), &rd);
+    assert!((&near - DVector::from_vec(vec![0.4, 0.8, 0.0])).norm() < 1e-15, "{near}");
+    let half = leaf.gyroscopic_force(z(0.425), &rd);
+    assert!((&half - DVector::from_vec(vec![0.2, 0.4, 0.0])).norm() < 1e-14, "{half}");
+    assert_eq!(leaf.gyroscopic_force(z(0.5), &rd), DVector::zeros(3), "beyond the cutoff");
+    // It does no work on the pair, ṙᵀ F = 0, at every distance and velocity.
+    let mut rng = Rng::new(41);
+    for _ in 0..200 {
+        let rd = rng.vector(3, -3.0, 3.0);
+        let f = leaf.gyroscopic_force(rng.range(0.0, 2.0), &rd);
+        assert!(rd.dot(&f).abs() <= 1e-15 * rd.norm_squared(), "power {}", rd.dot(&f));
+    }
+    // Without a cutoff, or with κ = 0, it is exactly zero (the paper's leaf).
+    let untapered = Collision { gyroscopic: 0.4, ..Collision::new(1e-5, 1e-3, 0.2) };
+    assert_eq!(untapered.gyroscopic_force(z(0.3), &rd), DVector::zeros(3));
+    assert_eq!(Collision { gyroscopic: 0.0, ..leaf }.gyroscopic_force(z(0.3), &rd), DVector::zeros(3));
+}

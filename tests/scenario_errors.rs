@@ -129,6 +129,15 @@ fn non_finite_and_out_of_domain_numbers_are_named() {
         let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{obstacle}closing_weight = {bad}\n");
         assert_names(&text, "closing_weight", &[if bad == "nan" { "finite" } else { "not less than 0" }]);
     }
+    // A collision's gyroscopic weight (§3.2.3): not finite, without a cutoff, or on an obstacle
+    // (pairs only).
+    let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{collision}cutoff = 1.0\ngyroscopic = inf\n");
+    assert_names(&text, "gyroscopic", &["finite"]);
+    let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{collision}gyroscopic = 1.0\n");
+    assert_names(&text, "gyroscopic", &["cutoff", "give it a `cutoff`"]);
+    let obstacle =
+        "\n[[obstacle]]\ncenter = [0.5, 1.0]\nradius = 0.2\nrobots = \"all\"\nalpha = 1e-5\nepsilon = 0.2\neta = 0.0\n";
+    assert_names(&format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{obstacle}gyroscopic = 1.0\n"), "gyroscopic", &["unknown field"]);
 }
 
 #[test]

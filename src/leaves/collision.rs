@@ -1,6 +1,9 @@
 //! Pairwise collision avoidance and static obstacles (SPEC §3.2), with the optional cutoff and
 //! its C² taper (SPEC §3.2.1).
 
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
+
 use super::{ScalarGds, ScalarTerms};
 use crate::real::Real;
 
@@ -23,6 +26,9 @@ pub struct Collision {
     pub eta: f64,
     /// The closing weight `γ` of the metric's closing-rate term (paper: 1).
     pub closing: f64,
+    /// The gyroscopic weight `κ` of the workless pair force `κ τ(ρ) A ṙ` (`docs/math.md`
+    /// §3.2.3; paper: 0, none). Pairs only, and only with a cutoff, whose taper `τ` bounds it.
+    pub gyroscopic: f64,
     /// The cutoff beyond which the leaf is exactly zero, or `None` (the paper's leaf).
     pub taper: Option<Taper>,
 }
@@ -59,7 +65,32 @@ impl Taper {
 impl Collision {
     /// The paper's leaf, without a cutoff.
     pub fn new(alpha: f64, epsilon: f64, eta: f64) -> Self {
-        Self { alpha, epsilon, eta, closing: 1.0, taper: None }
+        Self { alpha, epsilon, eta, closing: 1.0, gyroscopic: 0.0, taper: None }
+    }
+
+    /// The gyroscopic pair force on the first robot at `z` with `ṙ = v_i − v_j` (the second
+    /// robot takes its negative; §3.2.3): `κ τ(z) A ṙ`, `A ṙ = (ṙ_y, −ṙ_x, 0)` the clockwise
+    /// quarter turn in the `(x, y)` plane. `A` is skew-symmetric, so `ṙᵀ A ṙ = 0`: it does no
+    /// work on the pair. Exactly zero where `κ = 0`, without a cutoff, and beyond it.
+    pub fn gyroscopic_force<T: Real, D: Dim>(&self, z: T, rd: &OVector<T, D>) -> OVector<T, D>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
+        let k = self.gyroscopic_weight(z);
+        let mut f = rd.map(|_| T::zero());
+        if k != T::zero() {
+            f[0] = k * rd[1];
+            f[1] = -(k * rd[0]);
+        }
+        f
+    }
+
+    /// `κ τ(z)`, the gyroscopic force's weight at `z` (§3.2.3): zero without a cutoff.
+    pub fn gyroscopic_weight<T: Real>(&self, z: T) -> T {
+        match self.taper {
+            Some(taper) if self.gyroscopic != 0.0 => T::of(self.gyroscopic) * taper.factor(z).0,
+            _ => T::zero(),
+        }
     }
 
     /// `(w, w')` with the documented floor on `z`, tapered when the leaf has a cutoff.

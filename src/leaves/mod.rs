@@ -9,12 +9,14 @@ mod collision;
 mod damper;
 mod distance;
 mod goal_attractor;
+mod gyroscopic;
 
 pub use collision::{Collision, Taper, COLLISION_Z_MIN};
 pub use damper::Damper;
 pub use distance::{DistanceA, DistanceB, Energy};
 pub(crate) use goal_attractor::bump_knots_cached;
 pub use goal_attractor::{GoalA, GoalB};
+pub use gyroscopic::GyroscopicPair;
 
 use nalgebra::{DMatrix, DVector};
 

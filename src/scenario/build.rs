@@ -163,10 +163,22 @@ fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
     let n = team.robots();
     for c in &file.collision {
         let c = c.get_ref();
+        let gyroscopic = match &c.gyroscopic {
+            Some(k) if c.cutoff.is_none() => {
+                return Err(ctx.error(
+                    &k.span(),
+                    "gyroscopic",
+                    "the gyroscopic pair force reaches as far as the collision's cutoff, and this table has none: give it a `cutoff`",
+                ))
+            }
+            Some(k) => k.get_ref().0,
+            None => 0.0,
+        };
         let leaf = |d: f64, what: &str| {
             let taper = ctx.taper(&c.cutoff, &c.taper, d, what)?;
             let closing = c.closing_weight.map_or(1.0, |w| w.0);
-            Ok::<_, Error>(Collision { taper, closing, ..Collision::new(c.alpha.0, c.epsilon.0, c.eta.0) })
+            let leaf = Collision::new(c.alpha.0, c.epsilon.0, c.eta.0);
+            Ok::<_, Error>(Collision { taper, closing, gyroscopic, ..leaf })
         };
         let within_cutoff = matches!(c.pairs.get_ref(), Selection::All) && c.cutoff.is_some();
         let pairs = match c.pairs.get_ref() {

@@ -61,7 +61,7 @@ const KEYS: [(VaryTable, &str, &[&str]); 5] = [
     (
         VaryTable::Collision,
         "collision",
-        &["safety_distance", "alpha", "epsilon", "eta", "closing_weight", "cutoff", "taper"],
+        &["safety_distance", "alpha", "epsilon", "eta", "closing_weight", "gyroscopic", "cutoff", "taper"],
     ),
     (VaryTable::Distance, "distance", &["metric", "alpha", "eta"]),
     (VaryTable::Goal, "goal", &["w_u", "w_l", "sigma", "beta", "alpha", "eta", "metric"]),
@@ -230,7 +230,7 @@ fn vary_of(ctx: &Context, file: &File, spec: &Spanned<super::schema::VarySpec>) 
             return Err(ctx.error(
                 &v.key.span(),
                 "key",
-                format!("`{key}` of a collision on all pairs within a cutoff sets its neighbour search, which is one per batch: vary `alpha`, `epsilon`, `eta` or `closing_weight` instead"),
+                format!("`{key}` of a collision on all pairs within a cutoff sets its neighbour search, which is one per batch: vary `alpha`, `epsilon`, `eta`, `closing_weight` or `gyroscopic` instead"),
             ));
         }
     }

@@ -233,6 +233,7 @@ pub struct CollisionSpec {
     pub epsilon: Positive,
     pub eta: NonNegative,
     pub closing_weight: Option<NonNegative>,
+    pub gyroscopic: Option<Spanned<Real>>,
     pub cutoff: Option<Spanned<Positive>>,
     pub taper: Option<Spanned<Positive>>,
 }

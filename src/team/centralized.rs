@@ -35,6 +35,13 @@ impl Team {
                     metric.add(ra, rb, &m.view((a * d, b * d), (d, d)).into_owned());
                 }
             }
+            // The workless gyroscopic pair force (§3.2.3), a force on the root with no metric.
+            if let Some(([i, j], f)) = subtask.gyroscopic(d, q, qd) {
+                let mut fi = f_root.rows_mut(i * d, d);
+                fi += &f;
+                let mut fj = f_root.rows_mut(j * d, d);
+                fj -= &f;
+            }
         }
         for (r, kind) in self.kinds.iter().enumerate() {
             if let Some(c) = kind.held() {

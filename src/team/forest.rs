@@ -32,6 +32,11 @@ impl Team {
                 copy.rmp.ensure_finite(|| format!("robot {}'s copy of {}", copy.robot, subtask.name()))?;
                 rmps[copy.robot] += &copy.rmp;
             }
+            // The workless gyroscopic pair force (§3.2.3): both copies see the pair's true ṙ.
+            if let Some(([i, j], f)) = subtask.gyroscopic(d, q, qd) {
+                rmps[i].f += &f;
+                rmps[j].f -= &f;
+            }
         }
         for (rmp, kind) in rmps.iter_mut().zip(&self.kinds) {
             if let Some(c) = kind.held() {

@@ -5,8 +5,9 @@
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use super::Team;
+use super::{Subtask, Team};
 use crate::error::{Error, Result};
+use crate::leaves::GyroscopicPair;
 use crate::taskmap::{Identity, Stack, TaskMap};
 use crate::tree::RmpTree;
 
@@ -62,6 +63,15 @@ impl Team {
                 }
             };
             tree.add_leaf(parent, subtask.name(), subtask.task_map(self.dim), subtask.leaf_arc())?;
+            // A collision's gyroscopic pair force (docs/math.md §3.2.3): an RMP without a metric
+            // on the pair's stacked positions, beside the collision's leaf.
+            if let Subtask::Collision { leaf, safety_distance, .. } = subtask {
+                if leaf.gyroscopic != 0.0 && leaf.taper.is_some() {
+                    let gyroscopic = GyroscopicPair { dim: self.dim, scale: *safety_distance, leaf: *leaf };
+                    let name = format!("gyroscopic force of {}", subtask.name());
+                    tree.add_leaf(parent, name, Arc::new(Identity(2 * self.dim)), Arc::new(gyroscopic))?;
+                }
+            }
         }
         Ok(tree)
     }

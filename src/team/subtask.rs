@@ -182,6 +182,27 @@ impl Subtask {
         }
     }
 
+    /// The gyroscopic pair force of a collision subtask at positions `q` and velocities `qd`
+    /// (flat team vectors in `R^dim`): its robots `[i, j]` and the force on `i`, `κ τ A ṙ`
+    /// (`j` takes its negative; `docs/math.md` §3.2.3). `None` for other subtasks and where the
+    /// leaf has none.
+    pub(crate) fn gyroscopic(
+        &self,
+        dim: usize,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+    ) -> Option<([usize; 2], DVector<f64>)> {
+        let Subtask::Collision { pair, safety_distance, leaf } = self else { return None };
+        if leaf.gyroscopic == 0.0 || leaf.taper.is_none() {
+            return None;
+        }
+        let [i, j] = *pair;
+        let r = q.rows(i * dim, dim) - q.rows(j * dim, dim);
+        let rd = qd.rows(i * dim, dim) - qd.rows(j * dim, dim);
+        let z = r.norm() / safety_distance - 1.0;
+        Some((*pair, leaf.gyroscopic_force(z, &rd)))
+    }
+
     /// A short name naming the kind and the robots, used in error messages.
     pub fn name(&self) -> String {
         let kind = match self {

@@ -113,7 +113,9 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
             let taper = (i % 2 == 0).then(|| Taper::new(1.8, 0.6, 0.18));
             // Every third robot's pairs weigh their closing rate less (§3.2.2).
             let closing = if i % 3 == 2 { 0.01 } else { 1.0 };
-            let leaf = Collision { taper, closing, ..Collision::new(1e-5, 1e-8, 0.5) };
+            // Every fourth robot's pairs, all with a cutoff, have the gyroscopic force (§3.2.3).
+            let gyroscopic = if i % 4 == 0 { 0.7 } else { 0.0 };
+            let leaf = Collision { taper, closing, gyroscopic, ..Collision::new(1e-5, 1e-8, 0.5) };
             team.push(Subtask::Collision { pair: [i, j], safety_distance: 0.18, leaf }).unwrap();
             team.push(Subtask::DistanceA {
                 pair: [i, j],

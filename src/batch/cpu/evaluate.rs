@@ -119,7 +119,16 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
             let slot = Slot { f: [-grad - v[0] * eta, grad - v[1] * eta], mu: [T::zero(); 2], lambda: c, n: g.n };
             (slot, if energy { kinetic + rmpb.potential_in(g.rho) } else { T::zero() })
         }
-        PairKind::Collision(c) => one_dimensional(leaf, &|z, zd| c.terms_in(z, zd), x, v, forest, energy),
+        PairKind::Collision(c) => {
+            let (mut slot, e) = one_dimensional(leaf, &|z, zd| c.terms_in(z, zd), x, v, forest, energy);
+            if c.gyroscopic != 0.0 {
+                // The workless gyroscopic pair force (docs/math.md §3.2.3), in both frameworks.
+                let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], T::of(leaf.scale), T::of(leaf.offset));
+                let f = c.gyroscopic_force(g.z, &g.rd);
+                slot.f = [slot.f[0] + f, slot.f[1] - f];
+            }
+            (slot, e)
+        }
         PairKind::DistanceA(a) => one_dimensional(leaf, &|z, _| a.terms_in(z), x, v, forest, energy),
     }
 }

@@ -132,14 +132,20 @@ fn contribution<T: Real, const D: usize>(
     let (a, b) = (i.min(j), i.max(j));
     let g = PairGeometry::new(x[a] - x[b], v[a] - v[b], T::of(pair.scale), T::of(pair.offset));
     let view = if i == a { g.clone() } else { g.mirrored() };
-    if forest {
+    let (mut f, contact, energy) = if forest {
         let (f, mu, kinetic, phi) = forest_copy(terms, &view, g.zd, &v[i]);
         let potential = if i == a { phi } else { T::zero() };
         (f, Contact { mu, n: view.n }, kinetic + potential)
     } else {
         let (along, mu, e) = along_n(terms(g.z, g.zd), &g);
         (view.n * along, Contact { mu, n: view.n }, if i == a { e } else { T::zero() })
+    };
+    if leaf.gyroscopic != 0.0 {
+        // The workless gyroscopic pair force (docs/math.md §3.2.3), from the lower robot's side.
+        let gyroscopic = leaf.gyroscopic_force(g.z, &g.rd);
+        f = if i == a { f + gyroscopic } else { f - gyroscopic };
     }
+    (f, contact, energy)
 }
 
 /// One copy's neighbour pairs as one robot's sum sees them.

@@ -73,6 +73,8 @@ pub struct PairLeaf<T> {
     pub epsilon: T,
     /// The closing weight `γ` (collision).
     pub closing: T,
+    /// The gyroscopic weight `κ` (collision; docs/math.md §3.2.3).
+    pub gyroscopic: T,
     /// Target length (RMPb).
     pub length: T,
     /// Collision: `z` at the cutoff (SPEC §3.2.1).
@@ -308,7 +310,7 @@ macro_rules! plain {
 }
 
 plain! {
-    PairLeaf: 10, 4;
+    PairLeaf: 11, 4;
     UnaryParams: 15, 8;
     Params: 10, 18;
     Monitor: 3, 2;
@@ -392,6 +394,7 @@ impl<T: GpuReal> From<&Pair> for PairLeaf<T> {
                     eta: T::of(c.eta),
                     epsilon: T::of(c.epsilon),
                     closing: T::of(c.closing),
+                    gyroscopic: T::of(c.gyroscopic),
                     taper_end,
                     taper_width,
                     ..base
