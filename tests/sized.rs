@@ -1,5 +1,6 @@
-//! The sized built-ins (`circle-swap`, `random-goals`, `sphere-swap`): the file `show` writes is the scenario
-//! `run` runs, their layouts keep their promises, and a size for a fixed built-in is an error.
+//! The sized built-ins (`circle-swap`, `random-goals`, `sphere-swap`, `crossing-flows`,
+//! `facing-lines`): the file `show` writes is the scenario `run` runs, their layouts keep
+//! their promises, and a size for a fixed built-in is an error.
 
 use swarm_rmp::batch::Precision;
 use swarm_rmp::leaves::GoalA;
@@ -50,10 +51,10 @@ fn the_written_file_is_the_generated_scenario() {
 }
 
 #[test]
-fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in_four_numbers() {
+fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in_five_numbers() {
     // The switch gives back the leaves every sized built-in had before the crowd leaves
-    // (γ 1, ε 1e-5, w_l 0.01, a 1 m cutoff), and the crowd leaves change only γ, ε, w_l and
-    // the cutoff.
+    // (γ 1, no gyroscopic force, ε 1e-5, w_l 0.01, a 1 m cutoff), and the crowd leaves change
+    // only γ, κ, ε, w_l and the cutoff.
     let goal = |s: &Scenario| {
         s.team().unwrap().subtasks().iter().find_map(|t| match t {
             Subtask::GoalA { leaf, .. } => Some(*leaf),
@@ -65,8 +66,9 @@ fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in
     let (paper, crowd) = (paper.unwrap(), crowd.unwrap());
     let (p, c) =
         (paper.team().unwrap().neighbour_collision().unwrap(), crowd.team().unwrap().neighbour_collision().unwrap());
-    assert_eq!((p.leaf.closing, p.leaf.alpha, p.leaf.epsilon, p.leaf.eta), (1.0, 1e-5, 1e-5, 0.2));
-    assert_eq!((c.leaf.closing, c.leaf.alpha, c.leaf.epsilon, c.leaf.eta), (1e-3, 1e-5, 1e-3, 0.2));
+    let numbers = |c: &swarm_rmp::leaves::Collision| (c.closing, c.gyroscopic, c.alpha, c.epsilon, c.eta);
+    assert_eq!(numbers(&p.leaf), (1.0, 0.0, 1e-5, 1e-5, 0.2));
+    assert_eq!(numbers(&c.leaf), (1e-3, 1.0, 1e-5, 1e-3, 0.2));
     assert_eq!((paper.cutoff(), crowd.cutoff()), (Some(1.0), Some(0.5)));
     let (gp, gc) = (goal(&paper).unwrap(), goal(&crowd).unwrap());
     assert_eq!((gp.w_l, gc.w_l), (0.01, 10.0));
@@ -167,13 +169,16 @@ fn large_swarms_run_on_the_gpu_as_on_the_cpu() {
 
 #[test]
 fn the_crowd_leaves_never_raise_v_on_the_crowd_built_ins_on_every_backend() {
-    // docs/math.md §3.2.2: the crowd leaves are GDS leaves, so the forest's V (§5) does not
-    // increase in continuous time. Checked on each sized built-in at 60 robots, through its
+    // docs/math.md §3.2.2–3: the crowd leaves are GDS leaves and a workless gyroscopic force,
+    // so the forest's V (§5) does not increase in continuous time. Checked on each sized built-in at 60 robots, through its
     // crossing, on the CPU and the GPU in float64 (the reference is the CPU's oracle in
     // tests/batched.rs): the largest rise of V between steps is within float64 rounding of
     // the sum of V's ~10³ terms, 1e-12 of V's start (measured: 0 on the CPU at 60 to 1,000
     // robots, 4e-14 absolute on sphere-swap 500 whose V starts at 1.4e4).
-    for (name, duration) in [("circle-swap", 30.0), ("random-goals", 20.0), ("sphere-swap", 10.0)] {
+    let crossings = [("crossing-flows", 20.0), ("facing-lines", 15.0)];
+    for (name, duration) in
+        [("circle-swap", 30.0), ("random-goals", 20.0), ("sphere-swap", 10.0)].into_iter().chain(crossings)
+    {
         let s = Scenario::find_sized(name, &Size::of(Some(60), None)).unwrap();
         for (backend, precision) in [(Backend::Cpu, None), (Backend::Gpu, Some(Precision::F64))] {
             let options =
@@ -219,4 +224,71 @@ fn sphere_swap_puts_robots_on_a_sphere_and_goals_at_the_antipodes_in_3d() {
     }
     let e = Scenario::find_sized("sphere-swap", &Size::of(None, Some(2))).unwrap_err().to_string();
     assert!(e.contains("⟨seed⟩") && e.contains("sphere-swap"), "{e}");
+}
+
+#[test]
+fn the_crossing_blocks_keep_their_grid_their_places_and_meet_in_the_middle() {
+    // crossing-flows: two blocks on a 0.5 m grid, one heading east and one north, every robot
+    // going the same distance in its block's direction; facing-lines: two blocks facing each
+    // other 2 m apart, going east and west. Odd counts give the first block the extra robot.
+    for n in [9, 60, 250] {
+        for name in ["crossing-flows", "facing-lines"] {
+            let s = Scenario::find_sized(name, &Size::of(Some(n), None)).unwrap();
+            let (x, g) = (starts(&s), goals(&s));
+            assert_eq!(x.len(), n, "{name} {n}");
+            let first = n - n / 2;
+            let d: Vec<[f64; 2]> = x.iter().zip(&g).map(|(a, b)| [b[0] - a[0], b[1] - a[1]]).collect();
+            let travel = d[0][0];
+            assert!(travel > 2.0, "{name} {n}: travel {travel}");
+            for (k, dk) in d.iter().enumerate() {
+                let expected = match (name, k < first) {
+                    (_, true) => [travel, 0.0],
+                    ("crossing-flows", false) => [0.0, travel],
+                    _ => [-travel, 0.0],
+                };
+                assert!(
+                    (dk[0] - expected[0]).abs() < 1e-12 && (dk[1] - expected[1]).abs() < 1e-12,
+                    "{name} {n}: robot {k} goes {dk:?}"
+                );
+            }
+            // The grid: no two starts (or goals) closer than 0.5 m, and goals not on starts.
+            assert!((closest(&x) - 0.5).abs() < 1e-12 && (closest(&g) - 0.5).abs() < 1e-12, "{name} {n}");
+            // The blocks meet: the first block's front rank and the second's are as far from the
+            // crossing point (the origin) at the start.
+            let front = |r: std::ops::Range<usize>, axis: usize| {
+                x[r].iter().map(|p| p[axis].abs()).fold(f64::INFINITY, f64::min)
+            };
+            let axis = if name == "crossing-flows" { 1 } else { 0 };
+            assert!((front(0..first, 0) - front(first..n, axis)).abs() < 1e-12, "{name} {n}");
+            // The file `show` writes is this scenario.
+            let text = Scenario::builtin_text(name, &Size::of(Some(n), None)).unwrap();
+            let parsed = Scenario::parse(&text, "shown.toml", name).unwrap();
+            assert_eq!((parsed.positions.clone(), goals(&parsed)), (s.positions.clone(), g));
+            assert_eq!(parsed.team().unwrap().neighbour_collision(), s.team().unwrap().neighbour_collision());
+        }
+    }
+}
+
+#[test]
+fn facing_lines_jam_without_the_gyroscopic_force_and_get_through_with_it() {
+    // docs/math.md §3.2.3: every robot of facing-lines meets the robots of the other block's
+    // same file head-on, where the collision leaf acts along the line alone: without the
+    // gyroscopic force the blocks stop face to face (0 of 40 home, measured); with the crowd
+    // leaves' κ = 1 they pass, keeping right (all 40 by 16.9 s of 26, measured), on the CPU
+    // and the GPU, with no collision.
+    let size = Size::of(Some(40), None);
+    let text = Scenario::builtin_text("facing-lines", &size).unwrap();
+    assert!(text.contains("\ngyroscopic = 1.0\n"), "the crowd leaves' file names κ");
+    let without = Scenario::parse(&text.replace("\ngyroscopic = 1.0\n", "\n"), "k0.toml", "facing-lines").unwrap();
+    let with = Scenario::find_sized("facing-lines", &size).unwrap();
+    let run = |s: &Scenario, backend| {
+        s.run(&RunOptions { every: Some(1000), backend, ..Default::default() }, |_| ()).unwrap()
+    };
+    let jam = run(&without, Backend::Cpu);
+    assert_eq!(jam.metrics.goals_reached, Some(0.0));
+    for backend in [Backend::Cpu, Backend::Gpu] {
+        let through = run(&with, backend);
+        assert_eq!(through.metrics.goals_reached, Some(1.0), "{backend}");
+        assert_eq!(through.metrics.collisions, Some(0), "{backend}");
+    }
 }

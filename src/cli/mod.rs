@@ -211,7 +211,8 @@ impl NoiseArgs {
 /// The size of a sized built-in (`circle-swap`, `random-goals`).
 #[derive(clap::Args, Clone, Copy)]
 struct SizeArgs {
-    /// Robots of a sized built-in (circle-swap, random-goals) [default: its own].
+    /// Robots of a sized built-in (circle-swap, random-goals, sphere-swap, crossing-flows,
+    /// facing-lines) [default: its own].
     #[arg(long)]
     robots: Option<usize>,
     /// Seed of a sized built-in's random layout (random-goals) [default: 1].

@@ -54,7 +54,8 @@ pub struct MontecarloArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// Robots of a sized built-in (circle-swap, random-goals) [default: its own].
+    /// Robots of a sized built-in (circle-swap, random-goals, sphere-swap, crossing-flows,
+    /// facing-lines) [default: its own].
     #[arg(long)]
     robots: Option<usize>,
     /// Seed of a sized built-in's random layout (random-goals) [default: 1].

@@ -12,10 +12,18 @@
 //!   the closest two start 0.24 m apart; radius at least 0.3 m), each going to its antipode
 //!   through the centre; in 3-D.
 //!
+//! - `crossing-flows`: two blocks of `N/2` robots on a square grid of 0.5 m (the density of
+//!   `random-goals`) cross at right angles, one heading east and one north, each robot keeping
+//!   its place in its block; the blocks meet in the middle.
+//! - `facing-lines`: two blocks of `N/2` robots in ranks and files 0.5 m apart, twice as wide
+//!   as deep, face each other 2 m apart and trade places, each robot keeping its place in its
+//!   block: every robot meets the robots of the other block's same file head-on.
+//!
 //! All avoid collisions on every pair within a cutoff (SPEC §3.2.1) and run decentralized from
-//! rest. They take the **crowd leaves** (`docs/math.md` §3.2.2) unless [`Size::paper_leaves`]:
+//! rest. They take the **crowd leaves** (`docs/math.md` §3.2.2–3) unless [`Size::paper_leaves`]:
 //! the goal-swap experiments' collision leaf (`d_S` 0.18, `α` 1e-5, `η` 0.2) with a closing
-//! weight `γ` of 0.001 and a metric floor `ε` of 0.001, within a **0.5 m cutoff** (taper
+//! weight `γ` of 0.001, a gyroscopic pair force of weight `κ` 1 (keep right) and a metric floor
+//! `ε` of 0.001, within a **0.5 m cutoff** (taper
 //! 0.15 m), and goal RMPa with one weight near and far (`w_u` = `w_l` = 10, `σ` 0.1, `β` 1,
 //! `α` 1, `η` 1, a top speed of about `β/η` = 1 m/s). The paper's leaves are the goal-swap
 //! experiments' own (`γ` 1, `ε` 1e-5, `w_l` 0.01) within a 1 m cutoff (taper 0.25 m), which
@@ -50,20 +58,35 @@ pub const SIZED: &[(&str, &str, usize)] = &[
         "RVO2-3D's Sphere benchmark: N robots about 0.3 m apart on a sphere swap to their antipodes, in 3-D (⟨robots⟩ N, default 500)",
         500,
     ),
+    (
+        "crossing-flows",
+        "two blocks of N/2 robots on a 0.5 m grid cross at right angles (⟨robots⟩ N, default 250)",
+        250,
+    ),
+    (
+        "facing-lines",
+        "two blocks of N/2 robots in ranks 0.5 m apart face each other and trade places head-on (⟨robots⟩ N, default 250)",
+        250,
+    ),
 ];
 
 const SAFETY: f64 = 0.18;
 /// The crowd leaves' cutoff and taper, and the paper's leaves'.
 const CUTOFF: [f64; 2] = [0.5, 1.0];
 const TAPER: [f64; 2] = [0.15, 0.25];
-/// The crowd leaves' closing weight (§3.2.2), metric floor and goal far weight.
+/// The crowd leaves' closing weight (§3.2.2), gyroscopic weight (§3.2.3), metric floor and
+/// goal far weight.
 const CLOSING_WEIGHT: f64 = 1e-3;
+const GYROSCOPIC: f64 = 1.0;
 const CROWD_EPSILON: f64 = 1e-3;
 const CROWD_W_L: f64 = 10.0;
 /// Arc length between neighbours on the circle.
 const SPACING: f64 = 0.3;
 /// Area per robot of `random-goals`.
 const AREA_PER_ROBOT: f64 = 0.25;
+/// Spacing of the blocks' grids (`crossing-flows`, `facing-lines`): the density of
+/// `random-goals`.
+const GRID: f64 = 0.5;
 /// Area per robot of `sphere-swap`: a hexagonal lattice of side [`SPACING`], `√3/2 · 0.3²`.
 const SPHERE_AREA_PER_ROBOT: f64 = 0.077_942_286_340_599_48;
 
@@ -75,7 +98,8 @@ pub struct Size {
     pub robots: Option<usize>,
     /// The seed of a random layout (`random-goals`).
     pub seed: Option<u64>,
-    /// The paper's goal-swap leaves (`γ` 1, `ε` 1e-5, `w_l` 0.01, a 1 m cutoff), which jam a crowd.
+    /// The paper's goal-swap leaves (`γ` 1, no gyroscopic force, `ε` 1e-5, `w_l` 0.01, a 1 m
+    /// cutoff), which jam a crowd.
     pub paper_leaves: bool,
 }
 
@@ -89,8 +113,10 @@ impl Size {
 /// The collision leaf on every pair within the cutoff: the crowd leaves' or the paper's.
 fn collision(paper: bool) -> Collision {
     let (cutoff, taper) = (CUTOFF[paper as usize], TAPER[paper as usize]);
-    let (closing, epsilon) = if paper { (1.0, 1e-5) } else { (CLOSING_WEIGHT, CROWD_EPSILON) };
-    Collision { taper: Some(Taper::new(cutoff, taper, SAFETY)), closing, ..Collision::new(1e-5, epsilon, 0.2) }
+    let (closing, gyroscopic, epsilon) =
+        if paper { (1.0, 0.0, 1e-5) } else { (CLOSING_WEIGHT, GYROSCOPIC, CROWD_EPSILON) };
+    let leaf = Collision::new(1e-5, epsilon, 0.2);
+    Collision { taper: Some(Taper::new(cutoff, taper, SAFETY)), closing, gyroscopic, ..leaf }
 }
 
 fn goal_leaf(dim: usize, paper: bool) -> GoalA {
@@ -103,7 +129,7 @@ fn leaves(paper: bool) -> &'static str {
     if paper {
         "the paper's leaves, collision within a 1 m cutoff"
     } else {
-        "crowd leaves (closing weight 0.001, metric floor 0.001, a uniform goal weight), collision within a 0.5 m cutoff"
+        "crowd leaves (closing weight 0.001, gyroscopic weight 1, metric floor 0.001, a uniform goal weight), collision within a 0.5 m cutoff"
     }
 }
 
@@ -213,6 +239,73 @@ fn random_goals(robots: usize, seed: u64, paper: bool) -> Swarm {
     }
 }
 
+/// `n` points of a block `files` wide on a grid of [`GRID`], in ranks along x from `x = 0`
+/// backwards (x ≤ 0), centred across in y: rank by rank, file by file.
+fn block(n: usize, files: usize) -> Vec<[f64; 2]> {
+    let width = (files.min(n) - 1) as f64 * GRID;
+    (0..n).map(|k| [-((k / files) as f64) * GRID, (k % files) as f64 * GRID - width / 2.0]).collect()
+}
+
+/// The depth of a block of `n` robots `files` wide, from its front rank to its back, in metres.
+fn depth(n: usize, files: usize) -> f64 {
+    ((n - 1) / files) as f64 * GRID
+}
+
+fn crossing_flows(robots: usize, paper: bool) -> Swarm {
+    let (east, north) = (robots - robots / 2, robots / 2);
+    let files = (east as f64).sqrt().ceil() as usize;
+    // Each block's front rank starts 1 m short of the column the other block crosses in, and
+    // its back rank ends 1 m beyond it.
+    let half = (files - 1) as f64 * GRID / 2.0;
+    let (start, travel) = (-(half + 1.0), 2.0 * (half + 1.0) + depth(east, files));
+    let a = block(east, files);
+    let b = block(north, files);
+    let starts_a = a.iter().map(|p| [p[0] + start, p[1], 0.0]);
+    let starts_b = b.iter().map(|p| [-p[1], p[0] + start, 0.0]);
+    let goals_a = a.iter().map(|p| [p[0] + start + travel, p[1], 0.0]);
+    let goals_b = b.iter().map(|p| [-p[1], p[0] + start + travel, 0.0]);
+    Swarm {
+        name: "crossing-flows",
+        paper,
+        description: format!(
+            "two blocks of {east} and {north} robots on a 0.5 m grid cross at right angles, each robot going {travel:.2} m; {}",
+            leaves(paper)
+        ),
+        dim: 2,
+        duration: (2.0 * travel + 20.0).ceil(),
+        starts: starts_a.chain(starts_b).collect(),
+        goals: goals_a.chain(goals_b).collect(),
+    }
+}
+
+fn facing_lines(robots: usize, paper: bool) -> Swarm {
+    let (west, east) = (robots - robots / 2, robots / 2);
+    // Twice as wide as deep: `files · files/2 ≥ N/2`.
+    let files = ((2 * west) as f64).sqrt().ceil() as usize;
+    let gap = 2.0;
+    let travel = depth(west, files) + gap;
+    let a = block(west, files);
+    let b = block(east, files);
+    // Block A's front rank at x = −gap/2 facing east, block B's at +gap/2 facing west; each
+    // goes `travel` forwards, to where the other block stood.
+    let starts_a = a.iter().map(|p| [p[0] - gap / 2.0, p[1], 0.0]);
+    let starts_b = b.iter().map(|p| [gap / 2.0 - p[0], p[1], 0.0]);
+    let goals_a = a.iter().map(|p| [p[0] - gap / 2.0 + travel, p[1], 0.0]);
+    let goals_b = b.iter().map(|p| [gap / 2.0 - p[0] - travel, p[1], 0.0]);
+    Swarm {
+        name: "facing-lines",
+        paper,
+        description: format!(
+            "two blocks of {west} and {east} robots, {files} files 0.5 m apart, face each other {gap} m apart and trade places, each robot going {travel:.2} m; {}",
+            leaves(paper)
+        ),
+        dim: 2,
+        duration: (2.0 * travel + 20.0).ceil(),
+        starts: starts_a.chain(starts_b).collect(),
+        goals: goals_a.chain(goals_b).collect(),
+    }
+}
+
 /// `robots` points of the Fibonacci lattice on the sphere of radius `radius`: point `k` at
 /// height `1 − (2k + 1)/N` of the unit sphere and longitude `k` golden angles.
 fn fibonacci_sphere(robots: usize, radius: f64) -> Vec<[f64; 3]> {
@@ -292,9 +385,13 @@ impl Swarm {
         }
         let _ = write!(
             t,
-            "\n[[collision]]\npairs = \"all\"\nsafety_distance = {SAFETY:?}\nalpha = {:?}\nepsilon = {:?}\neta = {:?}\nclosing_weight = {:?}\ncutoff = {cutoff:?}\ntaper = {taper:?}\n",
+            "\n[[collision]]\npairs = \"all\"\nsafety_distance = {SAFETY:?}\nalpha = {:?}\nepsilon = {:?}\neta = {:?}\nclosing_weight = {:?}\n",
             c.alpha, c.epsilon, c.eta, c.closing
         );
+        if c.gyroscopic != 0.0 {
+            let _ = writeln!(t, "gyroscopic = {:?}", c.gyroscopic);
+        }
+        let _ = write!(t, "cutoff = {cutoff:?}\ntaper = {taper:?}\n");
         for (robot, p) in self.goals.iter().enumerate() {
             let _ = write!(
                 t,
@@ -327,6 +424,8 @@ fn swarm(name: &str, size: &Size) -> Result<Option<Swarm>> {
     Ok(Some(match name {
         "circle-swap" => circle_swap(robots, paper),
         "sphere-swap" => sphere_swap(robots, paper),
+        "crossing-flows" => crossing_flows(robots, paper),
+        "facing-lines" => facing_lines(robots, paper),
         _ => random_goals(robots, seed.unwrap_or(1), paper),
     }))
 }
