@@ -43,6 +43,10 @@ struct Probe {
     rhr: Option<Rhr>,
     /// ORCA tracking: metric `c I`, force `k c (v_ORCA − v)`.
     track: Option<Track>,
+    /// A workless gyroscopic pair force `κ τ(ρ) S_cw (v_i − v_j)` on robot `i` (and its
+    /// negative on `j`): `κ`, where `τ` is the collision taper.
+    gyro: f64,
+    gyro_closing: bool,
 }
 
 #[derive(Clone, Copy)]
@@ -121,6 +125,22 @@ impl Probe {
             let s = g.scale;
             f += g.n * ((fs - ms * curvature) / s);
             m += g.n * g.n.transpose() * (ms / (s * s));
+            if self.gyro != 0.0 {
+                let tau = self.collision.taper.map_or(1.0, |t| t.factor(g.z).0);
+                // Clockwise: a pair closing head-on is turned so that each passes on its right.
+                // With `--gyro-closing`, weighted by the cosine of approach, max(0, −nᵀṙ)/|ṙ|.
+                let speed = g.rd.norm();
+                let closing = if self.gyro_closing {
+                    if speed > 0.0 {
+                        (-g.n.dot(&g.rd)).max(0.0) / speed
+                    } else {
+                        0.0
+                    }
+                } else {
+                    1.0
+                };
+                f += V::new(g.rd[1], -g.rd[0]) * (self.gyro * tau * closing);
+            }
         }
         (m.try_inverse().map_or(V::repeat(f64::NAN), |mi| mi * f), power)
     }
@@ -168,7 +188,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         near_goal: num("--near-goal", 1.0),
     });
     let probe = Probe {
-        goal: GoalA { dim: 2, w_u, w_l, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 },
+        goal: GoalA { dim: 2, w_u, w_l, sigma: 0.1, beta: 1.0, alpha: num("--goal-alpha", 1.0), eta: 1.0 },
         damper: Damper { dim: 2, c: 0.01, eta: 0.01 },
         collision: Collision {
             taper: Some(Taper::new(cutoff, taper, safety)),
@@ -179,6 +199,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         cutoff,
         goals,
         rhr,
+        gyro: num("--gyro", 0.0),
+        gyro_closing: args.iter().any(|a| a == "--gyro-closing"),
         track: value("--orca").map(|s| Track {
             radius: s.parse().expect("a radius"),
             k: num("--k", 5.0),

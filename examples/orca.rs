@@ -1,7 +1,8 @@
 //! ORCA beside the RMP policy on the same robots and goals: the yardstick for crowds.
 //!
-//! Runs a 2-D sized built-in's policy with the paper's leaves and with the crowd leaves
-//! (`docs/math.md` §3.2.2; on the CPU backend) and ORCA (van den Berg
+//! Runs a 2-D sized built-in's policy with the paper's leaves, with the crowd leaves
+//! (`docs/math.md` §3.2.2–3; on the CPU backend) and with the crowd leaves less their
+//! gyroscopic force, and ORCA (van den Berg
 //! et al., through the `dodgy_2d` crate, an independent implementation of RVO2's algorithm) from
 //! the same starts to the same fixed goals for the same time, and prints one table: robots
 //! home (within `GOAL_REACHED` of their goals at the end), the time at which all were home,
@@ -17,7 +18,11 @@
 //! ```text
 //! cargo run --release --example orca -- circle-swap --robots 250 --duration 60
 //! cargo run --release --example orca -- random-goals --robots 1000 --duration 60
+//! cargo run --release --example orca -- facing-lines --robots 250 --pictures docs/crowds
 //! ```
+//!
+//! `--pictures DIR` also draws each controller's crossing as `swarm-rmp run` draws a run
+//! (`DIR/NAME-CONTROLLER.png`).
 
 #[path = "common/orca.rs"]
 mod common;
@@ -26,11 +31,14 @@ use common::Orca;
 use nalgebra::{DVector, SVector};
 use swarm_rmp::neighbours::{NeighbourLists, NeighbourSearch};
 use swarm_rmp::scenario::{RunOptions, Size};
+use swarm_rmp::sim::Sample;
 use swarm_rmp::sim::GOAL_REACHED;
 use swarm_rmp::{Goal, Scenario};
 
 /// What one controller did on the crossing.
 struct Outcome {
+    /// Every [`PICTURE_EVERY`]-th state and the last, for its picture.
+    track: Vec<Sample>,
     home: usize,
     time_all_home: Option<f64>,
     closest: f64,
@@ -73,6 +81,14 @@ impl Tally {
     }
 }
 
+/// The steps between the states a picture draws.
+const PICTURE_EVERY: usize = 10;
+
+fn sample(t: f64, x: &[[f64; 2]], v: &[[f64; 2]]) -> Sample {
+    let flat = |p: &[[f64; 2]]| DVector::from_iterator(2 * p.len(), p.iter().flatten().copied());
+    Sample { t, q: flat(x), qd: flat(v), headings: Vec::new() }
+}
+
 fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
@@ -91,6 +107,7 @@ fn run_orca(orca: &Orca, starts: &[[f64; 2]], goals: &[[f64; 2]], dt: f64, steps
     let mut tally = Tally::new(starts.to_vec(), goals.to_vec());
     let mut search = NeighbourSearch::new(orca.range);
     let mut lists = NeighbourLists::default();
+    let mut track = vec![sample(0.0, &x, &v)];
     for step in 0..steps {
         let positions: Vec<SVector<f64, 2>> = x.iter().map(|p| SVector::from(*p)).collect();
         search.search(&positions, &mut lists);
@@ -111,8 +128,18 @@ fn run_orca(orca: &Orca, starts: &[[f64; 2]], goals: &[[f64; 2]], dt: f64, steps
             closest = closest.min(distance(x[i], x[j]));
         }
         tally.observe((step + 1) as f64 * dt, &x);
+        if (step + 1) % PICTURE_EVERY == 0 || step + 1 == steps {
+            track.push(sample((step + 1) as f64 * dt, &x, &v));
+        }
     }
-    Outcome { home: tally.home(), time_all_home: tally.time_all_home, closest, path_ratio: tally.path_ratio(), jerk }
+    Outcome {
+        track,
+        home: tally.home(),
+        time_all_home: tally.time_all_home,
+        closest,
+        path_ratio: tally.path_ratio(),
+        jerk,
+    }
 }
 
 /// The scenario's own policy on the CPU backend.
@@ -123,13 +150,41 @@ fn run_rmp(scenario: &Scenario, duration: f64, goals: &[[f64; 2]]) -> swarm_rmp:
     for sample in &run.samples[1..] {
         tally.observe(sample.t, &points(&sample.q));
     }
+    let last = run.samples.len() - 1;
+    let track = run.samples.iter().enumerate().filter(|(k, _)| k % PICTURE_EVERY == 0 || *k == last);
     Ok(Outcome {
+        track: track.map(|(_, s)| s.clone()).collect(),
         home: tally.home(),
         time_all_home: tally.time_all_home,
         closest: run.metrics.min_pair_distance.unwrap_or(f64::INFINITY),
         path_ratio: tally.path_ratio(),
         jerk: run.metrics.jerk_integral,
     })
+}
+
+/// `png` (RGBA) again with a palette of 128 colours (NeuQuant, the `color_quant` crate): a
+/// fifth of the bytes for a README, the plot's few colours and their antialiasing kept.
+fn indexed(png: &[u8]) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
+    let mut reader = png::Decoder::new(png).read_info()?;
+    let mut rgba = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut rgba)?;
+    if info.color_type != png::ColorType::Rgba {
+        return Err(format!("expected an RGBA image, got {:?}", info.color_type).into());
+    }
+    let quant = color_quant::NeuQuant::new(10, 128, &rgba[..info.buffer_size()]);
+    let indices: Vec<u8> = rgba[..info.buffer_size()].chunks_exact(4).map(|p| quant.index_of(p) as u8).collect();
+    let map = quant.color_map_rgba();
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, info.width, info.height);
+    encoder.set_color(png::ColorType::Indexed);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_palette(map.chunks_exact(4).flat_map(|c| [c[0], c[1], c[2]]).collect::<Vec<u8>>());
+    encoder.set_trns(map.chunks_exact(4).map(|c| c[3]).collect::<Vec<u8>>());
+    encoder.set_compression(png::Compression::Best);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(&indices)?;
+    writer.finish()?;
+    Ok(out)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -140,6 +195,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed = value("--seed").map(|s| s.parse()).transpose()?;
     let scenario = Scenario::find_sized(&name, &Size::of(robots, seed))?;
     let paper = Scenario::find_sized(&name, &Size { robots, seed, paper_leaves: true })?;
+    // The crowd leaves without their gyroscopic pair force (docs/math.md §3.2.3): what it adds.
+    let text = Scenario::builtin_text(&name, &Size::of(robots, seed))?;
+    let straight = Scenario::parse(&text.replace("\ngyroscopic = 1.0\n", "\n"), "no-gyroscopic.toml", &name)?;
     if scenario.dim != 2 {
         return Err(format!("{name} is {}-D; this comparison runs 2-D ORCA", scenario.dim).into());
     }
@@ -161,6 +219,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let rmp = run_rmp(&scenario, duration, &goals)?;
     let jam = run_rmp(&paper, duration, &goals)?;
+    let without = run_rmp(&straight, duration, &goals)?;
     let peer = run_orca(&orca, &points(&scenario.positions), &goals, scenario.dt, steps);
     println!(
         "{} robots, {duration} s at dt {}; d_S {safety} m; ORCA: radius {} m, {} m/s, {} neighbours within {} m, horizon {} s",
@@ -174,8 +233,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("| controller | robots home | all home at | closest approach | path / straight line | ∫Σ|jerk|² dt |");
     println!("| --- | --- | --- | --- | --- | --- |");
-    let rows = [("RMP, the paper's leaves", &jam), ("RMP, the crowd leaves", &rmp), ("ORCA (dodgy_2d)", &peer)];
-    for (label, o) in rows {
+    let rows = [
+        ("RMP, the paper's leaves", "paper-leaves", &jam),
+        ("RMP, the crowd leaves without κ", "crowd-leaves-without-gyroscopic", &without),
+        ("RMP, the crowd leaves", "crowd-leaves", &rmp),
+        ("ORCA (dodgy_2d)", "orca", &peer),
+    ];
+    if let Some(dir) = value("--pictures") {
+        // Each controller's crossing drawn as `swarm-rmp run` draws a run, as a PNG thumbnail
+        // (0.6 pixels per unit, a tenth of the plot's pixels, in 128 colours: for a README).
+        std::fs::create_dir_all(&dir)?;
+        for (label, file, o) in &rows {
+            let png = swarm_rmp::plot::png_at(&swarm_rmp::plot::svg(&scenario, label, &o.track), 0.6)?;
+            let path = std::path::Path::new(&dir).join(format!("{name}-{file}.png"));
+            std::fs::write(&path, indexed(&png.bytes)?)?;
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    for (label, _, o) in rows {
         let at = o.time_all_home.map_or_else(|| "never".into(), |t| format!("{t:.2} s"));
         println!(
             "| {label} | {} / {} | {at} | {:.4} m | {:.3} | {:.3e} |",

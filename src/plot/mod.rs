@@ -467,15 +467,20 @@ pub struct Png {
     pub without_text: bool,
 }
 
-/// Renders `svg` (as [`svg`] draws it) to PNG with resvg.
+/// Renders `svg` (as [`svg`] draws it) to PNG with resvg, at two pixels per unit.
 pub fn png(svg: &str) -> Result<Png, String> {
+    png_at(svg, 2.0)
+}
+
+/// Renders `svg` to PNG at `scale` pixels per unit (a thumbnail below 1).
+pub fn png_at(svg: &str, scale: f32) -> Result<Png, String> {
     let mut options = resvg::usvg::Options::default();
     options.fontdb_mut().load_system_fonts();
     let without_text = options.fontdb.is_empty();
     let tree = resvg::usvg::Tree::from_str(svg, &options).map_err(|e| e.to_string())?;
-    let size = tree.size().to_int_size().scale_by(2.0).ok_or("the figure has no size")?;
+    let size = tree.size().to_int_size().scale_by(scale).ok_or("the figure has no size")?;
     let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("the figure has no size")?;
-    resvg::render(&tree, resvg::tiny_skia::Transform::from_scale(2.0, 2.0), &mut pixmap.as_mut());
+    resvg::render(&tree, resvg::tiny_skia::Transform::from_scale(scale, scale), &mut pixmap.as_mut());
     let bytes = pixmap.encode_png().map_err(|e| e.to_string())?;
     Ok(Png { bytes, without_text })
 }

@@ -272,7 +272,9 @@ fn crossing_flows(robots: usize, paper: bool) -> Swarm {
             leaves(paper)
         ),
         dim: 2,
-        duration: (2.0 * travel + 20.0).ceil(),
+        // Four times the straight run and 20 s: the crowd leaves bring 250 robots home in about
+        // 50 s.
+        duration: (4.0 * travel + 20.0).ceil(),
         starts: starts_a.chain(starts_b).collect(),
         goals: goals_a.chain(goals_b).collect(),
     }
@@ -300,7 +302,9 @@ fn facing_lines(robots: usize, paper: bool) -> Swarm {
             leaves(paper)
         ),
         dim: 2,
-        duration: (2.0 * travel + 20.0).ceil(),
+        // Four times the straight run and 20 s: the crowd leaves bring 250 robots home in about
+        // 36 s.
+        duration: (4.0 * travel + 20.0).ceil(),
         starts: starts_a.chain(starts_b).collect(),
         goals: goals_a.chain(goals_b).collect(),
     }
