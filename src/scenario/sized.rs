@@ -208,7 +208,7 @@ fn circle_swap(robots: usize, paper: bool) -> Swarm {
         ),
         dim: 2,
         // Across the circle at about 1 m/s, and time to untangle in the middle (the crowd
-        // leaves bring 250 robots home in about 54 s, 1,000 in about 136 s).
+        // leaves bring 250 robots home in about 53 s, 1,000 in about 126 s).
         duration: (5.0 * radius + 10.0).ceil(),
         starts: (0..robots).map(|k| at(k, 0.0)).collect(),
         goals: (0..robots).map(|k| at(k, std::f64::consts::PI)).collect(),
@@ -232,7 +232,7 @@ fn random_goals(robots: usize, seed: u64, paper: bool) -> Swarm {
             "{robots} robots at one per 0.25 m² in a {side:.3} m square go from random starts to random goals (seed {seed}); {}",
             leaves(paper)
         ),
-        // The crowd leaves bring 250 robots home in about 38 s.
+        // The crowd leaves bring 250 robots home in about 35 s (1,000 in about 79 s).
         duration: (4.0 * side + 20.0).ceil(),
         starts,
         goals,
@@ -337,7 +337,7 @@ fn sphere_swap(robots: usize, paper: bool) -> Swarm {
             leaves(paper)
         ),
         dim: 3,
-        // The crowd leaves bring 500 robots home in about 28 s.
+        // The crowd leaves bring 500 robots home in about 27 s.
         duration: (5.0 * radius + 10.0).max(40.0).ceil(),
         starts,
         goals,
