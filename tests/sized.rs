@@ -1,5 +1,5 @@
 //! The sized built-ins (`circle-swap`, `random-goals`, `sphere-swap`, `crossing-flows`,
-//! `facing-lines`): the file `show` writes is the scenario `run` runs, their layouts keep
+//! `facing-lines`, `mixed-densities`): the file `show` writes is the scenario `run` runs, their layouts keep
 //! their promises, and a size for a fixed built-in is an error.
 
 use swarm_rmp::batch::Precision;
@@ -175,7 +175,7 @@ fn the_crowd_leaves_never_raise_v_on_the_crowd_built_ins_on_every_backend() {
     // tests/batched.rs): the largest rise of V between steps is within float64 rounding of
     // the sum of V's ~10³ terms, 1e-12 of V's start (measured: 0 on the CPU at 60 to 1,000
     // robots, 4e-14 absolute on sphere-swap 500 whose V starts at 1.4e4).
-    let crossings = [("crossing-flows", 20.0), ("facing-lines", 15.0)];
+    let crossings = [("crossing-flows", 20.0), ("facing-lines", 15.0), ("mixed-densities", 20.0)];
     for (name, duration) in
         [("circle-swap", 30.0), ("random-goals", 20.0), ("sphere-swap", 10.0)].into_iter().chain(crossings)
     {
@@ -290,5 +290,26 @@ fn facing_lines_jam_without_the_gyroscopic_force_and_get_through_with_it() {
         let through = run(&with, backend);
         assert_eq!(through.metrics.goals_reached, Some(1.0), "{backend}");
         assert_eq!(through.metrics.collisions, Some(0), "{backend}");
+    }
+}
+
+#[test]
+fn mixed_densities_trades_a_dense_block_for_a_sparse_field() {
+    // The first N − N/2 robots start on a 0.4 m grid and go to a 1 m grid's even points; the
+    // other N/2 start on its odd points and go to the first N/2 robots' starts.
+    for n in [9, 60, 250] {
+        let s = Scenario::find_sized("mixed-densities", &Size::of(Some(n), None)).unwrap();
+        let (x, g) = (starts(&s), goals(&s));
+        let spreading = n - n / 2;
+        assert!((closest(&x[..spreading]) - 0.4).abs() < 1e-12, "n {n}: the block's spacing");
+        assert!((closest(&g[..spreading]) - 2f64.sqrt()).abs() < 1e-12, "n {n}: the even points' spacing");
+        assert!((closest(&x[spreading..]) - 2f64.sqrt()).abs() < 1e-9 || n / 2 < 3, "n {n}: the odd points' spacing");
+        assert_eq!(&g[spreading..], &x[..n / 2], "n {n}: the packing robots go to the block's places");
+        // The field's points are 1 m apart and none is a start of the block or a goal twice.
+        assert!((closest(&[&g[..spreading], &x[spreading..]].concat()) - 1.0).abs() < 1e-12, "n {n}");
+        assert!(x[..spreading].iter().all(|p| p[0] < 0.0) && g[..spreading].iter().all(|p| p[0] > 0.0), "n {n}");
+        let text = Scenario::builtin_text("mixed-densities", &Size::of(Some(n), None)).unwrap();
+        let parsed = Scenario::parse(&text, "shown.toml", "mixed-densities").unwrap();
+        assert_eq!((parsed.positions.clone(), goals(&parsed)), (s.positions.clone(), g));
     }
 }

@@ -14,6 +14,7 @@ SIZES = {
     "sphere-swap": 12,
     "crossing-flows": 12,
     "facing-lines": 12,
+    "mixed-densities": 12,
 }
 
 

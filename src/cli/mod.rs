@@ -212,7 +212,7 @@ impl NoiseArgs {
 #[derive(clap::Args, Clone, Copy)]
 struct SizeArgs {
     /// Robots of a sized built-in (circle-swap, random-goals, sphere-swap, crossing-flows,
-    /// facing-lines) [default: its own].
+    /// facing-lines, mixed-densities) [default: its own].
     #[arg(long)]
     robots: Option<usize>,
     /// Seed of a sized built-in's random layout (random-goals) [default: 1].

@@ -18,6 +18,10 @@
 //! - `facing-lines`: two blocks of `N/2` robots in ranks and files 0.5 m apart, twice as wide
 //!   as deep, face each other 2 m apart and trade places, each robot keeping its place in its
 //!   block: every robot meets the robots of the other block's same file head-on.
+//! - `mixed-densities`: a dense block and a sparse field trade robots: `N − N/2` robots packed on
+//!   a 0.4 m grid spread out to every other point of a 1 m grid beside them (one point per m²),
+//!   and `N/2` robots from the field's other points pack into the block's places, so that the
+//!   two groups cross between a dense and a sparse crowd.
 //!
 //! All avoid collisions on every pair within a cutoff (SPEC §3.2.1) and run decentralized from
 //! rest. They take the **crowd leaves** (`docs/math.md` §3.2.2–3) unless [`Size::paper_leaves`]:
@@ -68,6 +72,11 @@ pub const SIZED: &[(&str, &str, usize)] = &[
         "two blocks of N/2 robots in ranks 0.5 m apart face each other and trade places head-on (⟨robots⟩ N, default 250)",
         250,
     ),
+    (
+        "mixed-densities",
+        "N/2 robots packed on a 0.4 m grid spread out over a field at one per m² while N/2 from the field pack into their places (⟨robots⟩ N, default 250)",
+        250,
+    ),
 ];
 
 const SAFETY: f64 = 0.18;
@@ -87,6 +96,9 @@ const AREA_PER_ROBOT: f64 = 0.25;
 /// Spacing of the blocks' grids (`crossing-flows`, `facing-lines`): the density of
 /// `random-goals`.
 const GRID: f64 = 0.5;
+/// The spacings of `mixed-densities`' dense block and sparse field.
+const DENSE: f64 = 0.4;
+const SPARSE: f64 = 1.0;
 /// Area per robot of `sphere-swap`: a hexagonal lattice of side [`SPACING`], `√3/2 · 0.3²`.
 const SPHERE_AREA_PER_ROBOT: f64 = 0.077_942_286_340_599_48;
 
@@ -242,8 +254,13 @@ fn random_goals(robots: usize, seed: u64, paper: bool) -> Swarm {
 /// `n` points of a block `files` wide on a grid of [`GRID`], in ranks along x from `x = 0`
 /// backwards (x ≤ 0), centred across in y: rank by rank, file by file.
 fn block(n: usize, files: usize) -> Vec<[f64; 2]> {
-    let width = (files.min(n) - 1) as f64 * GRID;
-    (0..n).map(|k| [-((k / files) as f64) * GRID, (k % files) as f64 * GRID - width / 2.0]).collect()
+    block_of(n, files, GRID)
+}
+
+/// [`block`] on a grid of `spacing`.
+fn block_of(n: usize, files: usize, spacing: f64) -> Vec<[f64; 2]> {
+    let width = (files.min(n) - 1) as f64 * spacing;
+    (0..n).map(|k| [-((k / files) as f64) * spacing, (k % files) as f64 * spacing - width / 2.0]).collect()
 }
 
 /// The depth of a block of `n` robots `files` wide, from its front rank to its back, in metres.
@@ -307,6 +324,36 @@ fn facing_lines(robots: usize, paper: bool) -> Swarm {
         duration: (4.0 * travel + 20.0).ceil(),
         starts: starts_a.chain(starts_b).collect(),
         goals: goals_a.chain(goals_b).collect(),
+    }
+}
+
+fn mixed_densities(robots: usize, paper: bool) -> Swarm {
+    let (spreading, packing) = (robots - robots / 2, robots / 2);
+    let gap = 2.0;
+    // The dense block: its front rank at x = −gap/2, facing the field.
+    let dense = block_of(spreading, (spreading as f64).sqrt().ceil() as usize, DENSE);
+    let dense: Vec<[f64; 2]> = dense.iter().map(|p| [p[0] - gap / 2.0, p[1]]).collect();
+    // The field: a square grid of every robot's place, its front rank at x = gap/2, an odd
+    // number of files wide so that its even points (the spreading robots' goals) and its odd
+    // points (the packing robots' starts) make a checkerboard.
+    let field = block_of(robots, (robots as f64).sqrt().ceil() as usize | 1, SPARSE);
+    let field: Vec<[f64; 2]> = field.iter().map(|p| [gap / 2.0 - p[0], p[1]]).collect();
+    let (even, odd): (Vec<_>, Vec<_>) = field.iter().enumerate().partition(|(k, _)| k % 2 == 0);
+    let starts: Vec<[f64; 2]> = dense.iter().copied().chain(odd.iter().map(|(_, p)| **p)).collect();
+    let goals: Vec<[f64; 2]> = even.iter().map(|(_, p)| **p).chain(dense[..packing].iter().copied()).collect();
+    let farthest = starts.iter().zip(&goals).map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1])).fold(0.0, f64::max);
+    Swarm {
+        name: "mixed-densities",
+        paper,
+        description: format!(
+            "{spreading} robots packed on a 0.4 m grid spread out over a 1 m grid while {packing} from it pack into their places, the farthest going {farthest:.2} m; {}",
+            leaves(paper)
+        ),
+        dim: 2,
+        // Twice the longest straight run and 20 s.
+        duration: (2.0 * farthest + 20.0).ceil(),
+        starts: flat(starts),
+        goals: flat(goals),
     }
 }
 
@@ -430,6 +477,7 @@ fn swarm(name: &str, size: &Size) -> Result<Option<Swarm>> {
         "sphere-swap" => sphere_swap(robots, paper),
         "crossing-flows" => crossing_flows(robots, paper),
         "facing-lines" => facing_lines(robots, paper),
+        "mixed-densities" => mixed_densities(robots, paper),
         _ => random_goals(robots, seed.unwrap_or(1), paper),
     }))
 }
