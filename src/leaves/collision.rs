@@ -85,10 +85,15 @@ impl Collision {
         f
     }
 
+    /// Whether the leaf has a gyroscopic pair force: `κ ≠ 0` and a cutoff (§3.2.3).
+    pub fn has_gyroscopic(&self) -> bool {
+        self.gyroscopic != 0.0 && self.taper.is_some()
+    }
+
     /// `κ τ(z)`, the gyroscopic force's weight at `z` (§3.2.3): zero without a cutoff.
     pub fn gyroscopic_weight<T: Real>(&self, z: T) -> T {
         match self.taper {
-            Some(taper) if self.gyroscopic != 0.0 => T::of(self.gyroscopic) * taper.factor(z).0,
+            Some(taper) if self.has_gyroscopic() => T::of(self.gyroscopic) * taper.factor(z).0,
             _ => T::zero(),
         }
     }

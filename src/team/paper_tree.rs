@@ -66,7 +66,7 @@ impl Team {
             // A collision's gyroscopic pair force (docs/math.md §3.2.3): an RMP without a metric
             // on the pair's stacked positions, beside the collision's leaf.
             if let Subtask::Collision { leaf, safety_distance, .. } = subtask {
-                if leaf.gyroscopic != 0.0 && leaf.taper.is_some() {
+                if leaf.has_gyroscopic() {
                     let gyroscopic = GyroscopicPair { dim: self.dim, scale: *safety_distance, leaf: *leaf };
                     let name = format!("gyroscopic force of {}", subtask.name());
                     tree.add_leaf(parent, name, Arc::new(Identity(2 * self.dim)), Arc::new(gyroscopic))?;

@@ -193,7 +193,7 @@ impl Subtask {
         qd: &DVector<f64>,
     ) -> Option<([usize; 2], DVector<f64>)> {
         let Subtask::Collision { pair, safety_distance, leaf } = self else { return None };
-        if leaf.gyroscopic == 0.0 || leaf.taper.is_none() {
+        if !leaf.has_gyroscopic() {
             return None;
         }
         let [i, j] = *pair;

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::{CpuBatch, Slot, CHUNK};
 use crate::batch::layout::{BatchLayout, Pair, PairKind};
-use crate::leaves::ScalarTerms;
+use crate::leaves::{Collision, ScalarTerms};
 use crate::real::Real;
 use crate::taskmap::PairGeometry;
 use crate::team::Framework;
@@ -120,24 +120,20 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
             (slot, if energy { kinetic + rmpb.potential_in(g.rho) } else { T::zero() })
         }
         PairKind::Collision(c) => {
-            let (mut slot, e) = one_dimensional(leaf, &|z, zd| c.terms_in(z, zd), x, v, forest, energy);
-            if c.gyroscopic != 0.0 {
-                // The workless gyroscopic pair force (docs/math.md §3.2.3), in both frameworks.
-                let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], T::of(leaf.scale), T::of(leaf.offset));
-                let f = c.gyroscopic_force(g.z, &g.rd);
-                slot.f = [slot.f[0] + f, slot.f[1] - f];
-            }
-            (slot, e)
+            let gyroscopic = c.has_gyroscopic().then_some(c);
+            one_dimensional(leaf, &|z, zd| c.terms_in(z, zd), gyroscopic, x, v, forest, energy)
         }
-        PairKind::DistanceA(a) => one_dimensional(leaf, &|z, _| a.terms_in(z), x, v, forest, energy),
+        PairKind::DistanceA(a) => one_dimensional(leaf, &|z, _| a.terms_in(z), None, x, v, forest, energy),
     }
 }
 
 /// The slot of a pair leaf that is a 1-D GDS on its distance map, with its `terms` at `(z, ż)`
-/// (generic, so that each kind's formulas are inlined).
+/// (generic, so that each kind's formulas are inlined), and the `gyroscopic` pair force of a
+/// collision leaf that has one (docs/math.md §3.2.3), in both frameworks.
 fn one_dimensional<T: Real, const D: usize>(
     leaf: &Pair,
     terms: &impl Fn(T, T) -> ScalarTerms<T>,
+    gyroscopic: Option<&Collision>,
     x: [V<T, D>; 2],
     v: [V<T, D>; 2],
     forest: bool,
@@ -145,16 +141,23 @@ fn one_dimensional<T: Real, const D: usize>(
 ) -> (Slot<T, D>, T) {
     let s = T::of(leaf.scale);
     let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], s, T::of(leaf.offset));
-    if !forest {
+    let (f, mu, e) = if forest {
+        let mirrored = g.mirrored();
+        let ((fi, mi, ki, phi), (fj, mj, kj, _)) =
+            (forest_copy(terms, &g, g.zd, &v[0]), forest_copy(terms, &mirrored, g.zd, &v[1]));
+        ([fi, fj], [mi, mj], ki + kj + phi)
+    } else {
         let (a, mu, e) = along_n(terms(g.z, g.zd), &g);
-        let e = if energy { e } else { T::zero() };
-        return (Slot { f: [g.n * a, g.n * -a], mu: [mu, mu], lambda: T::zero(), n: g.n }, e);
-    }
-    let mirrored = g.mirrored();
-    let ((fi, mi, ki, phi), (fj, mj, kj, _)) =
-        (forest_copy(terms, &g, g.zd, &v[0]), forest_copy(terms, &mirrored, g.zd, &v[1]));
-    let e = if energy { ki + kj + phi } else { T::zero() };
-    (Slot { f: [fi, fj], mu: [mi, mj], lambda: T::zero(), n: g.n }, e)
+        ([g.n * a, g.n * -a], [mu, mu], e)
+    };
+    let f = match gyroscopic {
+        Some(c) => {
+            let push = c.gyroscopic_force(g.z, &g.rd);
+            [f[0] + push, f[1] - push]
+        }
+        None => f,
+    };
+    (Slot { f, mu, lambda: T::zero(), n: g.n }, if energy { e } else { T::zero() })
 }
 
 /// One robot's copy of a 1-D pair leaf in the RMP-forest (SPEC §5), seen from its side of the

@@ -140,7 +140,7 @@ fn contribution<T: Real, const D: usize>(
         let (along, mu, e) = along_n(terms(g.z, g.zd), &g);
         (view.n * along, Contact { mu, n: view.n }, if i == a { e } else { T::zero() })
     };
-    if leaf.gyroscopic != 0.0 {
+    if leaf.has_gyroscopic() {
         // The workless gyroscopic pair force (docs/math.md §3.2.3), from the lower robot's side.
         let gyroscopic = leaf.gyroscopic_force(g.z, &g.rd);
         f = if i == a { f + gyroscopic } else { f - gyroscopic };
