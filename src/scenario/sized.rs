@@ -268,6 +268,23 @@ fn depth(n: usize, files: usize) -> f64 {
     ((n - 1) / files) as f64 * GRID
 }
 
+/// A block's robots' starts and its heading, `(axis, ±1)`.
+type Marching = (Vec<[f64; 2]>, (usize, f64));
+
+/// The starts and goals of robots in blocks, block after block: each block's robots at its
+/// starts go `travel` along its heading, the other coordinate kept.
+fn marching(blocks: [Marching; 2], travel: f64) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let starts = blocks.iter().flat_map(|(b, _)| b.iter().map(|p| [p[0], p[1], 0.0])).collect();
+    let goals = blocks.iter().flat_map(|&(ref b, (axis, sign))| {
+        b.iter().map(move |p| {
+            let mut g = [p[0], p[1], 0.0];
+            g[axis] += sign * travel;
+            g
+        })
+    });
+    (starts, goals.collect())
+}
+
 fn crossing_flows(robots: usize, paper: bool) -> Swarm {
     let (east, north) = (robots - robots / 2, robots / 2);
     let files = (east as f64).sqrt().ceil() as usize;
@@ -275,12 +292,9 @@ fn crossing_flows(robots: usize, paper: bool) -> Swarm {
     // its back rank ends 1 m beyond it.
     let half = (files - 1) as f64 * GRID / 2.0;
     let (start, travel) = (-(half + 1.0), 2.0 * (half + 1.0) + depth(east, files));
-    let a = block(east, files);
-    let b = block(north, files);
-    let starts_a = a.iter().map(|p| [p[0] + start, p[1], 0.0]);
-    let starts_b = b.iter().map(|p| [-p[1], p[0] + start, 0.0]);
-    let goals_a = a.iter().map(|p| [p[0] + start + travel, p[1], 0.0]);
-    let goals_b = b.iter().map(|p| [-p[1], p[0] + start + travel, 0.0]);
+    let a = block(east, files).into_iter().map(|p| [p[0] + start, p[1]]).collect();
+    let b = block(north, files).into_iter().map(|p| [-p[1], p[0] + start]).collect();
+    let (starts, goals) = marching([(a, (0, 1.0)), (b, (1, 1.0))], travel);
     Swarm {
         name: "crossing-flows",
         paper,
@@ -292,8 +306,8 @@ fn crossing_flows(robots: usize, paper: bool) -> Swarm {
         // Four times the straight run and 20 s: the crowd leaves bring 250 robots home in about
         // 50 s.
         duration: (4.0 * travel + 20.0).ceil(),
-        starts: starts_a.chain(starts_b).collect(),
-        goals: goals_a.chain(goals_b).collect(),
+        starts,
+        goals,
     }
 }
 
@@ -303,14 +317,11 @@ fn facing_lines(robots: usize, paper: bool) -> Swarm {
     let files = ((2 * west) as f64).sqrt().ceil() as usize;
     let gap = 2.0;
     let travel = depth(west, files) + gap;
-    let a = block(west, files);
-    let b = block(east, files);
     // Block A's front rank at x = −gap/2 facing east, block B's at +gap/2 facing west; each
     // goes `travel` forwards, to where the other block stood.
-    let starts_a = a.iter().map(|p| [p[0] - gap / 2.0, p[1], 0.0]);
-    let starts_b = b.iter().map(|p| [gap / 2.0 - p[0], p[1], 0.0]);
-    let goals_a = a.iter().map(|p| [p[0] - gap / 2.0 + travel, p[1], 0.0]);
-    let goals_b = b.iter().map(|p| [gap / 2.0 - p[0] - travel, p[1], 0.0]);
+    let a = block(west, files).into_iter().map(|p| [p[0] - gap / 2.0, p[1]]).collect();
+    let b = block(east, files).into_iter().map(|p| [gap / 2.0 - p[0], p[1]]).collect();
+    let (starts, goals) = marching([(a, (0, 1.0)), (b, (0, -1.0))], travel);
     Swarm {
         name: "facing-lines",
         paper,
@@ -322,8 +333,8 @@ fn facing_lines(robots: usize, paper: bool) -> Swarm {
         // Four times the straight run and 20 s: the crowd leaves bring 250 robots home in about
         // 36 s.
         duration: (4.0 * travel + 20.0).ceil(),
-        starts: starts_a.chain(starts_b).collect(),
-        goals: goals_a.chain(goals_b).collect(),
+        starts,
+        goals,
     }
 }
 
