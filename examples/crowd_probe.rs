@@ -47,6 +47,38 @@ struct Probe {
     /// negative on `j`): `κ`, where `τ` is the collision taper.
     gyro: f64,
     gyro_closing: bool,
+    gyro_reach: Option<f64>,
+    /// An anticipatory 1-D GDS added to the collision leaf on the same `z`:
+    /// `G = c τ_R(ρ) min(0, ż)²/z²` (the inverse time to contact, squared), `B = η_a G`, `Φ = 0`.
+    ttc: Option<Ttc>,
+    /// How far pairs are looked at: the largest of the cutoff and the anticipatory reach.
+    reach: f64,
+}
+
+#[derive(Clone, Copy)]
+struct Ttc {
+    c: f64,
+    reach: f64,
+    eta: f64,
+}
+
+impl Ttc {
+    /// The anticipatory terms at `(z, ż)` for a pair at `ρ`, in the collision map `z = ρ/s − 1`.
+    fn terms(&self, z: f64, zd: f64, safety: f64) -> swarm_rmp::leaves::ScalarTerms {
+        let taper = Taper::new(self.reach, self.reach / 2.0, safety);
+        let (tau, dtau) = taper.factor(z);
+        let z = z.max(swarm_rmp::leaves::COLLISION_Z_MIN);
+        let m = zd.min(0.0);
+        let g = self.c * tau * m * m / (z * z);
+        swarm_rmp::leaves::ScalarTerms {
+            g,
+            dg_dz: self.c * m * m * (dtau / (z * z) - 2.0 * tau / (z * z * z)),
+            dg_dzd: 2.0 * self.c * tau * m / (z * z),
+            dphi: 0.0,
+            b: self.eta * g,
+            phi: 0.0,
+        }
+    }
 }
 
 #[derive(Clone, Copy)]
@@ -116,17 +148,31 @@ impl Probe {
         for &j in lists.of(i) {
             let j = j as usize;
             let g = PairGeometry::new(xi - x[j], vi - v[j], self.safety, 1.0);
-            if g.rho >= self.cutoff {
+            if g.rho >= self.reach {
                 continue;
             }
             let (zd_own, curvature) = (g.own_rate(&vi), g.own_curvature(&vi));
-            let terms = self.collision.terms_in(g.z, zd_own);
+            let mut terms = if g.rho < self.cutoff {
+                self.collision.terms_in(g.z, zd_own)
+            } else {
+                swarm_rmp::leaves::ScalarTerms { g: 0.0, dg_dz: 0.0, dg_dzd: 0.0, dphi: 0.0, b: 0.0, phi: 0.0 }
+            };
+            if let Some(ttc) = self.ttc {
+                let a = ttc.terms(g.z, zd_own, self.safety);
+                terms.g += a.g;
+                terms.dg_dz += a.dg_dz;
+                terms.dg_dzd += a.dg_dzd;
+                terms.b += a.b;
+            }
             let (fs, ms) = terms.force_and_metric(zd_own, g.zd);
             let s = g.scale;
             f += g.n * ((fs - ms * curvature) / s);
             m += g.n * g.n.transpose() * (ms / (s * s));
             if self.gyro != 0.0 {
-                let tau = self.collision.taper.map_or(1.0, |t| t.factor(g.z).0);
+                let tau = match self.gyro_reach {
+                    Some(r) => Taper::new(r, r / 2.0, self.safety).factor(g.z).0,
+                    None => self.collision.taper.map_or(1.0, |t| t.factor(g.z).0),
+                };
                 // Clockwise: a pair closing head-on is turned so that each passes on its right.
                 // With `--gyro-closing`, weighted by the cosine of approach, max(0, −nᵀṙ)/|ṙ|.
                 let speed = g.rd.norm();
@@ -201,22 +247,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rhr,
         gyro: num("--gyro", 0.0),
         gyro_closing: args.iter().any(|a| a == "--gyro-closing"),
+        gyro_reach: value("--gyro-reach").map(|s| s.parse().expect("metres")),
         track: value("--orca").map(|s| Track {
             radius: s.parse().expect("a radius"),
             k: num("--k", 5.0),
             c: num("--c", 1.0),
             horizon: num("--horizon", 2.0),
         }),
+        ttc: value("--ttc").map(|s| Ttc {
+            c: s.parse().expect("a weight"),
+            reach: num("--ttc-reach", 1.5),
+            eta: num("--ttc-eta", 1.0),
+        }),
+        reach: cutoff.max(value("--ttc").map_or(0.0, |_| num("--ttc-reach", 1.5))).max(num("--gyro-reach", 0.0)),
     };
     let dt = num("--dt", 0.01);
     let steps = (duration / dt).round() as usize;
     let mut x: Vec<V> = scenario.positions.as_slice().chunks_exact(2).map(|c| V::new(c[0], c[1])).collect();
     let mut v = vec![V::zeros(); n];
-    let range = cutoff.max(rhr.map_or(0.0, |r| r.sense)).max(if probe.track.is_some() { 1.5 } else { 0.0 });
+    let range = probe.reach.max(rhr.map_or(0.0, |r| r.sense)).max(if probe.track.is_some() { 1.5 } else { 0.0 });
     let mut search = NeighbourSearch::new(range + 0.1);
     let mut lists = NeighbourLists::default();
     let (mut closest, mut injected, mut absorbed) = (f64::INFINITY, 0.0, 0.0);
     let mut all_home = None;
+    let mut half_home = None;
     let home = |x: &[V]| x.iter().zip(&probe.goals).filter(|(p, g)| (*p - *g).norm() <= GOAL_REACHED).count();
     for step in 0..steps {
         search.search(&x, &mut lists);
@@ -251,6 +305,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             return Err(format!("diverged at step {step}").into());
         }
         let t = (step + 1) as f64 * dt;
+        if half_home.is_none() && 2 * home(&x) >= n {
+            half_home = Some(t);
+        }
         if all_home.is_none() && home(&x) == n {
             all_home = Some(t);
         }
@@ -262,8 +319,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut sorted = dist.clone();
     sorted.sort_by(f64::total_cmp);
     println!(
-        "{name} {n}: home {}/{n} at {duration} s, all home {}, closest {closest:.4} m, median distance {:.3} m, injected {injected:.4} J, absorbed {absorbed:.4} J",
+        "{name} {n}: home {}/{n} at {duration} s, half home {}, all home {}, closest {closest:.4} m, median distance {:.3} m, injected {injected:.4} J, absorbed {absorbed:.4} J",
         home(&x),
+        half_home.map_or("never".to_string(), |t| format!("{t:.2} s")),
         all_home.map_or("never".to_string(), |t| format!("{t:.2} s")),
         sorted[n / 2]
     );

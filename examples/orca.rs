@@ -41,6 +41,9 @@ struct Outcome {
     track: Vec<Sample>,
     home: usize,
     time_all_home: Option<f64>,
+    /// The first times at which half and nine tenths of the robots were home.
+    time_half_home: Option<f64>,
+    time_most_home: Option<f64>,
     closest: f64,
     path_ratio: f64,
     jerk: f64,
@@ -53,12 +56,22 @@ struct Tally {
     last: Vec<[f64; 2]>,
     path: Vec<f64>,
     time_all_home: Option<f64>,
+    time_half_home: Option<f64>,
+    time_most_home: Option<f64>,
 }
 
 impl Tally {
     fn new(starts: Vec<[f64; 2]>, goals: Vec<[f64; 2]>) -> Self {
         let n = starts.len();
-        Self { last: starts.clone(), starts, goals, path: vec![0.0; n], time_all_home: None }
+        Self {
+            last: starts.clone(),
+            starts,
+            goals,
+            path: vec![0.0; n],
+            time_all_home: None,
+            time_half_home: None,
+            time_most_home: None,
+        }
     }
 
     fn observe(&mut self, t: f64, x: &[[f64; 2]]) {
@@ -66,8 +79,13 @@ impl Tally {
             self.path[k] += distance(*p, self.last[k]);
             self.last[k] = *p;
         }
-        if self.time_all_home.is_none() && self.home() == x.len() {
-            self.time_all_home = Some(t);
+        let home = self.home();
+        for (time, share) in
+            [(&mut self.time_half_home, 0.5), (&mut self.time_most_home, 0.9), (&mut self.time_all_home, 1.0)]
+        {
+            if time.is_none() && home as f64 >= share * x.len() as f64 {
+                *time = Some(t);
+            }
         }
     }
 
@@ -136,6 +154,8 @@ fn run_orca(orca: &Orca, starts: &[[f64; 2]], goals: &[[f64; 2]], dt: f64, steps
         track,
         home: tally.home(),
         time_all_home: tally.time_all_home,
+        time_half_home: tally.time_half_home,
+        time_most_home: tally.time_most_home,
         closest,
         path_ratio: tally.path_ratio(),
         jerk,
@@ -156,6 +176,8 @@ fn run_rmp(scenario: &Scenario, duration: f64, goals: &[[f64; 2]]) -> swarm_rmp:
         track: track.map(|(_, s)| s.clone()).collect(),
         home: tally.home(),
         time_all_home: tally.time_all_home,
+        time_half_home: tally.time_half_home,
+        time_most_home: tally.time_most_home,
         closest: run.metrics.min_pair_distance.unwrap_or(f64::INFINITY),
         path_ratio: tally.path_ratio(),
         jerk: run.metrics.jerk_integral,
@@ -231,8 +253,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         orca.range,
         orca.horizon
     );
-    println!("| controller | robots home | all home at | closest approach | path / straight line | ∫Σ|jerk|² dt |");
-    println!("| --- | --- | --- | --- | --- | --- |");
+    println!("| controller | robots home | half home at | 90 % home at | all home at | closest approach | path / straight line | ∫Σ|jerk|² dt |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     let rows = [
         ("RMP, the paper's leaves", "paper-leaves", &jam),
         ("RMP, the crowd leaves without κ", "crowd-leaves-without-gyroscopic", &without),
@@ -251,11 +273,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     for (label, _, o) in rows {
-        let at = o.time_all_home.map_or_else(|| "never".into(), |t| format!("{t:.2} s"));
+        let at = |time: Option<f64>| time.map_or_else(|| "never".into(), |t| format!("{t:.2} s"));
         println!(
-            "| {label} | {} / {} | {at} | {:.4} m | {:.3} | {:.3e} |",
+            "| {label} | {} / {} | {} | {} | {} | {:.4} m | {:.3} | {:.3e} |",
             o.home,
             scenario.robots(),
+            at(o.time_half_home),
+            at(o.time_most_home),
+            at(o.time_all_home),
             o.closest,
             o.path_ratio,
             o.jerk
