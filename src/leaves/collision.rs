@@ -100,9 +100,10 @@ impl Collision {
 
     /// `(w, w')` with the documented floor on `z`, tapered when the leaf has a cutoff.
     fn w<T: Real>(&self, z: T) -> (T, T) {
-        let floored = z.max(T::of(COLLISION_Z_MIN));
-        let w = T::one() / (floored * floored * floored * floored);
-        let dw = T::of(-4.0) * w / floored;
+        let inverse = T::one() / z.max(T::of(COLLISION_Z_MIN));
+        let square = inverse * inverse;
+        let w = square * square;
+        let dw = T::of(-4.0) * w * inverse;
         match self.taper {
             None => (w, dw),
             Some(taper) => {

@@ -34,6 +34,10 @@ where
     pub zd: T,
     /// `J̇ẋ = (|ṙ|² − (nᵀṙ)²)/(ρ s)`.
     pub curvature: T,
+    /// `1/(ρ s)`, with `ρ` at least `RHO_MIN`: the division every curvature shares.
+    pub inv_rho_scale: T,
+    /// `1/s`.
+    pub inv_scale: T,
 }
 
 impl<T: Real, D: Dim> PairGeometry<T, D>
@@ -44,16 +48,29 @@ where
     pub fn new(r: OVector<T, D>, rd: OVector<T, D>, scale: T, offset: T) -> Self {
         let rho = r.norm();
         let rho_min = T::of(RHO_MIN);
+        let inv_rho = T::one() / rho.max(rho_min);
         let n = if rho < rho_min {
             let mut e = OVector::<T, D>::zeros_generic(r.shape_generic().0, Const::<1>);
             e[0] = T::one();
             e
         } else {
-            r / rho
+            r * inv_rho
         };
         let nrd = n.dot(&rd);
-        let curvature = (rd.norm_squared() - nrd * nrd).max(T::zero()) / (rho.max(rho_min) * scale);
-        Self { rho, n, scale, z: rho / scale - offset, zd: nrd / scale, curvature, rd }
+        let inv_scale = T::one() / scale;
+        let inv_rho_scale = inv_rho * inv_scale;
+        let curvature = (rd.norm_squared() - nrd * nrd).max(T::zero()) * inv_rho_scale;
+        Self {
+            rho,
+            n,
+            scale,
+            z: rho * inv_scale - offset,
+            zd: nrd * inv_scale,
+            curvature,
+            rd,
+            inv_rho_scale,
+            inv_scale,
+        }
     }
 
     /// The same pair seen from robot `j`: `r → −r`, `ṙ → −ṙ` (so `n → −n`, also for
@@ -64,14 +81,14 @@ where
 
     /// Robot `i`'s copy in the RMP-forest (SPEC §5): `ż^i = nᵀv_i/s` (neighbour held still).
     pub fn own_rate(&self, vi: &OVector<T, D>) -> T {
-        self.n.dot(vi) / self.scale
+        self.n.dot(vi) * self.inv_scale
     }
 
     /// Robot `i`'s copy in the forest (SPEC §5): `J̇^i v_i = (ṙᵀv_i − (nᵀṙ)(nᵀv_i))/(ρ s)`,
     /// with the true motion of the neighbour.
     pub fn own_curvature(&self, vi: &OVector<T, D>) -> T {
         let nvi = self.n.dot(vi);
-        (self.rd.dot(vi) - self.n.dot(&self.rd) * nvi) / (self.rho.max(T::of(RHO_MIN)) * self.scale)
+        (self.rd.dot(vi) - self.n.dot(&self.rd) * nvi) * self.inv_rho_scale
     }
 }
 

@@ -25,13 +25,14 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let energy = self.recording();
         let forest = self.run.framework == Framework::Decentralized;
         let (x, v) = (seen(&self.layout, &self.x, &self.sensed), &self.v);
-        let layout = &self.layout;
-        let (n, p_count) = (layout.robots, layout.pairs.len());
+        let (n, p_count) = (self.layout.robots, self.layout.pairs.len());
+        let tables = &self.pair_tables;
         let copies = self.slots.par_chunks_mut(p_count.max(1)).zip(self.pair_energy.par_chunks_mut(chunks(p_count)));
         copies.enumerate().for_each(|(b, (slots, energies))| {
+            let table = super::pair_table::of(tables, b);
             evaluate_chunks(slots, energies, energy, |p| {
-                let leaf = &layout.pairs_of(b)[p];
-                let (i, j) = (b * n + leaf.i as usize, b * n + leaf.j as usize);
+                let ([i, j], leaf) = table.get(p);
+                let (i, j) = (b * n + i, b * n + j);
                 pair_slot(leaf, [x[i], x[j]], [v[i], v[j]], forest, energy)
             })
         });
@@ -163,17 +164,18 @@ fn one_dimensional<T: Real, const D: usize>(
 /// One robot's copy of a 1-D pair leaf in the RMP-forest (SPEC §5), seen from its side of the
 /// pair (`view`, with the pair's true rate `zd_true`): its force `n (f − M J̇^i v_i)/s`, its
 /// metric weight `M/s²` along `n`, its kinetic share `½ G ż^i²`, and `Φ`.
+#[inline(always)]
 pub(crate) fn forest_copy<T: Real, const D: usize, F: Fn(T, T) -> ScalarTerms<T> + ?Sized>(
     terms: &F,
     view: &PairGeometry<T, nalgebra::Const<D>>,
     zd_true: T,
     vi: &V<T, D>,
 ) -> (V<T, D>, T, T, T) {
-    let s = view.scale;
+    let inv = view.inv_scale;
     let zd_own = view.own_rate(vi);
     let t = terms(view.z, zd_own);
     let (f, m) = t.force_and_metric(zd_own, zd_true);
-    (view.n * ((f - m * view.own_curvature(vi)) / s), m / (s * s), T::of(0.5) * t.g * zd_own * zd_own, t.phi)
+    (view.n * ((f - m * view.own_curvature(vi)) * inv), m * (inv * inv), T::of(0.5) * t.g * zd_own * zd_own, t.phi)
 }
 
 /// A 1-D GDS on a distance map pulled back with the pair's true rate (SPEC §3.1, §4): the
@@ -184,6 +186,6 @@ pub(crate) fn along_n<T: Real, const D: usize>(
     g: &PairGeometry<T, nalgebra::Const<D>>,
 ) -> (T, T, T) {
     let (f, m) = t.force_and_metric(g.zd, g.zd);
-    let s = g.scale;
-    ((f - m * g.curvature) / s, m / (s * s), T::of(0.5) * t.g * g.zd * g.zd + t.phi)
+    let inv = g.inv_scale;
+    ((f - m * g.curvature) * inv, m * (inv * inv), T::of(0.5) * t.g * g.zd * g.zd + t.phi)
 }

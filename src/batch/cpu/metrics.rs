@@ -25,13 +25,14 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let (pair_flags, unary_flags) = flags.split_at_mut(p_count);
             // Per pair: its distance, its relative edge error and whether it is inside its
             // safety distance now.
-            let (low, high, mut hit) = layout
-                .pairs_of(b)
-                .par_iter()
-                .zip(pair_flags.par_iter_mut())
+            let table = super::pair_table::of(&self.pair_tables, b);
+            let (low, high, mut hit) = pair_flags
+                .par_iter_mut()
+                .enumerate()
                 .with_min_len(CHUNK)
-                .map(|(leaf, collided)| {
-                    let rho = (x[leaf.i as usize] - x[leaf.j as usize]).norm();
+                .map(|(p, collided)| {
+                    let ([i, j], leaf) = table.get(p);
+                    let rho = (x[i] - x[j]).norm();
                     let (edge, inside) = match &leaf.kind {
                         PairKind::Collision(_) => {
                             let inside = rho < T::of(leaf.scale);

@@ -14,6 +14,7 @@ mod headings;
 mod integrate;
 mod metrics;
 mod neighbours;
+mod pair_table;
 mod precondition;
 mod reduce;
 mod resolve;
@@ -137,6 +138,9 @@ pub struct CpuBatch<T: Real, const D: usize> {
     v: Vec<SVector<T, D>>,
     a: Vec<SVector<T, D>>,
     slots: Vec<Slot<T, D>>,
+    /// The pair leaves in compact form: one table for every copy, or one per copy where copies
+    /// have leaves of their own.
+    pair_tables: Vec<pair_table::PairTable>,
     /// The leaf energies (kinetic plus potential) at the last step's start, the monitor on:
     /// summed per chunk of each copy's pair slots `[B][chunks]`, and per robot over its unary
     /// leaves `[B][N]`.
@@ -245,6 +249,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             v: vectors(&layout.velocities),
             a: vec![SVector::zeros(); b * n],
             slots: vec![Slot::default(); b * layout.pairs.len()],
+            pair_tables: match layout.copy_leaves.is_empty() {
+                true => vec![pair_table::PairTable::new(&layout.pairs)],
+                false => (0..b).map(|c| pair_table::PairTable::new(layout.pairs_of(c))).collect(),
+            },
             pair_energy: vec![T::zero(); b * evaluate::chunks(layout.pairs.len())],
             robot_energy: vec![T::zero(); b * n],
             rmps: vec![RobotRmp { f: SVector::zeros(), m: SMatrix::zeros() }; b * n],
@@ -432,7 +440,13 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
             std::mem::size_of_val(v)
         }
         let l = &self.layout;
-        let tables = bytes(&l.pairs) + bytes(&l.unaries) + bytes(&l.offsets) + bytes(&l.entries) + bytes(&self.knots);
+        let pair_tables: usize = self.pair_tables.iter().map(|t| t.bytes()).sum();
+        let tables = bytes(&l.pairs)
+            + pair_tables
+            + bytes(&l.unaries)
+            + bytes(&l.offsets)
+            + bytes(&l.entries)
+            + bytes(&self.knots);
         let states = bytes(&self.x) + bytes(&self.v) + bytes(&self.a) + bytes(&self.start) + bytes(&self.sums);
         let stages = bytes(&self.slots)
             + bytes(&self.pair_energy)

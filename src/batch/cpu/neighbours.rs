@@ -18,7 +18,6 @@ use rayon::prelude::*;
 use super::evaluate::{along_n, forest_copy};
 use super::{CpuBatch, RobotRmp, CHUNK};
 use crate::batch::layout::{neighbour_pair, Pair, PairKind};
-use crate::leaves::ScalarTerms;
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
 use crate::real::Real;
 use crate::taskmap::PairGeometry;
@@ -128,12 +127,11 @@ fn contribution<T: Real, const D: usize>(
 ) -> (V<T, D>, Contact<T, D>, T) {
     let PairKind::Collision(leaf) = &pair.kind else { unreachable!("the neighbour pair is a collision leaf") };
     let terms = |z, zd| leaf.terms_in(z, zd);
-    let terms: &dyn Fn(T, T) -> ScalarTerms<T> = &terms;
     let (a, b) = (i.min(j), i.max(j));
     let g = PairGeometry::new(x[a] - x[b], v[a] - v[b], T::of(pair.scale), T::of(pair.offset));
     let view = if i == a { g.clone() } else { g.mirrored() };
     let (mut f, contact, energy) = if forest {
-        let (f, mu, kinetic, phi) = forest_copy(terms, &view, g.zd, &v[i]);
+        let (f, mu, kinetic, phi) = forest_copy(&terms, &view, g.zd, &v[i]);
         let potential = if i == a { phi } else { T::zero() };
         (f, Contact { mu, n: view.n }, kinetic + potential)
     } else {
