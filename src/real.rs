@@ -19,6 +19,47 @@ pub trait Real: nalgebra::RealField + Copy + Default + Send + Sync {
     const PRECISION: Precision;
 }
 
+/// What the pair leaves' formulas are written in: a [`Real`], or a SIMD vector of them that
+/// computes lane by lane ([`Wide`]). Every formula written over it uses only the operations
+/// IEEE 754 rounds exactly (`+ − × ÷ √`, comparisons, `min`, `max`, lane selects) in a fixed
+/// order, with no fused multiply-add, so each lane holds the very bits the scalar formula gives.
+pub trait Lanes: nalgebra::SimdRealField<Element: Real> + Copy + Send + Sync {
+    /// `x` in every lane (rounded for `f32`).
+    #[inline(always)]
+    fn lanes(x: f64) -> Self {
+        Self::splat(<Self::Element as Real>::of(x))
+    }
+    /// `max(self, floor)` lane by lane (a scalar's own `max`, which compiles to no branch).
+    fn at_least(self, floor: Self) -> Self;
+    /// `min(self, ceiling)` lane by lane.
+    fn at_most(self, ceiling: Self) -> Self;
+}
+
+impl<T: Real> Lanes for T {
+    #[inline(always)]
+    fn at_least(self, floor: Self) -> Self {
+        self.max(floor)
+    }
+    #[inline(always)]
+    fn at_most(self, ceiling: Self) -> Self {
+        self.min(ceiling)
+    }
+}
+
+/// Four `f64` lanes: the CPU pipeline's vector path.
+pub type Wide = simba::simd::WideF64x4;
+
+impl Lanes for Wide {
+    #[inline(always)]
+    fn at_least(self, floor: Self) -> Self {
+        nalgebra::SimdPartialOrd::simd_max(self, floor)
+    }
+    #[inline(always)]
+    fn at_most(self, ceiling: Self) -> Self {
+        nalgebra::SimdPartialOrd::simd_min(self, ceiling)
+    }
+}
+
 /// Which scalar the batched pipeline computes in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Precision {

@@ -556,3 +556,69 @@ fn the_gpu_in_f32_is_within_its_error_bound_or_says_it_cannot_be() {
         }
     }
 }
+
+/// `n` robots in `R^d` with one tapered collision leaf with a gyroscopic force listed on every
+/// pair (the runs of one leaf that the CPU's vector path takes), distance RMPa of one length
+/// along a chain (runs too), the chain's closing pair with a length of its own and distance
+/// RMPb on every fifth robot (pairs the scalar path takes), goals and dampers.
+fn listed_team(rng: &mut Rng, d: usize, n: usize) -> (Team, DVector<f64>, DVector<f64>) {
+    use swarm_rmp::leaves::{Collision, DistanceA, DistanceB, Energy, Taper};
+    use swarm_rmp::Subtask;
+    let (swarm, q, qd) = common::swarm_team(rng, d, n, 2.0, false);
+    let mut team = Team::new(d, n).unwrap();
+    let leaf =
+        Collision { taper: Some(Taper::new(1.0, 0.25, 0.18)), gyroscopic: 0.7, ..Collision::new(1e-5, 1e-8, 0.5) };
+    for i in 0..n {
+        for j in i + 1..n {
+            team.push(Subtask::Collision { pair: [i, j], safety_distance: 0.18, leaf }).unwrap();
+        }
+    }
+    let chain = DistanceA { c: 1.0, alpha: 1.0, eta: 2.0 };
+    for i in 0..n - 1 {
+        team.push(Subtask::DistanceA { pair: [i, i + 1], length: 0.6, leaf: chain }).unwrap();
+    }
+    team.push(Subtask::DistanceA { pair: [n - 1, 0], length: 1.3, leaf: chain }).unwrap();
+    for i in (0..n - 5).step_by(5) {
+        let leaf = DistanceB { dim: d, c: 0.5, alpha: 1.0, eta: 1.0, length: 0.8, energy: Energy::Linear };
+        team.push(Subtask::DistanceB { pair: [i, i + 5], leaf }).unwrap();
+    }
+    for subtask in swarm.subtasks() {
+        if !matches!(subtask, Subtask::Collision { .. }) {
+            team.push(subtask.clone()).unwrap();
+        }
+    }
+    (team, q, qd)
+}
+
+/// The CPU's vector path (`SWARM_RMP_SIMD` on: four pairs of one 1-D leaf at a time, in
+/// `f64x4` lanes) gives the very bits of its scalar path: states, metrics and the Lyapunov
+/// monitor after 40 RK4 steps of both frameworks, in 2-D and 3-D, on two copies of a team
+/// whose pairs take both paths (and chunks that end inside a run of four).
+#[test]
+fn the_cpu_vector_path_gives_the_scalar_paths_bits() {
+    let mut rng = Rng::new(43);
+    for d in [2, 3] {
+        let (team, q, qd) = listed_team(&mut rng, d, 29);
+        let states = vec![(q.clone(), qd.clone()), (&q + rng.vector(q.len(), -0.02, 0.02), qd * 0.5)];
+        let layout = BatchLayout::new(&team, &states).unwrap();
+        assert!(layout.pairs.len() > 400, "runs of one leaf across several chunks");
+        for framework in [Framework::Decentralized, Framework::Centralized] {
+            let run = RunParams {
+                integrator: swarm_rmp::sim::Integrator::Rk4,
+                dt: 0.01,
+                monitor: true,
+                ..RunParams::at(&layout, framework, 0.0)
+            };
+            let outcome = |vector: bool| {
+                let mut cpu = batch::cpu::open_with_vector_path::<f64>(layout.clone(), vector).unwrap();
+                cpu.configure(&run).unwrap();
+                cpu.step(40).unwrap();
+                let (x, v) = cpu.states().unwrap();
+                (x.iter().chain(&v).map(|c| c.to_bits()).collect::<Vec<_>>(), cpu.tallies().unwrap())
+            };
+            let ((on, on_tallies), (off, off_tallies)) = (outcome(true), outcome(false));
+            assert_eq!(on, off, "d = {d}, {framework}: states");
+            assert_eq!(format!("{on_tallies:?}"), format!("{off_tallies:?}"), "d = {d}, {framework}: tallies");
+        }
+    }
+}

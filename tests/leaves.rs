@@ -159,11 +159,13 @@ fn beyond_the_cutoff_the_collision_leaf_is_exactly_zero() {
     // Just inside, the leaf still acts (the taper is not a step).
     let (_, m) = leaf.terms(end - 0.05, -1.0).force_and_metric(-1.0, -1.0);
     assert!(m > 0.0);
-    // And without a cutoff the paper's leaf is untouched: bit-identical to w = z⁻⁴.
+    // And without a cutoff the paper's leaf is untouched: w = z⁻⁴ (computed as (1/z)²
+    // squared, so it agrees with 1/z⁴ to the rounding of a few operations, 1e-15 relative).
     let paper = Collision::new(1e-5, 1e-8, 0.5);
     let z: f64 = 0.7;
     let w = 1.0 / (z * z * z * z);
-    assert_eq!(paper.terms(z, 0.0).phi, 0.5 * 1e-5 * w * w);
+    let phi = paper.terms(z, 0.0).phi;
+    assert!((phi / (0.5 * 1e-5 * w * w) - 1.0).abs() < 1e-15, "Φ = {phi}");
 }
 
 #[test]

@@ -5,7 +5,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
 
 use super::{ScalarGds, ScalarTerms};
-use crate::real::Real;
+use crate::real::{Lanes, Real};
 
 /// `z` is floored here before `w = z⁻⁴` is taken: at or inside the safety distance the leaf
 /// acts as if the pair were just outside it (`ρ = 1.01 s`), so it stays finite. Reports count
@@ -53,12 +53,12 @@ impl Taper {
     }
 
     /// `(τ, dτ/dz)` at `z`.
-    pub fn factor<T: Real>(&self, z: T) -> (T, T) {
-        let width = T::of(self.width);
-        let t = ((z - (T::of(self.end) - width)) / width).max(T::zero()).min(T::one());
-        let smooth = t * t * t * (t * (T::of(6.0) * t - T::of(15.0)) + T::of(10.0));
+    pub fn factor<T: Lanes>(&self, z: T) -> (T, T) {
+        let width = T::lanes(self.width);
+        let t = ((z - (T::lanes(self.end) - width)) / width).at_least(T::zero()).at_most(T::one());
+        let smooth = t * t * t * (t * (T::lanes(6.0) * t - T::lanes(15.0)) + T::lanes(10.0));
         let one_minus = T::one() - t;
-        (T::one() - smooth, T::of(-30.0) * t * t * one_minus * one_minus / width)
+        (T::one() - smooth, T::lanes(-30.0) * t * t * one_minus * one_minus / width)
     }
 }
 
@@ -72,16 +72,16 @@ impl Collision {
     /// robot takes its negative; §3.2.3): `κ τ(z) A ṙ`, `A ṙ = (ṙ_y, −ṙ_x, 0)` the clockwise
     /// quarter turn in the `(x, y)` plane. `A` is skew-symmetric, so `ṙᵀ A ṙ = 0`: it does no
     /// work on the pair. Exactly zero where `κ = 0`, without a cutoff, and beyond it.
-    pub fn gyroscopic_force<T: Real, D: Dim>(&self, z: T, rd: &OVector<T, D>) -> OVector<T, D>
+    pub fn gyroscopic_force<T: Lanes, D: Dim>(&self, z: T, rd: &OVector<T, D>) -> OVector<T, D>
     where
         DefaultAllocator: Allocator<D>,
     {
         let k = self.gyroscopic_weight(z);
+        // Exact zeros where the weight is zero (beyond the cutoff), lane by lane.
+        let off = k.simd_eq(T::zero());
         let mut f = rd.map(|_| T::zero());
-        if k != T::zero() {
-            f[0] = k * rd[1];
-            f[1] = -(k * rd[0]);
-        }
+        f[0] = T::zero().select(off, k * rd[1]);
+        f[1] = T::zero().select(off, -(k * rd[0]));
         f
     }
 
@@ -91,19 +91,19 @@ impl Collision {
     }
 
     /// `κ τ(z)`, the gyroscopic force's weight at `z` (§3.2.3): zero without a cutoff.
-    pub fn gyroscopic_weight<T: Real>(&self, z: T) -> T {
+    pub fn gyroscopic_weight<T: Lanes>(&self, z: T) -> T {
         match self.taper {
-            Some(taper) if self.has_gyroscopic() => T::of(self.gyroscopic) * taper.factor(z).0,
+            Some(taper) if self.has_gyroscopic() => T::lanes(self.gyroscopic) * taper.factor(z).0,
             _ => T::zero(),
         }
     }
 
     /// `(w, w')` with the documented floor on `z`, tapered when the leaf has a cutoff.
-    fn w<T: Real>(&self, z: T) -> (T, T) {
-        let inverse = T::one() / z.max(T::of(COLLISION_Z_MIN));
+    fn w<T: Lanes>(&self, z: T) -> (T, T) {
+        let inverse = T::one() / z.at_least(T::lanes(COLLISION_Z_MIN));
         let square = inverse * inverse;
         let w = square * square;
-        let dw = T::of(-4.0) * w * inverse;
+        let dw = T::lanes(-4.0) * w * inverse;
         match self.taper {
             None => (w, dw),
             Some(taper) => {
@@ -114,17 +114,17 @@ impl Collision {
     }
 
     /// The GDS parts at `(z, ż)` in any scalar (SPEC §3.2, §3.2.1).
-    pub fn terms_in<T: Real>(&self, z: T, zd: T) -> ScalarTerms<T> {
+    pub fn terms_in<T: Lanes>(&self, z: T, zd: T) -> ScalarTerms<T> {
         let (w, dw) = self.w(z);
-        let closing = T::of(self.closing) * zd.min(T::zero());
-        let u = T::of(self.epsilon) + closing * zd;
+        let closing = T::lanes(self.closing) * zd.at_most(T::zero());
+        let u = T::lanes(self.epsilon) + closing * zd;
         let g = w * u;
-        let (alpha, eta) = (T::of(self.alpha), T::of(self.eta));
-        let half = T::of(0.5);
+        let (alpha, eta) = (T::lanes(self.alpha), T::lanes(self.eta));
+        let half = T::lanes(0.5);
         ScalarTerms {
             g,
             dg_dz: dw * u,
-            dg_dzd: w * T::of(2.0) * closing,
+            dg_dzd: w * T::lanes(2.0) * closing,
             dphi: alpha * w * dw,
             b: eta * g,
             phi: half * alpha * w * w,

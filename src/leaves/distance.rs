@@ -5,7 +5,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector};
 
 use super::{Leaf, ScalarGds, ScalarTerms};
-use crate::real::Real;
+use crate::real::{Lanes, Real};
 use crate::rmp::Rmp;
 use crate::taskmap::PairGeometry;
 
@@ -22,14 +22,14 @@ pub struct DistanceA {
 
 impl DistanceA {
     /// The GDS parts at `z` in any scalar (SPEC §3.3; nothing depends on `ż`).
-    pub fn terms_in<T: Real>(&self, z: T) -> ScalarTerms<T> {
+    pub fn terms_in<T: Lanes>(&self, z: T) -> ScalarTerms<T> {
         ScalarTerms {
-            g: T::of(self.c),
+            g: T::lanes(self.c),
             dg_dz: T::zero(),
             dg_dzd: T::zero(),
-            dphi: T::of(self.alpha) * z,
-            b: T::of(self.eta),
-            phi: T::of(0.5 * self.alpha) * z * z,
+            dphi: T::lanes(self.alpha) * z,
+            b: T::lanes(self.eta),
+            phi: T::lanes(0.5 * self.alpha) * z * z,
         }
     }
 }

@@ -20,7 +20,7 @@ pub use gyroscopic::GyroscopicPair;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::real::Real;
+use crate::real::Lanes;
 use crate::rmp::Rmp;
 
 /// A leaf RMP: a GDS on a task space of dimension [`Leaf::dim`] with its closed-form RMP.
@@ -41,7 +41,7 @@ pub trait Leaf: Send + Sync + std::fmt::Debug {
 
 /// The parts of a one-dimensional GDS at one point, evaluated at a metric rate `ż_m`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ScalarTerms<T: Real = f64> {
+pub struct ScalarTerms<T: Lanes = f64> {
     /// `G(z, ż_m)`.
     pub g: T,
     /// `∂G/∂z (z, ż_m)`.
@@ -56,12 +56,12 @@ pub struct ScalarTerms<T: Real = f64> {
     pub phi: T,
 }
 
-impl<T: Real> ScalarTerms<T> {
+impl<T: Lanes> ScalarTerms<T> {
     /// `(f, M)` of SPEC §2 (1-D) and §5: `M = G + ½ ż_m ∂_żG`,
     /// `f = −Φ' − B ż_m − ½ ∂_zG ż ż_m`, where the terms were evaluated at `ż_m = zd_own`
     /// and `zd_true` is the pair's true rate. The centralized tree passes the true rate for both.
     pub fn force_and_metric(&self, zd_own: T, zd_true: T) -> (T, T) {
-        let half = T::of(0.5);
+        let half = T::lanes(0.5);
         let m = self.g + half * zd_own * self.dg_dzd;
         let f = -self.dphi - self.b * zd_own - half * self.dg_dz * zd_true * zd_own;
         (f, m)

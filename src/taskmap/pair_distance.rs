@@ -2,10 +2,10 @@
 //! (§3.2) and distance-preservation RMPa (§3.3) leaves, and its static-obstacle variant.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, OVector};
+use nalgebra::{Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, OVector, SimdBool};
 
 use super::TaskMap;
-use crate::real::Real;
+use crate::real::Lanes;
 
 /// Below this distance two points count as coincident: the direction `n` is then the first
 /// coordinate axis and divisions use `RHO_MIN` in place of `ρ`, so nothing is inf or NaN.
@@ -16,7 +16,7 @@ pub const RHO_MIN: f64 = 1e-9;
 /// in any scalar and with vectors of any dimension (`Dyn` for the reference, `Const<d>` for
 /// the batched CPU backend).
 #[derive(Debug, Clone, PartialEq)]
-pub struct PairGeometry<T: Real = f64, D: Dim = Dyn>
+pub struct PairGeometry<T: Lanes = f64, D: Dim = Dyn>
 where
     DefaultAllocator: Allocator<D>,
 {
@@ -40,26 +40,27 @@ where
     pub inv_scale: T,
 }
 
-impl<T: Real, D: Dim> PairGeometry<T, D>
+impl<T: Lanes, D: Dim> PairGeometry<T, D>
 where
     DefaultAllocator: Allocator<D>,
 {
     /// The geometry of a pair with `r = x_i − x_j`, `ṙ = v_i − v_j`, scale `s` and offset `o`.
     pub fn new(r: OVector<T, D>, rd: OVector<T, D>, scale: T, offset: T) -> Self {
         let rho = r.norm();
-        let rho_min = T::of(RHO_MIN);
-        let inv_rho = T::one() / rho.max(rho_min);
-        let n = if rho < rho_min {
-            let mut e = OVector::<T, D>::zeros_generic(r.shape_generic().0, Const::<1>);
-            e[0] = T::one();
-            e
+        let rho_min = T::lanes(RHO_MIN);
+        let inv_rho = T::one() / rho.at_least(rho_min);
+        let coincident = rho.simd_lt(rho_min);
+        let n = if coincident.none() {
+            &r * inv_rho
         } else {
-            r * inv_rho
+            let mut axis = OVector::<T, D>::zeros_generic(r.shape_generic().0, Const::<1>);
+            axis[0] = T::one();
+            (&r * inv_rho).zip_map(&axis, |along, axis| axis.select(coincident, along))
         };
         let nrd = n.dot(&rd);
         let inv_scale = T::one() / scale;
         let inv_rho_scale = inv_rho * inv_scale;
-        let curvature = (rd.norm_squared() - nrd * nrd).max(T::zero()) * inv_rho_scale;
+        let curvature = (rd.norm_squared() - nrd * nrd).at_least(T::zero()) * inv_rho_scale;
         Self {
             rho,
             n,

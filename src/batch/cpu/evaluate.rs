@@ -3,14 +3,14 @@
 //! start, with the monitor on, also the leaf's energy (its share of the Lyapunov function,
 //! SPEC §6). Unary leaves are evaluated in the reduction (`unary.rs`).
 
-use nalgebra::SVector;
+use nalgebra::{SVector, SimdValue};
 
 use rayon::prelude::*;
 
 use super::{CpuBatch, Slot, CHUNK};
 use crate::batch::layout::{BatchLayout, Pair, PairKind};
 use crate::leaves::{Collision, ScalarTerms};
-use crate::real::Real;
+use crate::real::{Lanes, Precision, Real, Wide};
 use crate::taskmap::PairGeometry;
 use crate::team::Framework;
 
@@ -24,16 +24,39 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         self.sense();
         let energy = self.recording();
         let forest = self.run.framework == Framework::Decentralized;
+        let vector = self.vector && T::PRECISION == Precision::F64;
         let (x, v) = (seen(&self.layout, &self.x, &self.sensed), &self.v);
         let (n, p_count) = (self.layout.robots, self.layout.pairs.len());
         let tables = &self.pair_tables;
         let copies = self.slots.par_chunks_mut(p_count.max(1)).zip(self.pair_energy.par_chunks_mut(chunks(p_count)));
         copies.enumerate().for_each(|(b, (slots, energies))| {
             let table = super::pair_table::of(tables, b);
-            evaluate_chunks(slots, energies, energy, |p| {
-                let ([i, j], leaf) = table.get(p);
-                let (i, j) = (b * n + i, b * n + j);
-                pair_slot(leaf, [x[i], x[j]], [v[i], v[j]], forest, energy)
+            let ends = |p: usize| table.get(p).0.map(|r| b * n + r);
+            evaluate_chunks(slots, energies, energy, |start, chunk| {
+                // In the chunk's order: runs of `LANES` pairs with one 1-D leaf on the vector
+                // path, every other pair alone; the energies added one pair at a time.
+                let mut total = T::zero();
+                let mut o = 0;
+                while o < chunk.len() {
+                    let (p, leaf) = (start + o, table.get(start + o).1);
+                    let run = vector && o + LANES <= chunk.len() && table.shares_leaf(p, LANES);
+                    if run && !matches!(leaf.kind, PairKind::DistanceB(_)) {
+                        let group = std::array::from_fn(|k| ends(p + k));
+                        let (four, e) = lane_slots(leaf, group, x, v, forest, energy);
+                        for k in 0..LANES {
+                            chunk[o + k] = four[k];
+                            total += e[k];
+                        }
+                        o += LANES;
+                    } else {
+                        let [i, j] = ends(p);
+                        let (slot, e) = pair_slot(leaf, [x[i], x[j]], [v[i], v[j]], forest, energy);
+                        chunk[o] = slot;
+                        total += e;
+                        o += 1;
+                    }
+                }
+                total
             })
         });
     }
@@ -79,25 +102,49 @@ pub(super) fn chunks(len: usize) -> usize {
     len.div_ceil(CHUNK).max(1)
 }
 
-/// Fills one copy's `slots` with `leaf(k)` in parallel chunks, each chunk's energy sum into
-/// `energies` when `energy`.
+/// Fills one copy's `slots` in parallel chunks with `fill(start, chunk)`, which returns the
+/// chunk's energy, kept in `energies` when `energy`.
 fn evaluate_chunks<T: Real, const D: usize>(
     slots: &mut [Slot<T, D>],
     energies: &mut [T],
     energy: bool,
-    leaf: impl Fn(usize) -> (Slot<T, D>, T) + Sync,
+    fill: impl Fn(usize, &mut [Slot<T, D>]) -> T + Sync,
 ) {
     slots.par_chunks_mut(CHUNK).zip(energies.par_iter_mut()).enumerate().for_each(|(c, (chunk, sum))| {
-        let mut total = T::zero();
-        for (o, slot) in chunk.iter_mut().enumerate() {
-            let (s, e) = leaf(c * CHUNK + o);
-            *slot = s;
-            total += e;
-        }
+        let total = fill(c * CHUNK, chunk);
         if energy {
             *sum = total;
         }
     });
+}
+
+/// The pairs the vector path evaluates at once: [`Wide`]'s lanes.
+pub(super) const LANES: usize = 4;
+
+/// The slots of `LANES` pairs that share one 1-D leaf (robots `ends`, indices into `x` and `v`)
+/// and their energies, evaluated lane by lane in [`Wide`] with the very formulas of
+/// [`pair_slot`] (`T` is `f64`, so the round trip through the lanes is exact): the same bits.
+fn lane_slots<T: Real, const D: usize>(
+    leaf: &Pair,
+    ends: [[usize; 2]; LANES],
+    x: &[V<T, D>],
+    v: &[V<T, D>],
+    forest: bool,
+    energy: bool,
+) -> ([Slot<T, D>; LANES], [T; LANES]) {
+    let gather = |s: &[V<T, D>], end: usize| {
+        V::<Wide, D>::from_fn(|c, _| Wide::from(std::array::from_fn(|k| s[ends[k][end]][c].to_f64())))
+    };
+    let (xs, vs) = ([gather(x, 0), gather(x, 1)], [gather(v, 0), gather(v, 1)]);
+    let (slot, e) = one_dimensional_leaf(leaf, xs, vs, forest, energy).expect("a 1-D pair leaf");
+    let lane = |l: Wide, k: usize| T::of(l.extract(k));
+    let slots = std::array::from_fn(|k| Slot {
+        f: slot.f.map(|f| f.map(|l| lane(l, k))),
+        mu: slot.mu.map(|m| lane(m, k)),
+        lambda: lane(slot.lambda, k),
+        n: slot.n.map(|l| lane(l, k)),
+    });
+    (slots, std::array::from_fn(|k| lane(e, k)))
 }
 
 /// A pair leaf's slot (SPEC §3.1–§3.4), centralized or as the robots' two forest copies (§5).
@@ -120,18 +167,35 @@ pub(crate) fn pair_slot<T: Real, const D: usize>(
             let slot = Slot { f: [-grad - v[0] * eta, grad - v[1] * eta], mu: [T::zero(); 2], lambda: c, n: g.n };
             (slot, if energy { kinetic + rmpb.potential_in(g.rho) } else { T::zero() })
         }
+        _ => one_dimensional_leaf(leaf, x, v, forest, energy).expect("a 1-D pair leaf"),
+    }
+}
+
+/// The slot and energy of a pair leaf that is a 1-D GDS on its distance map (a collision or a
+/// distance RMPa), in any lanes; `None` for a distance RMPb.
+#[inline(always)]
+fn one_dimensional_leaf<L: Lanes, const D: usize>(
+    leaf: &Pair,
+    x: [V<L, D>; 2],
+    v: [V<L, D>; 2],
+    forest: bool,
+    energy: bool,
+) -> Option<(Slot<L, D>, L)> {
+    match &leaf.kind {
         PairKind::Collision(c) => {
             let gyroscopic = c.has_gyroscopic().then_some(c);
-            one_dimensional(leaf, &|z, zd| c.terms_in(z, zd), gyroscopic, x, v, forest, energy)
+            Some(one_dimensional(leaf, &|z, zd| c.terms_in(z, zd), gyroscopic, x, v, forest, energy))
         }
-        PairKind::DistanceA(a) => one_dimensional(leaf, &|z, _| a.terms_in(z), None, x, v, forest, energy),
+        PairKind::DistanceA(a) => Some(one_dimensional(leaf, &|z, _| a.terms_in(z), None, x, v, forest, energy)),
+        PairKind::DistanceB(_) => None,
     }
 }
 
 /// The slot of a pair leaf that is a 1-D GDS on its distance map, with its `terms` at `(z, ż)`
 /// (generic, so that each kind's formulas are inlined), and the `gyroscopic` pair force of a
 /// collision leaf that has one (docs/math.md §3.2.3), in both frameworks.
-fn one_dimensional<T: Real, const D: usize>(
+#[inline(always)]
+fn one_dimensional<T: Lanes, const D: usize>(
     leaf: &Pair,
     terms: &impl Fn(T, T) -> ScalarTerms<T>,
     gyroscopic: Option<&Collision>,
@@ -140,8 +204,8 @@ fn one_dimensional<T: Real, const D: usize>(
     forest: bool,
     energy: bool,
 ) -> (Slot<T, D>, T) {
-    let s = T::of(leaf.scale);
-    let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], s, T::of(leaf.offset));
+    let s = T::lanes(leaf.scale);
+    let g = PairGeometry::new(x[0] - x[1], v[0] - v[1], s, T::lanes(leaf.offset));
     let (f, mu, e) = if forest {
         let mirrored = g.mirrored();
         let ((fi, mi, ki, phi), (fj, mj, kj, _)) =
@@ -165,7 +229,7 @@ fn one_dimensional<T: Real, const D: usize>(
 /// pair (`view`, with the pair's true rate `zd_true`): its force `n (f − M J̇^i v_i)/s`, its
 /// metric weight `M/s²` along `n`, its kinetic share `½ G ż^i²`, and `Φ`.
 #[inline(always)]
-pub(crate) fn forest_copy<T: Real, const D: usize, F: Fn(T, T) -> ScalarTerms<T> + ?Sized>(
+pub(crate) fn forest_copy<T: Lanes, const D: usize, F: Fn(T, T) -> ScalarTerms<T> + ?Sized>(
     terms: &F,
     view: &PairGeometry<T, nalgebra::Const<D>>,
     zd_true: T,
@@ -175,17 +239,17 @@ pub(crate) fn forest_copy<T: Real, const D: usize, F: Fn(T, T) -> ScalarTerms<T>
     let zd_own = view.own_rate(vi);
     let t = terms(view.z, zd_own);
     let (f, m) = t.force_and_metric(zd_own, zd_true);
-    (view.n * ((f - m * view.own_curvature(vi)) * inv), m * (inv * inv), T::of(0.5) * t.g * zd_own * zd_own, t.phi)
+    (view.n * ((f - m * view.own_curvature(vi)) * inv), m * (inv * inv), T::lanes(0.5) * t.g * zd_own * zd_own, t.phi)
 }
 
 /// A 1-D GDS on a distance map pulled back with the pair's true rate (SPEC §3.1, §4): the
 /// force along `n`, `(f − M J̇ẋ)/s`, the metric weight `M/s²`, and the leaf's energy
 /// `½ G ż² + Φ`. Centralized pairs and static obstacles share it.
-pub(crate) fn along_n<T: Real, const D: usize>(
+pub(crate) fn along_n<T: Lanes, const D: usize>(
     t: ScalarTerms<T>,
     g: &PairGeometry<T, nalgebra::Const<D>>,
 ) -> (T, T, T) {
     let (f, m) = t.force_and_metric(g.zd, g.zd);
     let inv = g.inv_scale;
-    ((f - m * g.curvature) * inv, m * (inv * inv), T::of(0.5) * t.g * g.zd * g.zd + t.phi)
+    ((f - m * g.curvature) * inv, m * (inv * inv), T::lanes(0.5) * t.g * g.zd * g.zd + t.phi)
 }

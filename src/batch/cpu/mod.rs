@@ -45,7 +45,7 @@ pub fn copies_per_task(layout: &BatchLayout) -> usize {
 /// One leaf's pullback (flat form: [`SLOT`]): the force on each end, the metric weights along
 /// `n` for each end, and the isotropic part `λ`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Slot<T: Real, const D: usize> {
+pub struct Slot<T: crate::real::Lanes, const D: usize> {
     /// `f_a`, `f_b`.
     pub f: [SVector<T, D>; 2],
     /// `μ_a`, `μ_b`.
@@ -170,6 +170,14 @@ pub struct CpuBatch<T: Real, const D: usize> {
     work: cg::Work<T, D>,
     /// Collision avoidance on every pair within a cutoff (SPEC §3.2.1), if the layout has it.
     neighbourhood: Option<neighbours::Neighbourhood<T, D>>,
+    /// Whether the pair leaves take the vector path where they can (`f64` runs of one leaf):
+    /// on unless `SWARM_RMP_SIMD=off`; the scalar path gives the same bits.
+    vector: bool,
+}
+
+/// Whether the environment leaves the vector path on: `SWARM_RMP_SIMD=off` turns it off.
+fn vector_path() -> bool {
+    std::env::var("SWARM_RMP_SIMD").map_or(true, |v| v != "off")
 }
 
 /// Opens the CPU pipeline in scalar `T` on `layout`, for its dimension.
@@ -179,9 +187,19 @@ pub fn open<T: Real>(layout: BatchLayout) -> Result<Box<dyn BatchBackend>> {
 
 /// [`open`], with the stage buffers a test reads and replaces ([`StageBuffers`]).
 pub fn open_inspectable<T: Real>(layout: BatchLayout) -> Result<Box<dyn InspectableBackend>> {
+    opened::<T>(layout, vector_path())
+}
+
+/// [`open`] with the vector path on or off whatever the environment says (the test that
+/// compares the two paths bit for bit).
+pub fn open_with_vector_path<T: Real>(layout: BatchLayout, vector: bool) -> Result<Box<dyn BatchBackend>> {
+    Ok(opened::<T>(layout, vector)?)
+}
+
+fn opened<T: Real>(layout: BatchLayout, vector: bool) -> Result<Box<dyn InspectableBackend>> {
     match layout.dim {
-        2 => Ok(Box::new(CpuBatch::<T, 2>::new(layout)?)),
-        3 => Ok(Box::new(CpuBatch::<T, 3>::new(layout)?)),
+        2 => Ok(Box::new(CpuBatch::<T, 2> { vector, ..CpuBatch::new(layout)? })),
+        3 => Ok(Box::new(CpuBatch::<T, 3> { vector, ..CpuBatch::new(layout)? })),
         d => {
             Err(Error::Invalid { what: "batched layout".into(), message: format!("dimension must be 2 or 3, got {d}") })
         }
@@ -280,6 +298,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 let pair = layout.neighbour_pair(0, 0).expect("the layout has a neighbour collision");
                 neighbours::Neighbourhood::new(pair, nc.cutoff(), b, n)
             }),
+            vector: vector_path(),
             layout,
         })
     }

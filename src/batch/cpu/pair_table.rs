@@ -52,6 +52,13 @@ impl PairTable {
         ([i as usize, j as usize], &self.leaves[self.leaf[p] as usize])
     }
 
+    /// Whether pairs `p .. p + count` all have one leaf.
+    #[inline]
+    pub fn shares_leaf(&self, p: usize, count: usize) -> bool {
+        let run = &self.leaf[p..p + count];
+        run.iter().all(|&k| k == run[0])
+    }
+
     /// Bytes held.
     pub fn bytes(&self) -> usize {
         self.ends.capacity() * 8 + self.leaf.capacity() * 4 + self.leaves.capacity() * std::mem::size_of::<Pair>()
