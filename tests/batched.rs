@@ -592,8 +592,8 @@ fn listed_team(rng: &mut Rng, d: usize, n: usize) -> (Team, DVector<f64>, DVecto
 
 /// The CPU's vector path (`SWARM_RMP_SIMD` on: four pairs of one 1-D leaf at a time, in
 /// `f64x4` lanes) gives the very bits of its scalar path: states, metrics and the Lyapunov
-/// monitor after 40 RK4 steps of both frameworks, in 2-D and 3-D, on two copies of a team
-/// whose pairs take both paths (and chunks that end inside a run of four).
+/// monitor after 40 RK4 steps of both frameworks, in 2-D and 3-D, on 1 and 2 threads, on two
+/// copies of a team whose pairs take both paths (and chunks that end inside a run of four).
 #[test]
 fn the_cpu_vector_path_gives_the_scalar_paths_bits() {
     let mut rng = Rng::new(43);
@@ -609,16 +609,23 @@ fn the_cpu_vector_path_gives_the_scalar_paths_bits() {
                 monitor: true,
                 ..RunParams::at(&layout, framework, 0.0)
             };
-            let outcome = |vector: bool| {
-                let mut cpu = batch::cpu::open_with_vector_path::<f64>(layout.clone(), vector).unwrap();
-                cpu.configure(&run).unwrap();
-                cpu.step(40).unwrap();
-                let (x, v) = cpu.states().unwrap();
-                (x.iter().chain(&v).map(|c| c.to_bits()).collect::<Vec<_>>(), cpu.tallies().unwrap())
+            let outcome = |vector: bool, threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                pool.install(|| {
+                    let mut cpu = batch::cpu::open_with_vector_path::<f64>(layout.clone(), vector).unwrap();
+                    cpu.configure(&run).unwrap();
+                    cpu.step(40).unwrap();
+                    let (x, v) = cpu.states().unwrap();
+                    let bits: Vec<u64> = x.iter().chain(&v).map(|c| c.to_bits()).collect();
+                    (bits, format!("{:?}", cpu.tallies().unwrap()))
+                })
             };
-            let ((on, on_tallies), (off, off_tallies)) = (outcome(true), outcome(false));
-            assert_eq!(on, off, "d = {d}, {framework}: states");
-            assert_eq!(format!("{on_tallies:?}"), format!("{off_tallies:?}"), "d = {d}, {framework}: tallies");
+            let off = outcome(false, 2);
+            for (vector, threads) in [(true, 1), (true, 2), (false, 1)] {
+                let got = outcome(vector, threads);
+                assert_eq!(got.0, off.0, "d = {d}, {framework}, vector {vector}, {threads} threads: states");
+                assert_eq!(got.1, off.1, "d = {d}, {framework}, vector {vector}, {threads} threads: tallies");
+            }
         }
     }
 }
