@@ -590,18 +590,37 @@ fn listed_team(rng: &mut Rng, d: usize, n: usize) -> (Team, DVector<f64>, DVecto
     (team, q, qd)
 }
 
+/// `n` robots in `R^d` under a neighbour collision (a tapered leaf with a gyroscopic force,
+/// within a 1 m cutoff: the lists the vector path sweeps four at a time), goals and dampers.
+fn neighbour_team(rng: &mut Rng, d: usize, n: usize) -> (Team, DVector<f64>, DVector<f64>) {
+    use swarm_rmp::leaves::{Collision, Taper};
+    let (swarm, q, qd) = common::swarm_team(rng, d, n, 2.0, true);
+    let mut team = Team::new(d, n).unwrap();
+    let leaf =
+        Collision { taper: Some(Taper::new(1.0, 0.25, 0.18)), gyroscopic: 0.7, ..Collision::new(1e-5, 1e-8, 0.5) };
+    team.set_neighbour_collision(swarm_rmp::NeighbourCollision::new(0.18, leaf).unwrap()).unwrap();
+    for subtask in swarm.subtasks() {
+        if !matches!(subtask, swarm_rmp::Subtask::Collision { .. }) {
+            team.push(subtask.clone()).unwrap();
+        }
+    }
+    (team, q, qd)
+}
+
 /// The CPU's vector path (`SWARM_RMP_SIMD` on: four pairs of one 1-D leaf at a time, in
 /// `f64x4` lanes) gives the very bits of its scalar path: states, metrics and the Lyapunov
 /// monitor after 40 RK4 steps of both frameworks, in 2-D and 3-D, on 1 and 2 threads, on two
-/// copies of a team whose pairs take both paths (and chunks that end inside a run of four).
+/// copies of a team whose listed pairs take both paths (and chunks that end inside a run of
+/// four), and of a team under a neighbour collision (lists whose lengths are not multiples of
+/// four).
 #[test]
 fn the_cpu_vector_path_gives_the_scalar_paths_bits() {
     let mut rng = Rng::new(43);
-    for d in [2, 3] {
-        let (team, q, qd) = listed_team(&mut rng, d, 29);
+    for (d, listed) in [(2, true), (3, true), (2, false), (3, false)] {
+        let (team, q, qd) = if listed { listed_team(&mut rng, d, 29) } else { neighbour_team(&mut rng, d, 60) };
         let states = vec![(q.clone(), qd.clone()), (&q + rng.vector(q.len(), -0.02, 0.02), qd * 0.5)];
         let layout = BatchLayout::new(&team, &states).unwrap();
-        assert!(layout.pairs.len() > 400, "runs of one leaf across several chunks");
+        assert!(!listed || layout.pairs.len() > 400, "runs of one leaf across several chunks");
         for framework in [Framework::Decentralized, Framework::Centralized] {
             let run = RunParams {
                 integrator: swarm_rmp::sim::Integrator::Rk4,

@@ -12,14 +12,14 @@
 
 use std::collections::BTreeSet;
 
-use nalgebra::SVector;
+use nalgebra::{SVector, SimdValue};
 use rayon::prelude::*;
 
-use super::evaluate::{along_n, forest_copy};
+use super::evaluate::{along_n, forest_copy, LANES};
 use super::{CpuBatch, RobotRmp, CHUNK};
 use crate::batch::layout::{neighbour_pair, Pair, PairKind};
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
-use crate::real::Real;
+use crate::real::{Lanes, Precision, Real, Wide};
 use crate::taskmap::PairGeometry;
 use crate::team::NeighbourCollision;
 
@@ -31,7 +31,7 @@ const SKIN: f64 = 0.2;
 
 /// One list entry's coupling in the root metric: `−μ n nᵀ` between the robot and that neighbour.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Contact<T: Real, const D: usize> {
+pub(super) struct Contact<T: Lanes, const D: usize> {
     pub mu: T,
     pub n: V<T, D>,
 }
@@ -116,32 +116,37 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
 }
 
 /// Robot `i`'s part of the pair `(i, j)`: its force, its coupling's weight and direction, and
-/// its share of the pair's energy, from the geometry of the lower-numbered robot.
-fn contribution<T: Real, const D: usize>(
+/// its share of the pair's energy, from the geometry of the lower-numbered robot `a` (`r =
+/// x_a − x_b`, `ṙ = v_a − v_b`), in any lanes: `lower` says where `i` is `a` (else it is `b`
+/// and sees the pair mirrored), `vi` is its velocity.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn contribution<L: Lanes, const D: usize>(
     pair: &Pair,
-    i: usize,
-    j: usize,
-    x: &[V<T, D>],
-    v: &[V<T, D>],
+    xa: V<L, D>,
+    xb: V<L, D>,
+    va: V<L, D>,
+    vb: V<L, D>,
+    vi: &V<L, D>,
+    lower: L::SimdBool,
     forest: bool,
-) -> (V<T, D>, Contact<T, D>, T) {
+) -> (V<L, D>, Contact<L, D>, L) {
     let PairKind::Collision(leaf) = &pair.kind else { unreachable!("the neighbour pair is a collision leaf") };
     let terms = |z, zd| leaf.terms_in(z, zd);
-    let (a, b) = (i.min(j), i.max(j));
-    let g = PairGeometry::new(x[a] - x[b], v[a] - v[b], T::of(pair.scale), T::of(pair.offset));
-    let view = if i == a { g.clone() } else { g.mirrored() };
+    let g = PairGeometry::new(xa - xb, va - vb, L::lanes(pair.scale), L::lanes(pair.offset));
+    let side = |on_a: &V<L, D>, on_b: &V<L, D>| on_a.zip_map(on_b, |a, b| a.select(lower, b));
+    let view = PairGeometry { n: side(&g.n, &-&g.n), rd: side(&g.rd, &-&g.rd), ..g.clone() };
     let (mut f, contact, energy) = if forest {
-        let (f, mu, kinetic, phi) = forest_copy(&terms, &view, g.zd, &v[i]);
-        let potential = if i == a { phi } else { T::zero() };
-        (f, Contact { mu, n: view.n }, kinetic + potential)
+        let (f, mu, kinetic, phi) = forest_copy(&terms, &view, g.zd, vi);
+        (f, Contact { mu, n: view.n }, kinetic + phi.select(lower, L::zero()))
     } else {
         let (along, mu, e) = along_n(terms(g.z, g.zd), &g);
-        (view.n * along, Contact { mu, n: view.n }, if i == a { e } else { T::zero() })
+        (view.n * along, Contact { mu, n: view.n }, e.select(lower, L::zero()))
     };
     if leaf.has_gyroscopic() {
         // The workless gyroscopic pair force (docs/math.md §3.2.3), from the lower robot's side.
         let gyroscopic = leaf.gyroscopic_force(g.z, &g.rd);
-        f = if i == a { f + gyroscopic } else { f - gyroscopic };
+        f = side(&(f + gyroscopic), &(f - gyroscopic));
     }
     (f, contact, energy)
 }
@@ -156,21 +161,59 @@ struct Sweep<'a, T: Real, const D: usize> {
     x: &'a [V<T, D>],
     v: &'a [V<T, D>],
     forest: bool,
+    /// Whether runs of `LANES` neighbours take the vector path (`f64`, one leaf for all pairs).
+    vector: bool,
 }
 
 impl<T: Real, const D: usize> Sweep<'_, T, D> {
     /// Robot `i`'s neighbour pairs added to its RMP in its list's order, each entry's coupling
-    /// handed to `keep`; returns the robot's share of their energy.
+    /// handed to `keep`; returns the robot's share of their energy. Runs of `LANES` neighbours
+    /// are evaluated at once in lanes ([`Wide`]), with the very bits of the scalar path, and
+    /// added one at a time.
     fn robot(&self, i: usize, rmp: &mut RobotRmp<T, D>, mut keep: impl FnMut(usize, Contact<T, D>)) -> T {
+        let list = self.lists.of(i);
         let mut energy = T::zero();
-        for (k, &j) in self.lists.of(i).iter().enumerate() {
-            let own = self.sized.and_then(|nc| neighbour_pair(Some(nc), i as u32, j));
-            let (f, contact, share) =
-                contribution(own.as_ref().unwrap_or(self.pair), i, j as usize, self.x, self.v, self.forest);
+        let mut add = |k: usize, (f, contact, share): (V<T, D>, Contact<T, D>, T)| {
             rmp.f += f;
             rmp.m += contact.n * contact.n.transpose() * contact.mu;
             energy += share;
             keep(k, contact);
+        };
+        let (x, v) = (self.x, self.v);
+        let mut k = 0;
+        while k < list.len() {
+            if self.vector && k + LANES <= list.len() {
+                let js: [usize; LANES] = std::array::from_fn(|l| list[k + l] as usize);
+                let (a, b) = (js.map(|j| i.min(j)), js.map(|j| i.max(j)));
+                let gather = |s: &[V<T, D>], at: &[usize; LANES]| {
+                    V::<Wide, D>::from_fn(|c, _| Wide::from(std::array::from_fn(|l| s[at[l]][c].to_f64())))
+                };
+                let vi = V::<Wide, D>::from_fn(|c, _| Wide::splat(v[i][c].to_f64()));
+                let lower = <Wide as SimdValue>::SimdBool::from(a.map(|a| a == i));
+                let (f, contact, share) = contribution(
+                    self.pair,
+                    gather(x, &a),
+                    gather(x, &b),
+                    gather(v, &a),
+                    gather(v, &b),
+                    &vi,
+                    lower,
+                    self.forest,
+                );
+                let lane = |w: Wide, l: usize| T::of(w.extract(l));
+                for l in 0..LANES {
+                    let n = contact.n.map(|w| lane(w, l));
+                    add(k + l, (f.map(|w| lane(w, l)), Contact { mu: lane(contact.mu, l), n }, lane(share, l)));
+                }
+                k += LANES;
+            } else {
+                let j = list[k] as usize;
+                let own = self.sized.and_then(|nc| neighbour_pair(Some(nc), i as u32, j as u32));
+                let (a, b) = (i.min(j), i.max(j));
+                let pair = own.as_ref().unwrap_or(self.pair);
+                add(k, contribution(pair, x[a], x[b], v[a], v[b], &v[i], i == a, self.forest));
+                k += 1;
+            }
         }
         energy
     }
@@ -185,13 +228,15 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let Some(nb) = self.neighbourhood.as_mut() else { return };
         let n = self.layout.robots;
         let forest = self.run.framework == crate::Framework::Decentralized;
+        let vector = self.vector && T::PRECISION == Precision::F64;
         for b in 0..self.layout.batch {
             let (x, v) = (&self.x[b * n..(b + 1) * n], &self.v[b * n..(b + 1) * n]);
             nb.refresh(b, x);
             let lists = &nb.lists[b];
             let pair = self.layout.neighbour_pair_of(b, 0, 0).expect("the layout has a neighbour collision");
             let sized = self.layout.neighbours_of(b).filter(|nc| nc.sizes.is_some());
-            let sweep = Sweep { pair: &pair, sized, lists, x, v, forest };
+            let vector = vector && sized.is_none();
+            let sweep = Sweep { pair: &pair, sized, lists, x, v, forest, vector };
             let rmps = &mut self.rmps[b * n..(b + 1) * n];
             let energy = &mut nb.energy[b * n..(b + 1) * n];
             if forest {
