@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::{CpuBatch, Slot, CHUNK};
 use crate::batch::layout::{BatchLayout, Pair, PairKind};
 use crate::leaves::{Collision, ScalarTerms};
-use crate::real::{Lanes, Precision, Real, Wide};
+use crate::real::{Lanes, Real, Wide};
 use crate::taskmap::PairGeometry;
 use crate::team::Framework;
 
@@ -24,7 +24,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         self.sense();
         let energy = self.recording();
         let forest = self.run.framework == Framework::Decentralized;
-        let vector = self.vector && T::PRECISION == Precision::F64;
+        let vector = self.vector_path();
         let (x, v) = (seen(&self.layout, &self.x, &self.sensed), &self.v);
         let (n, p_count) = (self.layout.robots, self.layout.pairs.len());
         let tables = &self.pair_tables;
@@ -132,19 +132,34 @@ fn lane_slots<T: Real, const D: usize>(
     forest: bool,
     energy: bool,
 ) -> ([Slot<T, D>; LANES], [T; LANES]) {
-    let gather = |s: &[V<T, D>], end: usize| {
-        V::<Wide, D>::from_fn(|c, _| Wide::from(std::array::from_fn(|k| s[ends[k][end]][c].to_f64())))
-    };
-    let (xs, vs) = ([gather(x, 0), gather(x, 1)], [gather(v, 0), gather(v, 1)]);
+    let (first, second) = (ends.map(|pair| pair[0]), ends.map(|pair| pair[1]));
+    let (xs, vs) = ([gather(x, first), gather(x, second)], [gather(v, first), gather(v, second)]);
     let (slot, e) = one_dimensional_leaf(leaf, xs, vs, forest, energy).expect("a 1-D pair leaf");
-    let lane = |l: Wide, k: usize| T::of(l.extract(k));
     let slots = std::array::from_fn(|k| Slot {
-        f: slot.f.map(|f| f.map(|l| lane(l, k))),
+        f: slot.f.map(|f| lane_vector(&f, k)),
         mu: slot.mu.map(|m| lane(m, k)),
         lambda: lane(slot.lambda, k),
-        n: slot.n.map(|l| lane(l, k)),
+        n: lane_vector(&slot.n, k),
     });
     (slots, std::array::from_fn(|k| lane(e, k)))
+}
+
+/// The vectors `s[at[l]]` as one vector of lanes (exact: `T` is `f64` wherever lanes are used).
+#[inline(always)]
+pub(super) fn gather<T: Real, const D: usize>(s: &[V<T, D>], at: [usize; LANES]) -> V<Wide, D> {
+    V::from_fn(|c, _| Wide::from(std::array::from_fn(|l| s[at[l]][c].to_f64())))
+}
+
+/// Lane `l` of `w` in `T`.
+#[inline(always)]
+pub(super) fn lane<T: Real>(w: Wide, l: usize) -> T {
+    T::of(w.extract(l))
+}
+
+/// Lane `l` of a vector of lanes.
+#[inline(always)]
+pub(super) fn lane_vector<T: Real, const D: usize>(w: &V<Wide, D>, l: usize) -> V<T, D> {
+    w.map(|c| lane(c, l))
 }
 
 /// A pair leaf's slot (SPEC §3.1–§3.4), centralized or as the robots' two forest copies (§5).

@@ -323,6 +323,12 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         }
     }
 
+    /// Whether the pair leaves take the vector path where they can: asked for, and in `f64`,
+    /// the lanes' scalar.
+    fn vector_path(&self) -> bool {
+        self.vector && T::PRECISION == crate::real::Precision::F64
+    }
+
     /// Whether this evaluation records the leaves' energies: the monitor on, at a step's start.
     fn recording(&self) -> bool {
         self.run.monitor && self.clock.fraction == 0.0

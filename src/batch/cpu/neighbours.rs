@@ -15,11 +15,11 @@ use std::collections::BTreeSet;
 use nalgebra::{SVector, SimdValue};
 use rayon::prelude::*;
 
-use super::evaluate::{along_n, forest_copy, LANES};
+use super::evaluate::{along_n, forest_copy, gather, lane, lane_vector, LANES};
 use super::{CpuBatch, RobotRmp, CHUNK};
 use crate::batch::layout::{neighbour_pair, Pair, PairKind};
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
-use crate::real::{Lanes, Precision, Real, Wide};
+use crate::real::{Lanes, Real, Wide};
 use crate::taskmap::PairGeometry;
 use crate::team::NeighbourCollision;
 
@@ -185,25 +185,13 @@ impl<T: Real, const D: usize> Sweep<'_, T, D> {
             if self.vector && k + LANES <= list.len() {
                 let js: [usize; LANES] = std::array::from_fn(|l| list[k + l] as usize);
                 let (a, b) = (js.map(|j| i.min(j)), js.map(|j| i.max(j)));
-                let gather = |s: &[V<T, D>], at: &[usize; LANES]| {
-                    V::<Wide, D>::from_fn(|c, _| Wide::from(std::array::from_fn(|l| s[at[l]][c].to_f64())))
-                };
-                let vi = V::<Wide, D>::from_fn(|c, _| Wide::splat(v[i][c].to_f64()));
+                let vi = gather(v, [i; LANES]);
                 let lower = <Wide as SimdValue>::SimdBool::from(a.map(|a| a == i));
-                let (f, contact, share) = contribution(
-                    self.pair,
-                    gather(x, &a),
-                    gather(x, &b),
-                    gather(v, &a),
-                    gather(v, &b),
-                    &vi,
-                    lower,
-                    self.forest,
-                );
-                let lane = |w: Wide, l: usize| T::of(w.extract(l));
+                let (xa, xb, va, vb) = (gather(x, a), gather(x, b), gather(v, a), gather(v, b));
+                let (f, contact, share) = contribution(self.pair, xa, xb, va, vb, &vi, lower, self.forest);
                 for l in 0..LANES {
-                    let n = contact.n.map(|w| lane(w, l));
-                    add(k + l, (f.map(|w| lane(w, l)), Contact { mu: lane(contact.mu, l), n }, lane(share, l)));
+                    let contact_l = Contact { mu: lane(contact.mu, l), n: lane_vector(&contact.n, l) };
+                    add(k + l, (lane_vector(&f, l), contact_l, lane(share, l)));
                 }
                 k += LANES;
             } else {
@@ -224,11 +212,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// leaves), keeping the couplings for a centralized solve and, at a monitored step's
     /// start, the pairs' energies.
     pub(super) fn reduce_neighbours(&mut self) {
-        let monitored = self.recording();
+        let (monitored, vector) = (self.recording(), self.vector_path());
         let Some(nb) = self.neighbourhood.as_mut() else { return };
         let n = self.layout.robots;
         let forest = self.run.framework == crate::Framework::Decentralized;
-        let vector = self.vector && T::PRECISION == Precision::F64;
         for b in 0..self.layout.batch {
             let (x, v) = (&self.x[b * n..(b + 1) * n], &self.v[b * n..(b + 1) * n]);
             nb.refresh(b, x);
