@@ -5,9 +5,13 @@
 //! defaults (`--gamma` is the collision leaf's closing weight, `docs/math.md` §3.2.2; `--eps`,
 //! `--alpha`, `--eta`, `--wu`, `--wl`, `--cutoff`, `--taper`, `--dt`). With none it is the
 //! built-in's policy with `--paper-leaves` (39 of 250 `random-goals` robots home at 40 s, as
-//! the CPU backend has it). Two non-GDS directions, whose injected work it reports:
+//! the CPU backend has it). Three directions (two of them not GDS, whose injected work it reports):
 //! - `--rhr θ`: a right-hand rule in the goal: while neighbours are sensed ahead (`--sense`),
 //!   the goal's direction is turned clockwise by up to `θ` rad (less within `--near-goal`);
+//! - `--avo κ`: the gyroscopic force's anticipatory weight (`docs/math.md` §3.2.4; workless,
+//!   so it injects nothing), `--avo-horizon T` (2 s), `--avo-reach R` (2 m), `--avo-miss m`
+//!   (0.4 m: where the miss factor reaches 0), `--avo-side δ` (0.05 m); `--alone` drops every
+//!   pair leaf, for the goals' own arrival times;
 //! - `--orca r`: ORCA's velocity (`dodgy_2d`, radius `r`, horizon `--horizon`) as the target of
 //!   a tracking leaf, metric `c I` (`--c`), force `k c (v_ORCA − v)` (`--k`).
 //!
@@ -51,8 +55,49 @@ struct Probe {
     /// An anticipatory 1-D GDS added to the collision leaf on the same `z`:
     /// `G = c τ_R(ρ) min(0, ż)²/z²` (the inverse time to contact, squared), `B = η_a G`, `Φ = 0`.
     ttc: Option<Ttc>,
+    /// A workless anticipatory turn of pairs on a collision course (`--avo κ`).
+    avo: Option<Avo>,
+    /// `--alone`: no pair leaves (each robot as if alone: the goal's own arrival times).
+    alone: bool,
     /// How far pairs are looked at: the largest of the cutoff and the anticipatory reach.
     reach: f64,
+}
+
+/// A workless force `κ ψ σ A ṙ` on robot `i` (its negative on `j`) for pairs on a collision
+/// course: `ψ` is 1 while the predicted closest approach `|p|`, `p = r + t* ṙ`,
+/// `t* = −rᵀṙ/|ṙ|²`, is under `miss` and `t*` under `horizon/2`, fading smoothly to 0 at
+/// `|p| = miss + width`... (see `weight`); `σ ∈ [−1, 1]` the side that widens the miss, +1
+/// (clockwise, keep right) when head-on. Any scalar weight of the pair's state keeps
+/// `ṙᵀ A ṙ = 0`: the force does no work.
+#[derive(Clone, Copy)]
+struct Avo {
+    kappa: f64,
+    reach: f64,
+    horizon: f64,
+    miss: f64,
+    side: f64,
+}
+
+impl Avo {
+    /// `ψ σ` for the pair at `r = x_i − x_j`, `ṙ = v_i − v_j`, at distance `rho`.
+    fn weight(&self, r: V, rd: V, rho: f64, safety: f64) -> f64 {
+        let speed2 = rd.norm_squared();
+        let closing = -r.dot(&rd);
+        if closing <= 0.0 || speed2 == 0.0 || rho >= self.reach {
+            return 0.0;
+        }
+        let t = closing / speed2;
+        let p = r + rd * t;
+        let miss = p.norm();
+        let f_time = smooth((t / 0.1).min(1.0))
+            * (1.0 - smooth(((t - self.horizon / 2.0) / (self.horizon / 2.0)).clamp(0.0, 1.0)));
+        let f_miss = 1.0 - smooth(((miss - safety) / (self.miss - safety)).clamp(0.0, 1.0));
+        let f_reach = 1.0 - smooth(((rho - self.reach / 2.0) / (self.reach / 2.0)).clamp(0.0, 1.0));
+        let turned = V::new(rd[1], -rd[0]);
+        let q = turned.dot(&p) / speed2.sqrt();
+        let side = (q / self.side + 1.0).clamp(-1.0, 1.0);
+        self.kappa * f_time * f_miss * f_reach * side
+    }
 }
 
 #[derive(Clone, Copy)]
@@ -145,7 +190,7 @@ impl Probe {
         }
         f += self.damper.force_in(&vi);
         m += Matrix2::identity() * self.damper.c;
-        for &j in lists.of(i) {
+        for &j in lists.of(i).iter().filter(|_| !self.alone) {
             let j = j as usize;
             let g = PairGeometry::new(xi - x[j], vi - v[j], self.safety, 1.0);
             if g.rho >= self.reach {
@@ -163,6 +208,10 @@ impl Probe {
                 terms.dg_dz += a.dg_dz;
                 terms.dg_dzd += a.dg_dzd;
                 terms.b += a.b;
+            }
+            if let Some(avo) = self.avo {
+                let w = avo.weight(g.n * g.rho, g.rd, g.rho, self.safety);
+                f += V::new(g.rd[1], -g.rd[0]) * w;
             }
             let (fs, ms) = terms.force_and_metric(zd_own, g.zd);
             let s = g.scale;
@@ -259,7 +308,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             reach: num("--ttc-reach", 1.5),
             eta: num("--ttc-eta", 1.0),
         }),
-        reach: cutoff.max(value("--ttc").map_or(0.0, |_| num("--ttc-reach", 1.5))).max(num("--gyro-reach", 0.0)),
+        alone: args.iter().any(|a| a == "--alone"),
+        avo: value("--avo").map(|s| Avo {
+            kappa: s.parse().expect("a weight"),
+            reach: num("--avo-reach", 2.0),
+            horizon: num("--avo-horizon", 2.0),
+            miss: num("--avo-miss", 0.4),
+            side: num("--avo-side", 0.05),
+        }),
+        reach: cutoff
+            .max(value("--avo").map_or(0.0, |_| num("--avo-reach", 2.0)))
+            .max(value("--ttc").map_or(0.0, |_| num("--ttc-reach", 1.5)))
+            .max(num("--gyro-reach", 0.0)),
     };
     let dt = num("--dt", 0.01);
     let steps = (duration / dt).round() as usize;

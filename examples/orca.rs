@@ -1,8 +1,9 @@
 //! ORCA beside the RMP policy on the same robots and goals: the yardstick for crowds.
 //!
 //! Runs a 2-D sized built-in's policy with the paper's leaves, with the crowd leaves
-//! (`docs/math.md` §3.2.2–3; on the CPU backend) and with the crowd leaves less their
-//! gyroscopic force, and ORCA (van den Berg
+//! (`docs/math.md` §3.2.2–4; on the CPU backend), with the crowd leaves less their
+//! gyroscopic force and with it weighted by the cutoff's taper alone (§3.2.3's κ 1, the crowd
+//! leaves' force before its anticipation), and ORCA (van den Berg
 //! et al., through the `dodgy_2d` crate, an independent implementation of RVO2's algorithm) from
 //! the same starts to the same fixed goals for the same time, and prints one table: robots
 //! home (within `GOAL_REACHED` of their goals at the end), the time at which all were home,
@@ -217,9 +218,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed = value("--seed").map(|s| s.parse()).transpose()?;
     let scenario = Scenario::find_sized(&name, &Size::of(robots, seed))?;
     let paper = Scenario::find_sized(&name, &Size { robots, seed, paper_leaves: true })?;
-    // The crowd leaves without their gyroscopic pair force (docs/math.md §3.2.3): what it adds.
+    // The crowd leaves without their gyroscopic pair force (docs/math.md §3.2.3), and with it
+    // weighted by the cutoff's taper alone (κ 1, no anticipation, §3.2.4): what each adds.
     let text = Scenario::builtin_text(&name, &Size::of(robots, seed))?;
-    let straight = Scenario::parse(&text.replace("\ngyroscopic = 1.0\n", "\n"), "no-gyroscopic.toml", &name)?;
+    let keep = |line: &&str| !line.starts_with("gyroscopic = ") && !line.starts_with("anticipation");
+    let bare: Vec<&str> = text.lines().filter(keep).collect();
+    let straight = Scenario::parse(&bare.join("\n"), "no-gyroscopic.toml", &name)?;
+    let tapered = text.lines().filter(|l| !l.starts_with("anticipation")).map(|l| {
+        if l.starts_with("gyroscopic = ") {
+            "gyroscopic = 1.0"
+        } else {
+            l
+        }
+    });
+    let tapered = Scenario::parse(&tapered.collect::<Vec<_>>().join("\n"), "tapered-gyroscopic.toml", &name)?;
     if scenario.dim != 2 {
         return Err(format!("{name} is {}-D; this comparison runs 2-D ORCA", scenario.dim).into());
     }
@@ -242,6 +254,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rmp = run_rmp(&scenario, duration, &goals)?;
     let jam = run_rmp(&paper, duration, &goals)?;
     let without = run_rmp(&straight, duration, &goals)?;
+    let keep_right = run_rmp(&tapered, duration, &goals)?;
     let peer = run_orca(&orca, &points(&scenario.positions), &goals, scenario.dt, steps);
     println!(
         "{} robots, {duration} s at dt {}; d_S {safety} m; ORCA: radius {} m, {} m/s, {} neighbours within {} m, horizon {} s",
@@ -258,7 +271,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rows = [
         ("RMP, the paper's leaves", "paper-leaves", &jam),
         ("RMP, the crowd leaves without κ", "crowd-leaves-without-gyroscopic", &without),
-        ("RMP, the crowd leaves", "crowd-leaves", &rmp),
+        ("RMP, κ 1 within the cutoff (§3.2.3)", "crowd-leaves-tapered-gyroscopic", &keep_right),
+        ("RMP, the crowd leaves (κ 10, anticipating)", "crowd-leaves", &rmp),
         ("ORCA (dodgy_2d)", "orca", &peer),
     ];
     if let Some(dir) = value("--pictures") {

@@ -66,6 +66,10 @@ fn packed_index(u: u32, v: u32) -> u32 {
 }
 const RHO_MIN: real = 1e-9;
 const COLLISION_Z_MIN: real = 0.01;
+// The anticipatory weight's shape (§3.2.4; twins: MISS, SIDE, LEAD_IN in src/leaves/anticipation.rs).
+const ANTICIPATION_MISS: real = 2.0;
+const ANTICIPATION_SIDE: real = 0.25;
+const ANTICIPATION_LEAD_IN: real = 0.05;
 const WORKGROUP: u32 = 64u;
 
 // Floats of a robot RMP on the device: f, then M's upper triangle row by row (2-D: f.x, f.y,
@@ -135,6 +139,8 @@ struct PairLeaf {
     length: real,
     taper_end: real,   // collision: z at the cutoff (SPEC §3.2.1)
     taper_width: real, // collision: the taper's width in z; 0 without a cutoff
+    horizon: real,     // collision: the gyroscopic force's anticipation horizon T (§3.2.4); 0: none
+    reach: real,       // collision: the anticipation's reach R, metres
 }
 
 // A unary leaf's own part (twin: UnaryEntry in src/batch/gpu/tables.rs): its robot, its

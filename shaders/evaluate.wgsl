@@ -65,7 +65,7 @@ fn evaluate_pair(b: u32, p: u32) {
         let fm = force_and_metric(t, g.zd, g.zd);
         let a = (fm.x - fm.y * g.curvature) / s;
         let mu = fm.y / (s * s);
-        let gyro = gyroscopic_force(leaf, g.z, g.rd);
+        let gyro = gyroscopic_force(leaf, g);
         write_slot(k, g.n * a + gyro, -g.n * a - gyro, mu, mu, 0.0, g.n);
         put_energy(k, 0.5 * t.g * g.zd * g.zd + t.phi);
         return;
@@ -79,7 +79,7 @@ fn evaluate_pair(b: u32, p: u32) {
     let t_j = pair_terms(leaf, g.z, zd_j);
     let fm_j = force_and_metric(t_j, zd_j, g.zd);
     let f_j = -g.n * ((fm_j.x - fm_j.y * own_curvature(g, -g.n, -g.rd, vj, s)) / s);
-    let gyro = gyroscopic_force(leaf, g.z, g.rd);
+    let gyro = gyroscopic_force(leaf, g);
     write_slot(k, f_i + gyro, f_j - gyro, fm_i.y / (s * s), fm_j.y / (s * s), 0.0, g.n);
     put_energy(k, 0.5 * (t_i.g * zd_i * zd_i + t_j.g * zd_j * zd_j) + t_i.phi);
 }

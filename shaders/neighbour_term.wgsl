@@ -91,6 +91,6 @@ fn neighbour_term(base: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>
         out.energy = select(0.0, 0.5 * t.g * g.zd * g.zd + t.phi, low);
     }
     // The workless gyroscopic pair force (§3.2.3), from the lower robot's side.
-    out.f += gyroscopic_force(leaf, g.z, g.rd) * sign;
+    out.f += gyroscopic_force(leaf, g) * sign;
     return out;
 }

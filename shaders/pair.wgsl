@@ -72,15 +72,53 @@ fn collision_terms(alpha: real, epsilon: real, eta: real, closing_weight: real, 
     return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g, 0.5 * alpha * w * w);
 }
 
+// 6t⁵ − 15t⁴ + 10t³ on t clamped to [0, 1] (WGSL's own smoothstep is the cubic).
+fn quintic_step(t_in: real) -> real {
+    let t = clamp(t_in, 0.0, 1.0);
+    return t * t * t * (t * (6.0 * t - 15.0) + 10.0);
+}
+
+// The anticipatory weight ψ σ of a pair on a collision course (§3.2.4): the closest
+// approach's time t* within the horizon, its miss |p| under 2 s, ρ within the reach, and the
+// side that widens the miss. CPU twin: `Anticipation::weight`.
+fn anticipation_weight(leaf: PairLeaf, g: Geometry) -> real {
+    let s = leaf.scale;
+    let nrd = dot(g.n, g.rd);
+    let speed2_raw = dot(g.rd, g.rd);
+    let closing = -(g.rho * nrd);
+    if closing <= 0.0 || speed2_raw <= 0.0 {
+        return 0.0;
+    }
+    let speed2 = max(speed2_raw, real(1e-30));
+    let time = closing / speed2;
+    let half = 0.5 * leaf.horizon;
+    let soon = quintic_step(time / (ANTICIPATION_LEAD_IN * leaf.horizon)) * (1.0 - quintic_step((time - half) / half));
+    let perpendicular = max(speed2 - nrd * nrd, 0.0);
+    let speed = sqrt(speed2);
+    let miss = g.rho * (sqrt(perpendicular) / speed);
+    let course = 1.0 - quintic_step((miss - s) / ((ANTICIPATION_MISS - 1.0) * s));
+    let reach = 0.5 * leaf.reach;
+    let near = 1.0 - quintic_step((g.rho - reach) / reach);
+    let offset = g.rho * ((g.rd.y * g.n.x - g.rd.x * g.n.y) / speed);
+    let side = clamp(offset / (ANTICIPATION_SIDE * s) + 1.0, -1.0, 1.0);
+    return soon * course * near * side;
+}
+
 // The workless gyroscopic pair force on the pair's first robot, κ τ(z) A ṙ with A ṙ =
-// (ṙ_y, −ṙ_x, 0) (§3.2.3); the second takes its negative. Zero without a cutoff. CPU twin:
-// `Collision::gyroscopic_force`.
-fn gyroscopic_force(leaf: PairLeaf, z: real, rd: vec3<real>) -> vec3<real> {
+// (ṙ_y, −ṙ_x, 0) (§3.2.3), or κ ψ σ A ṙ with an anticipation (§3.2.4); the second takes its
+// negative. Zero without a cutoff. CPU twin: `Collision::gyroscopic_force`.
+fn gyroscopic_force(leaf: PairLeaf, g: Geometry) -> vec3<real> {
     if leaf.kind != 0u || leaf.gyroscopic == 0.0 || leaf.taper_width == 0.0 {
         return vec3<real>(0.0);
     }
-    let k = leaf.gyroscopic * taper_factor(leaf.taper_end, leaf.taper_width, z).x;
-    return vec3<real>(k * rd.y, -(k * rd.x), 0.0);
+    var k = leaf.gyroscopic * taper_factor(leaf.taper_end, leaf.taper_width, g.z).x;
+    if leaf.horizon > 0.0 {
+        k = leaf.gyroscopic * anticipation_weight(leaf, g);
+    }
+    if k == 0.0 {
+        return vec3<real>(0.0);
+    }
+    return vec3<real>(k * g.rd.y, -(k * g.rd.x), 0.0);
 }
 
 fn distance_terms(c: real, alpha: real, eta: real, z: real) -> Terms {

@@ -591,13 +591,19 @@ fn listed_team(rng: &mut Rng, d: usize, n: usize) -> (Team, DVector<f64>, DVecto
 }
 
 /// `n` robots in `R^d` under a neighbour collision (a tapered leaf with a gyroscopic force,
-/// within a 1 m cutoff: the lists the vector path sweeps four at a time), goals and dampers.
-fn neighbour_team(rng: &mut Rng, d: usize, n: usize) -> (Team, DVector<f64>, DVector<f64>) {
-    use swarm_rmp::leaves::{Collision, Taper};
+/// within a 1 m cutoff: the lists the vector path sweeps four at a time), goals and dampers;
+/// with `anticipating`, the force's anticipatory weight (docs/math.md §3.2.4) within 1.5 m.
+fn neighbour_team(rng: &mut Rng, d: usize, n: usize, anticipating: bool) -> (Team, DVector<f64>, DVector<f64>) {
+    use swarm_rmp::leaves::{Anticipation, Collision, Taper};
     let (swarm, q, qd) = common::swarm_team(rng, d, n, 2.0, true);
     let mut team = Team::new(d, n).unwrap();
-    let leaf =
-        Collision { taper: Some(Taper::new(1.0, 0.25, 0.18)), gyroscopic: 0.7, ..Collision::new(1e-5, 1e-8, 0.5) };
+    let anticipation = anticipating.then_some(Anticipation { horizon: 2.0, reach: 1.5 });
+    let leaf = Collision {
+        taper: Some(Taper::new(1.0, 0.25, 0.18)),
+        gyroscopic: 0.7,
+        anticipation,
+        ..Collision::new(1e-5, 1e-8, 0.5)
+    };
     team.set_neighbour_collision(swarm_rmp::NeighbourCollision::new(0.18, leaf).unwrap()).unwrap();
     for subtask in swarm.subtasks() {
         if !matches!(subtask, swarm_rmp::Subtask::Collision { .. }) {
@@ -612,12 +618,15 @@ fn neighbour_team(rng: &mut Rng, d: usize, n: usize) -> (Team, DVector<f64>, DVe
 /// monitor after 40 RK4 steps of both frameworks, in 2-D and 3-D, on 1 and 2 threads, on two
 /// copies of a team whose listed pairs take both paths (and chunks that end inside a run of
 /// four), and of a team under a neighbour collision (lists whose lengths are not multiples of
-/// four).
+/// four), with and without the gyroscopic force's anticipation.
 #[test]
 fn the_cpu_vector_path_gives_the_scalar_paths_bits() {
     let mut rng = Rng::new(43);
-    for (d, listed) in [(2, true), (3, true), (2, false), (3, false)] {
-        let (team, q, qd) = if listed { listed_team(&mut rng, d, 29) } else { neighbour_team(&mut rng, d, 60) };
+    let cases =
+        [(2, true, false), (3, true, false), (2, false, false), (3, false, false), (2, false, true), (3, false, true)];
+    for (d, listed, anticipating) in cases {
+        let (team, q, qd) =
+            if listed { listed_team(&mut rng, d, 29) } else { neighbour_team(&mut rng, d, 60, anticipating) };
         let states = vec![(q.clone(), qd.clone()), (&q + rng.vector(q.len(), -0.02, 0.02), qd * 0.5)];
         let layout = BatchLayout::new(&team, &states).unwrap();
         assert!(!listed || layout.pairs.len() > 400, "runs of one leaf across several chunks");

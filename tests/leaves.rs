@@ -5,7 +5,10 @@ mod common;
 
 use common::{gradient, jacobian, rel_err, Rng};
 use nalgebra::{DMatrix, DVector};
-use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Leaf, ScalarGds, Taper};
+use swarm_rmp::leaves::{
+    Anticipation, Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Leaf, ScalarGds, Taper,
+};
+use swarm_rmp::taskmap::PairGeometry;
 
 const H: f64 = 1e-6;
 /// Central differences of smooth `G` and `Φ` with h = 1e-6 err by ~1e-10 relative; the
@@ -288,6 +291,11 @@ fn goal_rmpa_potential_matches_a_high_accuracy_quadrature_from_0_to_100_sigma() 
     }
 }
 
+/// The pair at `r` with `ṙ` on the map of scale `s` (offset 1, the collision's).
+fn pair(r: &[f64], rd: &DVector<f64>, s: f64) -> PairGeometry {
+    PairGeometry::new(DVector::from_column_slice(r), rd.clone(), s, 1.0)
+}
+
 #[test]
 fn the_gyroscopic_pair_force_is_a_weighted_clockwise_quarter_turn_of_the_closing_velocity() {
     // Hand-derived (§3.2.3): d_S 0.18, cutoff 0.5 m, taper 0.15 m, so τ = 1 up to ρ = 0.35 m
@@ -296,21 +304,96 @@ fn the_gyroscopic_pair_force_is_a_weighted_clockwise_quarter_turn_of_the_closing
     let leaf =
         Collision { gyroscopic: 0.4, taper: Some(Taper::new(0.5, 0.15, 0.18)), ..Collision::new(1e-5, 1e-3, 0.2) };
     let rd = DVector::from_vec(vec![-2.0, 1.0, 0.5]);
-    let z = |rho: f64| rho / 0.18 - 1.0;
-    let near = leaf.gyroscopic_force(z(0.3), &rd);
+    let at = |rho: f64| pair(&[rho, 0.0, 0.0], &rd, 0.18);
+    let near = leaf.gyroscopic_force(&at(0.3));
     assert!((&near - DVector::from_vec(vec![0.4, 0.8, 0.0])).norm() < 1e-15, "{near}");
-    let half = leaf.gyroscopic_force(z(0.425), &rd);
+    let half = leaf.gyroscopic_force(&at(0.425));
     assert!((&half - DVector::from_vec(vec![0.2, 0.4, 0.0])).norm() < 1e-14, "{half}");
-    assert_eq!(leaf.gyroscopic_force(z(0.5), &rd), DVector::zeros(3), "beyond the cutoff");
+    assert_eq!(leaf.gyroscopic_force(&at(0.5)), DVector::zeros(3), "beyond the cutoff");
     // It does no work on the pair, ṙᵀ F = 0, at every distance and velocity.
     let mut rng = Rng::new(41);
     for _ in 0..200 {
         let rd = rng.vector(3, -3.0, 3.0);
-        let f = leaf.gyroscopic_force(rng.range(0.0, 2.0), &rd);
+        let f = leaf.gyroscopic_force(&pair(rng.vector(3, -1.0, 1.0).as_slice(), &rd, 0.18));
         assert!(rd.dot(&f).abs() <= 1e-15 * rd.norm_squared(), "power {}", rd.dot(&f));
     }
     // Without a cutoff, or with κ = 0, it is exactly zero (the paper's leaf).
     let untapered = Collision { gyroscopic: 0.4, ..Collision::new(1e-5, 1e-3, 0.2) };
-    assert_eq!(untapered.gyroscopic_force(z(0.3), &rd), DVector::zeros(3));
-    assert_eq!(Collision { gyroscopic: 0.0, ..leaf }.gyroscopic_force(z(0.3), &rd), DVector::zeros(3));
+    assert_eq!(untapered.gyroscopic_force(&at(0.3)), DVector::zeros(3));
+    assert_eq!(Collision { gyroscopic: 0.0, ..leaf }.gyroscopic_force(&at(0.3)), DVector::zeros(3));
+}
+
+/// The anticipatory weight `ψ σ` of §3.2.4 written again from its definition, with the
+/// closest approach `p = r + t* ṙ` as a vector (the library takes `|p|` and the offset from
+/// `n` and `nᵀṙ`): the independent computation the leaf is checked against.
+fn anticipation_by_definition(r: &DVector<f64>, rd: &DVector<f64>, s: f64, horizon: f64, reach: f64) -> f64 {
+    let step = |t: f64| {
+        let t = t.clamp(0.0, 1.0);
+        t * t * t * (t * (6.0 * t - 15.0) + 10.0)
+    };
+    let rho = r.norm();
+    if r.dot(rd) >= 0.0 {
+        return 0.0;
+    }
+    let t = -r.dot(rd) / rd.norm_squared();
+    let p = r + rd * t;
+    let soon = step(t / (0.05 * horizon)) * (1.0 - step((t - horizon / 2.0) / (horizon / 2.0)));
+    let course = 1.0 - step((p.norm() - s) / s);
+    let near = 1.0 - step((rho - reach / 2.0) / (reach / 2.0));
+    let turned = DVector::from_vec(vec![rd[1], -rd[0], 0.0]).rows(0, r.len()).into_owned();
+    let q = turned.dot(&p) / rd.norm();
+    let side = (q / (0.25 * s) + 1.0).clamp(-1.0, 1.0);
+    soon * course * near * side
+}
+
+#[test]
+fn the_anticipatory_gyroscopic_force_turns_pairs_on_a_collision_course_to_widen_their_miss() {
+    let anticipation = Anticipation { horizon: 2.0, reach: 1.5 };
+    let leaf = Collision {
+        gyroscopic: 3.0,
+        anticipation: Some(anticipation),
+        taper: Some(Taper::new(0.5, 0.15, 0.18)),
+        ..Collision::new(1e-5, 1e-3, 0.2)
+    };
+    // Hand-derived, head-on: r = (1, 0), ṙ = (−2, 0), so t* = 0.5 s (ψ's time factor 1),
+    // p = 0 (its miss factor 1), q = 0 (σ = 1, keep right), and at ρ = 1 of a 1.5 m reach
+    // the reach factor is 1 − S(1/3) = 1 − 17/81 = 64/81: F = 3 · 64/81 · A ṙ, A ṙ = (0, 2).
+    let rd = DVector::from_vec(vec![-2.0, 0.0]);
+    let f = leaf.gyroscopic_force(&pair(&[1.0, 0.0], &rd, 0.18));
+    let expected = DVector::from_vec(vec![0.0, 3.0 * 64.0 / 81.0 * 2.0]);
+    assert!((&f - &expected).norm() < 1e-14, "{f} vs {expected}");
+    // A pair already passing on the other side is turned the other way: r = (1, −0.1), the
+    // same ṙ: p = (0, −0.1), q = −0.1, σ = clamp(−0.1/0.045 + 1) = −1.
+    let f = leaf.gyroscopic_force(&pair(&[1.0, -0.1], &rd, 0.18));
+    assert!(f[1] < 0.0 && f[0] == 0.0, "{f}");
+    // Opening, beyond the reach, beyond the horizon, or missing by 2 s: exactly zero.
+    let zero = |r: &[f64], rd: &[f64]| leaf.gyroscopic_force(&pair(r, &DVector::from_column_slice(rd), 0.18));
+    assert_eq!(zero(&[1.0, 0.0], &[2.0, 0.0]), DVector::zeros(2), "opening");
+    assert_eq!(zero(&[1.5, 0.0], &[-2.0, 0.0]), DVector::zeros(2), "at the reach");
+    assert_eq!(zero(&[1.0, 0.0], &[-0.5, 0.0]), DVector::zeros(2), "t* = 2 s, the horizon");
+    assert_eq!(zero(&[1.0, 0.36], &[-2.0, 0.0]), DVector::zeros(2), "a miss of 2 d_S");
+    assert_eq!(zero(&[1.0, 0.0], &[0.0, 0.0]), DVector::zeros(2), "at rest");
+    // Against the definition on random pairs in 2-D and 3-D, with random scales; workless;
+    // and the pair seen from its other robot takes the opposite force.
+    let mut rng = Rng::new(43);
+    for k in 0..2000 {
+        let d = 2 + k % 2;
+        let s = rng.range(0.1, 0.4);
+        let r = rng.vector(d, -1.6, 1.6);
+        let rd = rng.vector(d, -2.0, 2.0);
+        let g = PairGeometry::new(r.clone(), rd.clone(), s, 1.0);
+        let f = leaf.gyroscopic_force(&g);
+        let weight = 3.0 * anticipation_by_definition(&r, &rd, s, 2.0, 1.5);
+        let mut expected = DVector::zeros(d);
+        expected[0] = weight * rd[1];
+        expected[1] = -weight * rd[0];
+        // A dozen operations of rounding on O(1) numbers, amplified by S' ≤ 15/8 over
+        // widths of 0.25 s ≥ 0.025: 1e-12 absolute is 10⁴ ulps of slack.
+        assert!((&f - &expected).norm() <= 1e-12, "{r} {rd}: {f} vs {expected}");
+        assert!(rd.dot(&f).abs() <= 1e-15 * rd.norm_squared(), "power {}", rd.dot(&f));
+        assert_eq!(leaf.gyroscopic_force(&g.mirrored()), -&f, "the other robot's side");
+    }
+    // Its reach extends the leaf's: the neighbour search looks as far as 1.5 m.
+    assert_eq!(leaf.reach(), 1.5);
+    assert_eq!(Collision { anticipation: None, ..leaf }.reach(), 0.5);
 }

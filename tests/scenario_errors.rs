@@ -138,6 +138,29 @@ fn non_finite_and_out_of_domain_numbers_are_named() {
     let obstacle =
         "\n[[obstacle]]\ncenter = [0.5, 1.0]\nradius = 0.2\nrobots = \"all\"\nalpha = 1e-5\nepsilon = 0.2\neta = 0.0\n";
     assert_names(&format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{obstacle}gyroscopic = 1.0\n"), "gyroscopic", &["unknown field"]);
+    // Its anticipation (§3.2.4): a horizon and a reach that are not positive and finite, a
+    // horizon without a gyroscopic weight, a reach without a horizon, and on an obstacle.
+    let gyro = format!("{collision}cutoff = 1.0\ngyroscopic = 1.0\n");
+    for bad in ["0.0", "-1.0", "inf"] {
+        let rule = if bad == "inf" { "finite" } else { "greater than 0" };
+        assert_names(&format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{gyro}anticipation = {bad}\n"), "anticipation", &[rule]);
+        let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{gyro}anticipation = 2.0\nanticipation_reach = {bad}\n");
+        assert_names(&text, "anticipation_reach", &[rule]);
+    }
+    let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{collision}cutoff = 1.0\nanticipation = 2.0\n");
+    assert_names(&text, "anticipation", &["gyroscopic pair force", "give it a `gyroscopic` weight"]);
+    let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{gyro}anticipation_reach = 2.0\n");
+    assert_names(&text, "anticipation_reach", &["has none", "give it an `anticipation`"]);
+    assert_names(
+        &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{obstacle}anticipation = 1.0\n"),
+        "anticipation",
+        &["unknown field"],
+    );
+    // A well-formed one is taken as written, its reach 1.5 m unless given.
+    let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{gyro}anticipation = 2.0\n");
+    let s = swarm_rmp::Scenario::parse(&text, "a.toml", "a").unwrap();
+    let leaf = s.team().unwrap().neighbour_collision().unwrap().leaf;
+    assert_eq!(leaf.anticipation, Some(swarm_rmp::leaves::Anticipation { horizon: 2.0, reach: 1.5 }));
 }
 
 #[test]

@@ -51,10 +51,10 @@ fn the_written_file_is_the_generated_scenario() {
 }
 
 #[test]
-fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in_five_numbers() {
+fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in_six_numbers() {
     // The switch gives back the leaves every sized built-in had before the crowd leaves
     // (γ 1, no gyroscopic force, ε 1e-5, w_l 0.01, a 1 m cutoff), and the crowd leaves change
-    // only γ, κ, ε, w_l and the cutoff.
+    // only γ, κ and its anticipation (§3.2.4), ε, w_l and the cutoff.
     let goal = |s: &Scenario| {
         s.team().unwrap().subtasks().iter().find_map(|t| match t {
             Subtask::GoalA { leaf, .. } => Some(*leaf),
@@ -68,7 +68,10 @@ fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in
         (paper.team().unwrap().neighbour_collision().unwrap(), crowd.team().unwrap().neighbour_collision().unwrap());
     let numbers = |c: &swarm_rmp::leaves::Collision| (c.closing, c.gyroscopic, c.alpha, c.epsilon, c.eta);
     assert_eq!(numbers(&p.leaf), (1.0, 0.0, 1e-5, 1e-5, 0.2));
-    assert_eq!(numbers(&c.leaf), (1e-3, 1.0, 1e-5, 1e-3, 0.2));
+    assert_eq!(numbers(&c.leaf), (1e-3, 10.0, 1e-5, 1e-3, 0.2));
+    assert_eq!(p.leaf.anticipation, None);
+    assert_eq!(c.leaf.anticipation, Some(swarm_rmp::leaves::Anticipation { horizon: 2.0, reach: 1.5 }));
+    assert_eq!((p.reach(), c.reach()), (1.0, 1.5), "the neighbour search looks as far as the anticipation");
     assert_eq!((paper.cutoff(), crowd.cutoff()), (Some(1.0), Some(0.5)));
     let (gp, gc) = (goal(&paper).unwrap(), goal(&crowd).unwrap());
     assert_eq!((gp.w_l, gc.w_l), (0.01, 10.0));
@@ -169,7 +172,7 @@ fn large_swarms_run_on_the_gpu_as_on_the_cpu() {
 
 #[test]
 fn the_crowd_leaves_never_raise_v_on_the_crowd_built_ins_on_every_backend() {
-    // docs/math.md §3.2.2–3: the crowd leaves are GDS leaves and a workless gyroscopic force,
+    // docs/math.md §3.2.2–4: the crowd leaves are GDS leaves and a workless gyroscopic force,
     // so the forest's V (§5) does not increase in continuous time. Checked on each sized built-in at 60 robots, through its
     // crossing, on the CPU and the GPU in float64 (the reference is the CPU's oracle in
     // tests/batched.rs): the largest rise of V between steps is within float64 rounding of
@@ -274,12 +277,14 @@ fn facing_lines_jam_without_the_gyroscopic_force_and_get_through_with_it() {
     // docs/math.md §3.2.3: every robot of facing-lines meets the robots of the other block's
     // same file head-on, where the collision leaf acts along the line alone: without the
     // gyroscopic force the blocks stop face to face (0 of 40 home, measured); with the crowd
-    // leaves' κ = 1 they pass, keeping right (all 40 by 16.9 s of 26, measured), on the CPU
-    // and the GPU, with no collision.
+    // leaves' anticipating κ = 10 (§3.2.4) they pass, each to the side that widens its miss
+    // (all 40 by 8.33 s of 26 on both, measured; 16.9 s with §3.2.3's κ 1), on the CPU and the GPU, with no collision.
     let size = Size::of(Some(40), None);
     let text = Scenario::builtin_text("facing-lines", &size).unwrap();
-    assert!(text.contains("\ngyroscopic = 1.0\n"), "the crowd leaves' file names κ");
-    let without = Scenario::parse(&text.replace("\ngyroscopic = 1.0\n", "\n"), "k0.toml", "facing-lines").unwrap();
+    assert!(text.contains("\ngyroscopic = 10.0\nanticipation = 2.0\n"), "the crowd leaves' file names κ");
+    let bare: Vec<&str> =
+        text.lines().filter(|l| !l.starts_with("gyroscopic") && !l.starts_with("anticipation")).collect();
+    let without = Scenario::parse(&bare.join("\n"), "k0.toml", "facing-lines").unwrap();
     let with = Scenario::find_sized("facing-lines", &size).unwrap();
     let run = |s: &Scenario, backend| {
         s.run(&RunOptions { every: Some(1000), backend, ..Default::default() }, |_| ()).unwrap()

@@ -4,8 +4,9 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
 
-use super::{ScalarGds, ScalarTerms};
+use super::{Anticipation, ScalarGds, ScalarTerms};
 use crate::real::{Lanes, Real};
+use crate::taskmap::PairGeometry;
 
 /// `z` is floored here before `w = z⁻⁴` is taken: at or inside the safety distance the leaf
 /// acts as if the pair were just outside it (`ρ = 1.01 s`), so it stays finite. Reports count
@@ -29,6 +30,9 @@ pub struct Collision {
     /// The gyroscopic weight `κ` of the workless pair force `κ τ(ρ) A ṙ` (`docs/math.md`
     /// §3.2.3; paper: 0, none). Pairs only, and only with a cutoff, whose taper `τ` bounds it.
     pub gyroscopic: f64,
+    /// The gyroscopic force's anticipatory weight (`docs/math.md` §3.2.4), in place of the
+    /// taper: it turns the pairs on a collision course within its reach. `None`: `κ τ(ρ)`.
+    pub anticipation: Option<Anticipation>,
     /// The cutoff beyond which the leaf is exactly zero, or `None` (the paper's leaf).
     pub taper: Option<Taper>,
 }
@@ -65,18 +69,23 @@ impl Taper {
 impl Collision {
     /// The paper's leaf, without a cutoff.
     pub fn new(alpha: f64, epsilon: f64, eta: f64) -> Self {
-        Self { alpha, epsilon, eta, closing: 1.0, gyroscopic: 0.0, taper: None }
+        Self { alpha, epsilon, eta, closing: 1.0, gyroscopic: 0.0, anticipation: None, taper: None }
     }
 
-    /// The gyroscopic pair force on the first robot at `z` with `ṙ = v_i − v_j` (the second
-    /// robot takes its negative; §3.2.3): `κ τ(z) A ṙ`, `A ṙ = (ṙ_y, −ṙ_x, 0)` the clockwise
-    /// quarter turn in the `(x, y)` plane. `A` is skew-symmetric, so `ṙᵀ A ṙ = 0`: it does no
-    /// work on the pair. Exactly zero where `κ = 0`, without a cutoff, and beyond it.
-    pub fn gyroscopic_force<T: Lanes, D: Dim>(&self, z: T, rd: &OVector<T, D>) -> OVector<T, D>
+    /// The gyroscopic pair force on the first robot of the pair `g` (`ṙ = v_i − v_j`; the
+    /// second robot takes its negative; §3.2.3): `κ τ(z) A ṙ`, `A ṙ = (ṙ_y, −ṙ_x, 0)` the
+    /// clockwise quarter turn in the `(x, y)` plane, or `κ ψ σ A ṙ` with an anticipation
+    /// (§3.2.4). `A` is skew-symmetric, so `ṙᵀ A ṙ = 0`: it does no work on the pair. Exactly
+    /// zero where `κ = 0`, without a cutoff, and beyond the cutoff (the reach).
+    pub fn gyroscopic_force<T: Lanes, D: Dim>(&self, g: &PairGeometry<T, D>) -> OVector<T, D>
     where
         DefaultAllocator: Allocator<D>,
     {
-        let k = self.gyroscopic_weight(z);
+        let rd = &g.rd;
+        let k = match self.anticipation {
+            Some(anticipation) if self.has_gyroscopic() => T::lanes(self.gyroscopic) * anticipation.weight(g),
+            _ => self.gyroscopic_weight(g.z),
+        };
         // Exact zeros where the weight is zero (beyond the cutoff), lane by lane.
         let off = k.simd_eq(T::zero());
         let mut f = rd.map(|_| T::zero());
@@ -88,6 +97,16 @@ impl Collision {
     /// Whether the leaf has a gyroscopic pair force: `κ ≠ 0` and a cutoff (§3.2.3).
     pub fn has_gyroscopic(&self) -> bool {
         self.gyroscopic != 0.0 && self.taper.is_some()
+    }
+
+    /// How far the leaf reaches, metres: its cutoff, or the anticipation's reach where that
+    /// is farther (infinite without a cutoff).
+    pub fn reach(&self) -> f64 {
+        let cutoff = self.taper.map_or(f64::INFINITY, |t| t.cutoff);
+        match self.anticipation {
+            Some(a) if self.has_gyroscopic() => cutoff.max(a.reach),
+            _ => cutoff,
+        }
     }
 
     /// `κ τ(z)`, the gyroscopic force's weight at `z` (§3.2.3): zero without a cutoff.

@@ -7,6 +7,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::{Collision, Leaf};
 use crate::rmp::Rmp;
+use crate::taskmap::PairGeometry;
 
 /// The gyroscopic force of `leaf` on a pair of robots in `R^dim` kept `scale` apart.
 #[derive(Debug, Clone, Copy)]
@@ -24,7 +25,7 @@ impl GyroscopicPair {
         let d = self.dim;
         let r = z.rows(0, d) - z.rows(d, d);
         let rd = zd.rows(0, d) - zd.rows(d, d);
-        let f = self.leaf.gyroscopic_force(r.norm() / self.scale - 1.0, &rd);
+        let f = self.leaf.gyroscopic_force(&PairGeometry::new(r, rd, self.scale, 1.0));
         let mut both = DVector::zeros(2 * d);
         both.rows_mut(0, d).copy_from(&f);
         both.rows_mut(d, d).copy_from(&-f);

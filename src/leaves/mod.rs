@@ -5,12 +5,14 @@
 //! implement [`ScalarGds`], whose [`ScalarTerms`] serve both the centralized tree and the
 //! robots' copies in the RMP-forest (SPEC §5).
 
+pub mod anticipation;
 mod collision;
 mod damper;
 mod distance;
 mod goal_attractor;
 mod gyroscopic;
 
+pub use anticipation::Anticipation;
 pub use collision::{Collision, Taper, COLLISION_Z_MIN};
 pub use damper::Damper;
 pub use distance::{DistanceA, DistanceB, Energy};

@@ -11,7 +11,7 @@ use super::schema::{CollisionSpec, File, GoalSpec, Kind, PotentialKind, SafetyDi
 use super::{Controller, Scenario};
 use crate::error::{Error, Result};
 use crate::goal::Goal;
-use crate::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB};
+use crate::leaves::{Anticipation, Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB};
 use crate::sim::{Integrator, Limits};
 use crate::team::{NeighbourCollision, PotentialController, RobotKind, Subtask, Team};
 
@@ -157,6 +157,28 @@ fn states(ctx: &Context, file: &File, dim: usize) -> Result<(DVector<f64>, DVect
     Ok((q, qd))
 }
 
+/// A collision table's anticipatory weight of its gyroscopic force (`docs/math.md` §3.2.4):
+/// `anticipation` (the horizon, seconds) with an optional `anticipation_reach` (metres).
+fn anticipation(ctx: &Context, c: &CollisionSpec) -> Result<Option<Anticipation>> {
+    match (&c.anticipation, &c.anticipation_reach) {
+        (None, None) => Ok(None),
+        (None, Some(reach)) => Err(ctx.error(
+            &reach.span(),
+            "anticipation_reach",
+            "the reach belongs to the gyroscopic force's anticipation, and this table has none: give it an `anticipation` (a horizon in seconds)",
+        )),
+        (Some(horizon), _) if c.gyroscopic.is_none() => Err(ctx.error(
+            &horizon.span(),
+            "anticipation",
+            "the anticipation weighs the gyroscopic pair force, and this table has none: give it a `gyroscopic` weight",
+        )),
+        (Some(horizon), reach) => Ok(Some(Anticipation {
+            horizon: horizon.get_ref().0,
+            reach: reach.as_ref().map_or(crate::leaves::anticipation::DEFAULT_REACH, |r| r.get_ref().0),
+        })),
+    }
+}
+
 /// The `[[collision]]` tables' leaves: listed pairs, all pairs, or all pairs within a cutoff
 /// (at most one such table, found by a neighbour search at every state).
 fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
@@ -174,11 +196,12 @@ fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
             Some(k) => k.get_ref().0,
             None => 0.0,
         };
+        let anticipation = anticipation(ctx, c)?;
         let leaf = |d: f64, what: &str| {
             let taper = ctx.taper(&c.cutoff, &c.taper, d, what)?;
             let closing = c.closing_weight.map_or(1.0, |w| w.0);
             let leaf = Collision::new(c.alpha.0, c.epsilon.0, c.eta.0);
-            Ok::<_, Error>(Collision { taper, closing, gyroscopic, ..leaf })
+            Ok::<_, Error>(Collision { taper, closing, gyroscopic, anticipation, ..leaf })
         };
         let within_cutoff = matches!(c.pairs.get_ref(), Selection::All) && c.cutoff.is_some();
         let pairs = match c.pairs.get_ref() {

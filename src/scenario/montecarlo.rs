@@ -61,7 +61,18 @@ const KEYS: [(VaryTable, &str, &[&str]); 5] = [
     (
         VaryTable::Collision,
         "collision",
-        &["safety_distance", "alpha", "epsilon", "eta", "closing_weight", "gyroscopic", "cutoff", "taper"],
+        &[
+            "safety_distance",
+            "alpha",
+            "epsilon",
+            "eta",
+            "closing_weight",
+            "gyroscopic",
+            "anticipation",
+            "anticipation_reach",
+            "cutoff",
+            "taper",
+        ],
     ),
     (VaryTable::Distance, "distance", &["metric", "alpha", "eta"]),
     (VaryTable::Goal, "goal", &["w_u", "w_l", "sigma", "beta", "alpha", "eta", "metric"]),
@@ -71,7 +82,7 @@ const KEYS: [(VaryTable, &str, &[&str]); 5] = [
 
 /// The keys of a collision on all pairs within a cutoff that set its neighbour search's radius,
 /// which is one per batch.
-const SEARCH_KEYS: [&str; 3] = ["safety_distance", "cutoff", "taper"];
+const SEARCH_KEYS: [&str; 4] = ["safety_distance", "cutoff", "taper", "anticipation_reach"];
 
 fn entries(file: &File, table: VaryTable) -> usize {
     match table {
@@ -230,7 +241,7 @@ fn vary_of(ctx: &Context, file: &File, spec: &Spanned<super::schema::VarySpec>) 
             return Err(ctx.error(
                 &v.key.span(),
                 "key",
-                format!("`{key}` of a collision on all pairs within a cutoff sets its neighbour search, which is one per batch: vary `alpha`, `epsilon`, `eta`, `closing_weight` or `gyroscopic` instead"),
+                format!("`{key}` of a collision on all pairs within a cutoff sets its neighbour search, which is one per batch: vary `alpha`, `epsilon`, `eta`, `closing_weight`, `gyroscopic` or `anticipation` instead"),
             ));
         }
     }

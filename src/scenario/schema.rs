@@ -234,6 +234,8 @@ pub struct CollisionSpec {
     pub eta: NonNegative,
     pub closing_weight: Option<NonNegative>,
     pub gyroscopic: Option<Spanned<Real>>,
+    pub anticipation: Option<Spanned<Positive>>,
+    pub anticipation_reach: Option<Spanned<Positive>>,
     pub cutoff: Option<Spanned<Positive>>,
     pub taper: Option<Spanned<Positive>>,
 }

@@ -24,13 +24,14 @@
 //!   two groups cross between a dense and a sparse crowd.
 //!
 //! All avoid collisions on every pair within a cutoff (SPEC §3.2.1) and run decentralized from
-//! rest. They take the **crowd leaves** (`docs/math.md` §3.2.2–3) unless [`Size::paper_leaves`]:
+//! rest. They take the **crowd leaves** (`docs/math.md` §3.2.2–4) unless [`Size::paper_leaves`]:
 //! the goal-swap experiments' collision leaf (`d_S` 0.18, `α` 1e-5, `η` 0.2) with a closing
-//! weight `γ` of 0.001, a gyroscopic pair force of weight `κ` 1 (keep right) and a metric floor
-//! `ε` of 0.001, within a **0.5 m cutoff** (taper
-//! 0.15 m), and goal RMPa with one weight near and far (`w_u` = `w_l` = 10, `σ` 0.1, `β` 1,
-//! `α` 1, `η` 1, a top speed of about `β/η` = 1 m/s). The paper's leaves are the goal-swap
-//! experiments' own (`γ` 1, `ε` 1e-5, `w_l` 0.01) within a 1 m cutoff (taper 0.25 m), which
+//! weight `γ` of 0.001, a gyroscopic pair force of weight `κ` 10 with a 2 s anticipation
+//! within 1.5 m (§3.2.4: pairs on a collision course pass, each to the side that widens its
+//! miss) and a metric floor `ε` of 0.001, within a **0.5 m cutoff** (taper 0.15 m), and goal
+//! RMPa with one weight near and far (`w_u` = `w_l` = 10, `σ` 0.1, `β` 1, `α` 1, `η` 1, a top
+//! speed of about `β/η` = 1 m/s). The paper's leaves are the goal-swap experiments' own (`γ` 1,
+//! `ε` 1e-5, `w_l` 0.01) within a 1 m cutoff (taper 0.25 m), which
 //! jam a crowd. Every robot has a damper (`c` 0.01, `η` 0.01).
 
 use std::fmt::Write;
@@ -40,7 +41,7 @@ use nalgebra::DVector;
 use super::{Controller, Scenario};
 use crate::error::{Error, Result};
 use crate::goal::Goal;
-use crate::leaves::{Collision, Damper, GoalA, Taper};
+use crate::leaves::{Anticipation, Collision, Damper, GoalA, Taper};
 use crate::sim::{Integrator, Limits};
 use crate::team::{Framework, NeighbourCollision, Subtask, Team};
 
@@ -83,10 +84,11 @@ const SAFETY: f64 = 0.18;
 /// The crowd leaves' cutoff and taper, and the paper's leaves'.
 const CUTOFF: [f64; 2] = [0.5, 1.0];
 const TAPER: [f64; 2] = [0.15, 0.25];
-/// The crowd leaves' closing weight (§3.2.2), gyroscopic weight (§3.2.3), metric floor and
-/// goal far weight.
+/// The crowd leaves' closing weight (§3.2.2), gyroscopic weight (§3.2.3) and its
+/// anticipation (§3.2.4), metric floor and goal far weight.
 const CLOSING_WEIGHT: f64 = 1e-3;
-const GYROSCOPIC: f64 = 1.0;
+const GYROSCOPIC: f64 = 10.0;
+const ANTICIPATION: Anticipation = Anticipation { horizon: 2.0, reach: 1.5 };
 const CROWD_EPSILON: f64 = 1e-3;
 const CROWD_W_L: f64 = 10.0;
 /// Arc length between neighbours on the circle.
@@ -125,10 +127,10 @@ impl Size {
 /// The collision leaf on every pair within the cutoff: the crowd leaves' or the paper's.
 fn collision(paper: bool) -> Collision {
     let (cutoff, taper) = (CUTOFF[paper as usize], TAPER[paper as usize]);
-    let (closing, gyroscopic, epsilon) =
-        if paper { (1.0, 0.0, 1e-5) } else { (CLOSING_WEIGHT, GYROSCOPIC, CROWD_EPSILON) };
+    let (closing, gyroscopic, anticipation, epsilon) =
+        if paper { (1.0, 0.0, None, 1e-5) } else { (CLOSING_WEIGHT, GYROSCOPIC, Some(ANTICIPATION), CROWD_EPSILON) };
     let leaf = Collision::new(1e-5, epsilon, 0.2);
-    Collision { taper: Some(Taper::new(cutoff, taper, SAFETY)), closing, gyroscopic, ..leaf }
+    Collision { taper: Some(Taper::new(cutoff, taper, SAFETY)), closing, gyroscopic, anticipation, ..leaf }
 }
 
 fn goal_leaf(dim: usize, paper: bool) -> GoalA {
@@ -141,7 +143,7 @@ fn leaves(paper: bool) -> &'static str {
     if paper {
         "the paper's leaves, collision within a 1 m cutoff"
     } else {
-        "crowd leaves (closing weight 0.001, gyroscopic weight 1, metric floor 0.001, a uniform goal weight), collision within a 0.5 m cutoff"
+        "crowd leaves (closing weight 0.001, gyroscopic weight 10 with a 2 s anticipation within 1.5 m, metric floor 0.001, a uniform goal weight), collision within a 0.5 m cutoff"
     }
 }
 
@@ -452,6 +454,9 @@ impl Swarm {
         );
         if c.gyroscopic != 0.0 {
             let _ = writeln!(t, "gyroscopic = {:?}", c.gyroscopic);
+        }
+        if let Some(a) = c.anticipation {
+            let _ = writeln!(t, "anticipation = {:?}\nanticipation_reach = {:?}", a.horizon, a.reach);
         }
         let _ = write!(t, "cutoff = {cutoff:?}\ntaper = {taper:?}\n");
         for (robot, p) in self.goals.iter().enumerate() {

@@ -92,7 +92,15 @@ impl NeighbourCollision {
         self.leaf.taper.map_or(f64::INFINITY, |t| t.cutoff)
     }
 
-    /// Every robot's neighbours within the cutoff at positions `q` (a flat team vector in
+    /// How far a pair is looked at, metres: the cutoff, or the gyroscopic force's
+    /// anticipatory reach where that is farther (`docs/math.md` §3.2.4). Every backend's
+    /// neighbour search takes this radius; the pairs it finds beyond the cutoff add the
+    /// collision leaf's exact zeros.
+    pub fn reach(&self) -> f64 {
+        self.leaf.reach()
+    }
+
+    /// Every robot's neighbours within the reach at positions `q` (a flat team vector in
     /// `R^dim`).
     pub fn lists(&self, q: &DVector<f64>, dim: usize) -> NeighbourLists {
         fn on<const D: usize>(q: &DVector<f64>, cutoff: f64) -> NeighbourLists {
@@ -102,9 +110,9 @@ impl NeighbourCollision {
             lists
         }
         if dim == 2 {
-            on::<2>(q, self.cutoff())
+            on::<2>(q, self.reach())
         } else {
-            on::<3>(q, self.cutoff())
+            on::<3>(q, self.reach())
         }
     }
 }

@@ -6,7 +6,7 @@ use nalgebra::DVector;
 
 use crate::goal::Goal;
 use crate::leaves::{Collision, Damper, DistanceA, DistanceB, GoalA, GoalB, Leaf, ScalarGds};
-use crate::taskmap::{GoalOffset, Identity, PairDistance, PointDistance, TaskMap};
+use crate::taskmap::{GoalOffset, Identity, PairDistance, PairGeometry, PointDistance, TaskMap};
 
 /// A leaf RMP attached to one robot or to a pair of robots.
 #[derive(Debug, Clone)]
@@ -199,8 +199,8 @@ impl Subtask {
         let [i, j] = *pair;
         let r = q.rows(i * dim, dim) - q.rows(j * dim, dim);
         let rd = qd.rows(i * dim, dim) - qd.rows(j * dim, dim);
-        let z = r.norm() / safety_distance - 1.0;
-        Some((*pair, leaf.gyroscopic_force(z, &rd)))
+        let geometry = PairGeometry::new(r, rd, *safety_distance, 1.0);
+        Some((*pair, leaf.gyroscopic_force(&geometry)))
     }
 
     /// A short name naming the kind and the robots, used in error messages.

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use nalgebra::{DMatrix, DVector};
-use swarm_rmp::leaves::{Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Taper};
+use swarm_rmp::leaves::{Anticipation, Collision, Damper, DistanceA, DistanceB, Energy, GoalA, GoalB, Taper};
 use swarm_rmp::taskmap::PairGeometry;
 use swarm_rmp::{Goal, RobotKind, Subtask, Team};
 
@@ -97,6 +97,13 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
         (k / d) as f64 * 0.7 * if k % d == 0 { 1.0 } else { 0.3 } + rng.range(-0.1, 0.1)
     });
     let mut qd = rng.vector(d * n, -1.0, 1.0);
+    // Every eighth robot and the next close nearly head-on (the anticipation's pairs, below).
+    for i in (0..n - 1).step_by(8) {
+        let toward = (q.rows((i + 1) * d, d) - q.rows(i * d, d)).normalize();
+        let noise = rng.vector(d, -0.05, 0.05);
+        qd.rows_mut(i * d, d).copy_from(&(&toward * 0.6 + &noise));
+        qd.rows_mut((i + 1) * d, d).copy_from(&(&toward * -0.6 - &noise * 0.5));
+    }
     if d == 3 {
         // Every fourth robot from the second is a ground robot, in its plane at its height.
         let kinds: Vec<RobotKind> =
@@ -113,9 +120,11 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
             let taper = (i % 2 == 0).then(|| Taper::new(1.8, 0.6, 0.18));
             // Every third robot's pairs weigh their closing rate less (§3.2.2).
             let closing = if i % 3 == 2 { 0.01 } else { 1.0 };
-            // Every fourth robot's pairs, all with a cutoff, have the gyroscopic force (§3.2.3).
+            // Every fourth robot's pairs, all with a cutoff, have the gyroscopic force (§3.2.3),
+            // and every eighth robot's weigh it by its anticipation (§3.2.4), reaching 2.5 m.
             let gyroscopic = if i % 4 == 0 { 0.7 } else { 0.0 };
-            let leaf = Collision { taper, closing, gyroscopic, ..Collision::new(1e-5, 1e-8, 0.5) };
+            let anticipation = (i % 8 == 0).then_some(Anticipation { horizon: 3.0, reach: 2.5 });
+            let leaf = Collision { taper, closing, gyroscopic, anticipation, ..Collision::new(1e-5, 1e-8, 0.5) };
             team.push(Subtask::Collision { pair: [i, j], safety_distance: 0.18, leaf }).unwrap();
             team.push(Subtask::DistanceA {
                 pair: [i, j],

@@ -232,7 +232,7 @@ fn one_dimensional<T: Lanes, const D: usize>(
     };
     let f = match gyroscopic {
         Some(c) => {
-            let push = c.gyroscopic_force(g.z, &g.rd);
+            let push = c.gyroscopic_force(&g);
             [f[0] + push, f[1] - push]
         }
         None => f,

@@ -296,7 +296,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             work: cg::Work::new(&layout),
             neighbourhood: layout.neighbours.as_ref().map(|nc| {
                 let pair = layout.neighbour_pair(0, 0).expect("the layout has a neighbour collision");
-                neighbours::Neighbourhood::new(pair, nc.cutoff(), b, n)
+                neighbours::Neighbourhood::new(pair, nc.cutoff(), nc.reach(), b, n)
             }),
             vector: vector_path(),
             layout,

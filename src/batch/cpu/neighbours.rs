@@ -73,14 +73,15 @@ pub(super) struct Neighbourhood<T: Real, const D: usize> {
 }
 
 impl<T: Real, const D: usize> Neighbourhood<T, D> {
-    /// The state for `pair` (the leaf with its safety distance) with cutoff `cutoff`, for
-    /// `batch` copies of `robots` robots.
-    pub fn new(pair: Pair, cutoff: f64, batch: usize, robots: usize) -> Self {
-        let skin = SKIN * cutoff;
+    /// The state for `pair` (the leaf with its safety distance) with cutoff `cutoff`, its
+    /// lists holding the pairs within `reach` (at least the cutoff), for `batch` copies of
+    /// `robots` robots.
+    pub fn new(pair: Pair, cutoff: f64, reach: f64, batch: usize, robots: usize) -> Self {
+        let skin = SKIN * reach;
         Self {
             pair,
             cutoff: T::of(cutoff),
-            search: NeighbourSearch::new(cutoff + skin),
+            search: NeighbourSearch::new(reach + skin),
             trigger: T::of(0.25 * skin * skin),
             lists: vec![NeighbourLists::default(); batch],
             built_at: vec![V::zeros(); batch * robots],
@@ -145,7 +146,7 @@ fn contribution<L: Lanes, const D: usize>(
     };
     if leaf.has_gyroscopic() {
         // The workless gyroscopic pair force (docs/math.md §3.2.3), from the lower robot's side.
-        let gyroscopic = leaf.gyroscopic_force(g.z, &g.rd);
+        let gyroscopic = leaf.gyroscopic_force(&g);
         f = side(&(f + gyroscopic), &(f - gyroscopic));
     }
     (f, contact, energy)

@@ -157,7 +157,7 @@ impl Buffers {
                 layout.dim,
                 layout.robots,
                 layout.batch,
-                nc.cutoff(),
+                nc.reach(),
                 capacity,
             )?),
         };

@@ -81,6 +81,11 @@ pub struct PairLeaf<T> {
     pub taper_end: T,
     /// Collision: the taper's width in `z`; 0 without a cutoff.
     pub taper_width: T,
+    /// Collision: the gyroscopic force's anticipation horizon `T` (docs/math.md §3.2.4); 0:
+    /// none.
+    pub horizon: T,
+    /// Collision: the anticipation's reach `R`, metres.
+    pub reach: T,
 }
 
 /// One unary leaf's own part (WGSL twin: `UnaryEntry` in `shaders/common.wgsl`): its robot and
@@ -310,7 +315,7 @@ macro_rules! plain {
 }
 
 plain! {
-    PairLeaf: 11, 4;
+    PairLeaf: 13, 4;
     UnaryParams: 15, 8;
     Params: 10, 18;
     Monitor: 3, 2;
@@ -397,6 +402,8 @@ impl<T: GpuReal> From<&Pair> for PairLeaf<T> {
                     gyroscopic: T::of(c.gyroscopic),
                     taper_end,
                     taper_width,
+                    horizon: T::of(c.anticipation.map_or(0.0, |a| a.horizon)),
+                    reach: T::of(c.anticipation.map_or(0.0, |a| a.reach)),
                     ..base
                 }
             }
