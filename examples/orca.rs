@@ -22,7 +22,8 @@
 //! cargo run --release --example orca -- facing-lines --robots 250 --pictures docs/crowds
 //! ```
 //!
-//! `--pictures DIR` also draws each controller's crossing as `swarm-rmp run` draws a run
+//! `--orca-only` runs ORCA alone (a large swarm's RMP runs take long; `swarm-rmp run` gives
+//! their outcome). `--pictures DIR` also draws each controller's crossing as `swarm-rmp run` draws a run
 //! (`DIR/NAME-CONTROLLER.png`).
 
 #[path = "common/orca.rs"]
@@ -251,11 +252,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let orca = Orca { radius: safety / 2.0, max_speed: 1.0, neighbours: 16, range: 1.5, horizon };
     let steps = (duration / scenario.dt).round() as usize;
 
-    let rmp = run_rmp(&scenario, duration, &goals)?;
-    let jam = run_rmp(&paper, duration, &goals)?;
-    let without = run_rmp(&straight, duration, &goals)?;
-    let keep_right = run_rmp(&tapered, duration, &goals)?;
-    let peer = run_orca(&orca, &points(&scenario.positions), &goals, scenario.dt, steps);
+    // `--orca-only`: ORCA's row alone (for swarms whose RMP runs take long).
+    let mut rows: Vec<(&str, &str, Outcome)> = Vec::new();
+    if !args.iter().any(|a| a == "--orca-only") {
+        let policies = [
+            ("RMP, the paper's leaves", "paper-leaves", &paper),
+            ("RMP, the crowd leaves without κ", "crowd-leaves-without-gyroscopic", &straight),
+            ("RMP, κ 1 within the cutoff (§3.2.3)", "crowd-leaves-tapered-gyroscopic", &tapered),
+            ("RMP, the crowd leaves (κ 10, anticipating)", "crowd-leaves", &scenario),
+        ];
+        for (label, file, s) in policies {
+            rows.push((label, file, run_rmp(s, duration, &goals)?));
+        }
+    }
+    rows.push(("ORCA (dodgy_2d)", "orca", run_orca(&orca, &points(&scenario.positions), &goals, scenario.dt, steps)));
     println!(
         "{} robots, {duration} s at dt {}; d_S {safety} m; ORCA: radius {} m, {} m/s, {} neighbours within {} m, horizon {} s",
         scenario.robots(),
@@ -268,13 +278,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("| controller | robots home | half home at | 90 % home at | all home at | closest approach | path / straight line | ∫Σ|jerk|² dt |");
     println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
-    let rows = [
-        ("RMP, the paper's leaves", "paper-leaves", &jam),
-        ("RMP, the crowd leaves without κ", "crowd-leaves-without-gyroscopic", &without),
-        ("RMP, κ 1 within the cutoff (§3.2.3)", "crowd-leaves-tapered-gyroscopic", &keep_right),
-        ("RMP, the crowd leaves (κ 10, anticipating)", "crowd-leaves", &rmp),
-        ("ORCA (dodgy_2d)", "orca", &peer),
-    ];
     if let Some(dir) = value("--pictures") {
         // Each controller's crossing drawn as `swarm-rmp run` draws a run, as a PNG thumbnail
         // (0.6 pixels per unit, a tenth of the plot's pixels, in 128 colours: for a README).

@@ -12,7 +12,7 @@
 
 use std::collections::BTreeSet;
 
-use nalgebra::{SVector, SimdValue};
+use nalgebra::{SVector, SimdBool, SimdValue};
 use rayon::prelude::*;
 
 use super::evaluate::{along_n, forest_copy, gather, lane, lane_vector, LANES};
@@ -137,13 +137,29 @@ fn contribution<L: Lanes, const D: usize>(
     let g = PairGeometry::new(xa - xb, va - vb, L::lanes(pair.scale), L::lanes(pair.offset));
     let side = |on_a: &V<L, D>, on_b: &V<L, D>| on_a.zip_map(on_b, |a, b| a.select(lower, b));
     let view = PairGeometry { n: side(&g.n, &-&g.n), rd: side(&g.rd, &-&g.rd), ..g.clone() };
-    let (mut f, contact, energy) = if forest {
+    // From the cutoff on the leaf is zero, and from the reach on the gyroscopic force too
+    // (docs/math.md §3.2.1, §3.2.4): such entries (most of a list that reaches as far as an
+    // anticipation) take exact zeros, lane by lane alike on both paths, and runs all beyond
+    // skip the work.
+    let end = leaf.taper.map_or(f64::INFINITY, |t| t.end);
+    let beyond_cutoff = g.z.simd_ge(L::lanes(end));
+    let nothing = (V::zeros(), Contact { mu: L::zero(), n: view.n }, L::zero());
+    if g.rho.simd_ge(L::lanes(leaf.reach())).all() && beyond_cutoff.all() {
+        return nothing;
+    }
+    let (f, contact, energy) = if beyond_cutoff.all() {
+        nothing
+    } else if forest {
         let (f, mu, kinetic, phi) = forest_copy(&terms, &view, g.zd, vi);
         (f, Contact { mu, n: view.n }, kinetic + phi.select(lower, L::zero()))
     } else {
         let (along, mu, e) = along_n(terms(g.z, g.zd), &g);
         (view.n * along, Contact { mu, n: view.n }, e.select(lower, L::zero()))
     };
+    let zero_beyond = |x: L| L::zero().select(beyond_cutoff, x);
+    let (f, contact, energy) =
+        (f.map(zero_beyond), Contact { mu: zero_beyond(contact.mu), n: contact.n }, zero_beyond(energy));
+    let mut f = f;
     if leaf.has_gyroscopic() {
         // The workless gyroscopic pair force (docs/math.md §3.2.3), from the lower robot's side.
         let gyroscopic = leaf.gyroscopic_force(&g);
