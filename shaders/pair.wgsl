@@ -82,25 +82,24 @@ fn quintic_step(t_in: real) -> real {
 // approach's time t* within the horizon, its miss |p| under 2 s, ρ within the reach, and the
 // side that widens the miss. CPU twin: `Anticipation::weight`.
 fn anticipation_weight(leaf: PairLeaf, g: Geometry) -> real {
-    let s = leaf.scale;
     let nrd = dot(g.n, g.rd);
-    let speed2_raw = dot(g.rd, g.rd);
+    let speed2 = dot(g.rd, g.rd);
     let closing = -(g.rho * nrd);
-    if closing <= 0.0 || speed2_raw <= 0.0 {
+    if closing <= 0.0 || speed2 <= 0.0 || g.rho >= leaf.reach {
         return 0.0;
     }
-    let speed2 = max(speed2_raw, real(1e-30));
-    let time = closing / speed2;
+    let inv_scale = 1.0 / leaf.scale;
+    let inv_speed = 1.0 / sqrt(max(speed2, real(1e-30)));
+    let time = closing * inv_speed * inv_speed;
     let half = 0.5 * leaf.horizon;
-    let soon = quintic_step(time / (ANTICIPATION_LEAD_IN * leaf.horizon)) * (1.0 - quintic_step((time - half) / half));
+    let soon = quintic_step(time * (1.0 / (ANTICIPATION_LEAD_IN * leaf.horizon))) * (1.0 - quintic_step((time - half) * (2.0 / leaf.horizon)));
     let perpendicular = max(speed2 - nrd * nrd, 0.0);
-    let speed = sqrt(speed2);
-    let miss = g.rho * (sqrt(perpendicular) / speed);
-    let course = 1.0 - quintic_step((miss - s) / ((ANTICIPATION_MISS - 1.0) * s));
+    let miss = g.rho * sqrt(perpendicular) * inv_speed;
+    let course = 1.0 - quintic_step((miss * inv_scale - 1.0) * (1.0 / (ANTICIPATION_MISS - 1.0)));
     let reach = 0.5 * leaf.reach;
-    let near = 1.0 - quintic_step((g.rho - reach) / reach);
-    let offset = g.rho * ((g.rd.y * g.n.x - g.rd.x * g.n.y) / speed);
-    let side = clamp(offset / (ANTICIPATION_SIDE * s) + 1.0, -1.0, 1.0);
+    let near = 1.0 - quintic_step((g.rho - reach) * (2.0 / leaf.reach));
+    let offset = g.rho * (g.rd.y * g.n.x - g.rd.x * g.n.y) * inv_speed;
+    let side = clamp(offset * inv_scale * (1.0 / ANTICIPATION_SIDE) + 1.0, -1.0, 1.0);
     return soon * course * near * side;
 }
 

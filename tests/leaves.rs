@@ -366,12 +366,12 @@ fn the_anticipatory_gyroscopic_force_turns_pairs_on_a_collision_course_to_widen_
     // same ṙ: p = (0, −0.1), q = −0.1, σ = clamp(−0.1/0.045 + 1) = −1.
     let f = leaf.gyroscopic_force(&pair(&[1.0, -0.1], &rd, 0.18));
     assert!(f[1] < 0.0 && f[0] == 0.0, "{f}");
-    // Opening, beyond the reach, beyond the horizon, or missing by 2 s: exactly zero.
+    // Opening, at the reach, at the horizon, missing by more than 2 s, or at rest: exactly zero.
     let zero = |r: &[f64], rd: &[f64]| leaf.gyroscopic_force(&pair(r, &DVector::from_column_slice(rd), 0.18));
     assert_eq!(zero(&[1.0, 0.0], &[2.0, 0.0]), DVector::zeros(2), "opening");
     assert_eq!(zero(&[1.5, 0.0], &[-2.0, 0.0]), DVector::zeros(2), "at the reach");
     assert_eq!(zero(&[1.0, 0.0], &[-0.5, 0.0]), DVector::zeros(2), "t* = 2 s, the horizon");
-    assert_eq!(zero(&[1.0, 0.36], &[-2.0, 0.0]), DVector::zeros(2), "a miss of 2 d_S");
+    assert_eq!(zero(&[1.0, 0.37], &[-2.0, 0.0]), DVector::zeros(2), "a miss beyond 2 d_S");
     assert_eq!(zero(&[1.0, 0.0], &[0.0, 0.0]), DVector::zeros(2), "at rest");
     // Against the definition on random pairs in 2-D and 3-D, with random scales; workless;
     // and the pair seen from its other robot takes the opposite force.

@@ -4,7 +4,7 @@
 //! pair's state keeps the force workless, so the stability argument of §3.2.3 is unchanged.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim};
+use nalgebra::{DefaultAllocator, Dim, SimdBool};
 
 use crate::real::Lanes;
 use crate::taskmap::PairGeometry;
@@ -53,25 +53,31 @@ impl Anticipation {
     where
         DefaultAllocator: Allocator<D>,
     {
-        let (rho, s) = (g.rho, g.scale);
+        let rho = g.rho;
         let nrd = g.n.dot(&g.rd);
         let speed2 = g.rd.norm_squared();
         let closing = -(rho * nrd);
-        // Lanes not closing, or at rest relative to each other, take zero at the end; the
-        // floor keeps their divisions finite meanwhile.
-        let off = closing.simd_le(T::zero()) | speed2.simd_le(T::zero());
-        let speed2 = speed2.at_least(T::lanes(1e-30));
-        let time = closing / speed2;
-        let (horizon, half) = (T::lanes(self.horizon), T::lanes(0.5 * self.horizon));
-        let soon = smoothstep(time / (T::lanes(LEAD_IN) * horizon)) * (T::one() - smoothstep((time - half) / half));
+        // Lanes not closing, at relative rest or beyond the reach take zero at the end (and a
+        // run of them all, at once); the floor keeps their divisions finite meanwhile.
+        let off = closing.simd_le(T::zero()) | speed2.simd_le(T::zero()) | rho.simd_ge(T::lanes(self.reach));
+        if off.all() {
+            return T::zero();
+        }
+        // One division: every ratio below is a product with `1/|ṙ|`, `1/s` (the geometry's)
+        // or a reciprocal of the leaf's constants.
+        let speed = speed2.at_least(T::lanes(1e-30)).simd_sqrt();
+        let inv_speed = T::one() / speed;
+        let time = closing * inv_speed * inv_speed;
+        let half = T::lanes(0.5 * self.horizon);
+        let soon = smoothstep(time * T::lanes(1.0 / (LEAD_IN * self.horizon)))
+            * (T::one() - smoothstep((time - half) * T::lanes(2.0 / self.horizon)));
         let perpendicular = (speed2 - nrd * nrd).at_least(T::zero());
-        let speed = speed2.simd_sqrt();
-        let miss = rho * (perpendicular.simd_sqrt() / speed);
-        let course = T::one() - smoothstep((miss - s) / (T::lanes(MISS - 1.0) * s));
+        let miss = rho * perpendicular.simd_sqrt() * inv_speed;
+        let course = T::one() - smoothstep((miss * g.inv_scale - T::one()) * T::lanes(1.0 / (MISS - 1.0)));
         let reach = T::lanes(0.5 * self.reach);
-        let near = T::one() - smoothstep((rho - reach) / reach);
-        let offset = rho * ((g.rd[1] * g.n[0] - g.rd[0] * g.n[1]) / speed);
-        let side = (offset / (T::lanes(SIDE) * s) + T::one()).at_least(-T::one()).at_most(T::one());
+        let near = T::one() - smoothstep((rho - reach) * T::lanes(2.0 / self.reach));
+        let offset = rho * (g.rd[1] * g.n[0] - g.rd[0] * g.n[1]) * inv_speed;
+        let side = (offset * g.inv_scale * T::lanes(1.0 / SIDE) + T::one()).at_least(-T::one()).at_most(T::one());
         T::zero().select(off, soon * course * near * side)
     }
 }

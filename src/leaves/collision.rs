@@ -100,13 +100,11 @@ impl Collision {
     }
 
     /// How far the leaf reaches, metres: its cutoff, or the anticipation's reach where that
-    /// is farther (infinite without a cutoff).
+    /// is farther (infinite without a cutoff). It does not ask for `κ ≠ 0`, so that copies of
+    /// a Monte Carlo batch that vary `κ` share one neighbour search.
     pub fn reach(&self) -> f64 {
         let cutoff = self.taper.map_or(f64::INFINITY, |t| t.cutoff);
-        match self.anticipation {
-            Some(a) if self.has_gyroscopic() => cutoff.max(a.reach),
-            _ => cutoff,
-        }
+        self.anticipation.map_or(cutoff, |a| cutoff.max(a.reach))
     }
 
     /// `κ τ(z)`, the gyroscopic force's weight at `z` (§3.2.3): zero without a cutoff.

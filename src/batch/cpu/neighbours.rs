@@ -180,45 +180,74 @@ struct Sweep<'a, T: Real, const D: usize> {
     forest: bool,
     /// Whether runs of `LANES` neighbours take the vector path (`f64`, one leaf for all pairs).
     vector: bool,
+    /// `ρ²` below which an entry may be within the cutoff (a relative 1e-6 wider), and below
+    /// which it may be within the anticipation's reach ([`Sweep::acts`]).
+    within2: T,
+    reach2: T,
 }
 
 impl<T: Real, const D: usize> Sweep<'_, T, D> {
+    /// Whether list entry `j` of robot `i` can act on it: within the cutoff, or within the
+    /// gyroscopic force's anticipatory reach and closing (`rᵀṙ < 0`; docs/math.md §3.2.4:
+    /// the weight is zero otherwise). Entries that cannot are not evaluated at all, on either
+    /// path, so both add the same terms in the same order.
+    #[inline(always)]
+    fn acts(&self, i: usize, j: usize) -> bool {
+        let r = self.x[i] - self.x[j];
+        let rho2 = r.norm_squared();
+        rho2 < self.within2 || (rho2 < self.reach2 && r.dot(&(self.v[i] - self.v[j])) < T::zero())
+    }
+
     /// Robot `i`'s neighbour pairs added to its RMP in its list's order, each entry's coupling
-    /// handed to `keep`; returns the robot's share of their energy. Runs of `LANES` neighbours
-    /// are evaluated at once in lanes ([`Wide`]), with the very bits of the scalar path, and
-    /// added one at a time.
+    /// handed to `keep` (zero for the entries that cannot act); returns the robot's share of
+    /// their energy. Runs of `LANES` entries that can act are evaluated at once in lanes
+    /// ([`Wide`]), with the very bits of the scalar path, and added one at a time.
     fn robot(&self, i: usize, rmp: &mut RobotRmp<T, D>, mut keep: impl FnMut(usize, Contact<T, D>)) -> T {
         let list = self.lists.of(i);
         let mut energy = T::zero();
-        let mut add = |k: usize, (f, contact, share): (V<T, D>, Contact<T, D>, T)| {
+        let mut add = |(f, contact, share): (V<T, D>, Contact<T, D>, T)| {
             rmp.f += f;
             rmp.m += contact.n * contact.n.transpose() * contact.mu;
             energy += share;
-            keep(k, contact);
+            contact
         };
         let (x, v) = (self.x, self.v);
-        let mut k = 0;
-        while k < list.len() {
-            if self.vector && k + LANES <= list.len() {
-                let js: [usize; LANES] = std::array::from_fn(|l| list[k + l] as usize);
+        let one = |k: usize| {
+            let j = list[k] as usize;
+            let own = self.sized.and_then(|nc| neighbour_pair(Some(nc), i as u32, j as u32));
+            let (a, b) = (i.min(j), i.max(j));
+            let pair = own.as_ref().unwrap_or(self.pair);
+            contribution(pair, x[a], x[b], v[a], v[b], &v[i], i == a, self.forest)
+        };
+        let mut run = [0usize; LANES];
+        let mut filled = 0;
+        for k in 0..list.len() {
+            if !self.acts(i, list[k] as usize) {
+                keep(k, Contact::default());
+                continue;
+            }
+            if !self.vector {
+                keep(k, add(one(k)));
+                continue;
+            }
+            run[filled] = k;
+            filled += 1;
+            if filled == LANES {
+                let js: [usize; LANES] = run.map(|k| list[k] as usize);
                 let (a, b) = (js.map(|j| i.min(j)), js.map(|j| i.max(j)));
                 let vi = gather(v, [i; LANES]);
                 let lower = <Wide as SimdValue>::SimdBool::from(a.map(|a| a == i));
                 let (xa, xb, va, vb) = (gather(x, a), gather(x, b), gather(v, a), gather(v, b));
                 let (f, contact, share) = contribution(self.pair, xa, xb, va, vb, &vi, lower, self.forest);
-                for l in 0..LANES {
+                for (l, &k) in run.iter().enumerate() {
                     let contact_l = Contact { mu: lane(contact.mu, l), n: lane_vector(&contact.n, l) };
-                    add(k + l, (lane_vector(&f, l), contact_l, lane(share, l)));
+                    keep(k, add((lane_vector(&f, l), contact_l, lane(share, l))));
                 }
-                k += LANES;
-            } else {
-                let j = list[k] as usize;
-                let own = self.sized.and_then(|nc| neighbour_pair(Some(nc), i as u32, j as u32));
-                let (a, b) = (i.min(j), i.max(j));
-                let pair = own.as_ref().unwrap_or(self.pair);
-                add(k, contribution(pair, x[a], x[b], v[a], v[b], &v[i], i == a, self.forest));
-                k += 1;
+                filled = 0;
             }
+        }
+        for &k in &run[..filled] {
+            keep(k, add(one(k)));
         }
         energy
     }
@@ -240,7 +269,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let pair = self.layout.neighbour_pair_of(b, 0, 0).expect("the layout has a neighbour collision");
             let sized = self.layout.neighbours_of(b).filter(|nc| nc.sizes.is_some());
             let vector = vector && sized.is_none();
-            let sweep = Sweep { pair: &pair, sized, lists, x, v, forest, vector };
+            let nc = self.layout.neighbours_of(b).expect("the layout has a neighbour collision");
+            let within = nc.cutoff() * (1.0 + 1e-6);
+            let (within2, reach2) = (T::of(within * within), T::of(nc.reach() * nc.reach()));
+            let sweep = Sweep { pair: &pair, sized, lists, x, v, forest, vector, within2, reach2 };
             let rmps = &mut self.rmps[b * n..(b + 1) * n];
             let energy = &mut nb.energy[b * n..(b + 1) * n];
             if forest {
