@@ -110,9 +110,11 @@ fn gyroscopic_force(leaf: PairLeaf, g: Geometry) -> vec3<real> {
     if leaf.kind != 0u || leaf.gyroscopic == 0.0 || leaf.taper_width == 0.0 {
         return vec3<real>(0.0);
     }
-    var k = leaf.gyroscopic * taper_factor(leaf.taper_end, leaf.taper_width, g.z).x;
+    var k: real;
     if leaf.horizon > 0.0 {
         k = leaf.gyroscopic * anticipation_weight(leaf, g);
+    } else {
+        k = leaf.gyroscopic * taper_factor(leaf.taper_end, leaf.taper_width, g.z).x;
     }
     if k == 0.0 {
         return vec3<real>(0.0);

@@ -137,29 +137,23 @@ fn contribution<L: Lanes, const D: usize>(
     let g = PairGeometry::new(xa - xb, va - vb, L::lanes(pair.scale), L::lanes(pair.offset));
     let side = |on_a: &V<L, D>, on_b: &V<L, D>| on_a.zip_map(on_b, |a, b| a.select(lower, b));
     let view = PairGeometry { n: side(&g.n, &-&g.n), rd: side(&g.rd, &-&g.rd), ..g.clone() };
-    // From the cutoff on the leaf is zero, and from the reach on the gyroscopic force too
-    // (docs/math.md §3.2.1, §3.2.4): such entries (most of a list that reaches as far as an
-    // anticipation) take exact zeros, lane by lane alike on both paths, and runs all beyond
-    // skip the work.
+    // From the cutoff on the leaf is zero (docs/math.md §3.2.1): those lanes take exact zeros,
+    // and a run of them all (entries that act through the anticipation alone) skips the work.
     let end = leaf.taper.map_or(f64::INFINITY, |t| t.end);
     let beyond_cutoff = g.z.simd_ge(L::lanes(end));
-    let nothing = (V::zeros(), Contact { mu: L::zero(), n: view.n }, L::zero());
-    if g.rho.simd_ge(L::lanes(leaf.reach())).all() && beyond_cutoff.all() {
-        return nothing;
-    }
-    let (f, contact, energy) = if beyond_cutoff.all() {
-        nothing
-    } else if forest {
-        let (f, mu, kinetic, phi) = forest_copy(&terms, &view, g.zd, vi);
-        (f, Contact { mu, n: view.n }, kinetic + phi.select(lower, L::zero()))
+    let (mut f, contact, energy) = if beyond_cutoff.all() {
+        (V::zeros(), Contact { mu: L::zero(), n: view.n }, L::zero())
     } else {
-        let (along, mu, e) = along_n(terms(g.z, g.zd), &g);
-        (view.n * along, Contact { mu, n: view.n }, e.select(lower, L::zero()))
+        let (f, mu, energy) = if forest {
+            let (f, mu, kinetic, phi) = forest_copy(&terms, &view, g.zd, vi);
+            (f, mu, kinetic + phi.select(lower, L::zero()))
+        } else {
+            let (along, mu, e) = along_n(terms(g.z, g.zd), &g);
+            (view.n * along, mu, e.select(lower, L::zero()))
+        };
+        let zero_beyond = |x: L| L::zero().select(beyond_cutoff, x);
+        (f.map(zero_beyond), Contact { mu: zero_beyond(mu), n: view.n }, zero_beyond(energy))
     };
-    let zero_beyond = |x: L| L::zero().select(beyond_cutoff, x);
-    let (f, contact, energy) =
-        (f.map(zero_beyond), Contact { mu: zero_beyond(contact.mu), n: contact.n }, zero_beyond(energy));
-    let mut f = f;
     if leaf.has_gyroscopic() {
         // The workless gyroscopic pair force (docs/math.md §3.2.3), from the lower robot's side.
         let gyroscopic = leaf.gyroscopic_force(&g);
@@ -267,9 +261,9 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             nb.refresh(b, x);
             let lists = &nb.lists[b];
             let pair = self.layout.neighbour_pair_of(b, 0, 0).expect("the layout has a neighbour collision");
-            let sized = self.layout.neighbours_of(b).filter(|nc| nc.sizes.is_some());
-            let vector = vector && sized.is_none();
             let nc = self.layout.neighbours_of(b).expect("the layout has a neighbour collision");
+            let sized = Some(nc).filter(|nc| nc.sizes.is_some());
+            let vector = vector && sized.is_none();
             let within = nc.cutoff() * (1.0 + 1e-6);
             let (within2, reach2) = (T::of(within * within), T::of(nc.reach() * nc.reach()));
             let sweep = Sweep { pair: &pair, sized, lists, x, v, forest, vector, within2, reach2 };
