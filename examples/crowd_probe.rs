@@ -10,8 +10,12 @@
 //!   the goal's direction is turned clockwise by up to `θ` rad (less within `--near-goal`);
 //! - `--avo κ`: the gyroscopic force's anticipatory weight (`docs/math.md` §3.2.4; workless,
 //!   so it injects nothing), `--avo-horizon T` (2 s), `--avo-reach R` (2 m), `--avo-miss m`
-//!   (0.4 m: where the miss factor reaches 0), `--avo-side δ` (0.05 m); `--alone` drops every
-//!   pair leaf, for the goals' own arrival times;
+//!   (0.4 m: where the miss factor reaches 0), `--avo-side δ` (0.05 m), `--avo-need g` (in
+//!   place of the miss factor, the turn the pair needs to miss by `--avo-miss` before `t*`,
+//!   `min(1, g (m − |p|)₊/(|ṙ| t*²))`); `--alone` drops every pair leaf, for the goals' own
+//!   arrival times; the goal's gains are `--goal-beta`, `--goal-alpha`, `--goal-eta` (1 each);
+//!   `--every s` prints the robots home, their mean speed and speed towards their goals every
+//!   `s` seconds;
 //! - `--orca r`: ORCA's velocity (`dodgy_2d`, radius `r`, horizon `--horizon`) as the target of
 //!   a tracking leaf, metric `c I` (`--c`), force `k c (v_ORCA − v)` (`--k`).
 //!
@@ -76,6 +80,9 @@ struct Avo {
     horizon: f64,
     miss: f64,
     side: f64,
+    /// `--avo-need g`: in place of the miss factor, the turn the pair needs,
+    /// `min(1, g (miss − |p|)₊ / (|ṙ| t*²))`.
+    need: Option<f64>,
 }
 
 impl Avo {
@@ -91,7 +98,10 @@ impl Avo {
         let miss = p.norm();
         let f_time = smooth((t / 0.1).min(1.0))
             * (1.0 - smooth(((t - self.horizon / 2.0) / (self.horizon / 2.0)).clamp(0.0, 1.0)));
-        let f_miss = 1.0 - smooth(((miss - safety) / (self.miss - safety)).clamp(0.0, 1.0));
+        let f_miss = match self.need {
+            Some(gain) => (gain * (self.miss - miss).max(0.0) / (speed2.sqrt() * t * t)).min(1.0),
+            None => 1.0 - smooth(((miss - safety) / (self.miss - safety)).clamp(0.0, 1.0)),
+        };
         let f_reach = 1.0 - smooth(((rho - self.reach / 2.0) / (self.reach / 2.0)).clamp(0.0, 1.0));
         let turned = V::new(rd[1], -rd[0]);
         let q = turned.dot(&p) / speed2.sqrt();
@@ -283,7 +293,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         near_goal: num("--near-goal", 1.0),
     });
     let probe = Probe {
-        goal: GoalA { dim: 2, w_u, w_l, sigma: 0.1, beta: 1.0, alpha: num("--goal-alpha", 1.0), eta: 1.0 },
+        goal: GoalA {
+            dim: 2,
+            w_u,
+            w_l,
+            sigma: 0.1,
+            beta: num("--goal-beta", 1.0),
+            alpha: num("--goal-alpha", 1.0),
+            eta: num("--goal-eta", 1.0),
+        },
         damper: Damper { dim: 2, c: 0.01, eta: 0.01 },
         collision: Collision {
             taper: Some(Taper::new(cutoff, taper, safety)),
@@ -315,6 +333,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             horizon: num("--avo-horizon", 2.0),
             miss: num("--avo-miss", 0.4),
             side: num("--avo-side", 0.05),
+            need: value("--avo-need").map(|s| s.parse().expect("a gain")),
         }),
         reach: cutoff
             .max(value("--avo").map_or(0.0, |_| num("--avo-reach", 2.0)))
@@ -322,6 +341,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .max(num("--gyro-reach", 0.0)),
     };
     let dt = num("--dt", 0.01);
+    let every = value("--every").map(|s| (s.parse::<f64>().expect("seconds") / dt).round() as usize);
     let steps = (duration / dt).round() as usize;
     let mut x: Vec<V> = scenario.positions.as_slice().chunks_exact(2).map(|c| V::new(c[0], c[1])).collect();
     let mut v = vec![V::zeros(); n];
@@ -371,8 +391,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if all_home.is_none() && home(&x) == n {
             all_home = Some(t);
         }
-        if (step + 1) % (steps / 10).max(1) == 0 {
-            eprintln!("t {t:6.2}  home {:5}  closest {closest:.4}", home(&x));
+        if (step + 1) % every.unwrap_or((steps / 10).max(1)) == 0 {
+            let away: Vec<usize> = (0..n).filter(|&i| (x[i] - probe.goals[i]).norm() > GOAL_REACHED).collect();
+            let count = away.len().max(1) as f64;
+            let speed = away.iter().map(|&i| v[i].norm()).sum::<f64>() / count;
+            let toward = away.iter().map(|&i| v[i].dot(&(probe.goals[i] - x[i]).normalize())).sum::<f64>() / count;
+            eprintln!("t {t:6.2}  home {:5}  closest {closest:.4}  speed {speed:.3}  toward {toward:.3}", home(&x));
         }
     }
     let dist: Vec<f64> = x.iter().zip(&probe.goals).map(|(p, g)| (p - g).norm()).collect();

@@ -2,8 +2,9 @@
 //!
 //! Runs a 2-D sized built-in's policy with the paper's leaves, with the crowd leaves
 //! (`docs/math.md` §3.2.2–4; on the CPU backend), with the crowd leaves less their
-//! gyroscopic force and with it weighted by the cutoff's taper alone (§3.2.3's κ 1, the crowd
-//! leaves' force before its anticipation), and ORCA (van den Berg
+//! gyroscopic force, with it weighted by the cutoff's taper alone (§3.2.3's κ 1, the crowd
+//! leaves' force before its anticipation), with the paper's goal gains `β = η = 1` (the crowd
+//! leaves' goal before it was critically damped), and ORCA (van den Berg
 //! et al., through the `dodgy_2d` crate, an independent implementation of RVO2's algorithm) from
 //! the same starts to the same fixed goals for the same time, and prints one table: robots
 //! home (within `GOAL_REACHED` of their goals at the end), the time at which all were home,
@@ -14,7 +15,8 @@
 //! speed 1 m/s, the 16 nearest neighbours within 1.5 m, a time horizon of 2 s (`--horizon`),
 //! the preferred velocity towards the goal (its full length within 1 m of it) with RVO2's
 //! perturbation of up to 1e-4 m/s (drawn from the robot and the step, so runs repeat), and
-//! positions advanced by `x += v dt` at the scenario's `dt`.
+//! positions advanced by `x += v dt` at `dt` 0.01 s (`--orca-dt`; the RMP policy runs at the
+//! scenario's own `dt`).
 //!
 //! ```text
 //! cargo run --release --example orca -- circle-swap --robots 250 --duration 60
@@ -23,7 +25,7 @@
 //! ```
 //!
 //! `--orca-only` runs ORCA alone (a large swarm's RMP runs take long; `swarm-rmp run` gives
-//! their outcome). `--pictures DIR` also draws each controller's crossing as `swarm-rmp run` draws a run
+//! their outcome), `--crowd-only` the crowd leaves and ORCA. `--pictures DIR` also draws each controller's crossing as `swarm-rmp run` draws a run
 //! (`DIR/NAME-CONTROLLER.png`).
 
 #[path = "common/orca.rs"]
@@ -233,6 +235,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     });
     let tapered = Scenario::parse(&tapered.collect::<Vec<_>>().join("\n"), "tapered-gyroscopic.toml", &name)?;
+    // The crowd leaves with the paper's goal gains, `β = η = 1` (underdamped near the goal).
+    let paper_gains = text.lines().map(|l| match l {
+        "beta = 4.0" => "beta = 1.0",
+        "eta = 4.0" => "eta = 1.0",
+        _ => l,
+    });
+    let paper_gains = Scenario::parse(&paper_gains.collect::<Vec<_>>().join("\n"), "paper-goal-gains.toml", &name)?;
     if scenario.dim != 2 {
         return Err(format!("{name} is {}-D; this comparison runs 2-D ORCA", scenario.dim).into());
     }
@@ -250,24 +259,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let safety = scenario.safety_distance().ok_or("the scenario has no collision avoidance")?;
     let orca = Orca { radius: safety / 2.0, max_speed: 1.0, neighbours: 16, range: 1.5, horizon };
-    let steps = (duration / scenario.dt).round() as usize;
+    // ORCA steps at 0.01 s (`--orca-dt`) whatever the RMP policy's step: RVO2's own velocity
+    // update depends on its step, and 0.01 s is where the comparison was first measured (at the
+    // crowd leaves' 0.005 s ORCA is slower: all of facing-lines 250 home at 13.2 s, not 7.7 s).
+    let orca_dt = value("--orca-dt").map(|s| s.parse()).transpose()?.unwrap_or(0.01);
+    let steps = (duration / orca_dt).round() as usize;
 
     // `--orca-only`: ORCA's row alone (for swarms whose RMP runs take long).
-    let mut rows: Vec<(&str, &str, Outcome)> = Vec::new();
+    // A policy whose run fails (an explicit integrator can diverge on a stiff crowd) keeps its
+    // row, with the failure said in place of its figures.
+    let mut rows: Vec<(&str, &str, Result<Outcome, String>)> = Vec::new();
     if !args.iter().any(|a| a == "--orca-only") {
         let policies = [
             ("RMP, the paper's leaves", "paper-leaves", &paper),
             ("RMP, the crowd leaves without κ", "crowd-leaves-without-gyroscopic", &straight),
             ("RMP, κ 1 within the cutoff (§3.2.3)", "crowd-leaves-tapered-gyroscopic", &tapered),
+            (
+                "RMP, the crowd leaves with the paper's goal gains β = η = 1",
+                "crowd-leaves-paper-goal-gains",
+                &paper_gains,
+            ),
             ("RMP, the crowd leaves (κ 10, anticipating)", "crowd-leaves", &scenario),
         ];
-        for (label, file, s) in policies {
-            rows.push((label, file, run_rmp(s, duration, &goals)?));
+        // `--crowd-only`: the crowd leaves' row and ORCA's (the others take long and do not
+        // change with the crowd leaves' defaults).
+        let crowd_only = args.iter().any(|a| a == "--crowd-only");
+        for (label, file, s) in policies.into_iter().filter(|p| !crowd_only || p.1 == "crowd-leaves") {
+            rows.push((label, file, run_rmp(s, duration, &goals).map_err(|e| e.to_string())));
         }
     }
-    rows.push(("ORCA (dodgy_2d)", "orca", run_orca(&orca, &points(&scenario.positions), &goals, scenario.dt, steps)));
+    rows.push(("ORCA (dodgy_2d)", "orca", Ok(run_orca(&orca, &points(&scenario.positions), &goals, orca_dt, steps))));
     println!(
-        "{} robots, {duration} s at dt {}; d_S {safety} m; ORCA: radius {} m, {} m/s, {} neighbours within {} m, horizon {} s",
+        "{} robots, {duration} s, RMP at dt {}; d_S {safety} m; ORCA at dt {orca_dt}: radius {} m, {} m/s, {} neighbours within {} m, horizon {} s",
         scenario.robots(),
         scenario.dt,
         orca.radius,
@@ -282,7 +305,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // Each controller's crossing drawn as `swarm-rmp run` draws a run, as a PNG thumbnail
         // (0.6 pixels per unit, a tenth of the plot's pixels, in 128 colours: for a README).
         std::fs::create_dir_all(&dir)?;
-        for (label, file, o) in &rows {
+        for (label, file, o) in rows.iter().filter_map(|(l, f, o)| Some((l, f, o.as_ref().ok()?))) {
             let png = swarm_rmp::plot::png_at(&swarm_rmp::plot::svg(&scenario, label, &o.track), 0.6)?;
             let path = std::path::Path::new(&dir).join(format!("{name}-{file}.png"));
             std::fs::write(&path, indexed(&png.bytes)?)?;
@@ -290,6 +313,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     for (label, _, o) in rows {
+        let o = match o {
+            Ok(o) => o,
+            Err(e) => {
+                println!("| {label} | failed: {e} | | | | | | |");
+                continue;
+            }
+        };
         let at = |time: Option<f64>| time.map_or_else(|| "never".into(), |t| format!("{t:.2} s"));
         println!(
             "| {label} | {} / {} | {} | {} | {} | {:.4} m | {:.3} | {:.3e} |",

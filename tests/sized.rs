@@ -51,10 +51,11 @@ fn the_written_file_is_the_generated_scenario() {
 }
 
 #[test]
-fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in_six_numbers() {
+fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in_seven_numbers() {
     // The switch gives back the leaves every sized built-in had before the crowd leaves
-    // (γ 1, no gyroscopic force, ε 1e-5, w_l 0.01, a 1 m cutoff), and the crowd leaves change
-    // only γ, κ and its anticipation (§3.2.4), ε, w_l and the cutoff.
+    // (γ 1, no gyroscopic force, ε 1e-5, w_l 0.01, β = η = 1, a 1 m cutoff), and the crowd
+    // leaves change only γ, κ and its anticipation (§3.2.4), ε, w_l, the goal's gains β = η
+    // and the cutoff.
     let goal = |s: &Scenario| {
         s.team().unwrap().subtasks().iter().find_map(|t| match t {
             Subtask::GoalA { leaf, .. } => Some(*leaf),
@@ -75,7 +76,8 @@ fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in
     assert_eq!((paper.cutoff(), crowd.cutoff()), (Some(1.0), Some(0.5)));
     let (gp, gc) = (goal(&paper).unwrap(), goal(&crowd).unwrap());
     assert_eq!((gp.w_l, gc.w_l), (0.01, 10.0));
-    assert_eq!(GoalA { w_l: gp.w_l, ..gc }, gp);
+    assert_eq!((gp.beta, gp.eta, gc.beta, gc.eta), (1.0, 1.0, 4.0, 4.0));
+    assert_eq!(GoalA { w_l: gp.w_l, beta: gp.beta, eta: gp.eta, ..gc }, gp);
     let e = Scenario::find_sized("two-teams", &Size { paper_leaves: true, ..Size::default() }).unwrap_err();
     assert!(e.to_string().contains("paper_leaves"), "{e}");
 }
@@ -278,7 +280,8 @@ fn facing_lines_jam_without_the_gyroscopic_force_and_get_through_with_it() {
     // same file head-on, where the collision leaf acts along the line alone: without the
     // gyroscopic force the blocks stop face to face (0 of 40 home, measured); with the crowd
     // leaves' anticipating κ = 10 (§3.2.4) they pass, each to the side that widens its miss
-    // (all 40 by 8.33 s of 26 on both, measured; 16.9 s with §3.2.3's κ 1), on the CPU and the GPU, with no collision.
+    // (all 40 by 4.80 s of 32 on both, measured; 8.33 s with the paper's goal gains β = η = 1 at dt
+    // 0.01, 16.9 s with §3.2.3's κ 1 as well), on the CPU and the GPU, with no collision.
     let size = Size::of(Some(40), None);
     let text = Scenario::builtin_text("facing-lines", &size).unwrap();
     assert!(text.contains("\ngyroscopic = 10.0\nanticipation = 2.0\n"), "the crowd leaves' file names κ");
@@ -317,4 +320,57 @@ fn mixed_densities_trades_a_dense_block_for_a_sparse_field() {
         let parsed = Scenario::parse(&text, "shown.toml", "mixed-densities").unwrap();
         assert_eq!((parsed.positions.clone(), goals(&parsed)), (s.positions.clone(), g));
     }
+}
+
+#[test]
+fn the_crowd_goal_is_critically_damped_and_the_papers_goal_overshoots() {
+    // docs/math.md §3.2.2: near its goal a robot alone follows a = −αβ z − η ż (M = w I,
+    // tanh(α|z|) ≈ α|z|), damping ratio η/(2√(αβ)): 1/2 with the paper's β = η = 1, 1 with
+    // the crowd leaves' β = η = 4. A critically damped robot passes its goal only if it enters
+    // the linear region faster than ω|z| (ω = √(αβ) = 2), and the tanh law's speed,
+    // (β/η) tanh(α|z|) < α|z|, is slower: from rest 3 m away it never passes (measured: its
+    // largest x − 3 is −2.8e-10, still approaching at 15 s; 1e-9 leaves room for rounding).
+    // The paper's gains pass the goal by 0.234 m (measured), beyond GOAL_REACHED (0.05 m), so
+    // the robot leaves home after first reaching it.
+    let file = |gain: f64| {
+        format!(
+            "framework = \"decentralized\"\ndim = 2\ndt = 0.01\nduration = 15.0\nintegrator = \"rk4\"\n\n\
+             [[robot]]\nposition = [0.0, 0.0]\n\n\
+             [[goal]]\nkind = \"a\"\nrobot = 0\ntarget = [3.0, 0.0]\nw_u = 10.0\nw_l = 10.0\nsigma = 0.1\n\
+             beta = {gain:?}\nalpha = 1.0\neta = {gain:?}\n"
+        )
+    };
+    // The crowd built-ins' goal tables are these.
+    let shown = Scenario::builtin_text("facing-lines", &Size::of(Some(4), None)).unwrap();
+    assert!(shown.contains(&file(4.0)[file(4.0).find("w_u").unwrap()..]), "the crowd goal is β = η = 4");
+    let overshoot = |gain: f64| {
+        let s = Scenario::parse(&file(gain), "alone.toml", "alone").unwrap();
+        let run = s.run(&RunOptions { every: Some(1), ..Default::default() }, |_| ()).unwrap();
+        assert!(run.metrics.goals_reached == Some(1.0), "β = η = {gain}: home at the end");
+        run.samples.iter().map(|k| k.q[0] - 3.0).fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (crowd, paper) = (overshoot(4.0), overshoot(1.0));
+    assert!(crowd < 1e-9, "the critically damped goal overshoots by {crowd} m");
+    assert!(paper > 0.05, "the paper's gains overshoot by {paper} m");
+}
+
+#[test]
+fn the_crowd_leaves_time_step_resolves_circle_swaps_crush_where_twice_it_does_not() {
+    // docs/math.md §3.2.2: at 250 robots the crowd meets in the middle of the circle at about
+    // 12 s, where its critically damped goals press pairs to ρ ≈ 0.2 m. There the barrier's
+    // frequency, ω² ≈ 36 (α/ε) z⁻⁶ with z = ρ/d_S − 1 ≈ 0.11, is about 450 rad/s: RK4 at the crowd
+    // leaves' dt 0.005 (ω dt ≈ 2.2, inside RK4's 2.83) keeps V from rising (measured: 0), at
+    // 0.01 it does not (measured: V rose by 3.35 from 2.3e5, and Monte Carlo rollouts diverged).
+    let s = Scenario::find_sized("circle-swap", &Size::of(Some(250), None)).unwrap();
+    assert_eq!(s.dt, 0.005);
+    let rise = |dt: f64| {
+        let options = RunOptions { duration: Some(15.0), dt: Some(dt), every: Some(1000), ..Default::default() };
+        let run = s.run(&options, |_| ()).unwrap();
+        assert_eq!(run.metrics.collisions, Some(0), "dt {dt}");
+        (run.metrics.lyapunov_max_increase.unwrap(), run.metrics.lyapunov_initial.unwrap())
+    };
+    let (crowd, start) = rise(0.005);
+    assert!(crowd <= 1e-12 * start, "V rose by {crowd} from {start} at dt 0.005");
+    let (coarse, _) = rise(0.01);
+    assert!(coarse > 1.0, "V rose by only {coarse} at dt 0.01: the step's reason is gone");
 }

@@ -29,9 +29,10 @@
 //! weight `γ` of 0.001, a gyroscopic pair force of weight `κ` 10 with a 2 s anticipation
 //! within 1.5 m (§3.2.4: pairs on a collision course pass, each to the side that widens its
 //! miss) and a metric floor `ε` of 0.001, within a **0.5 m cutoff** (taper 0.15 m), and goal
-//! RMPa with one weight near and far (`w_u` = `w_l` = 10, `σ` 0.1, `β` 1, `α` 1, `η` 1, a top
-//! speed of about `β/η` = 1 m/s). The paper's leaves are the goal-swap experiments' own (`γ` 1,
-//! `ε` 1e-5, `w_l` 0.01) within a 1 m cutoff (taper 0.25 m), which
+//! RMPa with one weight near and far (`w_u` = `w_l` = 10, `σ` 0.1, `α` 1) and gains `β` = `η` = 4,
+//! a top speed of about `β/η` = 1 m/s and critically damped near the goal. The paper's leaves
+//! are the goal-swap experiments' own (`γ` 1, `ε` 1e-5, `w_l` 0.01, `β` = `η` = 1) within a 1 m
+//! cutoff (taper 0.25 m), which
 //! jam a crowd. Every robot has a damper (`c` 0.01, `η` 0.01).
 
 use std::fmt::Write;
@@ -91,6 +92,12 @@ const GYROSCOPIC: f64 = 10.0;
 const ANTICIPATION: Anticipation = Anticipation { horizon: 2.0, reach: 1.5 };
 const CROWD_EPSILON: f64 = 1e-3;
 const CROWD_W_L: f64 = 10.0;
+/// The crowd leaves' goal gains `β = η`: the top speed `β/η` stays 1 m/s, and near the goal
+/// `η² = 4αβ` (with the paper's `α` 1), critically damped where the paper's `β = η = 1` is
+/// half so (§3.2.2).
+const CROWD_GOAL_GAIN: f64 = 4.0;
+/// The crowd leaves' time step, s.
+const CROWD_DT: f64 = 0.005;
 /// Arc length between neighbours on the circle.
 const SPACING: f64 = 0.3;
 /// Area per robot of `random-goals`.
@@ -112,7 +119,7 @@ pub struct Size {
     pub robots: Option<usize>,
     /// The seed of a random layout (`random-goals`).
     pub seed: Option<u64>,
-    /// The paper's goal-swap leaves (`γ` 1, no gyroscopic force, `ε` 1e-5, `w_l` 0.01, a 1 m
+    /// The paper's goal-swap leaves (`γ` 1, no gyroscopic force, `ε` 1e-5, `w_l` 0.01, `β` = `η` = 1, a 1 m
     /// cutoff), which jam a crowd.
     pub paper_leaves: bool,
 }
@@ -134,8 +141,8 @@ fn collision(paper: bool) -> Collision {
 }
 
 fn goal_leaf(dim: usize, paper: bool) -> GoalA {
-    let w_l = if paper { 0.01 } else { CROWD_W_L };
-    GoalA { dim, w_u: 10.0, w_l, sigma: 0.1, beta: 1.0, alpha: 1.0, eta: 1.0 }
+    let (w_l, gain) = if paper { (0.01, 1.0) } else { (CROWD_W_L, CROWD_GOAL_GAIN) };
+    GoalA { dim, w_u: 10.0, w_l, sigma: 0.1, beta: gain, alpha: 1.0, eta: gain }
 }
 
 /// How a description names the leaves.
@@ -143,7 +150,18 @@ fn leaves(paper: bool) -> &'static str {
     if paper {
         "the paper's leaves, collision within a 1 m cutoff"
     } else {
-        "crowd leaves (closing weight 0.001, gyroscopic weight 10 with a 2 s anticipation within 1.5 m, metric floor 0.001, a uniform goal weight), collision within a 0.5 m cutoff"
+        "crowd leaves (closing weight 0.001, gyroscopic weight 10 with a 2 s anticipation within 1.5 m, metric floor 0.001, a uniform, critically damped goal), collision within a 0.5 m cutoff"
+    }
+}
+
+/// The time step: the crowd leaves' 0.005 s resolves the collision barrier, with RK4, as deep
+/// as a crowd pressed by its critically damped goals drives it (§3.2.2); the paper's leaves
+/// keep the goal-swap experiments' 0.01 s.
+fn step(paper: bool) -> f64 {
+    if paper {
+        0.01
+    } else {
+        CROWD_DT
     }
 }
 
@@ -421,7 +439,7 @@ impl Swarm {
             description: Some(self.description.clone()),
             framework: Framework::Decentralized,
             dim,
-            dt: 0.01,
+            dt: step(self.paper),
             duration: self.duration,
             integrator: Integrator::Rk4,
             limits: Limits::default(),
@@ -440,8 +458,8 @@ impl Swarm {
         let mut t = String::new();
         let _ = write!(
             t,
-            "description = {:?}\nframework = \"decentralized\"\ndim = {}\ndt = 0.01\nduration = {:?}\nintegrator = \"rk4\"\n",
-            self.description, self.dim, self.duration
+            "description = {:?}\nframework = \"decentralized\"\ndim = {}\ndt = {:?}\nduration = {:?}\nintegrator = \"rk4\"\n",
+            self.description, self.dim, step(self.paper), self.duration
         );
         let point = |p: &[f64; 3]| p[..self.dim].iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(", ");
         for p in &self.starts {
