@@ -138,7 +138,7 @@ fn a_size_or_seed_where_none_applies_is_an_error_naming_it() {
 /// states only: its summary.
 fn run_large(name: &str, robots: usize, duration: f64, backend: &str) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
-    let steps = (duration / 0.01).round().to_string();
+    let steps = (duration / 0.005).round().to_string();
     let (robots, duration) = (robots.to_string(), duration.to_string());
     let args = ["run", name, "--robots", &robots, "--duration", &duration, "--backend", backend];
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_swarm-rmp"))
@@ -159,10 +159,11 @@ fn large_swarms_run_on_the_gpu_as_on_the_cpu() {
     // is a sizeable share of it, over 200 steps), the pairs within the cutoff per robot the same
     // at most and within 1e-4 relative on average (a pair at the cutoff to float32's rounding may
     // count on one backend only).
-    for (name, robots, duration) in [("circle-swap", 10_000, 2.0), ("random-goals", 100_000, 0.1)] {
+    // (200 and 10 steps of the crowd leaves' 0.005 s.)
+    for (name, robots, duration) in [("circle-swap", 10_000, 1.0), ("random-goals", 100_000, 0.05)] {
         let (gpu, cpu) = (run_large(name, robots, duration, "gpu"), run_large(name, robots, duration, "cpu"));
         let number = |s: &serde_json::Value, key: &str| s[key].as_f64().unwrap_or_else(|| panic!("{name}: {key}"));
-        assert_eq!(number(&gpu, "steps"), (duration / 0.01).round(), "{name}");
+        assert_eq!(number(&gpu, "steps"), (duration / 0.005).round(), "{name}");
         assert_eq!(gpu["collisions"], 0, "{name}");
         assert_eq!(gpu["neighbours_max"], cpu["neighbours_max"], "{name}");
         let (mean, cpu_mean) = (number(&gpu, "neighbours_mean"), number(&cpu, "neighbours_mean"));
