@@ -3,8 +3,9 @@
 //! Runs a 2-D sized built-in's policy with the paper's leaves, with the crowd leaves
 //! (`docs/math.md` §3.2.2–4; on the CPU backend), with the crowd leaves less their
 //! gyroscopic force, with it weighted by the cutoff's taper alone (§3.2.3's κ 1, the crowd
-//! leaves' force before its anticipation), with the paper's goal gains `β = η = 1` (the crowd
-//! leaves' goal before it was critically damped), and ORCA (van den Berg
+//! leaves' force before its anticipation) and with neither change to the goal (the paper's goal
+//! gains `β = η = 1` at `dt` 0.01, the crowd leaves before their goal was critically damped;
+//! the two ablations start from these too), and ORCA (van den Berg
 //! et al., through the `dodgy_2d` crate, an independent implementation of RVO2's algorithm) from
 //! the same starts to the same fixed goals for the same time, and prints one table: robots
 //! home (within `GOAL_REACHED` of their goals at the end), the time at which all were home,
@@ -221,27 +222,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed = value("--seed").map(|s| s.parse()).transpose()?;
     let scenario = Scenario::find_sized(&name, &Size::of(robots, seed))?;
     let paper = Scenario::find_sized(&name, &Size { robots, seed, paper_leaves: true })?;
-    // The crowd leaves without their gyroscopic pair force (docs/math.md §3.2.3), and with it
-    // weighted by the cutoff's taper alone (κ 1, no anticipation, §3.2.4): what each adds.
+    // The ablations start from the crowd leaves as they were before their goal was critically
+    // damped (docs/math.md §3.2.2): the paper's goal gains `β = η = 1`, stepped at 0.01 s. From
+    // there, the crowd leaves without their gyroscopic pair force (§3.2.3), and with it weighted
+    // by the cutoff's taper alone (κ 1, no anticipation, §3.2.4): what each adds.
     let text = Scenario::builtin_text(&name, &Size::of(robots, seed))?;
-    let keep = |line: &&str| !line.starts_with("gyroscopic = ") && !line.starts_with("anticipation");
-    let bare: Vec<&str> = text.lines().filter(keep).collect();
-    let straight = Scenario::parse(&bare.join("\n"), "no-gyroscopic.toml", &name)?;
-    let tapered = text.lines().filter(|l| !l.starts_with("anticipation")).map(|l| {
+    if !text.contains("\ndt = 0.005\n") || !text.contains("\nbeta = 4.0\n") {
+        return Err(format!("{name}'s crowd leaves no longer step at 0.005 s with β = η = 4").into());
+    }
+    let before: Vec<&str> = text
+        .lines()
+        .map(|l| match l {
+            "beta = 4.0" => "beta = 1.0",
+            "eta = 4.0" => "eta = 1.0",
+            "dt = 0.005" => "dt = 0.01",
+            _ => l,
+        })
+        .collect();
+    let reparse = |lines: Vec<&str>, file: &str| Scenario::parse(&lines.join("\n"), file, &name);
+    let paper_gains = reparse(before.clone(), "paper-goal-gains.toml")?;
+    let keep = |line: &&&str| !line.starts_with("gyroscopic = ") && !line.starts_with("anticipation");
+    let straight = reparse(before.iter().filter(keep).copied().collect(), "no-gyroscopic.toml")?;
+    let tapered = before.iter().filter(|l| !l.starts_with("anticipation")).map(|l| {
         if l.starts_with("gyroscopic = ") {
             "gyroscopic = 1.0"
         } else {
             l
         }
     });
-    let tapered = Scenario::parse(&tapered.collect::<Vec<_>>().join("\n"), "tapered-gyroscopic.toml", &name)?;
-    // The crowd leaves with the paper's goal gains, `β = η = 1` (underdamped near the goal).
-    let paper_gains = text.lines().map(|l| match l {
-        "beta = 4.0" => "beta = 1.0",
-        "eta = 4.0" => "eta = 1.0",
-        _ => l,
-    });
-    let paper_gains = Scenario::parse(&paper_gains.collect::<Vec<_>>().join("\n"), "paper-goal-gains.toml", &name)?;
+    let tapered = reparse(tapered.collect(), "tapered-gyroscopic.toml")?;
     if scenario.dim != 2 {
         return Err(format!("{name} is {}-D; this comparison runs 2-D ORCA", scenario.dim).into());
     }
@@ -272,10 +281,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if !args.iter().any(|a| a == "--orca-only") {
         let policies = [
             ("RMP, the paper's leaves", "paper-leaves", &paper),
-            ("RMP, the crowd leaves without κ", "crowd-leaves-without-gyroscopic", &straight),
-            ("RMP, κ 1 within the cutoff (§3.2.3)", "crowd-leaves-tapered-gyroscopic", &tapered),
+            ("RMP, the crowd leaves without κ (β = η = 1, dt 0.01)", "crowd-leaves-without-gyroscopic", &straight),
+            ("RMP, κ 1 within the cutoff (§3.2.3; β = η = 1, dt 0.01)", "crowd-leaves-tapered-gyroscopic", &tapered),
             (
-                "RMP, the crowd leaves with the paper's goal gains β = η = 1",
+                "RMP, the crowd leaves with the paper's goal gains (β = η = 1, dt 0.01)",
                 "crowd-leaves-paper-goal-gains",
                 &paper_gains,
             ),
