@@ -141,6 +141,7 @@ struct PairLeaf {
     taper_width: real, // collision: the taper's width in z; 0 without a cutoff
     horizon: real,     // collision: the gyroscopic force's anticipation horizon T (§3.2.4); 0: none
     reach: real,       // collision: the anticipation's reach R, metres
+    knee6: real,       // collision: z_Ω⁶ of its frequency bound (§3.2.5); 0: none
 }
 
 // A unary leaf's own part (twin: UnaryEntry in src/batch/gpu/tables.rs): its robot, its

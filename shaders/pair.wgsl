@@ -57,7 +57,8 @@ fn taper_factor(taper_end: real, taper_width: real, z: real) -> vec2<real> {
     return vec2<real>(tau, -30.0 * t * t * (1.0 - t) * (1.0 - t) / taper_width);
 }
 
-fn collision_terms(alpha: real, epsilon: real, eta: real, closing_weight: real, taper_end: real, taper_width: real, z_in: real, zd: real) -> Terms {
+// Under a frequency bound (knee6 = z_Ω⁶ > 0) the metric floor is ε (1 + z_Ω⁶ z⁻⁶) (§3.2.5).
+fn collision_terms(alpha: real, epsilon: real, eta: real, closing_weight: real, taper_end: real, taper_width: real, knee6: real, z_in: real, zd: real) -> Terms {
     let z = max(z_in, COLLISION_Z_MIN);
     var w = 1.0 / (z * z * z * z);
     var dw = -4.0 * w / z;
@@ -66,10 +67,23 @@ fn collision_terms(alpha: real, epsilon: real, eta: real, closing_weight: real, 
         dw = dw * tau.x + w * tau.y;
         w = w * tau.x;
     }
+    var floor = epsilon;
+    var dfloor = real(0.0);
+    if knee6 > 0.0 {
+        let inverse = 1.0 / z;
+        let cube = inverse * inverse * inverse;
+        let rise = (epsilon * knee6) * cube * cube;
+        floor = epsilon + rise;
+        dfloor = -6.0 * rise * inverse;
+    }
     let closing = closing_weight * min(zd, 0.0);
-    let u = epsilon + closing * zd;
+    let u = floor + closing * zd;
     let g = w * u;
-    return Terms(g, dw * u, w * 2.0 * closing, alpha * w * dw, eta * g, 0.5 * alpha * w * w);
+    var dg_dz = dw * u;
+    if knee6 > 0.0 {
+        dg_dz = dw * u + w * dfloor;
+    }
+    return Terms(g, dg_dz, w * 2.0 * closing, alpha * w * dw, eta * g, 0.5 * alpha * w * w);
 }
 
 // 6t⁵ − 15t⁴ + 10t³ on t clamped to [0, 1] (WGSL's own smoothstep is the cubic).
@@ -128,7 +142,7 @@ fn distance_terms(c: real, alpha: real, eta: real, z: real) -> Terms {
 
 fn pair_terms(leaf: PairLeaf, z: real, zd: real) -> Terms {
     if leaf.kind == 0u {
-        return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, leaf.closing, leaf.taper_end, leaf.taper_width, z, zd);
+        return collision_terms(leaf.alpha, leaf.epsilon, leaf.eta, leaf.closing, leaf.taper_end, leaf.taper_width, leaf.knee6, z, zd);
     }
     return distance_terms(leaf.c, leaf.alpha, leaf.eta, z);
 }

@@ -103,7 +103,7 @@ fn unary_term(b: u32, u: u32, x: vec3<real>, v: vec3<real>) -> UnaryTerm {
     if leaf.p.kind == 3u {
         // Static obstacle: the collision GDS on |x − c|/R − 1 (SPEC §3.2).
         let g = geometry(x - leaf.center, v, leaf.p.radius, 1.0);
-        let t = collision_terms(leaf.p.alpha, leaf.p.epsilon, leaf.p.eta, leaf.p.closing, leaf.p.taper_end, leaf.p.taper_width, g.z, g.zd);
+        let t = collision_terms(leaf.p.alpha, leaf.p.epsilon, leaf.p.eta, leaf.p.closing, leaf.p.taper_end, leaf.p.taper_width, 0.0, g.z, g.zd);
         let fm = force_and_metric(t, g.zd, g.zd);
         out.f = g.n * ((fm.x - fm.y * g.curvature) / leaf.p.radius);
         out.mu = fm.y / (leaf.p.radius * leaf.p.radius);

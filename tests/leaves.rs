@@ -114,6 +114,139 @@ fn a_closing_weight_scales_the_metric_rate_term_alone() {
     assert_eq!(Collision { closing: 1.0, ..paper }.terms_in(0.7f64, -1.3), paper.terms_in(0.7f64, -1.3));
 }
 
+/// The crowd leaves' collision (`α` 1e-5, `ε` 1e-3, `γ` 1e-3, `d_S` 0.18, a 0.5 m cutoff with
+/// a 0.15 m taper) under a frequency bound `Ω`.
+fn bounded(omega: f64) -> Collision {
+    let leaf = Collision::new(1e-5, 1e-3, 0.2);
+    Collision { closing: 1e-3, taper: Some(Taper::new(0.5, 0.15, 0.18)), frequency_bound: Some(omega), ..leaf }
+}
+
+#[test]
+fn collision_leaf_with_a_frequency_bound_is_its_gds() {
+    // §3.2.5: u = ε (1 + z_Ω⁶ z⁻⁶) + γ min(0, ż) ż is still one GDS's metric, with the knee
+    // z_Ω above (Ω 30: 0.31), inside (100: 0.20) and below (1000: 0.095) the sampled z, and
+    // on the paper's untapered leaf (ε 1e-8, Ω 100: z_Ω 1.39); the same 1e-6 as the others.
+    let mut rng = Rng::new(41);
+    let paper = Collision { frequency_bound: Some(100.0), ..Collision::new(1e-5, 1e-8, 0.5) };
+    for leaf in [bounded(30.0), bounded(100.0), bounded(1000.0), paper] {
+        let end = leaf.taper.map_or(5.0, |t| t.end);
+        for _ in 0..100 {
+            let z = DVector::from_element(1, rng.range(0.08, end - 1e-3));
+            let zd = rng.range(0.01, 2.0) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            check("collision with a frequency bound", &leaf, &z, &DVector::from_element(1, zd));
+        }
+    }
+}
+
+#[test]
+fn a_frequency_bound_doubles_the_metric_floor_at_its_knee() {
+    // Hand-derived: α 1e-5, ε 1e-3 and Ω = √46.08 put the knee at z_Ω = 1/2 (z_Ω⁶ = 72 α/(ε Ω²)
+    // = 1/64). There, at rest, w = 16 and w' = −128: G = w · 2ε = 0.032, ∂G/∂z = w' · 2ε +
+    // w · (−6ε/z_Ω) = −0.256 − 0.192 = −0.448, and Φ' = α w w' = −0.02048 as without the bound.
+    let leaf = Collision { frequency_bound: Some(46.08f64.sqrt()), ..Collision::new(1e-5, 1e-3, 0.5) };
+    assert!((leaf.knee6() - 1.0 / 64.0).abs() < 1e-16, "z_Ω⁶ = {}", leaf.knee6());
+    let t = leaf.terms_in(0.5f64, 0.0);
+    assert!((t.g - 0.032).abs() < 1e-15, "G = {}", t.g);
+    assert!((t.dg_dz + 0.448).abs() < 1e-14, "∂G/∂z = {}", t.dg_dz);
+    assert!((t.dphi + 0.02048).abs() < 1e-16, "Φ' = {}", t.dphi);
+    assert!((t.b - 0.5 * 0.032).abs() < 1e-15, "B = {}", t.b);
+    // Without the key the leaf is the old one, bit for bit.
+    let old = Collision::new(1e-5, 1e-3, 0.5);
+    assert_eq!(Collision { frequency_bound: None, ..old }.terms_in(0.3f64, -0.7), old.terms_in(0.3f64, -0.7));
+}
+
+/// `Φ''(z)` by central differences of the leaf's `Φ'`, step `10⁻⁵ z` (relative error ~1e-9 for
+/// the `z⁻¹⁰` of the barrier).
+fn stiffness(leaf: &Collision, z: f64) -> f64 {
+    let h = 1e-5 * z;
+    (leaf.terms_in(z + h, 0.0).dphi - leaf.terms_in(z - h, 0.0).dphi) / (2.0 * h)
+}
+
+#[test]
+fn a_frequency_bound_holds_each_pairs_stiffness_over_its_inertia_under_half_its_square() {
+    // §3.2.5: a pair's barrier stiffness over its metric at rest, Φ''/G = 36 α/(ε (z⁶ + z_Ω⁶)),
+    // stays under Ω²/2 at every z from the floor to the cutoff, and comes within 1 % of it
+    // near the floor; without the bound the same ratio passes Ω²/2 at ρ = 0.2 m (z 1/9).
+    for omega in [100.0, 200.0, 400.0] {
+        let leaf = bounded(omega);
+        let end = leaf.taper.unwrap().end;
+        let ratio = |leaf: &Collision, z: f64| stiffness(leaf, z) / leaf.terms_in(z, 0.0).g;
+        let mut worst: f64 = 0.0;
+        for k in 0..=2000 {
+            // Geometric in z from just above the floor (0.01) to just inside the cutoff.
+            let z = 0.0101 * ((end - 1e-3) / 0.0101).powf(k as f64 / 2000.0);
+            worst = worst.max(ratio(&leaf, z));
+        }
+        let half = 0.5 * omega * omega;
+        assert!(worst <= half * (1.0 + 1e-6), "Ω {omega}: Φ''/G reaches {worst}, over Ω²/2 = {half}");
+        assert!(worst > 0.99 * half, "Ω {omega}: Φ''/G only reaches {worst} of Ω²/2 = {half}");
+        let free = Collision { frequency_bound: None, ..leaf };
+        let z = 0.2 / 0.18 - 1.0;
+        assert!(ratio(&free, z) > half, "Ω {omega}: unbounded Φ''/G {} at ρ 0.2 m", ratio(&free, z));
+    }
+}
+
+#[test]
+fn a_frequency_bound_bounds_a_pressed_crowds_highest_frequency() {
+    // §3.2.5's statement for a whole crowd: at rest, the barrier's stiffness matrix K (the
+    // Hessian of Σ Φ over the pairs in the robots' positions, the tangential part included)
+    // and the forest's metric M (each robot's w_u I plus its pairs' G n nᵀ/s²) satisfy
+    // K ⪯ Ω² M, so no mode of the linearized crowd oscillates faster than Ω. Checked on a
+    // 2-D hexagonal crowd of 37 robots pressed to 0.195–0.205 m (z ≈ 0.08–0.14), where the
+    // unbounded leaf's highest frequency is above Ω.
+    let (s, w_u) = (0.18, 10.0);
+    let mut rng = Rng::new(43);
+    let mut points = Vec::new();
+    for a in -3i32..=3 {
+        for b in -3i32..=3 {
+            if (a + b).abs() <= 3 {
+                let (x, y) = (a as f64 + 0.5 * b as f64, b as f64 * 3f64.sqrt() / 2.0);
+                points.push([0.2 * x + rng.range(-0.0025, 0.0025), 0.2 * y + rng.range(-0.0025, 0.0025)]);
+            }
+        }
+    }
+    let n = points.len();
+    let highest = |leaf: &Collision| {
+        let mut k = DMatrix::<f64>::zeros(2 * n, 2 * n);
+        let mut m = DMatrix::<f64>::identity(2 * n, 2 * n) * w_u;
+        for i in 0..n {
+            for j in i + 1..n {
+                let r = nalgebra::Vector2::new(points[i][0] - points[j][0], points[i][1] - points[j][1]);
+                let rho = r.norm();
+                if rho >= 0.5 {
+                    continue;
+                }
+                let (nn, z) = (r / rho, rho / s - 1.0);
+                let t = leaf.terms_in(z, 0.0);
+                let normal = nn * nn.transpose();
+                // ∇²_r Φ(z(r)) = Φ'' n nᵀ/s² + Φ' (I − n nᵀ)/(s ρ).
+                let hessian = normal * (stiffness(leaf, z) / (s * s))
+                    + (nalgebra::Matrix2::identity() - normal) * (t.dphi / (s * rho));
+                for (a, b, sign) in [(i, i, 1.0), (j, j, 1.0), (i, j, -1.0), (j, i, -1.0)] {
+                    let mut block = k.fixed_view_mut::<2, 2>(2 * a, 2 * b);
+                    block += hessian * sign;
+                }
+                for a in [i, j] {
+                    let mut block = m.fixed_view_mut::<2, 2>(2 * a, 2 * a);
+                    block += normal * (t.g / (s * s));
+                }
+            }
+        }
+        // The largest generalized eigenvalue of (K, M): that of L⁻¹ K L⁻ᵀ, M = L Lᵀ.
+        let l = m.cholesky().expect("M is positive definite").l();
+        let inverse = l.clone().try_inverse().expect("L is invertible");
+        let symmetric = &inverse * k * inverse.transpose();
+        symmetric.symmetric_eigenvalues().max()
+    };
+    for omega in [100.0, 200.0] {
+        let bound = omega * omega;
+        let with = highest(&bounded(omega));
+        assert!(with <= bound, "Ω {omega}: the crowd's highest ω² is {with}, over Ω² = {bound}");
+        let without = highest(&Collision { frequency_bound: None, ..bounded(omega) });
+        assert!(without > bound, "Ω {omega}: unbounded, the crowd's highest ω² is only {without}");
+    }
+}
+
 #[test]
 fn the_taper_matches_its_definition_in_metres_and_is_twice_differentiable() {
     // τ from SPEC §3.2.1's own form in ρ, t = (ρ − (r_c − h))/h, against Taper's form in

@@ -161,6 +161,28 @@ fn non_finite_and_out_of_domain_numbers_are_named() {
     let s = swarm_rmp::Scenario::parse(&text, "a.toml", "a").unwrap();
     let leaf = s.team().unwrap().neighbour_collision().unwrap().leaf;
     assert_eq!(leaf.anticipation, Some(swarm_rmp::leaves::Anticipation { horizon: 2.0, reach: 1.5 }));
+    // Its frequency bound (§3.2.5): not positive and finite, or on an obstacle (pairs only); a
+    // well-formed one is taken as written, on listed pairs as on all pairs within a cutoff.
+    for bad in ["0.0", "-100.0", "inf"] {
+        let rule = if bad == "inf" { "finite" } else { "greater than 0" };
+        assert_names(
+            &format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{collision}frequency_bound = {bad}\n"),
+            "frequency_bound",
+            &[rule],
+        );
+    }
+    let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{obstacle}frequency_bound = 100.0\n");
+    assert_names(&text, "frequency_bound", &["unknown field"]);
+    let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{gyro}frequency_bound = 100.0\n");
+    let s = swarm_rmp::Scenario::parse(&text, "a.toml", "a").unwrap();
+    assert_eq!(s.team().unwrap().neighbour_collision().unwrap().leaf.frequency_bound, Some(100.0));
+    let text = format!("{HEAD}{TWO_ROBOTS}{DAMPERS}{collision}frequency_bound = 100.0\n");
+    let s = swarm_rmp::Scenario::parse(&text, "a.toml", "a").unwrap();
+    let listed = s.team().unwrap().subtasks().iter().find_map(|t| match t {
+        swarm_rmp::Subtask::Collision { leaf, .. } => Some(leaf.frequency_bound),
+        _ => None,
+    });
+    assert_eq!(listed, Some(Some(100.0)));
 }
 
 #[test]

@@ -35,7 +35,16 @@ pub struct Collision {
     pub anticipation: Option<Anticipation>,
     /// The cutoff beyond which the leaf is exactly zero, or `None` (the paper's leaf).
     pub taper: Option<Taper>,
+    /// The barrier's frequency bound `Ω`, rad/s (`docs/math.md` §3.2.5): the metric floor
+    /// rises to `ε (1 + z_Ω⁶/z⁶)` inside `z_Ω`, so that a pair pressed together oscillates
+    /// no faster than `Ω`. `None`: the floor is `ε` throughout (the paper's leaf).
+    pub frequency_bound: Option<f64>,
 }
+
+/// The linearized barrier's frequency is `ω² = k (α/ε) z⁻⁶` with `k` = 72 for a pair, each
+/// robot carrying the leaf's metric and force (`Φ'' = 36 α z⁻¹⁰` over `G = ε z⁻⁴`, twice for
+/// the pair's relative motion; `docs/math.md` §3.2.5).
+pub const PAIR_BARRIER_FREQUENCY: f64 = 72.0;
 
 /// The cutoff of SPEC §3.2.1 in the leaf's own coordinate `z = ρ/s − 1`: the weight is scaled
 /// by `τ = 1 − (6t⁵ − 15t⁴ + 10t³)`, `t = clamp((z − (end − width))/width, 0, 1)`, which is 1
@@ -69,7 +78,22 @@ impl Taper {
 impl Collision {
     /// The paper's leaf, without a cutoff.
     pub fn new(alpha: f64, epsilon: f64, eta: f64) -> Self {
-        Self { alpha, epsilon, eta, closing: 1.0, gyroscopic: 0.0, anticipation: None, taper: None }
+        Self {
+            alpha,
+            epsilon,
+            eta,
+            closing: 1.0,
+            gyroscopic: 0.0,
+            anticipation: None,
+            taper: None,
+            frequency_bound: None,
+        }
+    }
+
+    /// `z_Ω⁶ = 72 α / (ε Ω²)`, where the metric floor starts to rise under a frequency bound
+    /// `Ω` (§3.2.5); 0 without one.
+    pub fn knee6(&self) -> f64 {
+        self.frequency_bound.map_or(0.0, |omega| PAIR_BARRIER_FREQUENCY * self.alpha / (self.epsilon * omega * omega))
     }
 
     /// The gyroscopic pair force on the first robot of the pair `g` (`ṙ = v_i − v_j`; the
@@ -115,32 +139,48 @@ impl Collision {
         }
     }
 
-    /// `(w, w')` with the documented floor on `z`, tapered when the leaf has a cutoff.
-    fn w<T: Lanes>(&self, z: T) -> (T, T) {
+    /// `(w, w', 1/z)` with the documented floor on `z`, tapered when the leaf has a cutoff.
+    fn w<T: Lanes>(&self, z: T) -> (T, T, T) {
         let inverse = T::one() / z.at_least(T::lanes(COLLISION_Z_MIN));
         let square = inverse * inverse;
         let w = square * square;
         let dw = T::lanes(-4.0) * w * inverse;
         match self.taper {
-            None => (w, dw),
+            None => (w, dw, inverse),
             Some(taper) => {
                 let (tau, dtau) = taper.factor(z);
-                (w * tau, dw * tau + w * dtau)
+                (w * tau, dw * tau + w * dtau, inverse)
             }
         }
     }
 
-    /// The GDS parts at `(z, ż)` in any scalar (SPEC §3.2, §3.2.1).
+    /// The metric floor and its slope, `(ε, 0)`, or under a frequency bound
+    /// `(ε (1 + z_Ω⁶ z⁻⁶), −6 ε z_Ω⁶ z⁻⁷)` on the floored `z` (§3.2.5).
+    fn floor<T: Lanes>(&self, inverse: T) -> (T, T) {
+        let epsilon = T::lanes(self.epsilon);
+        if self.frequency_bound.is_none() {
+            return (epsilon, T::zero());
+        }
+        let cube = inverse * inverse * inverse;
+        let rise = T::lanes(self.epsilon * self.knee6()) * cube * cube;
+        (epsilon + rise, T::lanes(-6.0) * rise * inverse)
+    }
+
+    /// The GDS parts at `(z, ż)` in any scalar (SPEC §3.2, §3.2.1, §3.2.5).
     pub fn terms_in<T: Lanes>(&self, z: T, zd: T) -> ScalarTerms<T> {
-        let (w, dw) = self.w(z);
+        let (w, dw, inverse) = self.w(z);
+        let (floor, dfloor) = self.floor(inverse);
         let closing = T::lanes(self.closing) * zd.at_most(T::zero());
-        let u = T::lanes(self.epsilon) + closing * zd;
+        let u = floor + closing * zd;
         let g = w * u;
         let (alpha, eta) = (T::lanes(self.alpha), T::lanes(self.eta));
         let half = T::lanes(0.5);
+        // Without a frequency bound the slope of the floor is zero and left out, so the
+        // paper's leaf keeps its bits.
+        let dg_dz = if self.frequency_bound.is_none() { dw * u } else { dw * u + w * dfloor };
         ScalarTerms {
             g,
-            dg_dz: dw * u,
+            dg_dz,
             dg_dzd: w * T::lanes(2.0) * closing,
             dphi: alpha * w * dw,
             b: eta * g,

@@ -201,7 +201,8 @@ fn push_collisions(ctx: &Context, file: &File, team: &mut Team) -> Result<()> {
             let taper = ctx.taper(&c.cutoff, &c.taper, d, what)?;
             let closing = c.closing_weight.map_or(1.0, |w| w.0);
             let leaf = Collision::new(c.alpha.0, c.epsilon.0, c.eta.0);
-            Ok::<_, Error>(Collision { taper, closing, gyroscopic, anticipation, ..leaf })
+            let frequency_bound = c.frequency_bound.map(|f| f.0);
+            Ok::<_, Error>(Collision { taper, closing, gyroscopic, anticipation, frequency_bound, ..leaf })
         };
         let within_cutoff = matches!(c.pairs.get_ref(), Selection::All) && c.cutoff.is_some();
         let pairs = match c.pairs.get_ref() {

@@ -70,6 +70,7 @@ const KEYS: [(VaryTable, &str, &[&str]); 5] = [
             "gyroscopic",
             "anticipation",
             "anticipation_reach",
+            "frequency_bound",
             "cutoff",
             "taper",
         ],

@@ -236,6 +236,7 @@ pub struct CollisionSpec {
     pub gyroscopic: Option<Spanned<Real>>,
     pub anticipation: Option<Spanned<Positive>>,
     pub anticipation_reach: Option<Spanned<Positive>>,
+    pub frequency_bound: Option<Positive>,
     pub cutoff: Option<Spanned<Positive>>,
     pub taper: Option<Spanned<Positive>>,
 }

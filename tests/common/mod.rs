@@ -124,7 +124,17 @@ pub fn random_team(rng: &mut Rng, d: usize, n: usize, moving_goals: bool) -> (Te
             // and every eighth robot's weigh it by its anticipation (§3.2.4), reaching 2.5 m.
             let gyroscopic = if i % 4 == 0 { 0.7 } else { 0.0 };
             let anticipation = (i % 8 == 0).then_some(Anticipation { horizon: 3.0, reach: 2.5 });
-            let leaf = Collision { taper, closing, gyroscopic, anticipation, ..Collision::new(1e-5, 1e-8, 0.5) };
+            // Every fifth robot's pairs, from the second, bound the barrier's frequency
+            // (§3.2.5): 50 rad/s, whose knee (`z_Ω` 1.75 with `ε` 1e-8) the pairs are inside.
+            let frequency_bound = (i % 5 == 1).then_some(50.0);
+            let leaf = Collision {
+                taper,
+                closing,
+                gyroscopic,
+                anticipation,
+                frequency_bound,
+                ..Collision::new(1e-5, 1e-8, 0.5)
+            };
             team.push(Subtask::Collision { pair: [i, j], safety_distance: 0.18, leaf }).unwrap();
             team.push(Subtask::DistanceA {
                 pair: [i, j],

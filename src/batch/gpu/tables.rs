@@ -86,6 +86,8 @@ pub struct PairLeaf<T> {
     pub horizon: T,
     /// Collision: the anticipation's reach `R`, metres.
     pub reach: T,
+    /// Collision: `z_Ω⁶` of its frequency bound (docs/math.md §3.2.5); 0: none.
+    pub knee6: T,
 }
 
 /// One unary leaf's own part (WGSL twin: `UnaryEntry` in `shaders/common.wgsl`): its robot and
@@ -315,7 +317,7 @@ macro_rules! plain {
 }
 
 plain! {
-    PairLeaf: 13, 4;
+    PairLeaf: 14, 4;
     UnaryParams: 15, 8;
     Params: 10, 18;
     Monitor: 3, 2;
@@ -404,6 +406,7 @@ impl<T: GpuReal> From<&Pair> for PairLeaf<T> {
                     taper_width,
                     horizon: T::of(c.anticipation.map_or(0.0, |a| a.horizon)),
                     reach: T::of(c.anticipation.map_or(0.0, |a| a.reach)),
+                    knee6: T::of(c.knee6()),
                     ..base
                 }
             }
