@@ -228,8 +228,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // their gyroscopic pair force (§3.2.3), and with it weighted by the cutoff's taper alone
     // (κ 1, no anticipation, §3.2.4): what each adds.
     let text = Scenario::builtin_text(&name, &Size::of(robots, seed))?;
-    if !text.contains("\nfrequency_bound = 100.0\n") || !text.contains("\nbeta = 4.0\n") {
-        return Err(format!("{name}'s crowd leaves no longer bound the barrier to 100 rad/s with β = η = 4").into());
+    if !text.contains("\nfrequency_bound = 200.0\n")
+        || !text.contains("\ndt = 0.005\n")
+        || !text.contains("\nbeta = 4.0\n")
+    {
+        return Err(format!(
+            "{name}'s crowd leaves no longer step at 0.005 s bounding the barrier to 200 rad/s with β = η = 4"
+        )
+        .into());
     }
     let before: Vec<&str> = text
         .lines()
@@ -237,6 +243,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|l| match l {
             "beta = 4.0" => "beta = 1.0",
             "eta = 4.0" => "eta = 1.0",
+            "dt = 0.005" => "dt = 0.01",
             _ => l,
         })
         .collect();
@@ -270,8 +277,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let safety = scenario.safety_distance().ok_or("the scenario has no collision avoidance")?;
     let orca = Orca { radius: safety / 2.0, max_speed: 1.0, neighbours: 16, range: 1.5, horizon };
     // ORCA steps at 0.01 s (`--orca-dt`) whatever the RMP policy's step: RVO2's own velocity
-    // update depends on its step, and 0.01 s is where the comparison was first measured (at
-    // 0.005 s ORCA is slower: all of facing-lines 250 home at 13.2 s, not 7.7 s).
+    // update depends on its step, and 0.01 s is where the comparison was first measured (at the
+    // crowd leaves' 0.005 s ORCA is slower: all of facing-lines 250 home at 13.2 s, not 7.7 s).
     let orca_dt = value("--orca-dt").map(|s| s.parse()).transpose()?.unwrap_or(0.01);
     let steps = (duration / orca_dt).round() as usize;
 
@@ -282,10 +289,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if !args.iter().any(|a| a == "--orca-only") {
         let policies = [
             ("RMP, the paper's leaves", "paper-leaves", &paper),
-            ("RMP, the crowd leaves without κ (β = η = 1, bare floor)", "crowd-leaves-without-gyroscopic", &straight),
-            ("RMP, κ 1 within the cutoff (§3.2.3; β = η = 1, bare floor)", "crowd-leaves-tapered-gyroscopic", &tapered),
             (
-                "RMP, the crowd leaves with the paper's goal gains (β = η = 1, bare floor)",
+                "RMP, the crowd leaves without κ (β = η = 1, dt 0.01, bare floor)",
+                "crowd-leaves-without-gyroscopic",
+                &straight,
+            ),
+            (
+                "RMP, κ 1 within the cutoff (§3.2.3; β = η = 1, dt 0.01, bare floor)",
+                "crowd-leaves-tapered-gyroscopic",
+                &tapered,
+            ),
+            (
+                "RMP, the crowd leaves with the paper's goal gains (β = η = 1, dt 0.01, bare floor)",
                 "crowd-leaves-paper-goal-gains",
                 &paper_gains,
             ),

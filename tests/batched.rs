@@ -75,14 +75,13 @@ fn every_builtin_matches_the_reference_over_500_steps(
     // Each built-in in both frameworks where it is well posed (cyclic-pursuit's centralized
     // root metric is numerically singular: it is a decentralized scenario).
     // The sized built-ins at 30 robots (their pairs within the cutoff found by each backend's
-    // search), over their first second (100 steps): a crowd pressed by its goals is chaotic
-    // (circle-swap's 30 robots meet in the middle of their 1.4 m circle at about 1 s: the
-    // forest and the reference differ by 1e-13 m at 1 s and by 4e-7 m at 2 s), so longer runs
-    // would compare two butterflies.
+    // search), over 200 steps: a crowd jammed by its goals
+    // is chaotic (the centralized CPU's rounding grows from 1e-15 to 1e-13 over 200 steps of
+    // circle-swap, and to 5e-7 over 500), so longer runs would compare two butterflies.
     // sphere-swap's 30 robots start on a sphere of radius 0.43 m and pile up in its centre in
     // 3-D within a second, where f32 rounding grows to 0.5 m by step 200: it is compared over
     // its first 60 steps, before the pile-up.
-    let steps_of = |name: &str| if name == "sphere-swap" { 60.0 } else { 100.0 };
+    let steps_of = |name: &str| if name == "sphere-swap" { 60.0 } else { 200.0 };
     let sized = SIZED.iter().map(|s| {
         (s.0, Scenario::find_sized(s.0, &swarm_rmp::scenario::Size::of(Some(30), None)).unwrap(), steps_of(s.0))
     });

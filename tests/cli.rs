@@ -719,10 +719,10 @@ fn sized_builtins_run_at_any_size_and_report_goals_and_neighbours() {
     assert!(t > 1.0 && t < 20.0, "{summary}");
     assert!(summary["cutoff"].is_null());
     // A swarm's trajectory is thinned to about 200,000 robot-states unless --every says
-    // otherwise: 2,000 robots over 200 steps keep every 2nd state, 101 of them.
+    // otherwise: 2,000 robots over 200 steps (of 0.005 s) keep every 2nd state, 101 of them.
     let swarm = dir.path().join("swarm");
     let o =
-        swarm_rmp(&["run", "random-goals", "--robots", "2000", "--duration", "2", "--out", swarm.to_str().unwrap()]);
+        swarm_rmp(&["run", "random-goals", "--robots", "2000", "--duration", "1", "--out", swarm.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(swarm.join("summary.json")).unwrap()).unwrap();

@@ -55,7 +55,7 @@ fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in
     // The switch gives back the leaves every sized built-in had before the crowd leaves
     // (γ 1, no gyroscopic force, ε 1e-5, w_l 0.01, β = η = 1, a 1 m cutoff), and the crowd
     // leaves change only γ, κ and its anticipation (§3.2.4), ε and its frequency bound
-    // (§3.2.5), w_l, the goal's gains β = η and the cutoff; both step at 0.01 s.
+    // (§3.2.5), w_l, the goal's gains β = η and the cutoff, and step at 0.005 s (Ω dt = 1).
     let goal = |s: &Scenario| {
         s.team().unwrap().subtasks().iter().find_map(|t| match t {
             Subtask::GoalA { leaf, .. } => Some(*leaf),
@@ -71,8 +71,8 @@ fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in
     assert_eq!(numbers(&p.leaf), (1.0, 0.0, 1e-5, 1e-5, 0.2));
     assert_eq!(numbers(&c.leaf), (1e-3, 10.0, 1e-5, 1e-3, 0.2));
     assert_eq!(p.leaf.anticipation, None);
-    assert_eq!((p.leaf.frequency_bound, c.leaf.frequency_bound), (None, Some(100.0)));
-    assert_eq!((paper.dt, crowd.dt), (0.01, 0.01));
+    assert_eq!((p.leaf.frequency_bound, c.leaf.frequency_bound), (None, Some(200.0)));
+    assert_eq!((paper.dt, crowd.dt), (0.01, 0.005));
     assert_eq!(c.leaf.anticipation, Some(swarm_rmp::leaves::Anticipation { horizon: 2.0, reach: 1.5 }));
     assert_eq!((p.reach(), c.reach()), (1.0, 1.5), "the neighbour search looks as far as the anticipation");
     assert_eq!((paper.cutoff(), crowd.cutoff()), (Some(1.0), Some(0.5)));
@@ -140,7 +140,7 @@ fn a_size_or_seed_where_none_applies_is_an_error_naming_it() {
 /// states only: its summary.
 fn run_large(name: &str, robots: usize, duration: f64, backend: &str) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
-    let steps = (duration / 0.01).round().to_string();
+    let steps = (duration / 0.005).round().to_string();
     let (robots, duration) = (robots.to_string(), duration.to_string());
     let args = ["run", name, "--robots", &robots, "--duration", &duration, "--backend", backend];
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_swarm-rmp"))
@@ -161,10 +161,11 @@ fn large_swarms_run_on_the_gpu_as_on_the_cpu() {
     // is a sizeable share of it, over 200 steps), the pairs within the cutoff per robot the same
     // at most and within 1e-4 relative on average (a pair at the cutoff to float32's rounding may
     // count on one backend only).
-    for (name, robots, duration) in [("circle-swap", 10_000, 2.0), ("random-goals", 100_000, 0.1)] {
+    // (200 and 10 steps of the crowd leaves' 0.005 s.)
+    for (name, robots, duration) in [("circle-swap", 10_000, 1.0), ("random-goals", 100_000, 0.05)] {
         let (gpu, cpu) = (run_large(name, robots, duration, "gpu"), run_large(name, robots, duration, "cpu"));
         let number = |s: &serde_json::Value, key: &str| s[key].as_f64().unwrap_or_else(|| panic!("{name}: {key}"));
-        assert_eq!(number(&gpu, "steps"), (duration / 0.01).round(), "{name}");
+        assert_eq!(number(&gpu, "steps"), (duration / 0.005).round(), "{name}");
         assert_eq!(gpu["collisions"], 0, "{name}");
         assert_eq!(gpu["neighbours_max"], cpu["neighbours_max"], "{name}");
         let (mean, cpu_mean) = (number(&gpu, "neighbours_mean"), number(&cpu, "neighbours_mean"));
@@ -362,22 +363,31 @@ fn the_frequency_bound_resolves_circle_swaps_crush_where_the_bare_floor_does_not
     // 12 s, where its critically damped goals press pairs to ρ ≈ 0.2 m. There the bare floor's
     // barrier frequency, up to ω² = 72 (α/ε) z⁻⁶ with z = ρ/d_S − 1 ≈ 0.11, is about 640 rad/s,
     // past RK4's 2.83/dt at dt 0.01 (measured: V rose by 3.35 from 2.3e5, and Monte Carlo
-    // rollouts diverged). The crowd leaves' bound Ω = 100 rad/s (Ω dt = 1) keeps V from rising
-    // (measured: 3.5e-17), at the same step and with the same potential.
+    // rollouts diverged). A bound Ω with Ω dt = 1 keeps V from rising, with the same potential:
+    // the crowd leaves' own (200 rad/s at their 0.005 s; measured: 4e-17) and 100 rad/s at
+    // 0.01 s (measured: 3.5e-17).
     let s = Scenario::find_sized("circle-swap", &Size::of(Some(250), None)).unwrap();
-    assert_eq!(s.dt, 0.01);
+    assert_eq!(s.dt, 0.005);
     let text = Scenario::builtin_text("circle-swap", &Size::of(Some(250), None)).unwrap();
-    assert!(text.contains("\nfrequency_bound = 100.0\n"), "the crowd leaves' file names Ω");
-    let bare: Vec<&str> = text.lines().filter(|l| !l.starts_with("frequency_bound")).collect();
-    let bare = Scenario::parse(&bare.join("\n"), "bare.toml", "circle-swap").unwrap();
-    let rise = |s: &Scenario| {
-        let options = RunOptions { duration: Some(15.0), every: Some(1000), ..Default::default() };
+    assert!(text.contains("\nfrequency_bound = 200.0\n"), "the crowd leaves' file names Ω");
+    let with = |bound: Option<&str>| {
+        let lines = text.lines().filter(|l| !l.starts_with("frequency_bound")).collect::<Vec<_>>().join("\n");
+        let lines = match bound {
+            Some(b) => lines.replace("\ncutoff = ", &format!("\nfrequency_bound = {b}\ncutoff = ")),
+            None => lines,
+        };
+        Scenario::parse(&lines, "edited.toml", "circle-swap").unwrap()
+    };
+    let rise = |s: &Scenario, dt: f64| {
+        let options = RunOptions { duration: Some(15.0), dt: Some(dt), every: Some(1000), ..Default::default() };
         let run = s.run(&options, |_| ()).unwrap();
-        assert_eq!(run.metrics.collisions, Some(0));
+        assert_eq!(run.metrics.collisions, Some(0), "dt {dt}");
         (run.metrics.lyapunov_max_increase.unwrap(), run.metrics.lyapunov_initial.unwrap())
     };
-    let (bounded, start) = rise(&s);
-    assert!(bounded <= 1e-12 * start, "V rose by {bounded} from {start} under the bound");
-    let (floor, _) = rise(&bare);
-    assert!(floor > 1.0, "V rose by only {floor} without the bound: its reason is gone");
+    let (own, start) = rise(&s, 0.005);
+    assert!(own <= 1e-12 * start, "V rose by {own} from {start} under the crowd leaves' bound");
+    let (coarse, _) = rise(&with(Some("100.0")), 0.01);
+    assert!(coarse <= 1e-12 * start, "V rose by {coarse} from {start} under Ω 100 at dt 0.01");
+    let (floor, _) = rise(&with(None), 0.01);
+    assert!(floor > 1.0, "V rose by only {floor} without the bound at dt 0.01: its reason is gone");
 }

@@ -83,11 +83,11 @@ def test_animate_plays_the_kept_states_in_the_plot_s_colours(tmp_path):
 
 
 def test_a_swarm_keeps_a_bounded_trajectory_unless_asked():
-    # 2,000 robots over 200 steps: 402,000 states at every step; by default about 200,000.
+    # 2,000 robots over 200 steps (of 0.005 s): 402,000 states at every step; by default about 200,000.
     s = Scenario.builtin("random-goals", robots=2000)
-    run = s.run(duration=2.0)
+    run = s.run(duration=1.0)
     assert run.summary["every"] == 2 and run.x.shape == (101, 2000, 2)
-    assert s.run(duration=0.1, every=1).x.shape == (11, 2000, 2)
+    assert s.run(duration=0.05, every=1).x.shape == (11, 2000, 2)
 
 
 def test_errors_speak_python():

@@ -24,12 +24,12 @@
 //!   two groups cross between a dense and a sparse crowd.
 //!
 //! All avoid collisions on every pair within a cutoff (SPEC §3.2.1) and run decentralized from
-//! rest, RK4 at `dt` 0.01. They take the **crowd leaves** (`docs/math.md` §3.2.2–5) unless [`Size::paper_leaves`]:
+//! rest, RK4 at `dt` 0.005 (0.01 with the paper's leaves). They take the **crowd leaves** (`docs/math.md` §3.2.2–5) unless [`Size::paper_leaves`]:
 //! the goal-swap experiments' collision leaf (`d_S` 0.18, `α` 1e-5, `η` 0.2) with a closing
 //! weight `γ` of 0.001, a gyroscopic pair force of weight `κ` 10 with a 2 s anticipation
 //! within 1.5 m (§3.2.4: pairs on a collision course pass, each to the side that widens its
 //! miss) and a metric floor `ε` of 0.001 that rises near contact to bound the barrier's
-//! frequency to `Ω` 100 rad/s (§3.2.5), within a **0.5 m cutoff** (taper 0.15 m), and goal
+//! frequency to `Ω` 200 rad/s (§3.2.5), within a **0.5 m cutoff** (taper 0.15 m), and goal
 //! RMPa with one weight near and far (`w_u` = `w_l` = 10, `σ` 0.1, `α` 1) and gains `β` = `η` = 4,
 //! a top speed of about `β/η` = 1 m/s and critically damped near the goal. The paper's leaves
 //! are the goal-swap experiments' own (`γ` 1, `ε` 1e-5, `w_l` 0.01, `β` = `η` = 1) within a 1 m
@@ -97,11 +97,11 @@ const CROWD_W_L: f64 = 10.0;
 /// `η² = 4αβ` (with the paper's `α` 1), critically damped where the paper's `β = η = 1` is
 /// half so (§3.2.2).
 const CROWD_GOAL_GAIN: f64 = 4.0;
-/// The crowd leaves' frequency bound `Ω` (§3.2.5), rad/s: `Ω dt` = 1 at the time step
-/// [`DT`], a margin of 2.8 on RK4's stability limit (2.83) at any depth of the barrier.
-const CROWD_FREQUENCY_BOUND: f64 = 100.0;
-/// Every sized built-in's time step, s (the goal-swap experiments').
-const DT: f64 = 0.01;
+/// The crowd leaves' time step, s (the paper's leaves keep the goal-swap experiments' 0.01).
+const CROWD_DT: f64 = 0.005;
+/// The crowd leaves' frequency bound `Ω` (§3.2.5), rad/s: `Ω dt` = 1 at [`CROWD_DT`], a
+/// margin of 2.8 on RK4's stability limit (2.83) at any depth of the barrier.
+const CROWD_FREQUENCY_BOUND: f64 = 200.0;
 /// Arc length between neighbours on the circle.
 const SPACING: f64 = 0.3;
 /// Area per robot of `random-goals`.
@@ -162,7 +162,18 @@ fn leaves(paper: bool) -> &'static str {
     if paper {
         "the paper's leaves, collision within a 1 m cutoff"
     } else {
-        "crowd leaves (closing weight 0.001, gyroscopic weight 10 with a 2 s anticipation within 1.5 m, metric floor 0.001 bounding the barrier's frequency to 100 rad/s, a uniform, critically damped goal), collision within a 0.5 m cutoff"
+        "crowd leaves (closing weight 0.001, gyroscopic weight 10 with a 2 s anticipation within 1.5 m, metric floor 0.001 bounding the barrier's frequency to 200 rad/s, a uniform, critically damped goal), collision within a 0.5 m cutoff"
+    }
+}
+
+/// The time step: the crowd leaves' [`CROWD_DT`], where their frequency bound is `1/dt` and
+/// a crowd's last robots get home sooner than at 0.01 s (§3.2.5); the paper's leaves keep
+/// the goal-swap experiments' 0.01 s.
+fn step(paper: bool) -> f64 {
+    if paper {
+        0.01
+    } else {
+        CROWD_DT
     }
 }
 
@@ -440,7 +451,7 @@ impl Swarm {
             description: Some(self.description.clone()),
             framework: Framework::Decentralized,
             dim,
-            dt: DT,
+            dt: step(self.paper),
             duration: self.duration,
             integrator: Integrator::Rk4,
             limits: Limits::default(),
@@ -460,7 +471,7 @@ impl Swarm {
         let _ = write!(
             t,
             "description = {:?}\nframework = \"decentralized\"\ndim = {}\ndt = {:?}\nduration = {:?}\nintegrator = \"rk4\"\n",
-            self.description, self.dim, DT, self.duration
+            self.description, self.dim, step(self.paper), self.duration
         );
         let point = |p: &[f64; 3]| p[..self.dim].iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(", ");
         for p in &self.starts {
