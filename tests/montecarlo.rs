@@ -164,6 +164,26 @@ fn the_gpu_agrees_with_the_cpu_rollout_by_rollout() {
     assert_eq!(csv(&gpu), csv(&again));
 }
 
+#[test]
+fn a_gathering_crowd_keeps_within_the_gpus_growing_lists() {
+    // circle-swap's 40 robots (on a circle of 1.9 m, within the crowd leaves' 1.8 m search of
+    // each other as they meet in the middle) more than double their pairs between Monte
+    // Carlo's readbacks (100 steps): the GPU pipeline checks its lists' room every 20 steps and
+    // doubles it, so the study runs (it stopped with "ran out of room" before), and every
+    // rollout is the CPU's within float32's 1e-3 m.
+    let size = swarm_rmp::scenario::Size::of(Some(40), None);
+    let s = Scenario::find_sized("circle-swap", &size).unwrap();
+    let text =
+        format!("{}\n[montecarlo]\nposition_sigma = 0.01\n", Scenario::builtin_text("circle-swap", &size).unwrap());
+    let s = Scenario::parse(&text, "circle-swap-40.toml", &s.name).unwrap();
+    let cpu = run(&study(&s, 3, Backend::Cpu, 4.0, None));
+    let gpu = run(&study(&s, 3, Backend::Gpu, 4.0, None));
+    for (c, g) in cpu.rows.iter().zip(&gpu.rows) {
+        assert_eq!((&c.failure, &g.failure), (&None, &None));
+        assert!((c.min_pair_distance.unwrap() - g.min_pair_distance.unwrap()).abs() < 1e-3, "{c:?}\n{g:?}");
+    }
+}
+
 /// Two robots at rest `gap` apart under collision avoidance with a 0.2 m safety distance
 /// (and a damper); `extra` is appended (a `[montecarlo]` table).
 fn pair(gap: f64, extra: &str) -> Scenario {

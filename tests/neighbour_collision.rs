@@ -191,25 +191,28 @@ fn crowding(alpha: f64) -> (swarm_rmp::Team, BatchLayout) {
 
 #[test]
 fn lists_beyond_the_gpu_room_are_an_error_naming_the_robot() {
-    // A fast crowd, checked only at the end: the room cannot grow in time.
-    let (_, layout) = crowding(4.0);
+    // A crowd too fast for the room to grow in time: critically damped goals of frequency 10
+    // rad/s pull the circle from 3 m towards its centre within a few of the pipeline's checks
+    // of the room (every 20 steps, 0.2 s), each of which can at most double it.
+    let (_, layout) = crowding(100.0);
     let mut backend = batch::gpu::open(&gpu(), layout.clone(), batch::Precision::F32).unwrap();
     let config = common::rk4_config(2, 300, 300);
     backend.configure(&RunParams::for_run(&layout, Framework::Decentralized, &config)).unwrap();
-    backend.step(300).unwrap();
-    let message = batch::check(backend.as_mut(), Framework::Decentralized).unwrap_err().to_string();
-    // "... batch copy 0 ran out of room at robot R: the copy has P pairs ... room for 960 ...".
+    let message = backend.step(300).unwrap_err().to_string();
+    // "... batch copy 0 ran out of room at robot R: the copy has P pairs ... room for M ...".
     let words: Vec<&str> = message.split_whitespace().collect();
     let at = words.iter().position(|&w| w == "robot").expect(&message);
     let robot: usize = words[at + 1].trim_end_matches(':').parse().unwrap();
     let pairs: usize = words[at + 5].parse().unwrap();
+    let room = words.iter().position(|&w| w == "for").map(|i| words[i + 1].parse::<usize>().unwrap()).expect(&message);
     assert!(message.contains("batch copy 0 ran out of room") && robot < 80, "{message}");
-    assert!((961..=6320).contains(&pairs) && message.contains("room for 960"), "{message}");
+    assert!(room >= 960 && (room + 1..=6320).contains(&pairs), "{message}");
 }
 
 #[test]
 fn the_gpu_lists_room_grows_as_a_crowd_gathers() {
-    // A slower crowd, checked every 10 steps as runs are. The forest for 6 s: the room grows
+    // A slower crowd, read back every 10 steps as runs are (and its room checked every 20 by
+    // the pipeline itself). The forest for 6 s: the room grows
     // from 960 entries to more than five times the start's 640 pairs, and some robot ends with
     // all 79 others as neighbours, as on the CPU. The centralized solve for 3 s (lavapipe runs its workgroup per
     // copy on one core): the room grows at least once. In both, at the end the GPU's

@@ -46,6 +46,12 @@ use stage::Stage;
 /// The share of its room a copy's neighbour lists may fill before the room grows.
 const ROOM_FILLED: f64 = 0.85;
 
+/// Steps of a run between checks of the neighbour lists' room, counted from `configure` (so
+/// the same whatever pieces the caller steps in): a gathering crowd's pairs grow by far less
+/// than the room's headroom over ROOM_FILLED in that time (0.1 s at the crowd built-ins'
+/// 0.005 s), where Monte Carlo's readbacks every 100 steps let `circle-swap` outgrow it.
+const ROOM_CHECK: usize = 20;
+
 /// Dispatches one submission holds at most (a run's steps are cut into submissions of at most
 /// 64 steps, fewer where a step has many).
 const DISPATCHES_PER_SUBMISSION: usize = 4096;
@@ -71,6 +77,8 @@ pub struct GpuBatch<T> {
     refinement: Refinement,
     /// Rounds one `rounds` dispatch runs ([`rounds_per_dispatch`], as `Params` has it).
     rounds_per_dispatch: usize,
+    /// Steps since `configure` (for [`ROOM_CHECK`]).
+    stepped: usize,
     scalar: std::marker::PhantomData<T>,
 }
 
@@ -187,6 +195,7 @@ impl<T: GpuReal> GpuBatch<T> {
             scope,
             counts,
             refinement,
+            stepped: 0,
             scalar: std::marker::PhantomData,
         })
     }
@@ -429,6 +438,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
             return Err(Error::Gpu { message: "this GPU pipeline was opened for semi-implicit Euler only".into() });
         }
         self.run = *run;
+        self.stepped = 0;
         self.gpu.queue.write_buffer(
             &self.buffers.state.params,
             0,
@@ -448,15 +458,24 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     /// In submissions of at most 64 steps (fewer where a step takes many dispatches), with no
-    /// readback.
+    /// readback but, with a neighbour search, a check of its lists' room every [`ROOM_CHECK`]
+    /// steps of the run (an error where a copy's lists ran out of room).
     fn step(&mut self, steps: usize) -> Result<()> {
         let one = Pass::step(self.run.integrator, self.run.framework, self.run.monitor);
         let per_submission = (DISPATCHES_PER_SUBMISSION / self.dispatches_per_step().max(1)).clamp(1, 64);
+        let searching = self.buffers.search.is_some();
         let mut left = steps;
         while left > 0 {
-            let chunk = left.min(per_submission);
+            let mut chunk = left.min(per_submission);
+            if searching {
+                chunk = chunk.min(ROOM_CHECK - self.stepped % ROOM_CHECK);
+            }
             self.dispatch(&one.repeat(chunk));
             left -= chunk;
+            self.stepped += chunk;
+            if searching && self.stepped % ROOM_CHECK == 0 {
+                self.lists_fit()?;
+            }
         }
         Ok(())
     }
@@ -500,13 +519,13 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
     }
 
     /// An error where a copy's lists have run out of room; otherwise, where the last search
-    /// filled more than `ROOM_FILLED` of it, the room grows to what `search::capacity`
-    /// would give those pairs at the start (as far as a binding holds).
+    /// filled more than `ROOM_FILLED` of it, the room grows to `search::grown` of those
+    /// pairs (as far as a binding holds).
     fn lists_fit(&mut self) -> Result<()> {
         let Some(search) = &self.buffers.search else { return Ok(()) };
         let most = search.check(&self.gpu)?;
         let limit = self.gpu.limits.max_storage_buffer_binding_size as usize;
-        let room = search::room(most, &self.layout, limit);
+        let room = search::grown(most, &self.layout, limit);
         if most as f64 > ROOM_FILLED * self.capacity() as f64 && room > self.capacity() {
             self.grow_lists(room);
         }

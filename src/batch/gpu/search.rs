@@ -313,3 +313,11 @@ pub(super) fn capacity(layout: &BatchLayout, limit: usize) -> Result<usize> {
 pub(super) fn room(pairs: usize, layout: &BatchLayout, limit: usize) -> usize {
     (pairs + pairs / 4 + SLACK * layout.robots).min(limit / (4 * layout.batch).max(1))
 }
+
+/// The room a copy's lists grow to once `pairs` fill most of it: twice the pairs plus
+/// [`SLACK`] per robot, as far as one binding of `limit` bytes holds every copy's. A crowd
+/// that has begun to gather goes on gathering, so it grows by more than the start's quarter
+/// (a quarter let 40 robots of `circle-swap` outgrow the room between checks).
+pub(super) fn grown(pairs: usize, layout: &BatchLayout, limit: usize) -> usize {
+    (2 * pairs + SLACK * layout.robots).min(limit / (4 * layout.batch).max(1))
+}
