@@ -473,7 +473,7 @@ impl<T: GpuReal> BatchBackend for GpuBatch<T> {
             self.dispatch(&one.repeat(chunk));
             left -= chunk;
             self.stepped += chunk;
-            if searching && self.stepped % ROOM_CHECK == 0 {
+            if searching && self.stepped.is_multiple_of(ROOM_CHECK) {
                 self.lists_fit()?;
             }
         }
