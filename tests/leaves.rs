@@ -48,19 +48,20 @@ fn check(name: &str, leaf: &dyn Leaf, z: &DVector<f64>, zd: &DVector<f64>) {
     assert!(e < TOL, "{name}: ∇Φ off by {e} at z = {z}");
 }
 
+/// [`check`] of a collision leaf at `count` random states: `z` uniform in `[lo, hi)` (above
+/// the floor of `z`) and `|ż|` in `[0.01, 2)` of either sign (away from `ż = 0`, where
+/// `min(0, ż)` has a kink).
+fn check_collision(name: &str, leaf: &Collision, rng: &mut Rng, (lo, hi): (f64, f64), count: usize) {
+    for _ in 0..count {
+        let z = DVector::from_element(1, rng.range(lo, hi));
+        let zd = rng.range(0.01, 2.0) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+        check(name, leaf, &z, &DVector::from_element(1, zd));
+    }
+}
+
 #[test]
 fn collision_leaf_is_its_gds() {
-    let leaf = Collision::new(1e-5, 1e-8, 0.5);
-    let mut rng = Rng::new(3);
-    for _ in 0..200 {
-        // Away from ż = 0, where min(0, ż) has a kink, and above the floor of z.
-        let z = DVector::from_element(1, rng.range(0.05, 2.0));
-        let mut zd = rng.range(0.01, 2.0);
-        if rng.uniform() < 0.5 {
-            zd = -zd;
-        }
-        check("collision", &leaf, &z, &DVector::from_element(1, zd));
-    }
+    check_collision("collision", &Collision::new(1e-5, 1e-8, 0.5), &mut Rng::new(3), (0.05, 2.0), 200);
 }
 
 /// A tapered collision leaf as a scenario would give it: d_S = 0.18, cutoff 1 m, taper 0.25 m,
@@ -75,12 +76,7 @@ fn tapered_collision_leaf_is_its_gds() {
     // untapered part, the taper and its two ends (the same 1e-6 as the untapered leaf).
     let leaf = tapered();
     let end = leaf.taper.unwrap().end;
-    let mut rng = Rng::new(31);
-    for _ in 0..300 {
-        let z = DVector::from_element(1, rng.range(0.05, end - 1e-3));
-        let zd = rng.range(0.01, 2.0) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-        check("tapered collision", &leaf, &z, &DVector::from_element(1, zd));
-    }
+    check_collision("tapered collision", &leaf, &mut Rng::new(31), (0.05, end - 1e-3), 300);
 }
 
 #[test]
@@ -91,11 +87,7 @@ fn collision_leaf_with_a_closing_weight_is_its_gds() {
     for closing in [0.0, 1e-3, 0.3, 2.0] {
         for leaf in [Collision { closing, ..Collision::new(1e-5, 1e-8, 0.5) }, Collision { closing, ..tapered() }] {
             let end = leaf.taper.map_or(20.0, |t| t.end);
-            for _ in 0..100 {
-                let z = DVector::from_element(1, rng.range(0.05, end - 1e-3));
-                let zd = rng.range(0.01, 2.0) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-                check("collision with a closing weight", &leaf, &z, &DVector::from_element(1, zd));
-            }
+            check_collision("collision with a closing weight", &leaf, &mut rng, (0.05, end - 1e-3), 100);
         }
     }
 }
@@ -130,11 +122,7 @@ fn collision_leaf_with_a_frequency_bound_is_its_gds() {
     let paper = Collision { frequency_bound: Some(100.0), ..Collision::new(1e-5, 1e-8, 0.5) };
     for leaf in [bounded(30.0), bounded(100.0), bounded(1000.0), paper] {
         let end = leaf.taper.map_or(5.0, |t| t.end);
-        for _ in 0..100 {
-            let z = DVector::from_element(1, rng.range(0.08, end - 1e-3));
-            let zd = rng.range(0.01, 2.0) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-            check("collision with a frequency bound", &leaf, &z, &DVector::from_element(1, zd));
-        }
+        check_collision("collision with a frequency bound", &leaf, &mut rng, (0.08, end - 1e-3), 100);
     }
 }
 

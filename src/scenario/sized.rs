@@ -99,9 +99,9 @@ const CROWD_W_L: f64 = 10.0;
 const CROWD_GOAL_GAIN: f64 = 4.0;
 /// The crowd leaves' time step, s (the paper's leaves keep the goal-swap experiments' 0.01).
 const CROWD_DT: f64 = 0.005;
-/// The crowd leaves' frequency bound `Ω` (§3.2.5), rad/s: `Ω dt` = 1 at [`CROWD_DT`], a
+/// The crowd leaves' frequency bound `Ω` (§3.2.5), rad/s: `Ω dt` = 1 at [`CROWD_DT`] (200), a
 /// margin of 2.8 on RK4's stability limit (2.83) at any depth of the barrier.
-const CROWD_FREQUENCY_BOUND: f64 = 200.0;
+const CROWD_FREQUENCY_BOUND: f64 = 1.0 / CROWD_DT;
 /// Arc length between neighbours on the circle.
 const SPACING: f64 = 0.3;
 /// Area per robot of `random-goals`.
