@@ -12,6 +12,9 @@ use crate::batch::layout::{GoalPath, PairKind, UnaryKind};
 use crate::real::Real;
 use crate::run::GOAL_REACHED;
 
+/// Pairs observed by one task: many, as each costs a few operations.
+const OBSERVED: usize = 16 * CHUNK;
+
 impl<T: Real, const D: usize> CpuBatch<T, D> {
     /// One observation of every copy's state.
     pub(super) fn observe(&mut self) {
@@ -26,24 +29,31 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             // Per pair: its distance, its relative edge error and whether it is inside its
             // safety distance now.
             let table = super::pair_table::of(&self.pair_tables, b);
-            let (low, high, mut hit) = pair_flags
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(CHUNK)
-                .map(|(p, collided)| {
-                    let ([i, j], leaf) = table.get(p);
+            let observed = |(c, chunk): (usize, &mut [bool])| {
+                let (mut low, mut high, mut hit) = (T::of(f64::INFINITY), -T::one(), false);
+                for (k, collided) in chunk.iter_mut().enumerate() {
+                    let ([i, j], leaf) = table.get(c * OBSERVED + k);
                     let rho = (x[i] - x[j]).norm();
-                    let (edge, inside) = match &leaf.kind {
+                    match &leaf.kind {
                         PairKind::Collision(_) => {
                             let inside = rho < T::of(leaf.scale);
                             *collided |= inside;
-                            (-T::one(), inside)
+                            hit |= inside;
                         }
-                        PairKind::DistanceA(_) => ((rho - T::of(leaf.offset)).abs() / T::of(leaf.offset), false),
-                        PairKind::DistanceB(l) => ((rho - T::of(l.length)).abs() / T::of(l.length), false),
-                    };
-                    (rho, edge, inside)
-                })
+                        PairKind::DistanceA(_) => {
+                            high = high.max((rho - T::of(leaf.offset)).abs() / T::of(leaf.offset))
+                        }
+                        PairKind::DistanceB(l) => high = high.max((rho - T::of(l.length)).abs() / T::of(l.length)),
+                    }
+                    low = low.min(rho);
+                }
+                (low, high, hit)
+            };
+            // Minima, maxima and an `or`: the same whatever the chunks.
+            let (low, high, mut hit) = pair_flags
+                .par_chunks_mut(OBSERVED)
+                .enumerate()
+                .map(observed)
                 .reduce(|| (T::of(f64::INFINITY), -T::one(), false), |a, c| (a.0.min(c.0), a.1.max(c.1), a.2 || c.2));
             // The farthest goal robot from its fixed or circling goal (negative: no such goal).
             let mut far = -T::one();

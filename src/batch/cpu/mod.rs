@@ -488,15 +488,6 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
 /// The upper triangle of a 3×3 block in the flat RMP's order `xx, xy, xz, yy, yz, zz`.
 const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
 
-/// Runs `f(k, item)` over `items` in parallel, in chunks of [`CHUNK`].
-pub(crate) fn par_each<I: Send, F: Fn(usize, &mut I) + Sync>(items: &mut [I], f: F) {
-    items.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
-        for (k, item) in chunk.iter_mut().enumerate() {
-            f(c * CHUNK + k, item)
-        }
-    });
-}
-
 /// `Σ f(k)` over `0..len` in chunks of [`CHUNK`], each chunk summed in order into `partial`
 /// (at least `len / CHUNK` rounded up long) and the chunks' sums added in order: the same bits
 /// whatever the thread count.

@@ -2,24 +2,56 @@
 //! solve per robot (SPEC §5). A robot on which no leaf acts (`M_i = 0`) does not accelerate
 //! (SPEC §3.2.1); any other metric that is not positive definite gives zero and a raised flag.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Cholesky, Const, SMatrix, SVector};
 
 use rayon::prelude::*;
 
 use super::{CpuBatch, CHUNK};
 use crate::real::Real;
 
-/// Solves `m a = f` by Cholesky; `a = 0` when `m = 0` (the zero-metric rule, SPEC §3.2.1);
-/// `None` when `m` is otherwise not positive definite: some pivot keeps no more than
-/// [`Real::pivot_min`] of the largest diagonal entry (the shaders' `solve_block`).
-pub(crate) fn solve_block<T: Real, const D: usize>(m: &SMatrix<T, D, D>, f: &SVector<T, D>) -> Option<SVector<T, D>> {
-    if m.iter().all(|&v| v == T::zero()) {
-        return Some(SVector::zeros());
+/// A robot's own block `M_i`, factored once for every solve with it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Block<T: Real, const D: usize> {
+    /// `M_i = 0`: the robot does not accelerate (SPEC §3.2.1).
+    Zero,
+    /// Not positive definite: zero, and a raised flag.
+    Singular,
+    /// Positive definite, with its Cholesky factor.
+    Factor(Cholesky<T, Const<D>>),
+}
+
+impl<T: Real, const D: usize> Block<T, D> {
+    /// Factors `m` by Cholesky: singular when some pivot keeps no more than
+    /// [`Real::pivot_min`] of the largest diagonal entry (the shaders' `solve_block`).
+    pub(crate) fn of(m: &SMatrix<T, D, D>) -> Self {
+        if m.iter().all(|&v| v == T::zero()) {
+            return Block::Zero;
+        }
+        let scale = m.diagonal().iter().fold(T::zero(), |s, &x| s.max(x.abs()));
+        match m.cholesky() {
+            Some(chol)
+                if scale > T::zero() && chol.l_dirty().diagonal().iter().all(|&l| l * l > T::pivot_min() * scale) =>
+            {
+                Block::Factor(chol)
+            }
+            _ => Block::Singular,
+        }
     }
-    let scale = m.diagonal().iter().fold(T::zero(), |s, &x| s.max(x.abs()));
-    let chol = m.cholesky()?;
-    let pivots_ok = chol.l_dirty().diagonal().iter().all(|&l| l * l > T::pivot_min() * scale);
-    (scale > T::zero() && pivots_ok).then(|| chol.solve(f))
+
+    /// `M_i⁻¹ f`; `None` when singular.
+    pub(crate) fn solve(&self, f: &SVector<T, D>) -> Option<SVector<T, D>> {
+        match self {
+            Block::Zero => Some(SVector::zeros()),
+            Block::Singular => None,
+            Block::Factor(chol) => Some(chol.solve(f)),
+        }
+    }
+}
+
+/// Solves `m a = f` by Cholesky ([`Block::of`]); `a = 0` when `m = 0` (the zero-metric rule,
+/// SPEC §3.2.1); `None` when `m` is otherwise not positive definite.
+pub(crate) fn solve_block<T: Real, const D: usize>(m: &SMatrix<T, D, D>, f: &SVector<T, D>) -> Option<SVector<T, D>> {
+    Block::of(m).solve(f)
 }
 
 impl<T: Real, const D: usize> CpuBatch<T, D> {
