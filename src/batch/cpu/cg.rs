@@ -62,8 +62,8 @@ impl<T: Real, const D: usize> Work<T, D> {
             q: zeros,
             partial: vec![T::zero(); chunks],
             rz_partial: vec![T::zero(); chunks],
-            blocks: vec![Block::Zero; robots],
-            listed: vec![(0, Contact::default()); offsets.last().map_or(0, |&o| o as usize)],
+            blocks: Vec::new(),
+            listed: Vec::new(),
             offsets,
             rounds: Vec::with_capacity(LANCZOS_ROUNDS),
             x64: zeros64.clone(),
@@ -207,7 +207,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let rmps = &self.rmps[b * n..(b + 1) * n];
             factor_groups(&self.layout, &self.slots, rmps, b, &mut self.work.factors);
             let Work { x64, r64, partial64, blocks, offsets, listed, .. } = &mut self.work;
+            // Sized at the first solve: a forest run never holds them.
+            blocks.resize(n, Block::Zero);
             blocks.par_iter_mut().zip(rmps).with_min_len(CHUNK).for_each(|(k, m)| *k = Block::of(&m.m));
+            listed.resize(offsets.last().map_or(0, |&o| o as usize), (0, Contact::default()));
             gather_listed(&self.layout, &self.slots, b, offsets, listed);
             x64.par_iter_mut().for_each(|x| *x = V::zeros());
             r64.par_iter_mut().zip(rmps).for_each(|(r, m)| *r = m.f.map(|v| v.to_f64()));
