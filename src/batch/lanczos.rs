@@ -25,29 +25,30 @@ pub fn condition<T: Real>(rounds: &[(T, T)]) -> T {
     if rounds[..k].iter().any(|&(alpha, beta)| !positive(alpha) || beta < T::zero()) {
         return T::of(f64::INFINITY);
     }
-    let diagonal = |j: usize| {
-        let (alpha, _) = rounds[j];
-        if j == 0 {
-            T::one() / alpha
-        } else {
-            T::one() / alpha + rounds[j - 1].1 / rounds[j - 1].0
-        }
-    };
-    let off = |j: usize| rounds[j].1.sqrt() / rounds[j].0; // T[j][j+1]
-                                                           // Gershgorin bounds on the spectrum.
+    // T's diagonal, its off-diagonal `T[j][j+1]` and that squared, each computed once (the
+    // bisections read them some hundred times).
+    let (mut diagonal, mut off, mut off2) =
+        ([T::zero(); LANCZOS_ROUNDS], [T::zero(); LANCZOS_ROUNDS], [T::zero(); LANCZOS_ROUNDS]);
+    for j in 0..k {
+        let (alpha, beta) = rounds[j];
+        diagonal[j] = if j == 0 { T::one() / alpha } else { T::one() / alpha + rounds[j - 1].1 / rounds[j - 1].0 };
+        off[j] = beta.sqrt() / alpha;
+        off2[j] = off[j] * off[j];
+    }
+    // Gershgorin bounds on the spectrum.
     let (mut lo, mut hi) = (T::of(f64::INFINITY), T::of(f64::NEG_INFINITY));
     for j in 0..k {
-        let radius = if j > 0 { off(j - 1) } else { T::zero() } + if j + 1 < k { off(j) } else { T::zero() };
-        lo = lo.min(diagonal(j) - radius);
-        hi = hi.max(diagonal(j) + radius);
+        let radius = if j > 0 { off[j - 1] } else { T::zero() } + if j + 1 < k { off[j] } else { T::zero() };
+        lo = lo.min(diagonal[j] - radius);
+        hi = hi.max(diagonal[j] + radius);
     }
     // Sturm count: how many eigenvalues of T lie below x.
     let below = |x: T| {
         let mut count = 0;
         let mut d = T::one();
         for j in 0..k {
-            let coupling = if j > 0 { off(j - 1) * off(j - 1) / d } else { T::zero() };
-            d = diagonal(j) - x - coupling;
+            let coupling = if j > 0 { off2[j - 1] / d } else { T::zero() };
+            d = diagonal[j] - x - coupling;
             if d == T::zero() {
                 d = T::of(-1e-30); // a zero pivot counts as an eigenvalue at x
             }
@@ -61,11 +62,14 @@ pub fn condition<T: Real>(rounds: &[(T, T)]) -> T {
         // The smallest x with at least `target` eigenvalues below it.
         let (mut a, mut b) = (lo, hi);
         for _ in 0..BISECTIONS {
-            let mid = (a + b) * T::of(0.5);
+            let (mid, before) = ((a + b) * T::of(0.5), (a, b));
             if below(mid) >= target {
                 b = mid
             } else {
                 a = mid
+            }
+            if (a, b) == before {
+                break; // (a, b) did not move, so every later step would repeat this one
             }
         }
         b
@@ -129,5 +133,77 @@ mod tests {
         assert!((condition(&single) as f64 / kappa - 1.0).abs() < 1e-3);
         assert_eq!(condition::<f64>(&[]), 1.0);
         assert!(condition(&[(1.0f64, 0.5), (0.0, 0.1)]).is_infinite());
+    }
+
+    /// The estimate as first written: every entry of `T` recomputed where it is read, and all
+    /// [`BISECTIONS`] steps of each bisection taken.
+    fn condition_in_full<T: Real>(rounds: &[(T, T)]) -> T {
+        let k = rounds.len();
+        let diagonal = |j: usize| {
+            let first = T::one() / rounds[j].0;
+            if j == 0 {
+                first
+            } else {
+                first + rounds[j - 1].1 / rounds[j - 1].0
+            }
+        };
+        let off = |j: usize| rounds[j].1.sqrt() / rounds[j].0;
+        let (mut lo, mut hi) = (T::of(f64::INFINITY), T::of(f64::NEG_INFINITY));
+        for j in 0..k {
+            let radius = if j > 0 { off(j - 1) } else { T::zero() } + if j + 1 < k { off(j) } else { T::zero() };
+            lo = lo.min(diagonal(j) - radius);
+            hi = hi.max(diagonal(j) + radius);
+        }
+        let below = |x: T| {
+            let (mut count, mut d) = (0, T::one());
+            for j in 0..k {
+                let coupling = if j > 0 { off(j - 1) * off(j - 1) / d } else { T::zero() };
+                d = diagonal(j) - x - coupling;
+                if d == T::zero() {
+                    d = T::of(-1e-30);
+                }
+                count += usize::from(d < T::zero());
+            }
+            count
+        };
+        let bisect = |target: usize| {
+            let (mut a, mut b) = (lo, hi);
+            for _ in 0..BISECTIONS {
+                let mid = (a + b) * T::of(0.5);
+                if below(mid) >= target {
+                    b = mid
+                } else {
+                    a = mid
+                }
+            }
+            b
+        };
+        bisect(k) / bisect(1)
+    }
+
+    /// The estimate's tables and its early end of each bisection (once `a` and `b` stop moving)
+    /// change no bit: on random rounds of 1 to 60, in f64 and f32, it equals the estimate
+    /// written in full.
+    #[test]
+    fn the_estimate_ends_its_bisections_early_without_changing_a_bit() {
+        let mut seed = 11u64;
+        let mut uniform = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Wide rounds (condition numbers to about 10⁸: the bisections for the smallest
+        // eigenvalue never reach adjacent floats) and narrow ones (near 1: both do, and end early).
+        for (k, wide) in (1..=60).flat_map(|k| [(k, true), (k, false)]) {
+            let (spread, offset) = if wide { (4.0, 2.0) } else { (0.05, 0.0) };
+            let draw = |u: f64, v: f64| {
+                (10f64.powf(spread * u - offset), 10f64.powf(if wide { 2.0 * v - 1.5 } else { v - 4.0 }))
+            };
+            let rounds: Vec<(f64, f64)> = (0..k).map(|_| draw(uniform(), uniform())).collect();
+            let (fast, full) = (condition(&rounds), condition_in_full(&rounds));
+            assert!(fast.is_finite() && fast >= 1.0, "k = {k}: κ̂ = {fast}");
+            assert_eq!(fast.to_bits(), full.to_bits(), "k = {k}, wide {wide}: {fast} against {full}");
+            let single: Vec<(f32, f32)> = rounds.iter().map(|&(a, b)| (a as f32, b as f32)).collect();
+            assert_eq!(condition(&single).to_bits(), condition_in_full(&single).to_bits(), "k = {k}, wide {wide}, f32");
+        }
     }
 }

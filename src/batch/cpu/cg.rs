@@ -212,8 +212,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             blocks.par_iter_mut().zip(rmps).with_min_len(CHUNK).for_each(|(k, m)| *k = Block::of(&m.m));
             listed.resize(offsets.last().map_or(0, |&o| o as usize), (0, Contact::default()));
             gather_listed(&self.layout, &self.slots, b, offsets, listed);
-            x64.par_iter_mut().for_each(|x| *x = V::zeros());
-            r64.par_iter_mut().zip(rmps).for_each(|(r, m)| *r = m.f.map(|v| v.to_f64()));
+            x64.par_iter_mut().with_min_len(CHUNK).for_each(|x| *x = V::zeros());
+            r64.par_iter_mut().zip(rmps).with_min_len(CHUNK).for_each(|(r, m)| *r = m.f.map(|v| v.to_f64()));
             let ff = par_sum(partial64, n, |i| r64[i].norm_squared());
             let (mut rr, mut total, mut kappa) = (ff, CgState::<T>::default(), T::one());
             for refinement in 0..self.run.refinements.max(1) {
@@ -224,7 +224,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     break;
                 }
                 let Work { r, r64, .. } = &mut self.work;
-                r.par_iter_mut().zip(r64.par_iter()).for_each(|(r, r64)| *r = (r64 / scale).map(T::of));
+                r.par_iter_mut()
+                    .zip(r64.par_iter())
+                    .with_min_len(CHUNK)
+                    .for_each(|(r, r64)| *r = (r64 / scale).map(T::of));
                 self.work.rounds.clear();
                 let s = self.pcg(b);
                 // Each correction's own estimate; later corrections' right-hand sides are the
@@ -239,12 +242,13 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 let rmps = &self.rmps[b * n..(b + 1) * n];
                 let Work { x64, r64, q64, partial64, offsets, listed, .. } = &mut self.work;
                 let a = &self.a[b * n..(b + 1) * n];
-                x64.par_iter_mut().zip(a).for_each(|(x, a)| *x += a.map(|v| v.to_f64()) * scale);
+                x64.par_iter_mut().zip(a).with_min_len(CHUNK).for_each(|(x, a)| *x += a.map(|v| v.to_f64()) * scale);
                 let neighbours = self.neighbourhood.as_ref().map(|nb| (&nb.lists[b], &nb.contacts[b][..]));
                 let metric = RootMetric { rmps, offsets, listed, neighbours, held: &self.layout.held };
                 metric.product(x64, q64, partial64);
                 r64.par_iter_mut()
                     .zip(q64.par_iter().zip(rmps))
+                    .with_min_len(CHUNK)
                     .for_each(|(r, (q, m))| *r = m.f.map(|v| v.to_f64()) - q);
                 let next = par_sum(partial64, n, |i| r64[i].norm_squared());
                 let shrunk = next < 0.25 * rr;
@@ -255,7 +259,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             }
             let Work { x64, .. } = &self.work;
             let x = &mut self.a[b * n..(b + 1) * n];
-            x.par_iter_mut().zip(x64.par_iter()).for_each(|(x, x64)| *x = x64.map(T::of));
+            x.par_iter_mut().zip(x64.par_iter()).with_min_len(CHUNK).for_each(|(x, x64)| *x = x64.map(T::of));
             // Converged: the refined residual meets the solver's own tolerance or the target.
             let tolerance = self.run.cg_tolerance.unwrap_or_else(T::cg_tolerance).max(REFINED_TOLERANCE);
             total.converged = rr <= tolerance * tolerance * ff;
@@ -280,14 +284,16 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let rmps = &self.rmps[b * n..(b + 1) * n];
         let Work { r, z, p, q, partial, rz_partial, rounds, factors, blocks, offsets, listed, .. } = &mut self.work;
         let x = &mut self.a[b * n..(b + 1) * n];
-        x.par_iter_mut().for_each(|x| *x = V::zeros());
+        x.par_iter_mut().with_min_len(CHUNK).for_each(|x| *x = V::zeros());
         let flags = &mut self.singular[b * n..(b + 1) * n];
-        z.par_iter_mut().zip(flags.par_iter_mut()).zip(blocks.par_iter().zip(r.par_iter())).for_each(
-            |((z, flag), (block, r))| match block.solve(r) {
+        z.par_iter_mut()
+            .zip(flags.par_iter_mut())
+            .zip(blocks.par_iter().zip(r.par_iter()))
+            .with_min_len(CHUNK)
+            .for_each(|((z, flag), (block, r))| match block.solve(r) {
                 Some(v) => *z = v,
                 None => (*z, *flag) = (V::zeros(), true),
-            },
-        );
+            });
         precondition_groups(&self.layout, factors, r, z);
         p.copy_from_slice(z);
         let ff = par_sum(partial, n, |i| r[i].dot(&r[i]));

@@ -29,7 +29,9 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let (n, p_count) = (self.layout.robots, self.layout.pairs.len());
         let tables = &self.pair_tables;
         let copies = self.slots.par_chunks_mut(p_count.max(1)).zip(self.pair_energy.par_chunks_mut(chunks(p_count)));
-        copies.enumerate().for_each(|(b, (slots, energies))| {
+        // Small copies go to a task together (a Monte Carlo part runs on one thread).
+        let together = (CHUNK / p_count.max(1)).max(1);
+        copies.enumerate().with_min_len(together).for_each(|(b, (slots, energies))| {
             let table = super::pair_table::of(tables, b);
             let ends = |p: usize| table.get(p).0.map(|r| b * n + r);
             evaluate_chunks(slots, energies, energy, |start, chunk| {
