@@ -42,39 +42,47 @@ pub fn condition<T: Real>(rounds: &[(T, T)]) -> T {
         lo = lo.min(diagonal[j] - radius);
         hi = hi.max(diagonal[j] + radius);
     }
-    // Sturm count: how many eigenvalues of T lie below x.
-    let below = |x: T| {
-        let mut count = 0;
-        let mut d = T::one();
+    // Sturm counts: how many eigenvalues of T lie below each of two points, their two
+    // recurrences in one loop (independent, so that their divisions overlap).
+    let below = |x: [T; 2]| {
+        let (mut count, mut d) = ([0; 2], [T::one(); 2]);
         for j in 0..k {
-            let coupling = if j > 0 { off2[j - 1] / d } else { T::zero() };
-            d = diagonal[j] - x - coupling;
-            if d == T::zero() {
-                d = T::of(-1e-30); // a zero pivot counts as an eigenvalue at x
-            }
-            if d < T::zero() {
-                count += 1;
+            for e in 0..2 {
+                let coupling = if j > 0 { off2[j - 1] / d[e] } else { T::zero() };
+                d[e] = diagonal[j] - x[e] - coupling;
+                if d[e] == T::zero() {
+                    d[e] = T::of(-1e-30); // a zero pivot counts as an eigenvalue at x
+                }
+                if d[e] < T::zero() {
+                    count[e] += 1;
+                }
             }
         }
         count
     };
-    let bisect = |target: usize| {
-        // The smallest x with at least `target` eigenvalues below it.
-        let (mut a, mut b) = (lo, hi);
-        for _ in 0..BISECTIONS {
-            let (mid, before) = ((a + b) * T::of(0.5), (a, b));
-            if below(mid) >= target {
-                b = mid
-            } else {
-                a = mid
-            }
-            if (a, b) == before {
-                break; // (a, b) did not move, so every later step would repeat this one
+    // The smallest x with at least 1 eigenvalue below it, and with k: both bisections at once,
+    // each ending when its (a, b) stops moving (every later step would repeat the last).
+    let targets = [1, k];
+    let (mut a, mut b, mut moving) = ([lo; 2], [hi; 2], [true; 2]);
+    for _ in 0..BISECTIONS {
+        let mid = [0, 1].map(|e| (a[e] + b[e]) * T::of(0.5));
+        let count = below(mid);
+        for e in 0..2 {
+            if moving[e] {
+                let before = (a[e], b[e]);
+                if count[e] >= targets[e] {
+                    b[e] = mid[e]
+                } else {
+                    a[e] = mid[e]
+                }
+                moving[e] = (a[e], b[e]) != before;
             }
         }
-        b
-    };
-    let (smallest, largest) = (bisect(1), bisect(k));
+        if moving == [false; 2] {
+            break;
+        }
+    }
+    let [smallest, largest] = b;
     let kappa = largest / smallest;
     // κ̂ ≥ 1 for a positive definite T; anything else (a NaN among the rounds) is untrusted.
     if smallest > T::zero() && kappa >= T::one() {
