@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::neighbours::Contact;
 use super::precondition::{factor_groups, precondition_groups};
 use super::resolve::Block;
-use super::{coupling, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
+use super::{chunk_total, coupling, par_sum, CgState, CpuBatch, RobotRmp, Slot, CHUNK};
 use crate::batch::lanczos::{condition, LANCZOS_ROUNDS};
 use crate::batch::layout::{BatchLayout, ENTRY_UNARY, NO_HELD};
 use crate::neighbours::NeighbourLists;
@@ -177,7 +177,7 @@ impl<T: Real, const D: usize> RootMetric<'_, T, D> {
                 *part += p[i].dot(q);
             }
         });
-        partial[..chunks].iter().fold(U::zero(), |s, p| s + *p)
+        chunk_total(&partial[..chunks])
     }
 }
 
@@ -321,8 +321,8 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     *rr += r[k].dot(&r[k]);
                 }
             });
-            s.rr = partial[..chunks].iter().fold(T::zero(), |s, p| s + *p);
-            let mut rz = rz_partial[..chunks].iter().fold(T::zero(), |s, p| s + *p);
+            s.rr = chunk_total(&partial[..chunks]);
+            let mut rz = chunk_total(&rz_partial[..chunks]);
             if grouped {
                 precondition_groups(&self.layout, factors, r, z);
                 rz = par_sum(partial, n, |i| r[i].dot(&z[i]));

@@ -496,7 +496,13 @@ pub(crate) fn par_sum<T: Real, F: Fn(usize) -> T + Sync>(partial: &mut [T], len:
     partial[..chunks].par_iter_mut().enumerate().for_each(|(c, p)| {
         *p = (c * CHUNK..((c + 1) * CHUNK).min(len)).fold(T::zero(), |s, k| s + f(k));
     });
-    partial[..chunks].iter().fold(T::zero(), |s, p| s + *p)
+    chunk_total(&partial[..chunks])
+}
+
+/// The chunks' sums of a [`par_sum`] (or of a pass that sums its chunks as it does) added in
+/// order.
+pub(crate) fn chunk_total<T: Real>(sums: &[T]) -> T {
+    sums.iter().fold(T::zero(), |s, p| s + *p)
 }
 
 impl<T: Real, const D: usize> StageBuffers for CpuBatch<T, D> {
