@@ -3,11 +3,20 @@
 //! in f64 from the library's leaf formulas so that directions can be tried on it before they
 //! enter the pipelines. Every leaf parameter is a flag, with the **paper's leaves** as the
 //! defaults (`--gamma` is the collision leaf's closing weight, `docs/math.md` §3.2.2; `--eps`,
-//! `--alpha`, `--eta`, `--wu`, `--wl`, `--cutoff`, `--taper`, `--dt`). With none it is the
-//! built-in's policy with `--paper-leaves` (39 of 250 `random-goals` robots home at 40 s, as
-//! the CPU backend has it). Three directions (two of them not GDS, whose injected work it reports):
+//! `--alpha`, `--eta`, `--wu`, `--wl`, `--cutoff`, `--taper`, `--dt`, `--omega` the frequency
+//! bound of §3.2.5). With none it is the built-in's policy with `--paper-leaves` (39 of 250
+//! `random-goals` robots home at 40 s, as the CPU backend has it). `--crowd` takes the **crowd
+//! leaves'** numbers as the defaults instead (`src/scenario/sized.rs`, the library's own
+//! anticipatory gyroscopic force with `--kappa` 10, `--anticipation` 2 s, `--reach` 1.5 m,
+//! `--omega` 200, `dt` 0.005: `random-goals` 1,000 has half home at 19.9 s and all at 37.9 s,
+//! against the CPU backend's 19.8 and 36.5). The directions (those not GDS report the work
+//! they inject, robot by robot and step by step: math §3.2.6):
 //! - `--rhr θ`: a right-hand rule in the goal: while neighbours are sensed ahead (`--sense`),
 //!   the goal's direction is turned clockwise by up to `θ` rad (less within `--near-goal`);
+//!   `--rhr-speed u` gates the turn by how stuck the robot is, `1 − S(v·ê/u)`;
+//! - `--yield r`: the goal does not push into the neighbours it touches: its preferred velocity
+//!   `−(β/η) tanh(α|z|) z/|z|` less its part towards each neighbour within `r` (weighted by
+//!   `1 − S((ρ − d_S)/(r − d_S))`), its force `η w (v_p − v)` changed accordingly;
 //! - `--avo κ`: the gyroscopic force's anticipatory weight (`docs/math.md` §3.2.4; workless,
 //!   so it injects nothing), `--avo-horizon T` (2 s), `--avo-reach R` (2 m), `--avo-miss m`
 //!   (0.4 m: where the miss factor reaches 0), `--avo-side δ` (0.05 m), `--avo-need g` (in
@@ -31,7 +40,7 @@ mod common;
 use common::Orca;
 use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
-use swarm_rmp::leaves::{Collision, Damper, GoalA, Taper};
+use swarm_rmp::leaves::{Anticipation, Collision, Damper, GoalA, Taper};
 use swarm_rmp::neighbours::{NeighbourLists, NeighbourSearch};
 use swarm_rmp::sim::GOAL_REACHED;
 use swarm_rmp::taskmap::PairGeometry;
@@ -61,6 +70,10 @@ struct Probe {
     ttc: Option<Ttc>,
     /// A workless anticipatory turn of pairs on a collision course (`--avo κ`).
     avo: Option<Avo>,
+    /// `--yield r`: the goal does not push into neighbours within `r` (see `robot`).
+    yielding: Option<f64>,
+    /// `--crowd`: the library's anticipatory gyroscopic force (`κ`, `T`, `R`; §3.2.4).
+    anticipation: Option<(f64, Anticipation)>,
     /// `--alone`: no pair leaves (each robot as if alone: the goal's own arrival times).
     alone: bool,
     /// How far pairs are looked at: the largest of the cutoff and the anticipatory reach.
@@ -149,6 +162,9 @@ struct Rhr {
     turn: f64,
     sense: f64,
     near_goal: f64,
+    /// `--rhr-speed u`: the turn is gated by how stuck the robot is, `1 − S(v·ê/u)` (1 at or
+    /// below no progress towards its goal, 0 from `u` on).
+    speed: Option<f64>,
 }
 
 fn rotate(z: V, angle: f64) -> V {
@@ -184,12 +200,41 @@ impl Probe {
                         sensed += ahead * near;
                     }
                 }
-                let angle = -rhr.turn * sensed.min(1.0) * (dist / rhr.near_goal).min(1.0);
+                let stuck = rhr.speed.map_or(1.0, |u| 1.0 - smooth((vi.dot(&e) / u).clamp(0.0, 1.0)));
+                let angle = -rhr.turn * stuck * sensed.min(1.0) * (dist / rhr.near_goal).min(1.0);
                 let turned = rotate(z, angle);
                 let (ft, _) = self.goal.force_in(&turned, &vi);
                 power = vi.dot(&(ft - fg));
                 fgoal = ft;
             }
+        }
+        if let Some(reach) = self.yielding {
+            // The goal's preferred velocity `v_p = −(β/η) tanh(α|z|) z/|z|` (its force is
+            // `η w (v_p − v) − ξ`), less its parts towards the neighbours close ahead, each
+            // weighted by `1 − S((ρ − d_S)/(reach − d_S))`: a robot does not push into a
+            // neighbour it touches.
+            let preferred = -z
+                * (self.goal.beta / self.goal.eta * {
+                    let r = z.norm();
+                    if r > 1e-12 {
+                        (self.goal.alpha * r).tanh() / r
+                    } else {
+                        self.goal.alpha
+                    }
+                });
+            let mut yielded = preferred;
+            for &j in lists.of(i) {
+                let r = x[j as usize] - xi;
+                let rho = r.norm();
+                if rho < reach && rho > 1e-9 {
+                    let toward = r / rho;
+                    let near = 1.0 - smooth(((rho - self.safety) / (reach - self.safety)).clamp(0.0, 1.0));
+                    yielded -= toward * (near * yielded.dot(&toward).max(0.0));
+                }
+            }
+            let change = (yielded - preferred) * (self.goal.eta * w);
+            power += vi.dot(&change);
+            fgoal += change;
         }
         f += fgoal;
         m += Matrix2::identity() * w;
@@ -222,6 +267,9 @@ impl Probe {
             if let Some(avo) = self.avo {
                 let w = avo.weight(g.n * g.rho, g.rd, g.rho, self.safety);
                 f += V::new(g.rd[1], -g.rd[0]) * w;
+            }
+            if let Some((kappa, anticipation)) = self.anticipation {
+                f += V::new(g.rd[1], -g.rd[0]) * (kappa * anticipation.weight(&g));
             }
             let (fs, ms) = terms.force_and_metric(zd_own, g.zd);
             let s = g.scale;
@@ -270,7 +318,10 @@ fn smooth(t: f64) -> f64 {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).cloned();
+    let crowd = args.iter().any(|a| a == "--crowd");
     let num = |flag: &str, default: f64| value(flag).map(|s| s.parse::<f64>().expect("a number")).unwrap_or(default);
+    // `--crowd`: the crowd leaves' defaults (`src/scenario/sized.rs`) in place of the paper's.
+    let pick = |paper: f64, crowd_leaves: f64| if crowd { crowd_leaves } else { paper };
     let name = args.first().cloned().unwrap_or_else(|| "circle-swap".into());
     let robots = value("--robots").map(|s| s.parse()).transpose()?;
     let seed = value("--seed").map(|s| s.parse()).transpose()?;
@@ -283,14 +334,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         goals[robot] = V::new(g[0], g[1]);
     }
     let safety = 0.18;
-    let cutoff = num("--cutoff", 1.0);
-    let taper = num("--taper", 0.25);
+    let cutoff = num("--cutoff", pick(1.0, 0.5));
+    let taper = num("--taper", pick(0.25, 0.15));
     let w_u = num("--wu", 10.0);
-    let w_l = num("--wl", 0.01);
+    let w_l = num("--wl", pick(0.01, 10.0));
     let rhr = value("--rhr").map(|s| Rhr {
         turn: s.parse().expect("an angle"),
         sense: num("--sense", 1.0),
         near_goal: num("--near-goal", 1.0),
+        speed: value("--rhr-speed").map(|s| s.parse().expect("m/s")),
+    });
+    let anticipation = crowd.then(|| {
+        (num("--kappa", 10.0), Anticipation { horizon: num("--anticipation", 2.0), reach: num("--reach", 1.5) })
     });
     let probe = Probe {
         goal: GoalA {
@@ -298,15 +353,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             w_u,
             w_l,
             sigma: 0.1,
-            beta: num("--goal-beta", 1.0),
+            beta: num("--goal-beta", pick(1.0, 4.0)),
             alpha: num("--goal-alpha", 1.0),
-            eta: num("--goal-eta", 1.0),
+            eta: num("--goal-eta", pick(1.0, 4.0)),
         },
         damper: Damper { dim: 2, c: 0.01, eta: 0.01 },
         collision: Collision {
             taper: Some(Taper::new(cutoff, taper, safety)),
-            closing: num("--gamma", 1.0),
-            ..Collision::new(num("--alpha", 1e-5), num("--eps", 1e-5), num("--eta", 0.2))
+            closing: num("--gamma", pick(1.0, 1e-3)),
+            frequency_bound: value("--omega").map(|s| s.parse().expect("rad/s")).or(crowd.then_some(200.0)),
+            ..Collision::new(num("--alpha", 1e-5), num("--eps", pick(1e-5, 1e-3)), num("--eta", 0.2))
         },
         safety,
         cutoff,
@@ -327,6 +383,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             eta: num("--ttc-eta", 1.0),
         }),
         alone: args.iter().any(|a| a == "--alone"),
+        anticipation,
+        yielding: value("--yield").map(|s| s.parse().expect("metres")),
         avo: value("--avo").map(|s| Avo {
             kappa: s.parse().expect("a weight"),
             reach: num("--avo-reach", 2.0),
@@ -338,9 +396,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         reach: cutoff
             .max(value("--avo").map_or(0.0, |_| num("--avo-reach", 2.0)))
             .max(value("--ttc").map_or(0.0, |_| num("--ttc-reach", 1.5)))
-            .max(num("--gyro-reach", 0.0)),
+            .max(num("--gyro-reach", 0.0))
+            .max(anticipation.map_or(0.0, |(_, a)| a.reach)),
     };
-    let dt = num("--dt", 0.01);
+    let dt = num("--dt", pick(0.01, 0.005));
     let every = value("--every").map(|s| (s.parse::<f64>().expect("seconds") / dt).round() as usize);
     let steps = (duration / dt).round() as usize;
     let mut x: Vec<V> = scenario.positions.as_slice().chunks_exact(2).map(|c| V::new(c[0], c[1])).collect();
