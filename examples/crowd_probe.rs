@@ -14,6 +14,8 @@
 //! - `--rhr θ`: a right-hand rule in the goal: while neighbours are sensed ahead (`--sense`),
 //!   the goal's direction is turned clockwise by up to `θ` rad (less within `--near-goal`);
 //!   `--rhr-speed u` gates the turn by how stuck the robot is, `1 − S(v·ê/u)`;
+//! - `--brake c` (with `--crowd`): the pairs the anticipation turns are also damped along
+//!   their line, `−c |ψσ| (nᵀṙ) n` on each robot (a GDS damping: it injects nothing);
 //! - `--yield r`: the goal does not push into the neighbours it touches: its preferred velocity
 //!   `−(β/η) tanh(α|z|) z/|z|` less its part towards each neighbour within `r` (weighted by
 //!   `1 − S((ρ − d_S)/(r − d_S))`), its force `η w (v_p − v)` changed accordingly;
@@ -70,6 +72,8 @@ struct Probe {
     ttc: Option<Ttc>,
     /// A workless anticipatory turn of pairs on a collision course (`--avo κ`).
     avo: Option<Avo>,
+    /// `--brake c`: the anticipation's pairs damped along their line (see `robot`).
+    brake: f64,
     /// `--yield r`: the goal does not push into neighbours within `r` (see `robot`).
     yielding: Option<f64>,
     /// `--crowd`: the library's anticipatory gyroscopic force (`κ`, `T`, `R`; §3.2.4).
@@ -269,7 +273,13 @@ impl Probe {
                 f += V::new(g.rd[1], -g.rd[0]) * w;
             }
             if let Some((kappa, anticipation)) = self.anticipation {
-                f += V::new(g.rd[1], -g.rd[0]) * (kappa * anticipation.weight(&g));
+                let weight = anticipation.weight(&g);
+                f += V::new(g.rd[1], -g.rd[0]) * (kappa * weight);
+                // `--brake c`: the pairs the anticipation turns are also damped along `n`,
+                // `−c |ψσ| (nᵀṙ) n` (a damping: the pair's power `−c |ψσ| (nᵀṙ)² ≤ 0`).
+                if self.brake > 0.0 {
+                    f -= g.n * (self.brake * weight.abs() * g.n.dot(&g.rd));
+                }
             }
             let (fs, ms) = terms.force_and_metric(zd_own, g.zd);
             let s = g.scale;
@@ -384,6 +394,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }),
         alone: args.iter().any(|a| a == "--alone"),
         anticipation,
+        brake: num("--brake", 0.0),
         yielding: value("--yield").map(|s| s.parse().expect("metres")),
         avo: value("--avo").map(|s| Avo {
             kappa: s.parse().expect("a weight"),
