@@ -217,15 +217,7 @@ impl Probe {
             // `η w (v_p − v) − ξ`), less its parts towards the neighbours close ahead, each
             // weighted by `1 − S((ρ − d_S)/(reach − d_S))`: a robot does not push into a
             // neighbour it touches.
-            let preferred = -z
-                * (self.goal.beta / self.goal.eta * {
-                    let r = z.norm();
-                    if r > 1e-12 {
-                        (self.goal.alpha * r).tanh() / r
-                    } else {
-                        self.goal.alpha
-                    }
-                });
+            let preferred = -self.goal.potential_gradient_in(&z) / (self.goal.eta * w);
             let mut yielded = preferred;
             for &j in lists.of(i) {
                 let r = x[j as usize] - xi;
