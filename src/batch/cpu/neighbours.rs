@@ -18,6 +18,7 @@ use rayon::prelude::*;
 use super::evaluate::{along_n, forest_copy, gather, lane, lane_vector, LANES};
 use super::{CpuBatch, RobotRmp, CHUNK};
 use crate::batch::layout::{neighbour_pair, Pair, PairKind};
+use crate::leaves::Anticipation;
 use crate::neighbours::{NeighbourLists, NeighbourSearch};
 use crate::real::{Lanes, Real, Wide};
 use crate::taskmap::PairGeometry;
@@ -178,18 +179,42 @@ struct Sweep<'a, T: Real, const D: usize> {
     /// which it may be within the anticipation's reach ([`Sweep::acts`]).
     within2: T,
     reach2: T,
+    /// The gyroscopic force's anticipation and the largest pair scale, where the leaf has
+    /// them: the only part of the leaf that acts beyond the cutoff.
+    anticipation: Option<(Anticipation, f64)>,
 }
 
 impl<T: Real, const D: usize> Sweep<'_, T, D> {
-    /// Whether list entry `j` of robot `i` can act on it: within the cutoff, or within the
-    /// gyroscopic force's anticipatory reach and closing (`rᵀṙ < 0`; docs/math.md §3.2.4:
-    /// the weight is zero otherwise). Entries that cannot are not evaluated at all, on either
-    /// path, so both add the same terms in the same order.
+    /// Whether a list entry can act on its robot, from the robot's state and the neighbour's
+    /// (in any lanes): within the cutoff, or within the gyroscopic force's anticipatory reach
+    /// where its weight can be non-zero ([`Anticipation::may_act`]: closing, soon, and near
+    /// enough to miss narrowly; docs/math.md §3.2.4). The others would add exact zeros; they
+    /// are not evaluated at all, on either path, so both add the same terms in the same order.
     #[inline(always)]
-    fn acts(&self, i: usize, j: usize) -> bool {
-        let r = self.x[i] - self.x[j];
+    fn acts_in<L: Lanes>(&self, xi: V<L, D>, xj: V<L, D>, vi: V<L, D>, vj: V<L, D>) -> L::SimdBool {
+        let r = xi - xj;
         let rho2 = r.norm_squared();
-        rho2 < self.within2 || (rho2 < self.reach2 && r.dot(&(self.v[i] - self.v[j])) < T::zero())
+        let within = rho2.simd_lt(L::lanes(self.within2.to_f64()));
+        let Some((anticipation, scale)) = &self.anticipation else { return within };
+        let rd = vi - vj;
+        let reached = rho2.simd_lt(L::lanes(self.reach2.to_f64()));
+        within | (reached & anticipation.may_act(rho2, -r.dot(&rd), rd.norm_squared(), *scale))
+    }
+
+    /// Which of list entries `ks` (at most [`LANES`], in order) of robot `i` can act on it
+    /// ([`Sweep::acts_in`]), bit `l` for `ks[l]`: a full run in lanes on the vector path, one
+    /// at a time otherwise; the same answers either way.
+    #[inline(always)]
+    fn acting(&self, i: usize, ks: &[u32]) -> u32 {
+        let (x, v) = (self.x, self.v);
+        if self.vector && ks.len() == LANES {
+            let js: [usize; LANES] = std::array::from_fn(|l| ks[l] as usize);
+            let (xi, vi) = (gather(x, [i; LANES]), gather(v, [i; LANES]));
+            let acts = self.acts_in(xi, gather(x, js), vi, gather(v, js));
+            return acts.bitmask() as u32;
+        }
+        let one = |j: usize| self.acts_in(x[i], x[j], v[i], v[j]) as u32;
+        ks.iter().enumerate().fold(0, |mask, (l, &j)| mask | (one(j as usize) << l))
     }
 
     /// Robot `i`'s neighbour pairs added to its RMP in its list's order, each entry's coupling
@@ -215,8 +240,12 @@ impl<T: Real, const D: usize> Sweep<'_, T, D> {
         };
         let mut run = [0usize; LANES];
         let mut filled = 0;
+        let mut acting = 0;
         for k in 0..list.len() {
-            if !self.acts(i, list[k] as usize) {
+            if k % LANES == 0 {
+                acting = self.acting(i, &list[k..(k + LANES).min(list.len())]);
+            }
+            if acting & (1 << (k % LANES)) == 0 {
                 keep(k, Contact::default());
                 continue;
             }
@@ -266,7 +295,11 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let vector = vector && sized.is_none();
             let within = nc.cutoff() * (1.0 + 1e-6);
             let (within2, reach2) = (T::of(within * within), T::of(nc.reach() * nc.reach()));
-            let sweep = Sweep { pair: &pair, sized, lists, x, v, forest, vector, within2, reach2 };
+            let anticipation = match &nc.leaf {
+                leaf if leaf.has_gyroscopic() => leaf.anticipation.map(|a| (a, nc.safety_distance)),
+                _ => None,
+            };
+            let sweep = Sweep { pair: &pair, sized, lists, x, v, forest, vector, within2, reach2, anticipation };
             let rmps = &mut self.rmps[b * n..(b + 1) * n];
             let energy = &mut nb.energy[b * n..(b + 1) * n];
             if forest {
@@ -301,6 +334,9 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         // Each pair's own r_i + r_j where the pairs take their robots' radii.
         let sizes = self.layout.neighbours.as_ref().and_then(|nc| nc.sizes.as_ref());
         let safety_of = |i: usize, j: usize| sizes.map_or(safety, |s| T::of(s.radii[i]) + T::of(s.radii[j]));
+        // `ρ²` from which `ρ` is beyond the cutoff whatever the square root's rounding: those
+        // entries count nowhere, and take no square root.
+        let beyond2 = cutoff * cutoff * (T::one() + T::default_epsilon() * T::of(256.0));
         (0..self.layout.batch)
             .map(|b| {
                 let x = &self.x[b * n..(b + 1) * n];
@@ -312,7 +348,11 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     .map(|i| {
                         let (mut low, mut hits, mut within) = (T::of(f64::INFINITY), Vec::new(), 0u32);
                         for &j in lists.of(i) {
-                            let rho = (x[i] - x[j as usize]).norm();
+                            let r = x[i] - x[j as usize];
+                            if r.norm_squared() >= beyond2 {
+                                continue;
+                            }
+                            let rho = r.norm();
                             within += (rho < cutoff) as u32;
                             if (j as usize) > i && rho < cutoff {
                                 low = low.min(rho);
