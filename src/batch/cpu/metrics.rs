@@ -55,23 +55,34 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 .enumerate()
                 .map(observed)
                 .reduce(|| (T::of(f64::INFINITY), -T::one(), false), |a, c| (a.0.min(c.0), a.1.max(c.1), a.2 || c.2));
-            // The farthest goal robot from its fixed or circling goal (negative: no such goal).
-            let mut far = -T::one();
-            for (leaf, collided) in layout.unaries_of(b).iter().zip(unary_flags) {
-                let at = x[leaf.robot as usize];
-                match leaf.kind {
-                    UnaryKind::Obstacle(_) => {
-                        let inside = (at - point::<T, D>(&leaf.center)).norm() < T::of(leaf.radius);
-                        *collided |= inside;
-                        hit |= inside;
+            // The farthest goal robot from its fixed or circling goal (negative: no such goal),
+            // and the robots inside an obstacle: a maximum and an `or`, the same whatever the
+            // chunks.
+            let unaries = layout.unaries_of(b).par_chunks(OBSERVED).zip(unary_flags.par_chunks_mut(OBSERVED));
+            let (far, inside) = unaries
+                .map(|(leaves, flags)| {
+                    let (mut far, mut hit) = (-T::one(), false);
+                    for (leaf, collided) in leaves.iter().zip(flags) {
+                        let at = x[leaf.robot as usize];
+                        match leaf.kind {
+                            UnaryKind::Obstacle(_) => {
+                                let inside = (at - point::<T, D>(&leaf.center)).norm() < T::of(leaf.radius);
+                                *collided |= inside;
+                                hit |= inside;
+                            }
+                            UnaryKind::GoalA { .. } | UnaryKind::GoalB(_)
+                                if !matches!(leaf.goal, GoalPath::Cycle { .. }) =>
+                            {
+                                let [goal, _, _] = goal_motion::<T, D>(leaf, &layout.cycle_points, 0, time);
+                                far = far.max((at - goal).norm());
+                            }
+                            _ => {}
+                        }
                     }
-                    UnaryKind::GoalA { .. } | UnaryKind::GoalB(_) if !matches!(leaf.goal, GoalPath::Cycle { .. }) => {
-                        let [goal, _, _] = goal_motion::<T, D>(leaf, &layout.cycle_points, 0, time);
-                        far = far.max((at - goal).norm());
-                    }
-                    _ => {}
-                }
-            }
+                    (far, hit)
+                })
+                .reduce(|| (-T::one(), false), |a, c| (a.0.max(c.0), a.1 || c.1));
+            hit |= inside;
             if let Some(&(_, inside)) = closest.get(b) {
                 hit |= inside;
             }

@@ -64,6 +64,11 @@ pub(super) struct Neighbourhood<T: Real, const D: usize> {
     trigger: T,
     /// Each copy's lists, the positions they were built at (`[B][N]`), and whether built.
     pub lists: Vec<NeighbourLists>,
+    /// Where the lists reach beyond the cutoff (for the anticipation): each copy's entries that
+    /// were within `near2` (`ρ²`: the cutoff plus the skin, and a little) when the lists were
+    /// built, the only ones that can be within the cutoff before the next build; the
+    /// observation sweeps these alone. `None`: the lists themselves.
+    near: Option<(Vec<NeighbourLists>, T)>,
     built_at: Vec<V<T, D>>,
     built: Vec<bool>,
     /// Centralized: each copy's couplings, one per list entry.
@@ -79,9 +84,13 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
     /// `robots` robots.
     pub fn new(pair: Pair, cutoff: f64, reach: f64, batch: usize, robots: usize) -> Self {
         let skin = SKIN * reach;
+        // A robot moves at most half the skin between builds, so a pair's distance changes by
+        // at most the skin; a thousandth more covers the rounding of positions up to 10¹⁰ m.
+        let near = cutoff + skin * 1.001;
         Self {
             pair,
             cutoff: T::of(cutoff),
+            near: (near < reach + skin).then(|| (vec![NeighbourLists::default(); batch], T::of(near * near))),
             search: NeighbourSearch::new(reach + skin),
             trigger: T::of(0.25 * skin * skin),
             lists: vec![NeighbourLists::default(); batch],
@@ -105,15 +114,53 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
             return;
         }
         self.search.search(x, &mut self.lists[b]);
+        if let Some((near, near2)) = &mut self.near {
+            within(&self.lists[b], x, *near2, &mut near[b]);
+        }
         at.copy_from_slice(x);
         self.built[b] = true;
     }
 
+    /// Copy `b`'s entries that can be within the cutoff until the next build (in list order):
+    /// the near lists, or the lists themselves.
+    pub fn near_of(&self, b: usize) -> &NeighbourLists {
+        self.near.as_ref().map_or(&self.lists[b], |(near, _)| &near[b])
+    }
+
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        let lists: usize = self.lists.iter().map(|l| (l.offsets.capacity() + l.indices.capacity()) * 4).sum();
+        let near = self.near.iter().flat_map(|(near, _)| near);
+        let lists: usize =
+            self.lists.iter().chain(near).map(|l| (l.offsets.capacity() + l.indices.capacity()) * 4).sum();
         let contacts: usize = self.contacts.iter().map(|c| c.capacity() * std::mem::size_of::<Contact<T, D>>()).sum();
         lists + contacts + std::mem::size_of_val(&self.built_at[..]) + std::mem::size_of_val(&self.energy[..])
+    }
+}
+
+/// The entries of `lists` closer than `ρ² = below2` at positions `x`, in order, into `out`:
+/// chunks of robots filtered in parallel, then joined in order.
+fn within<T: Real, const D: usize>(lists: &NeighbourLists, x: &[V<T, D>], below2: T, out: &mut NeighbourLists) {
+    let n = lists.robots();
+    let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let (mut counts, mut indices) = (Vec::with_capacity(CHUNK), Vec::new());
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                let before = indices.len();
+                indices.extend(lists.of(i).iter().filter(|&&j| (x[i] - x[j as usize]).norm_squared() < below2));
+                counts.push((indices.len() - before) as u32);
+            }
+            (counts, indices)
+        })
+        .collect();
+    out.offsets.clear();
+    out.indices.clear();
+    out.offsets.push(0);
+    for (counts, indices) in parts {
+        for count in counts {
+            out.offsets.push(out.offsets.last().expect("a start") + count);
+        }
+        out.indices.extend(indices);
     }
 }
 
@@ -341,7 +388,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             .map(|b| {
                 let x = &self.x[b * n..(b + 1) * n];
                 nb.refresh(b, x);
-                let lists = &nb.lists[b];
+                let lists = nb.near_of(b);
                 let (low, collided, most, total) = (0..n)
                     .into_par_iter()
                     .with_min_len(CHUNK)
