@@ -85,8 +85,13 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
     pub fn new(pair: Pair, cutoff: f64, reach: f64, batch: usize, robots: usize) -> Self {
         let skin = SKIN * reach;
         // A robot moves at most half the skin between builds, so a pair's distance changes by
-        // at most the skin; a thousandth more covers the rounding of positions up to 10¹⁰ m.
-        let near = cutoff + skin * 1.001;
+        // at most the skin. A thousandth of it more covers the rounding of the trigger's test
+        // and of the near lists' own at positions up to 10¹⁰ m in f64; a tenth, to 10⁵ m in f32.
+        let slack = match T::PRECISION {
+            crate::real::Precision::F64 => 1e-3,
+            crate::real::Precision::F32 => 0.1,
+        };
+        let near = cutoff + skin * (1.0 + slack);
         Self {
             pair,
             cutoff: T::of(cutoff),
@@ -223,7 +228,7 @@ struct Sweep<'a, T: Real, const D: usize> {
     /// Whether runs of `LANES` neighbours take the vector path (`f64`, one leaf for all pairs).
     vector: bool,
     /// `ρ²` below which an entry may be within the cutoff (a relative 1e-6 wider), and below
-    /// which it may be within the anticipation's reach ([`Sweep::acts`]).
+    /// which it may be within the anticipation's reach ([`Sweep::acts_in`]).
     within2: T,
     reach2: T,
     /// The gyroscopic force's anticipation and the largest pair scale, where the leaf has
