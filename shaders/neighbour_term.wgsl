@@ -61,19 +61,35 @@ fn pair_leaf_of(base: PairLeaf, i: u32, j: u32) -> PairLeaf {
     return leaf;
 }
 
+// Whether a list entry at r = x_i − x_j, ṙ = v_i − v_j can act on its robot: within the cutoff
+// (a relative 1e-6 wider), or beyond it where the gyroscopic force's anticipatory weight can be
+// non-zero; the others add exact zeros, and take the zero term. CPU twin: `Sweep::acts_in`.
+fn neighbour_acts(base: PairLeaf, r: vec3<real>, rd: vec3<real>) -> bool {
+    let rho2 = dot(r, r);
+    let within = params.cutoff * (1.0 + 1e-6);
+    if rho2 < within * within {
+        return true;
+    }
+    let anticipating = base.kind == 0u && base.gyroscopic != 0.0 && base.taper_width != 0.0 && base.horizon > 0.0;
+    return anticipating && rho2 < base.reach * base.reach && anticipation_may_act(base, rho2, -dot(r, rd), dot(rd, rd));
+}
+
 // Robot i's term of its pair with neighbour j, i at xi with velocity vi.
 fn neighbour_term(base: PairLeaf, b: u32, i: u32, xi: vec3<real>, vi: vec3<real>, j: u32, forest: bool) -> NeighbourTerm {
     let leaf = pair_leaf_of(base, i, j);
     let low = i < j;
     let xj = robot_state(true, b, j);
     let vj = robot_state(false, b, j);
+    var out: NeighbourTerm;
+    out.j = j;
+    if !neighbour_acts(base, xi - xj, vi - vj) {
+        return out;
+    }
     let va = select(vj, vi, low);
     let vc = select(vi, vj, low);
     let s = leaf.scale;
     let g = geometry(select(xj, xi, low) - select(xi, xj, low), va - vc, s, leaf.offset);
     let sign = select(real(-1.0), real(1.0), low);
-    var out: NeighbourTerm;
-    out.j = j;
     out.n = g.n * sign;
     if forest {
         let v = select(vc, va, low);

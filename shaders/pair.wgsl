@@ -117,6 +117,19 @@ fn anticipation_weight(leaf: PairLeaf, g: Geometry) -> real {
     return soon * course * near * side;
 }
 
+// Whether the anticipatory weight can be non-zero for a pair at ρ² = rho2 closing at
+// closing = −rᵀṙ with |ṙ|² = speed2, its scale at most leaf.scale: closing, t* < T and
+// |p| < m s, tested across with margins of 256 ε (docs/math.md §3.2.4, "Where the weight is
+// exactly zero"). CPU twin: `Anticipation::may_act`.
+fn anticipation_may_act(leaf: PairLeaf, rho2: real, closing: real, speed2: real) -> bool {
+    let wide = 256.0 * REAL_EPSILON;
+    let head_on = 4.0 * closing * closing >= rho2 * speed2;
+    let later = head_on && closing >= leaf.horizon * speed2 * (1.0 + wide);
+    let miss = ANTICIPATION_MISS * leaf.scale;
+    let near = rho2 * speed2 - closing * closing < speed2 * (miss * miss * (1.0 + wide) + wide * rho2);
+    return closing > 0.0 && !later && near;
+}
+
 // The workless gyroscopic pair force on the pair's first robot, κ τ(z) A ṙ with A ṙ =
 // (ṙ_y, −ṙ_x, 0) (§3.2.3), or κ ψ σ A ṙ with an anticipation (§3.2.4); the second takes its
 // negative. Zero without a cutoff. CPU twin: `Collision::gyroscopic_force`.

@@ -5,6 +5,7 @@
 alias real = f32;
 const REAL_MAX: real = 3.4028235e38; // stands for infinity
 const REAL_MIN_POSITIVE: real = 1.1754944e-38;
+const REAL_EPSILON: real = 1.1920929e-7; // the spacing of reals at 1 (twin: f32::EPSILON)
 
 // A block is positive definite when every Cholesky pivot keeps more than this fraction of its
 // diagonal entry: below it, f32 cancellation (about 1e-7 relative) cannot tell the pivot from

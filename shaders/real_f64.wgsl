@@ -7,6 +7,7 @@
 alias real = f64;
 const REAL_MAX: real = 1.7976931348623157e308; // stands for infinity
 const REAL_MIN_POSITIVE: real = 2.2250738585072014e-308;
+const REAL_EPSILON: real = 2.220446049250313e-16; // the spacing of reals at 1 (twin: f64::EPSILON)
 
 // In float64 a Cholesky pivot only has to be positive, as in the reference. Twin:
 // Real::pivot_min.
