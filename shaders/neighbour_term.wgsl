@@ -70,8 +70,7 @@ fn neighbour_acts(base: PairLeaf, r: vec3<real>, rd: vec3<real>) -> bool {
     if rho2 < within * within {
         return true;
     }
-    let anticipating = base.kind == 0u && base.gyroscopic != 0.0 && base.taper_width != 0.0 && base.horizon > 0.0;
-    return anticipating && rho2 < base.reach * base.reach && anticipation_may_act(base, rho2, -dot(r, rd), dot(rd, rd));
+    return anticipating(base) && rho2 < base.reach * base.reach && anticipation_may_act(base, rho2, -dot(r, rd), dot(rd, rd));
 }
 
 // Robot i's term of its pair with neighbour j, i at xi with velocity vi.

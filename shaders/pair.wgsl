@@ -130,15 +130,27 @@ fn anticipation_may_act(leaf: PairLeaf, rho2: real, closing: real, speed2: real)
     return closing > 0.0 && !later && near;
 }
 
+// Whether the leaf has a gyroscopic pair force: a collision leaf with κ ≠ 0 and a cutoff
+// (§3.2.3). CPU twin: `Collision::has_gyroscopic`.
+fn has_gyroscopic(leaf: PairLeaf) -> bool {
+    return leaf.kind == 0u && leaf.gyroscopic != 0.0 && leaf.taper_width != 0.0;
+}
+
+// Whether an anticipation weights its gyroscopic force (§3.2.4): then, and only then, the leaf
+// acts beyond its cutoff. CPU twin: `Collision::anticipating`.
+fn anticipating(leaf: PairLeaf) -> bool {
+    return has_gyroscopic(leaf) && leaf.horizon > 0.0;
+}
+
 // The workless gyroscopic pair force on the pair's first robot, κ τ(z) A ṙ with A ṙ =
 // (ṙ_y, −ṙ_x, 0) (§3.2.3), or κ ψ σ A ṙ with an anticipation (§3.2.4); the second takes its
 // negative. Zero without a cutoff. CPU twin: `Collision::gyroscopic_force`.
 fn gyroscopic_force(leaf: PairLeaf, g: Geometry) -> vec3<real> {
-    if leaf.kind != 0u || leaf.gyroscopic == 0.0 || leaf.taper_width == 0.0 {
+    if !has_gyroscopic(leaf) {
         return vec3<real>(0.0);
     }
     var k: real;
-    if leaf.horizon > 0.0 {
+    if anticipating(leaf) {
         k = leaf.gyroscopic * anticipation_weight(leaf, g);
     } else {
         k = leaf.gyroscopic * taper_factor(leaf.taper_end, leaf.taper_width, g.z).x;

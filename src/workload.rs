@@ -24,10 +24,16 @@ fn invalid(message: String) -> crate::Error {
 }
 
 /// A seeded xorshift64* generator, so that every swarm is reproducible from its seed.
-struct Rng(u64);
+pub(crate) struct Rng(u64);
 
 impl Rng {
-    fn uniform(&mut self) -> f64 {
+    /// The generator of `seed` (any `u64`: the state is made odd, never zero).
+    pub(crate) fn seeded(seed: u64) -> Self {
+        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+
+    /// Uniform on `[0, 1)`.
+    pub(crate) fn uniform(&mut self) -> f64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
@@ -82,7 +88,7 @@ pub fn grid_swarm(robots: usize, pairs_per_robot: usize, seed: u64) -> Result<Sw
 /// `robots` robots in the plane, 0.5 m apart on a square grid jittered by up to 5 cm, moving at
 /// up to 0.1 m/s per axis, with no subtasks yet.
 fn jittered_grid(robots: usize, seed: u64) -> Result<Swarm> {
-    let mut rng = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let mut rng = Rng::seeded(seed);
     let side = (robots as f64).sqrt().ceil().max(1.0) as usize;
     let spacing = 0.5;
     let mut positions = DVector::zeros(2 * robots);

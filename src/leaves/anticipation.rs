@@ -118,13 +118,8 @@ mod tests {
     #[test]
     fn may_act_is_false_only_where_the_weight_is_zero() {
         let a = Anticipation { horizon: 2.0, reach: 1.5 };
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut uniform = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::workload::Rng::seeded(7);
+        let mut uniform = move || rng.uniform();
         let (mut ruled_out, mut total) = (0, 0);
         let mut check = |r: Vector2<f64>, rd: Vector2<f64>, s: f64| {
             let g = PairGeometry::new(r, rd, s, 1.0);

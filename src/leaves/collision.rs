@@ -106,9 +106,9 @@ impl Collision {
         DefaultAllocator: Allocator<D>,
     {
         let rd = &g.rd;
-        let k = match self.anticipation {
-            Some(anticipation) if self.has_gyroscopic() => T::lanes(self.gyroscopic) * anticipation.weight(g),
-            _ => self.gyroscopic_weight(g.z),
+        let k = match self.anticipating() {
+            Some(anticipation) => T::lanes(self.gyroscopic) * anticipation.weight(g),
+            None => self.gyroscopic_weight(g.z),
         };
         // Exact zeros where the weight is zero (beyond the cutoff), lane by lane.
         let off = k.simd_eq(T::zero());
@@ -121,6 +121,12 @@ impl Collision {
     /// Whether the leaf has a gyroscopic pair force: `κ ≠ 0` and a cutoff (§3.2.3).
     pub fn has_gyroscopic(&self) -> bool {
         self.gyroscopic != 0.0 && self.taper.is_some()
+    }
+
+    /// The anticipation that weights the gyroscopic force, where the leaf has both (§3.2.4):
+    /// then, and only then, the leaf acts beyond its cutoff.
+    pub fn anticipating(&self) -> Option<Anticipation> {
+        self.anticipation.filter(|_| self.has_gyroscopic())
     }
 
     /// How far the leaf reaches, metres: its cutoff, or the anticipation's reach where that

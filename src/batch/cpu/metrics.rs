@@ -59,7 +59,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             // and the robots inside an obstacle: a maximum and an `or`, the same whatever the
             // chunks.
             let unaries = layout.unaries_of(b).par_chunks(OBSERVED).zip(unary_flags.par_chunks_mut(OBSERVED));
-            let (far, inside) = unaries
+            let (far, in_obstacle) = unaries
                 .map(|(leaves, flags)| {
                     let (mut far, mut hit) = (-T::one(), false);
                     for (leaf, collided) in leaves.iter().zip(flags) {
@@ -82,7 +82,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                     (far, hit)
                 })
                 .reduce(|| (-T::one(), false), |a, c| (a.0.max(c.0), a.1 || c.1));
-            hit |= inside;
+            hit |= in_obstacle;
             if let Some(&(_, inside)) = closest.get(b) {
                 hit |= inside;
             }

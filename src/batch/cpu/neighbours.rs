@@ -347,10 +347,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             let vector = vector && sized.is_none();
             let within = nc.cutoff() * (1.0 + 1e-6);
             let (within2, reach2) = (T::of(within * within), T::of(nc.reach() * nc.reach()));
-            let anticipation = match &nc.leaf {
-                leaf if leaf.has_gyroscopic() => leaf.anticipation.map(|a| (a, nc.safety_distance)),
-                _ => None,
-            };
+            let anticipation = nc.leaf.anticipating().map(|a| (a, nc.safety_distance));
             let sweep = Sweep { pair: &pair, sized, lists, x, v, forest, vector, within2, reach2, anticipation };
             let rmps = &mut self.rmps[b * n..(b + 1) * n];
             let energy = &mut nb.energy[b * n..(b + 1) * n];
