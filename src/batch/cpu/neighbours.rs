@@ -262,15 +262,15 @@ impl<T: Real, const D: usize> Sweep<'_, T, D> {
         if self.vector && ks.len() == LANES {
             let js: [usize; LANES] = std::array::from_fn(|l| ks[l] as usize);
             let (xi, vi) = (gather(x, [i; LANES]), gather(v, [i; LANES]));
-            let acts = self.acts_in(xi, gather(x, js), vi, gather(v, js));
-            return acts.bitmask() as u32;
+            // A lane's `true` is all ones, its sign bit set: the mask is the four sign bits.
+            return self.acts_in(xi, gather(x, js), vi, gather(v, js)).0.move_mask() as u32;
         }
         let one = |j: usize| self.acts_in(x[i], x[j], v[i], v[j]) as u32;
         ks.iter().enumerate().fold(0, |mask, (l, &j)| mask | (one(j as usize) << l))
     }
 
-    /// Robot `i`'s neighbour pairs added to its RMP in its list's order, each entry's coupling
-    /// handed to `keep` (zero for the entries that cannot act); returns the robot's share of
+    /// Robot `i`'s neighbour pairs added to its RMP in its list's order, the coupling of each
+    /// entry that can act handed to `keep` (the others' is zero); returns the robot's share of
     /// their energy. Runs of `LANES` entries that can act are evaluated at once in lanes
     /// ([`Wide`]), with the very bits of the scalar path, and added one at a time.
     fn robot(&self, i: usize, rmp: &mut RobotRmp<T, D>, mut keep: impl FnMut(usize, Contact<T, D>)) -> T {
@@ -292,39 +292,56 @@ impl<T: Real, const D: usize> Sweep<'_, T, D> {
         };
         let mut run = [0usize; LANES];
         let mut filled = 0;
-        let mut acting = 0;
-        for k in 0..list.len() {
-            if k % LANES == 0 {
-                acting = self.acting(i, &list[k..(k + LANES).min(list.len())]);
-            }
-            if acting & (1 << (k % LANES)) == 0 {
-                keep(k, Contact::default());
-                continue;
-            }
-            if !self.vector {
-                keep(k, add(one(k)));
-                continue;
-            }
-            run[filled] = k;
-            filled += 1;
-            if filled == LANES {
-                let js: [usize; LANES] = run.map(|k| list[k] as usize);
-                let (a, b) = (js.map(|j| i.min(j)), js.map(|j| i.max(j)));
-                let vi = gather(v, [i; LANES]);
-                let lower = <Wide as SimdValue>::SimdBool::from(a.map(|a| a == i));
-                let (xa, xb, va, vb) = (gather(x, a), gather(x, b), gather(v, a), gather(v, b));
-                let (f, contact, share) = contribution(self.pair, xa, xb, va, vb, &vi, lower, self.forest);
-                for (l, &k) in run.iter().enumerate() {
-                    let contact_l = Contact { mu: lane(contact.mu, l), n: lane_vector(&contact.n, l) };
-                    keep(k, add((lane_vector(&f, l), contact_l, lane(share, l))));
+        for start in (0..list.len()).step_by(LANES) {
+            // Only the entries that can act, in order: the lowest bit of the mask first.
+            let mut acting = self.acting(i, &list[start..(start + LANES).min(list.len())]);
+            while acting != 0 {
+                let k = start + acting.trailing_zeros() as usize;
+                acting &= acting - 1;
+                if !self.vector {
+                    keep(k, add(one(k)));
+                    continue;
                 }
-                filled = 0;
+                run[filled] = k;
+                filled += 1;
+                if filled == LANES {
+                    self.run_in_lanes(i, list, &run, LANES, &mut |k, term| keep(k, add(term)));
+                    filled = 0;
+                }
             }
         }
-        for &k in &run[..filled] {
-            keep(k, add(one(k)));
+        if filled > 0 {
+            // The last few entries in one run too, its empty lanes repeating the first entry
+            // (their terms are dropped): each lane holds the scalar path's bits either way.
+            let mut last = [run[0]; LANES];
+            last[..filled].copy_from_slice(&run[..filled]);
+            self.run_in_lanes(i, list, &last, filled, &mut |k, term| keep(k, add(term)));
         }
         energy
+    }
+
+    /// Robot `i`'s terms of list entries `run` ([`LANES`] of them, in order), evaluated at once
+    /// in lanes ([`Wide`]); the first `count` are handed to `take` one at a time, in order.
+    #[inline(always)]
+    fn run_in_lanes(
+        &self,
+        i: usize,
+        list: &[u32],
+        run: &[usize; LANES],
+        count: usize,
+        take: &mut impl FnMut(usize, (V<T, D>, Contact<T, D>, T)),
+    ) {
+        let (x, v) = (self.x, self.v);
+        let js: [usize; LANES] = std::array::from_fn(|l| list[run[l]] as usize);
+        let (a, b) = (js.map(|j| i.min(j)), js.map(|j| i.max(j)));
+        let vi = gather(v, [i; LANES]);
+        let lower = <Wide as SimdValue>::SimdBool::from(a.map(|a| a == i));
+        let (xa, xb, va, vb) = (gather(x, a), gather(x, b), gather(v, a), gather(v, b));
+        let (f, contact, share) = contribution(self.pair, xa, xb, va, vb, &vi, lower, self.forest);
+        for (l, &k) in run.iter().enumerate().take(count) {
+            let contact_l = Contact { mu: lane(contact.mu, l), n: lane_vector(&contact.n, l) };
+            take(k, (lane_vector(&f, l), contact_l, lane(share, l)));
+        }
     }
 }
 
@@ -363,6 +380,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 let contacts = &mut nb.contacts[b];
                 contacts.resize(lists.indices.len(), Contact::default());
                 lists.par_rows_mut(contacts, rmps, energy, |i, row, rmp, e| {
+                    row.fill(Contact::default());
                     let total = sweep.robot(i, rmp, |k, c| row[k] = c);
                     if monitored {
                         *e = total;
