@@ -9,7 +9,9 @@
 //! leaves'** numbers as the defaults instead (`src/scenario/sized.rs`, the library's own
 //! anticipatory gyroscopic force with `--kappa` 10, `--anticipation` 2 s, `--reach` 1.5 m,
 //! `--omega` 200, `dt` 0.005: `random-goals` 1,000 has half home at 19.9 s and all at 37.9 s,
-//! against the CPU backend's 19.8 and 36.5). The directions (those not GDS report the work
+//! against the CPU backend's 19.8 and 36.5 with the same `κ`; the crowd leaves have since taken
+//! `κ` 30, `--kappa 30`, and the probe keeps 10 so that `docs/scenarios.md`'s table of
+//! directions, measured from it, still reproduces). The directions (those not GDS report the work
 //! they inject, robot by robot and step by step: math §3.2.6):
 //! - `--rhr θ`: a right-hand rule in the goal: while neighbours are sensed ahead (`--sense`),
 //!   the goal's direction is turned clockwise by up to `θ` rad (less within `--near-goal`);

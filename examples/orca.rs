@@ -304,7 +304,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "crowd-leaves-paper-goal-gains",
                 &paper_gains,
             ),
-            ("RMP, the crowd leaves (κ 10, anticipating)", "crowd-leaves", &scenario),
+            ("RMP, the crowd leaves (κ 30, anticipating)", "crowd-leaves", &scenario),
         ];
         // `--crowd-only`: the crowd leaves' row and ORCA's (the others take long and do not
         // change with the crowd leaves' defaults).

@@ -69,7 +69,7 @@ fn the_paper_leaves_are_the_goal_swap_experiments_and_the_crowd_leaves_differ_in
         (paper.team().unwrap().neighbour_collision().unwrap(), crowd.team().unwrap().neighbour_collision().unwrap());
     let numbers = |c: &swarm_rmp::leaves::Collision| (c.closing, c.gyroscopic, c.alpha, c.epsilon, c.eta);
     assert_eq!(numbers(&p.leaf), (1.0, 0.0, 1e-5, 1e-5, 0.2));
-    assert_eq!(numbers(&c.leaf), (1e-3, 10.0, 1e-5, 1e-3, 0.2));
+    assert_eq!(numbers(&c.leaf), (1e-3, 30.0, 1e-5, 1e-3, 0.2));
     assert_eq!(p.leaf.anticipation, None);
     assert_eq!((p.leaf.frequency_bound, c.leaf.frequency_bound), (None, Some(200.0)));
     assert_eq!((paper.dt, crowd.dt), (0.01, 0.005));
@@ -282,12 +282,13 @@ fn facing_lines_jam_without_the_gyroscopic_force_and_get_through_with_it() {
     // docs/math.md §3.2.3: every robot of facing-lines meets the robots of the other block's
     // same file head-on, where the collision leaf acts along the line alone: without the
     // gyroscopic force the blocks stop face to face (0 of 40 home, measured); with the crowd
-    // leaves' anticipating κ = 10 (§3.2.4) they pass, each to the side that widens its miss
-    // (all 40 by 4.80 s of 32 on both, measured; 8.33 s with the paper's goal gains β = η = 1 at dt
-    // 0.01, 16.9 s with §3.2.3's κ 1 as well), on the CPU and the GPU, with no collision.
+    // leaves' anticipating κ = 30 (§3.2.4) they pass, each to the side that widens its miss
+    // (all 40 by 4.91 s of 32 on both, measured; 4.80 s with κ = 10; 8.33 s with κ = 10 and the
+    // paper's goal gains β = η = 1 at dt 0.01, 16.9 s with §3.2.3's κ 1 as well), on the CPU and
+    // the GPU, with no collision.
     let size = Size::of(Some(40), None);
     let text = Scenario::builtin_text("facing-lines", &size).unwrap();
-    assert!(text.contains("\ngyroscopic = 10.0\nanticipation = 2.0\n"), "the crowd leaves' file names κ");
+    assert!(text.contains("\ngyroscopic = 30.0\nanticipation = 2.0\n"), "the crowd leaves' file names κ");
     let bare: Vec<&str> =
         text.lines().filter(|l| !l.starts_with("gyroscopic") && !l.starts_with("anticipation")).collect();
     let without = Scenario::parse(&bare.join("\n"), "k0.toml", "facing-lines").unwrap();

@@ -63,7 +63,7 @@ def test_a_sized_builtin_takes_the_paper_leaves_on_request():
     paper = Scenario.builtin("circle-swap", robots=8, paper_leaves=True)
     assert "closing_weight = 0.001" in crowd.to_toml() and "cutoff = 0.5" in crowd.to_toml()
     assert "closing_weight = 1.0" in paper.to_toml() and "cutoff = 1.0" in paper.to_toml()
-    assert "gyroscopic = 10.0\nanticipation = 2.0" in crowd.to_toml() and "gyroscopic" not in paper.to_toml()
+    assert "gyroscopic = 30.0\nanticipation = 2.0" in crowd.to_toml() and "gyroscopic" not in paper.to_toml()
     assert "frequency_bound = 200.0" in crowd.to_toml() and "frequency_bound" not in paper.to_toml()
     assert "dt = 0.005" in crowd.to_toml() and "dt = 0.01" in paper.to_toml()
     assert np.array_equal(crowd.positions, paper.positions)

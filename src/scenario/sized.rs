@@ -26,7 +26,7 @@
 //! All avoid collisions on every pair within a cutoff (SPEC §3.2.1) and run decentralized from
 //! rest, RK4 at `dt` 0.005 (0.01 with the paper's leaves). They take the **crowd leaves** (`docs/math.md` §3.2.2–5) unless [`Size::paper_leaves`]:
 //! the goal-swap experiments' collision leaf (`d_S` 0.18, `α` 1e-5, `η` 0.2) with a closing
-//! weight `γ` of 0.001, a gyroscopic pair force of weight `κ` 10 with a 2 s anticipation
+//! weight `γ` of 0.001, a gyroscopic pair force of weight `κ` 30 with a 2 s anticipation
 //! within 1.5 m (§3.2.4: pairs on a collision course pass, each to the side that widens its
 //! miss) and a metric floor `ε` of 0.001 that rises near contact to bound the barrier's
 //! frequency to `Ω` 200 rad/s (§3.2.5), within a **0.5 m cutoff** (taper 0.15 m), and goal
@@ -89,7 +89,7 @@ const TAPER: [f64; 2] = [0.15, 0.25];
 /// The crowd leaves' closing weight (§3.2.2), gyroscopic weight (§3.2.3) and its
 /// anticipation (§3.2.4), metric floor and goal far weight.
 const CLOSING_WEIGHT: f64 = 1e-3;
-const GYROSCOPIC: f64 = 10.0;
+const GYROSCOPIC: f64 = 30.0;
 const ANTICIPATION: Anticipation = Anticipation { horizon: 2.0, reach: 1.5 };
 const CROWD_EPSILON: f64 = 1e-3;
 const CROWD_W_L: f64 = 10.0;
@@ -162,7 +162,7 @@ fn leaves(paper: bool) -> &'static str {
     if paper {
         "the paper's leaves, collision within a 1 m cutoff"
     } else {
-        "crowd leaves (closing weight 0.001, gyroscopic weight 10 with a 2 s anticipation within 1.5 m, metric floor 0.001 bounding the barrier's frequency to 200 rad/s, a uniform, critically damped goal), collision within a 0.5 m cutoff"
+        "crowd leaves (closing weight 0.001, gyroscopic weight 30 with a 2 s anticipation within 1.5 m, metric floor 0.001 bounding the barrier's frequency to 200 rad/s, a uniform, critically damped goal), collision within a 0.5 m cutoff"
     }
 }
 
