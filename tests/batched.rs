@@ -80,8 +80,18 @@ fn every_builtin_matches_the_reference_over_500_steps(
     // circle-swap, and to 5e-7 over 500), so longer runs would compare two butterflies.
     // sphere-swap's 30 robots start on a sphere of radius 0.43 m and pile up in its centre in
     // 3-D within a second, where f32 rounding grows to 0.5 m by step 200: it is compared over
-    // its first 60 steps, before the pile-up.
-    let steps_of = |name: &str| if name == "sphere-swap" { 60.0 } else { 200.0 };
+    // its first 60 steps, before the pile-up. circle-swap's 30 robots, on a ring of radius
+    // 1.43 m, press their ring neighbours into the barrier from about step 120 (closest 0.213 m
+    // at step 140), where the crowd leaves' gyroscopic weight κ 30 amplifies f32 rounding about
+    // twentyfold every 50 steps (the GPU in f32 against the reference: 1e-6 m at step 100,
+    // 8e-5 at 150, 1.8e-3 at 200, measured): in f32 it is compared over its first 120 steps,
+    // in f64 over 200 like the others.
+    let f32 = precision == Some(Precision::F32);
+    let steps_of = |name: &str| match name {
+        "sphere-swap" => 60.0,
+        "circle-swap" if f32 => 120.0,
+        _ => 200.0,
+    };
     let sized = SIZED.iter().map(|s| {
         (s.0, Scenario::find_sized(s.0, &swarm_rmp::scenario::Size::of(Some(30), None)).unwrap(), steps_of(s.0))
     });
