@@ -285,6 +285,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // `--orca-only`: ORCA's row alone (for swarms whose RMP runs take long).
     // A policy whose run fails (an explicit integrator can diverge on a stiff crowd) keeps its
     // row, with the failure said in place of its figures.
+    // The crowd leaves' row names their κ as the built-in has it.
+    let kappa = scenario.team().and_then(|t| t.neighbour_collision()).map_or(0.0, |nc| nc.leaf.gyroscopic);
+    let crowd_label = format!("RMP, the crowd leaves (κ {kappa}, anticipating)");
     let mut rows: Vec<(&str, &str, Result<Outcome, String>)> = Vec::new();
     if !args.iter().any(|a| a == "--orca-only") {
         let policies = [
@@ -304,7 +307,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "crowd-leaves-paper-goal-gains",
                 &paper_gains,
             ),
-            ("RMP, the crowd leaves (κ 30, anticipating)", "crowd-leaves", &scenario),
+            (crowd_label.as_str(), "crowd-leaves", &scenario),
         ];
         // `--crowd-only`: the crowd leaves' row and ORCA's (the others take long and do not
         // change with the crowd leaves' defaults).

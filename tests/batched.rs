@@ -86,10 +86,10 @@ fn every_builtin_matches_the_reference_over_500_steps(
     // twentyfold every 50 steps (the GPU in f32 against the reference: 1e-6 m at step 100,
     // 8e-5 at 150, 1.8e-3 at 200, measured): in f32 it is compared over its first 120 steps,
     // in f64 over 200 like the others.
-    let f32 = precision == Some(Precision::F32);
+    let in_f32 = precision == Some(Precision::F32);
     let steps_of = |name: &str| match name {
         "sphere-swap" => 60.0,
-        "circle-swap" if f32 => 120.0,
+        "circle-swap" if in_f32 => 120.0,
         _ => 200.0,
     };
     let sized = SIZED.iter().map(|s| {
