@@ -15,6 +15,14 @@ pub trait Real: nalgebra::RealField + Copy + Default + Send + Sync {
     /// The relative residual `|M a − f| / |f|` at which the centralized conjugate gradients stop
     /// in this scalar: `f32` carries about 7 digits, `f64` about 16.
     fn cg_tolerance() -> f64;
+    /// Below this `x`, `e^x` rounds to zero in this scalar (under half its least subnormal:
+    /// `e^{−745.13}` in `f64`, `e^{−103.97}` in `f32`), so a formula may skip the exponential
+    /// there and keep its bits.
+    const EXP_ROUNDS_TO_ZERO: f64;
+    /// Beyond this `a`, `1 − e^{−a}` and `1 + e^{−a}` both round to 1 in this scalar
+    /// (`e^{−a}` at most half an ulp below 1: `2⁻⁵⁴`, `a > 37.43` in `f64`; `2⁻²⁵`, `a > 17.33`
+    /// in `f32`).
+    const ONE_ABSORBS_EXP_BEYOND: f64;
     /// Which scalar it is.
     const PRECISION: Precision;
 }
@@ -82,6 +90,8 @@ impl std::fmt::Display for Precision {
 
 impl Real for f64 {
     const PRECISION: Precision = Precision::F64;
+    const EXP_ROUNDS_TO_ZERO: f64 = -746.0;
+    const ONE_ABSORBS_EXP_BEYOND: f64 = 38.0;
     fn of(x: f64) -> Self {
         x
     }
@@ -98,6 +108,8 @@ impl Real for f64 {
 
 impl Real for f32 {
     const PRECISION: Precision = Precision::F32;
+    const EXP_ROUNDS_TO_ZERO: f64 = -104.0;
+    const ONE_ABSORBS_EXP_BEYOND: f64 = 18.0;
     fn of(x: f64) -> Self {
         x as f32
     }

@@ -32,10 +32,17 @@ pub struct GoalA {
 }
 
 impl GoalA {
-    /// `γ = e^{−r²/2σ²}` at distance `r` from the goal.
+    /// `γ = e^{−r²/2σ²}` at distance `r` from the goal: exactly zero, not computed, where the
+    /// exponential rounds to zero ([`Real::EXP_ROUNDS_TO_ZERO`]; `r > 3.86 m` with `σ = 0.1` in
+    /// `f64`), the same bits as libm's.
     fn gamma<T: Real>(&self, r: T) -> T {
         let sigma = T::of(self.sigma);
-        (-r * r / (T::of(2.0) * sigma * sigma)).exp()
+        let exponent = -r * r / (T::of(2.0) * sigma * sigma);
+        if exponent < T::of(T::EXP_ROUNDS_TO_ZERO) {
+            T::zero()
+        } else {
+            exponent.exp()
+        }
     }
 
     /// `w(r) = γ w_u + (1 − γ) w_l` from `γ`.
@@ -141,7 +148,8 @@ impl GoalA {
 /// `tanh x = x/(1 + x²/(3 + x²/(5 + …)))` truncated at `x²/15`, multiplied out to one quotient
 /// of integer polynomials; its relative error on `[0, 0.625]` is below `5·10⁻¹⁶`. Beyond,
 /// `(1 − e)/(1 + e)/r` with `e = e^{−2x}`, whose subtraction loses nothing there
-/// (`tanh x > 0.55`).
+/// (`tanh x > 0.55`); from `2x` beyond [`Real::ONE_ABSORBS_EXP_BEYOND`] on (`x > 19` in
+/// `f64`) that quotient is `1/1` to the bit, so it is `1/r` without the exponential.
 pub fn tanh_over<T: Real>(alpha: T, r: T) -> T {
     let x = alpha * r;
     if x <= T::of(0.625) {
@@ -150,6 +158,8 @@ pub fn tanh_over<T: Real>(alpha: T, r: T) -> T {
         let p = c(2027025.0) + y * (c(270270.0) + y * (c(6930.0) + y * c(36.0)));
         let q = c(2027025.0) + y * (c(945945.0) + y * (c(51975.0) + y * (c(630.0) + y)));
         alpha * p / q
+    } else if x + x > T::of(T::ONE_ABSORBS_EXP_BEYOND) {
+        T::one() / r
     } else {
         let e = (-(x + x)).exp();
         (T::one() - e) / (T::one() + e) / r
@@ -275,6 +285,7 @@ impl Leaf for GoalB {
 #[cfg(test)]
 mod tests {
     use super::tanh_over;
+    use crate::real::Real;
 
     /// Against libm's `tanh(α r)/r` (itself within an ulp or so) on both branches and across
     /// their join: the two agree to 4 ulps of the result (the quotient's own rounding is about
@@ -290,5 +301,33 @@ mod tests {
             }
         }
         assert!((tanh_over(1.0f64, 1e-9) - 1.0).abs() <= f64::EPSILON);
+    }
+
+    /// The exponentials the goal skips are those whose result the formula cannot see: beyond
+    /// each scalar's thresholds, on a fine grid from the threshold to far past it, libm's
+    /// `e^x` is exactly zero, and `(1 − e)/(1 + e)` with `e = e^{−a}` is exactly 1 (so
+    /// `tanh_over` gives the bits of its full formula there).
+    #[test]
+    fn the_skipped_exponentials_change_no_bit() {
+        fn check<T: Real>(up_to: f64) {
+            let (zero, one) = (T::EXP_ROUNDS_TO_ZERO, T::ONE_ABSORBS_EXP_BEYOND);
+            for k in 0..=200_000 {
+                let t = k as f64 / 200_000.0 * up_to;
+                assert_eq!(T::of(zero - t).exp(), T::zero(), "e^{} in {}", zero - t, T::PRECISION);
+                let e = T::of(-(one + t)).exp();
+                assert_eq!((T::one() - e) / (T::one() + e), T::one(), "a = {} in {}", one + t, T::PRECISION);
+            }
+            // Just inside the thresholds the exponential is still visible (so neither is a
+            // bound that skips too little to matter by accident of the test's range).
+            assert!(T::of(zero + 2.0).exp() > T::zero(), "e^{} in {}", zero + 2.0, T::PRECISION);
+            let e = T::of(-(one - 2.0)).exp();
+            assert!((T::one() - e) / (T::one() + e) < T::one(), "a = {} in {}", one - 2.0, T::PRECISION);
+        }
+        check::<f64>(1e4);
+        check::<f32>(1e3);
+        for r in [19.5f64, 20.0, 50.0, 1e3, 1e6] {
+            let e = (-(r + r)).exp();
+            assert_eq!(tanh_over(1.0, r).to_bits(), ((1.0 - e) / (1.0 + e) / r).to_bits(), "r = {r}");
+        }
     }
 }
