@@ -29,6 +29,9 @@
 //!   arrival times; the goal's gains are `--goal-beta`, `--goal-alpha`, `--goal-eta` (1 each);
 //!   `--every s` prints the robots home, their mean speed and speed towards their goals every
 //!   `s` seconds;
+//! - `--soft k`: a soft personal space, `Φ = ½ k (z_R − z)₊²` on the collision map with
+//!   `z_R = R/d_S − 1` (`--soft-range R`, 0.4 m), a conservative pair potential with no metric
+//!   of its own (a GDS leaf, so it injects nothing);
 //! - `--orca r`: ORCA's velocity (`dodgy_2d`, radius `r`, horizon `--horizon`) as the target of
 //!   a tracking leaf, metric `c I` (`--c`), force `k c (v_ORCA − v)` (`--k`).
 //!
@@ -80,6 +83,9 @@ struct Probe {
     yielding: Option<f64>,
     /// `--crowd`: the library's anticipatory gyroscopic force (`κ`, `T`, `R`; §3.2.4).
     anticipation: Option<(f64, Anticipation)>,
+    /// `--soft k --soft-range R`: a soft personal space, `Φ = ½ k (z_R − z)₊²` on the collision
+    /// map (`z_R = R/d_S − 1`), no metric of its own (a conservative pair potential: GDS).
+    soft: Option<(f64, f64)>,
     /// `--alone`: no pair leaves (each robot as if alone: the goal's own arrival times).
     alone: bool,
     /// How far pairs are looked at: the largest of the cutoff and the anticipatory reach.
@@ -262,6 +268,11 @@ impl Probe {
                 terms.dg_dzd += a.dg_dzd;
                 terms.b += a.b;
             }
+            if let Some((k, z_r)) = self.soft {
+                let over = (z_r - g.z).max(0.0);
+                terms.dphi -= k * over;
+                terms.phi += 0.5 * k * over * over;
+            }
             if let Some(avo) = self.avo {
                 let w = avo.weight(g.n * g.rho, g.rd, g.rho, self.safety);
                 f += V::new(g.rd[1], -g.rd[0]) * w;
@@ -387,6 +398,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             eta: num("--ttc-eta", 1.0),
         }),
         alone: args.iter().any(|a| a == "--alone"),
+        soft: value("--soft").map(|s| (s.parse().expect("a stiffness"), num("--soft-range", 0.4) / safety - 1.0)),
         anticipation,
         brake: num("--brake", 0.0),
         yielding: value("--yield").map(|s| s.parse().expect("metres")),
@@ -402,7 +414,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .max(value("--avo").map_or(0.0, |_| num("--avo-reach", 2.0)))
             .max(value("--ttc").map_or(0.0, |_| num("--ttc-reach", 1.5)))
             .max(num("--gyro-reach", 0.0))
-            .max(anticipation.map_or(0.0, |(_, a)| a.reach)),
+            .max(anticipation.map_or(0.0, |(_, a)| a.reach))
+            .max(value("--soft").map_or(0.0, |_| num("--soft-range", 0.4))),
     };
     let dt = num("--dt", pick(0.01, 0.005));
     let every = value("--every").map(|s| (s.parse::<f64>().expect("seconds") / dt).round() as usize);
