@@ -8,7 +8,8 @@
 //! the two ablations start from these too), and ORCA (van den Berg
 //! et al., through the `dodgy_2d` crate, an independent implementation of RVO2's algorithm) from
 //! the same starts to the same fixed goals for the same time, and prints one table: robots
-//! home (within `GOAL_REACHED` of their goals at the end), the time at which all were home,
+//! home (within `GOAL_REACHED` of their goals at the end), the times at which half, 90 % and
+//! all were home (and, on stderr beside the table, 99 %: the share for large swarms),
 //! the closest approach of any two robots, the mean path length over the straight-line
 //! distance, and `∫ Σ|jerk|² dt`.
 //!
@@ -46,9 +47,10 @@ struct Outcome {
     track: Vec<Sample>,
     home: usize,
     time_all_home: Option<f64>,
-    /// The first times at which half and nine tenths of the robots were home.
+    /// The first times at which half, nine tenths and 99 % of the robots were home.
     time_half_home: Option<f64>,
     time_most_home: Option<f64>,
+    time_nearly_all_home: Option<f64>,
     closest: f64,
     path_ratio: f64,
     jerk: f64,
@@ -63,6 +65,7 @@ struct Tally {
     time_all_home: Option<f64>,
     time_half_home: Option<f64>,
     time_most_home: Option<f64>,
+    time_nearly_all_home: Option<f64>,
 }
 
 impl Tally {
@@ -76,6 +79,7 @@ impl Tally {
             time_all_home: None,
             time_half_home: None,
             time_most_home: None,
+            time_nearly_all_home: None,
         }
     }
 
@@ -85,9 +89,13 @@ impl Tally {
             self.last[k] = *p;
         }
         let home = self.home();
-        for (time, share) in
-            [(&mut self.time_half_home, 0.5), (&mut self.time_most_home, 0.9), (&mut self.time_all_home, 1.0)]
-        {
+        let shares = [
+            (&mut self.time_half_home, 0.5),
+            (&mut self.time_most_home, 0.9),
+            (&mut self.time_nearly_all_home, 0.99),
+            (&mut self.time_all_home, 1.0),
+        ];
+        for (time, share) in shares {
             if time.is_none() && home as f64 >= share * x.len() as f64 {
                 *time = Some(t);
             }
@@ -161,6 +169,7 @@ fn run_orca(orca: &Orca, starts: &[[f64; 2]], goals: &[[f64; 2]], dt: f64, steps
         time_all_home: tally.time_all_home,
         time_half_home: tally.time_half_home,
         time_most_home: tally.time_most_home,
+        time_nearly_all_home: tally.time_nearly_all_home,
         closest,
         path_ratio: tally.path_ratio(),
         jerk,
@@ -183,6 +192,7 @@ fn run_rmp(scenario: &Scenario, duration: f64, goals: &[[f64; 2]]) -> swarm_rmp:
         time_all_home: tally.time_all_home,
         time_half_home: tally.time_half_home,
         time_most_home: tally.time_most_home,
+        time_nearly_all_home: tally.time_nearly_all_home,
         closest: run.metrics.min_pair_distance.unwrap_or(f64::INFINITY),
         path_ratio: tally.path_ratio(),
         jerk: run.metrics.jerk_integral,
@@ -360,6 +370,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             o.path_ratio,
             o.jerk
         );
+        // The share for large swarms (99 % home), beside the table.
+        eprintln!("{label}: 99 % home at {}", at(o.time_nearly_all_home));
     }
     Ok(())
 }
