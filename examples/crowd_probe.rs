@@ -32,6 +32,10 @@
 //! - `--soft k`: a soft personal space, `Φ = ½ k (z_R − z)₊²` on the collision map with
 //!   `z_R = R/d_S − 1` (`--soft-range R`, 0.4 m), a conservative pair potential with no metric
 //!   of its own (a GDS leaf, so it injects nothing);
+//! - `--steer k`: a workless turn of each robot's own velocity away from the side its
+//!   neighbours ahead crowd (within `--steer-reach`, 1.5 m), `−k clamp(s, −1, 1) S_cw v_i`
+//!   (see `Probe::steer`; it does no work); `--steer-unclamped`, `s` a plain sum over
+//!   neighbours;
 //! - `--orca r`: ORCA's velocity (`dodgy_2d`, radius `r`, horizon `--horizon`) as the target of
 //!   a tracking leaf, metric `c I` (`--c`), force `k c (v_ORCA − v)` (`--k`).
 //!
@@ -86,6 +90,14 @@ struct Probe {
     /// `--soft k --soft-range R`: a soft personal space, `Φ = ½ k (z_R − z)₊²` on the collision
     /// map (`z_R = R/d_S − 1`), no metric of its own (a conservative pair potential: GDS).
     soft: Option<(f64, f64)>,
+    /// `--steer k --steer-reach R`: a workless turn of each robot's own velocity away from
+    /// the side its neighbours ahead crowd, `−k clamp(s, −1, 1) S_cw v_i` with
+    /// `s = (S_cw v̂_i)ᵀ Σ_j τ(ρ) max(0, v̂_iᵀ r̂) r̂`, `r = x_j − x_i`, `τ` falling smoothly from
+    /// 1 at `d_S` to 0 at `R` (`v_iᵀ S_cw v_i = 0`: it does no work).
+    steer: Option<(f64, f64)>,
+    /// `--steer-unclamped`: the turn's `s` not clamped, a sum of one term per neighbour (as a
+    /// pair leaf would give it).
+    steer_unclamped: bool,
     /// `--alone`: no pair leaves (each robot as if alone: the goal's own arrival times).
     alone: bool,
     /// How far pairs are looked at: the largest of the cutoff and the anticipatory reach.
@@ -249,6 +261,26 @@ impl Probe {
         }
         f += self.damper.force_in(&vi);
         m += Matrix2::identity() * self.damper.c;
+        if let Some((k, reach)) = self.steer {
+            let speed = vi.norm();
+            if speed > 1e-9 {
+                let ahead = vi / speed;
+                let mut crowd = V::zeros();
+                for &j in lists.of(i) {
+                    let r = x[j as usize] - xi;
+                    let rho = r.norm();
+                    if rho < reach && rho > 1e-9 {
+                        let r = r / rho;
+                        let near = 1.0 - smooth(((rho - self.safety) / (reach - self.safety)).clamp(0.0, 1.0));
+                        crowd += r * (near * ahead.dot(&r).max(0.0));
+                    }
+                }
+                let cw = V::new(vi[1], -vi[0]);
+                let s = (cw / speed).dot(&crowd);
+                let s = if self.steer_unclamped { s } else { s.clamp(-1.0, 1.0) };
+                f -= cw * (k * s);
+            }
+        }
         for &j in lists.of(i).iter().filter(|_| !self.alone) {
             let j = j as usize;
             let g = PairGeometry::new(xi - x[j], vi - v[j], self.safety, 1.0);
@@ -398,6 +430,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             eta: num("--ttc-eta", 1.0),
         }),
         alone: args.iter().any(|a| a == "--alone"),
+        steer_unclamped: args.iter().any(|a| a == "--steer-unclamped"),
+        steer: value("--steer").map(|s| (s.parse().expect("a gain"), num("--steer-reach", 1.5))),
         soft: value("--soft").map(|s| (s.parse().expect("a stiffness"), num("--soft-range", 0.4) / safety - 1.0)),
         anticipation,
         brake: num("--brake", 0.0),
@@ -415,7 +449,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .max(value("--ttc").map_or(0.0, |_| num("--ttc-reach", 1.5)))
             .max(num("--gyro-reach", 0.0))
             .max(anticipation.map_or(0.0, |(_, a)| a.reach))
-            .max(value("--soft").map_or(0.0, |_| num("--soft-range", 0.4))),
+            .max(value("--soft").map_or(0.0, |_| num("--soft-range", 0.4)))
+            .max(value("--steer").map_or(0.0, |_| num("--steer-reach", 1.5))),
     };
     let dt = num("--dt", pick(0.01, 0.005));
     let every = value("--every").map(|s| (s.parse::<f64>().expect("seconds") / dt).round() as usize);
