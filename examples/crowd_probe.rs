@@ -197,6 +197,25 @@ fn rotate(z: V, angle: f64) -> V {
 }
 
 impl Probe {
+    /// Robot `i`'s neighbours within `reach` (and not on top of it): each one's offset
+    /// `r = x_j − x_i`, its distance `ρ`, and its nearness `1 − S((ρ − d_S)/(reach − d_S))`,
+    /// 1 at `d_S` and falling smoothly to 0 at `reach`.
+    fn near<'a>(
+        &'a self,
+        i: usize,
+        x: &'a [V],
+        lists: &'a NeighbourLists,
+        reach: f64,
+    ) -> impl Iterator<Item = (V, f64, f64)> + 'a {
+        let xi = x[i];
+        lists.of(i).iter().filter_map(move |&j| {
+            let r = x[j as usize] - xi;
+            let rho = r.norm();
+            (rho < reach && rho > 1e-9)
+                .then(|| (r, rho, 1.0 - smooth(((rho - self.safety) / (reach - self.safety)).clamp(0.0, 1.0))))
+        })
+    }
+
     /// `(a_i, p_i)`: the forest's acceleration of robot `i` and the power the mechanism's
     /// extra force does on it.
     fn robot(&self, i: usize, x: &[V], v: &[V], lists: &NeighbourLists, target: &[V]) -> (V, f64) {
@@ -214,15 +233,8 @@ impl Probe {
             if dist > 1e-9 {
                 let e = to_goal / dist;
                 let mut sensed = 0.0;
-                for &j in lists.of(i) {
-                    let r = x[j as usize] - xi;
-                    let rho = r.norm();
-                    if rho < rhr.sense && rho > 1e-9 {
-                        let ahead = (e.dot(&r) / rho).max(0.0);
-                        let t = (rho - self.safety) / (rhr.sense - self.safety);
-                        let near = 1.0 - smooth(t.clamp(0.0, 1.0));
-                        sensed += ahead * near;
-                    }
+                for (r, rho, near) in self.near(i, x, lists, rhr.sense) {
+                    sensed += (e.dot(&r) / rho).max(0.0) * near;
                 }
                 let stuck = rhr.speed.map_or(1.0, |u| 1.0 - smooth((vi.dot(&e) / u).clamp(0.0, 1.0)));
                 let angle = -rhr.turn * stuck * sensed.min(1.0) * (dist / rhr.near_goal).min(1.0);
@@ -239,14 +251,9 @@ impl Probe {
             // neighbour it touches.
             let preferred = -self.goal.potential_gradient_in(&z) / (self.goal.eta * w);
             let mut yielded = preferred;
-            for &j in lists.of(i) {
-                let r = x[j as usize] - xi;
-                let rho = r.norm();
-                if rho < reach && rho > 1e-9 {
-                    let toward = r / rho;
-                    let near = 1.0 - smooth(((rho - self.safety) / (reach - self.safety)).clamp(0.0, 1.0));
-                    yielded -= toward * (near * yielded.dot(&toward).max(0.0));
-                }
+            for (r, rho, near) in self.near(i, x, lists, reach) {
+                let toward = r / rho;
+                yielded -= toward * (near * yielded.dot(&toward).max(0.0));
             }
             let change = (yielded - preferred) * (self.goal.eta * w);
             power += vi.dot(&change);
@@ -266,14 +273,9 @@ impl Probe {
             if speed > 1e-9 {
                 let ahead = vi / speed;
                 let mut crowd = V::zeros();
-                for &j in lists.of(i) {
-                    let r = x[j as usize] - xi;
-                    let rho = r.norm();
-                    if rho < reach && rho > 1e-9 {
-                        let r = r / rho;
-                        let near = 1.0 - smooth(((rho - self.safety) / (reach - self.safety)).clamp(0.0, 1.0));
-                        crowd += r * (near * ahead.dot(&r).max(0.0));
-                    }
+                for (r, rho, near) in self.near(i, x, lists, reach) {
+                    let r = r / rho;
+                    crowd += r * (near * ahead.dot(&r).max(0.0));
                 }
                 let cw = V::new(vi[1], -vi[0]);
                 let s = (cw / speed).dot(&crowd);
