@@ -46,14 +46,19 @@ struct Outcome {
     /// Every [`PICTURE_EVERY`]-th state and the last, for its picture.
     track: Vec<Sample>,
     home: usize,
-    time_all_home: Option<f64>,
-    /// The first times at which half, nine tenths and 99 % of the robots were home.
-    time_half_home: Option<f64>,
-    time_most_home: Option<f64>,
-    time_nearly_all_home: Option<f64>,
+    arrivals: Arrivals,
     closest: f64,
     path_ratio: f64,
     jerk: f64,
+}
+
+/// The first times at which half, nine tenths, 99 % and all of the robots were home.
+#[derive(Clone, Copy, Default)]
+struct Arrivals {
+    half: Option<f64>,
+    most: Option<f64>,
+    nearly_all: Option<f64>,
+    all: Option<f64>,
 }
 
 /// Path lengths and homecomings accumulated over a run's states.
@@ -62,25 +67,13 @@ struct Tally {
     goals: Vec<[f64; 2]>,
     last: Vec<[f64; 2]>,
     path: Vec<f64>,
-    time_all_home: Option<f64>,
-    time_half_home: Option<f64>,
-    time_most_home: Option<f64>,
-    time_nearly_all_home: Option<f64>,
+    arrivals: Arrivals,
 }
 
 impl Tally {
     fn new(starts: Vec<[f64; 2]>, goals: Vec<[f64; 2]>) -> Self {
         let n = starts.len();
-        Self {
-            last: starts.clone(),
-            starts,
-            goals,
-            path: vec![0.0; n],
-            time_all_home: None,
-            time_half_home: None,
-            time_most_home: None,
-            time_nearly_all_home: None,
-        }
+        Self { last: starts.clone(), starts, goals, path: vec![0.0; n], arrivals: Arrivals::default() }
     }
 
     fn observe(&mut self, t: f64, x: &[[f64; 2]]) {
@@ -89,12 +82,8 @@ impl Tally {
             self.last[k] = *p;
         }
         let home = self.home();
-        let shares = [
-            (&mut self.time_half_home, 0.5),
-            (&mut self.time_most_home, 0.9),
-            (&mut self.time_nearly_all_home, 0.99),
-            (&mut self.time_all_home, 1.0),
-        ];
+        let a = &mut self.arrivals;
+        let shares = [(&mut a.half, 0.5), (&mut a.most, 0.9), (&mut a.nearly_all, 0.99), (&mut a.all, 1.0)];
         for (time, share) in shares {
             if time.is_none() && home as f64 >= share * x.len() as f64 {
                 *time = Some(t);
@@ -163,17 +152,7 @@ fn run_orca(orca: &Orca, starts: &[[f64; 2]], goals: &[[f64; 2]], dt: f64, steps
             track.push(sample((step + 1) as f64 * dt, &x, &v));
         }
     }
-    Outcome {
-        track,
-        home: tally.home(),
-        time_all_home: tally.time_all_home,
-        time_half_home: tally.time_half_home,
-        time_most_home: tally.time_most_home,
-        time_nearly_all_home: tally.time_nearly_all_home,
-        closest,
-        path_ratio: tally.path_ratio(),
-        jerk,
-    }
+    Outcome { track, home: tally.home(), arrivals: tally.arrivals, closest, path_ratio: tally.path_ratio(), jerk }
 }
 
 /// The scenario's own policy on the CPU backend.
@@ -189,10 +168,7 @@ fn run_rmp(scenario: &Scenario, duration: f64, goals: &[[f64; 2]]) -> swarm_rmp:
     Ok(Outcome {
         track: track.map(|(_, s)| s.clone()).collect(),
         home: tally.home(),
-        time_all_home: tally.time_all_home,
-        time_half_home: tally.time_half_home,
-        time_most_home: tally.time_most_home,
-        time_nearly_all_home: tally.time_nearly_all_home,
+        arrivals: tally.arrivals,
         closest: run.metrics.min_pair_distance.unwrap_or(f64::INFINITY),
         path_ratio: tally.path_ratio(),
         jerk: run.metrics.jerk_integral,
@@ -363,15 +339,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "| {label} | {} / {} | {} | {} | {} | {:.4} m | {:.3} | {:.3e} |",
             o.home,
             scenario.robots(),
-            at(o.time_half_home),
-            at(o.time_most_home),
-            at(o.time_all_home),
+            at(o.arrivals.half),
+            at(o.arrivals.most),
+            at(o.arrivals.all),
             o.closest,
             o.path_ratio,
             o.jerk
         );
         // The share for large swarms (99 % home), beside the table.
-        eprintln!("{label}: 99 % home at {}", at(o.time_nearly_all_home));
+        eprintln!("{label}: 99 % home at {}", at(o.arrivals.nearly_all));
     }
     Ok(())
 }
