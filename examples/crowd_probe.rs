@@ -36,6 +36,10 @@
 //!   neighbours ahead crowd (within `--steer-reach`, 1.5 m), `−k clamp(s, −1, 1) S_cw v_i`
 //!   (see `Probe::steer`; it does no work); `--steer-unclamped`, `s` a plain sum over
 //!   neighbours;
+//! - `--align k`: like-minded neighbours move together, a pair damping `−k c τ (v_i − v_j)` on
+//!   robot `i` (its negative on `j`) over the neighbours within `--align-reach` (1 m), `c =
+//!   max(0, ê_iᵀê_j)` the agreement of their directions to their goals, `τ` the nearness of
+//!   `Probe::near` (a GDS damping on `x_i − x_j`: the pair's power `−k c τ |v_i − v_j|² ≤ 0`);
 //! - `--orca r`: ORCA's velocity (`dodgy_2d`, radius `r`, horizon `--horizon`) as the target of
 //!   a tracking leaf, metric `c I` (`--c`), force `k c (v_ORCA − v)` (`--k`).
 //!
@@ -98,6 +102,9 @@ struct Probe {
     /// `--steer-unclamped`: the turn's `s` not clamped, a sum of one term per neighbour (as a
     /// pair leaf would give it).
     steer_unclamped: bool,
+    /// `--align k --align-reach R`: like-minded neighbours damped towards each other's velocity
+    /// (see `robot`).
+    align: Option<(f64, f64)>,
     /// `--alone`: no pair leaves (each robot as if alone: the goal's own arrival times).
     alone: bool,
     /// How far pairs are looked at: the largest of the cutoff and the anticipatory reach.
@@ -197,7 +204,7 @@ fn rotate(z: V, angle: f64) -> V {
 }
 
 impl Probe {
-    /// Robot `i`'s neighbours within `reach` (and not on top of it): each one's offset
+    /// Robot `i`'s neighbours within `reach` (and not on top of it): each one's index, offset
     /// `r = x_j − x_i`, its distance `ρ`, and its nearness `1 − S((ρ − d_S)/(reach − d_S))`,
     /// 1 at `d_S` and falling smoothly to 0 at `reach`.
     fn near<'a>(
@@ -206,13 +213,14 @@ impl Probe {
         x: &'a [V],
         lists: &'a NeighbourLists,
         reach: f64,
-    ) -> impl Iterator<Item = (V, f64, f64)> + 'a {
+    ) -> impl Iterator<Item = (usize, V, f64, f64)> + 'a {
         let xi = x[i];
         lists.of(i).iter().filter_map(move |&j| {
             let r = x[j as usize] - xi;
             let rho = r.norm();
-            (rho < reach && rho > 1e-9)
-                .then(|| (r, rho, 1.0 - smooth(((rho - self.safety) / (reach - self.safety)).clamp(0.0, 1.0))))
+            (rho < reach && rho > 1e-9).then(|| {
+                (j as usize, r, rho, 1.0 - smooth(((rho - self.safety) / (reach - self.safety)).clamp(0.0, 1.0)))
+            })
         })
     }
 
@@ -233,7 +241,7 @@ impl Probe {
             if dist > 1e-9 {
                 let e = to_goal / dist;
                 let mut sensed = 0.0;
-                for (r, rho, near) in self.near(i, x, lists, rhr.sense) {
+                for (_, r, rho, near) in self.near(i, x, lists, rhr.sense) {
                     sensed += (e.dot(&r) / rho).max(0.0) * near;
                 }
                 let stuck = rhr.speed.map_or(1.0, |u| 1.0 - smooth((vi.dot(&e) / u).clamp(0.0, 1.0)));
@@ -251,7 +259,7 @@ impl Probe {
             // neighbour it touches.
             let preferred = -self.goal.potential_gradient_in(&z) / (self.goal.eta * w);
             let mut yielded = preferred;
-            for (r, rho, near) in self.near(i, x, lists, reach) {
+            for (_, r, rho, near) in self.near(i, x, lists, reach) {
                 let toward = r / rho;
                 yielded -= toward * (near * yielded.dot(&toward).max(0.0));
             }
@@ -273,7 +281,7 @@ impl Probe {
             if speed > 1e-9 {
                 let ahead = vi / speed;
                 let mut crowd = V::zeros();
-                for (r, rho, near) in self.near(i, x, lists, reach) {
+                for (_, r, rho, near) in self.near(i, x, lists, reach) {
                     let r = r / rho;
                     crowd += r * (near * ahead.dot(&r).max(0.0));
                 }
@@ -281,6 +289,17 @@ impl Probe {
                 let s = (cw / speed).dot(&crowd);
                 let s = if self.steer_unclamped { s } else { s.clamp(-1.0, 1.0) };
                 f -= cw * (k * s);
+            }
+        }
+        if let Some((k, reach)) = self.align {
+            // A pair damping `−k c τ (v_i − v_j)`, symmetric in the pair (`c` and `τ` are), so
+            // the pair's power is `−k c τ |v_i − v_j|² ≤ 0`: it only dissipates.
+            let own = (self.goals[i] - xi).try_normalize(1e-9);
+            for (j, _, _, near) in self.near(i, x, lists, reach) {
+                let other = (self.goals[j] - x[j]).try_normalize(1e-9);
+                if let (Some(a), Some(b)) = (own, other) {
+                    f -= (vi - v[j]) * (k * a.dot(&b).max(0.0) * near);
+                }
             }
         }
         for &j in lists.of(i).iter().filter(|_| !self.alone) {
@@ -432,6 +451,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             eta: num("--ttc-eta", 1.0),
         }),
         alone: args.iter().any(|a| a == "--alone"),
+        align: value("--align").map(|s| (s.parse().expect("a gain"), num("--align-reach", 1.0))),
         steer_unclamped: args.iter().any(|a| a == "--steer-unclamped"),
         steer: value("--steer").map(|s| (s.parse().expect("a gain"), num("--steer-reach", 1.5))),
         soft: value("--soft").map(|s| (s.parse().expect("a stiffness"), num("--soft-range", 0.4) / safety - 1.0)),
@@ -452,7 +472,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .max(num("--gyro-reach", 0.0))
             .max(anticipation.map_or(0.0, |(_, a)| a.reach))
             .max(value("--soft").map_or(0.0, |_| num("--soft-range", 0.4)))
-            .max(value("--steer").map_or(0.0, |_| num("--steer-reach", 1.5))),
+            .max(value("--steer").map_or(0.0, |_| num("--steer-reach", 1.5)))
+            .max(value("--align").map_or(0.0, |_| num("--align-reach", 1.0))),
     };
     let dt = num("--dt", pick(0.01, 0.005));
     let every = value("--every").map(|s| (s.parse::<f64>().expect("seconds") / dt).round() as usize);
