@@ -149,14 +149,66 @@ impl NeighbourSearch {
     /// Every robot's neighbours among `x` (one batch copy): the robots `j ≠ i` with
     /// `|x_i − x_j|² < radius²` (computed in `T`), ascending, into `lists`.
     pub fn search<T: Real, const D: usize>(&mut self, x: &[SVector<T, D>], lists: &mut NeighbourLists) {
+        self.search_with_near(x, lists, None);
+    }
+
+    /// [`NeighbourSearch::search`], and where `near` is `(below2, out)`, the entries of each
+    /// list closer than `ρ² = below2` too (the same `|x_i − x_j|²`), in list order, into `out`.
+    pub fn search_with_near<T: Real, const D: usize>(
+        &mut self,
+        x: &[SVector<T, D>],
+        lists: &mut NeighbourLists,
+        near: Option<(T, &mut NeighbourLists)>,
+    ) {
         let n = x.len();
         let table = (2 * n).next_power_of_two().max(2);
         let mask = table as u64 - 1;
+        self.sort_by_bucket(x, table, mask);
+        // The positions in bucket order, so that each bucket's candidates are read in a row.
+        let by_bucket: Vec<SVector<T, D>> =
+            self.sorted.par_iter().with_min_len(CHUNK).map(|&j| x[j as usize]).collect();
+        let radius2 = T::of(self.radius * self.radius);
+        let below2 = near.as_ref().map(|(below2, _)| *below2);
+        let this = &*self;
+        // One gather per robot, chunk by chunk in parallel: each list sorted by index, each entry
+        // keyed `2 j + near` so that one sort of integers orders both lists; the chunks are then
+        // joined in order, so the lists do not depend on the threads. Each chunk's rows are
+        // reserved at a quarter more than the last build's mean, so that they seldom grow.
+        let chunks = n.div_ceil(CHUNK);
+        let reserve = |rows: &NeighbourLists| rows.indices.len() / chunks.max(1) * 5 / 4;
+        let (all, near_entries) = (reserve(lists), near.as_ref().map_or(0, |(_, out)| reserve(out)));
+        let parts: Vec<Part> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                let mut part = Part::with_capacity(all, near_entries);
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    part.found.clear();
+                    this.gather(x, &by_bucket, i, mask, radius2, |j, rho2| {
+                        part.found.push(2 * j as u64 + below2.is_some_and(|below2| rho2 < below2) as u64)
+                    });
+                    part.found.sort_unstable();
+                    part.all.push(part.found.iter().map(|&key| (key / 2) as u32));
+                    if below2.is_some() {
+                        part.near.push(part.found.iter().filter(|&&key| key % 2 == 1).map(|&key| (key / 2) as u32));
+                    }
+                }
+                part
+            })
+            .collect();
+        join(parts.iter().map(|p| &p.all), lists);
+        if let Some((_, out)) = near {
+            join(parts.iter().map(|p| &p.near), out);
+        }
+    }
+
+    /// Buckets every robot of `x` and counting-sorts the robots by bucket, in index order
+    /// within a bucket.
+    fn sort_by_bucket<T: Real, const D: usize>(&mut self, x: &[SVector<T, D>], table: usize, mask: u64) {
+        let n = x.len();
         let mut bucket = std::mem::take(&mut self.bucket);
         bucket.resize(n, 0);
         let this = &*self;
         bucket.par_iter_mut().with_min_len(CHUNK).enumerate().for_each(|(i, b)| *b = hash(this.cell_of(&x[i]), mask));
-        // Counting sort by bucket, robots in index order within a bucket.
         self.starts.clear();
         self.starts.resize(table + 1, 0);
         for &b in &bucket {
@@ -172,41 +224,18 @@ impl NeighbourSearch {
             self.next[b as usize] += 1;
         }
         self.bucket = bucket;
-        // Two passes over the same gather: count, then fill at the counted offsets.
-        lists.offsets.resize(n + 1, 0);
-        lists.offsets[0] = 0;
-        let radius2 = T::of(self.radius * self.radius);
-        let this = &*self;
-        lists.offsets[1..].par_iter_mut().with_min_len(CHUNK).enumerate().for_each(|(i, count)| {
-            let mut c = 0;
-            this.gather(x, i, mask, radius2, |_| c += 1);
-            *count = c;
-        });
-        for i in 0..n {
-            lists.offsets[i + 1] += lists.offsets[i];
-        }
-        lists.indices.resize(lists.offsets[n] as usize, 0);
-        let mut indices = std::mem::take(&mut lists.indices);
-        lists.par_rows_mut(&mut indices, &mut vec![(); n], &mut vec![(); n], |i, list, _, _| {
-            let mut k = 0;
-            this.gather(x, i, mask, radius2, |j| {
-                list[k] = j;
-                k += 1;
-            });
-            list.sort_unstable();
-        });
-        lists.indices = indices;
     }
 
-    /// Calls `found(j)` for every robot `j ≠ i` within the radius of robot `i`, bucket by
+    /// Calls `found(j, ρ²)` for every robot `j ≠ i` within the radius of robot `i`, bucket by
     /// bucket (each bucket once, however many of the surrounding cells hash to it).
     fn gather<T: Real, const D: usize>(
         &self,
         x: &[SVector<T, D>],
+        by_bucket: &[SVector<T, D>],
         i: usize,
         mask: u64,
         radius2: T,
-        mut found: impl FnMut(u32),
+        mut found: impl FnMut(u32, T),
     ) {
         let home = self.cell_of(&x[i]);
         let mut buckets = [0u32; 27];
@@ -229,12 +258,62 @@ impl NeighbourSearch {
                 continue;
             }
             previous = Some(b);
-            for &j in &self.sorted[self.starts[b as usize] as usize..self.starts[b as usize + 1] as usize] {
-                if j as usize != i && (x[i] - x[j as usize]).norm_squared() < radius2 {
-                    found(j);
+            let span = self.starts[b as usize] as usize..self.starts[b as usize + 1] as usize;
+            for (&j, xj) in self.sorted[span.clone()].iter().zip(&by_bucket[span]) {
+                let rho2 = (x[i] - xj).norm_squared();
+                if j as usize != i && rho2 < radius2 {
+                    found(j, rho2);
                 }
             }
         }
+    }
+}
+
+/// A chunk of robots' lists: each robot's count and, one after the other, their entries.
+struct Rows {
+    counts: Vec<u32>,
+    indices: Vec<u32>,
+}
+
+impl Rows {
+    /// One robot's row.
+    fn push(&mut self, row: impl Iterator<Item = u32>) {
+        let before = self.indices.len();
+        self.indices.extend(row);
+        self.counts.push((self.indices.len() - before) as u32);
+    }
+}
+
+/// A chunk's lists and their near entries, and one robot's neighbours as they are found (each
+/// `2 j + near`).
+struct Part {
+    all: Rows,
+    near: Rows,
+    found: Vec<u64>,
+}
+
+impl Part {
+    fn with_capacity(all: usize, near: usize) -> Self {
+        let rows = |entries| Rows { counts: Vec::with_capacity(CHUNK), indices: Vec::with_capacity(entries) };
+        Self { all: rows(all), near: rows(near), found: Vec::new() }
+    }
+}
+
+/// Chunks' rows joined, in order, into lists: one robot's row after another.
+fn join<'a>(chunks: impl Iterator<Item = &'a Rows> + Clone, out: &mut NeighbourLists) {
+    out.offsets.clear();
+    out.indices.clear();
+    out.offsets.push(0);
+    let mut end = 0;
+    for rows in chunks.clone() {
+        out.offsets.extend(rows.counts.iter().map(|&c| {
+            end += c;
+            end
+        }));
+    }
+    out.indices.reserve(end as usize);
+    for rows in chunks {
+        out.indices.extend_from_slice(&rows.indices);
     }
 }
 

@@ -1,7 +1,8 @@
 //! The neighbour search (SPEC §3.2.1) against brute force: random swarms in 2-D and 3-D, and
 //! the cases a grid gets wrong when it is wrong (one crowded cell, robots on cell edges, robots
 //! far outside everyone else, empty cells, coincident robots), in f64 and f32, with the same
-//! lists whatever the thread count.
+//! lists whatever the thread count; and the near lists a search keeps beside them against its
+//! lists filtered by distance.
 
 mod common;
 
@@ -15,11 +16,45 @@ fn search<T: swarm_rmp::Real, const D: usize>(x: &[SVector<T, D>], cutoff: f64) 
     lists
 }
 
+/// The lists and the near lists within `ρ² < below2` of one search.
+fn search_with_near<T: swarm_rmp::Real, const D: usize>(
+    x: &[SVector<T, D>],
+    cutoff: f64,
+    below2: T,
+) -> (NeighbourLists, NeighbourLists) {
+    let (mut lists, mut near) = (NeighbourLists::default(), NeighbourLists::default());
+    NeighbourSearch::new(cutoff).search_with_near(x, &mut lists, Some((below2, &mut near)));
+    (lists, near)
+}
+
+/// Each list's entries with `|x_i − x_j|² < below2`, in order.
+fn filtered<T: swarm_rmp::Real, const D: usize>(
+    lists: &NeighbourLists,
+    x: &[SVector<T, D>],
+    below2: T,
+) -> NeighbourLists {
+    let mut out = NeighbourLists { offsets: vec![0], indices: Vec::new() };
+    for i in 0..lists.robots() {
+        out.indices.extend(lists.of(i).iter().filter(|&&j| (x[i] - x[j as usize]).norm_squared() < below2));
+        out.offsets.push(out.indices.len() as u32);
+    }
+    out
+}
+
 fn check<const D: usize>(name: &str, x: &[SVector<f64, D>], cutoff: f64) {
     let lists = search(x, cutoff);
     assert_eq!(lists, brute_force(x, cutoff), "{name}: f64");
     let x32: Vec<SVector<f32, D>> = x.iter().map(|v| v.map(|c| c as f32)).collect();
     assert_eq!(search(&x32, cutoff), brute_force(&x32, cutoff), "{name}: f32");
+    // Near lists within 0.6 of the cutoff (and none, and all): the same lists beside them.
+    for fraction in [0.0, 0.6, 2.0] {
+        let below2 = (fraction * cutoff) * (fraction * cutoff);
+        let (same, near) = search_with_near(x, cutoff, below2);
+        assert_eq!(same, lists, "{name}: lists beside near lists {fraction}");
+        assert_eq!(near, filtered(&lists, x, below2), "{name}: near lists {fraction}, f64");
+        let (lists32, near32) = search_with_near(&x32, cutoff, below2 as f32);
+        assert_eq!(near32, filtered(&lists32, &x32, below2 as f32), "{name}: near lists {fraction}, f32");
+    }
     for i in 0..lists.robots() {
         assert!(lists.of(i).windows(2).all(|w| w[0] < w[1]), "{name}: robot {i}'s list is not ascending");
     }
@@ -99,6 +134,11 @@ fn the_lists_do_not_depend_on_the_thread_count() {
     };
     let one = on(1);
     assert_eq!(one, on(4));
+    let near_on = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| search_with_near(&x, 1.0, 0.36))
+    };
+    assert_eq!(near_on(1), near_on(3));
     assert!(one.mean() > 10.0 && one.max() < 40, "mean {}, max {}", one.mean(), one.max());
     let pairs: Vec<[usize; 2]> = one.pairs().collect();
     assert_eq!(pairs.len() * 2, one.indices.len());

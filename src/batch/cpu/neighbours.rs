@@ -118,9 +118,11 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
         if self.built[b] && !moved {
             return;
         }
-        self.search.search(x, &mut self.lists[b]);
-        if let Some((near, near2)) = &mut self.near {
-            within(&self.lists[b], x, *near2, &mut near[b]);
+        let near = self.near.as_mut().map(|(near, near2)| (*near2, &mut near[b]));
+        let t0 = std::time::Instant::now();
+        self.search.search_with_near(x, &mut self.lists[b], near);
+        if std::env::var("OBS_T").is_ok() {
+            eprintln!("search+near {:?}", t0.elapsed());
         }
         at.copy_from_slice(x);
         self.built[b] = true;
@@ -139,33 +141,6 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
             self.lists.iter().chain(near).map(|l| (l.offsets.capacity() + l.indices.capacity()) * 4).sum();
         let contacts: usize = self.contacts.iter().map(|c| c.capacity() * std::mem::size_of::<Contact<T, D>>()).sum();
         lists + contacts + std::mem::size_of_val(&self.built_at[..]) + std::mem::size_of_val(&self.energy[..])
-    }
-}
-
-/// The entries of `lists` closer than `ρ² = below2` at positions `x`, in order, into `out`:
-/// chunks of robots filtered in parallel, then joined in order.
-fn within<T: Real, const D: usize>(lists: &NeighbourLists, x: &[V<T, D>], below2: T, out: &mut NeighbourLists) {
-    let n = lists.robots();
-    let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            let (mut counts, mut indices) = (Vec::with_capacity(CHUNK), Vec::new());
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                let before = indices.len();
-                indices.extend(lists.of(i).iter().filter(|&&j| (x[i] - x[j as usize]).norm_squared() < below2));
-                counts.push((indices.len() - before) as u32);
-            }
-            (counts, indices)
-        })
-        .collect();
-    out.offsets.clear();
-    out.indices.clear();
-    out.offsets.push(0);
-    for (counts, indices) in parts {
-        for count in counts {
-            out.offsets.push(out.offsets.last().expect("a start") + count);
-        }
-        out.indices.extend(indices);
     }
 }
 
