@@ -384,26 +384,33 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                 let x = &self.x[b * n..(b + 1) * n];
                 nb.refresh(b, x);
                 let lists = nb.near_of(b);
-                let (low, collided, most, total) = (0..n)
+                // Chunk by chunk of robots: the closest approach, the pairs inside their safety
+                // distance, the most and the total pairs within the cutoff per robot (a minimum,
+                // a set, a maximum and a sum of integers: the same whatever the chunks).
+                let (low, collided, most, total) = (0..n.div_ceil(CHUNK))
                     .into_par_iter()
-                    .with_min_len(CHUNK)
-                    .map(|i| {
-                        let (mut low, mut hits, mut within) = (T::of(f64::INFINITY), Vec::new(), 0u32);
-                        for &j in lists.of(i) {
-                            let r = x[i] - x[j as usize];
-                            if r.norm_squared() >= beyond2 {
-                                continue;
-                            }
-                            let rho = r.norm();
-                            within += (rho < cutoff) as u32;
-                            if (j as usize) > i && rho < cutoff {
-                                low = low.min(rho);
-                                if rho < safety_of(i, j as usize) {
-                                    hits.push((i as u32, j));
+                    .map(|c| {
+                        let (mut low, mut hits, mut most, mut total) = (T::of(f64::INFINITY), Vec::new(), 0u32, 0u64);
+                        for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                            let mut within = 0u32;
+                            for &j in lists.of(i) {
+                                let r = x[i] - x[j as usize];
+                                if r.norm_squared() >= beyond2 {
+                                    continue;
+                                }
+                                let rho = r.norm();
+                                within += (rho < cutoff) as u32;
+                                if (j as usize) > i && rho < cutoff {
+                                    low = low.min(rho);
+                                    if rho < safety_of(i, j as usize) {
+                                        hits.push((i as u32, j));
+                                    }
                                 }
                             }
+                            most = most.max(within);
+                            total += within as u64;
                         }
-                        (low, hits, within, within as u64)
+                        (low, hits, most, total)
                     })
                     .reduce(
                         || (T::of(f64::INFINITY), Vec::new(), 0, 0),
