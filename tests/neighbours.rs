@@ -128,17 +128,12 @@ fn a_search_reused_on_other_swarms_matches_brute_force() {
 fn the_lists_do_not_depend_on_the_thread_count() {
     let mut rng = Rng::new(94);
     let x = random::<2>(&mut rng, 20_000, 70.0);
-    let on = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| search(&x, 1.0))
-    };
-    let one = on(1);
-    assert_eq!(one, on(4));
-    let near_on = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| search_with_near(&x, 1.0, 0.36))
-    };
-    assert_eq!(near_on(1), near_on(3));
+    fn on<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(f)
+    }
+    let one = on(1, || search(&x, 1.0));
+    assert_eq!(one, on(4, || search(&x, 1.0)));
+    assert_eq!(on(1, || search_with_near(&x, 1.0, 0.36)), on(3, || search_with_near(&x, 1.0, 0.36)));
     assert!(one.mean() > 10.0 && one.max() < 40, "mean {}, max {}", one.mean(), one.max());
     let pairs: Vec<[usize; 2]> = one.pairs().collect();
     assert_eq!(pairs.len() * 2, one.indices.len());

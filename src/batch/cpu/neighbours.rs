@@ -119,11 +119,7 @@ impl<T: Real, const D: usize> Neighbourhood<T, D> {
             return;
         }
         let near = self.near.as_mut().map(|(near, near2)| (*near2, &mut near[b]));
-        let t0 = std::time::Instant::now();
         self.search.search_with_near(x, &mut self.lists[b], near);
-        if std::env::var("OBS_T").is_ok() {
-            eprintln!("search+near {:?}", t0.elapsed());
-        }
         at.copy_from_slice(x);
         self.built[b] = true;
     }
