@@ -58,11 +58,13 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             // The farthest goal robot from its fixed or circling goal (negative: no such goal),
             // and the robots inside an obstacle: a maximum and an `or`, the same whatever the
             // chunks.
-            let unaries = layout.unaries_of(b).par_chunks(OBSERVED).zip(unary_flags.par_chunks_mut(OBSERVED));
-            let (far, in_obstacle) = unaries
-                .map(|(leaves, flags)| {
+            let table = super::unary_table::of(&self.unary_tables, b);
+            let (far, in_obstacle) = unary_flags
+                .par_chunks_mut(OBSERVED)
+                .enumerate()
+                .map(|(c, flags)| {
                     let (mut far, mut hit) = (-T::one(), false);
-                    for (leaf, collided) in leaves.iter().zip(flags) {
+                    for (leaf, collided) in table.range(c * OBSERVED, flags.len()).zip(flags) {
                         let at = x[leaf.robot as usize];
                         match leaf.kind {
                             UnaryKind::Obstacle(_) => {
@@ -73,7 +75,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                             UnaryKind::GoalA { .. } | UnaryKind::GoalB(_)
                                 if !matches!(leaf.goal, GoalPath::Cycle { .. }) =>
                             {
-                                let [goal, _, _] = goal_motion::<T, D>(leaf, &layout.cycle_points, 0, time);
+                                let [goal, _, _] = goal_motion::<T, D>(&leaf, &layout.cycle_points, 0, time);
                                 far = far.max((at - goal).norm());
                             }
                             _ => {}

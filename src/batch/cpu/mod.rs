@@ -19,6 +19,7 @@ mod precondition;
 mod reduce;
 mod resolve;
 mod unary;
+mod unary_table;
 
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
@@ -141,6 +142,8 @@ pub struct CpuBatch<T: Real, const D: usize> {
     /// The pair leaves in compact form: one table for every copy, or one per copy where copies
     /// have leaves of their own.
     pair_tables: Vec<pair_table::PairTable>,
+    /// The unary leaves in compact form, the same way.
+    unary_tables: Vec<unary_table::UnaryTable>,
     /// The leaf energies (kinetic plus potential) at the last step's start, the monitor on:
     /// summed per chunk of each copy's pair slots `[B][chunks]`, and per robot over its unary
     /// leaves `[B][N]`.
@@ -270,6 +273,10 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             pair_tables: match layout.copy_leaves.is_empty() {
                 true => vec![pair_table::PairTable::new(&layout.pairs)],
                 false => (0..b).map(|c| pair_table::PairTable::new(layout.pairs_of(c))).collect(),
+            },
+            unary_tables: match layout.copy_leaves.is_empty() {
+                true => vec![unary_table::UnaryTable::new(&layout.unaries)],
+                false => (0..b).map(|c| unary_table::UnaryTable::new(layout.unaries_of(c))).collect(),
             },
             pair_energy: vec![T::zero(); b * evaluate::chunks(layout.pairs.len())],
             robot_energy: vec![T::zero(); b * n],
@@ -466,8 +473,10 @@ impl<T: Real, const D: usize> BatchBackend for CpuBatch<T, D> {
         }
         let l = &self.layout;
         let pair_tables: usize = self.pair_tables.iter().map(|t| t.bytes()).sum();
+        let unary_tables: usize = self.unary_tables.iter().map(|t| t.bytes()).sum();
         let tables = bytes(&l.pairs)
             + pair_tables
+            + unary_tables
             + bytes(&l.unaries)
             + bytes(&l.offsets)
             + bytes(&l.entries)

@@ -11,6 +11,17 @@ use crate::batch::layout::Pair;
 /// short window finds the repeats at a cost linear in the pairs.
 const WINDOW: usize = 8;
 
+/// `leaf`'s index among `leaves`, the distinct leaves found so far: one of the last [`WINDOW`]
+/// where it equals one of them, else a new one pushed at the end.
+pub(super) fn distinct<L: PartialEq>(leaves: &mut Vec<L>, leaf: L) -> u32 {
+    let recent = leaves.len().saturating_sub(WINDOW);
+    let found = leaves[recent..].iter().rposition(|l| *l == leaf).map(|k| recent + k);
+    found.unwrap_or_else(|| {
+        leaves.push(leaf);
+        leaves.len() - 1
+    }) as u32
+}
+
 /// One copy's pair leaves in compact form.
 #[derive(Debug, Clone, Default)]
 pub(super) struct PairTable {
@@ -32,15 +43,8 @@ impl PairTable {
     pub fn new(pairs: &[Pair]) -> Self {
         let mut table = Self::default();
         for pair in pairs {
-            let shared = Pair { i: 0, j: 0, ..*pair };
-            let recent = table.leaves.len().saturating_sub(WINDOW);
-            let found = table.leaves[recent..].iter().rposition(|l| *l == shared).map(|k| recent + k);
-            let k = found.unwrap_or_else(|| {
-                table.leaves.push(shared);
-                table.leaves.len() - 1
-            });
             table.ends.push([pair.i, pair.j]);
-            table.leaf.push(k as u32);
+            table.leaf.push(distinct(&mut table.leaves, Pair { i: 0, j: 0, ..*pair }));
         }
         table
     }

@@ -22,6 +22,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         let (n, p) = (layout.robots, layout.pairs.len());
         let unaries = UnaryInputs {
             layout,
+            tables: &self.unary_tables,
             x: super::evaluate::seen(layout, &self.x, &self.sensed),
             v: &self.v,
             knots: &self.knots,

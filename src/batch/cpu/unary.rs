@@ -4,6 +4,7 @@
 
 use nalgebra::SVector;
 
+use super::unary_table::{self, UnaryTable};
 use super::Slot;
 use crate::batch::layout::{BatchLayout, GoalPath, Unary, UnaryKind};
 use crate::real::Real;
@@ -20,6 +21,7 @@ pub(crate) fn point<T: Real, const D: usize>(p: &[f64; 3]) -> V<T, D> {
 /// What the unary leaves read: the layout's tables and the copies' states at the stage time.
 pub(super) struct UnaryInputs<'a, T: Real, const D: usize> {
     pub layout: &'a BatchLayout,
+    pub tables: &'a [UnaryTable],
     pub x: &'a [V<T, D>],
     pub v: &'a [V<T, D>],
     pub knots: &'a [T],
@@ -31,7 +33,7 @@ impl<T: Real, const D: usize> UnaryInputs<'_, T, D> {
     /// Unary leaf `u` of copy `b` at its robot's state: its pullback (on the slot's first end)
     /// and, when `energy`, its energy.
     pub fn term(&self, b: usize, u: usize, energy: bool) -> (Slot<T, D>, T) {
-        let leaf = &self.layout.unaries_of(b)[u];
+        let leaf = &unary_table::of(self.tables, b).get(u);
         let r = b * self.layout.robots + leaf.robot as usize;
         let current = self.cycle_current[b * self.layout.unaries.len() + u];
         let goal = goal_motion(leaf, &self.layout.cycle_points, current, self.time);
