@@ -372,9 +372,6 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
         // Each pair's own r_i + r_j where the pairs take their robots' radii.
         let sizes = self.layout.neighbours.as_ref().and_then(|nc| nc.sizes.as_ref());
         let safety_of = |i: usize, j: usize| sizes.map_or(safety, |s| T::of(s.radii[i]) + T::of(s.radii[j]));
-        // `ρ²` from which `ρ` is beyond the cutoff whatever the square root's rounding: those
-        // entries count nowhere, and take no square root.
-        let beyond2 = cutoff * cutoff * (T::one() + T::default_epsilon() * T::of(256.0));
         (0..self.layout.batch)
             .map(|b| {
                 let x = &self.x[b * n..(b + 1) * n];
@@ -390,17 +387,16 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
                         for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                             let mut within = 0u32;
                             for &j in lists.of(i) {
-                                let r = x[i] - x[j as usize];
-                                if r.norm_squared() >= beyond2 {
-                                    continue;
-                                }
-                                let rho = r.norm();
-                                within += (rho < cutoff) as u32;
-                                if (j as usize) > i && rho < cutoff {
-                                    low = low.min(rho);
-                                    if rho < safety_of(i, j as usize) {
-                                        hits.push((i as u32, j));
-                                    }
+                                // No branch on an entry's distance, which no predictor
+                                // guesses: every entry takes its square root, `ρ` as `norm`
+                                // rounds it.
+                                let rho = (x[i] - x[j as usize]).norm_squared().sqrt();
+                                let inside = rho < cutoff;
+                                within += inside as u32;
+                                let counted = inside & ((j as usize) > i);
+                                low = if counted { low.min(rho) } else { low };
+                                if counted && rho < safety_of(i, j as usize) {
+                                    hits.push((i as u32, j));
                                 }
                             }
                             most = most.max(within);
