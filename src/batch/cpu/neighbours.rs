@@ -30,6 +30,9 @@ type V<T, const D: usize> = SVector<T, D>;
 /// rebuilt after a robot moves 0.1 `r_c`.
 const SKIN: f64 = 0.2;
 
+/// List entries whose acting mask is one `u64` ([`Sweep::robot`]).
+const BLOCK: usize = 64;
+
 /// One list entry's coupling in the root metric: `−μ n nᵀ` between the robot and that neighbour.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Contact<T: Lanes, const D: usize> {
@@ -263,11 +266,18 @@ impl<T: Real, const D: usize> Sweep<'_, T, D> {
         };
         let mut run = [0usize; LANES];
         let mut filled = 0;
-        for start in (0..list.len()).step_by(LANES) {
-            // Only the entries that can act, in order: the lowest bit of the mask first.
-            let mut acting = self.acting(i, &list[start..(start + LANES).min(list.len())]);
+        for block in (0..list.len()).step_by(BLOCK) {
+            // The block's mask first, run by run (a loop of a fixed count), then only the
+            // entries that can act, in order: the lowest bit of the mask first. One loop over
+            // the set bits of up to 64 entries leaves the branch predictor one exit to miss
+            // where a loop per run left it one per run.
+            let end = (block + BLOCK).min(list.len());
+            let mut acting = (block..end).step_by(LANES).fold(0u64, |mask, start| {
+                let run = self.acting(i, &list[start..(start + LANES).min(end)]) as u64;
+                mask | run << (start - block)
+            });
             while acting != 0 {
-                let k = start + acting.trailing_zeros() as usize;
+                let k = block + acting.trailing_zeros() as usize;
                 acting &= acting - 1;
                 if !self.vector {
                     keep(k, add(one(k)));
