@@ -33,8 +33,8 @@ pub(super) struct PairTable {
     leaves: Vec<Pair>,
 }
 
-/// Copy `b`'s table among `tables`: one shared by every copy, or one per copy.
-pub(super) fn of(tables: &[PairTable], b: usize) -> &PairTable {
+/// Copy `b`'s table among `tables` (pair or unary): one shared by every copy, or one per copy.
+pub(super) fn of<X>(tables: &[X], b: usize) -> &X {
     tables.get(b).unwrap_or(&tables[0])
 }
 

@@ -25,11 +25,6 @@ pub(super) struct UnaryTable {
     leaves: Vec<Unary>,
 }
 
-/// Copy `b`'s table among `tables`: one shared by every copy, or one per copy.
-pub(super) fn of(tables: &[UnaryTable], b: usize) -> &UnaryTable {
-    tables.get(b).unwrap_or(&tables[0])
-}
-
 impl UnaryTable {
     /// The table of `unaries`, in their order.
     pub fn new(unaries: &[Unary]) -> Self {
