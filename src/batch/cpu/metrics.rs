@@ -58,7 +58,7 @@ impl<T: Real, const D: usize> CpuBatch<T, D> {
             // The farthest goal robot from its fixed or circling goal (negative: no such goal),
             // and the robots inside an obstacle: a maximum and an `or`, the same whatever the
             // chunks.
-            let table = super::pair_table::of(&self.unary_tables, b);
+            let table = super::unary_table::of(&self.unary_tables, b);
             let (far, in_obstacle) = unary_flags
                 .par_chunks_mut(OBSERVED)
                 .enumerate()

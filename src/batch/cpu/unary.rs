@@ -4,8 +4,7 @@
 
 use nalgebra::SVector;
 
-use super::pair_table;
-use super::unary_table::UnaryTable;
+use super::unary_table::{self, UnaryTable};
 use super::Slot;
 use crate::batch::layout::{BatchLayout, GoalPath, Unary, UnaryKind};
 use crate::real::Real;
@@ -34,7 +33,7 @@ impl<T: Real, const D: usize> UnaryInputs<'_, T, D> {
     /// Unary leaf `u` of copy `b` at its robot's state: its pullback (on the slot's first end)
     /// and, when `energy`, its energy.
     pub fn term(&self, b: usize, u: usize, energy: bool) -> (Slot<T, D>, T) {
-        let leaf = &pair_table::of(self.tables, b).get(u);
+        let leaf = &unary_table::of(self.tables, b).get(u);
         let r = b * self.layout.robots + leaf.robot as usize;
         let current = self.cycle_current[b * self.layout.unaries.len() + u];
         let goal = goal_motion(leaf, &self.layout.cycle_points, current, self.time);
